@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.22)
+project(apx VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(Catch2 2 REQUIRED)
+find_package(CGAL REQUIRED)
+find_library(GMP_LIB gmp REQUIRED)
+find_library(MPFR_LIB mpfr REQUIRED)
+find_library(MPFI_LIB mpfi REQUIRED)
+
+# The library: model, policy, arithmetic, engine. Heavy headers (MPFI, CGAL) stay in
+# number.cpp and engine.cpp.
+add_library(apxcore STATIC
+  src/rational.cpp src/json_input.cpp src/model.cpp src/policy.cpp src/random_model.cpp
+  src/number.cpp src/engine.cpp)
+target_include_directories(apxcore PUBLIC include)
+target_link_libraries(apxcore PUBLIC nlohmann_json::nlohmann_json ${MPFI_LIB} ${MPFR_LIB} ${GMP_LIB} Threads::Threads)
+target_link_libraries(apxcore PRIVATE CGAL::CGAL)
+# Interval arithmetic needs the compiler to respect the rounding mode.
+set_source_files_properties(src/number.cpp src/engine.cpp PROPERTIES COMPILE_OPTIONS "-frounding-math")
+target_compile_options(apxcore PRIVATE -Wall -Wextra)
+
+add_executable(apx src/cli/main.cpp src/cli/exact.cpp src/cli/prob.cpp src/cli/bench.cpp src/cli/output.cpp)
+target_link_libraries(apx PRIVATE apxcore CLI11::CLI11)
+target_compile_options(apx PRIVATE -Wall -Wextra)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

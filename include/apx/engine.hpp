@@ -1,0 +1,98 @@
+// The enumeration engine: H(S0 | Y_{0:T}), its gradient and Hessian in the softmax logits,
+// and the sequence count, computed by enumerating every observation sequence.
+//
+// The mathematics, for a policy pi_theta and horizon T (y = (o_{0:T}, a_{0:T})):
+//   P(s0, y) = mu0(s0) * prod_t pi(a_t | q_t) * 1^T A_{o_T|a_T} ... A_{o_0|a_0} 1_{s0}
+//   H        = - sum_{y, s0: P(s0,y) > 0} P(s0, y) log( P(s0, y) / P(y) )
+// Derivatives differentiate this definition directly: every P(s0, y) is carried as a jet
+// (value, gradient, Hessian) built by the product rule over the policy's factors, and the
+// quotient and the logarithm are differentiated as jets. No identity of the paper is used.
+//
+// Where H is computed: evaluate() -> engine.cpp, `leaf_contribution`.
+#pragma once
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "apx/model.hpp"
+#include "apx/policy.hpp"
+
+namespace apx {
+
+enum class Arithmetic {
+  Exact,     // rational probabilities and derivatives; logarithms enclosed by MPFI
+  Interval,  // certified intervals: double intervals (CGAL) at <=53 bits, else MPFI
+  Double     // plain doubles: fast, uncertified
+};
+enum class Mode { Tree, Merged };
+
+const char* arithmetic_name(Arithmetic a);
+
+// One certified (or, for double, uncertified) enclosure of a real number.
+struct Enclosure {
+  std::string lower, upper;  // decimal, rounded outward
+  double lo = 0, hi = 0;     // the same enclosure rounded outward to doubles
+  bool contains(double x) const { return lo <= x && x <= hi; }
+  double width() const { return hi - lo; }
+};
+
+using ProgressFn = std::function<void(double fraction, const std::string& stage)>;
+
+struct EngineOptions {
+  int horizon = 0;
+  Arithmetic arithmetic = Arithmetic::Exact;
+  Mode mode = Mode::Merged;
+  int threads = 1;
+  int precision_bits = 128;  // MPFI precision for logarithms (exact) and for interval above 53
+  bool gradient = true;
+  bool hessian = false;
+  bool log2 = true;          // bits; false: nats
+  double max_work = 2e8;     // node expansions allowed (tree) or merged classes allowed
+  ProgressFn progress;       // optional
+};
+
+struct EngineResult {
+  std::string arithmetic;    // "exact", "interval", "double"
+  std::string log_base;      // "2" or "e"
+  int horizon = 0;
+  int precision_bits = 0;
+  std::string sequences;     // number of y with P_theta(y) > 0, decimal
+  std::uint64_t classes = 0; // forward states expanded (tree: nodes; merged: distinct classes)
+  Enclosure entropy;
+  std::vector<Enclosure> gradient;  // index Policy::param_index(q, a)
+  std::vector<Enclosure> hessian;   // row-major D x D, empty unless requested
+  double seconds = 0;
+};
+
+// Work needed by a run, computed exactly from the zero pattern of the model and policy.
+struct WorkEstimate {
+  std::vector<long double> sequences_per_depth;  // histories o_{0:t-1} of positive probability, t = 0..T+1
+  long double tree_nodes = 0;                    // sum of the above: tree-mode expansions
+  bool exact = true;                             // false when the count itself was too large to finish
+};
+
+WorkEstimate estimate_work(const Model& m, const Policy& p, int horizon, double cap = 5e6);
+
+// Computes H, gradient (and Hessian). Throws InputError (unsupported combination),
+// WorkRefused (over max_work) or Interrupted (Ctrl-C via request_interrupt()).
+EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts);
+
+// Set from a signal handler; the engine stops at its next check.
+void request_interrupt();
+void clear_interrupt();
+
+// P(o_{0:t} | a_{0:t}) (Proposition 2's quantity) or, with s0 >= 0, P(o_{0:t} | a_{0:t}, s0), exactly.
+Rational sequence_probability(const Model& m, const std::vector<int>& actions, const std::vector<int>& observations,
+                              int s0 = -1);
+
+// The posterior table: every y with P(y) > 0, its probability and P(s0 | y), exactly.
+struct PosteriorRow {
+  std::vector<int> actions, observations;
+  Rational probability;
+  std::vector<Rational> posterior;  // over Model::initial_support
+};
+std::vector<PosteriorRow> posterior_table(const Model& m, const Policy& p, int horizon, std::size_t limit);
+
+}  // namespace apx

@@ -1,0 +1,36 @@
+// The HMM with controllable emissions (Definition 1 of the paper), read exactly.
+#pragma once
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "apx/rational.hpp"
+
+namespace apx {
+
+struct Model {
+  std::string name;
+  std::string file;
+  std::vector<std::string> states, observations, actions;
+  std::vector<Rational> initial;                         // mu_0[s]
+  std::vector<std::vector<Rational>> transition;         // [s][s'] = P(s' | s)
+  std::vector<std::vector<std::vector<Rational>>> emission;  // [s][a][o] = E(o | s, a)
+  std::vector<int> initial_support;                      // S_0: states with mu_0 > 0
+
+  int n_states() const { return static_cast<int>(states.size()); }
+  int n_obs() const { return static_cast<int>(observations.size()); }
+  int n_actions() const { return static_cast<int>(actions.size()); }
+  int index_of_observation(const std::string& name) const;  // -1 when unknown
+  int index_of_action(const std::string& name) const;
+};
+
+struct LoadOptions {
+  bool normalize = false;  // renormalise rows that do not sum to 1, with a warning
+};
+
+// Reads an `apx-model/1` file. Throws InputError naming the file and JSON path.
+Model load_model(const std::string& file, const LoadOptions& opts = {});
+Model model_from_json(const nlohmann::json& j, const std::string& file, const LoadOptions& opts = {});
+
+}  // namespace apx

@@ -1,0 +1,24 @@
+// The command line: one file per command; shared option handling and output here.
+#pragma once
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "apx/engine.hpp"
+
+namespace apx::cli {
+
+void add_exact(CLI::App& app);
+void add_prob(CLI::App& app);
+void add_bench(CLI::App& app);
+
+// A progress bar with ETA on stderr, shown once a run passes one second (thread-safe).
+ProgressFn progress_bar(const std::string& when);  // "auto" (when stderr is a terminal), "always", "never"
+void finish_progress();
+
+nlohmann::json result_json(const EngineResult& r, const Model& m, const Policy& p);
+void print_summary(std::ostream& os, const EngineResult& r, const Model& m, const Policy& p, const std::string& mode,
+                   int threads);
+std::string describe_arithmetic(const EngineResult& r);
+
+}  // namespace apx::cli

@@ -1,0 +1,121 @@
+// `apx exact MODEL POLICY --horizon T`: H(S0|Y), gradient and Hessian by enumeration.
+#include <iostream>
+#include <thread>
+
+#include "apx/error.hpp"
+#include "cli.hpp"
+
+namespace apx::cli {
+
+namespace {
+struct ExactArgs {
+  std::string model, policy;
+  int horizon = -1;
+  bool json = false, hessian = false, no_gradient = false, normalize = false, posterior = false;
+  std::string log_base = "2", arithmetic = "auto", mode = "merged", progress = "auto";
+  int threads = 0, precision = 128;
+  double max_work = 2e8, width = 1e-25;
+  std::size_t max_rows = 10000;
+};
+
+nlohmann::json posterior_json(const Model& m, const Policy& p, int horizon, std::size_t limit) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto& r : posterior_table(m, p, horizon, limit)) {
+    nlohmann::json row;
+    for (int a : r.actions) row["actions"].push_back(m.actions[a]);
+    for (int o : r.observations) row["observations"].push_back(m.observations[o]);
+    row["probability"] = r.probability.str();
+    for (std::size_t k = 0; k < r.posterior.size(); ++k) row["posterior"][m.states[m.initial_support[k]]] = r.posterior[k].str();
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+int run_exact(const ExactArgs& a) {
+  Model m = load_model(a.model, LoadOptions{a.normalize});
+  Policy p = load_policy(a.policy, m, a.normalize);
+  if (a.horizon < 0) throw InputError("", "--horizon", "the horizon must be an integer >= 0", "pass --horizon 0 or more");
+  EngineOptions o;
+  o.horizon = a.horizon;
+  o.mode = a.mode == "tree" ? Mode::Tree : Mode::Merged;
+  o.threads = a.threads > 0 ? a.threads : std::max(1u, std::thread::hardware_concurrency());
+  o.precision_bits = a.precision;
+  o.gradient = !a.no_gradient;
+  o.hessian = a.hessian;
+  o.log2 = a.log_base == "2";
+  o.max_work = a.max_work;
+  o.progress = progress_bar(a.json && a.progress == "auto" ? "auto" : a.progress);
+  EngineResult r;
+  if (a.arithmetic == "auto") {
+    // The cheapest certified arithmetic that meets --width: exact when the policy's
+    // probabilities are rational; otherwise double intervals, then MPFI at rising precision.
+    if (p.has_rational_probabilities()) {
+      o.arithmetic = Arithmetic::Exact;
+      r = evaluate(m, p, o);
+    } else {
+      o.arithmetic = Arithmetic::Interval;
+      o.precision_bits = a.width >= 1e-12 ? 53 : a.precision;
+      for (;;) {
+        r = evaluate(m, p, o);
+        if (r.entropy.width() <= a.width || o.precision_bits >= 4096) break;
+        o.precision_bits = o.precision_bits <= 53 ? a.precision : 2 * o.precision_bits;
+      }
+    }
+  } else {
+    o.arithmetic = a.arithmetic == "exact" ? Arithmetic::Exact : a.arithmetic == "interval" ? Arithmetic::Interval : Arithmetic::Double;
+    r = evaluate(m, p, o);
+  }
+  finish_progress();
+  if (a.json) {
+    nlohmann::json j = result_json(r, m, p);
+    j["mode"] = a.mode;
+    if (a.posterior) j["posterior"] = posterior_json(m, p, a.horizon, a.max_rows);
+    std::cout << j.dump(1) << "\n";
+  } else {
+    print_summary(std::cout, r, m, p, a.mode, o.threads);
+    if (a.posterior) {
+      std::cout << "\nposterior table (exact)\n";
+      for (const auto& row : posterior_table(m, p, a.horizon, a.max_rows)) {
+        std::cout << "  y =";
+        for (std::size_t t = 0; t < row.actions.size(); ++t)
+          std::cout << " (" << m.actions[row.actions[t]] << "," << m.observations[row.observations[t]] << ")";
+        std::cout << "  P(y) = " << row.probability.str() << "  P(s0|y):";
+        for (std::size_t k = 0; k < row.posterior.size(); ++k)
+          std::cout << " " << m.states[m.initial_support[k]] << "=" << row.posterior[k].str();
+        std::cout << "\n";
+      }
+    }
+  }
+  return 0;
+}
+}  // namespace
+
+void add_exact(CLI::App& app) {
+  auto args = std::make_shared<ExactArgs>();
+  auto* cmd = app.add_subcommand("exact", "H(S0 | Y_{0:T}), its gradient and Hessian in the policy's logits, by exact enumeration");
+  cmd->add_option("model", args->model, "model file (apx-model/1)")->required();
+  cmd->add_option("policy", args->policy, "policy file (apx-policy/1)")->required();
+  cmd->add_option("--horizon,-T", args->horizon, "horizon T: observations o_0..o_T")->required();
+  cmd->add_flag("--json", args->json, "print the formats.md JSON object only");
+  cmd->add_flag("--hessian", args->hessian, "also compute the Hessian");
+  cmd->add_flag("--no-gradient", args->no_gradient, "compute H only (faster)");
+  cmd->add_option("--log-base", args->log_base, "2 (bits) or e (nats)")->check(CLI::IsMember({"2", "e"}));
+  cmd->add_option("--arithmetic", args->arithmetic,
+                  "auto (default: exact for rational policies, else interval), exact, interval (certified), double (uncertified)")
+      ->check(CLI::IsMember({"auto", "exact", "interval", "double"}));
+  cmd->add_option("--mode", args->mode, "merged (default: histories with proportional futures merge) or tree")
+      ->check(CLI::IsMember({"tree", "merged"}));
+  cmd->add_option("--threads", args->threads, "worker threads (default: every core)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--precision", args->precision, "MPFI bits for logarithms and intervals (default 128; <= 53: double intervals)")
+      ->check(CLI::Range(2, 1 << 16));
+  cmd->add_option("--width", args->width, "target width of the entropy enclosure for --arithmetic auto (default 1e-25)");
+  cmd->add_option("--max-work", args->max_work, "refuse runs over this many node expansions or classes (default 2e8)");
+  cmd->add_flag("--normalize", args->normalize, "renormalise rows that do not sum to 1 (with a warning)");
+  cmd->add_flag("--posterior", args->posterior, "print the exact posterior table P(s0 | y) of every sequence");
+  cmd->add_option("--max-rows", args->max_rows, "largest posterior table printed (default 10000)");
+  cmd->add_option("--progress", args->progress, "progress bar on stderr: auto, always, never")
+      ->check(CLI::IsMember({"auto", "always", "never"}));
+  cmd->callback([args] { throw CLI::RuntimeError(run_exact(*args)); });
+}
+
+}  // namespace apx::cli

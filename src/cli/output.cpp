@@ -1,0 +1,131 @@
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <iomanip>
+#include <iostream>
+#include <mutex>
+
+#include "cli.hpp"
+
+namespace apx::cli {
+
+namespace {
+std::mutex g_progress_mutex;
+bool g_progress_drawn = false;
+}  // namespace
+
+ProgressFn progress_bar(const std::string& when) {
+  bool on = when == "always" || (when == "auto" && isatty(STDERR_FILENO));
+  if (!on) return {};
+  auto start = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
+  return [start](double fraction, const std::string& stage) {
+    std::lock_guard<std::mutex> lock(g_progress_mutex);
+    double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - *start).count();
+    if (elapsed < 1.0) return;
+    fraction = std::clamp(fraction, 0.0, 1.0);
+    int width = 30, filled = static_cast<int>(fraction * width);
+    double eta = fraction > 0 ? elapsed * (1 - fraction) / fraction : 0;
+    std::fprintf(stderr, "\r[%s%s] %5.1f%%  %-12s elapsed %.0fs  ETA %.0fs ", std::string(filled, '#').c_str(),
+                 std::string(width - filled, ' ').c_str(), 100 * fraction, stage.c_str(), elapsed, eta);
+    std::fflush(stderr);
+    g_progress_drawn = true;
+  };
+}
+
+void finish_progress() {
+  std::lock_guard<std::mutex> lock(g_progress_mutex);
+  if (g_progress_drawn) std::fprintf(stderr, "\n");
+  g_progress_drawn = false;
+}
+
+std::string describe_arithmetic(const EngineResult& r) {
+  if (r.arithmetic == "exact")
+    return "exact (rational probabilities and derivatives; logarithms enclosed by MPFI at " +
+           std::to_string(r.precision_bits) + " bits): certified";
+  if (r.arithmetic == "interval")
+    return r.precision_bits <= 53 ? "interval (double intervals, outward rounding): certified"
+                                  : "interval (MPFI at " + std::to_string(r.precision_bits) + " bits): certified";
+  return "double (plain floating point): NOT certified";
+}
+
+nlohmann::json result_json(const EngineResult& r, const Model& m, const Policy& p) {
+  nlohmann::json j;
+  j["arithmetic"] = r.arithmetic;
+  j["log_base"] = r.log_base;
+  j["horizon"] = r.horizon;
+  // A count beyond 64 bits stays exact as a decimal string.
+  j["sequences"] = r.sequences.size() <= 19 ? nlohmann::json(std::stoull(r.sequences)) : nlohmann::json(r.sequences);
+  j["entropy"] = {{"lower", r.entropy.lower}, {"upper", r.entropy.upper}};
+  auto key = [&](int idx) {
+    int q = idx / m.n_actions(), a = idx % m.n_actions();
+    nlohmann::json h = nlohmann::json::array();
+    for (int o : p.histories[q]) h.push_back(m.observations[o]);
+    return std::make_pair(h, m.actions[a]);
+  };
+  j["gradient"] = nlohmann::json::array();
+  for (std::size_t i = 0; i < r.gradient.size(); ++i) {
+    auto [h, a] = key(static_cast<int>(i));
+    j["gradient"].push_back({{"history", h}, {"action", a}, {"lower", r.gradient[i].lower}, {"upper", r.gradient[i].upper}});
+  }
+  if (!r.hessian.empty()) {
+    j["hessian"] = nlohmann::json::array();
+    std::size_t D = r.gradient.size();
+    for (std::size_t i = 0; i < D; ++i)
+      for (std::size_t k = 0; k < D; ++k) {
+        const Enclosure& e = r.hessian[i * D + k];
+        if (e.lower == "0" && e.upper == "0") continue;  // exactly zero: left out
+        auto [h1, a1] = key(static_cast<int>(i));
+        auto [h2, a2] = key(static_cast<int>(k));
+        j["hessian"].push_back({{"row", {{"history", h1}, {"action", a1}}},
+                                {"col", {{"history", h2}, {"action", a2}}},
+                                {"lower", e.lower},
+                                {"upper", e.upper}});
+      }
+  }
+  j["certified"] = r.arithmetic != "double";
+  j["precision_bits"] = r.precision_bits;
+  j["classes"] = r.classes;
+  j["seconds"] = r.seconds;
+  return j;
+}
+
+void print_summary(std::ostream& os, const EngineResult& r, const Model& m, const Policy& p, const std::string& mode,
+                   int threads) {
+  os << "model      " << (m.name.empty() ? m.file : m.name + " (" + m.file + ")") << ": " << m.n_states() << " states, "
+     << m.n_obs() << " observations, " << m.n_actions() << " actions, |S0| = " << m.initial_support.size() << "\n";
+  os << "policy     " << p.file << ": memory K=" << p.memory << ", " << p.n_memory() << " memory states, "
+     << (p.param == Parameterization::Logits ? "logits" : "probabilities") << "\n";
+  os << "horizon    T=" << r.horizon << " (observations o_0..o_" << r.horizon << ")\n";
+  os << "arithmetic " << describe_arithmetic(r) << "\n";
+  os << "run        " << mode << " mode, " << threads << " thread(s), " << r.sequences << " sequences with P(y) > 0, "
+     << r.classes << " " << (mode == "tree" ? "nodes" : "classes") << ", " << std::fixed << std::setprecision(3)
+     << r.seconds << " s\n\n";
+  os.unsetf(std::ios::floatfield);
+  std::string unit = r.log_base == "2" ? "bits" : "nats";
+  os << "H(S0 | Y_{0:" << r.horizon << "}) in " << unit << "\n  lower " << r.entropy.lower << "\n  upper "
+     << r.entropy.upper << "\n  width " << std::setprecision(3) << r.entropy.width() << "\n";
+  if (!r.gradient.empty()) {
+    os << "\ngradient dH/dtheta[q,a] (" << (r.arithmetic == "double" ? "uncertified" : "certified enclosures") << ", " << unit
+       << ")\n";
+    os << "  " << std::left << std::setw(16) << "history q" << std::setw(14) << "action a" << std::setw(36) << "lower"
+       << "upper\n";
+    for (std::size_t i = 0; i < r.gradient.size(); ++i) {
+      int q = static_cast<int>(i) / m.n_actions(), a = static_cast<int>(i) % m.n_actions();
+      os << "  " << std::setw(16) << p.history_label(q, m) << std::setw(14) << m.actions[a] << std::setw(36)
+         << r.gradient[i].lower << r.gradient[i].upper << "\n";
+    }
+  }
+  if (!r.hessian.empty()) {
+    std::size_t D = r.gradient.size(), nz = 0;
+    double worst = 0;
+    for (const auto& e : r.hessian) {
+      if (!(e.lower == "0" && e.upper == "0")) ++nz;
+      worst = std::max(worst, e.width());
+    }
+    os << "\nHessian: " << D << " x " << D << ", " << nz << " entries not exactly zero, widest enclosure "
+       << std::setprecision(3) << worst << " (all entries with --json)\n";
+  }
+}
+
+}  // namespace apx::cli

@@ -1,0 +1,63 @@
+// `apx prob MODEL --actions ... --observations ...`: P(o_{0:t} | a_{0:t}) exactly.
+#include <iostream>
+#include <sstream>
+
+#include "apx/error.hpp"
+#include "cli.hpp"
+
+namespace apx::cli {
+
+namespace {
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) out.push_back(item);
+  return out;
+}
+}  // namespace
+
+void add_prob(CLI::App& app) {
+  struct Args {
+    std::string model, actions, observations, s0;
+    bool json = false;
+  };
+  auto args = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand("prob", "P(o_{0:t} | a_{0:t}) (open loop, Proposition 2), exactly, optionally given s0");
+  cmd->add_option("model", args->model, "model file (apx-model/1)")->required();
+  cmd->add_option("--actions", args->actions, "comma-separated action names a_0,...,a_t")->required();
+  cmd->add_option("--observations", args->observations, "comma-separated observation names o_0,...,o_t")->required();
+  cmd->add_option("--s0", args->s0, "condition on this initial state");
+  cmd->add_flag("--json", args->json, "print JSON");
+  cmd->callback([args] {
+    Model m = load_model(args->model);
+    std::vector<int> as, os;
+    for (const auto& n : split(args->actions)) {
+      int a = m.index_of_action(n);
+      if (a < 0) throw InputError("", "--actions", "unknown action \"" + n + "\"", "use the model's action names");
+      as.push_back(a);
+    }
+    for (const auto& n : split(args->observations)) {
+      int o = m.index_of_observation(n);
+      if (o < 0) throw InputError("", "--observations", "unknown observation \"" + n + "\"", "use the model's observation names");
+      os.push_back(o);
+    }
+    if (as.size() != os.size() || as.empty())
+      throw InputError("", "--actions", "give as many actions as observations, at least one");
+    int s0 = -1;
+    if (!args->s0.empty()) {
+      for (int s = 0; s < m.n_states(); ++s)
+        if (m.states[s] == args->s0) s0 = s;
+      if (s0 < 0) throw InputError("", "--s0", "unknown state \"" + args->s0 + "\"");
+    }
+    Rational pr = sequence_probability(m, as, os, s0);
+    if (args->json)
+      std::cout << nlohmann::json{{"arithmetic", "exact"}, {"probability", pr.str()}}.dump() << "\n";
+    else
+      std::cout << "P(o | a" << (s0 >= 0 ? ", s0=" + args->s0 : "") << ") = " << pr.str() << " (exact) ~ "
+                << to_display(pr) << "\n";
+    throw CLI::RuntimeError(0);
+  });
+}
+
+}  // namespace apx::cli

@@ -1,0 +1,770 @@
+// The enumeration engine, written once and instantiated for each arithmetic at the bottom.
+#include "apx/engine.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <thread>
+#include <unordered_map>
+
+#include "apx/error.hpp"
+#include "apx/number.hpp"
+
+namespace apx {
+
+namespace {
+std::atomic<bool> g_interrupt{false};
+}  // namespace
+void request_interrupt() { g_interrupt.store(true); }
+void clear_interrupt() { g_interrupt.store(false); }
+
+const char* arithmetic_name(Arithmetic a) {
+  switch (a) {
+    case Arithmetic::Exact: return "exact";
+    case Arithmetic::Interval: return "interval";
+    case Arithmetic::Double: return "double";
+  }
+  return "?";
+}
+
+namespace {
+
+using Count = unsigned __int128;
+std::string count_str(Count c) {
+  if (c == 0) return "0";
+  std::string s;
+  while (c > 0) {
+    s += static_cast<char>('0' + static_cast<int>(c % 10));
+    c /= 10;
+  }
+  return std::string(s.rbegin(), s.rend());
+}
+
+// ---- forward numbers: exact rationals for certified runs, doubles for the uncertified one ----
+template <class F> struct ForwardTraits;
+template <> struct ForwardTraits<Rational> {
+  static Rational from_q(const Rational& q) { return q; }
+  static bool is_zero(const Rational& x) { return x == 0; }
+  template <class A> static typename A::P to_p(const Rational& x) { return A::from_q(x); }
+  static std::size_t hash(const Rational& x) {
+    const auto* q = x.backend().data();
+    std::size_t h = std::hash<long>()(mpz_get_si(mpq_numref(q))) * 1000003u ^ std::hash<long>()(mpz_get_si(mpq_denref(q)));
+    h ^= mpz_size(mpq_numref(q)) * 7919u + mpz_size(mpq_denref(q));
+    return h;
+  }
+  static bool same_key(const Rational& a, const Rational& b) { return a == b; }
+};
+template <> struct ForwardTraits<double> {
+  static double from_q(const Rational& q) { return q.convert_to<double>(); }
+  static bool is_zero(double x) { return x == 0; }
+  template <class A> static typename A::P to_p(double x) { return x; }
+  // Uncertified merging: histories whose normalised vectors agree on a 2^-36 grid merge.
+  static double key(double x) { return std::nearbyint(std::ldexp(x, 36)); }
+  static std::size_t hash(double x) { return std::hash<double>()(key(x)); }
+  static bool same_key(double a, double b) { return key(a) == key(b); }
+};
+
+// ---- jets: a value with its gradient and Hessian in the softmax logits ----
+template <class P>
+struct Jet {
+  P v;
+  std::vector<P> g, h;  // D, D*D (h empty unless the Hessian is wanted)
+};
+
+template <class P>
+void jet_scale(Jet<P>& u, const P& s) {
+  u.v *= s;
+  for (auto& x : u.g) x *= s;
+  for (auto& x : u.h) x *= s;
+}
+template <class P>
+void jet_add(Jet<P>& u, const Jet<P>& w) {
+  u.v += w.v;
+  for (std::size_t i = 0; i < u.g.size(); ++i) u.g[i] += w.g[i];
+  for (std::size_t i = 0; i < u.h.size(); ++i) u.h[i] += w.h[i];
+}
+
+// pi(b | q) as a function of row q's logits: value, d/dtheta_{q,a}, d2/dtheta_{q,a} dtheta_{q,c}.
+template <class P>
+struct Factor {
+  P v;
+  std::vector<P> g;  // nA
+  std::vector<P> h;  // nA * nA
+};
+
+template <class A>
+struct Accumulator {
+  using P = typename A::P;
+  using R = typename A::R;
+  // sum_{y,s0} P(s0,y) log r(s0|y) and its derivatives, split into the parts multiplied by
+  // the enclosed logarithm (R) and the parts free of it (P: exact in exact arithmetic).
+  R hv{0};
+  std::vector<R> hg, hh;
+  std::vector<P> pg, ph;
+  Count sequences = 0;
+  void init(int D, bool grad, bool hess) {
+    if (grad) {
+      hg.assign(D, R(0));
+      pg.assign(D, P(0));
+    }
+    if (hess) {
+      hh.assign(static_cast<std::size_t>(D) * D, R(0));
+      ph.assign(static_cast<std::size_t>(D) * D, P(0));
+    }
+  }
+  void add(const Accumulator& o) {
+    hv += o.hv;
+    for (std::size_t i = 0; i < hg.size(); ++i) hg[i] += o.hg[i], pg[i] += o.pg[i];
+    for (std::size_t i = 0; i < hh.size(); ++i) hh[i] += o.hh[i], ph[i] += o.ph[i];
+    sequences += o.sequences;
+  }
+};
+
+template <class A>
+inline typename A::R mul_pr(const typename A::P& p, const typename A::R& r) {
+  if constexpr (std::is_same_v<A, ExactArith>) {
+    Mpfi out;
+    mpfi_mul_q(out.backend().data(), r.backend().data(), p.backend().data());
+    return out;
+  } else {
+    return p * r;
+  }
+}
+
+template <class A, class F>
+class Engine {
+ public:
+  using P = typename A::P;
+  using R = typename A::R;
+  using FT = ForwardTraits<F>;
+  using JetP = Jet<P>;
+
+  Engine(const Model& m, const Policy& p, const EngineOptions& o) : m_(m), p_(p), o_(o) {
+    N_ = m.n_states();
+    nA_ = m.n_actions();
+    nO_ = m.n_obs();
+    S_ = static_cast<int>(m.initial_support.size());
+    D_ = p.n_params();
+    grad_ = o.gradient || o.hessian;
+    hess_ = o.hessian;
+    build_operators();
+    build_factors();
+  }
+
+  EngineResult run() {
+    auto t0 = std::chrono::steady_clock::now();
+    Accumulator<A> acc;
+    acc.init(D_, grad_, hess_);
+    if (o_.mode == Mode::Tree)
+      run_tree(acc);
+    else
+      run_merged(acc);
+    EngineResult res;
+    res.arithmetic = arithmetic_name(A::kind);
+    res.log_base = o_.log2 ? "2" : "e";
+    res.horizon = o_.horizon;
+    res.precision_bits = A::kind == Arithmetic::Double ? 53 : (std::is_same_v<R, DInterval> ? 53 : o_.precision_bits);
+    res.sequences = count_str(acc.sequences);
+    res.classes = classes_;
+    // H = -sum P log r; gradient and Hessian likewise, each divided by ln 2 for bits.
+    R scale = o_.log2 ? R(R(-1) / A::ln2()) : R(-1);
+    res.entropy = A::enclose(R(acc.hv * scale));
+    for (std::size_t i = 0; i < acc.hg.size(); ++i)
+      res.gradient.push_back(A::enclose(R((acc.hg[i] + A::to_r(acc.pg[i])) * scale)));
+    for (std::size_t i = 0; i < acc.hh.size(); ++i)
+      res.hessian.push_back(A::enclose(R((acc.hh[i] + A::to_r(acc.ph[i])) * scale)));
+    res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return res;
+  }
+
+ private:
+  const Model& m_;
+  const Policy& p_;
+  const EngineOptions& o_;
+  int N_, nA_, nO_, S_, D_;
+  bool grad_, hess_;
+  // column j of A_{o|a}: (i, P(i|j) E(o|j,a)) for the nonzero entries
+  std::vector<std::vector<std::vector<std::pair<int, F>>>> op_;  // [a*nO+o][j]
+  std::vector<std::vector<F>> emit_;                              // [a*nO+o][j] = E(o|j,a)
+  std::vector<std::vector<Factor<P>>> factor_;                    // [q][a]
+  std::vector<std::vector<bool>> allowed_;                        // pi(a|q) != 0
+  std::uint64_t classes_ = 0;
+  std::atomic<std::uint64_t> work_done_{0};
+
+  void build_operators() {
+    op_.assign(static_cast<std::size_t>(nA_) * nO_, std::vector<std::vector<std::pair<int, F>>>(N_));
+    emit_.assign(static_cast<std::size_t>(nA_) * nO_, std::vector<F>(N_, FT::from_q(Rational(0))));
+    for (int a = 0; a < nA_; ++a)
+      for (int o = 0; o < nO_; ++o)
+        for (int j = 0; j < N_; ++j) {
+          const Rational& e = m_.emission[j][a][o];
+          emit_[a * nO_ + o][j] = FT::from_q(e);
+          if (e == 0) continue;
+          for (int i = 0; i < N_; ++i)
+            if (m_.transition[j][i] != 0) op_[a * nO_ + o][j].emplace_back(i, FT::from_q(Rational(e * m_.transition[j][i])));
+        }
+  }
+
+  void build_factors() {
+    int nQ = p_.n_memory();
+    std::vector<std::vector<P>> pi(nQ, std::vector<P>(nA_));
+    if (p_.has_rational_probabilities()) {
+      auto q = p_.rational_probabilities();
+      for (int s = 0; s < nQ; ++s)
+        for (int a = 0; a < nA_; ++a) pi[s][a] = A::from_q(q[s][a]);
+    } else if constexpr (std::is_same_v<A, ExactArith>) {
+      throw InputError(p_.file, "/parameterization",
+                       "exact arithmetic needs rational probabilities, but softmax of these logits is irrational",
+                       "use --arithmetic interval (certified) or give probabilities");
+    } else {
+      // Softmax enclosed in MPFI at a generous precision, then rounded outward into P.
+      for (int s = 0; s < nQ; ++s) {
+        std::vector<Mpfi> e(nA_);
+        Mpfi sum = 0;
+        for (int a = 0; a < nA_; ++a) {
+          e[a] = boost::multiprecision::exp(mpfi_of(p_.values[s][a]));
+          sum += e[a];
+        }
+        for (int a = 0; a < nA_; ++a) {
+          Mpfi v = e[a] / sum;
+          if constexpr (std::is_same_v<P, Mpfi>)
+            pi[s][a] = v;
+          else if constexpr (std::is_same_v<P, DInterval>)
+            pi[s][a] = dinterval_of(v);
+          else
+            pi[s][a] = v.convert_to<double>();
+        }
+      }
+    }
+    factor_.assign(nQ, std::vector<Factor<P>>(nA_));
+    allowed_.assign(nQ, std::vector<bool>(nA_));
+    for (int s = 0; s < nQ; ++s)
+      for (int b = 0; b < nA_; ++b) {
+        Factor<P>& f = factor_[s][b];
+        const auto& r = pi[s];
+        f.v = r[b];
+        allowed_[s][b] = !A::is_zero(r[b]);
+        f.g.assign(nA_, P(0));
+        f.h.assign(static_cast<std::size_t>(nA_) * nA_, P(0));
+        for (int a = 0; a < nA_; ++a) f.g[a] = r[b] * (P(a == b ? 1 : 0) - r[a]);
+        for (int a = 0; a < nA_; ++a)
+          for (int c = 0; c < nA_; ++c)
+            f.h[a * nA_ + c] = r[b] * (P(a == b ? 1 : 0) - r[a]) * (P(b == c ? 1 : 0) - r[c]) - r[b] * r[c] * (P(a == c ? 1 : 0) - r[a]);
+      }
+  }
+
+  JetP unit_jet() const {
+    JetP u;
+    u.v = P(1);
+    if (grad_) u.g.assign(D_, P(0));
+    if (hess_) u.h.assign(static_cast<std::size_t>(D_) * D_, P(0));
+    return u;
+  }
+
+  // u <- u * pi(b | q), by the product rule (new values use the old gradient).
+  void mul_factor(JetP& u, int q, int b) const {
+    const Factor<P>& f = factor_[q][b];
+    const int base = q * nA_;
+    if (hess_) {
+      for (auto& x : u.h) x *= f.v;
+      for (int i = 0; i < D_; ++i) {
+        if (A::is_zero(u.g[i])) continue;
+        for (int a = 0; a < nA_; ++a) {
+          P c = u.g[i] * f.g[a];
+          u.h[static_cast<std::size_t>(i) * D_ + base + a] += c;
+          u.h[static_cast<std::size_t>(base + a) * D_ + i] += c;
+        }
+      }
+      for (int a = 0; a < nA_; ++a)
+        for (int c = 0; c < nA_; ++c) u.h[static_cast<std::size_t>(base + a) * D_ + base + c] += u.v * f.h[a * nA_ + c];
+    }
+    if (grad_) {
+      for (auto& x : u.g) x *= f.v;
+      for (int a = 0; a < nA_; ++a) u.g[base + a] += u.v * f.g[a];
+    }
+    u.v *= f.v;
+  }
+
+  // alpha' = A_{o|a} alpha for each s0 block; returns false when it is all zero.
+  bool step(const std::vector<F>& alpha, int a, int o, std::vector<F>& out) const {
+    out.assign(alpha.size(), FT::from_q(Rational(0)));
+    bool any = false;
+    const auto& cols = op_[a * nO_ + o];
+    for (int k = 0; k < S_; ++k)
+      for (int j = 0; j < N_; ++j) {
+        const F& x = alpha[k * N_ + j];
+        if (FT::is_zero(x)) continue;
+        for (const auto& [i, c] : cols[j]) {
+          out[k * N_ + i] += c * x;
+          any = true;
+        }
+      }
+    return any;
+  }
+
+  // f_k = P(s0_k, o_{0:T} | a_{0:T}) up to the history's scale: the last emission, no transition.
+  bool leaf_vector(const std::vector<F>& alpha, int a, int o, std::vector<F>& f) const {
+    f.assign(S_, FT::from_q(Rational(0)));
+    bool any = false;
+    const auto& e = emit_[a * nO_ + o];
+    for (int k = 0; k < S_; ++k)
+      for (int j = 0; j < N_; ++j) {
+        const F& x = alpha[k * N_ + j];
+        if (FT::is_zero(x) || FT::is_zero(e[j])) continue;
+        f[k] += e[j] * x;
+        any = true;
+      }
+    return any;
+  }
+
+  std::vector<F> initial_alpha() const {
+    std::vector<F> alpha(static_cast<std::size_t>(S_) * N_, FT::from_q(Rational(0)));
+    for (int k = 0; k < S_; ++k) {
+      int s = m_.initial_support[k];
+      alpha[k * N_ + s] = FT::from_q(m_.initial[s]);
+    }
+    return alpha;
+  }
+
+  // The definition of H, differentiated as jets. u is the policy weight of the history (or a
+  // class of histories with proportional futures), f the emission-side factor per s0, so
+  // P(s0_k, y) = u * f_k and P(y) = u * sum_k f_k. Adds sum_k P log(P / P(y)) and its derivatives.
+  void leaf_contribution(const JetP& u, const std::vector<F>& fv, Count sequences, Accumulator<A>& acc) const {
+    acc.sequences += sequences;
+    std::vector<P> f(S_);
+    P fy(0);
+    for (int k = 0; k < S_; ++k) {
+      f[k] = FT::template to_p<A>(fv[k]);
+      fy += f[k];
+    }
+    JetP py = u;
+    jet_scale(py, fy);
+    std::vector<P> lg(grad_ ? D_ : 0), lh(hess_ ? static_cast<std::size_t>(D_) * D_ : 0);
+    for (int k = 0; k < S_; ++k) {
+      if (FT::is_zero(fv[k])) continue;  // P(s0, y) = 0 identically: no term
+      JetP pk = u;
+      jet_scale(pk, f[k]);
+      // r = pk / py as a jet (from pk = r * py by the product rule)
+      P rv = pk.v / py.v;
+      R logr = A::log(rv);
+      acc.hv += mul_pr<A>(pk.v, logr);
+      if (!grad_) continue;
+      std::vector<P> rg(D_);
+      for (int i = 0; i < D_; ++i) rg[i] = (pk.g[i] - rv * py.g[i]) / py.v;
+      // log r: gradient rg / r, Hessian rh / r - (rg / r)(rg / r)^T
+      for (int i = 0; i < D_; ++i) lg[i] = rg[i] / rv;
+      if (hess_) {
+        for (int i = 0; i < D_; ++i)
+          for (int j = 0; j < D_; ++j) {
+            std::size_t ij = static_cast<std::size_t>(i) * D_ + j;
+            P rh = (pk.h[ij] - rv * py.h[ij] - rg[i] * py.g[j] - py.g[i] * rg[j]) / py.v;
+            lh[ij] = rh / rv - lg[i] * lg[j];
+          }
+      }
+      // (pk * log r)' = pk' log r + pk (log r)' ; '' = pk'' log r + pk' (log r)'^T + (log r)' pk'^T + pk (log r)''
+      for (int i = 0; i < D_; ++i) {
+        if (!A::is_zero(pk.g[i])) acc.hg[i] += mul_pr<A>(pk.g[i], logr);
+        acc.pg[i] += pk.v * lg[i];
+      }
+      if (hess_) {
+        for (int i = 0; i < D_; ++i)
+          for (int j = 0; j < D_; ++j) {
+            std::size_t ij = static_cast<std::size_t>(i) * D_ + j;
+            if (!A::is_zero(pk.h[ij])) acc.hh[ij] += mul_pr<A>(pk.h[ij], logr);
+            acc.ph[ij] += pk.g[i] * lg[j] + lg[i] * pk.g[j] + pk.v * lh[ij];
+          }
+      }
+    }
+  }
+
+  void check_interrupt() const {
+    if (g_interrupt.load(std::memory_order_relaxed)) throw Interrupted();
+  }
+
+  void report(double fraction, const std::string& stage) const {
+    if (o_.progress) o_.progress(fraction, stage);
+  }
+
+  // ---------------- tree mode: depth first, streaming, memory O(T x model) ----------------
+  struct Node {
+    int depth, q;
+    std::vector<F> alpha;
+    JetP u;
+  };
+
+  void dfs(int depth, int q, const std::vector<F>& alpha, const JetP& u, Accumulator<A>& acc) {
+    if ((++work_done_ & 1023u) == 0) check_interrupt();
+    std::vector<F> child;
+    for (int a = 0; a < nA_; ++a) {
+      if (!allowed_[q][a]) continue;
+      JetP ua = u;
+      mul_factor(ua, q, a);
+      for (int o = 0; o < nO_; ++o) {
+        if (depth == o_.horizon) {
+          if (leaf_vector(alpha, a, o, child)) leaf_contribution(ua, child, 1, acc);
+        } else if (step(alpha, a, o, child)) {
+          dfs(depth + 1, p_.next[q][o], child, ua, acc);
+        }
+      }
+    }
+  }
+
+  // Runs fn(i) for i in [0, n) on the worker threads; exceptions are rethrown on the caller.
+  template <class Fn>
+  void parallel_for(std::size_t n, Fn fn) {
+    int threads = std::max(1, std::min<int>(o_.threads, static_cast<int>(n)));
+    std::atomic<std::size_t> next{0};
+    std::exception_ptr error;
+    std::mutex error_mutex;
+    auto worker = [&] {
+      for (;;) {
+        std::size_t i = next.fetch_add(1);
+        if (i >= n) return;
+        try {
+          fn(i);
+        } catch (...) {
+          std::lock_guard<std::mutex> lock(error_mutex);
+          if (!error) error = std::current_exception();
+          next.store(n);
+          return;
+        }
+      }
+    };
+    if (threads == 1) {
+      worker();
+    } else {
+      std::vector<std::thread> pool;
+      for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+      for (auto& th : pool) th.join();
+    }
+    if (error) std::rethrow_exception(error);
+  }
+
+  void run_tree(Accumulator<A>& acc) {
+    // Split by prefix into a fixed task list (independent of the thread count, so that every
+    // thread count adds the same partial sums in the same order).
+    std::vector<Node> tasks;
+    tasks.push_back(Node{0, 0, initial_alpha(), unit_jet()});
+    while (tasks.size() < 64 && tasks.front().depth < o_.horizon) {
+      std::vector<Node> next;
+      std::vector<F> child;
+      for (const Node& n : tasks)
+        for (int a = 0; a < nA_; ++a) {
+          if (!allowed_[n.q][a]) continue;
+          JetP ua = n.u;
+          mul_factor(ua, n.q, a);
+          for (int o = 0; o < nO_; ++o)
+            if (step(n.alpha, a, o, child)) next.push_back(Node{n.depth + 1, p_.next[n.q][o], child, ua});
+        }
+      tasks.swap(next);
+      if (tasks.empty()) break;
+    }
+    std::vector<Accumulator<A>> parts(tasks.size());
+    std::atomic<std::size_t> finished{0};
+    auto t0 = std::chrono::steady_clock::now();
+    parallel_for(tasks.size(), [&](std::size_t i) {
+      parts[i].init(D_, grad_, hess_);
+      dfs(tasks[i].depth, tasks[i].q, tasks[i].alpha, tasks[i].u, parts[i]);
+      std::size_t done = ++finished;
+      if (o_.progress && std::chrono::steady_clock::now() - t0 > std::chrono::milliseconds(200))
+        report(static_cast<double>(done) / tasks.size(), "tree");
+    });
+    for (auto& part : parts) acc.add(part);
+    classes_ = work_done_.load();
+  }
+
+  // ---------------- merged mode: level by level, histories with proportional futures merge ----------------
+  struct Class {
+    int q;
+    std::vector<F> alpha;  // normalised: entries sum to 1
+    JetP u;                // sum over merged histories of (policy weight x scale)
+    Count count;           // number of merged histories
+    std::size_t hash;
+  };
+
+  struct Level {
+    std::vector<Class> classes;
+    std::unordered_multimap<std::size_t, std::size_t> index;
+    // Adds a class, merging with an identical key; keys compare exactly in certified runs.
+    void insert(Class&& c) {
+      auto range = index.equal_range(c.hash);
+      for (auto it = range.first; it != range.second; ++it) {
+        Class& e = classes[it->second];
+        if (e.q != c.q || e.alpha.size() != c.alpha.size()) continue;
+        bool same = true;
+        for (std::size_t i = 0; i < e.alpha.size() && same; ++i) same = FT::same_key(e.alpha[i], c.alpha[i]);
+        if (!same) continue;
+        jet_add(e.u, c.u);
+        e.count += c.count;
+        return;
+      }
+      index.emplace(c.hash, classes.size());
+      classes.push_back(std::move(c));
+    }
+  };
+
+  // Normalises v in place and returns the scale (sum of entries), with the key's hash.
+  static F normalise(std::vector<F>& v, int q, std::size_t& hash) {
+    F s = FT::from_q(Rational(0));
+    for (const auto& x : v) s += x;
+    hash = std::hash<int>()(q) * 0x9e3779b97f4a7c15ull;
+    for (auto& x : v) {
+      if (!FT::is_zero(x)) x /= s;
+      hash = (hash ^ FT::hash(x)) * 0x100000001b3ull;
+    }
+    return s;
+  }
+
+  void guard_classes(int depth, std::size_t in_level) {
+    double total = static_cast<double>(classes_ + in_level);
+    if (total > o_.max_work) {
+      std::ostringstream msg;
+      msg << "merged enumeration reached " << static_cast<std::uint64_t>(total) << " classes at depth " << depth
+          << ", over --max-work " << o_.max_work << "; horizon " << std::max(0, depth - 2)
+          << " fits, or raise --max-work";
+      throw WorkRefused(msg.str());
+    }
+  }
+
+  void run_merged(Accumulator<A>& acc) {
+    const int T = o_.horizon;
+    Level cur;
+    {
+      Class root{0, initial_alpha(), unit_jet(), 1, 0};
+      normalise(root.alpha, 0, root.hash);  // mu0 already sums to 1
+      cur.insert(std::move(root));
+    }
+    constexpr std::size_t kChunk = 32;  // fixed: results do not depend on the thread count
+    for (int depth = 0; depth <= T; ++depth) {
+      classes_ += cur.classes.size();
+      const bool last = depth == T;
+      Level next;
+      std::size_t n = cur.classes.size();
+      std::size_t batch = kChunk * 64;
+      for (std::size_t b0 = 0; b0 < n; b0 += batch) {
+        std::size_t b1 = std::min(n, b0 + batch);
+        std::size_t chunks = (b1 - b0 + kChunk - 1) / kChunk;
+        std::vector<std::vector<Class>> out(chunks);
+        parallel_for(chunks, [&](std::size_t c) {
+          check_interrupt();
+          std::vector<F> child;
+          for (std::size_t i = b0 + c * kChunk; i < std::min(b1, b0 + (c + 1) * kChunk); ++i) {
+            const Class& cl = cur.classes[i];
+            for (int a = 0; a < nA_; ++a) {
+              if (!allowed_[cl.q][a]) continue;
+              JetP ua = cl.u;
+              mul_factor(ua, cl.q, a);
+              for (int o = 0; o < nO_; ++o) {
+                bool any = last ? leaf_vector(cl.alpha, a, o, child) : step(cl.alpha, a, o, child);
+                if (!any) continue;
+                int q2 = last ? 0 : p_.next[cl.q][o];  // a leaf's future is empty: only its posterior matters
+                Class c2{q2, child, ua, cl.count, 0};
+                F s = normalise(c2.alpha, q2, c2.hash);
+                jet_scale(c2.u, FT::template to_p<A>(s));
+                out[c].push_back(std::move(c2));
+              }
+            }
+          }
+        });
+        for (auto& chunk : out)
+          for (auto& c2 : chunk) next.insert(std::move(c2));
+        guard_classes(depth + 1, next.classes.size());
+        report((depth + static_cast<double>(b1) / n) / (T + 1), "depth " + std::to_string(depth));
+      }
+      cur = std::move(next);
+    }
+    // cur now holds the leaf classes, keyed by their posterior.
+    classes_ += cur.classes.size();
+    std::size_t n = cur.classes.size();
+    std::size_t chunks = (n + kChunk - 1) / kChunk;
+    std::vector<Accumulator<A>> parts(chunks);
+    parallel_for(chunks, [&](std::size_t c) {
+      check_interrupt();
+      parts[c].init(D_, grad_, hess_);
+      for (std::size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i)
+        leaf_contribution(cur.classes[i].u, cur.classes[i].alpha, cur.classes[i].count, parts[c]);
+    });
+    for (auto& part : parts) acc.add(part);
+  }
+};
+
+}  // namespace
+
+WorkEstimate estimate_work(const Model& m, const Policy& p, int horizon, double cap) {
+  const int N = m.n_states(), S = static_cast<int>(m.initial_support.size());
+  std::vector<std::vector<bool>> allowed(p.n_memory(), std::vector<bool>(m.n_actions(), true));
+  if (p.param == Parameterization::Probabilities)
+    for (int q = 0; q < p.n_memory(); ++q)
+      for (int a = 0; a < m.n_actions(); ++a) allowed[q][a] = p.values[q][a] != 0;
+  // Zero pattern propagation: P(y) > 0 exactly when the supports say so (all terms >= 0).
+  using Key = std::pair<int, std::vector<bool>>;
+  std::map<Key, long double> cur;
+  std::vector<bool> sup(static_cast<std::size_t>(S) * N, false);
+  for (int k = 0; k < S; ++k) sup[k * N + m.initial_support[k]] = true;
+  cur[{0, sup}] = 1;
+  WorkEstimate w;
+  w.sequences_per_depth.push_back(1);
+  long double crude_factor = 1;
+  for (int depth = 0; depth <= horizon; ++depth) {
+    std::map<Key, long double> next;
+    long double total = 0;
+    for (const auto& [key, count] : cur)
+      for (int a = 0; a < m.n_actions(); ++a) {
+        if (!allowed[key.first][a]) continue;
+        for (int o = 0; o < m.n_obs(); ++o) {
+          std::vector<bool> s2(sup.size(), false);
+          bool any = false;
+          for (int k = 0; k < S; ++k)
+            for (int j = 0; j < N; ++j) {
+              if (!key.second[k * N + j] || m.emission[j][a][o] == 0) continue;
+              if (depth == horizon) {
+                any = true;
+                continue;
+              }
+              for (int i = 0; i < N; ++i)
+                if (m.transition[j][i] != 0) s2[k * N + i] = true, any = true;
+            }
+          if (!any) continue;
+          total += count;
+          if (depth < horizon) next[{p.next[key.first][o], s2}] += count;
+        }
+      }
+    w.sequences_per_depth.push_back(total);
+    if (next.size() > cap && depth < horizon) {
+      // Too many patterns to finish exactly: bound the rest by full branching.
+      w.exact = false;
+      crude_factor = static_cast<long double>(m.n_actions()) * m.n_obs();
+      long double t = total;
+      for (int d = depth + 1; d <= horizon; ++d) {
+        t *= crude_factor;
+        w.sequences_per_depth.push_back(t);
+      }
+      break;
+    }
+    cur.swap(next);
+  }
+  for (std::size_t d = 0; d + 1 < w.sequences_per_depth.size(); ++d) w.tree_nodes += w.sequences_per_depth[d];
+  return w;
+}
+
+EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts) {
+  if (opts.horizon < 0) throw InputError("", "--horizon", "horizon must be >= 0");
+  if (p.n_obs != m.n_obs() || p.n_actions != m.n_actions())
+    throw InputError("", "", "policy was read for a different model");
+  if (opts.mode == Mode::Tree) {
+    WorkEstimate w = estimate_work(m, p, opts.horizon);
+    if (static_cast<double>(w.tree_nodes) > opts.max_work) {
+      int fits = -1;
+      long double cum = 0;
+      for (std::size_t d = 0; d + 1 < w.sequences_per_depth.size(); ++d) {
+        cum += w.sequences_per_depth[d];
+        if (static_cast<double>(cum) <= opts.max_work) fits = static_cast<int>(d);
+      }
+      std::ostringstream msg;
+      msg << "tree mode at horizon " << opts.horizon << " needs " << static_cast<double>(w.tree_nodes)
+          << " node expansions (" << static_cast<double>(w.sequences_per_depth.back()) << " sequences), over --max-work "
+          << opts.max_work << "; " << (fits >= 0 ? "horizon " + std::to_string(fits) + " fits, " : "")
+          << "or use --mode merged, or raise --max-work";
+      throw WorkRefused(msg.str());
+    }
+  }
+  clear_interrupt();
+  switch (opts.arithmetic) {
+    case Arithmetic::Exact: {
+      set_mpfi_precision(opts.precision_bits);
+      return Engine<ExactArith, Rational>(m, p, opts).run();
+    }
+    case Arithmetic::Interval: {
+      set_mpfi_precision(std::max(opts.precision_bits, 128));
+      if (opts.precision_bits <= 53) return Engine<IntervalArith, Rational>(m, p, opts).run();
+      set_mpfi_precision(opts.precision_bits);
+      return Engine<MpfiArith, Rational>(m, p, opts).run();
+    }
+    case Arithmetic::Double:
+      set_mpfi_precision(128);
+      return Engine<DoubleArith, double>(m, p, opts).run();
+  }
+  throw std::logic_error("unknown arithmetic");
+}
+
+Rational sequence_probability(const Model& m, const std::vector<int>& actions, const std::vector<int>& observations,
+                              int s0) {
+  if (actions.size() != observations.size() || actions.empty())
+    throw InputError("", "", "a sequence needs as many actions as observations, at least one");
+  const int N = m.n_states();
+  std::vector<Rational> alpha(N);
+  if (s0 >= 0)
+    alpha[s0] = 1;
+  else
+    alpha = m.initial;
+  for (std::size_t t = 0; t < actions.size(); ++t) {
+    std::vector<Rational> next(N);
+    for (int j = 0; j < N; ++j) {
+      if (alpha[j] == 0) continue;
+      Rational w = alpha[j] * m.emission[j][actions[t]][observations[t]];
+      if (w == 0) continue;
+      for (int i = 0; i < N; ++i) next[i] += w * m.transition[j][i];
+    }
+    alpha.swap(next);
+  }
+  Rational sum = 0;
+  for (const auto& x : alpha) sum += x;
+  return sum;
+}
+
+std::vector<PosteriorRow> posterior_table(const Model& m, const Policy& p, int horizon, std::size_t limit) {
+  if (!p.has_rational_probabilities())
+    throw InputError("", "/parameterization", "the exact posterior table needs rational policy probabilities",
+                     "give the policy as probabilities");
+  auto pi = p.rational_probabilities();
+  const int N = m.n_states(), S = static_cast<int>(m.initial_support.size());
+  std::vector<PosteriorRow> rows;
+  // Depth-first over (a_t, o_t); alpha[k][s] = P(s0_k, o_{0:t-1}, s_t | a_{0:t-1}), w = policy weight.
+  std::function<void(int, int, const std::vector<Rational>&, const Rational&, PosteriorRow&)> go =
+      [&](int t, int q, const std::vector<Rational>& alpha, const Rational& w, PosteriorRow& path) {
+        for (int a = 0; a < m.n_actions(); ++a) {
+          if (pi[q][a] == 0) continue;
+          for (int o = 0; o < m.n_obs(); ++o) {
+            std::vector<Rational> next(alpha.size());
+            std::vector<Rational> f(S);
+            bool any = false;
+            for (int k = 0; k < S; ++k)
+              for (int j = 0; j < N; ++j) {
+                Rational x = alpha[k * N + j] * m.emission[j][a][o];
+                if (x == 0) continue;
+                any = true;
+                f[k] += x;
+                for (int i = 0; i < N; ++i) next[k * N + i] += x * m.transition[j][i];
+              }
+            if (!any) continue;
+            path.actions.push_back(a);
+            path.observations.push_back(o);
+            Rational w2 = w * pi[q][a];
+            if (t == horizon) {
+              if (rows.size() >= limit)
+                throw WorkRefused("the posterior table has more than " + std::to_string(limit) +
+                                  " rows; lower the horizon or raise --max-rows");
+              PosteriorRow r = path;
+              Rational fy = 0;
+              for (const auto& x : f) fy += x;
+              r.probability = w2 * fy;
+              for (const auto& x : f) r.posterior.push_back(x / fy);
+              rows.push_back(std::move(r));
+            } else {
+              go(t + 1, p.next[q][o], next, w2, path);
+            }
+            path.actions.pop_back();
+            path.observations.pop_back();
+          }
+        }
+      };
+  std::vector<Rational> alpha(static_cast<std::size_t>(S) * N);
+  for (int k = 0; k < S; ++k) alpha[k * N + m.initial_support[k]] = m.initial[m.initial_support[k]];
+  PosteriorRow path;
+  go(0, 0, alpha, Rational(1), path);
+  return rows;
+}
+
+}  // namespace apx

@@ -1,0 +1,131 @@
+#include "apx/model.hpp"
+
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "apx/error.hpp"
+#include "apx/json_input.hpp"
+
+namespace apx {
+
+int Model::index_of_observation(const std::string& n) const {
+  for (int i = 0; i < n_obs(); ++i)
+    if (observations[i] == n) return i;
+  return -1;
+}
+int Model::index_of_action(const std::string& n) const {
+  for (int i = 0; i < n_actions(); ++i)
+    if (actions[i] == n) return i;
+  return -1;
+}
+
+namespace {
+
+std::vector<std::string> name_list(const nlohmann::json& j, const char* key, const std::string& file) {
+  std::string path = json_child("", key);
+  if (!j.contains(key)) throw InputError(file, path, std::string("missing \"") + key + "\"", "add a non-empty array of names");
+  const auto& a = j.at(key);
+  if (!a.is_array() || a.empty())
+    throw InputError(file, path, "must be a non-empty array of distinct names");
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (!a[i].is_string()) throw InputError(file, json_child(path, i), "a name must be a string");
+    std::string n = a[i].get<std::string>();
+    for (const auto& m : out)
+      if (m == n) throw InputError(file, json_child(path, i), "duplicate name \"" + n + "\"", "names must be distinct");
+    out.push_back(n);
+  }
+  return out;
+}
+
+int find(const std::vector<std::string>& names, const std::string& n) {
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == n) return static_cast<int>(i);
+  return -1;
+}
+
+// Reads {name: prob} over `names` into a dense row, checking that it is a distribution.
+std::vector<Rational> read_row(const nlohmann::json& row, const std::vector<std::string>& names, const char* what,
+                               const std::string& file, const std::string& path, const LoadOptions& opts) {
+  if (!row.is_object()) throw InputError(file, path, "must be an object mapping " + std::string(what) + " names to probabilities");
+  std::vector<Rational> out(names.size());
+  for (auto it = row.begin(); it != row.end(); ++it) {
+    std::string p = json_child(path, it.key());
+    int k = find(names, it.key());
+    if (k < 0) throw InputError(file, p, "unknown " + std::string(what) + " \"" + it.key() + "\"", "use one of the names declared in the model");
+    Rational v = rational_at(it.value(), file, p);
+    if (v < 0) throw InputError(file, p, "negative probability " + v.str());
+    out[k] = v;
+  }
+  Rational sum = 0;
+  for (const auto& v : out) sum += v;
+  if (sum != 1) {
+    if (!opts.normalize || sum == 0)
+      throw InputError(file, path, "row sums to " + sum.str() + ", not exactly 1",
+                       sum == 0 ? "give the row some positive mass" : "correct the row, or pass --normalize to rescale it");
+    std::cerr << "warning: " << file << ": at " << path << ": row sums to " << sum.str() << " (deviation "
+              << to_display(Rational(sum - 1)) << "); renormalised because of --normalize\n";
+    for (auto& v : out) v /= sum;
+  }
+  return out;
+}
+
+}  // namespace
+
+Model model_from_json(const nlohmann::json& j, const std::string& file, const LoadOptions& opts) {
+  if (!j.is_object()) throw InputError(file, "", "a model must be a JSON object");
+  if (!j.contains("format") || j.at("format") != "apx-model/1")
+    throw InputError(file, "/format", "expected \"format\": \"apx-model/1\"", "is this a model file?");
+  Model m;
+  m.file = file;
+  if (j.contains("name") && j.at("name").is_string()) m.name = j.at("name").get<std::string>();
+  m.states = name_list(j, "states", file);
+  m.observations = name_list(j, "observations", file);
+  m.actions = name_list(j, "actions", file);
+  for (const char* key : {"initial", "transition", "emission"})
+    if (!j.contains(key)) throw InputError(file, json_child("", key), std::string("missing \"") + key + "\"");
+  m.initial = read_row(j.at("initial"), m.states, "state", file, "/initial", opts);
+  for (int s = 0; s < m.n_states(); ++s)
+    if (m.initial[s] > 0) m.initial_support.push_back(s);
+
+  const auto& tr = j.at("transition");
+  if (!tr.is_object()) throw InputError(file, "/transition", "must be an object with one row per state");
+  for (auto it = tr.begin(); it != tr.end(); ++it)
+    if (find(m.states, it.key()) < 0)
+      throw InputError(file, json_child("/transition", it.key()), "unknown state \"" + it.key() + "\"");
+  for (const auto& s : m.states) {
+    std::string p = json_child("/transition", s);
+    if (!tr.contains(s)) throw InputError(file, p, "state \"" + s + "\" has no transition row", "every state needs a row summing to 1");
+    m.transition.push_back(read_row(tr.at(s), m.states, "state", file, p, opts));
+  }
+
+  const auto& em = j.at("emission");
+  if (!em.is_object()) throw InputError(file, "/emission", "must be an object with one entry per state");
+  for (auto it = em.begin(); it != em.end(); ++it)
+    if (find(m.states, it.key()) < 0)
+      throw InputError(file, json_child("/emission", it.key()), "unknown state \"" + it.key() + "\"");
+  for (const auto& s : m.states) {
+    std::string ps = json_child("/emission", s);
+    if (!em.contains(s)) throw InputError(file, ps, "state \"" + s + "\" has no emission rows", "give a row for every action");
+    const auto& es = em.at(s);
+    if (!es.is_object()) throw InputError(file, ps, "must be an object with one row per action");
+    for (auto it = es.begin(); it != es.end(); ++it)
+      if (find(m.actions, it.key()) < 0)
+        throw InputError(file, json_child(ps, it.key()), "unknown action \"" + it.key() + "\"");
+    std::vector<std::vector<Rational>> rows;
+    for (const auto& a : m.actions) {
+      std::string pa = json_child(ps, a);
+      if (!es.contains(a)) throw InputError(file, pa, "no emission row for action \"" + a + "\"", "every (state, action) pair needs a row summing to 1");
+      rows.push_back(read_row(es.at(a), m.observations, "observation", file, pa, opts));
+    }
+    m.emission.push_back(std::move(rows));
+  }
+  return m;
+}
+
+Model load_model(const std::string& file, const LoadOptions& opts) {
+  return model_from_json(read_json_file(file), file, opts);
+}
+
+}  // namespace apx

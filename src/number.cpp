@@ -1,0 +1,125 @@
+#include "apx/number.hpp"
+
+#include <cstdio>
+
+namespace apx {
+
+void set_mpfi_precision(int bits) {
+  // Boost counts precision in decimal digits; round up so that at least `bits` bits are used.
+  unsigned digits10 = static_cast<unsigned>(std::ceil(bits * 0.30102999566398120)) + 1;
+  Mpfi::default_precision(digits10);
+}
+
+namespace {
+std::string mpfr_decimal(const mpfr_t x, int digits, mpfr_rnd_t rnd) {
+  if (mpfr_nan_p(x)) return "nan";
+  if (mpfr_inf_p(x)) return mpfr_sgn(x) > 0 ? "inf" : "-inf";
+  if (mpfr_zero_p(x)) return "0";
+  mpfr_exp_t e = 0;
+  char* s = mpfr_get_str(nullptr, &e, 10, static_cast<size_t>(digits), x, rnd);
+  std::string d = s;
+  mpfr_free_str(s);
+  bool neg = !d.empty() && d[0] == '-';
+  if (neg) d = d.substr(1);
+  while (d.size() > 1 && d.back() == '0') d.pop_back();
+  std::string out;
+  long ex = static_cast<long>(e);  // value = 0.d * 10^e
+  if (ex > -6 && ex <= 21) {
+    if (ex <= 0)
+      out = "0." + std::string(static_cast<size_t>(-ex), '0') + d;
+    else if (static_cast<long>(d.size()) <= ex)
+      out = d + std::string(static_cast<size_t>(ex - static_cast<long>(d.size())), '0');
+    else
+      out = d.substr(0, static_cast<size_t>(ex)) + "." + d.substr(static_cast<size_t>(ex));
+  } else {
+    out = d.substr(0, 1) + (d.size() > 1 ? "." + d.substr(1) : "") + "e" + std::to_string(ex - 1);
+  }
+  return neg ? "-" + out : out;
+}
+}  // namespace
+
+Enclosure enclosure_from_mpfr(const mpfr_t lo, const mpfr_t hi, int digits) {
+  Enclosure e;
+  e.lower = mpfr_decimal(lo, digits, MPFR_RNDD);
+  e.upper = mpfr_decimal(hi, digits, MPFR_RNDU);
+  e.lo = mpfr_get_d(lo, MPFR_RNDD);
+  e.hi = mpfr_get_d(hi, MPFR_RNDU);
+  return e;
+}
+
+Enclosure enclosure_of(const Mpfi& x) {
+  const mpfi_t& v = x.backend().data();
+  int digits = static_cast<int>(mpfi_get_prec(v) * 0.30102999566398120) + 2;
+  mpfr_t lo, hi;
+  mpfr_init2(lo, mpfi_get_prec(v));
+  mpfr_init2(hi, mpfi_get_prec(v));
+  mpfi_get_left(lo, v);
+  mpfi_get_right(hi, v);
+  Enclosure e = enclosure_from_mpfr(lo, hi, digits);
+  mpfr_clear(lo);
+  mpfr_clear(hi);
+  return e;
+}
+
+Enclosure enclosure_of(const DInterval& x) {
+  mpfr_t lo, hi;
+  mpfr_init2(lo, 53);
+  mpfr_init2(hi, 53);
+  mpfr_set_d(lo, x.inf(), MPFR_RNDD);
+  mpfr_set_d(hi, x.sup(), MPFR_RNDU);
+  Enclosure e = enclosure_from_mpfr(lo, hi, 17);
+  mpfr_clear(lo);
+  mpfr_clear(hi);
+  return e;
+}
+
+Enclosure enclosure_of(double x) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", x);
+  Enclosure e;
+  e.lower = e.upper = buf;
+  e.lo = e.hi = x;
+  return e;
+}
+
+Mpfi mpfi_of(const Rational& q) {
+  Mpfi r;
+  mpfi_set_q(r.backend().data(), q.backend().data());
+  return r;
+}
+
+DInterval dinterval_of(const Rational& q) {
+  mpfr_t t;
+  mpfr_init2(t, 53);
+  mpfr_set_q(t, q.backend().data(), MPFR_RNDD);
+  double lo = mpfr_get_d(t, MPFR_RNDD);
+  mpfr_set_q(t, q.backend().data(), MPFR_RNDU);
+  double hi = mpfr_get_d(t, MPFR_RNDU);
+  mpfr_clear(t);
+  return DInterval(lo, hi);
+}
+
+DInterval dinterval_of(const Mpfi& x) {
+  const mpfi_t& v = x.backend().data();
+  return DInterval(mpfr_get_d(&v->left, MPFR_RNDD), mpfr_get_d(&v->right, MPFR_RNDU));
+}
+
+DInterval log_enclosure(const DInterval& x) {
+  const double inf = std::numeric_limits<double>::infinity();
+  if (x.sup() <= 0) return DInterval(-inf, inf);  // log undefined: say nothing
+  mpfr_t t;
+  mpfr_init2(t, 53);
+  double lo = -inf, hi;
+  if (x.inf() > 0) {
+    mpfr_set_d(t, x.inf(), MPFR_RNDN);  // exact: 53 bits hold a double
+    mpfr_log(t, t, MPFR_RNDD);
+    lo = mpfr_get_d(t, MPFR_RNDD);
+  }
+  mpfr_set_d(t, x.sup(), MPFR_RNDN);
+  mpfr_log(t, t, MPFR_RNDU);
+  hi = mpfr_get_d(t, MPFR_RNDU);
+  mpfr_clear(t);
+  return DInterval(lo, hi);
+}
+
+}  // namespace apx

@@ -1,0 +1,89 @@
+#include "apx/rational.hpp"
+
+#include <cctype>
+
+namespace apx {
+
+namespace {
+bool all_digits(const std::string& s) {
+  if (s.empty()) return false;
+  for (char c : s)
+    if (!std::isdigit(static_cast<unsigned char>(c))) return false;
+  return true;
+}
+Rational pow10(long e) {
+  boost::multiprecision::mpz_int p = 1;
+  for (long i = 0; i < e; ++i) p *= 10;
+  return Rational(p);
+}
+}  // namespace
+
+std::optional<Rational> parse_rational(const std::string& text) {
+  std::string s = text;
+  if (s.empty() || s.size() > 100000) return std::nullopt;
+  bool negative = false;
+  std::size_t i = 0;
+  if (s[0] == '-' || s[0] == '+') {
+    negative = s[0] == '-';
+    i = 1;
+  }
+  std::string body = s.substr(i);
+  auto slash = body.find('/');
+  if (slash != std::string::npos) {
+    std::string num = body.substr(0, slash), den = body.substr(slash + 1);
+    if (!all_digits(num) || !all_digits(den)) return std::nullopt;
+    boost::multiprecision::mpz_int n(num), d(den);
+    if (d == 0) return std::nullopt;
+    Rational q(n, d);
+    return negative ? Rational(-q) : q;
+  }
+  // decimal: digits [. digits] [e|E [+-] digits]
+  std::string mant = body, exps;
+  auto epos = body.find_first_of("eE");
+  if (epos != std::string::npos) {
+    mant = body.substr(0, epos);
+    exps = body.substr(epos + 1);
+    if (exps.empty()) return std::nullopt;
+  }
+  std::string ip = mant, fp;
+  auto dot = mant.find('.');
+  if (dot != std::string::npos) {
+    ip = mant.substr(0, dot);
+    fp = mant.substr(dot + 1);
+  }
+  if (ip.empty() && fp.empty()) return std::nullopt;
+  if (!ip.empty() && !all_digits(ip)) return std::nullopt;
+  if (!fp.empty() && !all_digits(fp)) return std::nullopt;
+  if (dot != std::string::npos && ip.empty() && fp.empty()) return std::nullopt;
+  long e = 0;
+  if (!exps.empty()) {
+    bool eneg = false;
+    std::size_t k = 0;
+    if (exps[0] == '+' || exps[0] == '-') {
+      eneg = exps[0] == '-';
+      k = 1;
+    }
+    std::string ed = exps.substr(k);
+    if (!all_digits(ed) || ed.size() > 6) return std::nullopt;
+    e = std::stol(ed);
+    if (eneg) e = -e;
+  }
+  std::string digits = ip + fp;
+  e -= static_cast<long>(fp.size());
+  if (e > 100000 || e < -100000) return std::nullopt;
+  boost::multiprecision::mpz_int m(digits.empty() ? std::string("0") : digits);
+  Rational q(m);
+  if (e >= 0)
+    q *= pow10(e);
+  else
+    q /= pow10(-e);
+  return negative ? Rational(-q) : q;
+}
+
+std::string to_display(const Rational& q) {
+  std::string exact = q.str();
+  if (exact.size() <= 24) return exact;
+  return boost::multiprecision::mpf_float_50(q).str(20);
+}
+
+}  // namespace apx
