@@ -67,10 +67,14 @@ template <> struct ForwardTraits<double> {
 };
 
 // ---- jets: a value with its gradient and Hessian in the softmax logits ----
+// A history touches the logits of the memory states it visits only, so its derivatives are
+// stored compactly over `sup`, the sorted list of parameters that may be nonzero:
+// g[i] = d/dtheta_{sup[i]}, h[i*n+j] = d2/dtheta_{sup[i]} dtheta_{sup[j]}, n = sup.size().
 template <class P>
 struct Jet {
   P v;
-  std::vector<P> g, h;  // D, D*D (h empty unless the Hessian is wanted)
+  std::vector<int> sup;
+  std::vector<P> g, h;  // h stays empty unless the Hessian is wanted
 };
 
 template <class P>
@@ -79,11 +83,46 @@ void jet_scale(Jet<P>& u, const P& s) {
   for (auto& x : u.g) x *= s;
   for (auto& x : u.h) x *= s;
 }
+
+// Re-lays u over a superset of its support, with zeros at the new parameters.
 template <class P>
-void jet_add(Jet<P>& u, const Jet<P>& w) {
+void jet_extend(Jet<P>& u, const std::vector<int>& sup, bool hess) {
+  const std::size_t n = u.sup.size(), m = sup.size();
+  std::vector<std::size_t> pos(n);
+  for (std::size_t i = 0, k = 0; i < n; ++i) {
+    while (sup[k] != u.sup[i]) ++k;
+    pos[i] = k;
+  }
+  std::vector<P> g(m, P(0)), h(hess ? m * m : 0, P(0));
+  for (std::size_t i = 0; i < n; ++i) {
+    g[pos[i]] = std::move(u.g[i]);
+    if (hess)
+      for (std::size_t j = 0; j < n; ++j) h[pos[i] * m + pos[j]] = std::move(u.h[i * n + j]);
+  }
+  u.sup = sup;
+  u.g.swap(g);
+  u.h.swap(h);
+}
+
+template <class P>
+void jet_add(Jet<P>& u, const Jet<P>& w, bool hess) {
   u.v += w.v;
-  for (std::size_t i = 0; i < u.g.size(); ++i) u.g[i] += w.g[i];
-  for (std::size_t i = 0; i < u.h.size(); ++i) u.h[i] += w.h[i];
+  if (w.sup != u.sup) {
+    std::vector<int> uni;
+    std::set_union(u.sup.begin(), u.sup.end(), w.sup.begin(), w.sup.end(), std::back_inserter(uni));
+    if (uni != u.sup) jet_extend(u, uni, hess);
+  }
+  const std::size_t n = w.sup.size(), m = u.sup.size();
+  std::vector<std::size_t> pos(n);
+  for (std::size_t i = 0, k = 0; i < n; ++i) {
+    while (u.sup[k] != w.sup[i]) ++k;
+    pos[i] = k;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    u.g[pos[i]] += w.g[i];
+    if (hess)
+      for (std::size_t j = 0; j < n; ++j) u.h[pos[i] * m + pos[j]] += w.h[i * n + j];
+  }
 }
 
 // pi(b | q) as a function of row q's logits: value, d/dtheta_{q,a}, d2/dtheta_{q,a} dtheta_{q,c}.
@@ -173,8 +212,14 @@ class Engine {
     res.entropy = A::enclose(R(acc.hv * scale));
     for (std::size_t i = 0; i < acc.hg.size(); ++i)
       res.gradient.push_back(A::enclose(R((acc.hg[i] + A::to_r(acc.pg[i])) * scale)));
-    for (std::size_t i = 0; i < acc.hh.size(); ++i)
-      res.hessian.push_back(A::enclose(R((acc.hh[i] + A::to_r(acc.ph[i])) * scale)));
+    // the leaves add the upper triangle only (the Hessian is symmetric)
+    const std::size_t D = static_cast<std::size_t>(D_);
+    res.hessian.resize(acc.hh.size());
+    for (std::size_t i = 0; i < D && hess_; ++i)
+      for (std::size_t j = i; j < D; ++j) {
+        res.hessian[i * D + j] = A::enclose(R((acc.hh[i * D + j] + A::to_r(acc.ph[i * D + j])) * scale));
+        res.hessian[j * D + i] = res.hessian[i * D + j];
+      }
     res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return res;
   }
@@ -258,8 +303,6 @@ class Engine {
   JetP unit_jet() const {
     JetP u;
     u.v = P(1);
-    if (grad_) u.g.assign(D_, P(0));
-    if (hess_) u.h.assign(static_cast<std::size_t>(D_) * D_, P(0));
     return u;
   }
 
@@ -267,22 +310,32 @@ class Engine {
   void mul_factor(JetP& u, int q, int b) const {
     const Factor<P>& f = factor_[q][b];
     const int base = q * nA_;
-    if (hess_) {
-      for (auto& x : u.h) x *= f.v;
-      for (int i = 0; i < D_; ++i) {
-        if (A::is_zero(u.g[i])) continue;
-        for (int a = 0; a < nA_; ++a) {
-          P c = u.g[i] * f.g[a];
-          u.h[static_cast<std::size_t>(i) * D_ + base + a] += c;
-          u.h[static_cast<std::size_t>(base + a) * D_ + i] += c;
-        }
-      }
-      for (int a = 0; a < nA_; ++a)
-        for (int c = 0; c < nA_; ++c) u.h[static_cast<std::size_t>(base + a) * D_ + base + c] += u.v * f.h[a * nA_ + c];
-    }
     if (grad_) {
+      auto it = std::lower_bound(u.sup.begin(), u.sup.end(), base);
+      if (it == u.sup.end() || *it != base) {
+        std::vector<int> sup = u.sup;
+        for (int a = 0; a < nA_; ++a) sup.push_back(base + a);
+        std::sort(sup.begin(), sup.end());
+        jet_extend(u, sup, hess_);
+        it = std::lower_bound(u.sup.begin(), u.sup.end(), base);
+      }
+      const std::size_t b0 = static_cast<std::size_t>(it - u.sup.begin());  // row q's block: b0 .. b0+nA-1
+      const std::size_t n = u.sup.size();
+      if (hess_) {
+        for (auto& x : u.h) x *= f.v;
+        for (std::size_t i = 0; i < n; ++i) {
+          if (A::is_zero(u.g[i])) continue;
+          for (int a = 0; a < nA_; ++a) {
+            P c = u.g[i] * f.g[a];
+            u.h[i * n + b0 + a] += c;
+            u.h[(b0 + a) * n + i] += c;
+          }
+        }
+        for (int a = 0; a < nA_; ++a)
+          for (int c = 0; c < nA_; ++c) u.h[(b0 + a) * n + b0 + c] += u.v * f.h[a * nA_ + c];
+      }
       for (auto& x : u.g) x *= f.v;
-      for (int a = 0; a < nA_; ++a) u.g[base + a] += u.v * f.g[a];
+      for (int a = 0; a < nA_; ++a) u.g[b0 + a] += u.v * f.g[a];
     }
     u.v *= f.v;
   }
@@ -339,44 +392,57 @@ class Engine {
       f[k] = FT::template to_p<A>(fv[k]);
       fy += f[k];
     }
-    JetP py = u;
-    jet_scale(py, fy);
-    std::vector<P> lg(grad_ ? D_ : 0), lh(hess_ ? static_cast<std::size_t>(D_) * D_ : 0);
+    const std::vector<int>& L = u.sup;
+    const std::size_t n = grad_ ? L.size() : 0, D = static_cast<std::size_t>(D_);
+    const std::vector<P>& ug = u.g;
+    const std::vector<P>& uh = u.h;
+    const P pyv = u.v * fy;
+    std::vector<P> pyg(n), rg(n), lg(n), lh(uh.size());
+    for (std::size_t i = 0; i < n; ++i) pyg[i] = ug[i] * fy;
+    // sum_k f_k log r_k multiplies u's Hessian in the pk'' log r term (distributivity:
+    // sum_k (u'' f_k) log r_k = u'' sum_k f_k log r_k), so that term costs n^2 per leaf, not per s0.
+    R flogr(0);
     for (int k = 0; k < S_; ++k) {
       if (FT::is_zero(fv[k])) continue;  // P(s0, y) = 0 identically: no term
-      JetP pk = u;
-      jet_scale(pk, f[k]);
-      // r = pk / py as a jet (from pk = r * py by the product rule)
-      P rv = pk.v / py.v;
-      R logr = A::log(rv);
-      acc.hv += mul_pr<A>(pk.v, logr);
+      // P(s0_k, y) as a jet: u times the constant f_k
+      const P pkv = u.v * f[k];
+      // r = P(s0|y) = pk / py as a jet, from pk = r * py by the product rule
+      const P rv = pkv / pyv;
+      const R logr = A::log(rv);
+      acc.hv += mul_pr<A>(pkv, logr);
       if (!grad_) continue;
-      std::vector<P> rg(D_);
-      for (int i = 0; i < D_; ++i) rg[i] = (pk.g[i] - rv * py.g[i]) / py.v;
-      // log r: gradient rg / r, Hessian rh / r - (rg / r)(rg / r)^T
-      for (int i = 0; i < D_; ++i) lg[i] = rg[i] / rv;
-      if (hess_) {
-        for (int i = 0; i < D_; ++i)
-          for (int j = 0; j < D_; ++j) {
-            std::size_t ij = static_cast<std::size_t>(i) * D_ + j;
-            P rh = (pk.h[ij] - rv * py.h[ij] - rg[i] * py.g[j] - py.g[i] * rg[j]) / py.v;
-            lh[ij] = rh / rv - lg[i] * lg[j];
+      if (hess_) flogr += mul_pr<A>(f[k], logr);
+      // r' = (pk' - r py') / py, with pk' = u' f_k and py' = u' f_y: r' = u' (f_k - r f_y) / py
+      const P d = f[k] - rv * fy;
+      const bool d0 = A::is_zero(d);
+      bool rg0 = true;
+      for (std::size_t i = 0; i < n; ++i) {
+        rg[i] = d0 ? P(0) : P(ug[i] * d / pyv);
+        lg[i] = rg[i] / rv;  // (log r)' = r' / r
+        rg0 = rg0 && A::is_zero(rg[i]);
+      }
+      // r'' = (u'' (f_k - r f_y) - r' py'^T - py' r'^T) / py;  (log r)'' = r'' / r - (log r)' (log r)'^T
+      if (hess_ && !(d0 && rg0))
+        for (std::size_t i = 0; i < n; ++i)
+          for (std::size_t j = i; j < n; ++j) {
+            P rh = (uh[i * n + j] * d - rg[i] * pyg[j] - pyg[i] * rg[j]) / pyv;
+            lh[i * n + j] = rh / rv - lg[i] * lg[j];
           }
+      // (pk log r)' = pk' log r + pk (log r)';  '' = pk'' log r + pk' (log r)'^T + (log r)' pk'^T + pk (log r)''
+      for (std::size_t i = 0; i < n; ++i) {
+        const P pkg = ug[i] * f[k];
+        if (!A::is_zero(pkg)) acc.hg[L[i]] += mul_pr<A>(pkg, logr);
+        if (!rg0) acc.pg[L[i]] += pkv * lg[i];
       }
-      // (pk * log r)' = pk' log r + pk (log r)' ; '' = pk'' log r + pk' (log r)'^T + (log r)' pk'^T + pk (log r)''
-      for (int i = 0; i < D_; ++i) {
-        if (!A::is_zero(pk.g[i])) acc.hg[i] += mul_pr<A>(pk.g[i], logr);
-        acc.pg[i] += pk.v * lg[i];
-      }
-      if (hess_) {
-        for (int i = 0; i < D_; ++i)
-          for (int j = 0; j < D_; ++j) {
-            std::size_t ij = static_cast<std::size_t>(i) * D_ + j;
-            if (!A::is_zero(pk.h[ij])) acc.hh[ij] += mul_pr<A>(pk.h[ij], logr);
-            acc.ph[ij] += pk.g[i] * lg[j] + lg[i] * pk.g[j] + pk.v * lh[ij];
-          }
-      }
+      if (hess_ && !(d0 && rg0))
+        for (std::size_t i = 0; i < n; ++i)
+          for (std::size_t j = i; j < n; ++j)  // upper triangle; mirrored in run()
+            acc.ph[L[i] * D + L[j]] += ug[i] * f[k] * lg[j] + lg[i] * ug[j] * f[k] + pkv * lh[i * n + j];
     }
+    if (hess_)
+      for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t j = i; j < n; ++j)
+          if (!A::is_zero(uh[i * n + j])) acc.hh[L[i] * D + L[j]] += mul_pr<A>(uh[i * n + j], flogr);
   }
 
   void check_interrupt() const {
@@ -485,6 +551,7 @@ class Engine {
   };
 
   struct Level {
+    bool hess = false;
     std::vector<Class> classes;
     std::unordered_multimap<std::size_t, std::size_t> index;
     // Adds a class, merging with an identical key; keys compare exactly in certified runs.
@@ -496,7 +563,7 @@ class Engine {
         bool same = true;
         for (std::size_t i = 0; i < e.alpha.size() && same; ++i) same = FT::same_key(e.alpha[i], c.alpha[i]);
         if (!same) continue;
-        jet_add(e.u, c.u);
+        jet_add(e.u, c.u, hess);
         e.count += c.count;
         return;
       }
@@ -531,6 +598,7 @@ class Engine {
   void run_merged(Accumulator<A>& acc) {
     const int T = o_.horizon;
     Level cur;
+    cur.hess = hess_;
     {
       Class root{0, initial_alpha(), unit_jet(), 1, 0};
       normalise(root.alpha, 0, root.hash);  // mu0 already sums to 1
@@ -541,6 +609,7 @@ class Engine {
       classes_ += cur.classes.size();
       const bool last = depth == T;
       Level next;
+      next.hess = hess_;
       std::size_t n = cur.classes.size();
       std::size_t batch = kChunk * 64;
       for (std::size_t b0 = 0; b0 < n; b0 += batch) {

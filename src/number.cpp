@@ -44,6 +44,11 @@ Enclosure enclosure_from_mpfr(const mpfr_t lo, const mpfr_t hi, int digits) {
   e.upper = mpfr_decimal(hi, digits, MPFR_RNDU);
   e.lo = mpfr_get_d(lo, MPFR_RNDD);
   e.hi = mpfr_get_d(hi, MPFR_RNDU);
+  mpfr_t w;
+  mpfr_init2(w, 64);
+  mpfr_sub(w, hi, lo, MPFR_RNDU);
+  e.width_up = mpfr_get_d(w, MPFR_RNDU);
+  mpfr_clear(w);
   return e;
 }
 

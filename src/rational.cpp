@@ -11,6 +11,12 @@ bool all_digits(const std::string& s) {
     if (!std::isdigit(static_cast<unsigned char>(c))) return false;
   return true;
 }
+// Base 10 always: boost's string constructor would read "025" as octal.
+boost::multiprecision::mpz_int decimal_integer(const std::string& digits) {
+  boost::multiprecision::mpz_int z;
+  mpz_set_str(z.backend().data(), digits.c_str(), 10);
+  return z;
+}
 Rational pow10(long e) {
   boost::multiprecision::mpz_int p = 1;
   for (long i = 0; i < e; ++i) p *= 10;
@@ -32,7 +38,7 @@ std::optional<Rational> parse_rational(const std::string& text) {
   if (slash != std::string::npos) {
     std::string num = body.substr(0, slash), den = body.substr(slash + 1);
     if (!all_digits(num) || !all_digits(den)) return std::nullopt;
-    boost::multiprecision::mpz_int n(num), d(den);
+    boost::multiprecision::mpz_int n = decimal_integer(num), d = decimal_integer(den);
     if (d == 0) return std::nullopt;
     Rational q(n, d);
     return negative ? Rational(-q) : q;
@@ -71,7 +77,7 @@ std::optional<Rational> parse_rational(const std::string& text) {
   std::string digits = ip + fp;
   e -= static_cast<long>(fp.size());
   if (e > 100000 || e < -100000) return std::nullopt;
-  boost::multiprecision::mpz_int m(digits.empty() ? std::string("0") : digits);
+  boost::multiprecision::mpz_int m = decimal_integer(digits.empty() ? std::string("0") : digits);
   Rational q(m);
   if (e >= 0)
     q *= pow10(e);

@@ -34,8 +34,9 @@ const char* arithmetic_name(Arithmetic a);
 struct Enclosure {
   std::string lower, upper;  // decimal, rounded outward
   double lo = 0, hi = 0;     // the same enclosure rounded outward to doubles
+  double width_up = 0;       // upper - lower, rounded up (exact even when lo == hi as doubles)
   bool contains(double x) const { return lo <= x && x <= hi; }
-  double width() const { return hi - lo; }
+  double width() const { return width_up; }
 };
 
 using ProgressFn = std::function<void(double fraction, const std::string& stage)>;

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# The command line: JSON on stdout only, one-line errors with exit code 2, refusals with 3.
+set -u
+apx=$1; src=$2; m=$src/models; fail=0
+check() { if ! eval "$2"; then echo "FAIL: $1"; fail=1; else echo "ok: $1"; fi; }
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+
+"$apx" exact "$m/memory2.json" "$m/memory2-policy.json" --horizon 2 --json --hessian >"$tmp/out.json" 2>"$tmp/err"
+check "exact --json exits 0" "[ $? -eq 0 ]"
+check "stdout is one JSON object with the formats.md keys" \
+  "python3 -c 'import json,sys; d=json.load(open(\"$tmp/out.json\")); assert all(k in d for k in (\"arithmetic\",\"log_base\",\"horizon\",\"sequences\",\"entropy\",\"gradient\",\"hessian\")); assert d[\"arithmetic\"]==\"exact\" and d[\"horizon\"]==2'"
+"$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 2 >"$tmp/sum" 2>&1
+check "auto picks certified interval arithmetic for logits" "grep -q 'interval (MPFI' $tmp/sum"
+"$apx" exact "$m/memory2.json" "$m/memory2-policy.json" --horizon 2 --arithmetic double >"$tmp/sum" 2>&1
+check "double results say they are not certified" "grep -q 'NOT certified' $tmp/sum"
+"$apx" exact "$m/prop1.json" "$m/prop1-policy.json" --horizon 1 --posterior >"$tmp/sum" 2>&1
+check "posterior table" "grep -q 'P(s0|y)' $tmp/sum"
+"$apx" prob "$m/prop1.json" --actions look,look --observations n,0 >"$tmp/sum" 2>&1
+check "prob prints the exact P(o|a)" "grep -q '= 1/2 (exact)' $tmp/sum"
+
+printf '{"format": "apx-model/1", "states": ["a"], "observations": ["o"], "actions": ["x"], "initial": {"a": "1"}, "transition": {"a": {"a": "0.9"}}, "emission": {"a": {"x": {"o": "1"}}}}' >"$tmp/bad.json"
+"$apx" exact "$tmp/bad.json" "$m/prop1-policy.json" --horizon 1 >"$tmp/out" 2>"$tmp/err"
+rc=$?
+check "non-stochastic row: exit 2" "[ $rc -eq 2 ]"
+check "non-stochastic row: one line naming file and path" "[ \$(wc -l <$tmp/err) -eq 1 ] && grep -q 'bad.json: at /transition/a: row sums to 9/10' $tmp/err"
+"$apx" exact "$tmp/missing.json" "$m/prop1-policy.json" --horizon 1 >/dev/null 2>"$tmp/err"
+check "missing file: exit 2" "[ $? -eq 2 ] && grep -q 'missing.json: cannot open' $tmp/err"
+"$apx" exact "$m/prop1.json" "$m/prop1-policy.json" --horizon -1 >/dev/null 2>"$tmp/err"
+check "negative horizon: exit 2" "[ $? -eq 2 ] && grep -q 'horizon' $tmp/err"
+"$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 1 --arithmetic exact >/dev/null 2>"$tmp/err"
+check "exact with irrational logits: exit 2 with the fix" "[ $? -eq 2 ] && grep -q -- '--arithmetic interval' $tmp/err"
+"$apx" exact "$m/memory2.json" "$m/memory2-policy.json" --horizon 40 --mode tree --max-work 1e6 >/dev/null 2>"$tmp/err"
+check "too much work: exit 3 saying what fits" "[ $? -eq 3 ] && grep -q 'fits' $tmp/err"
+"$apx" --help >"$tmp/out" 2>&1
+check "--help lists the commands" "[ $? -eq 0 ] && grep -q exact $tmp/out && grep -q prob $tmp/out"
+"$apx" exact --help >"$tmp/out" 2>&1
+check "exact --help" "[ $? -eq 0 ] && grep -q -- '--hessian' $tmp/out"
+exit $fail

@@ -1,0 +1,35 @@
+// Shared test helpers: where the embedded models live, and reading decimal enclosures exactly.
+#pragma once
+#include <string>
+
+#include "apx/engine.hpp"
+#include "apx/model.hpp"
+#include "apx/policy.hpp"
+
+namespace apx::test {
+
+inline std::string model_path(const std::string& name) { return std::string(APX_SOURCE_DIR) + "/models/" + name; }
+
+// [lower, upper] of an enclosure as exact rationals (the printed decimals are exact values).
+inline Rational lower_q(const Enclosure& e) { return *parse_rational(e.lower); }
+inline Rational upper_q(const Enclosure& e) { return *parse_rational(e.upper); }
+// True when the decimal reference `ref` (exact to +-slack) lies within the enclosure.
+inline bool encloses(const Enclosure& e, const Rational& ref, const Rational& slack = Rational(0)) {
+  return lower_q(e) - slack <= ref && ref <= upper_q(e) + slack;
+}
+inline bool overlaps(const Enclosure& a, const Enclosure& b) {
+  return lower_q(a) <= upper_q(b) && lower_q(b) <= upper_q(a);
+}
+
+inline EngineOptions options(int horizon, Arithmetic ar, Mode mode, int threads = 1, bool hessian = false) {
+  EngineOptions o;
+  o.horizon = horizon;
+  o.arithmetic = ar;
+  o.mode = mode;
+  o.threads = threads;
+  o.hessian = hessian;
+  o.precision_bits = ar == Arithmetic::Interval ? 53 : 128;
+  return o;
+}
+
+}  // namespace apx::test

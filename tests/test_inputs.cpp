@@ -1,0 +1,158 @@
+// Every bad input gives a one-line error naming the file and the JSON path; nothing crashes.
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include "apx/error.hpp"
+#include "apx/json_input.hpp"
+#include "helpers.hpp"
+
+using namespace apx;
+using namespace apx::test;
+
+namespace {
+const char* kModel = R"({
+  "format": "apx-model/1",
+  "states": ["a", "b"], "observations": ["0", "1"], "actions": ["x", "y"],
+  "initial": {"a": "1/2", "b": "0.5"},
+  "transition": {"a": {"a": "9/10", "b": "1/10"}, "b": {"b": 1}},
+  "emission": {"a": {"x": {"0": "1"}, "y": {"1": "1"}}, "b": {"x": {"1": "1"}, "y": {"0": 0.25, "1": "3/4"}}}
+})";
+
+nlohmann::json base() { return parse_json_text(kModel, "m.json"); }
+
+std::string model_error(const nlohmann::json& j, bool normalize = false) {
+  try {
+    model_from_json(j, "m.json", LoadOptions{normalize});
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+std::string policy_error(const std::string& text) {
+  Model m = model_from_json(base(), "m.json");
+  try {
+    policy_from_json(parse_json_text(text, "p.json"), "p.json", m);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST_CASE("numbers are read exactly, never through binary floating point", "[inputs]") {
+  CHECK(*parse_rational("0.1") == Rational(1, 10));
+  CHECK(*parse_rational("1e-3") == Rational(1, 1000));
+  CHECK(*parse_rational("-0.5488135039273248") == Rational(-5488135039273248LL, 10000000000000000LL));
+  CHECK(*parse_rational("9/10") == Rational(9, 10));
+  CHECK(*parse_rational("3") == Rational(3));
+  CHECK(*parse_rational("0.25") == Rational(1, 4));  // "025" is decimal, not octal
+  CHECK(*parse_rational("010/09") == Rational(10, 9));
+  CHECK(*parse_rational("0.0955") == Rational(955, 10000));
+  CHECK(*parse_rational("2.5E+2") == Rational(250));
+  for (const char* bad : {"abc", "1/0", "nan", "", "1/", "/2", ".", "1e", "--1", "0x10", "inf", "1.2.3"})
+    CHECK_FALSE(parse_rational(bad).has_value());
+  // a JSON number means the decimal it spells: 0.1 is 1/10, not the double nearest it
+  nlohmann::json j = parse_json_text(R"({"x": 0.1, "y": 12345678901234567890123})", "t.json");
+  CHECK(rational_at(j.at("x"), "t.json", "/x") == Rational(1, 10));
+  CHECK(rational_at(j.at("y"), "t.json", "/y") == Rational(boost::multiprecision::mpz_int("12345678901234567890123")));
+  Model m = model_from_json(base(), "m.json");
+  CHECK(m.emission[1][1][0] == Rational(1, 4));
+}
+
+TEST_CASE("malformed models: each error names the file and the JSON path", "[inputs]") {
+  CHECK_THROWS_WITH(parse_json_text("{\"format\": ", "m.json"), Catch::StartsWith("m.json: not valid JSON"));
+  auto j = base();
+  j["transition"]["a"]["a"] = "8/10";
+  CHECK_THAT(model_error(j), Catch::Contains("m.json: at /transition/a: row sums to 9/10, not exactly 1"));
+  j = base();
+  j["emission"]["b"]["y"]["0"] = "abc";
+  CHECK_THAT(model_error(j), Catch::Contains("at /emission/b/y/0: \"abc\" is not an exact rational"));
+  j = base();
+  j["emission"]["b"]["y"]["2"] = "0";
+  CHECK_THAT(model_error(j), Catch::Contains("at /emission/b/y/2: unknown observation \"2\""));
+  j = base();
+  j["transition"]["c"] = {{"a", "1"}};
+  CHECK_THAT(model_error(j), Catch::Contains("at /transition/c: unknown state \"c\""));
+  j = base();
+  j["transition"].erase("b");
+  CHECK_THAT(model_error(j), Catch::Contains("at /transition/b: state \"b\" has no transition row"));
+  j = base();
+  j["emission"]["a"].erase("y");
+  CHECK_THAT(model_error(j), Catch::Contains("at /emission/a/y: no emission row for action \"y\""));
+  j = base();
+  j["initial"] = nlohmann::json::object();
+  CHECK_THAT(model_error(j), Catch::Contains("at /initial: row sums to 0"));  // empty S0
+  j = base();
+  j["initial"]["a"] = "-1/2";
+  CHECK_THAT(model_error(j), Catch::Contains("at /initial/a: negative probability"));
+  j = base();
+  j["states"] = {"a", "a"};
+  CHECK_THAT(model_error(j), Catch::Contains("at /states/1: duplicate name \"a\""));
+  j = base();
+  j["actions"] = nlohmann::json::array();
+  CHECK_THAT(model_error(j), Catch::Contains("at /actions: must be a non-empty array"));
+  j = base();
+  j["format"] = "apx-model/2";
+  CHECK_THAT(model_error(j), Catch::Contains("at /format"));
+  j = base();
+  j["transition"]["a"]["a"] = 1.0e400;
+  CHECK_THAT(model_error(j), Catch::Contains("at /transition/a"));
+}
+
+TEST_CASE("rows are never silently renormalised; --normalize rescales with a warning", "[inputs]") {
+  auto j = base();
+  j["transition"]["a"] = {{"a", "9/10"}, {"b", "2/10"}};
+  CHECK_THAT(model_error(j), Catch::Contains("row sums to 11/10") && Catch::Contains("--normalize"));
+  Model m = model_from_json(j, "m.json", LoadOptions{true});
+  CHECK(m.transition[0][0] == Rational(9, 11));
+  CHECK(m.transition[0][1] == Rational(2, 11));
+}
+
+TEST_CASE("malformed policies: each error names the file and the JSON path", "[inputs]") {
+  CHECK_THAT(policy_error(R"({"format": "apx-policy/1", "memory": 1, "rows": [{"history": ["0", "1"], "values": {}}]})"),
+             Catch::Contains("p.json: at /rows/0/history: history of length 2 is longer than memory K=1"));
+  CHECK_THAT(policy_error(R"({"format": "apx-policy/1", "memory": 1, "rows": [{"history": ["7"], "values": {}}]})"),
+             Catch::Contains("at /rows/0/history/0: unknown observation \"7\""));
+  CHECK_THAT(policy_error(R"({"format": "apx-policy/1", "memory": 0, "rows": [{"history": [], "values": {"z": "1"}}]})"),
+             Catch::Contains("at /rows/0/values/z: unknown action \"z\""));
+  CHECK_THAT(policy_error(R"({"format": "apx-policy/1", "memory": 0, "rows": [{"history": [], "values": {"x": "1/2"}}]})"),
+             Catch::Contains("at /rows/0/values: probabilities sum to 1/2, not exactly 1"));
+  CHECK_THAT(policy_error(R"({"format": "apx-policy/1", "memory": -1})"), Catch::Contains("at /memory"));
+  CHECK_THAT(policy_error(R"({"format": "apx-policy/1", "memory": "1/2"})"), Catch::Contains("at /memory"));
+  CHECK_THAT(policy_error(R"({"format": "apx-policy/1", "memory": 0, "parameterization": "odds"})"),
+             Catch::Contains("at /parameterization: unknown parameterization"));
+  CHECK_THAT(policy_error(R"({"format": "apx-policy/1", "memory": 0, "rows": [{"history": [], "values": {"x": "nan"}}]})"),
+             Catch::Contains("at /rows/0/values/x"));
+  CHECK_THAT(policy_error(R"({"format": "apx-policy/1", "memory": 40})"), Catch::Contains("at /memory"));
+  // defaults: a missing row is uniform, a missing logit is 0
+  Model m = model_from_json(base(), "m.json");
+  Policy p = policy_from_json(parse_json_text(R"({"format": "apx-policy/1", "memory": 1, "parameterization": "logits",
+      "rows": [{"history": ["1"], "values": {"x": "2"}}]})", "p.json"), "p.json", m);
+  CHECK(p.values[0] == std::vector<Rational>{0, 0});
+  CHECK(p.values[2] == std::vector<Rational>{2, 0});
+}
+
+TEST_CASE("negative horizon and oversized work are refused before running", "[estimate]") {
+  Model m = model_from_json(base(), "m.json");
+  Policy p = empty_policy(m, 1);
+  p.values.assign(p.n_memory(), {Rational(1, 2), Rational(1, 2)});
+  CHECK_THROWS_AS(evaluate(m, p, options(-1, Arithmetic::Exact, Mode::Tree)), InputError);
+  EngineOptions o = options(30, Arithmetic::Exact, Mode::Tree);
+  o.max_work = 1e6;
+  CHECK_THROWS_WITH(evaluate(m, p, o), Catch::Contains("horizon") && Catch::Contains("fits"));
+  o.mode = Mode::Merged;
+  o.horizon = 12;
+  o.max_work = 50;
+  CHECK_THROWS_AS(evaluate(m, p, o), WorkRefused);
+}
+
+TEST_CASE("the work estimate counts the sequences exactly", "[estimate]") {
+  Model m = load_model(model_path("memory2.json"));
+  Policy p = load_policy(model_path("memory2-policy.json"), m);
+  for (int T = 0; T <= 4; ++T) {
+    WorkEstimate w = estimate_work(m, p, T);
+    EngineResult r = evaluate(m, p, options(T, Arithmetic::Double, Mode::Tree));
+    CHECK(w.exact);
+    CHECK(std::to_string(static_cast<unsigned long long>(w.sequences_per_depth.back())) == r.sequences);
+  }
+}

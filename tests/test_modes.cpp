@@ -1,0 +1,111 @@
+// Tree and merged modes, thread counts and the three arithmetics must agree.
+#include <catch2/catch.hpp>
+
+#include "apx/random_model.hpp"
+#include "helpers.hpp"
+
+using namespace apx;
+using namespace apx::test;
+
+namespace {
+void require_same(const EngineResult& a, const EngineResult& b, const std::string& what) {
+  INFO(what);
+  CHECK(a.sequences == b.sequences);
+  CHECK(a.entropy.lower == b.entropy.lower);
+  CHECK(a.entropy.upper == b.entropy.upper);
+  REQUIRE(a.gradient.size() == b.gradient.size());
+  for (std::size_t i = 0; i < a.gradient.size(); ++i) {
+    CHECK(a.gradient[i].lower == b.gradient[i].lower);
+    CHECK(a.gradient[i].upper == b.gradient[i].upper);
+  }
+  REQUIRE(a.hessian.size() == b.hessian.size());
+  for (std::size_t i = 0; i < a.hessian.size(); ++i) {
+    CHECK(a.hessian[i].lower == b.hessian[i].lower);
+    CHECK(a.hessian[i].upper == b.hessian[i].upper);
+  }
+}
+void require_overlap(const EngineResult& a, const EngineResult& b, const std::string& what) {
+  INFO(what);
+  CHECK(a.sequences == b.sequences);
+  CHECK(overlaps(a.entropy, b.entropy));
+  for (std::size_t i = 0; i < a.gradient.size(); ++i) CHECK(overlaps(a.gradient[i], b.gradient[i]));
+  for (std::size_t i = 0; i < a.hessian.size(); ++i) CHECK(overlaps(a.hessian[i], b.hessian[i]));
+}
+}  // namespace
+
+TEST_CASE("tree and merged modes enclose the same values; merging reduces the work", "[modes]") {
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    RandomModelSpec spec{2 + static_cast<int>(seed % 2), 2 + static_cast<int>(seed % 3 == 0), 1 + static_cast<int>(seed % 3), 0.3, 6};
+    Model m = random_model(seed, spec);
+    Policy p = random_policy(seed, m, static_cast<int>(seed % 3), false);
+    int T = 2 + static_cast<int>(seed % 2);
+    EngineResult tree = evaluate(m, p, options(T, Arithmetic::Exact, Mode::Tree, 1, true));
+    EngineResult merged = evaluate(m, p, options(T, Arithmetic::Exact, Mode::Merged, 1, true));
+    require_overlap(tree, merged, "seed " + std::to_string(seed));
+    CHECK(tree.entropy.width() < 1e-30);
+    CHECK(merged.entropy.width() < 1e-30);
+  }
+}
+
+TEST_CASE("merging collapses a static, noiseless model to few classes", "[modes]") {
+  // erasure: the state is revealed or not; histories with the same posterior merge.
+  Model m = load_model(model_path("erasure.json"));
+  Policy p = load_policy(model_path("erasure-policy.json"), m);
+  EngineResult tree = evaluate(m, p, options(6, Arithmetic::Exact, Mode::Tree));
+  EngineResult merged = evaluate(m, p, options(6, Arithmetic::Exact, Mode::Merged));
+  CHECK(tree.sequences == merged.sequences);
+  CHECK(merged.classes * 5 < tree.classes);  // measured: 29 classes against 284 nodes
+  CHECK(overlaps(tree.entropy, merged.entropy));
+}
+
+TEST_CASE("1 and 2 threads give identical results in every arithmetic and mode", "[modes]") {
+  Model m = load_model(model_path("memory2.json"));
+  for (const char* pf : {"memory2-policy.json", "memory2-logits.json"}) {
+    Policy p = load_policy(model_path(pf), m);
+    for (Arithmetic ar : {Arithmetic::Exact, Arithmetic::Interval, Arithmetic::Double}) {
+      if (ar == Arithmetic::Exact && !p.has_rational_probabilities()) continue;
+      for (Mode mode : {Mode::Tree, Mode::Merged}) {
+        EngineResult one = evaluate(m, p, options(3, ar, mode, 1, true));
+        EngineResult two = evaluate(m, p, options(3, ar, mode, 2, true));
+        require_same(one, two, std::string(pf) + " " + arithmetic_name(ar) + (mode == Mode::Tree ? " tree" : " merged"));
+      }
+    }
+  }
+}
+
+TEST_CASE("exact, interval and double agree; the certified ones enclose each other", "[arithmetic]") {
+  Model m = load_model(model_path("memory2.json"));
+  Policy p = load_policy(model_path("memory2-policy.json"), m);
+  for (int T = 0; T <= 3; ++T) {
+    EngineResult ex = evaluate(m, p, options(T, Arithmetic::Exact, Mode::Merged, 1, true));
+    EngineResult iv = evaluate(m, p, options(T, Arithmetic::Interval, Mode::Merged, 1, true));
+    EngineOptions mo = options(T, Arithmetic::Interval, Mode::Tree, 1, true);
+    mo.precision_bits = 200;
+    EngineResult mp = evaluate(m, p, mo);
+    EngineResult db = evaluate(m, p, options(T, Arithmetic::Double, Mode::Merged, 1, true));
+    CHECK(ex.arithmetic == "exact");
+    CHECK(iv.arithmetic == "interval");
+    CHECK(db.arithmetic == "double");
+    require_overlap(ex, iv, "exact vs double intervals, T=" + std::to_string(T));
+    require_overlap(ex, mp, "exact vs MPFI intervals, T=" + std::to_string(T));
+    CHECK(iv.entropy.width() < 1e-12);
+    CHECK(mp.entropy.width() < 1e-50);
+    // the uncertified double lands near the certified value
+    CHECK(std::abs(db.entropy.lo - ex.entropy.lo) < 1e-12);
+    for (std::size_t i = 0; i < ex.gradient.size(); ++i) CHECK(std::abs(db.gradient[i].lo - ex.gradient[i].lo) < 1e-11);
+    for (std::size_t i = 0; i < ex.hessian.size(); ++i) CHECK(std::abs(db.hessian[i].lo - ex.hessian[i].lo) < 1e-10);
+  }
+}
+
+TEST_CASE("logit policies: exact arithmetic refuses, interval certifies", "[arithmetic]") {
+  Model m = load_model(model_path("memory2.json"));
+  Policy p = load_policy(model_path("memory2-logits.json"), m);
+  CHECK_FALSE(p.has_rational_probabilities());
+  CHECK_THROWS_WITH(evaluate(m, p, options(2, Arithmetic::Exact, Mode::Merged)), Catch::Contains("--arithmetic interval"));
+  EngineResult iv = evaluate(m, p, options(2, Arithmetic::Interval, Mode::Merged));
+  EngineOptions mo = options(2, Arithmetic::Interval, Mode::Merged);
+  mo.precision_bits = 128;
+  EngineResult mp = evaluate(m, p, mo);
+  CHECK(overlaps(iv.entropy, mp.entropy));
+  CHECK(mp.entropy.width() < 1e-30);
+}
