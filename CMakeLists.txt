@@ -32,7 +32,7 @@ set_source_files_properties(src/number.cpp src/engine.cpp PROPERTIES COMPILE_OPT
 target_compile_options(apxcore PRIVATE -Wall -Wextra)
 
 add_executable(apx src/cli/main.cpp src/cli/exact.cpp src/cli/prob.cpp src/cli/bench.cpp src/cli/output.cpp)
-target_link_libraries(apx PRIVATE apxcore CLI11::CLI11)
+target_link_libraries(apx PRIVATE apxcore CLI11::CLI11 Eigen3::Eigen)
 target_compile_options(apx PRIVATE -Wall -Wextra)
 
 include(CTest)

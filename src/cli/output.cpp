@@ -1,5 +1,7 @@
 #include <unistd.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <chrono>
 #include <cstdio>
 #include <iomanip>
@@ -108,11 +110,14 @@ void print_summary(std::ostream& os, const EngineResult& r, const Model& m, cons
   if (!r.gradient.empty()) {
     os << "\ngradient dH/dtheta[q,a] (" << (r.arithmetic == "double" ? "uncertified" : "certified enclosures") << ", " << unit
        << ")\n";
-    os << "  " << std::left << std::setw(16) << "history q" << std::setw(14) << "action a" << std::setw(36) << "lower"
+    std::size_t col = 8;
+    for (const auto& e : r.gradient) col = std::max(col, e.lower.size() + 2);
+    const int w = static_cast<int>(col);
+    os << "  " << std::left << std::setw(16) << "history q" << std::setw(14) << "action a" << std::setw(w) << "lower"
        << "upper\n";
     for (std::size_t i = 0; i < r.gradient.size(); ++i) {
       int q = static_cast<int>(i) / m.n_actions(), a = static_cast<int>(i) % m.n_actions();
-      os << "  " << std::setw(16) << p.history_label(q, m) << std::setw(14) << m.actions[a] << std::setw(36)
+      os << "  " << std::setw(16) << p.history_label(q, m) << std::setw(14) << m.actions[a] << std::setw(w)
          << r.gradient[i].lower << r.gradient[i].upper << "\n";
     }
   }
@@ -125,6 +130,14 @@ void print_summary(std::ostream& os, const EngineResult& r, const Model& m, cons
     }
     os << "\nHessian: " << D << " x " << D << ", " << nz << " entries not exactly zero, widest enclosure "
        << std::setprecision(3) << worst << " (all entries with --json)\n";
+    // Curvature at a glance: eigenvalues of the midpoint matrix, in doubles (uncertified).
+    Eigen::MatrixXd mid(D, D);
+    for (std::size_t i = 0; i < D; ++i)
+      for (std::size_t k = 0; k < D; ++k) mid(i, k) = 0.5 * (r.hessian[i * D + k].lo + r.hessian[i * D + k].hi);
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(mid, Eigen::EigenvaluesOnly);
+    if (eig.info() == Eigen::Success && D > 0)
+      os << "  eigenvalues of the midpoint Hessian (double, uncertified): min " << std::setprecision(6)
+         << eig.eigenvalues().minCoeff() << ", max " << eig.eigenvalues().maxCoeff() << "\n";
   }
 }
 
