@@ -584,13 +584,16 @@ class Engine {
     return s;
   }
 
+  // Refuses as soon as the classes so far, plus the current level's size for each level still
+  // to come (a projection: levels rarely shrink), exceed the budget.
   void guard_classes(int depth, std::size_t in_level) {
-    double total = static_cast<double>(classes_ + in_level);
-    if (total > o_.max_work) {
+    const double done = static_cast<double>(classes_ + in_level);
+    const double projected = done + static_cast<double>(in_level) * std::max(0, o_.horizon - depth);
+    if (projected > o_.max_work) {
       std::ostringstream msg;
-      msg << "merged enumeration reached " << static_cast<std::uint64_t>(total) << " classes at depth " << depth
-          << ", over --max-work " << o_.max_work << "; horizon " << std::max(0, depth - 2)
-          << " fits, or raise --max-work";
+      msg << "merged enumeration at horizon " << o_.horizon << " is projected to need " << projected
+          << " classes (" << in_level << " at depth " << depth << "), over --max-work " << o_.max_work
+          << "; a smaller horizon fits (depth " << depth << " was reached), or raise --max-work";
       throw WorkRefused(msg.str());
     }
   }
@@ -701,7 +704,7 @@ WorkEstimate estimate_work(const Model& m, const Policy& p, int horizon, double 
         }
       }
     w.sequences_per_depth.push_back(total);
-    if (next.size() > cap && depth < horizon) {
+    if ((next.size() > cap || total > 1e30L) && depth < horizon) {
       // Too many patterns to finish exactly: bound the rest by full branching.
       w.exact = false;
       crude_factor = static_cast<long double>(m.n_actions()) * m.n_obs();
