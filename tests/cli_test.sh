@@ -31,6 +31,10 @@ check "negative horizon: exit 2" "[ $? -eq 2 ] && grep -q 'horizon' $tmp/err"
 check "exact with irrational logits: exit 2 with the fix" "[ $? -eq 2 ] && grep -q -- '--arithmetic interval' $tmp/err"
 "$apx" exact "$m/memory2.json" "$m/memory2-policy.json" --horizon 40 --mode tree --max-work 1e6 >/dev/null 2>"$tmp/err"
 check "too much work: exit 3 saying what fits" "[ $? -eq 3 ] && grep -q 'fits' $tmp/err"
+timeout 60 "$apx" exact "$m/memory2.json" "$m/memory2-policy.json" --horizon 1000000 >/dev/null 2>"$tmp/err"
+check "absurd horizon in merged mode: refused quickly with exit 3" "[ $? -eq 3 ] && grep -q 'projected' $tmp/err"
+"$apx" exact /tmp "$m/prop1-policy.json" --horizon 1 >/dev/null 2>"$tmp/err"
+check "a directory as the model: exit 2" "[ $? -eq 2 ] && grep -q 'is a directory' $tmp/err"
 "$apx" --help >"$tmp/out" 2>&1
 check "--help lists the commands" "[ $? -eq 0 ] && grep -q exact $tmp/out && grep -q prob $tmp/out"
 "$apx" exact --help >"$tmp/out" 2>&1
