@@ -1,7 +1,10 @@
 // The enumeration engine, written once and instantiated for each arithmetic at the bottom.
 #include "apx/engine.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <map>
 #include <mutex>
@@ -65,6 +68,15 @@ template <> struct ForwardTraits<double> {
   static std::size_t hash(double x) { return std::hash<double>()(key(x)); }
   static bool same_key(double a, double b) { return key(a) == key(b); }
 };
+
+// ---- approximate heap bytes of a number, for the memory guard ----
+inline std::size_t bytes_of(const Rational& q) {
+  const auto* r = q.backend().data();
+  return sizeof(Rational) + 8 * (mpz_size(mpq_numref(r)) + mpz_size(mpq_denref(r)) + 2);
+}
+inline std::size_t bytes_of(const Mpfi& x) { return sizeof(Mpfi) + 2 * 8 * ((mpfi_get_prec(x.backend().data()) + 63) / 64); }
+inline std::size_t bytes_of(const DInterval&) { return sizeof(DInterval); }
+inline std::size_t bytes_of(double) { return sizeof(double); }
 
 // ---- jets: a value with its gradient and Hessian in the softmax logits ----
 // A history touches the logits of the memory states it visits only, so its derivatives are
@@ -180,7 +192,9 @@ class Engine {
   using FT = ForwardTraits<F>;
   using JetP = Jet<P>;
 
-  Engine(const Model& m, const Policy& p, const EngineOptions& o) : m_(m), p_(p), o_(o) {
+  // tree_nodes: the exact node count of a tree run (from estimate_work), for the time guard.
+  Engine(const Model& m, const Policy& p, const EngineOptions& o, double tree_nodes)
+      : m_(m), p_(p), o_(o), tree_nodes_(tree_nodes) {
     N_ = m.n_states();
     nA_ = m.n_actions();
     nO_ = m.n_obs();
@@ -237,6 +251,22 @@ class Engine {
   std::vector<std::vector<bool>> allowed_;                        // pi(a|q) != 0
   std::uint64_t classes_ = 0;
   std::atomic<std::uint64_t> work_done_{0};
+  double tree_nodes_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+
+  // Refuses once the run, projected from its rate so far, would exceed --max-seconds.
+  void guard_time(double done, double total, const char* what) const {
+    double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    if (elapsed < 2 || done <= 0) return;
+    double projected = elapsed * std::max(1.0, total / done);
+    if (projected > o_.max_seconds || elapsed > o_.max_seconds) {
+      std::ostringstream msg;
+      msg << what << " at horizon " << o_.horizon << " is projected to take " << static_cast<long long>(projected)
+          << " s (" << static_cast<long long>(elapsed) << " s so far), over --max-seconds " << o_.max_seconds
+          << "; lower the horizon or raise --max-seconds";
+      throw WorkRefused(msg.str());
+    }
+  }
 
   void build_operators() {
     op_.assign(static_cast<std::size_t>(nA_) * nO_, std::vector<std::vector<std::pair<int, F>>>(N_));
@@ -461,7 +491,10 @@ class Engine {
   };
 
   void dfs(int depth, int q, const std::vector<F>& alpha, const JetP& u, Accumulator<A>& acc) {
-    if ((++work_done_ & 1023u) == 0) check_interrupt();
+    if ((++work_done_ & 1023u) == 0) {
+      check_interrupt();
+      guard_time(static_cast<double>(work_done_.load()), tree_nodes_, "tree mode");
+    }
     std::vector<F> child;
     for (int a = 0; a < nA_; ++a) {
       if (!allowed_[q][a]) continue;
@@ -550,8 +583,17 @@ class Engine {
     std::size_t hash;
   };
 
+  static std::size_t class_bytes(const Class& c) {
+    std::size_t b = sizeof(Class) + 64 /* hash index */ + c.u.sup.size() * sizeof(int) + bytes_of(c.u.v);
+    for (const auto& x : c.alpha) b += bytes_of(x);
+    for (const auto& x : c.u.g) b += bytes_of(x);
+    for (const auto& x : c.u.h) b += bytes_of(x);
+    return b;
+  }
+
   struct Level {
     bool hess = false;
+    std::size_t bytes = 0;  // approximate heap bytes held
     std::vector<Class> classes;
     std::unordered_multimap<std::size_t, std::size_t> index;
     // Adds a class, merging with an identical key; keys compare exactly in certified runs.
@@ -568,6 +610,7 @@ class Engine {
         return;
       }
       index.emplace(c.hash, classes.size());
+      bytes += class_bytes(c);
       classes.push_back(std::move(c));
     }
   };
@@ -585,21 +628,32 @@ class Engine {
   }
 
   // Refuses as soon as the classes so far, plus the current level's size for each level still
-  // to come (a projection: levels rarely shrink), exceed the budget.
-  void guard_classes(int depth, std::size_t in_level) {
+  // to come (a projection: levels rarely shrink), exceed --max-work; as soon as the levels
+  // held exceed the memory budget; or when the time projected from that class count does.
+  void guard_classes(int depth, std::size_t in_level, std::size_t held_bytes) {
     const double done = static_cast<double>(classes_ + in_level);
     const double projected = done + static_cast<double>(in_level) * std::max(0, o_.horizon - depth);
+    std::ostringstream msg;
     if (projected > o_.max_work) {
-      std::ostringstream msg;
-      msg << "merged enumeration at horizon " << o_.horizon << " is projected to need " << projected
-          << " classes (" << in_level << " at depth " << depth << "), over --max-work " << o_.max_work
-          << "; a smaller horizon fits (depth " << depth << " was reached), or raise --max-work";
+      msg << "merged enumeration at horizon " << o_.horizon << " is projected to need " << projected << " classes ("
+          << in_level << " at depth " << depth << "), over --max-work " << o_.max_work << "; a horizon below " << depth
+          << " fits, or raise --max-work";
       throw WorkRefused(msg.str());
     }
+    if (static_cast<double>(held_bytes) > max_memory_) {
+      msg << "merged enumeration at horizon " << o_.horizon << " holds " << held_bytes / 1048576 << " MiB at depth "
+          << depth << " (" << in_level << " classes), over the memory budget of "
+          << static_cast<long long>(max_memory_ / 1048576) << " MiB; a horizon below " << depth
+          << " fits, or raise --max-memory";
+      throw WorkRefused(msg.str());
+    }
+    guard_time(done, projected, "merged enumeration");
   }
+  double max_memory_ = 0;
 
   void run_merged(Accumulator<A>& acc) {
     const int T = o_.horizon;
+    max_memory_ = o_.max_memory > 0 ? o_.max_memory : default_max_memory();
     Level cur;
     cur.hess = hess_;
     {
@@ -642,7 +696,7 @@ class Engine {
         });
         for (auto& chunk : out)
           for (auto& c2 : chunk) next.insert(std::move(c2));
-        guard_classes(depth + 1, next.classes.size());
+        guard_classes(depth + 1, next.classes.size(), cur.bytes + next.bytes);
         report((depth + static_cast<double>(b1) / n) / (T + 1), "depth " + std::to_string(depth));
       }
       cur = std::move(next);
@@ -663,6 +717,12 @@ class Engine {
 };
 
 }  // namespace
+
+double default_max_memory() {
+  long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+  if (pages <= 0 || page <= 0) return 4.0 * (1 << 30);
+  return 0.6 * static_cast<double>(pages) * static_cast<double>(page);
+}
 
 WorkEstimate estimate_work(const Model& m, const Policy& p, int horizon, double cap) {
   const int N = m.n_states(), S = static_cast<int>(m.initial_support.size());
@@ -723,10 +783,17 @@ WorkEstimate estimate_work(const Model& m, const Policy& p, int horizon, double 
 
 EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts) {
   if (opts.horizon < 0) throw InputError("", "--horizon", "horizon must be >= 0");
+  if (opts.horizon > kMaxHorizon)
+    throw WorkRefused("horizon " + std::to_string(opts.horizon) + " is over the limit of " + std::to_string(kMaxHorizon));
+  if (!(opts.max_work > 0) || !(opts.max_seconds > 0) || !(opts.max_memory >= 0) || std::isinf(opts.max_work) ||
+      std::isinf(opts.max_seconds) || std::isinf(opts.max_memory))
+    throw InputError("", "--max-work", "the work, time and memory budgets must be finite and positive");
   if (p.n_obs != m.n_obs() || p.n_actions != m.n_actions())
     throw InputError("", "", "policy was read for a different model");
+  double tree_nodes = 0;
   if (opts.mode == Mode::Tree) {
     WorkEstimate w = estimate_work(m, p, opts.horizon);
+    tree_nodes = static_cast<double>(w.tree_nodes);
     if (static_cast<double>(w.tree_nodes) > opts.max_work) {
       int fits = -1;
       long double cum = 0;
@@ -735,8 +802,16 @@ EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts
         if (static_cast<double>(cum) <= opts.max_work) fits = static_cast<int>(d);
       }
       std::ostringstream msg;
-      msg << "tree mode at horizon " << opts.horizon << " needs " << static_cast<double>(w.tree_nodes)
-          << " node expansions (" << static_cast<double>(w.sequences_per_depth.back()) << " sequences), over --max-work "
+      auto big = [](long double x) {
+        std::ostringstream s;
+        if (!(x < 1e300L))
+          s << "more than 1e300";
+        else
+          s << static_cast<double>(x);
+        return s.str();
+      };
+      msg << "tree mode at horizon " << opts.horizon << " needs " << big(w.tree_nodes) << " node expansions ("
+          << big(w.sequences_per_depth.back()) << " sequences), over --max-work "
           << opts.max_work << "; " << (fits >= 0 ? "horizon " + std::to_string(fits) + " fits, " : "")
           << "or use --mode merged, or raise --max-work";
       throw WorkRefused(msg.str());
@@ -746,17 +821,17 @@ EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts
   switch (opts.arithmetic) {
     case Arithmetic::Exact: {
       set_mpfi_precision(opts.precision_bits);
-      return Engine<ExactArith, Rational>(m, p, opts).run();
+      return Engine<ExactArith, Rational>(m, p, opts, tree_nodes).run();
     }
     case Arithmetic::Interval: {
       set_mpfi_precision(std::max(opts.precision_bits, 128));
-      if (opts.precision_bits <= 53) return Engine<IntervalArith, Rational>(m, p, opts).run();
+      if (opts.precision_bits <= 53) return Engine<IntervalArith, Rational>(m, p, opts, tree_nodes).run();
       set_mpfi_precision(opts.precision_bits);
-      return Engine<MpfiArith, Rational>(m, p, opts).run();
+      return Engine<MpfiArith, Rational>(m, p, opts, tree_nodes).run();
     }
     case Arithmetic::Double:
       set_mpfi_precision(128);
-      return Engine<DoubleArith, double>(m, p, opts).run();
+      return Engine<DoubleArith, double>(m, p, opts, tree_nodes).run();
   }
   throw std::logic_error("unknown arithmetic");
 }

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "apx/error.hpp"
@@ -9,44 +10,141 @@
 namespace apx {
 
 namespace {
-// Builds the DOM like nlohmann's own parser, but keeps every number as its literal text.
-struct LiteralNumberSax : nlohmann::detail::json_sax_dom_parser<nlohmann::json> {
-  using Base = nlohmann::detail::json_sax_dom_parser<nlohmann::json>;
-  explicit LiteralNumberSax(nlohmann::json& root) : Base(root, true) {}
-  bool number_integer(number_integer_t v) {
-    string_t s = std::to_string(v);
-    return Base::string(s);
-  }
-  bool number_unsigned(number_unsigned_t v) {
-    string_t s = std::to_string(v);
-    return Base::string(s);
-  }
-  bool number_float(number_float_t, const string_t& literal) {
-    string_t s = literal;
-    return Base::string(s);
-  }
-};
-}  // namespace
 
-nlohmann::json parse_json_text(const std::string& text, const std::string& file) {
-  nlohmann::json root;
-  LiteralNumberSax sax(root);
-  try {
-    nlohmann::json::sax_parse(text, &sax);
-  } catch (const nlohmann::json::exception& e) {
+// A JSON number is stored as a string holding its literal text behind this marker, so that
+// it is read exactly later and can still be told apart from a string.
+const char kNumberMark = '\x1e';
+
+// Builds the DOM while tracking the JSON path, so that duplicate keys and syntax errors name
+// where they are, and keeps every number as its literal text (never a double).
+class PathSax {
+ public:
+  using json = nlohmann::json;
+  PathSax(json& root, std::string file) : root_(root), file_(std::move(file)) {}
+
+  bool null() { return put(json(nullptr)); }
+  bool boolean(bool b) { return put(json(b)); }
+  bool number_integer(json::number_integer_t v) { return put(json(kNumberMark + std::to_string(v))); }
+  bool number_unsigned(json::number_unsigned_t v) { return put(json(kNumberMark + std::to_string(v))); }
+  bool number_float(json::number_float_t, const json::string_t& literal) { return put(json(kNumberMark + literal)); }
+  bool string(json::string_t& s) { return put(json(std::move(s))); }
+  bool binary(json::binary_t&) { return put(json(nullptr)); }
+  bool start_object(std::size_t) {
+    json* j = place(json::object());
+    frames_.push_back(Frame{j, false, 0, "", {}});
+    return true;
+  }
+  bool key(json::string_t& k) {
+    Frame& f = frames_.back();
+    if (!f.keys.insert(k).second)
+      throw InputError(file_, json_child(path(frames_.size() - 1), k), "duplicate key \"" + excerpt(k) + "\"",
+                       "give each key once: JSON parsers disagree on which copy wins");
+    f.key = k;
+    return true;
+  }
+  bool end_object() {
+    frames_.pop_back();
+    return true;
+  }
+  bool start_array(std::size_t) {
+    json* j = place(json::array());
+    frames_.push_back(Frame{j, true, 0, "", {}});
+    return true;
+  }
+  bool end_array() {
+    frames_.pop_back();
+    return true;
+  }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception& e) {
     std::string what = e.what();
     auto p = what.find("] ");
     if (p != std::string::npos) what = what.substr(p + 2);
-    throw InputError(file, "", "not valid JSON: " + what, "check the file's syntax");
+    throw InputError(file_, path(), "not valid JSON: " + excerpt(what, 160), "check the file's syntax");
   }
+
+ private:
+  struct Frame {
+    json* node;
+    bool is_array;
+    std::size_t index;
+    std::string key;
+    std::set<std::string> keys;
+  };
+  json& root_;
+  std::string file_;
+  std::vector<Frame> frames_;
+  bool have_root_ = false;
+
+  // Where the next value goes; returns the stored node.
+  json* place(json&& v) {
+    if (frames_.empty()) {
+      root_ = std::move(v);
+      have_root_ = true;
+      return &root_;
+    }
+    Frame& f = frames_.back();
+    if (f.is_array) {
+      f.node->push_back(std::move(v));
+      ++f.index;
+      return &f.node->back();
+    }
+    json& slot = (*f.node)[f.key];
+    slot = std::move(v);
+    return &slot;
+  }
+  bool put(json&& v) {
+    place(std::move(v));
+    return true;
+  }
+  // The path of the value being read, through the first `depth` frames (all by default). An
+  // enclosing array's index has already moved past the element being read; the innermost
+  // array's index is that of the next element.
+  std::string path(std::size_t depth = static_cast<std::size_t>(-1)) const {
+    std::string p;
+    depth = std::min(depth, frames_.size());
+    for (std::size_t i = 0; i < depth; ++i) {
+      const Frame& f = frames_[i];
+      if (f.is_array)
+        p = json_child(p, i + 1 < frames_.size() ? f.index - 1 : f.index);
+      else if (!f.keys.empty())
+        p = json_child(p, f.key);
+    }
+    return p;
+  }
+};
+
+}  // namespace
+
+bool is_json_number(const nlohmann::json& v) {
+  return v.is_string() && !v.get_ref<const std::string&>().empty() && v.get_ref<const std::string&>()[0] == kNumberMark;
+}
+
+std::string literal_text(const nlohmann::json& v) {
+  if (!v.is_string()) return v.dump();
+  const std::string& s = v.get_ref<const std::string&>();
+  return is_json_number(v) ? s.substr(1) : s;
+}
+
+nlohmann::json parse_json_text(const std::string& text, const std::string& file) {
+  nlohmann::json root;
+  PathSax sax(root, file);
+  nlohmann::json::sax_parse(text, &sax);
   return root;
 }
 
 nlohmann::json read_json_file(const std::string& file) {
   std::error_code ec;
-  if (std::filesystem::is_directory(file, ec)) throw InputError(file, "", "is a directory, not a JSON file", "give the path of a file");
+  auto st = std::filesystem::status(file, ec);
+  if (ec || !std::filesystem::exists(st)) throw InputError(file, "", "cannot open the file: it does not exist", "check the path");
+  if (std::filesystem::is_directory(st)) throw InputError(file, "", "is a directory, not a JSON file", "give the path of a file");
+  if (!std::filesystem::is_regular_file(st))
+    throw InputError(file, "", "is not a regular file (a device, pipe or socket)", "save the JSON to a file and pass its path");
+  auto size = std::filesystem::file_size(file, ec);
+  if (!ec && size > kMaxJsonBytes)
+    throw InputError(file, "", "is " + std::to_string(size) + " bytes, over the limit of " + std::to_string(kMaxJsonBytes),
+                     "model and policy files are small; is this the right file?");
   std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file, "", "cannot open the file", "check the path");
+  if (!in) throw InputError(file, "", "cannot open the file", "check the path and its permissions");
   std::ostringstream ss;
   ss << in.rdbuf();
   return parse_json_text(ss.str(), file);
@@ -56,11 +154,24 @@ Rational rational_at(const nlohmann::json& v, const std::string& file, const std
   if (!v.is_string())
     throw InputError(file, path, "expected a number written as a string such as \"1/3\" or \"0.25\", found " +
                                      std::string(v.type_name()));
-  auto q = parse_rational(v.get<std::string>());
+  const std::string text = literal_text(v);
+  RationalError why;
+  auto q = parse_rational(text, &why);
+  if (!q && why == RationalError::TooLarge)
+    throw InputError(file, path, "\"" + excerpt(text) + "\" is too large to handle exactly",
+                     "use at most " + std::to_string(kMaxRationalChars) + " characters and a decimal exponent within +-" +
+                         std::to_string(kMaxDecimalExponent));
   if (!q)
-    throw InputError(file, path, "\"" + v.get<std::string>() + "\" is not an exact rational",
+    throw InputError(file, path, "\"" + excerpt(text) + "\" is not an exact rational",
                      "write an integer, a fraction like \"9/10\" or a decimal like \"0.125\"");
   return *q;
+}
+
+std::string name_at(const nlohmann::json& v, const std::string& file, const std::string& path) {
+  if (!v.is_string() || is_json_number(v))
+    throw InputError(file, path, "a name must be a string, found " + std::string(is_json_number(v) ? "a number" : v.type_name()),
+                     "quote it: \"" + excerpt(literal_text(v)) + "\"");
+  return v.get<std::string>();
 }
 
 std::string json_child(const std::string& path, const std::string& key) {
@@ -73,7 +184,7 @@ std::string json_child(const std::string& path, const std::string& key) {
     else
       k += c;
   }
-  return path + "/" + k;
+  return path + "/" + excerpt(k);
 }
 std::string json_child(const std::string& path, std::size_t index) {
   return path + "/" + std::to_string(index);

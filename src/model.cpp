@@ -30,10 +30,9 @@ std::vector<std::string> name_list(const nlohmann::json& j, const char* key, con
     throw InputError(file, path, "must be a non-empty array of distinct names");
   std::vector<std::string> out;
   for (std::size_t i = 0; i < a.size(); ++i) {
-    if (!a[i].is_string()) throw InputError(file, json_child(path, i), "a name must be a string");
-    std::string n = a[i].get<std::string>();
+    std::string n = name_at(a[i], file, json_child(path, i));
     for (const auto& m : out)
-      if (m == n) throw InputError(file, json_child(path, i), "duplicate name \"" + n + "\"", "names must be distinct");
+      if (m == n) throw InputError(file, json_child(path, i), "duplicate name \"" + excerpt(n) + "\"", "names must be distinct");
     out.push_back(n);
   }
   return out;
@@ -53,18 +52,18 @@ std::vector<Rational> read_row(const nlohmann::json& row, const std::vector<std:
   for (auto it = row.begin(); it != row.end(); ++it) {
     std::string p = json_child(path, it.key());
     int k = find(names, it.key());
-    if (k < 0) throw InputError(file, p, "unknown " + std::string(what) + " \"" + it.key() + "\"", "use one of the names declared in the model");
+    if (k < 0) throw InputError(file, p, "unknown " + std::string(what) + " \"" + excerpt(it.key()) + "\"", "use one of the names declared in the model");
     Rational v = rational_at(it.value(), file, p);
-    if (v < 0) throw InputError(file, p, "negative probability " + v.str());
+    if (v < 0) throw InputError(file, p, "negative probability " + to_display(v));
     out[k] = v;
   }
   Rational sum = 0;
   for (const auto& v : out) sum += v;
   if (sum != 1) {
     if (!opts.normalize || sum == 0)
-      throw InputError(file, path, "row sums to " + sum.str() + ", not exactly 1",
+      throw InputError(file, path, "row sums to " + to_display(sum) + ", not exactly 1",
                        sum == 0 ? "give the row some positive mass" : "correct the row, or pass --normalize to rescale it");
-    std::cerr << "warning: " << file << ": at " << path << ": row sums to " << sum.str() << " (deviation "
+    std::cerr << "warning: " << file << ": at " << path << ": row sums to " << to_display(sum) << " (deviation "
               << to_display(Rational(sum - 1)) << "); renormalised because of --normalize\n";
     for (auto& v : out) v /= sum;
   }
@@ -93,7 +92,7 @@ Model model_from_json(const nlohmann::json& j, const std::string& file, const Lo
   if (!tr.is_object()) throw InputError(file, "/transition", "must be an object with one row per state");
   for (auto it = tr.begin(); it != tr.end(); ++it)
     if (find(m.states, it.key()) < 0)
-      throw InputError(file, json_child("/transition", it.key()), "unknown state \"" + it.key() + "\"");
+      throw InputError(file, json_child("/transition", it.key()), "unknown state \"" + excerpt(it.key()) + "\"");
   for (const auto& s : m.states) {
     std::string p = json_child("/transition", s);
     if (!tr.contains(s)) throw InputError(file, p, "state \"" + s + "\" has no transition row", "every state needs a row summing to 1");
@@ -104,7 +103,7 @@ Model model_from_json(const nlohmann::json& j, const std::string& file, const Lo
   if (!em.is_object()) throw InputError(file, "/emission", "must be an object with one entry per state");
   for (auto it = em.begin(); it != em.end(); ++it)
     if (find(m.states, it.key()) < 0)
-      throw InputError(file, json_child("/emission", it.key()), "unknown state \"" + it.key() + "\"");
+      throw InputError(file, json_child("/emission", it.key()), "unknown state \"" + excerpt(it.key()) + "\"");
   for (const auto& s : m.states) {
     std::string ps = json_child("/emission", s);
     if (!em.contains(s)) throw InputError(file, ps, "state \"" + s + "\" has no emission rows", "give a row for every action");
@@ -112,7 +111,7 @@ Model model_from_json(const nlohmann::json& j, const std::string& file, const Lo
     if (!es.is_object()) throw InputError(file, ps, "must be an object with one row per action");
     for (auto it = es.begin(); it != es.end(); ++it)
       if (find(m.actions, it.key()) < 0)
-        throw InputError(file, json_child(ps, it.key()), "unknown action \"" + it.key() + "\"");
+        throw InputError(file, json_child(ps, it.key()), "unknown action \"" + excerpt(it.key()) + "\"");
     std::vector<std::vector<Rational>> rows;
     for (const auto& a : m.actions) {
       std::string pa = json_child(ps, a);

@@ -15,15 +15,17 @@ Policy empty_policy(const Model& m, int memory) {
   p.n_obs = m.n_obs();
   p.n_actions = m.n_actions();
   long long count = 0, layer = 1;
+  int fits = -1;
   for (int l = 0; l <= memory; ++l) {
     count += layer;
     if (count > kMaxMemoryStates) break;
+    fits = l;
     layer *= m.n_obs();
   }
   if (count > kMaxMemoryStates)
-    throw InputError("", "", "memory K=" + std::to_string(memory) + " over " + std::to_string(m.n_obs()) +
-                                 " observations has more than " + std::to_string(kMaxMemoryStates) + " memory states",
-                     "use a smaller memory");
+    throw WorkRefused("memory K=" + std::to_string(memory) + " over " + std::to_string(m.n_obs()) +
+                      " observations has more than " + std::to_string(kMaxMemoryStates) +
+                      " memory states; memory K=" + std::to_string(fits) + " fits");
   std::map<std::vector<int>, int> index;
   p.histories.push_back({});
   index[{}] = 0;
@@ -74,22 +76,22 @@ Policy policy_from_json(const nlohmann::json& j, const std::string& file, const 
   if (!j.contains("memory")) throw InputError(file, "/memory", "missing \"memory\" (K)");
   auto kq = rational_at(j.at("memory"), file, "/memory");
   if (kq < 0 || denominator(kq) != 1 || kq > 64)
-    throw InputError(file, "/memory", "memory K must be an integer between 0 and 64, found " + kq.str());
+    throw InputError(file, "/memory", "memory K must be an integer between 0 and 64, found " + to_display(kq));
   int K = static_cast<int>(numerator(kq));
   Policy p;
   try {
     p = empty_policy(m, K);
-  } catch (const InputError& e) {
-    throw InputError(file, "/memory", e.what());
+  } catch (const WorkRefused& e) {
+    throw WorkRefused(file + ": at /memory: " + e.what());
   }
   p.file = file;
-  std::string par = j.value("parameterization", std::string("probabilities"));
+  std::string par = j.contains("parameterization") ? literal_text(j.at("parameterization")) : "probabilities";
   if (par == "probabilities")
     p.param = Parameterization::Probabilities;
   else if (par == "logits")
     p.param = Parameterization::Logits;
   else
-    throw InputError(file, "/parameterization", "unknown parameterization \"" + par + "\"", "use \"probabilities\" or \"logits\"");
+    throw InputError(file, "/parameterization", "unknown parameterization \"" + excerpt(par) + "\"", "use \"probabilities\" or \"logits\"");
   // Defaults: a missing row is uniform (all logits 0).
   for (int q = 0; q < p.n_memory(); ++q)
     p.values.push_back(p.param == Parameterization::Logits ? std::vector<Rational>(p.n_actions, Rational(0))
@@ -109,9 +111,9 @@ Policy policy_from_json(const nlohmann::json& j, const std::string& file, const 
     const auto& hj = row.at("history");
     for (std::size_t i = 0; i < hj.size(); ++i) {
       std::string ph = json_child(json_child(pr, "history"), i);
-      if (!hj[i].is_string()) throw InputError(file, ph, "an observation name must be a string");
-      int o = m.index_of_observation(hj[i].get<std::string>());
-      if (o < 0) throw InputError(file, ph, "unknown observation \"" + hj[i].get<std::string>() + "\"", "use the model's observation names");
+      std::string name = name_at(hj[i], file, ph);
+      int o = m.index_of_observation(name);
+      if (o < 0) throw InputError(file, ph, "unknown observation \"" + excerpt(name) + "\"", "use the model's observation names");
       h.push_back(o);
     }
     if (static_cast<int>(h.size()) > K)
@@ -128,18 +130,18 @@ Policy policy_from_json(const nlohmann::json& j, const std::string& file, const 
     for (auto it = vals.begin(); it != vals.end(); ++it) {
       std::string pa = json_child(pv, it.key());
       int a = m.index_of_action(it.key());
-      if (a < 0) throw InputError(file, pa, "unknown action \"" + it.key() + "\"", "use the model's action names");
+      if (a < 0) throw InputError(file, pa, "unknown action \"" + excerpt(it.key()) + "\"", "use the model's action names");
       v[a] = rational_at(it.value(), file, pa);
-      if (p.param == Parameterization::Probabilities && v[a] < 0) throw InputError(file, pa, "negative probability " + v[a].str());
+      if (p.param == Parameterization::Probabilities && v[a] < 0) throw InputError(file, pa, "negative probability " + to_display(v[a]));
     }
     if (p.param == Parameterization::Probabilities) {
       Rational sum = 0;
       for (const auto& x : v) sum += x;
       if (sum != 1) {
         if (!normalize || sum == 0)
-          throw InputError(file, pv, "probabilities sum to " + sum.str() + ", not exactly 1",
+          throw InputError(file, pv, "probabilities sum to " + to_display(sum) + ", not exactly 1",
                            sum == 0 ? "give the row some positive mass" : "correct the row, or pass --normalize to rescale it");
-        std::cerr << "warning: " << file << ": at " << pv << ": row sums to " << sum.str() << " (deviation "
+        std::cerr << "warning: " << file << ": at " << pv << ": row sums to " << to_display(sum) << " (deviation "
                   << to_display(Rational(sum - 1)) << "); renormalised because of --normalize\n";
         for (auto& x : v) x /= sum;
       }

@@ -18,15 +18,27 @@ boost::multiprecision::mpz_int decimal_integer(const std::string& digits) {
   return z;
 }
 Rational pow10(long e) {
-  boost::multiprecision::mpz_int p = 1;
-  for (long i = 0; i < e; ++i) p *= 10;
+  boost::multiprecision::mpz_int p;
+  mpz_ui_pow_ui(p.backend().data(), 10, static_cast<unsigned long>(e));
   return Rational(p);
 }
 }  // namespace
 
-std::optional<Rational> parse_rational(const std::string& text) {
+std::string excerpt(const std::string& text, std::size_t max) {
+  if (text.size() <= max) return text;
+  return text.substr(0, max) + "...(" + std::to_string(text.size()) + " characters)";
+}
+
+std::optional<Rational> parse_rational(const std::string& text, RationalError* why) {
+  RationalError dummy;
+  RationalError& err = why ? *why : dummy;
+  err = RationalError::Syntax;
   std::string s = text;
-  if (s.empty() || s.size() > 100000) return std::nullopt;
+  if (s.empty()) return std::nullopt;
+  if (s.size() > kMaxRationalChars) {
+    err = RationalError::TooLarge;
+    return std::nullopt;
+  }
   bool negative = false;
   std::size_t i = 0;
   if (s[0] == '-' || s[0] == '+') {
@@ -41,6 +53,7 @@ std::optional<Rational> parse_rational(const std::string& text) {
     boost::multiprecision::mpz_int n = decimal_integer(num), d = decimal_integer(den);
     if (d == 0) return std::nullopt;
     Rational q(n, d);
+    err = RationalError::None;
     return negative ? Rational(-q) : q;
   }
   // decimal: digits [. digits] [e|E [+-] digits]
@@ -70,25 +83,35 @@ std::optional<Rational> parse_rational(const std::string& text) {
       k = 1;
     }
     std::string ed = exps.substr(k);
-    if (!all_digits(ed) || ed.size() > 6) return std::nullopt;
+    if (!all_digits(ed)) return std::nullopt;
+    if (ed.size() > 7) {
+      err = RationalError::TooLarge;
+      return std::nullopt;
+    }
     e = std::stol(ed);
     if (eneg) e = -e;
   }
   std::string digits = ip + fp;
   e -= static_cast<long>(fp.size());
-  if (e > 100000 || e < -100000) return std::nullopt;
+  if (e > kMaxDecimalExponent || e < -kMaxDecimalExponent) {
+    err = RationalError::TooLarge;
+    return std::nullopt;
+  }
   boost::multiprecision::mpz_int m = decimal_integer(digits.empty() ? std::string("0") : digits);
   Rational q(m);
   if (e >= 0)
     q *= pow10(e);
   else
     q /= pow10(-e);
+  err = RationalError::None;
   return negative ? Rational(-q) : q;
 }
 
 std::string to_display(const Rational& q) {
-  std::string exact = q.str();
-  if (exact.size() <= 24) return exact;
+  if (mpz_sizeinbase(mpq_numref(q.backend().data()), 10) + mpz_sizeinbase(mpq_denref(q.backend().data()), 10) <= 40) {
+    std::string exact = q.str();
+    if (exact.size() <= 24) return exact;
+  }
   return boost::multiprecision::mpf_float_50(q).str(20);
 }
 

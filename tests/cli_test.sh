@@ -32,7 +32,18 @@ check "exact with irrational logits: exit 2 with the fix" "[ $? -eq 2 ] && grep 
 "$apx" exact "$m/memory2.json" "$m/memory2-policy.json" --horizon 40 --mode tree --max-work 1e6 >/dev/null 2>"$tmp/err"
 check "too much work: exit 3 saying what fits" "[ $? -eq 3 ] && grep -q 'fits' $tmp/err"
 timeout 60 "$apx" exact "$m/memory2.json" "$m/memory2-policy.json" --horizon 1000000 >/dev/null 2>"$tmp/err"
-check "absurd horizon in merged mode: refused quickly with exit 3" "[ $? -eq 3 ] && grep -q 'projected' $tmp/err"
+check "absurd horizon: refused at once with exit 3" "[ $? -eq 3 ] && grep -q 'over the limit' $tmp/err"
+timeout 60 "$apx" exact "$m/memory2.json" "$m/memory2-policy.json" --horizon 60 >/dev/null 2>"$tmp/err"
+check "exploding merged run: refused by the projection with exit 3" "[ $? -eq 3 ] && grep -q 'projected to need' $tmp/err"
+"$apx" exact /dev/zero "$m/prop1-policy.json" --horizon 1 >/dev/null 2>"$tmp/err"
+check "a device as the model: exit 2" "[ $? -eq 2 ] && grep -q 'not a regular file' $tmp/err"
+for bad in "--horizon 0x10" "--horizon ''" "--horizon 1.5" "--horizon 2 --max-work nan" "--horizon 2 --threads -1" "--horizon 2 --bogus"; do
+  eval "\"$apx\" exact \"$m/prop1.json\" \"$m/prop1-policy.json\" $bad" >/dev/null 2>"$tmp/err"
+  check "bad option ($bad): exit 2, one line" "[ $? -eq 2 ] && [ \$(wc -l <$tmp/err) -eq 1 ] && grep -q '^apx: error: ' $tmp/err"
+done
+printf '{"format": "apx-policy/1", "memory": 0, "memory": 1}' >"$tmp/dup-policy.json"
+"$apx" exact "$m/prop1.json" "$tmp/dup-policy.json" --horizon 1 >/dev/null 2>"$tmp/err"
+check "duplicate key: exit 2 naming it" "[ $? -eq 2 ] && grep -q 'dup-policy.json: at /memory: duplicate key' $tmp/err"
 "$apx" exact /tmp "$m/prop1-policy.json" --horizon 1 >/dev/null 2>"$tmp/err"
 check "a directory as the model: exit 2" "[ $? -eq 2 ] && grep -q 'is a directory' $tmp/err"
 "$apx" --help >"$tmp/out" 2>&1

@@ -25,7 +25,7 @@ TEST_CASE("closed-form models: H in bits and the sequence count, every mode", "[
         CHECK(encloses(r.entropy, ref, Rational(1, boost::multiprecision::mpz_int("1000000000000000000000000000000000000"))));
         CHECK(r.entropy.width() < 1e-25);
         if (it.value().contains("sequences"))
-          CHECK(r.sequences == it.value().at("sequences").at(v.key()).get<std::string>());  // numbers read as literal text
+          CHECK(r.sequences == literal_text(it.value().at("sequences").at(v.key())));
         ++checked;
       }
     }

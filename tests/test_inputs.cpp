@@ -60,7 +60,7 @@ TEST_CASE("numbers are read exactly, never through binary floating point", "[inp
 }
 
 TEST_CASE("malformed models: each error names the file and the JSON path", "[inputs]") {
-  CHECK_THROWS_WITH(parse_json_text("{\"format\": ", "m.json"), Catch::StartsWith("m.json: not valid JSON"));
+  CHECK_THROWS_WITH(parse_json_text("{\"format\": ", "m.json"), Catch::StartsWith("m.json: at /format: not valid JSON"));
   auto j = base();
   j["transition"]["a"]["a"] = "8/10";
   CHECK_THAT(model_error(j), Catch::Contains("m.json: at /transition/a: row sums to 9/10, not exactly 1"));
@@ -99,6 +99,34 @@ TEST_CASE("malformed models: each error names the file and the JSON path", "[inp
   CHECK_THAT(model_error(j), Catch::Contains("at /transition/a"));
 }
 
+TEST_CASE("duplicate keys, numbers as names, syntax errors and huge values name their JSON path", "[inputs]") {
+  CHECK_THROWS_WITH(parse_json_text(R"({"a": {"b": 1, "b": 2}})", "d.json"),
+                    Catch::StartsWith("d.json: at /a/b: duplicate key \"b\""));
+  CHECK_THROWS_WITH(parse_json_text(R"({"a": [{"x": 1}, {"y": 1, "y": 1}]})", "d.json"), Catch::Contains("at /a/1/y: duplicate key"));
+  CHECK_THROWS_WITH(parse_json_text(R"({"a": {"b": [1, 2, }})", "d.json"), Catch::Contains("d.json: at /a/b/2: not valid JSON"));
+  CHECK_THROWS_WITH(parse_json_text(R"({"x": 1e999999})", "d.json"), Catch::Contains("at /x: not valid JSON"));
+  auto j = base();
+  j["states"] = parse_json_text(R"(["a", 3])", "m.json");
+  CHECK_THAT(model_error(j), Catch::Contains("at /states/1: a name must be a string, found a number"));
+  j = base();
+  j["initial"]["a"] = std::string(200000, '1');
+  std::string e = model_error(j);
+  CHECK_THAT(e, Catch::Contains("at /initial/a") && Catch::Contains("too large to handle exactly"));
+  CHECK(e.size() < 400);  // the value is excerpted, not echoed
+  j = base();
+  j["initial"]["a"] = "5e-10000";
+  e = model_error(j);
+  CHECK_THAT(e, Catch::Contains("at /initial: row sums to"));
+  CHECK(e.size() < 400);
+  CHECK_FALSE(parse_rational("1e-999999").has_value());
+  RationalError why = RationalError::None;
+  parse_rational("1e-999999", &why);
+  CHECK(why == RationalError::TooLarge);
+  parse_rational("1e-x", &why);
+  CHECK(why == RationalError::Syntax);
+  CHECK(*parse_rational("1e-3000") == Rational(1, boost::multiprecision::mpz_int("1" + std::string(3000, '0'))));
+}
+
 TEST_CASE("rows are never silently renormalised; --normalize rescales with a warning", "[inputs]") {
   auto j = base();
   j["transition"]["a"] = {{"a", "9/10"}, {"b", "2/10"}};
@@ -123,7 +151,11 @@ TEST_CASE("malformed policies: each error names the file and the JSON path", "[i
              Catch::Contains("at /parameterization: unknown parameterization"));
   CHECK_THAT(policy_error(R"({"format": "apx-policy/1", "memory": 0, "rows": [{"history": [], "values": {"x": "nan"}}]})"),
              Catch::Contains("at /rows/0/values/x"));
-  CHECK_THAT(policy_error(R"({"format": "apx-policy/1", "memory": 40})"), Catch::Contains("at /memory"));
+  {
+    Model m2 = model_from_json(base(), "m.json");
+    CHECK_THROWS_WITH(policy_from_json(parse_json_text(R"({"format": "apx-policy/1", "memory": 40})", "p.json"), "p.json", m2),
+                      Catch::Contains("p.json: at /memory") && Catch::Contains("memory K=15 fits"));
+  }
   // defaults: a missing row is uniform, a missing logit is 0
   Model m = model_from_json(base(), "m.json");
   Policy p = policy_from_json(parse_json_text(R"({"format": "apx-policy/1", "memory": 1, "parameterization": "logits",

@@ -50,7 +50,9 @@ struct EngineOptions {
   bool gradient = true;
   bool hessian = false;
   bool log2 = true;          // bits; false: nats
-  double max_work = 2e8;     // node expansions allowed (tree) or merged classes allowed
+  double max_work = 5e6;     // node expansions allowed (tree) or merged classes allowed
+  double max_memory = 0;     // bytes for the merged levels; 0: 60% of physical memory
+  double max_seconds = 1800; // refuse once the projected run time exceeds this
   ProgressFn progress;       // optional
 };
 
@@ -75,6 +77,10 @@ struct WorkEstimate {
 };
 
 WorkEstimate estimate_work(const Model& m, const Policy& p, int horizon, double cap = 5e6);
+
+// Horizons beyond this are refused outright (WorkRefused).
+constexpr int kMaxHorizon = 100000;
+double default_max_memory();  // 60% of physical memory, in bytes
 
 // Computes H, gradient (and Hessian). Throws InputError (unsupported combination),
 // WorkRefused (over max_work) or Interrupted (Ctrl-C via request_interrupt()).

@@ -11,8 +11,14 @@ struct InputError : std::runtime_error {
       : std::runtime_error(compose(file, json_path, what, fix)) {}
   static std::string compose(const std::string& file, const std::string& path,
                              const std::string& what, const std::string& fix) {
-    std::string s = file.empty() ? std::string("input") : file;
-    if (!path.empty()) s += ": at " + path;
+    // "FILE: at /json/path: ..." for files, "option --horizon: ..." for the command line
+    std::string s;
+    if (!file.empty())
+      s = file + (path.empty() ? "" : ": at " + path);
+    else if (path.rfind("--", 0) == 0)
+      s = "option " + path;
+    else
+      s = path.empty() ? std::string("input") : "at " + path;
     s += ": " + what;
     if (!fix.empty()) s += " (fix: " + fix + ")";
     return s;

@@ -1,6 +1,7 @@
 // Reading JSON so that no number ever passes through binary floating point.
 #pragma once
 #include <nlohmann/json.hpp>
+#include <cstdint>
 #include <string>
 
 #include "apx/rational.hpp"
@@ -14,6 +15,15 @@ nlohmann::json parse_json_text(const std::string& text, const std::string& file)
 
 // A rational at a JSON path: a string or number spelling an exact rational.
 Rational rational_at(const nlohmann::json& v, const std::string& file, const std::string& path);
+// A name (state, observation, action) at a JSON path: a string, not a number.
+std::string name_at(const nlohmann::json& v, const std::string& file, const std::string& path);
+
+// Whether a value was a JSON number in the file, and the literal text of a number or string.
+bool is_json_number(const nlohmann::json& v);
+std::string literal_text(const nlohmann::json& v);
+
+// Largest JSON file read (model and policy files are small; this stops /dev/zero and the like).
+constexpr std::uintmax_t kMaxJsonBytes = 256u << 20;
 
 // Path helpers: "/transition/a" + "b" -> "/transition/a/b" (RFC 6901 escaping).
 std::string json_child(const std::string& path, const std::string& key);

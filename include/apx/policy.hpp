@@ -31,12 +31,13 @@ struct Policy {
 };
 
 // Memory states for K over n_obs observations: every history of length 0..K, shortest first.
+// Throws WorkRefused beyond kMaxMemoryStates.
 Policy empty_policy(const Model& m, int memory);
 
 Policy load_policy(const std::string& file, const Model& m, bool normalize = false);
 Policy policy_from_json(const nlohmann::json& j, const std::string& file, const Model& m, bool normalize = false);
 
 // Largest number of memory states apx accepts (sum_{l<=K} |O|^l).
-constexpr long long kMaxMemoryStates = 2000000;
+constexpr long long kMaxMemoryStates = 100000;
 
 }  // namespace apx

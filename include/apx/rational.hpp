@@ -10,9 +10,18 @@ namespace apx {
 using Rational = boost::multiprecision::number<boost::multiprecision::gmp_rational,
                                                boost::multiprecision::et_off>;
 
+enum class RationalError { None, Syntax, TooLarge };
+
 // Parses an integer ("3"), a fraction ("9/10") or a decimal ("0.125", "1e-3", "-0.54")
-// into the exact rational it spells. Returns nullopt for anything else ("1/0", "nan", "").
-std::optional<Rational> parse_rational(const std::string& text);
+// into the exact rational it spells. Returns nullopt for anything else ("1/0", "nan", ""),
+// and for texts over kMaxRationalChars characters or with a decimal exponent beyond
+// +-kMaxDecimalExponent (why = TooLarge).
+std::optional<Rational> parse_rational(const std::string& text, RationalError* why = nullptr);
+constexpr std::size_t kMaxRationalChars = 100000;
+constexpr long kMaxDecimalExponent = 100000;
+
+// The first characters of a long text, for messages ("0.33333...(1000002 characters)").
+std::string excerpt(const std::string& text, std::size_t max = 40);
 
 // Decimal rendering of a rational for messages (exact when short, else ~20 digits).
 std::string to_display(const Rational& q);

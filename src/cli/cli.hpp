@@ -9,6 +9,10 @@
 namespace apx::cli {
 
 void add_exact(CLI::App& app);
+
+// Strict option values: a horizon is digits only ("", "0x10", "1e3" are errors).
+int parse_horizon(const std::string& text);
+CLI::Validator positive_finite();
 void add_prob(CLI::App& app);
 void add_bench(CLI::App& app);
 

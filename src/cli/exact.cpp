@@ -10,11 +10,11 @@ namespace apx::cli {
 namespace {
 struct ExactArgs {
   std::string model, policy;
-  int horizon = -1;
+  std::string horizon;
   bool json = false, hessian = false, no_gradient = false, normalize = false, posterior = false;
   std::string log_base = "2", arithmetic = "auto", mode = "merged", progress = "auto";
   int threads = 0, precision = 128;
-  double max_work = 2e8, width = 1e-25;
+  double max_work = 5e6, width = 1e-25, max_memory_gib = 0, max_seconds = 1800;
   std::size_t max_rows = 10000;
 };
 
@@ -34,9 +34,8 @@ nlohmann::json posterior_json(const Model& m, const Policy& p, int horizon, std:
 int run_exact(const ExactArgs& a) {
   Model m = load_model(a.model, LoadOptions{a.normalize});
   Policy p = load_policy(a.policy, m, a.normalize);
-  if (a.horizon < 0) throw InputError("", "--horizon", "the horizon must be an integer >= 0", "pass --horizon 0 or more");
   EngineOptions o;
-  o.horizon = a.horizon;
+  o.horizon = parse_horizon(a.horizon);
   o.mode = a.mode == "tree" ? Mode::Tree : Mode::Merged;
   o.threads = a.threads > 0 ? a.threads : std::max(1u, std::thread::hardware_concurrency());
   o.precision_bits = a.precision;
@@ -44,6 +43,8 @@ int run_exact(const ExactArgs& a) {
   o.hessian = a.hessian;
   o.log2 = a.log_base == "2";
   o.max_work = a.max_work;
+  o.max_memory = a.max_memory_gib * 1073741824.0;
+  o.max_seconds = a.max_seconds;
   o.progress = progress_bar(a.json && a.progress == "auto" ? "auto" : a.progress);
   EngineResult r;
   if (a.arithmetic == "auto") {
@@ -69,13 +70,13 @@ int run_exact(const ExactArgs& a) {
   if (a.json) {
     nlohmann::json j = result_json(r, m, p);
     j["mode"] = a.mode;
-    if (a.posterior) j["posterior"] = posterior_json(m, p, a.horizon, a.max_rows);
+    if (a.posterior) j["posterior"] = posterior_json(m, p, o.horizon, a.max_rows);
     std::cout << j.dump(1) << "\n";
   } else {
     print_summary(std::cout, r, m, p, a.mode, o.threads);
     if (a.posterior) {
       std::cout << "\nposterior table (exact)\n";
-      for (const auto& row : posterior_table(m, p, a.horizon, a.max_rows)) {
+      for (const auto& row : posterior_table(m, p, o.horizon, a.max_rows)) {
         std::cout << "  y =";
         for (std::size_t t = 0; t < row.actions.size(); ++t)
           std::cout << " (" << m.actions[row.actions[t]] << "," << m.observations[row.observations[t]] << ")";
@@ -95,7 +96,7 @@ void add_exact(CLI::App& app) {
   auto* cmd = app.add_subcommand("exact", "H(S0 | Y_{0:T}), its gradient and Hessian in the policy's logits, by exact enumeration");
   cmd->add_option("model", args->model, "model file (apx-model/1)")->required();
   cmd->add_option("policy", args->policy, "policy file (apx-policy/1)")->required();
-  cmd->add_option("--horizon,-T", args->horizon, "horizon T: observations o_0..o_T")->required();
+  cmd->add_option("--horizon,-T", args->horizon, "horizon T >= 0: observations o_0..o_T")->required();
   cmd->add_flag("--json", args->json, "print the formats.md JSON object only");
   cmd->add_flag("--hessian", args->hessian, "also compute the Hessian");
   cmd->add_flag("--no-gradient", args->no_gradient, "compute H only (faster)");
@@ -105,14 +106,20 @@ void add_exact(CLI::App& app) {
       ->check(CLI::IsMember({"auto", "exact", "interval", "double"}));
   cmd->add_option("--mode", args->mode, "merged (default: histories with proportional futures merge) or tree")
       ->check(CLI::IsMember({"tree", "merged"}));
-  cmd->add_option("--threads", args->threads, "worker threads (default: every core)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", args->threads, "worker threads (default: every core)")->check(CLI::Range(0, 4096));
   cmd->add_option("--precision", args->precision, "MPFI bits for logarithms and intervals (default 128; <= 53: double intervals)")
       ->check(CLI::Range(2, 1 << 16));
-  cmd->add_option("--width", args->width, "target width of the entropy enclosure for --arithmetic auto (default 1e-25)");
-  cmd->add_option("--max-work", args->max_work, "refuse runs over this many node expansions or classes (default 2e8)");
+  cmd->add_option("--width", args->width, "target width of the entropy enclosure for --arithmetic auto (default 1e-25)")
+      ->check(positive_finite());
+  cmd->add_option("--max-work", args->max_work, "refuse runs over this many node expansions or classes (default 5e6)")
+      ->check(positive_finite());
+  cmd->add_option("--max-memory", args->max_memory_gib, "memory budget in GiB for merged levels (default: 60% of RAM)")
+      ->check(positive_finite());
+  cmd->add_option("--max-seconds", args->max_seconds, "refuse once the projected run time exceeds this (default 1800)")
+      ->check(positive_finite());
   cmd->add_flag("--normalize", args->normalize, "renormalise rows that do not sum to 1 (with a warning)");
   cmd->add_flag("--posterior", args->posterior, "print the exact posterior table P(s0 | y) of every sequence");
-  cmd->add_option("--max-rows", args->max_rows, "largest posterior table printed (default 10000)");
+  cmd->add_option("--max-rows", args->max_rows, "largest posterior table printed (default 10000)")->check(CLI::Range(1, 100000000));
   cmd->add_option("--progress", args->progress, "progress bar on stderr: auto, always, never")
       ->check(CLI::IsMember({"auto", "always", "never"}));
   cmd->callback([args] { throw CLI::RuntimeError(run_exact(*args)); });

@@ -23,9 +23,14 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::RuntimeError& e) {
     return e.get_exit_code();
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+    // One line, like every other error.
+    std::cerr << "apx: error: " << e.what() << " (fix: see apx --help, or apx COMMAND --help)\n";
+    return 2;
   } catch (const apx::InputError& e) {
     apx::cli::finish_progress();
     std::cerr << "apx: error: " << e.what() << "\n";

@@ -2,12 +2,15 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
 #include <mutex>
 
+#include "apx/error.hpp"
 #include "cli.hpp"
 
 namespace apx::cli {
@@ -39,6 +42,27 @@ void finish_progress() {
   std::lock_guard<std::mutex> lock(g_progress_mutex);
   if (g_progress_drawn) std::fprintf(stderr, "\n");
   g_progress_drawn = false;
+}
+
+int parse_horizon(const std::string& text) {
+  bool digits = !text.empty() && text.size() <= 9 && std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
+  if (!digits)
+    throw InputError("", "--horizon", "\"" + excerpt(text) + "\" is not a horizon", "pass an integer T >= 0, such as --horizon 3");
+  return std::stoi(text);
+}
+
+CLI::Validator positive_finite() {
+  return CLI::Validator(
+      [](std::string& v) -> std::string {
+        try {
+          std::size_t used = 0;
+          double x = std::stod(v, &used);
+          if (used == v.size() && std::isfinite(x) && x > 0) return "";
+        } catch (...) {
+        }
+        return "must be a finite number > 0, found \"" + excerpt(v) + "\"";
+      },
+      "POSITIVE");
 }
 
 std::string describe_arithmetic(const EngineResult& r) {

@@ -8,11 +8,15 @@
 namespace apx::cli {
 
 namespace {
+// Splits at commas, keeping empty items so that "a," is an error, not "a".
 std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) out.push_back(item);
+  std::vector<std::string> out(1);
+  for (char c : s) {
+    if (c == ',')
+      out.emplace_back();
+    else
+      out.back() += c;
+  }
   return out;
 }
 }  // namespace
@@ -20,7 +24,7 @@ std::vector<std::string> split(const std::string& s) {
 void add_prob(CLI::App& app) {
   struct Args {
     std::string model, actions, observations, s0;
-    bool json = false;
+    bool json = false, has_s0 = false;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand("prob", "P(o_{0:t} | a_{0:t}) (open loop, Proposition 2), exactly, optionally given s0");
@@ -29,26 +33,27 @@ void add_prob(CLI::App& app) {
   cmd->add_option("--observations", args->observations, "comma-separated observation names o_0,...,o_t")->required();
   cmd->add_option("--s0", args->s0, "condition on this initial state");
   cmd->add_flag("--json", args->json, "print JSON");
-  cmd->callback([args] {
+  cmd->callback([args, cmd] {
+    args->has_s0 = cmd->count("--s0") > 0;
     Model m = load_model(args->model);
     std::vector<int> as, os;
     for (const auto& n : split(args->actions)) {
       int a = m.index_of_action(n);
-      if (a < 0) throw InputError("", "--actions", "unknown action \"" + n + "\"", "use the model's action names");
+      if (a < 0) throw InputError("", "--actions", "unknown action \"" + excerpt(n) + "\"", "use the model's action names");
       as.push_back(a);
     }
     for (const auto& n : split(args->observations)) {
       int o = m.index_of_observation(n);
-      if (o < 0) throw InputError("", "--observations", "unknown observation \"" + n + "\"", "use the model's observation names");
+      if (o < 0) throw InputError("", "--observations", "unknown observation \"" + excerpt(n) + "\"", "use the model's observation names");
       os.push_back(o);
     }
     if (as.size() != os.size() || as.empty())
       throw InputError("", "--actions", "give as many actions as observations, at least one");
     int s0 = -1;
-    if (!args->s0.empty()) {
+    if (args->has_s0) {
       for (int s = 0; s < m.n_states(); ++s)
         if (m.states[s] == args->s0) s0 = s;
-      if (s0 < 0) throw InputError("", "--s0", "unknown state \"" + args->s0 + "\"");
+      if (s0 < 0) throw InputError("", "--s0", "unknown state \"" + excerpt(args->s0) + "\"", "use the model's state names");
     }
     Rational pr = sequence_probability(m, as, os, s0);
     if (args->json)
