@@ -69,6 +69,18 @@ template <> struct ForwardTraits<double> {
   static bool same_key(double a, double b) { return key(a) == key(b); }
 };
 
+// acc += a * b without a heap temporary for rationals (the hot loops' main cost was malloc).
+template <class P>
+inline void fma_into(P& acc, const P& a, const P& b) {
+  acc += a * b;
+}
+inline void fma_into(Rational& acc, const Rational& a, const Rational& b) {
+  thread_local Rational tmp;
+  if (a == 0 || b == 0) return;
+  mpq_mul(tmp.backend().data(), a.backend().data(), b.backend().data());
+  mpq_add(acc.backend().data(), acc.backend().data(), tmp.backend().data());
+}
+
 // ---- approximate heap bytes of a number, for the memory guard ----
 inline std::size_t bytes_of(const Rational& q) {
   const auto* r = q.backend().data();
@@ -114,6 +126,28 @@ void jet_extend(Jet<P>& u, const std::vector<int>& sup, bool hess) {
   u.sup = sup;
   u.g.swap(g);
   u.h.swap(h);
+}
+
+// u += s * w (s a scalar), over the union of the supports.
+template <class P>
+void jet_axpy(Jet<P>& u, const Jet<P>& w, const P& s, bool hess) {
+  fma_into(u.v, w.v, s);
+  if (w.sup != u.sup) {
+    std::vector<int> uni;
+    std::set_union(u.sup.begin(), u.sup.end(), w.sup.begin(), w.sup.end(), std::back_inserter(uni));
+    if (uni != u.sup) jet_extend(u, uni, hess);
+  }
+  const std::size_t n = w.sup.size(), m = u.sup.size();
+  std::vector<std::size_t> pos(n);
+  for (std::size_t i = 0, k = 0; i < n; ++i) {
+    while (u.sup[k] != w.sup[i]) ++k;
+    pos[i] = k;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    fma_into(u.g[pos[i]], w.g[i], s);
+    if (hess)
+      for (std::size_t j = 0; j < n; ++j) fma_into(u.h[pos[i] * m + pos[j]], w.h[i * n + j], s);
+  }
 }
 
 template <class P>
@@ -173,14 +207,19 @@ struct Accumulator {
   }
 };
 
+
+// acc += p * r without a temporary (an MPFI temporary costs an allocation per term).
 template <class A>
-inline typename A::R mul_pr(const typename A::P& p, const typename A::R& r) {
+inline void add_mul_pr(typename A::R& acc, const typename A::P& p, const typename A::R& r) {
   if constexpr (std::is_same_v<A, ExactArith>) {
-    Mpfi out;
-    mpfi_mul_q(out.backend().data(), r.backend().data(), p.backend().data());
-    return out;
+    thread_local Mpfi tmp;
+    mpfi_ptr t = tmp.backend().data();
+    mpfi_srcptr a = acc.backend().data();
+    if (mpfi_get_prec(t) != mpfi_get_prec(a)) mpfi_set_prec(t, mpfi_get_prec(a));
+    mpfi_mul_q(t, r.backend().data(), p.backend().data());
+    mpfi_add(acc.backend().data(), a, t);
   } else {
-    return p * r;
+    acc += p * r;
   }
 }
 
@@ -217,6 +256,7 @@ class Engine {
     EngineResult res;
     res.arithmetic = arithmetic_name(A::kind);
     res.log_base = o_.log2 ? "2" : "e";
+    res.mode = o_.mode == Mode::Tree ? "tree" : "merged";
     res.horizon = o_.horizon;
     res.precision_bits = A::kind == Arithmetic::Double ? 53 : (std::is_same_v<R, DInterval> ? 53 : o_.precision_bits);
     res.sequences = count_str(acc.sequences);
@@ -356,16 +396,15 @@ class Engine {
         for (std::size_t i = 0; i < n; ++i) {
           if (A::is_zero(u.g[i])) continue;
           for (int a = 0; a < nA_; ++a) {
-            P c = u.g[i] * f.g[a];
-            u.h[i * n + b0 + a] += c;
-            u.h[(b0 + a) * n + i] += c;
+            fma_into(u.h[i * n + b0 + a], u.g[i], f.g[a]);
+            fma_into(u.h[(b0 + a) * n + i], u.g[i], f.g[a]);
           }
         }
         for (int a = 0; a < nA_; ++a)
-          for (int c = 0; c < nA_; ++c) u.h[(b0 + a) * n + b0 + c] += u.v * f.h[a * nA_ + c];
+          for (int c = 0; c < nA_; ++c) fma_into(u.h[(b0 + a) * n + b0 + c], u.v, f.h[a * nA_ + c]);
       }
       for (auto& x : u.g) x *= f.v;
-      for (int a = 0; a < nA_; ++a) u.g[b0 + a] += u.v * f.g[a];
+      for (int a = 0; a < nA_; ++a) fma_into(u.g[b0 + a], u.v, f.g[a]);
     }
     u.v *= f.v;
   }
@@ -414,7 +453,10 @@ class Engine {
   // The definition of H, differentiated as jets. u is the policy weight of the history (or a
   // class of histories with proportional futures), f the emission-side factor per s0, so
   // P(s0_k, y) = u * f_k and P(y) = u * sum_k f_k. Adds sum_k P log(P / P(y)) and its derivatives.
-  void leaf_contribution(const JetP& u, const std::vector<F>& fv, Count sequences, Accumulator<A>& acc) const {
+  // With `shared` set, leaves with the same weight jet u (the observations after one action)
+  // add their sum_k f_k log r_k there, and add_log_terms(u, *shared) is applied once for all.
+  void leaf_contribution(const JetP& u, const std::vector<F>& fv, Count sequences, Accumulator<A>& acc,
+                         R* shared = nullptr) const {
     acc.sequences += sequences;
     std::vector<P> f(S_);
     P fy(0);
@@ -429,8 +471,9 @@ class Engine {
     const P pyv = u.v * fy;
     std::vector<P> pyg(n), rg(n), lg(n), lh(uh.size());
     for (std::size_t i = 0; i < n; ++i) pyg[i] = ug[i] * fy;
-    // sum_k f_k log r_k multiplies u's Hessian in the pk'' log r term (distributivity:
-    // sum_k (u'' f_k) log r_k = u'' sum_k f_k log r_k), so that term costs n^2 per leaf, not per s0.
+    // sum_k f_k log r_k multiplies u's gradient and Hessian in the pk' log r and pk'' log r terms
+    // (distributivity: sum_k (u' f_k) log r_k = u' sum_k f_k log r_k), so they cost n and n^2
+    // per leaf, not per s0.
     R flogr(0);
     for (int k = 0; k < S_; ++k) {
       if (FT::is_zero(fv[k])) continue;  // P(s0, y) = 0 identically: no term
@@ -439,9 +482,9 @@ class Engine {
       // r = P(s0|y) = pk / py as a jet, from pk = r * py by the product rule
       const P rv = pkv / pyv;
       const R logr = A::log(rv);
-      acc.hv += mul_pr<A>(pkv, logr);
+      add_mul_pr<A>(acc.hv, pkv, logr);
       if (!grad_) continue;
-      if (hess_) flogr += mul_pr<A>(f[k], logr);
+      add_mul_pr<A>(flogr, f[k], logr);
       // r' = (pk' - r py') / py, with pk' = u' f_k and py' = u' f_y: r' = u' (f_k - r f_y) / py
       const P d = f[k] - rv * fy;
       const bool d0 = A::is_zero(d);
@@ -459,20 +502,30 @@ class Engine {
             lh[i * n + j] = rh / rv - lg[i] * lg[j];
           }
       // (pk log r)' = pk' log r + pk (log r)';  '' = pk'' log r + pk' (log r)'^T + (log r)' pk'^T + pk (log r)''
-      for (std::size_t i = 0; i < n; ++i) {
-        const P pkg = ug[i] * f[k];
-        if (!A::is_zero(pkg)) acc.hg[L[i]] += mul_pr<A>(pkg, logr);
-        if (!rg0) acc.pg[L[i]] += pkv * lg[i];
-      }
+      if (!rg0)
+        for (std::size_t i = 0; i < n; ++i) fma_into(acc.pg[L[i]], pkv, lg[i]);
       if (hess_ && !(d0 && rg0))
         for (std::size_t i = 0; i < n; ++i)
           for (std::size_t j = i; j < n; ++j)  // upper triangle; mirrored in run()
             acc.ph[L[i] * D + L[j]] += ug[i] * f[k] * lg[j] + lg[i] * ug[j] * f[k] + pkv * lh[i * n + j];
     }
+    if (shared)
+      *shared += flogr;
+    else
+      add_log_terms(u, flogr, acc);
+  }
+
+  // acc += u' * flogr and u'' * flogr (upper triangle): the pk' log r and pk'' log r terms.
+  void add_log_terms(const JetP& u, const R& flogr, Accumulator<A>& acc) const {
+    if (!grad_) return;
+    const std::vector<int>& L = u.sup;
+    const std::size_t n = L.size(), D = static_cast<std::size_t>(D_);
+    for (std::size_t i = 0; i < n; ++i)
+      if (!A::is_zero(u.g[i])) add_mul_pr<A>(acc.hg[L[i]], u.g[i], flogr);
     if (hess_)
       for (std::size_t i = 0; i < n; ++i)
         for (std::size_t j = i; j < n; ++j)
-          if (!A::is_zero(uh[i * n + j])) acc.hh[L[i] * D + L[j]] += mul_pr<A>(uh[i * n + j], flogr);
+          if (!A::is_zero(u.h[i * n + j])) add_mul_pr<A>(acc.hh[L[i] * D + L[j]], u.h[i * n + j], flogr);
   }
 
   void check_interrupt() const {
@@ -500,13 +553,15 @@ class Engine {
       if (!allowed_[q][a]) continue;
       JetP ua = u;
       mul_factor(ua, q, a);
-      for (int o = 0; o < nO_; ++o) {
-        if (depth == o_.horizon) {
-          if (leaf_vector(alpha, a, o, child)) leaf_contribution(ua, child, 1, acc);
-        } else if (step(alpha, a, o, child)) {
-          dfs(depth + 1, p_.next[q][o], child, ua, acc);
-        }
+      if (depth == o_.horizon) {
+        R shared(0);  // the observations after action a share the weight jet ua
+        for (int o = 0; o < nO_; ++o)
+          if (leaf_vector(alpha, a, o, child)) leaf_contribution(ua, child, 1, acc, &shared);
+        add_log_terms(ua, shared, acc);
+        continue;
       }
+      for (int o = 0; o < nO_; ++o)
+        if (step(alpha, a, o, child)) dfs(depth + 1, p_.next[q][o], child, ua, acc);
     }
   }
 
@@ -546,7 +601,7 @@ class Engine {
     // thread count adds the same partial sums in the same order).
     std::vector<Node> tasks;
     tasks.push_back(Node{0, 0, initial_alpha(), unit_jet()});
-    while (tasks.size() < 64 && tasks.front().depth < o_.horizon) {
+    while (tasks.size() < 16 && tasks.front().depth < o_.horizon) {
       std::vector<Node> next;
       std::vector<F> child;
       for (const Node& n : tasks)
@@ -596,20 +651,22 @@ class Engine {
     std::size_t bytes = 0;  // approximate heap bytes held
     std::vector<Class> classes;
     std::unordered_multimap<std::size_t, std::size_t> index;
-    // Adds a class, merging with an identical key; keys compare exactly in certified runs.
-    void insert(Class&& c) {
-      auto range = index.equal_range(c.hash);
+    // Adds s * w to the class (q, alpha), creating it when new; keys compare exactly in certified runs.
+    void insert(int q, std::vector<F>&& alpha, std::size_t hash, Count count, const JetP& w, const P& s) {
+      auto range = index.equal_range(hash);
       for (auto it = range.first; it != range.second; ++it) {
         Class& e = classes[it->second];
-        if (e.q != c.q || e.alpha.size() != c.alpha.size()) continue;
+        if (e.q != q || e.alpha.size() != alpha.size()) continue;
         bool same = true;
-        for (std::size_t i = 0; i < e.alpha.size() && same; ++i) same = FT::same_key(e.alpha[i], c.alpha[i]);
+        for (std::size_t i = 0; i < e.alpha.size() && same; ++i) same = FT::same_key(e.alpha[i], alpha[i]);
         if (!same) continue;
-        jet_add(e.u, c.u, hess);
-        e.count += c.count;
+        jet_axpy(e.u, w, s, hess);
+        e.count += count;
         return;
       }
-      index.emplace(c.hash, classes.size());
+      Class c{q, std::move(alpha), w, count, hash};
+      jet_scale(c.u, s);
+      index.emplace(hash, classes.size());
       bytes += class_bytes(c);
       classes.push_back(std::move(c));
     }
@@ -657,9 +714,10 @@ class Engine {
     Level cur;
     cur.hess = hess_;
     {
-      Class root{0, initial_alpha(), unit_jet(), 1, 0};
-      normalise(root.alpha, 0, root.hash);  // mu0 already sums to 1
-      cur.insert(std::move(root));
+      std::vector<F> alpha = initial_alpha();
+      std::size_t hash = 0;
+      normalise(alpha, 0, hash);  // mu0 already sums to 1
+      cur.insert(0, std::move(alpha), hash, 1, unit_jet(), P(1));
     }
     constexpr std::size_t kChunk = 32;  // fixed: results do not depend on the thread count
     for (int depth = 0; depth <= T; ++depth) {
@@ -672,7 +730,18 @@ class Engine {
       for (std::size_t b0 = 0; b0 < n; b0 += batch) {
         std::size_t b1 = std::min(n, b0 + batch);
         std::size_t chunks = (b1 - b0 + kChunk - 1) / kChunk;
-        std::vector<std::vector<Class>> out(chunks);
+        // Parallel: the children's normalised vectors and the weight jet of each (parent, action);
+        // sequential, in parent order: merging, so that sums do not depend on the thread count.
+        struct Child {
+          int q;
+          std::vector<F> alpha;
+          P scale;
+          std::size_t weight;  // index into the chunk's weights
+          Count count;
+          std::size_t hash;
+        };
+        std::vector<std::vector<Child>> out(chunks);
+        std::vector<std::vector<JetP>> weights(chunks);
         parallel_for(chunks, [&](std::size_t c) {
           check_interrupt();
           std::vector<F> child;
@@ -682,20 +751,22 @@ class Engine {
               if (!allowed_[cl.q][a]) continue;
               JetP ua = cl.u;
               mul_factor(ua, cl.q, a);
+              bool used = false;
               for (int o = 0; o < nO_; ++o) {
                 bool any = last ? leaf_vector(cl.alpha, a, o, child) : step(cl.alpha, a, o, child);
                 if (!any) continue;
                 int q2 = last ? 0 : p_.next[cl.q][o];  // a leaf's future is empty: only its posterior matters
-                Class c2{q2, child, ua, cl.count, 0};
-                F s = normalise(c2.alpha, q2, c2.hash);
-                jet_scale(c2.u, FT::template to_p<A>(s));
+                Child c2{q2, child, P(0), weights[c].size(), cl.count, 0};
+                c2.scale = FT::template to_p<A>(normalise(c2.alpha, q2, c2.hash));
                 out[c].push_back(std::move(c2));
+                used = true;
               }
+              if (used) weights[c].push_back(std::move(ua));
             }
           }
         });
-        for (auto& chunk : out)
-          for (auto& c2 : chunk) next.insert(std::move(c2));
+        for (std::size_t c = 0; c < chunks; ++c)
+          for (auto& c2 : out[c]) next.insert(c2.q, std::move(c2.alpha), c2.hash, c2.count, weights[c][c2.weight], c2.scale);
         guard_classes(depth + 1, next.classes.size(), cur.bytes + next.bytes);
         report((depth + static_cast<double>(b1) / n) / (T + 1), "depth " + std::to_string(depth));
       }
@@ -703,13 +774,16 @@ class Engine {
     }
     // cur now holds the leaf classes, keyed by their posterior.
     classes_ += cur.classes.size();
+    // Each chunk of leaves has its own accumulator (D^2 entries with the Hessian), so the leaf
+    // chunks are large; their size is fixed, so the sums do not depend on the thread count.
+    constexpr std::size_t kLeafChunk = 1024;
     std::size_t n = cur.classes.size();
-    std::size_t chunks = (n + kChunk - 1) / kChunk;
+    std::size_t chunks = (n + kLeafChunk - 1) / kLeafChunk;
     std::vector<Accumulator<A>> parts(chunks);
     parallel_for(chunks, [&](std::size_t c) {
       check_interrupt();
       parts[c].init(D_, grad_, hess_);
-      for (std::size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i)
+      for (std::size_t i = c * kLeafChunk; i < std::min(n, (c + 1) * kLeafChunk); ++i)
         leaf_contribution(cur.classes[i].u, cur.classes[i].alpha, cur.classes[i].count, parts[c]);
     });
     for (auto& part : parts) acc.add(part);
@@ -791,9 +865,14 @@ EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts
   if (p.n_obs != m.n_obs() || p.n_actions != m.n_actions())
     throw InputError("", "", "policy was read for a different model");
   double tree_nodes = 0;
-  if (opts.mode == Mode::Tree) {
-    WorkEstimate w = estimate_work(m, p, opts.horizon);
+  EngineOptions run = opts;
+  WorkEstimate w;
+  if (opts.mode != Mode::Merged) {
+    w = estimate_work(m, p, opts.horizon);
     tree_nodes = static_cast<double>(w.tree_nodes);
+    if (opts.mode == Mode::Auto) run.mode = w.exact && tree_nodes <= kAutoTreeNodes ? Mode::Tree : Mode::Merged;
+  }
+  if (run.mode == Mode::Tree) {
     if (static_cast<double>(w.tree_nodes) > opts.max_work) {
       int fits = -1;
       long double cum = 0;
@@ -820,18 +899,18 @@ EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts
   clear_interrupt();
   switch (opts.arithmetic) {
     case Arithmetic::Exact: {
-      set_mpfi_precision(opts.precision_bits);
-      return Engine<ExactArith, Rational>(m, p, opts, tree_nodes).run();
+      set_mpfi_precision(run.precision_bits);
+      return Engine<ExactArith, Rational>(m, p, run, tree_nodes).run();
     }
     case Arithmetic::Interval: {
       set_mpfi_precision(std::max(opts.precision_bits, 128));
-      if (opts.precision_bits <= 53) return Engine<IntervalArith, Rational>(m, p, opts, tree_nodes).run();
+      if (opts.precision_bits <= 53) return Engine<IntervalArith, Rational>(m, p, run, tree_nodes).run();
       set_mpfi_precision(opts.precision_bits);
-      return Engine<MpfiArith, Rational>(m, p, opts, tree_nodes).run();
+      return Engine<MpfiArith, Rational>(m, p, run, tree_nodes).run();
     }
     case Arithmetic::Double:
       set_mpfi_precision(128);
-      return Engine<DoubleArith, double>(m, p, opts, tree_nodes).run();
+      return Engine<DoubleArith, double>(m, p, run, tree_nodes).run();
   }
   throw std::logic_error("unknown arithmetic");
 }

@@ -123,6 +123,30 @@ Model model_from_json(const nlohmann::json& j, const std::string& file, const Lo
   return m;
 }
 
+nlohmann::json model_to_json(const Model& m) {
+  nlohmann::json j;
+  j["format"] = "apx-model/1";
+  j["name"] = m.name;
+  j["states"] = m.states;
+  j["observations"] = m.observations;
+  j["actions"] = m.actions;
+  j["initial"] = nlohmann::json::object();
+  for (int s = 0; s < m.n_states(); ++s)
+    if (m.initial[s] != 0) j["initial"][m.states[s]] = m.initial[s].str();
+  for (int s = 0; s < m.n_states(); ++s) {
+    j["transition"][m.states[s]] = nlohmann::json::object();
+    for (int t = 0; t < m.n_states(); ++t)
+      if (m.transition[s][t] != 0) j["transition"][m.states[s]][m.states[t]] = m.transition[s][t].str();
+    for (int a = 0; a < m.n_actions(); ++a) {
+      auto& row = j["emission"][m.states[s]][m.actions[a]];
+      row = nlohmann::json::object();
+      for (int o = 0; o < m.n_obs(); ++o)
+        if (m.emission[s][a][o] != 0) row[m.observations[o]] = m.emission[s][a][o].str();
+    }
+  }
+  return j;
+}
+
 Model load_model(const std::string& file, const LoadOptions& opts) {
   return model_from_json(read_json_file(file), file, opts);
 }

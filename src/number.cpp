@@ -1,6 +1,7 @@
 #include "apx/number.hpp"
 
 #include <cstdio>
+#include <unordered_map>
 
 namespace apx {
 
@@ -107,6 +108,51 @@ DInterval dinterval_of(const Rational& q) {
 DInterval dinterval_of(const Mpfi& x) {
   const mpfi_t& v = x.backend().data();
   return DInterval(mpfr_get_d(&v->left, MPFR_RNDD), mpfr_get_d(&v->right, MPFR_RNDU));
+}
+
+namespace {
+constexpr std::size_t kLogCacheEntries = 1 << 16;
+
+struct RationalHash {
+  std::size_t operator()(const Rational& q) const {
+    const auto* r = q.backend().data();
+    std::size_t h = mpz_size(mpq_numref(r)) * 31 + mpz_size(mpq_denref(r));
+    if (mpz_size(mpq_numref(r))) h = h * 1000003u ^ mpz_getlimbn(mpq_numref(r), 0);
+    if (mpz_size(mpq_denref(r))) h = h * 1000003u ^ mpz_getlimbn(mpq_denref(r), 0);
+    return h;
+  }
+};
+struct PairHash {
+  std::size_t operator()(const std::pair<double, double>& p) const {
+    return std::hash<double>()(p.first) * 1000003u ^ std::hash<double>()(p.second);
+  }
+};
+}  // namespace
+
+Mpfi log_enclosure_cached(const Rational& q) {
+  thread_local std::unordered_map<Rational, Mpfi, RationalHash> cache;
+  thread_local unsigned precision = 0;
+  const unsigned now = Mpfi::default_precision();
+  if (precision != now || cache.size() >= kLogCacheEntries) {
+    cache.clear();
+    precision = now;
+  }
+  auto it = cache.find(q);
+  if (it != cache.end()) return it->second;
+  Mpfi v = boost::multiprecision::log(mpfi_of(q));
+  cache.emplace(q, v);
+  return v;
+}
+
+DInterval log_enclosure_cached(const DInterval& x) {
+  thread_local std::unordered_map<std::pair<double, double>, DInterval, PairHash> cache;
+  if (cache.size() >= kLogCacheEntries) cache.clear();
+  auto key = std::make_pair(x.inf(), x.sup());
+  auto it = cache.find(key);
+  if (it != cache.end()) return it->second;
+  DInterval v = log_enclosure(x);
+  cache.emplace(key, v);
+  return v;
 }
 
 DInterval log_enclosure(const DInterval& x) {

@@ -151,6 +151,21 @@ Policy policy_from_json(const nlohmann::json& j, const std::string& file, const 
   return p;
 }
 
+nlohmann::json policy_to_json(const Policy& p, const Model& m) {
+  nlohmann::json j;
+  j["format"] = "apx-policy/1";
+  j["memory"] = p.memory;
+  j["parameterization"] = p.param == Parameterization::Logits ? "logits" : "probabilities";
+  j["rows"] = nlohmann::json::array();
+  for (int q = 0; q < p.n_memory(); ++q) {
+    nlohmann::json h = nlohmann::json::array(), v = nlohmann::json::object();
+    for (int o : p.histories[q]) h.push_back(m.observations[o]);
+    for (int a = 0; a < p.n_actions; ++a) v[m.actions[a]] = p.values[q][a].str();
+    j["rows"].push_back({{"history", h}, {"values", v}});
+  }
+  return j;
+}
+
 Policy load_policy(const std::string& file, const Model& m, bool normalize) {
   return policy_from_json(read_json_file(file), file, m, normalize);
 }

@@ -26,7 +26,10 @@ enum class Arithmetic {
   Interval,  // certified intervals: double intervals (CGAL) at <=53 bits, else MPFI
   Double     // plain doubles: fast, uncertified
 };
-enum class Mode { Tree, Merged };
+// Auto: tree when the run is small (at most kAutoTreeNodes node expansions, counted exactly),
+// where merging costs more than it saves; merged otherwise.
+enum class Mode { Auto, Tree, Merged };
+constexpr double kAutoTreeNodes = 20000;
 
 const char* arithmetic_name(Arithmetic a);
 
@@ -44,7 +47,7 @@ using ProgressFn = std::function<void(double fraction, const std::string& stage)
 struct EngineOptions {
   int horizon = 0;
   Arithmetic arithmetic = Arithmetic::Exact;
-  Mode mode = Mode::Merged;
+  Mode mode = Mode::Auto;
   int threads = 1;
   int precision_bits = 128;  // MPFI precision for logarithms (exact) and for interval above 53
   bool gradient = true;
@@ -59,6 +62,7 @@ struct EngineOptions {
 struct EngineResult {
   std::string arithmetic;    // "exact", "interval", "double"
   std::string log_base;      // "2" or "e"
+  std::string mode;          // "tree" or "merged": the mode that ran
   int horizon = 0;
   int precision_bits = 0;
   std::string sequences;     // number of y with P_theta(y) > 0, decimal

@@ -32,5 +32,7 @@ struct LoadOptions {
 // Reads an `apx-model/1` file. Throws InputError naming the file and JSON path.
 Model load_model(const std::string& file, const LoadOptions& opts = {});
 Model model_from_json(const nlohmann::json& j, const std::string& file, const LoadOptions& opts = {});
+// The model as an `apx-model/1` object (exact fractions as strings; zero entries left out).
+nlohmann::json model_to_json(const Model& m);
 
 }  // namespace apx

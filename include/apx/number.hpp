@@ -35,13 +35,18 @@ DInterval dinterval_of(const Rational& q);
 DInterval dinterval_of(const Mpfi& x);
 DInterval log_enclosure(const DInterval& x);  // endpoints by MPFR with directed rounding
 
+// Enclosures of log q, memoised per thread: posteriors repeat across leaves, and an MPFI
+// logarithm costs more than the rest of a leaf. Keyed by q and the working precision.
+Mpfi log_enclosure_cached(const Rational& q);
+DInterval log_enclosure_cached(const DInterval& x);
+
 struct ExactArith {
   using P = Rational;
   using R = Mpfi;
   static constexpr Arithmetic kind = Arithmetic::Exact;
   static P from_q(const Rational& q) { return q; }
   static R to_r(const P& p) { return mpfi_of(p); }
-  static R log(const P& p) { return boost::multiprecision::log(mpfi_of(p)); }
+  static R log(const P& p) { return log_enclosure_cached(p); }
   static bool is_zero(const P& p) { return p == 0; }
   static R ln2() { return boost::multiprecision::log(Mpfi(2)); }
   static Enclosure enclose(const R& r) { return enclosure_of(r); }
@@ -65,7 +70,7 @@ struct IntervalArith {
   static constexpr Arithmetic kind = Arithmetic::Interval;
   static P from_q(const Rational& q) { return dinterval_of(q); }
   static R to_r(const P& p) { return p; }
-  static R log(const P& p) { return log_enclosure(p); }
+  static R log(const P& p) { return log_enclosure_cached(p); }
   static bool is_zero(const P& p) { return p.inf() == 0 && p.sup() == 0; }
   static R ln2() { return log_enclosure(DInterval(2)); }
   static Enclosure enclose(const R& r) { return enclosure_of(r); }

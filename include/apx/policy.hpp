@@ -35,6 +35,8 @@ struct Policy {
 Policy empty_policy(const Model& m, int memory);
 
 Policy load_policy(const std::string& file, const Model& m, bool normalize = false);
+// The policy as an `apx-policy/1` object, one row per memory state.
+nlohmann::json policy_to_json(const Policy& p, const Model& m);
 Policy policy_from_json(const nlohmann::json& j, const std::string& file, const Model& m, bool normalize = false);
 
 // Largest number of memory states apx accepts (sum_{l<=K} |O|^l).

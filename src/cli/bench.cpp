@@ -1,4 +1,5 @@
 // `apx bench`: sequences per second and classes per second in each arithmetic, on fixed models.
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 
@@ -11,11 +12,17 @@ void add_bench(CLI::App& app) {
   struct Args {
     int threads = 1;
     bool quick = false;
+    int only_case = -1;
+    std::string dump;
+    std::string only_arith;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand("bench", "benchmark the engine on fixed seeded models (figures for the README)");
   cmd->add_option("--threads", args->threads, "worker threads (default 1)");
   cmd->add_flag("--quick", args->quick, "smaller cases");
+  cmd->add_option("--case", args->only_case, "run only this case (0, 1, 2)");
+  cmd->add_option("--dump", args->dump, "write each case's model and policy as JSON into this folder, then run");
+  cmd->add_option("--arithmetic", args->only_arith, "run only this arithmetic")->check(CLI::IsMember({"exact", "interval", "double"}));
   cmd->callback([args] {
     struct Case {
       const char* name;
@@ -31,12 +38,20 @@ void add_bench(CLI::App& app) {
     std::cout << std::left << std::setw(48) << "case" << std::setw(10) << "arith" << std::setw(8) << "mode"
               << std::right << std::setw(12) << "sequences" << std::setw(10) << "classes" << std::setw(11) << "seconds"
               << std::setw(14) << "seq/s" << std::setw(14) << "classes/s" << "\n";
-    for (const auto& c : cases) {
+    for (std::size_t ci = 0; ci < cases.size(); ++ci) {
+      const Case& c = cases[ci];
+      if (args->only_case >= 0 && static_cast<std::size_t>(args->only_case) != ci) continue;
       Model m = random_model(7, c.spec);
       Policy p = random_policy(11, m, c.memory, c.logits);
       p.file = "(bench)";
+      if (!args->dump.empty()) {
+        std::string stem = args->dump + "/bench-case" + std::to_string(ci);
+        std::ofstream(stem + "-model.json") << model_to_json(m).dump(1) << "\n";
+        std::ofstream(stem + "-policy.json") << policy_to_json(p, m).dump(1) << "\n";
+      }
       for (Arithmetic ar : {Arithmetic::Exact, Arithmetic::Interval, Arithmetic::Double})
         for (Mode mode : {Mode::Tree, Mode::Merged}) {
+          if (!args->only_arith.empty() && args->only_arith != arithmetic_name(ar)) continue;
           EngineOptions o;
           o.horizon = c.horizon;
           o.arithmetic = ar;

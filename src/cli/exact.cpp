@@ -12,7 +12,7 @@ struct ExactArgs {
   std::string model, policy;
   std::string horizon;
   bool json = false, hessian = false, no_gradient = false, normalize = false, posterior = false;
-  std::string log_base = "2", arithmetic = "auto", mode = "merged", progress = "auto";
+  std::string log_base = "2", arithmetic = "auto", mode = "auto", progress = "auto";
   int threads = 0, precision = 128;
   double max_work = 5e6, width = 1e-25, max_memory_gib = 0, max_seconds = 1800;
   std::size_t max_rows = 10000;
@@ -36,7 +36,7 @@ int run_exact(const ExactArgs& a) {
   Policy p = load_policy(a.policy, m, a.normalize);
   EngineOptions o;
   o.horizon = parse_horizon(a.horizon);
-  o.mode = a.mode == "tree" ? Mode::Tree : Mode::Merged;
+  o.mode = a.mode == "tree" ? Mode::Tree : a.mode == "merged" ? Mode::Merged : Mode::Auto;
   o.threads = a.threads > 0 ? a.threads : std::max(1u, std::thread::hardware_concurrency());
   o.precision_bits = a.precision;
   o.gradient = !a.no_gradient;
@@ -69,11 +69,11 @@ int run_exact(const ExactArgs& a) {
   finish_progress();
   if (a.json) {
     nlohmann::json j = result_json(r, m, p);
-    j["mode"] = a.mode;
+    j["mode"] = r.mode;
     if (a.posterior) j["posterior"] = posterior_json(m, p, o.horizon, a.max_rows);
     std::cout << j.dump(1) << "\n";
   } else {
-    print_summary(std::cout, r, m, p, a.mode, o.threads);
+    print_summary(std::cout, r, m, p, r.mode, o.threads);
     if (a.posterior) {
       std::cout << "\nposterior table (exact)\n";
       for (const auto& row : posterior_table(m, p, o.horizon, a.max_rows)) {
@@ -104,8 +104,9 @@ void add_exact(CLI::App& app) {
   cmd->add_option("--arithmetic", args->arithmetic,
                   "auto (default: exact for rational policies, else interval), exact, interval (certified), double (uncertified)")
       ->check(CLI::IsMember({"auto", "exact", "interval", "double"}));
-  cmd->add_option("--mode", args->mode, "merged (default: histories with proportional futures merge) or tree")
-      ->check(CLI::IsMember({"tree", "merged"}));
+  cmd->add_option("--mode", args->mode,
+                  "auto (default: tree for small runs, else merged), merged (histories with proportional futures merge), tree (depth first)")
+      ->check(CLI::IsMember({"auto", "tree", "merged"}));
   cmd->add_option("--threads", args->threads, "worker threads (default: every core)")->check(CLI::Range(0, 4096));
   cmd->add_option("--precision", args->precision, "MPFI bits for logarithms and intervals (default 128; <= 53: double intervals)")
       ->check(CLI::Range(2, 1 << 16));
