@@ -69,6 +69,61 @@ template <> struct ForwardTraits<double> {
   static bool same_key(double a, double b) { return key(a) == key(b); }
 };
 
+// Intervals as forward numbers (interval arithmetic): zero means certainly zero, which is
+// exactly the structural zero pattern (model zeros are [0,0] and stay so).
+template <> struct ForwardTraits<DInterval> {
+  static DInterval from_q(const Rational& q) { return dinterval_of(q); }
+  static bool is_zero(const DInterval& x) { return x.inf() == 0 && x.sup() == 0; }
+  template <class A> static typename A::P to_p(const DInterval& x) { return x; }
+  static bool overlap(const DInterval& a, const DInterval& b) { return !(a.sup() < b.inf() || b.sup() < a.inf()); }
+};
+template <> struct ForwardTraits<Mpfi> {
+  static Mpfi from_q(const Rational& q) { return mpfi_of(q); }
+  static bool is_zero(const Mpfi& x) { return mpfi_is_zero(x.backend().data()) > 0; }
+  template <class A> static typename A::P to_p(const Mpfi& x) { return x; }
+  static bool overlap(const Mpfi& a, const Mpfi& b) {
+    return mpfr_cmp(&a.backend().data()->right, &b.backend().data()->left) >= 0 &&
+           mpfr_cmp(&b.backend().data()->right, &a.backend().data()->left) >= 0;
+  }
+};
+
+// Integers modulo the prime 2^61 - 1: a fingerprint of an exact rational vector that equal
+// vectors always share, so the interval filter below never misses a merge.
+struct Zp {
+  static constexpr std::uint64_t kP = (1ull << 61) - 1;
+  std::uint64_t v = 0;
+  static std::uint64_t reduce(unsigned __int128 x) {
+    std::uint64_t r = static_cast<std::uint64_t>(x & kP) + static_cast<std::uint64_t>(x >> 61);
+    return r >= kP ? r - kP : r;
+  }
+  Zp& operator+=(const Zp& o) {
+    v += o.v;
+    if (v >= kP) v -= kP;
+    return *this;
+  }
+  Zp operator*(const Zp& o) const { return Zp{reduce(static_cast<unsigned __int128>(v) * o.v)}; }
+  Zp& operator*=(const Zp& o) { return *this = *this * o; }
+  Zp inverse() const {  // Fermat: v^(p-2); v != 0
+    Zp r{1}, b = *this;
+    for (std::uint64_t e = kP - 2; e; e >>= 1, b = b * b)
+      if (e & 1) r = r * b;
+    return r;
+  }
+  bool operator==(const Zp& o) const { return v == o.v; }
+  bool operator!=(const Zp& o) const { return v != o.v; }
+  // nullopt when the denominator is divisible by p (then no fingerprint exists).
+  static std::optional<Zp> of(const Rational& q) {
+    const auto* r = q.backend().data();
+    std::uint64_t num = mpz_fdiv_ui(mpq_numref(r), kP), den = mpz_fdiv_ui(mpq_denref(r), kP);
+    if (den == 0) return std::nullopt;
+    return Zp{num} * Zp{den}.inverse();
+  }
+};
+template <> struct ForwardTraits<Zp> {
+  static Zp from_q(const Rational& q) { return Zp::of(q).value_or(Zp{0}); }
+  static bool is_zero(const Zp& x) { return x.v == 0; }
+};
+
 // acc += a * b without a heap temporary for rationals (the hot loops' main cost was malloc).
 template <class P>
 inline void fma_into(P& acc, const P& a, const P& b) {
@@ -223,6 +278,71 @@ inline void add_mul_pr(typename A::R& acc, const typename A::P& p, const typenam
   }
 }
 
+// The model's observable operators in one number type T: column j of A_{o|a} as
+// (i, P(i|j) E(o|j,a)) for the nonzero entries, and the emission rows E(o|j,a).
+template <class T>
+struct Operators {
+  using TT = ForwardTraits<T>;
+  int N = 0, S = 0, nO = 0;
+  std::vector<std::vector<std::vector<std::pair<int, T>>>> op;  // [a*nO+o][j]
+  std::vector<std::vector<T>> emit;                              // [a*nO+o][j]
+  std::vector<T> initial;                                        // [k*N+s]: mu0(s) at s = S0_k
+
+  explicit Operators(const Model& m) : N(m.n_states()), S(static_cast<int>(m.initial_support.size())), nO(m.n_obs()) {
+    const int nA = m.n_actions();
+    op.assign(static_cast<std::size_t>(nA) * nO, std::vector<std::vector<std::pair<int, T>>>(N));
+    emit.assign(static_cast<std::size_t>(nA) * nO, std::vector<T>(N, TT::from_q(Rational(0))));
+    for (int a = 0; a < nA; ++a)
+      for (int o = 0; o < nO; ++o)
+        for (int j = 0; j < N; ++j) {
+          const Rational& e = m.emission[j][a][o];
+          emit[a * nO + o][j] = TT::from_q(e);
+          if (e == 0) continue;
+          for (int i = 0; i < N; ++i)
+            if (m.transition[j][i] != 0) op[a * nO + o][j].emplace_back(i, TT::from_q(Rational(e * m.transition[j][i])));
+        }
+    initial.assign(static_cast<std::size_t>(S) * N, TT::from_q(Rational(0)));
+    for (int k = 0; k < S; ++k) initial[k * N + m.initial_support[k]] = TT::from_q(m.initial[m.initial_support[k]]);
+  }
+
+  // alpha' = A_{o|a} alpha for each s0 block; returns false when it is all zero.
+  bool step(const std::vector<T>& alpha, int a, int o, std::vector<T>& out) const {
+    out.assign(alpha.size(), TT::from_q(Rational(0)));
+    bool any = false;
+    const auto& cols = op[a * nO + o];
+    for (int k = 0; k < S; ++k)
+      for (int j = 0; j < N; ++j) {
+        const T& x = alpha[k * N + j];
+        if (TT::is_zero(x)) continue;
+        for (const auto& [i, c] : cols[j]) {
+          out[k * N + i] += c * x;
+          any = true;
+        }
+      }
+    return any;
+  }
+
+  // f_k = P(s0_k, o_{0:T} | a_{0:T}) up to the history's scale: the last emission, no transition.
+  bool leaf_vector(const std::vector<T>& alpha, int a, int o, std::vector<T>& f) const {
+    f.assign(S, TT::from_q(Rational(0)));
+    bool any = false;
+    const auto& e = emit[a * nO + o];
+    for (int k = 0; k < S; ++k)
+      for (int j = 0; j < N; ++j) {
+        const T& x = alpha[k * N + j];
+        if (TT::is_zero(x) || TT::is_zero(e[j])) continue;
+        f[k] += e[j] * x;
+        any = true;
+      }
+    return any;
+  }
+};
+
+struct MergeStats {
+  std::uint64_t filtered = 0;      // candidate merges the intervals ruled out
+  std::uint64_t exact_checks = 0;  // candidate merges decided by exact rationals
+};
+
 template <class A, class F>
 class Engine {
  public:
@@ -233,7 +353,7 @@ class Engine {
 
   // tree_nodes: the exact node count of a tree run (from estimate_work), for the time guard.
   Engine(const Model& m, const Policy& p, const EngineOptions& o, double tree_nodes)
-      : m_(m), p_(p), o_(o), tree_nodes_(tree_nodes) {
+      : m_(m), p_(p), o_(o), ops_(m), tree_nodes_(tree_nodes) {
     N_ = m.n_states();
     nA_ = m.n_actions();
     nO_ = m.n_obs();
@@ -261,6 +381,7 @@ class Engine {
     res.precision_bits = A::kind == Arithmetic::Double ? 53 : (std::is_same_v<R, DInterval> ? 53 : o_.precision_bits);
     res.sequences = count_str(acc.sequences);
     res.classes = classes_;
+    res.exact_merge_checks = stats_.exact_checks;
     // H = -sum P log r; gradient and Hessian likewise, each divided by ln 2 for bits.
     R scale = o_.log2 ? R(R(-1) / A::ln2()) : R(-1);
     res.entropy = A::enclose(R(acc.hv * scale));
@@ -284,12 +405,17 @@ class Engine {
   const EngineOptions& o_;
   int N_, nA_, nO_, S_, D_;
   bool grad_, hess_;
-  // column j of A_{o|a}: (i, P(i|j) E(o|j,a)) for the nonzero entries
-  std::vector<std::vector<std::vector<std::pair<int, F>>>> op_;  // [a*nO+o][j]
-  std::vector<std::vector<F>> emit_;                              // [a*nO+o][j] = E(o|j,a)
+  // Interval forward vectors merge through a filter: equal fingerprints mod p, overlapping
+  // intervals, then the exact rational vectors (recomputed along the stored path) decide.
+  static constexpr bool kFiltered = std::is_same_v<F, DInterval> || std::is_same_v<F, Mpfi>;
+  Operators<F> ops_;
+  std::optional<Operators<Rational>> exact_ops_;
+  std::optional<Operators<Zp>> modp_ops_;
+  bool modp_ok_ = true;  // false when a model denominator is divisible by p: then nothing merges
   std::vector<std::vector<Factor<P>>> factor_;                    // [q][a]
   std::vector<std::vector<bool>> allowed_;                        // pi(a|q) != 0
   std::uint64_t classes_ = 0;
+  MergeStats stats_;
   std::atomic<std::uint64_t> work_done_{0};
   double tree_nodes_;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
@@ -309,17 +435,16 @@ class Engine {
   }
 
   void build_operators() {
-    op_.assign(static_cast<std::size_t>(nA_) * nO_, std::vector<std::vector<std::pair<int, F>>>(N_));
-    emit_.assign(static_cast<std::size_t>(nA_) * nO_, std::vector<F>(N_, FT::from_q(Rational(0))));
-    for (int a = 0; a < nA_; ++a)
-      for (int o = 0; o < nO_; ++o)
-        for (int j = 0; j < N_; ++j) {
-          const Rational& e = m_.emission[j][a][o];
-          emit_[a * nO_ + o][j] = FT::from_q(e);
-          if (e == 0) continue;
-          for (int i = 0; i < N_; ++i)
-            if (m_.transition[j][i] != 0) op_[a * nO_ + o][j].emplace_back(i, FT::from_q(Rational(e * m_.transition[j][i])));
-        }
+    if constexpr (kFiltered) {
+      exact_ops_.emplace(m_);
+      modp_ops_.emplace(m_);
+      for (const auto& row : m_.transition)
+        for (const auto& x : row) modp_ok_ = modp_ok_ && Zp::of(x).has_value();
+      for (const auto& rows : m_.emission)
+        for (const auto& row : rows)
+          for (const auto& x : row) modp_ok_ = modp_ok_ && Zp::of(x).has_value();
+      for (const auto& x : m_.initial) modp_ok_ = modp_ok_ && Zp::of(x).has_value();
+    }
   }
 
   void build_factors() {
@@ -409,46 +534,11 @@ class Engine {
     u.v *= f.v;
   }
 
-  // alpha' = A_{o|a} alpha for each s0 block; returns false when it is all zero.
-  bool step(const std::vector<F>& alpha, int a, int o, std::vector<F>& out) const {
-    out.assign(alpha.size(), FT::from_q(Rational(0)));
-    bool any = false;
-    const auto& cols = op_[a * nO_ + o];
-    for (int k = 0; k < S_; ++k)
-      for (int j = 0; j < N_; ++j) {
-        const F& x = alpha[k * N_ + j];
-        if (FT::is_zero(x)) continue;
-        for (const auto& [i, c] : cols[j]) {
-          out[k * N_ + i] += c * x;
-          any = true;
-        }
-      }
-    return any;
-  }
-
-  // f_k = P(s0_k, o_{0:T} | a_{0:T}) up to the history's scale: the last emission, no transition.
+  bool step(const std::vector<F>& alpha, int a, int o, std::vector<F>& out) const { return ops_.step(alpha, a, o, out); }
   bool leaf_vector(const std::vector<F>& alpha, int a, int o, std::vector<F>& f) const {
-    f.assign(S_, FT::from_q(Rational(0)));
-    bool any = false;
-    const auto& e = emit_[a * nO_ + o];
-    for (int k = 0; k < S_; ++k)
-      for (int j = 0; j < N_; ++j) {
-        const F& x = alpha[k * N_ + j];
-        if (FT::is_zero(x) || FT::is_zero(e[j])) continue;
-        f[k] += e[j] * x;
-        any = true;
-      }
-    return any;
+    return ops_.leaf_vector(alpha, a, o, f);
   }
-
-  std::vector<F> initial_alpha() const {
-    std::vector<F> alpha(static_cast<std::size_t>(S_) * N_, FT::from_q(Rational(0)));
-    for (int k = 0; k < S_; ++k) {
-      int s = m_.initial_support[k];
-      alpha[k * N_ + s] = FT::from_q(m_.initial[s]);
-    }
-    return alpha;
-  }
+  std::vector<F> initial_alpha() const { return ops_.initial; }
 
   // The definition of H, differentiated as jets. u is the policy weight of the history (or a
   // class of histories with proportional futures), f the emission-side factor per s0, so
@@ -630,13 +720,55 @@ class Engine {
   }
 
   // ---------------- merged mode: level by level, histories with proportional futures merge ----------------
+  // The filtered key of an interval class (empty unless kFiltered).
+  struct Fingerprint {
+    std::vector<Zp> fp;                 // the exact normalised vector modulo p
+    std::vector<std::uint16_t> path;    // a*nO+o per step: recomputes the exact vector on demand
+    bool mergeable = true;              // false when the fingerprint does not exist
+  };
+
   struct Class {
     int q;
     std::vector<F> alpha;  // normalised: entries sum to 1
     JetP u;                // sum over merged histories of (policy weight x scale)
     Count count;           // number of merged histories
     std::size_t hash;
+    Fingerprint key;
+    mutable std::shared_ptr<const std::vector<Rational>> exact;  // lazily, for the filter's fallback
   };
+
+  // The exact normalised vector of a path from the root (the filter's fallback).
+  std::vector<Rational> exact_vector(const std::vector<std::uint16_t>& path, bool leaf) const {
+    std::vector<Rational> v = exact_ops_->initial, next;
+    for (std::size_t t = 0; t < path.size(); ++t) {
+      int a = path[t] / nO_, o = path[t] % nO_;
+      if (leaf && t + 1 == path.size())
+        exact_ops_->leaf_vector(v, a, o, next);
+      else
+        exact_ops_->step(v, a, o, next);
+      v.swap(next);
+    }
+    Rational sum = 0;
+    for (const auto& x : v) sum += x;
+    for (auto& x : v)
+      if (x != 0) x /= sum;
+    return v;
+  }
+
+  // Whether a new child equals an existing class: the fingerprint and the intervals filter,
+  // the exact vectors decide (certified merging with interval forward vectors).
+  bool filtered_same(const Class& e, const std::vector<F>& alpha, const Fingerprint& key, bool leaf,
+                     MergeStats& stats) const {
+    if (!e.key.mergeable || !key.mergeable || e.key.fp != key.fp) return false;
+    for (std::size_t i = 0; i < alpha.size(); ++i)
+      if (!FT::overlap(e.alpha[i], alpha[i])) {
+        ++stats.filtered;
+        return false;
+      }
+    ++stats.exact_checks;
+    if (!e.exact) e.exact = std::make_shared<const std::vector<Rational>>(exact_vector(e.key.path, leaf));
+    return *e.exact == exact_vector(key.path, leaf);
+  }
 
   static std::size_t class_bytes(const Class& c) {
     std::size_t b = sizeof(Class) + 64 /* hash index */ + c.u.sup.size() * sizeof(int) + bytes_of(c.u.v);
@@ -647,24 +779,32 @@ class Engine {
   }
 
   struct Level {
+    const Engine* engine = nullptr;
+    bool leaf = false;  // the leaf level: vectors over S0 only
+    MergeStats stats;
     bool hess = false;
     std::size_t bytes = 0;  // approximate heap bytes held
     std::vector<Class> classes;
     std::unordered_multimap<std::size_t, std::size_t> index;
     // Adds s * w to the class (q, alpha), creating it when new; keys compare exactly in certified runs.
-    void insert(int q, std::vector<F>&& alpha, std::size_t hash, Count count, const JetP& w, const P& s) {
+    void insert(int q, std::vector<F>&& alpha, std::size_t hash, Count count, const JetP& w, const P& s,
+                Fingerprint&& key) {
       auto range = index.equal_range(hash);
       for (auto it = range.first; it != range.second; ++it) {
         Class& e = classes[it->second];
         if (e.q != q || e.alpha.size() != alpha.size()) continue;
         bool same = true;
-        for (std::size_t i = 0; i < e.alpha.size() && same; ++i) same = FT::same_key(e.alpha[i], alpha[i]);
+        if constexpr (kFiltered) {
+          same = engine->filtered_same(e, alpha, key, leaf, stats);
+        } else {
+          for (std::size_t i = 0; i < e.alpha.size() && same; ++i) same = FT::same_key(e.alpha[i], alpha[i]);
+        }
         if (!same) continue;
         jet_axpy(e.u, w, s, hess);
         e.count += count;
         return;
       }
-      Class c{q, std::move(alpha), w, count, hash};
+      Class c{q, std::move(alpha), w, count, hash, std::move(key), nullptr};
       jet_scale(c.u, s);
       index.emplace(hash, classes.size());
       bytes += class_bytes(c);
@@ -672,14 +812,25 @@ class Engine {
     }
   };
 
-  // Normalises v in place and returns the scale (sum of entries), with the key's hash.
-  static F normalise(std::vector<F>& v, int q, std::size_t& hash) {
+  // Normalises v in place and returns the scale (sum of entries), with the key's hash
+  // (from the fingerprint, normalised too, when kFiltered).
+  static F normalise(std::vector<F>& v, int q, std::size_t& hash, Fingerprint& key) {
     F s = FT::from_q(Rational(0));
     for (const auto& x : v) s += x;
     hash = std::hash<int>()(q) * 0x9e3779b97f4a7c15ull;
-    for (auto& x : v) {
+    for (auto& x : v)
       if (!FT::is_zero(x)) x /= s;
-      hash = (hash ^ FT::hash(x)) * 0x100000001b3ull;
+    if constexpr (kFiltered) {
+      Zp sum{0};
+      for (const auto& x : key.fp) sum += x;
+      key.mergeable = key.mergeable && sum.v != 0;
+      if (key.mergeable) {
+        Zp inv = sum.inverse();
+        for (auto& x : key.fp) x *= inv;
+      }
+      for (const auto& x : key.fp) hash = (hash ^ x.v) * 0x100000001b3ull;
+    } else {
+      for (const auto& x : v) hash = (hash ^ FT::hash(x)) * 0x100000001b3ull;
     }
     return s;
   }
@@ -713,11 +864,17 @@ class Engine {
     max_memory_ = o_.max_memory > 0 ? o_.max_memory : default_max_memory();
     Level cur;
     cur.hess = hess_;
+    cur.engine = this;
     {
       std::vector<F> alpha = initial_alpha();
       std::size_t hash = 0;
-      normalise(alpha, 0, hash);  // mu0 already sums to 1
-      cur.insert(0, std::move(alpha), hash, 1, unit_jet(), P(1));
+      Fingerprint key;
+      if constexpr (kFiltered) {
+        key.fp = modp_ops_->initial;
+        key.mergeable = modp_ok_;
+      }
+      normalise(alpha, 0, hash, key);  // mu0 already sums to 1
+      cur.insert(0, std::move(alpha), hash, 1, unit_jet(), P(1), std::move(key));
     }
     constexpr std::size_t kChunk = 32;  // fixed: results do not depend on the thread count
     for (int depth = 0; depth <= T; ++depth) {
@@ -725,6 +882,8 @@ class Engine {
       const bool last = depth == T;
       Level next;
       next.hess = hess_;
+      next.engine = this;
+      next.leaf = last;
       std::size_t n = cur.classes.size();
       std::size_t batch = kChunk * 64;
       for (std::size_t b0 = 0; b0 < n; b0 += batch) {
@@ -739,12 +898,14 @@ class Engine {
           std::size_t weight;  // index into the chunk's weights
           Count count;
           std::size_t hash;
+          Fingerprint key;
         };
         std::vector<std::vector<Child>> out(chunks);
         std::vector<std::vector<JetP>> weights(chunks);
         parallel_for(chunks, [&](std::size_t c) {
           check_interrupt();
           std::vector<F> child;
+          std::vector<Zp> child_fp;
           for (std::size_t i = b0 + c * kChunk; i < std::min(b1, b0 + (c + 1) * kChunk); ++i) {
             const Class& cl = cur.classes[i];
             for (int a = 0; a < nA_; ++a) {
@@ -756,8 +917,18 @@ class Engine {
                 bool any = last ? leaf_vector(cl.alpha, a, o, child) : step(cl.alpha, a, o, child);
                 if (!any) continue;
                 int q2 = last ? 0 : p_.next[cl.q][o];  // a leaf's future is empty: only its posterior matters
-                Child c2{q2, child, P(0), weights[c].size(), cl.count, 0};
-                c2.scale = FT::template to_p<A>(normalise(c2.alpha, q2, c2.hash));
+                Child c2{q2, child, P(0), weights[c].size(), cl.count, 0, {}};
+                if constexpr (kFiltered) {
+                  if (last)
+                    modp_ops_->leaf_vector(cl.key.fp, a, o, child_fp);
+                  else
+                    modp_ops_->step(cl.key.fp, a, o, child_fp);
+                  c2.key.fp = child_fp;
+                  c2.key.path = cl.key.path;
+                  c2.key.path.push_back(static_cast<std::uint16_t>(a * nO_ + o));
+                  c2.key.mergeable = cl.key.mergeable;
+                }
+                c2.scale = FT::template to_p<A>(normalise(c2.alpha, q2, c2.hash, c2.key));
                 out[c].push_back(std::move(c2));
                 used = true;
               }
@@ -766,10 +937,13 @@ class Engine {
           }
         });
         for (std::size_t c = 0; c < chunks; ++c)
-          for (auto& c2 : out[c]) next.insert(c2.q, std::move(c2.alpha), c2.hash, c2.count, weights[c][c2.weight], c2.scale);
+          for (auto& c2 : out[c])
+            next.insert(c2.q, std::move(c2.alpha), c2.hash, c2.count, weights[c][c2.weight], c2.scale, std::move(c2.key));
         guard_classes(depth + 1, next.classes.size(), cur.bytes + next.bytes);
         report((depth + static_cast<double>(b1) / n) / (T + 1), "depth " + std::to_string(depth));
       }
+      stats_.filtered += next.stats.filtered;
+      stats_.exact_checks += next.stats.exact_checks;
       cur = std::move(next);
     }
     // cur now holds the leaf classes, keyed by their posterior.
@@ -904,9 +1078,9 @@ EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts
     }
     case Arithmetic::Interval: {
       set_mpfi_precision(std::max(opts.precision_bits, 128));
-      if (opts.precision_bits <= 53) return Engine<IntervalArith, Rational>(m, p, run, tree_nodes).run();
+      if (opts.precision_bits <= 53) return Engine<IntervalArith, DInterval>(m, p, run, tree_nodes).run();
       set_mpfi_precision(opts.precision_bits);
-      return Engine<MpfiArith, Rational>(m, p, run, tree_nodes).run();
+      return Engine<MpfiArith, Mpfi>(m, p, run, tree_nodes).run();
     }
     case Arithmetic::Double:
       set_mpfi_precision(128);

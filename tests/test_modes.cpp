@@ -109,3 +109,26 @@ TEST_CASE("logit policies: exact arithmetic refuses, interval certifies", "[arit
   CHECK(overlaps(iv.entropy, mp.entropy));
   CHECK(mp.entropy.width() < 1e-30);
 }
+
+TEST_CASE("interval forward vectors merge exactly the classes that exact rationals merge", "[modes]") {
+  // The filter (fingerprint mod p, overlapping intervals) proposes; exact rationals decide.
+  for (const char* name : {"erasure", "memory2", "reset-erasure", "two-sensors"}) {
+    Model m = load_model(model_path(std::string(name) + ".json"));
+    Policy p = load_policy(model_path(std::string(name) + "-policy.json"), m);
+    for (int T : {2, 4}) {
+      EngineResult ex = evaluate(m, p, options(T, Arithmetic::Exact, Mode::Merged));
+      EngineResult iv = evaluate(m, p, options(T, Arithmetic::Interval, Mode::Merged));
+      EngineOptions mo = options(T, Arithmetic::Interval, Mode::Merged);
+      mo.precision_bits = 128;
+      EngineResult mp = evaluate(m, p, mo);
+      INFO(name << " T=" << T);
+      CHECK(iv.classes == ex.classes);
+      CHECK(mp.classes == ex.classes);
+      CHECK(iv.exact_merge_checks > 0);
+      CHECK(ex.exact_merge_checks == 0);  // exact mode compares the rationals directly
+      CHECK(overlaps(ex.entropy, iv.entropy));
+      CHECK(overlaps(ex.entropy, mp.entropy));
+      for (std::size_t i = 0; i < ex.gradient.size(); ++i) CHECK(overlaps(ex.gradient[i], iv.gradient[i]));
+    }
+  }
+}

@@ -67,6 +67,7 @@ struct EngineResult {
   int precision_bits = 0;
   std::string sequences;     // number of y with P_theta(y) > 0, decimal
   std::uint64_t classes = 0; // forward states expanded (tree: nodes; merged: distinct classes)
+  std::uint64_t exact_merge_checks = 0;  // interval merged mode: merges confirmed in exact rationals
   Enclosure entropy;
   std::vector<Enclosure> gradient;  // index Policy::param_index(q, a)
   std::vector<Enclosure> hessian;   // row-major D x D, empty unless requested
