@@ -49,7 +49,7 @@ std::string count_str(Count c) {
 template <class F> struct ForwardTraits;
 template <> struct ForwardTraits<Rational> {
   static Rational from_q(const Rational& q) { return q; }
-  static bool is_zero(const Rational& x) { return x == 0; }
+  static bool is_zero(const Rational& x) { return mpq_sgn(x.backend().data()) == 0; }
   template <class A> static typename A::P to_p(const Rational& x) { return A::from_q(x); }
   static std::size_t hash(const Rational& x) {
     const auto* q = x.backend().data();
@@ -131,7 +131,7 @@ inline void fma_into(P& acc, const P& a, const P& b) {
 }
 inline void fma_into(Rational& acc, const Rational& a, const Rational& b) {
   thread_local Rational tmp;
-  if (a == 0 || b == 0) return;
+  if (mpq_sgn(a.backend().data()) == 0 || mpq_sgn(b.backend().data()) == 0) return;
   mpq_mul(tmp.backend().data(), a.backend().data(), b.backend().data());
   mpq_add(acc.backend().data(), acc.backend().data(), tmp.backend().data());
 }
@@ -172,11 +172,16 @@ void jet_extend(Jet<P>& u, const std::vector<int>& sup, bool hess) {
     while (sup[k] != u.sup[i]) ++k;
     pos[i] = k;
   }
-  std::vector<P> g(m, P(0)), h(hess ? m * m : 0, P(0));
+  // Spare buffers keep their numbers' limbs between calls: zeroing reuses them.
+  thread_local std::vector<P> g, h;
+  g.resize(m);
+  for (auto& x : g) x = 0;
+  h.resize(hess ? m * m : 0);
+  for (auto& x : h) x = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    g[pos[i]] = std::move(u.g[i]);
+    std::swap(g[pos[i]], u.g[i]);
     if (hess)
-      for (std::size_t j = 0; j < n; ++j) h[pos[i] * m + pos[j]] = std::move(u.h[i * n + j]);
+      for (std::size_t j = 0; j < n; ++j) std::swap(h[pos[i] * m + pos[j]], u.h[i * n + j]);
   }
   u.sup = sup;
   u.g.swap(g);
@@ -548,7 +553,9 @@ class Engine {
   void leaf_contribution(const JetP& u, const std::vector<F>& fv, Count sequences, Accumulator<A>& acc,
                          R* shared = nullptr) const {
     acc.sequences += sequences;
-    std::vector<P> f(S_);
+    // Scratch reused across leaves: allocating n^2 numbers per leaf cost more than the arithmetic.
+    thread_local std::vector<P> f, pyg, rg, lg, lh;
+    f.resize(S_);
     P fy(0);
     for (int k = 0; k < S_; ++k) {
       f[k] = FT::template to_p<A>(fv[k]);
@@ -559,8 +566,11 @@ class Engine {
     const std::vector<P>& ug = u.g;
     const std::vector<P>& uh = u.h;
     const P pyv = u.v * fy;
-    std::vector<P> pyg(n), rg(n), lg(n), lh(uh.size());
-    for (std::size_t i = 0; i < n; ++i) pyg[i] = ug[i] * fy;
+    pyg.resize(n);
+    rg.resize(n);
+    lg.resize(n);
+    if (lh.size() < uh.size()) lh.resize(uh.size());
+    bool pyg_ready = false;  // P(y)' = u' f_y, needed only when the posterior's derivative is not 0
     // sum_k f_k log r_k multiplies u's gradient and Hessian in the pk' log r and pk'' log r terms
     // (distributivity: sum_k (u' f_k) log r_k = u' sum_k f_k log r_k), so they cost n and n^2
     // per leaf, not per s0.
@@ -580,11 +590,18 @@ class Engine {
       const bool d0 = A::is_zero(d);
       bool rg0 = true;
       for (std::size_t i = 0; i < n; ++i) {
-        rg[i] = d0 ? P(0) : P(ug[i] * d / pyv);
+        if (d0)
+          rg[i] = 0;
+        else
+          rg[i] = ug[i] * d / pyv;
         lg[i] = rg[i] / rv;  // (log r)' = r' / r
         rg0 = rg0 && A::is_zero(rg[i]);
       }
       // r'' = (u'' (f_k - r f_y) - r' py'^T - py' r'^T) / py;  (log r)'' = r'' / r - (log r)' (log r)'^T
+      if (hess_ && !(d0 && rg0) && !pyg_ready) {
+        for (std::size_t i = 0; i < n; ++i) pyg[i] = ug[i] * fy;
+        pyg_ready = true;
+      }
       if (hess_ && !(d0 && rg0))
         for (std::size_t i = 0; i < n; ++i)
           for (std::size_t j = i; j < n; ++j) {
@@ -638,10 +655,19 @@ class Engine {
       check_interrupt();
       guard_time(static_cast<double>(work_done_.load()), tree_nodes_, "tree mode");
     }
-    std::vector<F> child;
+    // Per-depth scratch (jets and vectors are assigned, reusing their limbs, not reallocated).
+    thread_local std::vector<JetP> weights;
+    thread_local std::vector<std::vector<F>> children;
+    // Sized once for the whole horizon: a resize in a nested call would move what callers hold.
+    if (weights.size() < static_cast<std::size_t>(o_.horizon) + 1) {
+      weights.resize(o_.horizon + 1);
+      children.resize(o_.horizon + 1);
+    }
+    std::vector<F>& child = children[depth];
     for (int a = 0; a < nA_; ++a) {
       if (!allowed_[q][a]) continue;
-      JetP ua = u;
+      JetP& ua = weights[depth];
+      ua = u;
       mul_factor(ua, q, a);
       if (depth == o_.horizon) {
         R shared(0);  // the observations after action a share the weight jet ua
@@ -691,7 +717,7 @@ class Engine {
     // thread count adds the same partial sums in the same order).
     std::vector<Node> tasks;
     tasks.push_back(Node{0, 0, initial_alpha(), unit_jet()});
-    while (tasks.size() < 16 && tasks.front().depth < o_.horizon) {
+    while (tasks.size() < 8 && tasks.front().depth < o_.horizon) {
       std::vector<Node> next;
       std::vector<F> child;
       for (const Node& n : tasks)

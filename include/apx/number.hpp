@@ -47,7 +47,7 @@ struct ExactArith {
   static P from_q(const Rational& q) { return q; }
   static R to_r(const P& p) { return mpfi_of(p); }
   static R log(const P& p) { return log_enclosure_cached(p); }
-  static bool is_zero(const P& p) { return p == 0; }
+  static bool is_zero(const P& p) { return mpq_sgn(p.backend().data()) == 0; }
   static R ln2() { return boost::multiprecision::log(Mpfi(2)); }
   static Enclosure enclose(const R& r) { return enclosure_of(r); }
 };
