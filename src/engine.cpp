@@ -1055,6 +1055,24 @@ WorkEstimate estimate_work(const Model& m, const Policy& p, int horizon, double 
   return w;
 }
 
+namespace {
+Mode choose_mode(const Model& m, const Policy& p, const EngineOptions& opts, const WorkEstimate& w) {
+  if (!w.exact || static_cast<double>(w.tree_nodes) > opts.max_work) return Mode::Merged;
+  EngineOptions probe;
+  probe.horizon = std::min(opts.horizon, kAutoProbeDepth);
+  probe.arithmetic = Arithmetic::Double;
+  probe.mode = Mode::Merged;
+  probe.gradient = false;
+  probe.threads = 1;
+  WorkEstimate pw = estimate_work(m, p, probe.horizon);
+  EngineResult r = Engine<DoubleArith, double>(m, p, probe, 0).run();
+  // a merged class costs about three tree nodes (denser jets, merging): merge when it saves 5x
+  return static_cast<double>(r.classes) * 5 <= static_cast<double>(pw.tree_nodes + pw.sequences_per_depth.back())
+             ? Mode::Merged
+             : Mode::Tree;
+}
+}  // namespace
+
 EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts) {
   if (opts.horizon < 0) throw InputError("", "--horizon", "horizon must be >= 0");
   if (opts.horizon > kMaxHorizon)
@@ -1070,7 +1088,7 @@ EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts
   if (opts.mode != Mode::Merged) {
     w = estimate_work(m, p, opts.horizon);
     tree_nodes = static_cast<double>(w.tree_nodes);
-    if (opts.mode == Mode::Auto) run.mode = w.exact && tree_nodes <= kAutoTreeNodes ? Mode::Tree : Mode::Merged;
+    if (opts.mode == Mode::Auto) run.mode = choose_mode(m, p, opts, w);
   }
   if (run.mode == Mode::Tree) {
     if (static_cast<double>(w.tree_nodes) > opts.max_work) {

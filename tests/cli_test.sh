@@ -46,6 +46,16 @@ printf '{"format": "apx-policy/1", "memory": 0, "memory": 1}' >"$tmp/dup-policy.
 check "duplicate key: exit 2 naming it" "[ $? -eq 2 ] && grep -q 'dup-policy.json: at /memory: duplicate key' $tmp/err"
 "$apx" exact /tmp "$m/prop1-policy.json" --horizon 1 >/dev/null 2>"$tmp/err"
 check "a directory as the model: exit 2" "[ $? -eq 2 ] && grep -q 'is a directory' $tmp/err"
+# A long run shows a progress bar with an ETA, and Ctrl-C stops it cleanly.
+"$apx" exact "$m/memory2.json" "$m/memory2-policy.json" --horizon 9 --mode merged --hessian --progress always \
+  --max-seconds 600 --max-work 1e9 >/dev/null 2>"$tmp/err" &
+pid=$!
+sleep 3
+kill -INT $pid
+wait $pid
+rc=$?
+check "Ctrl-C: exit 130 with 'interrupted'" "[ $rc -eq 130 ] && grep -q 'apx: interrupted' $tmp/err"
+check "progress bar with ETA after a second" "grep -q 'ETA' $tmp/err"
 "$apx" --help >"$tmp/out" 2>&1
 check "--help lists the commands" "[ $? -eq 0 ] && grep -q exact $tmp/out && grep -q prob $tmp/out"
 "$apx" exact --help >"$tmp/out" 2>&1

@@ -132,3 +132,17 @@ TEST_CASE("interval forward vectors merge exactly the classes that exact rationa
     }
   }
 }
+
+TEST_CASE("auto mode merges where merging pays and walks the tree where it does not", "[modes]") {
+  Model er = load_model(model_path("erasure.json"));
+  Policy ep = load_policy(model_path("erasure-policy.json"), er);
+  EngineOptions o = options(8, Arithmetic::Exact, Mode::Auto);
+  EngineResult r = evaluate(er, ep, o);
+  CHECK(r.mode == "merged");
+  Model m = load_model(model_path("memory2.json"));
+  Policy p = load_policy(model_path("memory2-policy.json"), m);
+  EngineResult small = evaluate(m, p, options(1, Arithmetic::Exact, Mode::Auto));
+  CHECK(small.mode == "tree");
+  EngineResult tree = evaluate(m, p, options(1, Arithmetic::Exact, Mode::Tree));
+  CHECK(small.entropy.lower == tree.entropy.lower);
+}

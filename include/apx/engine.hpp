@@ -26,10 +26,11 @@ enum class Arithmetic {
   Interval,  // certified intervals: double intervals (CGAL) at <=53 bits, else MPFI
   Double     // plain doubles: fast, uncertified
 };
-// Auto: tree when the run is small (at most kAutoTreeNodes node expansions, counted exactly),
-// where merging costs more than it saves; merged otherwise.
+// Auto: merged when a short probe (the first kAutoProbeDepth levels, merged in doubles without
+// derivatives) finds at most a fifth as many classes as tree nodes and leaves, or when the tree would exceed
+// --max-work; tree otherwise, since merging costs more than it saves when little merges.
 enum class Mode { Auto, Tree, Merged };
-constexpr double kAutoTreeNodes = 20000;
+constexpr int kAutoProbeDepth = 4;
 
 const char* arithmetic_name(Arithmetic a);
 
