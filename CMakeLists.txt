@@ -39,3 +39,10 @@ include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
+
+# `cmake --build build --target bench`: the README's speed figures, on one and on two threads.
+add_custom_target(bench
+  COMMAND apx bench --threads 1
+  COMMAND apx bench --threads 2
+  DEPENDS apx
+  USES_TERMINAL)
