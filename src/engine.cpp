@@ -979,14 +979,21 @@ class Engine {
     constexpr std::size_t kLeafChunk = 1024;
     std::size_t n = cur.classes.size();
     std::size_t chunks = (n + kLeafChunk - 1) / kLeafChunk;
-    std::vector<Accumulator<A>> parts(chunks);
-    parallel_for(chunks, [&](std::size_t c) {
-      check_interrupt();
-      parts[c].init(D_, grad_, hess_);
-      for (std::size_t i = c * kLeafChunk; i < std::min(n, (c + 1) * kLeafChunk); ++i)
-        leaf_contribution(cur.classes[i].u, cur.classes[i].alpha, cur.classes[i].count, parts[c]);
-    });
-    for (auto& part : parts) acc.add(part);
+    // At most kLeafBatch accumulators live at once; each batch is added in chunk order.
+    constexpr std::size_t kLeafBatch = 8;
+    std::vector<Accumulator<A>> parts(std::min(chunks, kLeafBatch));
+    for (std::size_t c0 = 0; c0 < chunks; c0 += kLeafBatch) {
+      std::size_t count = std::min(kLeafBatch, chunks - c0);
+      parallel_for(count, [&](std::size_t b) {
+        check_interrupt();
+        const std::size_t c = c0 + b;
+        parts[b] = Accumulator<A>();
+        parts[b].init(D_, grad_, hess_);
+        for (std::size_t i = c * kLeafChunk; i < std::min(n, (c + 1) * kLeafChunk); ++i)
+          leaf_contribution(cur.classes[i].u, cur.classes[i].alpha, cur.classes[i].count, parts[b]);
+      });
+      for (std::size_t b = 0; b < count; ++b) acc.add(parts[b]);
+    }
   }
 };
 
@@ -1082,6 +1089,16 @@ EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts
     throw InputError("", "--max-work", "the work, time and memory budgets must be finite and positive");
   if (p.n_obs != m.n_obs() || p.n_actions != m.n_actions())
     throw InputError("", "", "policy was read for a different model");
+  if (opts.hessian) {
+    // Up to ten accumulators of D^2 entries each (an MPFI and a rational part, ~200 bytes).
+    const double D = p.n_params(), budget = opts.max_memory > 0 ? opts.max_memory : default_max_memory();
+    const double need = 10.0 * D * D * 200.0;
+    if (need > budget)
+      throw WorkRefused("the Hessian over " + std::to_string(p.n_params()) + " logits needs about " +
+                        std::to_string(static_cast<long long>(need / 1048576)) + " MiB, over the memory budget of " +
+                        std::to_string(static_cast<long long>(budget / 1048576)) +
+                        " MiB; drop --hessian, use a smaller memory K, or raise --max-memory");
+  }
   double tree_nodes = 0;
   EngineOptions run = opts;
   WorkEstimate w;

@@ -46,6 +46,9 @@ printf '{"format": "apx-policy/1", "memory": 0, "memory": 1}' >"$tmp/dup-policy.
 check "duplicate key: exit 2 naming it" "[ $? -eq 2 ] && grep -q 'dup-policy.json: at /memory: duplicate key' $tmp/err"
 "$apx" exact /tmp "$m/prop1-policy.json" --horizon 1 >/dev/null 2>"$tmp/err"
 check "a directory as the model: exit 2" "[ $? -eq 2 ] && grep -q 'is a directory' $tmp/err"
+printf '{"format": "apx-policy/1", "memory": 8}' >"$tmp/k8.json"
+timeout 60 "$apx" exact "$m/memory2.json" "$tmp/k8.json" --horizon 1 --hessian >/dev/null 2>"$tmp/err"
+check "a Hessian too large for memory: refused with exit 3" "[ $? -eq 3 ] && grep -q 'drop --hessian' $tmp/err"
 # A long run shows a progress bar with an ETA, and Ctrl-C stops it cleanly.
 "$apx" exact "$m/memory2.json" "$m/memory2-policy.json" --horizon 9 --mode merged --hessian --progress always \
   --max-seconds 600 --max-work 1e9 >/dev/null 2>"$tmp/err" &
