@@ -49,7 +49,7 @@ std::string count_str(Count c) {
 template <class F> struct ForwardTraits;
 template <> struct ForwardTraits<Rational> {
   static Rational from_q(const Rational& q) { return q; }
-  static bool is_zero(const Rational& x) { return mpq_sgn(x.backend().data()) == 0; }
+  static bool is_zero(const Rational& x) { return ExactArith::is_zero(x); }
   template <class A> static typename A::P to_p(const Rational& x) { return A::from_q(x); }
   static std::size_t hash(const Rational& x) {
     const auto* q = x.backend().data();
@@ -72,14 +72,14 @@ template <> struct ForwardTraits<double> {
 // Intervals as forward numbers (interval arithmetic): zero means certainly zero, which is
 // exactly the structural zero pattern (model zeros are [0,0] and stay so).
 template <> struct ForwardTraits<DInterval> {
-  static DInterval from_q(const Rational& q) { return dinterval_of(q); }
-  static bool is_zero(const DInterval& x) { return x.inf() == 0 && x.sup() == 0; }
+  static DInterval from_q(const Rational& q) { return IntervalArith::from_q(q); }
+  static bool is_zero(const DInterval& x) { return IntervalArith::is_zero(x); }
   template <class A> static typename A::P to_p(const DInterval& x) { return x; }
   static bool overlap(const DInterval& a, const DInterval& b) { return !(a.sup() < b.inf() || b.sup() < a.inf()); }
 };
 template <> struct ForwardTraits<Mpfi> {
   static Mpfi from_q(const Rational& q) { return mpfi_of(q); }
-  static bool is_zero(const Mpfi& x) { return mpfi_is_zero(x.backend().data()) > 0; }
+  static bool is_zero(const Mpfi& x) { return MpfiArith::is_zero(x); }
   template <class A> static typename A::P to_p(const Mpfi& x) { return x; }
   static bool overlap(const Mpfi& a, const Mpfi& b) {
     return mpfr_cmp(&a.backend().data()->right, &b.backend().data()->left) >= 0 &&
@@ -210,26 +210,6 @@ void jet_axpy(Jet<P>& u, const Jet<P>& w, const P& s, bool hess) {
   }
 }
 
-template <class P>
-void jet_add(Jet<P>& u, const Jet<P>& w, bool hess) {
-  u.v += w.v;
-  if (w.sup != u.sup) {
-    std::vector<int> uni;
-    std::set_union(u.sup.begin(), u.sup.end(), w.sup.begin(), w.sup.end(), std::back_inserter(uni));
-    if (uni != u.sup) jet_extend(u, uni, hess);
-  }
-  const std::size_t n = w.sup.size(), m = u.sup.size();
-  std::vector<std::size_t> pos(n);
-  for (std::size_t i = 0, k = 0; i < n; ++i) {
-    while (u.sup[k] != w.sup[i]) ++k;
-    pos[i] = k;
-  }
-  for (std::size_t i = 0; i < n; ++i) {
-    u.g[pos[i]] += w.g[i];
-    if (hess)
-      for (std::size_t j = 0; j < n; ++j) u.h[pos[i] * m + pos[j]] += w.h[i * n + j];
-  }
-}
 
 // pi(b | q) as a function of row q's logits: value, d/dtheta_{q,a}, d2/dtheta_{q,a} dtheta_{q,c}.
 template <class P>
