@@ -80,6 +80,7 @@ Enclosure enclosure_of(const DInterval& x) {
 }
 
 Enclosure enclosure_of(double x) {
+  if (x == 0) x = 0.0;  // print "0", not "-0"
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.17g", x);
   Enclosure e;
