@@ -23,7 +23,7 @@ find_library(MPFI_LIB mpfi REQUIRED)
 # number.cpp and engine.cpp.
 add_library(apxcore STATIC
   src/rational.cpp src/json_input.cpp src/model.cpp src/policy.cpp src/random_model.cpp
-  src/number.cpp src/engine.cpp)
+  src/number.cpp src/engine.cpp src/claims.cpp)
 target_include_directories(apxcore PUBLIC include)
 target_link_libraries(apxcore PUBLIC nlohmann_json::nlohmann_json ${MPFI_LIB} ${MPFR_LIB} ${GMP_LIB} Threads::Threads)
 target_link_libraries(apxcore PRIVATE CGAL::CGAL)
@@ -31,8 +31,15 @@ target_link_libraries(apxcore PRIVATE CGAL::CGAL)
 set_source_files_properties(src/number.cpp src/engine.cpp PROPERTIES COMPILE_OPTIONS "-frounding-math")
 target_compile_options(apxcore PRIVATE -Wall -Wextra)
 
-add_executable(apx src/cli/main.cpp src/cli/exact.cpp src/cli/prob.cpp src/cli/bench.cpp src/cli/output.cpp)
-target_link_libraries(apx PRIVATE apxcore CLI11::CLI11 Eigen3::Eigen)
+# The claim catalogue: one file per claim id, registered by static objects, so an OBJECT library
+# (a static archive would drop them).
+file(GLOB APX_PROOFS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/proofs/*.cpp)
+add_library(apxproofs OBJECT ${APX_PROOFS})
+target_link_libraries(apxproofs PUBLIC apxcore Eigen3::Eigen)
+target_compile_options(apxproofs PRIVATE -Wall -Wextra)
+
+add_executable(apx src/cli/main.cpp src/cli/exact.cpp src/cli/prob.cpp src/cli/bench.cpp src/cli/output.cpp src/cli/verify.cpp)
+target_link_libraries(apx PRIVATE apxcore apxproofs CLI11::CLI11 Eigen3::Eigen)
 target_compile_options(apx PRIVATE -Wall -Wextra)
 
 include(CTest)

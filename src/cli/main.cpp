@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   apx::cli::add_exact(app);
   apx::cli::add_prob(app);
   apx::cli::add_bench(app);
+  apx::cli::add_verify(app);
   std::signal(SIGINT, on_sigint);
   try {
     app.parse(argc, argv);

@@ -1,0 +1,88 @@
+// The claim catalogue's machinery: cases, verdicts, and the exact check of an identity between
+// rational quantities. The claims themselves live in proofs/, one file per claim id.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "apx/model.hpp"
+#include "apx/policy.hpp"
+
+namespace apx {
+
+enum class Verdict { Holds, Refuted, Inconclusive };
+const char* verdict_name(Verdict v);
+
+// One model, policy and horizon that a claim is checked on.
+struct CheckCase {
+  std::string label;
+  Model model;
+  Policy policy;
+  int horizon = 0;
+  // Size for "smallest counterexample": states, observations, actions, memory, horizon.
+  std::vector<int> size() const;
+};
+
+// One comparison of the two sides of an identity, at a place (a sequence y, an s0, ...).
+struct Comparison {
+  nlohmann::json where;
+  Rational lhs, rhs;
+};
+
+// An identity between rational quantities, checked exactly: "equal" means equal.
+struct RationalClaim {
+  std::string id;         // as in ../shared/paper/claims.md
+  std::string statement;  // one line
+  std::string equation;   // the equation as printed
+  std::string method;     // how each side is computed, independently of the identity
+  bool needs_policy = true;
+  // Calls emit for every comparison on the case; emit returns false to stop early.
+  std::function<void(const CheckCase&, const std::function<bool(Comparison&&)>& emit)> compare;
+};
+
+struct ClaimResult {
+  std::string id, statement;
+  Verdict verdict = Verdict::Inconclusive;
+  int cases = 0;
+  std::uint64_t comparisons = 0;
+  std::string deviation_lower = "0", deviation_upper = "0";  // largest |lhs - rhs| found
+  nlohmann::json counterexample;                             // null unless refuted
+  std::string evidence;                                      // one line
+};
+
+// Checks on every case, smallest first. The first case with a difference refutes the claim;
+// its horizon is then shrunk while the claim still fails, and the smallest sequence y is kept.
+ClaimResult check_rational_claim(const RationalClaim& claim, std::vector<CheckCase> cases);
+
+// The catalogue: every claim registered by a file in proofs/.
+std::vector<const RationalClaim*>& rational_claims();
+struct RegisterRationalClaim {
+  explicit RegisterRationalClaim(const RationalClaim& c);
+};
+
+// The cases of the catalogue: the embedded models with their policies, and a seeded random
+// family (rational-probability policies, with zero entries) of varying N, |O|, |A|, K and T.
+std::vector<CheckCase> standard_cases(const std::string& models_dir, std::uint64_t seed, int random_cases,
+                                      int max_horizon);
+
+// ---- independent reference quantities, by summing over state paths (no observable operators) ----
+struct Sequence {
+  std::vector<int> actions, observations;  // a_{0:t}, o_{0:t}
+};
+// Every (a_{0:t}, o_{0:t}) with t = horizon, actions first varying slowest; shortest first when
+// used for several horizons.
+std::vector<Sequence> all_sequences(const Model& m, int horizon);
+// P(o_{0:t} | a_{0:t}) open loop, or with s0 >= 0 from that initial state: the sum over state
+// paths s_{0:t} of mu0(s0) prod_i E(o_i | s_i, a_i) prod_{i<t} P(s_{i+1} | s_i).
+Rational open_loop_by_paths(const Model& m, const Sequence& y, int s0 = -1);
+// pi(a_i | o_{0:i-1}) for i = 0..t under a rational-probability policy.
+std::vector<Rational> policy_factors(const Policy& p, const Sequence& y);
+// P_theta(y) (s0 < 0) or P_theta(y | s0): the sum over state paths of the whole process.
+Rational joint_by_paths(const Model& m, const Policy& p, const Sequence& y, int s0 = -1);
+// The prefix y_{0:i}.
+Sequence prefix(const Sequence& y, std::size_t length);
+nlohmann::json sequence_json(const Model& m, const Sequence& y);
+
+}  // namespace apx

@@ -1,0 +1,196 @@
+#include "apx/claims.hpp"
+
+#include <algorithm>
+#include <filesystem>
+
+#include "apx/random_model.hpp"
+
+namespace apx {
+
+const char* verdict_name(Verdict v) {
+  switch (v) {
+    case Verdict::Holds: return "HOLDS";
+    case Verdict::Refuted: return "REFUTED";
+    case Verdict::Inconclusive: return "INCONCLUSIVE";
+  }
+  return "?";
+}
+
+std::vector<int> CheckCase::size() const {
+  return {model.n_states(), model.n_obs(), model.n_actions(), policy.memory, horizon};
+}
+
+std::vector<const RationalClaim*>& rational_claims() {
+  static std::vector<const RationalClaim*> all;
+  return all;
+}
+RegisterRationalClaim::RegisterRationalClaim(const RationalClaim& c) { rational_claims().push_back(new RationalClaim(c)); }
+
+namespace {
+// The first difference on a case, or nothing; counts the comparisons and the largest |lhs - rhs|.
+struct CaseOutcome {
+  bool differs = false;
+  Comparison first;
+  std::uint64_t comparisons = 0;
+  Rational largest = 0;
+};
+CaseOutcome run_case(const RationalClaim& claim, const CheckCase& c) {
+  CaseOutcome out;
+  claim.compare(c, [&](Comparison&& cmp) {
+    ++out.comparisons;
+    Rational d = abs(Rational(cmp.lhs - cmp.rhs));
+    if (d > out.largest) out.largest = d;
+    if (d != 0) {
+      out.differs = true;
+      out.first = std::move(cmp);
+      return false;  // the first difference, in the order of the sequences, is the smallest
+    }
+    return true;
+  });
+  return out;
+}
+}  // namespace
+
+ClaimResult check_rational_claim(const RationalClaim& claim, std::vector<CheckCase> cases) {
+  std::stable_sort(cases.begin(), cases.end(), [](const CheckCase& a, const CheckCase& b) { return a.size() < b.size(); });
+  ClaimResult r;
+  r.id = claim.id;
+  r.statement = claim.statement;
+  Rational largest = 0;
+  for (const CheckCase& c : cases) {
+    CaseOutcome o = run_case(claim, c);
+    ++r.cases;
+    r.comparisons += o.comparisons;
+    if (o.largest > largest) largest = o.largest;
+    if (!o.differs) continue;
+    // Shrink the horizon while the claim still fails on this model and policy.
+    CheckCase smallest = c;
+    for (int t = c.horizon - 1; t >= 0; --t) {
+      CheckCase shorter = c;
+      shorter.horizon = t;
+      CaseOutcome s = run_case(claim, shorter);
+      if (!s.differs) break;
+      smallest = shorter;
+      o = s;
+    }
+    r.verdict = Verdict::Refuted;
+    r.deviation_lower = r.deviation_upper = abs(Rational(o.first.lhs - o.first.rhs)).str();
+    r.counterexample = {{"case", smallest.label},
+                        {"horizon", smallest.horizon},
+                        {"model", model_to_json(smallest.model)},
+                        {"policy", policy_to_json(smallest.policy, smallest.model)},
+                        {"where", o.first.where},
+                        {"lhs", o.first.lhs.str()},
+                        {"rhs", o.first.rhs.str()}};
+    r.evidence = "differs on " + smallest.label + " at horizon " + std::to_string(smallest.horizon) + ": lhs " +
+                 to_display(o.first.lhs) + ", rhs " + to_display(o.first.rhs) + " (exact)";
+    return r;
+  }
+  r.verdict = Verdict::Holds;
+  r.deviation_lower = r.deviation_upper = largest.str();
+  r.evidence = "exactly equal on " + std::to_string(r.comparisons) + " comparisons over " + std::to_string(r.cases) +
+               " cases";
+  return r;
+}
+
+std::vector<CheckCase> standard_cases(const std::string& models_dir, std::uint64_t seed, int random_cases,
+                                      int max_horizon) {
+  std::vector<CheckCase> out;
+  namespace fs = std::filesystem;
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(models_dir)) {
+    std::string f = e.path().filename().string();
+    if (f.size() > 5 && f.substr(f.size() - 5) == ".json" && fs::exists(models_dir + "/" + f.substr(0, f.size() - 5) + "-policy.json"))
+      names.push_back(f.substr(0, f.size() - 5));
+  }
+  std::sort(names.begin(), names.end());
+  for (const auto& n : names) {
+    Model m = load_model(models_dir + "/" + n + ".json");
+    Policy p = load_policy(models_dir + "/" + n + "-policy.json", m);
+    for (int t = 0; t <= std::min(max_horizon, 2); ++t) out.push_back(CheckCase{n + ".json", m, p, t});
+  }
+  for (int i = 0; i < random_cases; ++i) {
+    std::uint64_t s = seed * 1000003u + static_cast<std::uint64_t>(i);
+    RandomModelSpec spec{1 + i % 3, 1 + (i / 3) % 3, 1 + (i / 9) % 3, 0.3, 6};
+    Model m = random_model(s, spec);
+    Policy p = random_policy(s, m, i % 3, false);
+    int t = i % (max_horizon + 1);
+    out.push_back(CheckCase{"random seed " + std::to_string(s) + " (" + std::to_string(spec.states) + " states, " +
+                                std::to_string(spec.observations) + " observations, " + std::to_string(spec.actions) +
+                                " actions, K=" + std::to_string(p.memory) + ")",
+                            m, p, t});
+  }
+  return out;
+}
+
+std::vector<Sequence> all_sequences(const Model& m, int horizon) {
+  std::vector<Sequence> out{Sequence{}};
+  for (int t = 0; t <= horizon; ++t) {
+    std::vector<Sequence> next;
+    for (const auto& y : out)
+      for (int a = 0; a < m.n_actions(); ++a)
+        for (int o = 0; o < m.n_obs(); ++o) {
+          Sequence z = y;
+          z.actions.push_back(a);
+          z.observations.push_back(o);
+          next.push_back(std::move(z));
+        }
+    out.swap(next);
+  }
+  return out;
+}
+
+namespace {
+// Sum over s_{i..t} given s_i = s of prod_j [f_j E(o_j | s_j, a_j)] prod_j P(s_{j+1} | s_j), where
+// f_j is the policy's factor pi(a_j | o_{0:j-1}) (or 1 open loop): the process step by step.
+Rational paths_from(const Model& m, const Sequence& y, const std::vector<Rational>* f, std::size_t i, int s) {
+  Rational e = m.emission[s][y.actions[i]][y.observations[i]];
+  if (f) e *= (*f)[i];
+  if (e == 0 || i + 1 == y.actions.size()) return e;
+  Rational sum = 0;
+  for (int n = 0; n < m.n_states(); ++n)
+    if (m.transition[s][n] != 0) sum += m.transition[s][n] * paths_from(m, y, f, i + 1, n);
+  return e * sum;
+}
+Rational paths(const Model& m, const Sequence& y, const std::vector<Rational>* f, int s0) {
+  if (s0 >= 0) return paths_from(m, y, f, 0, s0);
+  Rational sum = 0;
+  for (int s = 0; s < m.n_states(); ++s)
+    if (m.initial[s] != 0) sum += m.initial[s] * paths_from(m, y, f, 0, s);
+  return sum;
+}
+}  // namespace
+
+Rational open_loop_by_paths(const Model& m, const Sequence& y, int s0) { return paths(m, y, nullptr, s0); }
+
+std::vector<Rational> policy_factors(const Policy& p, const Sequence& y) {
+  auto pi = p.rational_probabilities();
+  std::vector<Rational> f;
+  int q = 0;
+  for (std::size_t i = 0; i < y.actions.size(); ++i) {
+    f.push_back(pi[q][y.actions[i]]);
+    q = p.next[q][y.observations[i]];
+  }
+  return f;
+}
+
+Rational joint_by_paths(const Model& m, const Policy& p, const Sequence& y, int s0) {
+  std::vector<Rational> f = policy_factors(p, y);
+  return paths(m, y, &f, s0);
+}
+
+Sequence prefix(const Sequence& y, std::size_t length) {
+  Sequence z;
+  z.actions.assign(y.actions.begin(), y.actions.begin() + static_cast<long>(length));
+  z.observations.assign(y.observations.begin(), y.observations.begin() + static_cast<long>(length));
+  return z;
+}
+
+nlohmann::json sequence_json(const Model& m, const Sequence& y) {
+  nlohmann::json a = nlohmann::json::array(), o = nlohmann::json::array();
+  for (int x : y.actions) a.push_back(m.actions[x]);
+  for (int x : y.observations) o.push_back(m.observations[x]);
+  return {{"actions", a}, {"observations", o}};
+}
+
+}  // namespace apx

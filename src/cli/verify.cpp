@@ -1,0 +1,80 @@
+// `apx verify`: the claim catalogue of proofs/, checked on the embedded and random cases.
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "apx/claims.hpp"
+#include "apx/error.hpp"
+#include "cli.hpp"
+
+namespace apx::cli {
+
+void add_verify(CLI::App& app) {
+  struct Args {
+    bool json = false;
+    std::uint64_t seed = 1;
+    int cases = 60, max_horizon = 3;
+    std::string claims, models = "models", write;
+  };
+  auto args = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand(
+      "verify",
+      "check the paper's claims exactly as printed (so far: the rational identities of Propositions 2 and 3)");
+  cmd->add_flag("--json", args->json, "print {\"claims\": [...]} only");
+  cmd->add_option("--seed", args->seed, "seed of the random case family (default 1)");
+  cmd->add_option("--cases", args->cases, "random cases (default 60)")->check(CLI::Range(0, 100000));
+  cmd->add_option("--max-horizon", args->max_horizon, "largest horizon of the random cases (default 3)")->check(CLI::Range(0, 6));
+  cmd->add_option("--claims", args->claims, "comma-separated claim ids (default: all)");
+  cmd->add_option("--models", args->models, "folder of embedded models with their -policy.json files (default models)");
+  cmd->add_option("--write-counterexamples", args->write, "save each refuted claim's counterexample as DIR/ID.json");
+  cmd->callback([args] {
+    if (!std::filesystem::is_directory(args->models))
+      throw InputError(args->models, "", "is not a folder of models", "run from the repository root or pass --models");
+    std::vector<std::string> wanted;
+    std::stringstream ss(args->claims);
+    for (std::string id; std::getline(ss, id, ',');) wanted.push_back(id);
+    for (const auto& id : wanted) {
+      bool known = false;
+      for (const auto* c : rational_claims()) known = known || c->id == id;
+      if (!known) throw InputError("", "--claims", "unknown or not yet checked claim id \"" + id + "\"");
+    }
+    auto cases = standard_cases(args->models, args->seed, args->cases, args->max_horizon);
+    nlohmann::json out = {{"claims", nlohmann::json::array()}};
+    std::vector<ClaimResult> results;
+    for (const auto* c : rational_claims()) {
+      if (!wanted.empty() && std::find(wanted.begin(), wanted.end(), c->id) == wanted.end()) continue;
+      if (!args->json) std::cerr << "checking " << c->id << " ...\n";
+      ClaimResult r = check_rational_claim(*c, cases);
+      nlohmann::json j = {{"id", r.id},
+                          {"statement", r.statement},
+                          {"verdict", verdict_name(r.verdict)},
+                          {"arithmetic", "exact"},
+                          {"cases", r.cases},
+                          {"comparisons", r.comparisons},
+                          {"deviation", {{"lower", r.deviation_lower}, {"upper", r.deviation_upper}}},
+                          {"counterexample", r.counterexample},
+                          {"evidence", r.evidence}};
+      out["claims"].push_back(j);
+      if (!args->write.empty() && r.verdict == Verdict::Refuted) {
+        std::filesystem::create_directories(args->write);
+        nlohmann::json ce = r.counterexample;
+        ce["claim"] = r.id;
+        ce["equation"] = c->equation;
+        std::ofstream(args->write + "/" + r.id + ".json") << ce.dump(1) << "\n";
+      }
+      results.push_back(r);
+    }
+    if (args->json) {
+      std::cout << out.dump(1) << "\n";
+    } else {
+      std::cout << std::left << std::setw(8) << "id" << std::setw(13) << "verdict" << "evidence (exact arithmetic)\n";
+      for (const auto& r : results)
+        std::cout << std::setw(8) << r.id << std::setw(13) << verdict_name(r.verdict) << r.evidence << "\n";
+    }
+    throw CLI::RuntimeError(0);
+  });
+}
+
+}  // namespace apx::cli
