@@ -53,9 +53,9 @@ TEST_CASE("the exact check holds a true identity and refutes a false one with it
     if (c.size() < size) CHECK(check_rational_claim(synthetic(true), {c}).verdict == Verdict::Holds);
 }
 
-TEST_CASE("Propositions 2 and 3 as printed: verdicts on the standard cases", "[claims]") {
+TEST_CASE("the rational identities as printed: verdicts on the standard cases", "[claims]") {
   auto cases = small_cases();
-  for (const char* id : {"P2.a", "P2.b", "P3.b", "P3.c"}) {
+  for (const char* id : {"P2.a", "P2.b", "P3.b", "P3.c", "P4", "P5.a", "P5.b", "T2.b", "T2.e"}) {
     const RationalClaim* c = find_claim(id);
     REQUIRE(c != nullptr);
     ClaimResult r = check_rational_claim(*c, cases);
