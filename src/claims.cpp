@@ -1,6 +1,7 @@
 #include "apx/claims.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 
 #include "apx/random_model.hpp"
@@ -90,6 +91,102 @@ ClaimResult check_rational_claim(const RationalClaim& claim, std::vector<CheckCa
   r.deviation_lower = r.deviation_upper = largest.str();
   r.evidence = "exactly equal on " + std::to_string(r.comparisons) + " comparisons over " + std::to_string(r.cases) +
                " cases";
+  return r;
+}
+
+std::vector<const IntervalClaim*>& interval_claims() {
+  static std::vector<const IntervalClaim*> all;
+  return all;
+}
+RegisterIntervalClaim::RegisterIntervalClaim(const IntervalClaim& c) { interval_claims().push_back(new IntervalClaim(c)); }
+
+namespace {
+struct IntervalOutcome {
+  bool excludes_zero = false, too_wide = false;
+  IntervalComparison first;       // the first difference excluding 0
+  std::uint64_t comparisons = 0;
+  Mpfi largest{0};                // enclosure of the largest |lhs - rhs| (by upper bound)
+  double widest = 0;
+};
+IntervalOutcome run_interval_case(const IntervalClaim& claim, const CheckCase& c) {
+  IntervalOutcome out;
+  claim.compare(c, [&](IntervalComparison&& cmp) {
+    ++out.comparisons;
+    Mpfi d = abs(Mpfi(cmp.lhs - cmp.rhs));
+    Enclosure e = enclosure_of(d);
+    if (e.hi > enclosure_of(out.largest).hi) out.largest = d;
+    out.widest = std::max(out.widest, e.width());
+    if (e.width() >= kHoldsWidth || !(e.hi < 1e300)) out.too_wide = true;
+    if (mpfr_sgn(&d.backend().data()->left) > 0) {  // |lhs - rhs| > 0 certainly
+      out.excludes_zero = true;
+      out.first = std::move(cmp);
+      return false;
+    }
+    return true;
+  });
+  return out;
+}
+}  // namespace
+
+ClaimResult check_interval_claim(const IntervalClaim& claim, std::vector<CheckCase> cases) {
+  std::stable_sort(cases.begin(), cases.end(), [](const CheckCase& a, const CheckCase& b) { return a.size() < b.size(); });
+  ClaimResult r;
+  r.id = claim.id;
+  r.statement = claim.statement;
+  r.arithmetic = "interval";
+  Mpfi largest = 0;
+  bool too_wide = false;
+  double widest = 0;
+  for (const CheckCase& c : cases) {
+    IntervalOutcome o = run_interval_case(claim, c);
+    ++r.cases;
+    r.comparisons += o.comparisons;
+    too_wide = too_wide || o.too_wide;
+    widest = std::max(widest, o.widest);
+    if (enclosure_of(o.largest).hi > enclosure_of(largest).hi) largest = o.largest;
+    if (!o.excludes_zero) continue;
+    CheckCase smallest = c;
+    for (int t = c.horizon - 1; t >= 0; --t) {
+      CheckCase shorter = c;
+      shorter.horizon = t;
+      IntervalOutcome s = run_interval_case(claim, shorter);
+      if (!s.excludes_zero) break;
+      smallest = shorter;
+      o = s;
+    }
+    Enclosure lhs = enclosure_of(o.first.lhs), rhs = enclosure_of(o.first.rhs);
+    Enclosure dev = enclosure_of(Mpfi(abs(Mpfi(o.first.lhs - o.first.rhs))));
+    r.verdict = Verdict::Refuted;
+    r.deviation_lower = dev.lower;
+    r.deviation_upper = dev.upper;
+    r.counterexample = {{"case", smallest.label},
+                        {"horizon", smallest.horizon},
+                        {"model", model_to_json(smallest.model)},
+                        {"policy", policy_to_json(smallest.policy, smallest.model)},
+                        {"where", o.first.where},
+                        {"lhs", {{"lower", lhs.lower}, {"upper", lhs.upper}}},
+                        {"rhs", {{"lower", rhs.lower}, {"upper", rhs.upper}}}};
+    char buf[200];
+    std::snprintf(buf, sizeof buf, ": lhs in [%.6g, %.6g], rhs in [%.6g, %.6g] (certified, outward to 6 digits)", lhs.lo,
+                  lhs.hi, rhs.lo, rhs.hi);
+    r.evidence = "differs on " + smallest.label + " at horizon " + std::to_string(smallest.horizon) + buf;
+    return r;
+  }
+  Enclosure dev = enclosure_of(largest);
+  r.deviation_lower = dev.lower;
+  r.deviation_upper = dev.upper;
+  char w[32];
+  std::snprintf(w, sizeof w, "%.2g", widest);
+  if (too_wide) {
+    r.verdict = Verdict::Inconclusive;
+    r.evidence = "every enclosure contains 0, but the widest is " + std::string(w) + " (>= 1e-30): raise the precision";
+  } else {
+    r.verdict = Verdict::Holds;
+    char bound[32];
+    std::snprintf(bound, sizeof bound, "%.2g", dev.hi);
+    r.evidence = "|lhs - rhs| <= " + std::string(bound) + " (certified) on " + std::to_string(r.comparisons) +
+                 " comparisons over " + std::to_string(r.cases) + " cases, widest enclosure " + w;
+  }
   return r;
 }
 

@@ -95,6 +95,18 @@ Mpfi mpfi_of(const Rational& q) {
   return r;
 }
 
+Mpfi mpfi_of(const Enclosure& e) {
+  auto lo = parse_rational(e.lower), hi = parse_rational(e.upper);
+  Mpfi r;
+  if (lo && hi) {
+    mpfi_interv_q(r.backend().data(), lo->backend().data(), hi->backend().data());
+  } else {  // "inf", "nan": an enclosure that says nothing
+    mpfr_set_inf(&r.backend().data()->left, -1);
+    mpfr_set_inf(&r.backend().data()->right, 1);
+  }
+  return r;
+}
+
 DInterval dinterval_of(const Rational& q) {
   mpfr_t t;
   mpfr_init2(t, 53);

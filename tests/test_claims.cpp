@@ -16,6 +16,26 @@ const RationalClaim* find_claim(const std::string& id) {
     if (c->id == id) return c;
   return nullptr;
 }
+const IntervalClaim* find_interval_claim(const std::string& id) {
+  for (const auto* c : interval_claims())
+    if (c->id == id) return c;
+  return nullptr;
+}
+
+// A synthetic identity with logarithms: log(P(o|a)) two ways, the second optionally off by 1e-20.
+IntervalClaim synthetic_log(bool wrong) {
+  return IntervalClaim{wrong ? "false-log" : "true-log", "synthetic", "log P = log P", "MPFI on both sides",
+                       [wrong](const CheckCase& c, const std::function<bool(IntervalComparison&&)>& emit) {
+                         set_mpfi_precision(128);
+                         for (const Sequence& y : all_sequences(c.model, c.horizon)) {
+                           Rational v = open_loop_by_paths(c.model, y);
+                           if (v == 0) continue;
+                           Mpfi lhs = log(mpfi_of(v)), rhs = log(mpfi_of(Rational(v * 2))) - log(mpfi_of(Rational(2)));
+                           if (wrong && y.actions.size() == 2) rhs += mpfi_of(*parse_rational("1e-20"));
+                           if (!emit(IntervalComparison{sequence_json(c.model, y), lhs, rhs})) return;
+                         }
+                       }};
+}
 std::vector<CheckCase> small_cases() { return standard_cases(std::string(APX_SOURCE_DIR) + "/models", 7, 30, 2); }
 
 // A synthetic identity: P(o|a) against itself, optionally off by 1/1000 on sequences of length 2.
@@ -73,23 +93,62 @@ TEST_CASE("the rational identities as printed: verdicts on the standard cases", 
   }
 }
 
+TEST_CASE("the certified check holds a true identity with logarithms and refutes a false one", "[claims]") {
+  auto cases = small_cases();
+  ClaimResult t = check_interval_claim(synthetic_log(false), cases);
+  CHECK(t.verdict == Verdict::Holds);
+  CHECK(t.arithmetic == "interval");
+  ClaimResult f = check_interval_claim(synthetic_log(true), cases);
+  REQUIRE(f.verdict == Verdict::Refuted);
+  CHECK(f.counterexample.at("horizon").get<int>() == 1);
+  // a difference of 1e-20 is far above the enclosures' width, so it is found, not lost
+  CHECK(*parse_rational(f.deviation_lower) > 0);
+}
+
+TEST_CASE("Theorems 1 and 2 as printed: T1 holds, T2.d is refuted, its corrected form holds", "[claims]") {
+  auto cases = small_cases();
+  const IntervalClaim* t1 = find_interval_claim("T1");
+  const IntervalClaim* t2d = find_interval_claim("T2.d");
+  const IntervalClaim* fixed = find_interval_claim("T2.d-corrected");
+  REQUIRE(t1);
+  REQUIRE(t2d);
+  REQUIRE(fixed);
+  ClaimResult r1 = check_interval_claim(*t1, cases);
+  INFO(r1.evidence);
+  CHECK(r1.verdict == Verdict::Holds);
+  ClaimResult r2 = check_interval_claim(*t2d, cases);
+  INFO(r2.evidence);
+  CHECK(r2.verdict == Verdict::Refuted);
+  ClaimResult r3 = check_interval_claim(*fixed, cases);
+  INFO(r3.evidence);
+  CHECK(r3.verdict == Verdict::Holds);
+}
+
 TEST_CASE("every saved counterexample still refutes its claim", "[claims]") {
   int checked = 0;
   for (const auto& e : std::filesystem::directory_iterator(std::string(APX_SOURCE_DIR) + "/proofs/counterexamples")) {
     nlohmann::json ce = read_json_file(e.path().string());
-    const RationalClaim* c = find_claim(literal_text(ce.at("claim")));
-    REQUIRE(c != nullptr);
+    const std::string id = literal_text(ce.at("claim"));
     CheckCase k;
     k.label = e.path().filename().string();
     k.model = model_from_json(ce.at("model"), k.label);
     k.policy = policy_from_json(ce.at("policy"), k.label, k.model);
     k.horizon = std::stoi(literal_text(ce.at("horizon")));
-    ClaimResult r = check_rational_claim(*c, {k});
-    INFO(k.label << ": " << r.evidence);
-    CHECK(r.verdict == Verdict::Refuted);
-    CHECK(r.counterexample.at("lhs") == literal_text(ce.at("lhs")));
-    CHECK(r.counterexample.at("rhs") == literal_text(ce.at("rhs")));
+    if (const RationalClaim* c = find_claim(id)) {
+      ClaimResult r = check_rational_claim(*c, {k});
+      INFO(k.label << ": " << r.evidence);
+      CHECK(r.verdict == Verdict::Refuted);
+      CHECK(r.counterexample.at("lhs") == literal_text(ce.at("lhs")));
+      CHECK(r.counterexample.at("rhs") == literal_text(ce.at("rhs")));
+    } else {
+      const IntervalClaim* ic = find_interval_claim(id);
+      REQUIRE(ic != nullptr);
+      ClaimResult r = check_interval_claim(*ic, {k});
+      INFO(k.label << ": " << r.evidence);
+      CHECK(r.verdict == Verdict::Refuted);
+      CHECK(r.counterexample.at("where") == ce.at("where"));
+    }
     ++checked;
   }
-  CHECK(checked >= 3);
+  CHECK(checked >= 4);
 }

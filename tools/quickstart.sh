@@ -12,3 +12,5 @@ for pair in prop1:prop1-policy binary-symmetric:binary-symmetric-policy erasure:
   ./build/apx exact "models/$model.json" "models/$policy.json" --horizon 3
   echo
 done
+echo "== apx verify (the paper's claims checked so far)"
+./build/apx verify

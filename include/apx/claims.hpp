@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "apx/model.hpp"
+#include "apx/mpfi.hpp"
 #include "apx/policy.hpp"
 
 namespace apx {
@@ -42,12 +43,30 @@ struct RationalClaim {
   std::function<void(const CheckCase&, const std::function<bool(Comparison&&)>& emit)> compare;
 };
 
+// An identity involving logarithms, checked with certified enclosures (MPFI): HOLDS when every
+// enclosure of lhs - rhs contains 0 and is narrower than kHoldsWidth; REFUTED as soon as one
+// excludes 0; INCONCLUSIVE otherwise.
+struct IntervalComparison {
+  nlohmann::json where;
+  Mpfi lhs, rhs;
+};
+constexpr double kHoldsWidth = 1e-30;
+struct IntervalClaim {
+  std::string id, statement, equation, method;
+  std::function<void(const CheckCase&, const std::function<bool(IntervalComparison&&)>& emit)> compare;
+};
+std::vector<const IntervalClaim*>& interval_claims();
+struct RegisterIntervalClaim {
+  explicit RegisterIntervalClaim(const IntervalClaim& c);
+};
+
 struct ClaimResult {
   std::string id, statement;
   Verdict verdict = Verdict::Inconclusive;
   int cases = 0;
   std::uint64_t comparisons = 0;
-  std::string deviation_lower = "0", deviation_upper = "0";  // largest |lhs - rhs| found
+  std::string deviation_lower = "0", deviation_upper = "0";  // largest |lhs - rhs| found (enclosed)
+  std::string arithmetic = "exact";                          // "exact" or "interval" (certified)
   nlohmann::json counterexample;                             // null unless refuted
   std::string evidence;                                      // one line
 };
@@ -55,6 +74,8 @@ struct ClaimResult {
 // Checks on every case, smallest first. The first case with a difference refutes the claim;
 // its horizon is then shrunk while the claim still fails, and the smallest sequence y is kept.
 ClaimResult check_rational_claim(const RationalClaim& claim, std::vector<CheckCase> cases);
+
+ClaimResult check_interval_claim(const IntervalClaim& claim, std::vector<CheckCase> cases);
 
 // The catalogue: every claim registered by a file in proofs/.
 std::vector<const RationalClaim*>& rational_claims();

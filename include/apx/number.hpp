@@ -5,39 +5,28 @@
 // Heavy (MPFI, CGAL); include only from the translation units that instantiate algorithms.
 #pragma once
 #include <CGAL/Interval_nt.h>
-#include <mpfi.h>
-#include <mpfr.h>
 
-#include <boost/multiprecision/mpfi.hpp>
 #include <cmath>
 #include <string>
 
 #include "apx/engine.hpp"
+#include "apx/mpfi.hpp"
 #include "apx/rational.hpp"
 
 namespace apx {
 
-using Mpfi = boost::multiprecision::number<boost::multiprecision::mpfi_float_backend<0>, boost::multiprecision::et_off>;
 using DInterval = CGAL::Interval_nt<true>;  // protected: sets the rounding mode per operation
 
-// Sets the MPFI working precision (bits) for numbers created afterwards. Call before threads start.
-void set_mpfi_precision(int bits);
-
-// Decimal enclosure of [lo, hi] with outward rounding, `digits` significant digits.
-Enclosure enclosure_from_mpfr(const mpfr_t lo, const mpfr_t hi, int digits);
-Enclosure enclosure_of(const Mpfi& x);
 Enclosure enclosure_of(const DInterval& x);
 Enclosure enclosure_of(double x);  // uncertified: lower == upper
 
 // Outward conversions.
-Mpfi mpfi_of(const Rational& q);
 DInterval dinterval_of(const Rational& q);
 DInterval dinterval_of(const Mpfi& x);
 DInterval log_enclosure(const DInterval& x);  // endpoints by MPFR with directed rounding
 
-// Enclosures of log q, memoised per thread: posteriors repeat across leaves, and an MPFI
-// logarithm costs more than the rest of a leaf. Keyed by q and the working precision.
-Mpfi log_enclosure_cached(const Rational& q);
+// Memoised log enclosures: posteriors repeat across leaves, and an MPFI logarithm costs more
+// than the rest of a leaf (the Rational overload is in mpfi.hpp).
 DInterval log_enclosure_cached(const DInterval& x);
 
 struct ExactArith {

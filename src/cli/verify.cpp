@@ -38,19 +38,29 @@ void add_verify(CLI::App& app) {
     for (const auto& id : wanted) {
       bool known = false;
       for (const auto* c : rational_claims()) known = known || c->id == id;
+      for (const auto* c : interval_claims()) known = known || c->id == id;
       if (!known) throw InputError("", "--claims", "unknown or not yet checked claim id \"" + id + "\"");
     }
     auto cases = standard_cases(args->models, args->seed, args->cases, args->max_horizon);
     nlohmann::json out = {{"claims", nlohmann::json::array()}};
     std::vector<ClaimResult> results;
-    for (const auto* c : rational_claims()) {
-      if (!wanted.empty() && std::find(wanted.begin(), wanted.end(), c->id) == wanted.end()) continue;
-      if (!args->json) std::cerr << "checking " << c->id << " ...\n";
-      ClaimResult r = check_rational_claim(*c, cases);
+    struct Entry {
+      std::string id, equation;
+      std::function<ClaimResult()> run;
+    };
+    std::vector<Entry> entries;
+    for (const auto* c : rational_claims())
+      entries.push_back({c->id, c->equation, [c, &cases] { return check_rational_claim(*c, cases); }});
+    for (const auto* c : interval_claims())
+      entries.push_back({c->id, c->equation, [c, &cases] { return check_interval_claim(*c, cases); }});
+    for (const auto& entry : entries) {
+      if (!wanted.empty() && std::find(wanted.begin(), wanted.end(), entry.id) == wanted.end()) continue;
+      if (!args->json) std::cerr << "checking " << entry.id << " ...\n";
+      ClaimResult r = entry.run();
       nlohmann::json j = {{"id", r.id},
                           {"statement", r.statement},
                           {"verdict", verdict_name(r.verdict)},
-                          {"arithmetic", "exact"},
+                          {"arithmetic", r.arithmetic},
                           {"cases", r.cases},
                           {"comparisons", r.comparisons},
                           {"deviation", {{"lower", r.deviation_lower}, {"upper", r.deviation_upper}}},
@@ -61,7 +71,7 @@ void add_verify(CLI::App& app) {
         std::filesystem::create_directories(args->write);
         nlohmann::json ce = r.counterexample;
         ce["claim"] = r.id;
-        ce["equation"] = c->equation;
+        ce["equation"] = entry.equation;
         std::ofstream(args->write + "/" + r.id + ".json") << ce.dump(1) << "\n";
       }
       results.push_back(r);
@@ -69,9 +79,9 @@ void add_verify(CLI::App& app) {
     if (args->json) {
       std::cout << out.dump(1) << "\n";
     } else {
-      std::cout << std::left << std::setw(8) << "id" << std::setw(13) << "verdict" << "evidence (exact arithmetic)\n";
+      std::cout << std::left << std::setw(16) << "id" << std::setw(13) << "verdict" << "evidence\n";
       for (const auto& r : results)
-        std::cout << std::setw(8) << r.id << std::setw(13) << verdict_name(r.verdict) << r.evidence << "\n";
+        std::cout << std::setw(16) << r.id << std::setw(13) << verdict_name(r.verdict) << r.evidence << "\n";
     }
     throw CLI::RuntimeError(0);
   });
