@@ -104,7 +104,7 @@ namespace {
 struct IntervalOutcome {
   bool excludes_zero = false, too_wide = false;
   IntervalComparison first;       // the first difference excluding 0
-  std::uint64_t comparisons = 0;
+  std::uint64_t comparisons = 0, ties = 0;  // ties: inequality cases where lhs - rhs straddles 0
   Mpfi largest{0};                // enclosure of the largest |lhs - rhs| (by upper bound)
   double widest = 0;
 };
@@ -112,12 +112,20 @@ IntervalOutcome run_interval_case(const IntervalClaim& claim, const CheckCase& c
   IntervalOutcome out;
   claim.compare(c, [&](IntervalComparison&& cmp) {
     ++out.comparisons;
-    Mpfi d = abs(Mpfi(cmp.lhs - cmp.rhs));
+    Mpfi diff = cmp.lhs - cmp.rhs;
+    if (claim.inequality) {
+      Enclosure e = enclosure_of(diff);
+      if (e.hi <= 0) return true;  // lhs <= rhs, certainly
+    }
+    Mpfi d = abs(diff);
     Enclosure e = enclosure_of(d);
     if (e.hi > enclosure_of(out.largest).hi) out.largest = d;
     out.widest = std::max(out.widest, e.width());
     if (e.width() >= kHoldsWidth || !(e.hi < 1e300)) out.too_wide = true;
-    if (mpfr_sgn(&d.backend().data()->left) > 0) {  // |lhs - rhs| > 0 certainly
+    const bool violated = claim.inequality ? mpfr_sgn(&diff.backend().data()->left) > 0
+                                           : mpfr_sgn(&d.backend().data()->left) > 0;  // |lhs - rhs| > 0 certainly
+    if (claim.inequality && !violated) ++out.ties;
+    if (violated) {
       out.excludes_zero = true;
       out.first = std::move(cmp);
       return false;
@@ -137,12 +145,14 @@ ClaimResult check_interval_claim(const IntervalClaim& claim, std::vector<CheckCa
   Mpfi largest = 0;
   bool too_wide = false;
   double widest = 0;
+  std::uint64_t ties = 0;
   for (const CheckCase& c : cases) {
     IntervalOutcome o = run_interval_case(claim, c);
     ++r.cases;
     r.comparisons += o.comparisons;
     too_wide = too_wide || o.too_wide;
     widest = std::max(widest, o.widest);
+    ties += o.ties;
     if (enclosure_of(o.largest).hi > enclosure_of(largest).hi) largest = o.largest;
     if (!o.excludes_zero) continue;
     CheckCase smallest = c;
@@ -183,9 +193,13 @@ ClaimResult check_interval_claim(const IntervalClaim& claim, std::vector<CheckCa
   } else {
     r.verdict = Verdict::Holds;
     char bound[32];
-    std::snprintf(bound, sizeof bound, "%.2g", dev.hi);
-    r.evidence = "|lhs - rhs| <= " + std::string(bound) + " (certified) on " + std::to_string(r.comparisons) +
-                 " comparisons over " + std::to_string(r.cases) + " cases, widest enclosure " + w;
+    std::snprintf(bound, sizeof bound, "%.2g", dev.hi + 0.0);
+    if (claim.inequality)
+      r.evidence = "lhs <= rhs (certified) on " + std::to_string(r.comparisons) + " comparisons over " +
+                   std::to_string(r.cases) + " cases; " + std::to_string(ties) + " are equalities within " + w;
+    else
+      r.evidence = "|lhs - rhs| <= " + std::string(bound) + " (certified) on " + std::to_string(r.comparisons) +
+                   " comparisons over " + std::to_string(r.cases) + " cases, widest enclosure " + w;
   }
   return r;
 }

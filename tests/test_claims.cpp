@@ -105,7 +105,24 @@ TEST_CASE("the certified check holds a true identity with logarithms and refutes
   CHECK(*parse_rational(f.deviation_lower) > 0);
 }
 
-TEST_CASE("Theorems 1 and 2 as printed: T1 holds, T2.d is refuted, its corrected form holds", "[claims]") {
+TEST_CASE("the certified inequality check: equality passes, a certain violation refutes", "[claims]") {
+  auto cases = small_cases();
+  for (bool wrong : {false, true}) {
+    IntervalClaim c = synthetic_log(false);
+    c.inequality = true;
+    auto inner = c.compare;
+    c.compare = [inner, wrong](const CheckCase& k, const std::function<bool(IntervalComparison&&)>& emit) {
+      inner(k, [&](IntervalComparison&& cmp) {
+        if (wrong) cmp.rhs -= mpfi_of(*parse_rational("1e-20"));  // lhs > rhs by 1e-20
+        return emit(std::move(cmp));
+      });
+    };
+    ClaimResult r = check_interval_claim(c, cases);
+    CHECK(r.verdict == (wrong ? Verdict::Refuted : Verdict::Holds));
+  }
+}
+
+TEST_CASE("Theorems 1 and 2 and the gradient expansion as printed: T2.d is refuted, the rest hold", "[claims]") {
   auto cases = small_cases();
   const IntervalClaim* t1 = find_interval_claim("T1");
   const IntervalClaim* t2d = find_interval_claim("T2.d");
@@ -122,6 +139,13 @@ TEST_CASE("Theorems 1 and 2 as printed: T1 holds, T2.d is refuted, its corrected
   ClaimResult r3 = check_interval_claim(*fixed, cases);
   INFO(r3.evidence);
   CHECK(r3.verdict == Verdict::Holds);
+  for (const char* id : {"G.1", "G.2", "G.3", "T2.a", "T2.c"}) {
+    const IntervalClaim* c = find_interval_claim(id);
+    REQUIRE(c != nullptr);
+    ClaimResult r = check_interval_claim(*c, cases);
+    INFO(id << ": " << r.evidence);
+    CHECK(r.verdict == Verdict::Holds);
+  }
 }
 
 TEST_CASE("every saved counterexample still refutes its claim", "[claims]") {

@@ -54,6 +54,10 @@ constexpr double kHoldsWidth = 1e-30;
 struct IntervalClaim {
   std::string id, statement, equation, method;
   std::function<void(const CheckCase&, const std::function<bool(IntervalComparison&&)>& emit)> compare;
+  // An inequality lhs <= rhs instead of an identity: REFUTED when lhs > rhs is certain; an
+  // enclosure of lhs - rhs that straddles 0 counts as equality (HOLDS when narrower than
+  // kHoldsWidth, INCONCLUSIVE otherwise).
+  bool inequality = false;
 };
 std::vector<const IntervalClaim*>& interval_claims();
 struct RegisterIntervalClaim {

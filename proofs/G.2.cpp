@@ -1,0 +1,22 @@
+// G.2 (eq. HMM_gradient_entropy, second right side):
+//   grad H = - sum_y sum_s0 [ P(y) grad P(s0|y) log P(s0|y) + P(s0|y) grad P(y) log P(s0|y) + P(y) grad P(s0|y) ].
+// Left: the engine's certified gradient. Right: the printed sum over y in Y_theta and s0 with
+// P(s0, y) > 0, from path sums, product and quotient rules, MPFI logarithms (nats).
+#include "expectations.hpp"
+
+namespace apx::proofs {
+namespace {
+const RegisterIntervalClaim kG2(IntervalClaim{
+    "G.2", "grad H = -sum [P(y) grad P(s0|y) log P(s0|y) + P(s0|y) grad P(y) log P(s0|y) + P(y) grad P(s0|y)]",
+    "grad H = - sum_y sum_s0 [ P(y) grad P(s0|y) log P(s0|y) + P(s0|y) grad P(y) log P(s0|y) + P(y) grad P(s0|y) ]",
+    "left: the engine's certified gradient; right: the printed sum, MPFI",
+    [](const CheckCase& c, const std::function<bool(IntervalComparison&&)>& emit) {
+      compare_gradient_sum(c, emit, [](const PosteriorTerm& p, std::size_t k) {
+        const Rational& py = p.seq->py;
+        Mpfi logp = log_enclosure_cached(p.post);
+        return Mpfi(mpfi_of(Rational(py * p.dpost[k])) * logp + mpfi_of(Rational(p.post * p.dpy[k])) * logp +
+                    mpfi_of(Rational(py * p.dpost[k])));
+      });
+    }});
+}  // namespace
+}  // namespace apx::proofs
