@@ -87,6 +87,10 @@ ClaimResult check_rational_claim(const RationalClaim& claim, std::vector<CheckCa
                  to_display(o.first.lhs) + ", rhs " + to_display(o.first.rhs) + " (exact)";
     return r;
   }
+  if (r.comparisons == 0) {
+    r.evidence = "no case applies: nothing was compared";
+    return r;  // INCONCLUSIVE
+  }
   r.verdict = Verdict::Holds;
   r.deviation_lower = r.deviation_upper = largest.str();
   r.evidence = "exactly equal on " + std::to_string(r.comparisons) + " comparisons over " + std::to_string(r.cases) +
@@ -187,7 +191,9 @@ ClaimResult check_interval_claim(const IntervalClaim& claim, std::vector<CheckCa
   r.deviation_upper = dev.upper;
   char w[32];
   std::snprintf(w, sizeof w, "%.2g", widest);
-  if (too_wide) {
+  if (r.comparisons == 0) {
+    r.evidence = "no case applies: nothing was compared";
+  } else if (too_wide) {
     r.verdict = Verdict::Inconclusive;
     r.evidence = "every enclosure contains 0, but the widest is " + std::string(w) + " (>= 1e-30): raise the precision";
   } else {

@@ -16,7 +16,7 @@ void add_verify(CLI::App& app) {
     bool json = false;
     std::uint64_t seed = 1;
     int cases = 60, max_horizon = 3;
-    std::string claims, models = "models", write;
+    std::string claims, models = "models", write, report = "apx-verify-report.md";
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -29,6 +29,7 @@ void add_verify(CLI::App& app) {
   cmd->add_option("--claims", args->claims, "comma-separated claim ids (default: all)");
   cmd->add_option("--models", args->models, "folder of embedded models with their -policy.json files (default models)");
   cmd->add_option("--write-counterexamples", args->write, "save each refuted claim's counterexample as DIR/ID.json");
+  cmd->add_option("--report", args->report, "Markdown report to write (default apx-verify-report.md; \"\" for none)");
   cmd->callback([args] {
     if (!std::filesystem::is_directory(args->models))
       throw InputError(args->models, "", "is not a folder of models", "run from the repository root or pass --models");
@@ -75,6 +76,30 @@ void add_verify(CLI::App& app) {
         std::ofstream(args->write + "/" + r.id + ".json") << ce.dump(1) << "\n";
       }
       results.push_back(r);
+    }
+    if (!args->report.empty()) {
+      std::ofstream md(args->report);
+      if (!md) throw InputError(args->report, "", "cannot write the report", "check the folder");
+      md << "# apx verify: the paper's claims, checked as printed\n\n"
+         << "Cases: the models in `" << args->models << "` and " << args->cases << " random cases (seed " << args->seed
+         << ", horizons up to " << args->max_horizon << ").\n\n| id | statement | verdict | evidence |\n|---|---|---|---|\n";
+      auto cell = [](std::string t) {  // a '|' inside a cell would end it
+        for (std::size_t i = t.find('|'); i != std::string::npos; i = t.find('|', i + 2)) t.replace(i, 1, "\\|");
+        return t;
+      };
+      for (const auto& r : results)
+        md << "| " << r.id << " | " << cell(r.statement) << " | " << verdict_name(r.verdict) << " | " << cell(r.evidence)
+           << " |\n";
+      for (const auto& r : results)
+        if (r.verdict == Verdict::Refuted)
+          md << "\n## " << r.id << ": counterexample\n\n```json\n"
+             << nlohmann::json{{"case", r.counterexample["case"]},
+                               {"horizon", r.counterexample["horizon"]},
+                               {"where", r.counterexample["where"]},
+                               {"lhs", r.counterexample["lhs"]},
+                               {"rhs", r.counterexample["rhs"]}}
+                    .dump(1)
+             << "\n```\n";
     }
     if (args->json) {
       std::cout << out.dump(1) << "\n";
