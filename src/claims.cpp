@@ -98,6 +98,12 @@ ClaimResult check_rational_claim(const RationalClaim& claim, std::vector<CheckCa
   return r;
 }
 
+std::vector<const CustomClaim*>& custom_claims() {
+  static std::vector<const CustomClaim*> all;
+  return all;
+}
+RegisterCustomClaim::RegisterCustomClaim(const CustomClaim& c) { custom_claims().push_back(new CustomClaim(c)); }
+
 std::vector<const IntervalClaim*>& interval_claims() {
   static std::vector<const IntervalClaim*> all;
   return all;

@@ -1,7 +1,7 @@
 # Every tests/test_*.cpp is part of one Catch2 binary; ctest runs it by tag so failures are named.
 file(GLOB APX_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(apx_tests ${APX_TEST_SOURCES})
-target_link_libraries(apx_tests PRIVATE apxcore apxproofs Catch2::Catch2)
+target_link_libraries(apx_tests PRIVATE apxcore apxproofs Catch2::Catch2 Eigen3::Eigen)
 target_compile_definitions(apx_tests PRIVATE APX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_source_files_properties(${APX_TEST_SOURCES} PROPERTIES COMPILE_OPTIONS "-frounding-math")
 

@@ -5,6 +5,8 @@
 
 #include "apx/claims.hpp"
 #include "apx/json_input.hpp"
+#include "apx/sampler.hpp"
+#include "../proofs/estimator.hpp"
 #include "helpers.hpp"
 
 using namespace apx;
@@ -175,4 +177,61 @@ TEST_CASE("every saved counterexample still refutes its claim", "[claims]") {
     ++checked;
   }
   CHECK(checked >= 4);
+}
+
+TEST_CASE("the sampler: identical for every thread count, close to the exact value", "[claims]") {
+  Model m = load_model(model_path("memory2.json"));
+  Policy p = load_policy(model_path("memory2-logits.json"), m);
+  SamplerOptions o;
+  o.horizon = 2;
+  o.samples = 3000;
+  o.seed = 5;
+  SampledEstimate one = sample_estimate(m, p, o);
+  o.threads = 2;
+  SampledEstimate two = sample_estimate(m, p, o);
+  CHECK(one.entropy == two.entropy);
+  CHECK(one.gradient == two.gradient);
+  EngineOptions eo = options(2, Arithmetic::Interval, Mode::Merged);
+  EngineResult ex = evaluate(m, p, eo);
+  CHECK(std::abs(one.entropy - ex.entropy.lo) < 5 * one.entropy_se + 1e-12);
+}
+
+namespace {
+ClaimResult proofs_check_estimator_for_tests(
+    const std::string& id, const std::vector<CheckCase>& cases,
+    const std::function<std::vector<double>(const CheckCase&, int, std::uint64_t)>& values,
+    const std::function<std::vector<double>(const CheckCase&)>& exact) {
+  return apx::proofs::check_estimator(id, "synthetic", cases, values, exact);
+}
+}  // namespace
+
+TEST_CASE("the statistical check refutes a biased estimator", "[claims]") {
+  auto cases = small_cases();
+  auto unbiased = [](const CheckCase& c, int M, std::uint64_t seed) {
+    SamplerOptions o;
+    o.horizon = c.horizon;
+    o.samples = M;
+    o.seed = seed;
+    o.gradient = false;
+    o.log2 = false;
+    return std::vector<double>{sample_estimate(c.model, c.policy, o).entropy};
+  };
+  auto exact = [](const CheckCase& c) {
+    EngineOptions o = options(c.horizon, Arithmetic::Exact, Mode::Tree);
+    o.log2 = false;
+    o.gradient = false;
+    EngineResult r = evaluate(c.model, c.policy, o);
+    return std::vector<double>{r.entropy.lo};
+  };
+  ClaimResult good = proofs_check_estimator_for_tests("good", cases, unbiased, exact);
+  CHECK(good.verdict == Verdict::Holds);
+  ClaimResult bad = proofs_check_estimator_for_tests(
+      "biased", cases,
+      [&](const CheckCase& c, int M, std::uint64_t seed) {
+        auto v = unbiased(c, M, seed);
+        v[0] += 0.05;
+        return v;
+      },
+      exact);
+  CHECK(bad.verdict == Verdict::Refuted);
 }

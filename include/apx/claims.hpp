@@ -64,13 +64,24 @@ struct RegisterIntervalClaim {
   explicit RegisterIntervalClaim(const IntervalClaim& c);
 };
 
+struct ClaimResult;
+// A claim with its own procedure (the statistical claims about the sampled estimator).
+struct CustomClaim {
+  std::string id, statement;
+  std::function<ClaimResult(const std::vector<CheckCase>& cases)> run;
+};
+std::vector<const CustomClaim*>& custom_claims();
+struct RegisterCustomClaim {
+  explicit RegisterCustomClaim(const CustomClaim& c);
+};
+
 struct ClaimResult {
   std::string id, statement;
   Verdict verdict = Verdict::Inconclusive;
   int cases = 0;
   std::uint64_t comparisons = 0;
   std::string deviation_lower = "0", deviation_upper = "0";  // largest |lhs - rhs| found (enclosed)
-  std::string arithmetic = "exact";                          // "exact" or "interval" (certified)
+  std::string arithmetic = "exact";  // "exact", "interval" (certified), or "sampled" (double, statistical)
   nlohmann::json counterexample;                             // null unless refuted
   std::string evidence;                                      // one line
 };

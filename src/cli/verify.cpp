@@ -40,6 +40,7 @@ void add_verify(CLI::App& app) {
       bool known = false;
       for (const auto* c : rational_claims()) known = known || c->id == id;
       for (const auto* c : interval_claims()) known = known || c->id == id;
+      for (const auto* c : custom_claims()) known = known || c->id == id;
       if (!known) throw InputError("", "--claims", "unknown or not yet checked claim id \"" + id + "\"");
     }
     auto cases = standard_cases(args->models, args->seed, args->cases, args->max_horizon);
@@ -54,6 +55,7 @@ void add_verify(CLI::App& app) {
       entries.push_back({c->id, c->equation, [c, &cases] { return check_rational_claim(*c, cases); }});
     for (const auto* c : interval_claims())
       entries.push_back({c->id, c->equation, [c, &cases] { return check_interval_claim(*c, cases); }});
+    for (const auto* c : custom_claims()) entries.push_back({c->id, c->statement, [c, &cases] { return c->run(cases); }});
     for (const auto& entry : entries) {
       if (!wanted.empty() && std::find(wanted.begin(), wanted.end(), entry.id) == wanted.end()) continue;
       if (!args->json) std::cerr << "checking " << entry.id << " ...\n";

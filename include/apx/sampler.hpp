@@ -1,0 +1,32 @@
+// The paper's sampled estimator (Section IV), in plain doubles (uncertified by nature):
+//   H_hat      = (1/M) sum_k H(S0 | Y = y_k)
+//   grad_hat H = -(1/M) sum_k sum_s0 P(s0|y_k) log P(s0|y_k) grad log P_theta(y_k)
+// with y_k ~ M_theta i.i.d. Trajectory k draws from its own counter-based random stream
+// (seed, k), so the result is identical for every thread count.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "apx/model.hpp"
+#include "apx/policy.hpp"
+
+namespace apx {
+
+struct SampledEstimate {
+  int samples = 0;
+  double entropy = 0, entropy_se = 0;             // mean and its standard error
+  std::vector<double> gradient, gradient_se;      // index Policy::param_index(q, a)
+};
+
+struct SamplerOptions {
+  int horizon = 0;
+  int samples = 2000;
+  std::uint64_t seed = 1;
+  int threads = 1;
+  bool log2 = true;
+  bool gradient = true;
+};
+
+SampledEstimate sample_estimate(const Model& m, const Policy& p, const SamplerOptions& o);
+
+}  // namespace apx
