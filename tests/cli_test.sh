@@ -53,6 +53,18 @@ check "a Hessian too large for memory: refused with exit 3" "[ $? -eq 3 ] && gre
 check "verify writes a Markdown report with the refuted claims' counterexamples" "grep -q '## P3.d: counterexample' $tmp/report.md"
 check "verify --json: exit 0, P3.d refuted, P2.a holds" \
   "python3 -c 'import json; d={c[\"id\"]: c[\"verdict\"] for c in json.load(open(\"$tmp/v.json\"))[\"claims\"]}; assert d[\"P3.d\"]==\"REFUTED\" and d[\"P2.a\"]==\"HOLDS\"'"
+cat >"$tmp/vals.json" <<'VALS'
+{"entropy": 0.1654957511492530,
+ "gradient": [{"history": [], "action": "look-a", "value": -0.19798703032111537},
+              {"history": [], "action": "look-c", "value": 0.1979870303211}]}
+VALS
+"$apx" check-values "$m/two-sensors.json" "$m/two-sensors-policy.json" --horizon 3 --values "$tmp/vals.json" >"$tmp/out" 2>&1
+check "check-values: within 1e-12 passes (exit 0), worst first" "[ $? -eq 0 ] && grep -q PASS $tmp/out && head -5 $tmp/out | tail -1 | grep -q look-c"
+"$apx" check-values "$m/two-sensors.json" "$m/two-sensors-policy.json" --horizon 3 --values "$tmp/vals.json" --tolerance 1e-15 >"$tmp/out" 2>&1
+check "check-values: outside the tolerance exits 1" "[ $? -eq 1 ] && grep -q OUTSIDE $tmp/out"
+printf '{"entropy": "abc"}' >"$tmp/badvals.json"
+"$apx" check-values "$m/two-sensors.json" "$m/two-sensors-policy.json" --horizon 3 --values "$tmp/badvals.json" >/dev/null 2>"$tmp/err"
+check "check-values: a bad value names the file and path, exit 2" "[ $? -eq 2 ] && grep -q 'badvals.json: at /entropy' $tmp/err"
 # A long run shows a progress bar with an ETA, and Ctrl-C stops it cleanly.
 "$apx" exact "$m/memory2.json" "$m/memory2-policy.json" --horizon 9 --mode merged --hessian --progress always \
   --max-seconds 600 --max-work 1e9 >/dev/null 2>"$tmp/err" &

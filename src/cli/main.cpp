@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   apx::cli::add_prob(app);
   apx::cli::add_bench(app);
   apx::cli::add_verify(app);
+  apx::cli::add_check_values(app);
   std::signal(SIGINT, on_sigint);
   try {
     app.parse(argc, argv);

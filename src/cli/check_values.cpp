@@ -1,0 +1,150 @@
+// `apx check-values MODEL POLICY --horizon T --values FILE`: another implementation's H,
+// gradient (and Hessian), in floating point, against apx's certified enclosures.
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "apx/error.hpp"
+#include "apx/json_input.hpp"
+#include "cli.hpp"
+
+namespace apx::cli {
+
+namespace {
+struct Checked {
+  std::string name;
+  Rational value;
+  Enclosure enclosure;
+  Rational error;  // distance from the value to the enclosure (0 inside)
+  double ulps;     // the error in units in the last place of the value as a double
+};
+
+Rational distance(const Rational& v, const Enclosure& e) {
+  Rational lo = *parse_rational(e.lower), hi = *parse_rational(e.upper);
+  if (v < lo) return lo - v;
+  if (v > hi) return v - hi;
+  return 0;
+}
+
+double ulps_of(const Rational& error, const Rational& value) {
+  double v = std::abs(value.convert_to<double>());
+  double ulp = v > 0 ? std::nextafter(v, INFINITY) - v : std::numeric_limits<double>::denorm_min();
+  return error.convert_to<double>() / ulp;
+}
+
+std::string key_of(const nlohmann::json& history, const std::string& action) {
+  std::string k = "[";
+  for (std::size_t i = 0; i < history.size(); ++i) k += (i ? "," : "") + literal_text(history[i]);
+  return k + "] " + action;
+}
+}  // namespace
+
+void add_check_values(CLI::App& app) {
+  struct Args {
+    std::string model, policy, values, horizon, log_base = "2";
+    double tolerance = 1e-12;
+    bool json = false;
+  };
+  auto args = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand("check-values",
+                                 "compare another implementation's H, gradient and Hessian with apx's certified values");
+  cmd->add_option("model", args->model, "model file (apx-model/1)")->required();
+  cmd->add_option("policy", args->policy, "policy file (apx-policy/1)")->required();
+  cmd->add_option("--horizon,-T", args->horizon, "horizon T")->required();
+  cmd->add_option("--values", args->values,
+                  "JSON: {\"entropy\": x, \"gradient\": [{\"history\", \"action\", \"value\"}], \"hessian\": "
+                  "[{\"row\", \"col\", \"value\"}]}")
+      ->required();
+  cmd->add_option("--tolerance", args->tolerance, "largest absolute error accepted (default 1e-12)")->check(positive_finite());
+  cmd->add_option("--log-base", args->log_base, "2 (bits) or e (nats) of the values")->check(CLI::IsMember({"2", "e"}));
+  cmd->add_flag("--json", args->json, "print JSON");
+  cmd->callback([args] {
+    Model m = load_model(args->model);
+    Policy p = load_policy(args->policy, m);
+    nlohmann::json v = read_json_file(args->values);
+    const std::string& f = args->values;
+    if (!v.is_object() || !v.contains("entropy")) throw InputError(f, "/entropy", "missing \"entropy\"", "give the value of H");
+    const bool want_hessian = v.contains("hessian");
+    EngineOptions o;
+    o.horizon = parse_horizon(args->horizon);
+    o.arithmetic = p.has_rational_probabilities() ? Arithmetic::Exact : Arithmetic::Interval;
+    o.precision_bits = 128;
+    o.hessian = want_hessian;
+    o.log2 = args->log_base == "2";
+    o.threads = 2;
+    EngineResult r = evaluate(m, p, o);
+    std::map<std::string, int> index;
+    for (int i = 0; i < p.n_params(); ++i) index[p.history_label(i / m.n_actions(), m) + " " + m.actions[i % m.n_actions()]] = i;
+    auto param = [&](const nlohmann::json& e, const std::string& path) {
+      if (!e.is_object() || !e.contains("history") || !e.at("history").is_array() || !e.contains("action"))
+        throw InputError(f, path, "needs \"history\" (an array) and \"action\"");
+      auto it = index.find(key_of(e.at("history"), literal_text(e.at("action"))));
+      if (it == index.end()) throw InputError(f, path, "no such memory state and action in the policy");
+      return it->second;
+    };
+    std::vector<Checked> out;
+    auto add = [&](const std::string& name, const nlohmann::json& value, const std::string& path, const Enclosure& e) {
+      Rational x = rational_at(value, f, path);
+      Rational err = distance(x, e);
+      out.push_back({name, x, e, err, ulps_of(err, x)});
+    };
+    add("H", v.at("entropy"), "/entropy", r.entropy);
+    if (v.contains("gradient")) {
+      const auto& g = v.at("gradient");
+      if (!g.is_array()) throw InputError(f, "/gradient", "must be an array");
+      for (std::size_t i = 0; i < g.size(); ++i) {
+        std::string path = json_child("/gradient", i);
+        int k = param(g[i], path);
+        if (!g[i].contains("value")) throw InputError(f, path, "missing \"value\"");
+        add("dH/dtheta" + key_of(g[i].at("history"), literal_text(g[i].at("action"))), g[i].at("value"),
+            json_child(path, "value"), r.gradient[k]);
+      }
+    }
+    if (want_hessian) {
+      const auto& h = v.at("hessian");
+      if (!h.is_array()) throw InputError(f, "/hessian", "must be an array");
+      const int D = p.n_params();
+      for (std::size_t i = 0; i < h.size(); ++i) {
+        std::string path = json_child("/hessian", i);
+        if (!h[i].is_object() || !h[i].contains("row") || !h[i].contains("col") || !h[i].contains("value"))
+          throw InputError(f, path, "needs \"row\", \"col\" and \"value\"");
+        int a = param(h[i].at("row"), json_child(path, "row")), b = param(h[i].at("col"), json_child(path, "col"));
+        add("d2H " + std::to_string(a) + "," + std::to_string(b), h[i].at("value"), json_child(path, "value"),
+            r.hessian[static_cast<std::size_t>(a) * D + b]);
+      }
+    }
+    std::stable_sort(out.begin(), out.end(), [](const Checked& x, const Checked& y) { return x.error > y.error; });
+    const Rational tol = *parse_rational([&] {
+      std::ostringstream s;
+      s << std::setprecision(17) << args->tolerance;
+      return s.str();
+    }());
+    bool fail = false;
+    for (const auto& c : out) fail = fail || c.error > tol;
+    if (args->json) {
+      nlohmann::json j = {{"arithmetic", r.arithmetic}, {"tolerance", args->tolerance}, {"pass", !fail}, {"values", nlohmann::json::array()}};
+      for (const auto& c : out)
+        j["values"].push_back({{"name", c.name},
+                               {"value", to_display(c.value)},
+                               {"lower", c.enclosure.lower},
+                               {"upper", c.enclosure.upper},
+                               {"abs_error", c.error.convert_to<double>()},
+                               {"ulps", c.ulps}});
+      std::cout << j.dump(1) << "\n";
+    } else {
+      std::cout << "apx enclosures: " << describe_arithmetic(r) << "\n"
+                << "errors are distances to the certified enclosure, worst first; tolerance " << args->tolerance << "\n\n"
+                << std::left << std::setw(28) << "quantity" << std::setw(26) << "value" << std::setw(14) << "abs error"
+                << "ulps\n";
+      for (const auto& c : out)
+        std::cout << std::setw(28) << c.name << std::setw(26) << to_display(c.value) << std::setw(14)
+                  << c.error.convert_to<double>() << c.ulps << (c.error > tol ? "   OUTSIDE" : "") << "\n";
+      std::cout << "\n" << (fail ? "FAIL" : "PASS") << ": " << out.size() << " numbers checked\n";
+    }
+    throw CLI::RuntimeError(fail ? 1 : 0);
+  });
+}
+
+}  // namespace apx::cli
