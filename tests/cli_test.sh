@@ -65,6 +65,14 @@ check "check-values: outside the tolerance exits 1" "[ $? -eq 1 ] && grep -q OUT
 printf '{"entropy": "abc"}' >"$tmp/badvals.json"
 "$apx" check-values "$m/two-sensors.json" "$m/two-sensors-policy.json" --horizon 3 --values "$tmp/badvals.json" >/dev/null 2>"$tmp/err"
 check "check-values: a bad value names the file and path, exit 2" "[ $? -eq 2 ] && grep -q 'badvals.json: at /entropy' $tmp/err"
+"$apx" sample "$m/memory2.json" "$m/memory2-logits.json" --horizon 3 --samples 500 --batches 40 >"$tmp/est.csv"
+"$apx" sample "$m/memory2.json" "$m/memory2-logits.json" --horizon 3 --samples 500 --batches 40 --threads 2 >"$tmp/est2.csv"
+check "sample: identical CSV for 1 and 2 threads" "cmp -s $tmp/est.csv $tmp/est2.csv"
+"$apx" crosscheck "$m/memory2.json" "$m/memory2-logits.json" --horizon 3 --estimates "$tmp/est.csv" >"$tmp/out" 2>&1
+check "crosscheck: apx's own unbiased estimates are consistent (exit 0)" "[ $? -eq 0 ] && grep -q '^CONSISTENT' $tmp/out"
+awk -F, 'NR==1{print; next}{printf "%s,%s,%.17g,%s\n",$1,$2,$3+0.02,$4}' "$tmp/est.csv" >"$tmp/biased.csv"
+"$apx" crosscheck "$m/memory2.json" "$m/memory2-logits.json" --horizon 3 --estimates "$tmp/biased.csv" >"$tmp/out" 2>&1
+check "crosscheck: estimates biased by 0.02 are inconsistent (exit 1)" "[ $? -eq 1 ] && grep -q INCONSISTENT $tmp/out"
 # A long run shows a progress bar with an ETA, and Ctrl-C stops it cleanly.
 "$apx" exact "$m/memory2.json" "$m/memory2-policy.json" --horizon 9 --mode merged --hessian --progress always \
   --max-seconds 600 --max-work 1e9 >/dev/null 2>"$tmp/err" &

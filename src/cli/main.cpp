@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
   apx::cli::add_bench(app);
   apx::cli::add_verify(app);
   apx::cli::add_check_values(app);
+  apx::cli::add_crosscheck(app);
+  apx::cli::add_sample(app);
   std::signal(SIGINT, on_sigint);
   try {
     app.parse(argc, argv);

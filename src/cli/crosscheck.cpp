@@ -1,0 +1,135 @@
+// `apx crosscheck MODEL POLICY --horizon T --estimates FILE`: entropy estimates produced
+// elsewhere (one independent estimate per CSV row) against apx's certified exact value.
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "apx/error.hpp"
+#include "cli.hpp"
+
+namespace apx::cli {
+
+namespace {
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> out(1);
+  for (char c : line) {
+    if (c == ',')
+      out.emplace_back();
+    else if (c != '\r' && c != ' ' && c != '"')
+      out.back() += c;
+  }
+  return out;
+}
+// The two-sided standard normal quantile for tail probability alpha.
+double z_for(double alpha) {
+  double lo = 0, hi = 40;
+  for (int i = 0; i < 200; ++i) {
+    double mid = 0.5 * (lo + hi);
+    (std::erfc(mid / std::sqrt(2.0)) > alpha ? lo : hi) = mid;
+  }
+  return hi;
+}
+}  // namespace
+
+void add_crosscheck(CLI::App& app) {
+  struct Args {
+    std::string model, policy, estimates, horizon, log_base = "2";
+    double confidence = 0.99;
+    bool json = false;
+  };
+  auto args = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand(
+      "crosscheck",
+      "are sampled entropy estimates (a CSV with an \"entropy\" column, one independent estimate per row, and "
+      "optionally an \"se\" column) consistent with the exact value?");
+  cmd->add_option("model", args->model, "model file (apx-model/1)")->required();
+  cmd->add_option("policy", args->policy, "policy file (apx-policy/1)")->required();
+  cmd->add_option("--horizon,-T", args->horizon, "horizon T")->required();
+  cmd->add_option("--estimates", args->estimates, "CSV file of estimates")->required();
+  cmd->add_option("--confidence", args->confidence, "confidence level of the test (default 0.99)")
+      ->check(CLI::Range(0.5, 0.999999999));
+  cmd->add_option("--log-base", args->log_base, "2 (bits) or e (nats) of the estimates")->check(CLI::IsMember({"2", "e"}));
+  cmd->add_flag("--json", args->json, "print JSON");
+  cmd->callback([args] {
+    Model m = load_model(args->model);
+    Policy p = load_policy(args->policy, m);
+    std::ifstream in(args->estimates);
+    if (!in) throw InputError(args->estimates, "", "cannot open the file", "check the path");
+    std::string line;
+    if (!std::getline(in, line)) throw InputError(args->estimates, "line 1", "empty file", "give a header line");
+    auto header = split_csv(line);
+    int col = -1, se_col = -1;
+    for (std::size_t i = 0; i < header.size(); ++i) {
+      if (header[i] == "entropy") col = static_cast<int>(i);
+      if (header[i] == "se") se_col = static_cast<int>(i);
+    }
+    if (col < 0) throw InputError(args->estimates, "line 1", "no \"entropy\" column", "name the estimates' column entropy");
+    std::vector<double> x, se;
+    for (int n = 2; std::getline(in, line); ++n) {
+      if (line.empty()) continue;
+      auto cells = split_csv(line);
+      auto cell = [&](int c, const char* what) {
+        if (c >= static_cast<int>(cells.size()))
+          throw InputError(args->estimates, "line " + std::to_string(n), std::string("no ") + what + " value");
+        auto q = parse_rational(cells[c]);
+        if (!q)
+          throw InputError(args->estimates, "line " + std::to_string(n), "\"" + excerpt(cells[c]) + "\" is not a number");
+        return q->convert_to<double>();
+      };
+      x.push_back(cell(col, "entropy"));
+      if (se_col >= 0) se.push_back(cell(se_col, "se"));
+    }
+    if (x.empty()) throw InputError(args->estimates, "", "no estimates", "give one row per estimate");
+    if (x.size() == 1 && se.empty())
+      throw InputError(args->estimates, "", "one estimate without an \"se\" column", "give several rows or an se column");
+    EngineOptions o;
+    o.horizon = parse_horizon(args->horizon);
+    o.arithmetic = p.has_rational_probabilities() ? Arithmetic::Exact : Arithmetic::Interval;
+    o.precision_bits = 128;
+    o.gradient = false;
+    o.log2 = args->log_base == "2";
+    o.threads = 2;
+    EngineResult r = evaluate(m, p, o);
+    const double exact = 0.5 * (r.entropy.lo + r.entropy.hi);
+    double mean = 0;
+    for (double v : x) mean += v;
+    mean /= static_cast<double>(x.size());
+    double stderr_mean;
+    if (x.size() > 1) {
+      double var = 0;
+      for (double v : x) var += (v - mean) * (v - mean);
+      var /= static_cast<double>(x.size() - 1);
+      stderr_mean = std::sqrt(var / static_cast<double>(x.size()));
+    } else {
+      stderr_mean = se[0];
+    }
+    const double z = stderr_mean > 0 ? (mean - exact) / stderr_mean : (mean == exact ? 0 : INFINITY);
+    const double zc = z_for(1 - args->confidence);
+    const bool consistent = std::abs(z) <= zc;
+    if (args->json) {
+      std::cout << nlohmann::json{{"exact", {{"lower", r.entropy.lower}, {"upper", r.entropy.upper}, {"arithmetic", r.arithmetic}}},
+                                  {"estimates", x.size()},
+                                  {"mean", mean},
+                                  {"standard_error", stderr_mean},
+                                  {"bias", mean - exact},
+                                  {"z", z},
+                                  {"confidence", args->confidence},
+                                  {"consistent", consistent}}
+                       .dump(1)
+                << "\n";
+    } else {
+      std::cout << std::setprecision(10) << "exact H        [" << r.entropy.lower << ", " << r.entropy.upper << "] ("
+                << describe_arithmetic(r) << ")\n"
+                << "estimates      " << x.size() << " (sampled, double)\n"
+                << "mean           " << mean << "  standard error " << stderr_mean << "\n"
+                << "bias           " << mean - exact << "\n"
+                << "z              " << z << "  (|z| <= " << zc << " at confidence " << args->confidence << ")\n"
+                << (consistent ? "CONSISTENT" : "INCONSISTENT") << " with the exact value\n";
+    }
+    throw CLI::RuntimeError(consistent ? 0 : 1);
+  });
+}
+
+}  // namespace apx::cli

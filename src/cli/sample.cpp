@@ -1,0 +1,49 @@
+// `apx sample MODEL POLICY --horizon T`: the paper's sampled estimator, batches as CSV.
+#include <iomanip>
+#include <iostream>
+
+#include "apx/error.hpp"
+#include "apx/sampler.hpp"
+#include "cli.hpp"
+
+namespace apx::cli {
+
+void add_sample(CLI::App& app) {
+  struct Args {
+    std::string model, policy, horizon, log_base = "2";
+    int samples = 2000, batches = 1, threads = 1;
+    std::uint64_t seed = 1;
+  };
+  auto args = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand("sample",
+                                 "the paper's sampled estimator of H (double, uncertified): one CSV row per batch of M "
+                                 "trajectories; identical for every thread count");
+  cmd->add_option("model", args->model, "model file (apx-model/1)")->required();
+  cmd->add_option("policy", args->policy, "policy file (apx-policy/1)")->required();
+  cmd->add_option("--horizon,-T", args->horizon, "horizon T")->required();
+  cmd->add_option("--samples,-M", args->samples, "trajectories per batch (default 2000)")->check(CLI::Range(1, 100000000));
+  cmd->add_option("--batches", args->batches, "independent batches (default 1)")->check(CLI::Range(1, 1000000));
+  cmd->add_option("--seed", args->seed, "seed (batch b uses seed + b)");
+  cmd->add_option("--threads", args->threads, "worker threads (default 1)")->check(CLI::Range(1, 4096));
+  cmd->add_option("--log-base", args->log_base, "2 (bits) or e (nats)")->check(CLI::IsMember({"2", "e"}));
+  cmd->callback([args] {
+    Model m = load_model(args->model);
+    Policy p = load_policy(args->policy, m);
+    SamplerOptions o;
+    o.horizon = parse_horizon(args->horizon);
+    if (o.horizon > kMaxHorizon) throw WorkRefused("horizon over the limit of " + std::to_string(kMaxHorizon));
+    o.samples = args->samples;
+    o.threads = args->threads;
+    o.gradient = false;
+    o.log2 = args->log_base == "2";
+    std::cout << "batch,samples,entropy,se\n" << std::setprecision(17);
+    for (int b = 0; b < args->batches; ++b) {
+      o.seed = args->seed + static_cast<std::uint64_t>(b);
+      SampledEstimate e = sample_estimate(m, p, o);
+      std::cout << b << "," << e.samples << "," << e.entropy << "," << e.entropy_se << "\n";
+    }
+    throw CLI::RuntimeError(0);
+  });
+}
+
+}  // namespace apx::cli
