@@ -50,6 +50,10 @@ printf '{"format": "apx-policy/1", "memory": 8}' >"$tmp/k8.json"
 timeout 60 "$apx" exact "$m/memory2.json" "$tmp/k8.json" --horizon 1 --hessian >/dev/null 2>"$tmp/err"
 check "a Hessian too large for memory: refused with exit 3" "[ $? -eq 3 ] && grep -q 'drop --hessian' $tmp/err"
 (cd "$src" && "$apx" verify --json --cases 10 --max-horizon 2 --report "$tmp/report.md") >"$tmp/v.json" 2>"$tmp/err"
+if [ -f "$src/../shared/paper/claims.md" ]; then
+  check "verify --json lists every claim id of claims.md" \
+    "python3 -c 'import json,re; ids=set(re.findall(r\"\\*\\*([A-Z][A-Za-z0-9.]*)\\*\\*\", open(\"$src/../shared/paper/claims.md\").read()))-{\"HOLDS\",\"REFUTED\",\"INCONCLUSIVE\"}|{\"G.1\",\"G.2\",\"G.3\"}; got={c[\"id\"] for c in json.load(open(\"$tmp/v.json\"))[\"claims\"]}; missing=ids-got; assert not missing, missing'"
+fi
 check "verify writes a Markdown report with the refuted claims' counterexamples" "grep -q '## P3.d: counterexample' $tmp/report.md"
 check "verify --json: exit 0, P3.d refuted, P2.a holds" \
   "python3 -c 'import json; d={c[\"id\"]: c[\"verdict\"] for c in json.load(open(\"$tmp/v.json\"))[\"claims\"]}; assert d[\"P3.d\"]==\"REFUTED\" and d[\"P2.a\"]==\"HOLDS\"'"
