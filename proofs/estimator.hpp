@@ -16,15 +16,6 @@ namespace apx::proofs {
 
 constexpr int kBatches = 200;
 
-// The two-sided standard normal quantile for tail probability alpha (bisection on erfc).
-inline double z_quantile(double alpha) {
-  double lo = 0, hi = 40;
-  for (int i = 0; i < 200; ++i) {
-    double mid = 0.5 * (lo + hi);
-    (std::erfc(mid / std::sqrt(2.0)) > alpha ? lo : hi) = mid;
-  }
-  return hi;
-}
 
 // The cases the statistical checks run on: the embedded models at T = 2, a few random ones.
 inline std::vector<CheckCase> estimator_cases(const std::vector<CheckCase>& cases) {
@@ -49,7 +40,7 @@ inline ClaimResult check_estimator(const std::string& id, const std::string& sta
     exacts.push_back(exact(c));
     tests += exacts.back().size();
   }
-  const double zcrit = z_quantile(0.001 / std::max<std::size_t>(1, tests));
+  const double zcrit = two_sided_normal_quantile(0.001 / std::max<std::size_t>(1, tests));
   double worst_z = 0, worst_bias = 0, slope_min = 0, slope_max = -1e9;
   nlohmann::json failure;
   for (std::size_t ci = 0; ci < cases.size(); ++ci) {

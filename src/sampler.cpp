@@ -180,4 +180,13 @@ SampledEstimate sample_estimate(const Model& m, const Policy& p, const SamplerOp
   return e;
 }
 
+double two_sided_normal_quantile(double alpha) {
+  double lo = 0, hi = 40;  // bisection on erfc(z / sqrt 2) = alpha
+  for (int i = 0; i < 200; ++i) {
+    double mid = 0.5 * (lo + hi);
+    (std::erfc(mid / std::sqrt(2.0)) > alpha ? lo : hi) = mid;
+  }
+  return hi;
+}
+
 }  // namespace apx

@@ -29,4 +29,7 @@ struct SamplerOptions {
 
 SampledEstimate sample_estimate(const Model& m, const Policy& p, const SamplerOptions& o);
 
+// z with P(|Z| > z) = alpha for a standard normal Z (for tests on sampled estimates).
+double two_sided_normal_quantile(double alpha);
+
 }  // namespace apx

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "apx/error.hpp"
+#include "apx/sampler.hpp"
 #include "cli.hpp"
 
 namespace apx::cli {
@@ -21,15 +22,6 @@ std::vector<std::string> split_csv(const std::string& line) {
       out.back() += c;
   }
   return out;
-}
-// The two-sided standard normal quantile for tail probability alpha.
-double z_for(double alpha) {
-  double lo = 0, hi = 40;
-  for (int i = 0; i < 200; ++i) {
-    double mid = 0.5 * (lo + hi);
-    (std::erfc(mid / std::sqrt(2.0)) > alpha ? lo : hi) = mid;
-  }
-  return hi;
 }
 }  // namespace
 
@@ -106,7 +98,7 @@ void add_crosscheck(CLI::App& app) {
       stderr_mean = se[0];
     }
     const double z = stderr_mean > 0 ? (mean - exact) / stderr_mean : (mean == exact ? 0 : INFINITY);
-    const double zc = z_for(1 - args->confidence);
+    const double zc = two_sided_normal_quantile(1 - args->confidence);
     const bool consistent = std::abs(z) <= zc;
     if (args->json) {
       std::cout << nlohmann::json{{"exact", {{"lower", r.entropy.lower}, {"upper", r.entropy.upper}, {"arithmetic", r.arithmetic}}},
