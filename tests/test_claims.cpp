@@ -141,7 +141,7 @@ TEST_CASE("Theorems 1 and 2 and the gradient expansion as printed: T2.d is refut
   ClaimResult r3 = check_interval_claim(*fixed, cases);
   INFO(r3.evidence);
   CHECK(r3.verdict == Verdict::Holds);
-  for (const char* id : {"G.1", "G.2", "G.3", "T2.a", "T2.c", "P1.example"}) {
+  for (const char* id : {"G.1", "G.2", "G.3", "T2.a", "T2.c", "P1.example", "S.1"}) {
     const IntervalClaim* c = find_interval_claim(id);
     REQUIRE(c != nullptr);
     ClaimResult r = check_interval_claim(*c, cases);
