@@ -235,3 +235,14 @@ TEST_CASE("the statistical check refutes a biased estimator", "[claims]") {
       exact);
   CHECK(bad.verdict == Verdict::Refuted);
 }
+
+TEST_CASE("T2: the explicit Lipschitz constants bound the certified norms", "[claims]") {
+  const CustomClaim* t2 = nullptr;
+  for (const auto* c : custom_claims())
+    if (c->id == "T2") t2 = c;
+  REQUIRE(t2 != nullptr);
+  ClaimResult r = t2->run(small_cases());
+  INFO(r.evidence);
+  CHECK(r.verdict == Verdict::Holds);
+  CHECK(r.comparisons > 10);
+}
