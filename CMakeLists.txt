@@ -35,7 +35,7 @@ target_compile_options(apxcore PRIVATE -Wall -Wextra)
 # (a static archive would drop them).
 file(GLOB APX_PROOFS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/proofs/*.cpp)
 add_library(apxproofs OBJECT ${APX_PROOFS})
-target_link_libraries(apxproofs PUBLIC apxcore Eigen3::Eigen)
+target_link_libraries(apxproofs PUBLIC apxcore Eigen3::Eigen CGAL::CGAL)
 target_compile_options(apxproofs PRIVATE -Wall -Wextra)
 
 add_executable(apx src/cli/main.cpp src/cli/exact.cpp src/cli/prob.cpp src/cli/bench.cpp src/cli/output.cpp src/cli/verify.cpp src/cli/check_values.cpp src/cli/crosscheck.cpp src/cli/sample.cpp)

@@ -246,3 +246,19 @@ TEST_CASE("T2: the explicit Lipschitz constants bound the certified norms", "[cl
   CHECK(r.verdict == Verdict::Holds);
   CHECK(r.comparisons > 10);
 }
+
+TEST_CASE("P1: the exact LP certifies that no belief reward exists on the proof's HMM", "[claims]") {
+  const CustomClaim* p1 = nullptr;
+  for (const auto* c : custom_claims())
+    if (c->id == "P1") p1 = c;
+  REQUIRE(p1 != nullptr);
+  ClaimResult r = p1->run(small_cases());
+  INFO(r.evidence);
+  CHECK(r.verdict == Verdict::Holds);
+  CHECK_THAT(r.evidence, Catch::Contains("prop1.json, T=2) eps* = 0.25"));
+  // and where one reading step cannot conflict (T = 0), a reward always exists: R(b) = -H(b)
+  CheckCase c0 = small_cases().front();
+  c0.horizon = 0;
+  ClaimResult r0 = p1->run({c0});
+  CHECK(r0.verdict == Verdict::Inconclusive);
+}

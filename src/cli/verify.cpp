@@ -41,7 +41,7 @@ void add_verify(CLI::App& app) {
       for (const auto* c : rational_claims()) known = known || c->id == id;
       for (const auto* c : interval_claims()) known = known || c->id == id;
       for (const auto* c : custom_claims()) known = known || c->id == id;
-      for (const char* pid : {"P1", "X.1", "X.2", "X.3"}) known = known || id == pid;
+      for (const char* pid : {"X.1", "X.2", "X.3"}) known = known || id == pid;
       if (!known) throw InputError("", "--claims", "unknown or not yet checked claim id \"" + id + "\"");
     }
     auto cases = standard_cases(args->models, args->seed, args->cases, args->max_horizon);
@@ -59,7 +59,6 @@ void add_verify(CLI::App& app) {
     for (const auto* c : custom_claims()) entries.push_back({c->id, c->statement, [c, &cases] { return c->run(cases); }});
     // Every id of claims.md appears; these have no check in proofs/ yet, and say so.
     const std::vector<std::pair<std::string, std::string>> pending = {
-        {"P1", "no check yet: the general question needs the belief-reward LP (CGAL), see the claims issue"},
         {"X.1", "the experiment's claim: see the grid-world issue"},
         {"X.2", "the experiment's claim (timing on the paper's machine): see the grid-world issue"},
         {"X.3", "the experiment's claim: see the grid-world issue"}};
