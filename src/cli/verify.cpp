@@ -21,7 +21,7 @@ void add_verify(CLI::App& app) {
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
       "verify",
-      "check the paper's claims exactly as printed (so far: the rational identities of Propositions 2 and 3)");
+      "check every claim of the paper exactly as printed (../shared/paper/claims.md): verdict table, JSON, report");
   cmd->add_flag("--json", args->json, "print {\"claims\": [...]} only");
   cmd->add_option("--seed", args->seed, "seed of the random case family (default 1)");
   cmd->add_option("--cases", args->cases, "random cases (default 60)")->check(CLI::Range(0, 100000));
@@ -42,7 +42,7 @@ void add_verify(CLI::App& app) {
       for (const auto* c : interval_claims()) known = known || c->id == id;
       for (const auto* c : custom_claims()) known = known || c->id == id;
       for (const char* pid : {"X.1", "X.2", "X.3"}) known = known || id == pid;
-      if (!known) throw InputError("", "--claims", "unknown or not yet checked claim id \"" + id + "\"");
+      if (!known) throw InputError("", "--claims", "unknown claim id \"" + id + "\"");
     }
     auto cases = standard_cases(args->models, args->seed, args->cases, args->max_horizon);
     nlohmann::json out = {{"claims", nlohmann::json::array()}};
