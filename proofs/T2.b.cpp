@@ -11,19 +11,16 @@ const RegisterRationalClaim kT2b(RationalClaim{
     "grad log P_theta(y) = sum_{t=0}^{T} grad log pi_theta(a_t | o_{0:t-1})",
     "left: product-rule gradient of the path sum over its value; right: sum of ([a=b] - pi_a)", true,
     [](const CheckCase& c, const std::function<bool(Comparison&&)>& emit) {
-      for (const Sequence& y : all_sequences(c.model, c.horizon)) {
-        Rational py = joint_by_paths(c.model, c.policy, y);
-        if (py == 0) continue;
-        SequenceDerivatives d = policy_weight_derivatives(c.policy, y);
-        Rational fy = open_loop_by_paths(c.model, y);
+      for_each_reachable(c, [&](const Sequence& y, const Rational& py, const SequenceDerivatives& d, const Rational& fy) {
         std::vector<Rational> rhs;
         add_log_policy_terms(c.policy, y, d, rhs, nullptr);
         for (std::size_t k = 0; k < d.params.size(); ++k) {
           nlohmann::json where = sequence_json(c.model, y);
           where["theta"] = param_json(c.model, c.policy, d.params[k]);
-          if (!emit(Comparison{where, Rational(d.dw[k] * fy / py), rhs[k]})) return;
+          if (!emit(Comparison{where, Rational(d.dw[k] * fy / py), rhs[k]})) return false;
         }
-      }
+        return true;
+      });
     }});
 }  // namespace
 }  // namespace apx::proofs

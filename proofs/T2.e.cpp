@@ -11,11 +11,7 @@ const RegisterRationalClaim kT2e(RationalClaim{
     "grad^2 log P_theta(y) = sum_{t=0}^{T} grad^2 log pi_theta(a_t | o_{0:t-1})",
     "left: P''/P - P'P'^T/P^2 from product-rule derivatives of the path sum; right: sum of softmax blocks", true,
     [](const CheckCase& c, const std::function<bool(Comparison&&)>& emit) {
-      for (const Sequence& y : all_sequences(c.model, c.horizon)) {
-        Rational py = joint_by_paths(c.model, c.policy, y);
-        if (py == 0) continue;
-        SequenceDerivatives d = policy_weight_derivatives(c.policy, y);
-        Rational fy = open_loop_by_paths(c.model, y);
+      for_each_reachable(c, [&](const Sequence& y, const Rational& py, const SequenceDerivatives& d, const Rational& fy) {
         std::vector<Rational> g, h;
         add_log_policy_terms(c.policy, y, d, g, &h);
         const std::size_t n = d.params.size();
@@ -25,9 +21,10 @@ const RegisterRationalClaim kT2e(RationalClaim{
             nlohmann::json where = sequence_json(c.model, y);
             where["row"] = param_json(c.model, c.policy, d.params[k]);
             where["col"] = param_json(c.model, c.policy, d.params[l]);
-            if (!emit(Comparison{where, Rational(p2 / py - p1k * p1l / (py * py)), h[k * n + l]})) return;
+            if (!emit(Comparison{where, Rational(p2 / py - p1k * p1l / (py * py)), h[k * n + l]})) return false;
           }
-      }
+        return true;
+      });
     }});
 }  // namespace
 }  // namespace apx::proofs

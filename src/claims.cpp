@@ -28,6 +28,34 @@ std::vector<const RationalClaim*>& rational_claims() {
 RegisterRationalClaim::RegisterRationalClaim(const RationalClaim& c) { rational_claims().push_back(new RationalClaim(c)); }
 
 namespace {
+// Shrinks a failing case's horizon while `run` still finds a failure (`failed(outcome)`); leaves
+// the smallest failing case in `c` and its outcome in `o`.
+template <class Outcome, class Run, class Failed>
+void shrink_horizon(CheckCase& c, Outcome& o, Run run, Failed failed) {
+  const CheckCase original = c;
+  for (int t = original.horizon - 1; t >= 0; --t) {
+    CheckCase shorter = original;
+    shorter.horizon = t;
+    Outcome s = run(shorter);
+    if (!failed(s)) break;
+    c = shorter;
+    o = std::move(s);
+  }
+}
+
+// The re-runnable counterexample: the case, the place, and both sides.
+nlohmann::json counterexample_json(const CheckCase& c, const nlohmann::json& where, nlohmann::json lhs, nlohmann::json rhs) {
+  return {{"case", c.label},
+          {"horizon", c.horizon},
+          {"model", model_to_json(c.model)},
+          {"policy", policy_to_json(c.policy, c.model)},
+          {"where", where},
+          {"lhs", std::move(lhs)},
+          {"rhs", std::move(rhs)}};
+}
+}  // namespace
+
+namespace {
 // The first difference on a case, or nothing; counts the comparisons and the largest |lhs - rhs|.
 struct CaseOutcome {
   bool differs = false;
@@ -64,25 +92,12 @@ ClaimResult check_rational_claim(const RationalClaim& claim, std::vector<CheckCa
     r.comparisons += o.comparisons;
     if (o.largest > largest) largest = o.largest;
     if (!o.differs) continue;
-    // Shrink the horizon while the claim still fails on this model and policy.
     CheckCase smallest = c;
-    for (int t = c.horizon - 1; t >= 0; --t) {
-      CheckCase shorter = c;
-      shorter.horizon = t;
-      CaseOutcome s = run_case(claim, shorter);
-      if (!s.differs) break;
-      smallest = shorter;
-      o = s;
-    }
+    shrink_horizon(
+        smallest, o, [&](const CheckCase& k) { return run_case(claim, k); }, [](const CaseOutcome& x) { return x.differs; });
     r.verdict = Verdict::Refuted;
     r.deviation_lower = r.deviation_upper = abs(Rational(o.first.lhs - o.first.rhs)).str();
-    r.counterexample = {{"case", smallest.label},
-                        {"horizon", smallest.horizon},
-                        {"model", model_to_json(smallest.model)},
-                        {"policy", policy_to_json(smallest.policy, smallest.model)},
-                        {"where", o.first.where},
-                        {"lhs", o.first.lhs.str()},
-                        {"rhs", o.first.rhs.str()}};
+    r.counterexample = counterexample_json(smallest, o.first.where, o.first.lhs.str(), o.first.rhs.str());
     r.evidence = "differs on " + smallest.label + " at horizon " + std::to_string(smallest.horizon) + ": lhs " +
                  to_display(o.first.lhs) + ", rhs " + to_display(o.first.rhs) + " (exact)";
     return r;
@@ -166,26 +181,16 @@ ClaimResult check_interval_claim(const IntervalClaim& claim, std::vector<CheckCa
     if (enclosure_of(o.largest).hi > enclosure_of(largest).hi) largest = o.largest;
     if (!o.excludes_zero) continue;
     CheckCase smallest = c;
-    for (int t = c.horizon - 1; t >= 0; --t) {
-      CheckCase shorter = c;
-      shorter.horizon = t;
-      IntervalOutcome s = run_interval_case(claim, shorter);
-      if (!s.excludes_zero) break;
-      smallest = shorter;
-      o = s;
-    }
+    shrink_horizon(
+        smallest, o, [&](const CheckCase& k) { return run_interval_case(claim, k); },
+        [](const IntervalOutcome& x) { return x.excludes_zero; });
     Enclosure lhs = enclosure_of(o.first.lhs), rhs = enclosure_of(o.first.rhs);
     Enclosure dev = enclosure_of(Mpfi(abs(Mpfi(o.first.lhs - o.first.rhs))));
     r.verdict = Verdict::Refuted;
     r.deviation_lower = dev.lower;
     r.deviation_upper = dev.upper;
-    r.counterexample = {{"case", smallest.label},
-                        {"horizon", smallest.horizon},
-                        {"model", model_to_json(smallest.model)},
-                        {"policy", policy_to_json(smallest.policy, smallest.model)},
-                        {"where", o.first.where},
-                        {"lhs", {{"lower", lhs.lower}, {"upper", lhs.upper}}},
-                        {"rhs", {{"lower", rhs.lower}, {"upper", rhs.upper}}}};
+    r.counterexample = counterexample_json(smallest, o.first.where, {{"lower", lhs.lower}, {"upper", lhs.upper}},
+                                           {{"lower", rhs.lower}, {"upper", rhs.upper}});
     char buf[200];
     std::snprintf(buf, sizeof buf, ": lhs in [%.6g, %.6g], rhs in [%.6g, %.6g] (certified, outward to 6 digits)", lhs.lo,
                   lhs.hi, rhs.lo, rhs.hi);

@@ -208,13 +208,7 @@ ClaimResult proofs_check_estimator_for_tests(
 TEST_CASE("the statistical check refutes a biased estimator", "[claims]") {
   auto cases = small_cases();
   auto unbiased = [](const CheckCase& c, int M, std::uint64_t seed) {
-    SamplerOptions o;
-    o.horizon = c.horizon;
-    o.samples = M;
-    o.seed = seed;
-    o.gradient = false;
-    o.log2 = false;
-    return std::vector<double>{sample_estimate(c.model, c.policy, o).entropy};
+    return std::vector<double>{sample_estimate(c.model, c.policy, apx::proofs::sampler_options(c, M, seed, false)).entropy};
   };
   auto exact = [](const CheckCase& c) {
     EngineOptions o = options(c.horizon, Arithmetic::Exact, Mode::Tree);

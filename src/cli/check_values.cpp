@@ -67,13 +67,8 @@ void add_check_values(CLI::App& app) {
     const std::string& f = args->values;
     if (!v.is_object() || !v.contains("entropy")) throw InputError(f, "/entropy", "missing \"entropy\"", "give the value of H");
     const bool want_hessian = v.contains("hessian");
-    EngineOptions o;
-    o.horizon = parse_horizon(args->horizon);
-    o.arithmetic = p.has_rational_probabilities() ? Arithmetic::Exact : Arithmetic::Interval;
-    o.precision_bits = 128;
+    EngineOptions o = certified_options(p, args->horizon, args->log_base);
     o.hessian = want_hessian;
-    o.log2 = args->log_base == "2";
-    o.threads = 2;
     EngineResult r = evaluate(m, p, o);
     std::map<std::string, int> index;
     for (int i = 0; i < p.n_params(); ++i) index[p.history_label(i / m.n_actions(), m) + " " + m.actions[i % m.n_actions()]] = i;

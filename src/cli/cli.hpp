@@ -13,6 +13,9 @@ void add_exact(CLI::App& app);
 // Strict option values: a horizon is digits only ("", "0x10", "1e3" are errors).
 int parse_horizon(const std::string& text);
 CLI::Validator positive_finite();
+// The engine's certified options for checking numbers from elsewhere: exact for rational
+// policies, MPFI intervals otherwise, 128 bits, both cores.
+EngineOptions certified_options(const Policy& p, const std::string& horizon, const std::string& log_base);
 void add_prob(CLI::App& app);
 void add_bench(CLI::App& app);
 void add_verify(CLI::App& app);

@@ -76,13 +76,8 @@ void add_crosscheck(CLI::App& app) {
     if (x.empty()) throw InputError(args->estimates, "", "no estimates", "give one row per estimate");
     if (x.size() == 1 && se.empty())
       throw InputError(args->estimates, "", "one estimate without an \"se\" column", "give several rows or an se column");
-    EngineOptions o;
-    o.horizon = parse_horizon(args->horizon);
-    o.arithmetic = p.has_rational_probabilities() ? Arithmetic::Exact : Arithmetic::Interval;
-    o.precision_bits = 128;
+    EngineOptions o = certified_options(p, args->horizon, args->log_base);
     o.gradient = false;
-    o.log2 = args->log_base == "2";
-    o.threads = 2;
     EngineResult r = evaluate(m, p, o);
     const double exact = 0.5 * (r.entropy.lo + r.entropy.hi);
     double mean = 0;

@@ -65,6 +65,16 @@ CLI::Validator positive_finite() {
       "POSITIVE");
 }
 
+EngineOptions certified_options(const Policy& p, const std::string& horizon, const std::string& log_base) {
+  EngineOptions o;
+  o.horizon = parse_horizon(horizon);
+  o.arithmetic = p.has_rational_probabilities() ? Arithmetic::Exact : Arithmetic::Interval;
+  o.precision_bits = 128;
+  o.log2 = log_base == "2";
+  o.threads = 2;
+  return o;
+}
+
 std::string describe_arithmetic(const EngineResult& r) {
   if (r.arithmetic == "exact")
     return "exact (rational probabilities and derivatives; logarithms enclosed by MPFI at " +
