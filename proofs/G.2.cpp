@@ -12,10 +12,9 @@ const RegisterIntervalClaim kG2(IntervalClaim{
     "left: the engine's certified gradient; right: the printed sum, MPFI",
     [](const CheckCase& c, const std::function<bool(IntervalComparison&&)>& emit) {
       compare_gradient_sum(c, emit, [](const PosteriorTerm& p, std::size_t k) {
-        const Rational& py = p.seq->py;
+        const Mpfi& py = p.seq->py;
         Mpfi logp = log_enclosure_cached(p.post);
-        return Mpfi(mpfi_of(Rational(py * p.dpost[k])) * logp + mpfi_of(Rational(p.post * p.dpy[k])) * logp +
-                    mpfi_of(Rational(py * p.dpost[k])));
+        return Mpfi(py * p.dpost[k] * logp + mpfi_of(p.post) * p.dpy[k] * logp + py * p.dpost[k]);
       });
     }});
 }  // namespace

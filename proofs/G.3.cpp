@@ -12,11 +12,10 @@ const RegisterIntervalClaim kG3(IntervalClaim{
     "left: the engine's certified gradient; right: the printed sum, MPFI",
     [](const CheckCase& c, const std::function<bool(IntervalComparison&&)>& emit) {
       compare_gradient_sum(c, emit, [](const PosteriorTerm& p, std::size_t k) {
-        const Rational& py = p.seq->py;
+        const Mpfi& py = p.seq->py;
         Mpfi logp = log_enclosure_cached(p.post);
-        Rational glogpy = p.dpy[k] / py;
-        return Mpfi(mpfi_of(py) * (logp * mpfi_of(p.dpost[k]) + mpfi_of(Rational(p.post * glogpy)) * logp +
-                                   mpfi_of(p.dpost[k])));
+        Mpfi glogpy = p.dpy[k] / py;
+        return Mpfi(py * (logp * p.dpost[k] + mpfi_of(p.post) * glogpy * logp + p.dpost[k]));
       });
     }});
 }  // namespace

@@ -16,7 +16,7 @@
 #include <map>
 #include <sstream>
 
-#include "expectations.hpp"
+#include "P1.hpp"
 
 namespace apx::proofs {
 namespace {
@@ -27,23 +27,24 @@ Rational rational_of(const mpfr_t x) {
   mpfr_get_q(q.backend().data(), x);
   return q;
 }
+Rational rational_of(const CGAL::Gmpq& g) {
+  Rational q;
+  mpq_set(q.backend().data(), g.mpq());
+  return q;
+}
 
-// eps* (exact) for one case, and the number of beliefs and constraints.
-struct LpResult {
-  CGAL::Quotient<CGAL::Gmpq> eps;
-  std::size_t beliefs = 0, constraints = 0;
-};
+}  // namespace
 
-LpResult belief_reward_lp(const CheckCase& c) {
+BeliefRewardLp belief_reward_lp(const CheckCase& c, const BeliefTarget& target) {
   set_mpfi_precision(128);
   std::map<std::vector<Rational>, int> belief_index;
-  // each constraint: the beliefs along the prefix, and -H(S0|y_{0:t}) enclosed
+  // each constraint: the beliefs along the prefix, and the target enclosed
   std::vector<std::pair<std::vector<int>, Mpfi>> rows;
   for (int t = 0; t <= c.horizon; ++t)
     for (const Sequence& y : all_sequences(c.model, t)) {
       if (joint_by_paths(c.model, c.policy, y) == 0) continue;
       std::vector<int> path;
-      Mpfi h = 0;
+      std::vector<std::vector<Rational>> beliefs;
       for (std::size_t i = 1; i <= y.actions.size(); ++i) {
         Sequence z = prefix(y, i);
         Rational pz = joint_by_paths(c.model, c.policy, z);
@@ -51,20 +52,17 @@ LpResult belief_reward_lp(const CheckCase& c) {
         for (int s0 : c.model.initial_support) b.push_back(c.model.initial[s0] * joint_by_paths(c.model, c.policy, z, s0) / pz);
         auto it = belief_index.emplace(b, static_cast<int>(belief_index.size())).first;
         path.push_back(it->second);
-        if (i == y.actions.size()) {
-          for (const auto& x : b)
-            if (x != 0) h -= mpfi_of(x) * log_enclosure_cached(x);
-        }
+        beliefs.push_back(std::move(b));
       }
-      rows.emplace_back(path, Mpfi(-h / log(Mpfi(2))));
+      rows.emplace_back(path, target(beliefs));
     }
   const int eps = static_cast<int>(belief_index.size());  // variables: R(b) ..., eps
   CGAL::Quadratic_program<CGAL::Gmpq> lp(CGAL::SMALLER, false, 0, false, 0);
   int r = 0;
-  for (const auto& [path, target] : rows) {
+  for (const auto& [path, value] : rows) {
     std::map<int, int> count;
     for (int b : path) ++count[b];
-    Rational lo = rational_of(&target.backend().data()->left), hi = rational_of(&target.backend().data()->right);
+    Rational lo = rational_of(&value.backend().data()->left), hi = rational_of(&value.backend().data()->right);
     // sum R - eps <= hi(target)   and   -sum R - eps <= -lo(target)
     for (const auto& [b, k] : count) {
       lp.set_a(b, r, k);
@@ -79,13 +77,23 @@ LpResult belief_reward_lp(const CheckCase& c) {
   lp.set_l(eps, true, 0);
   lp.set_c(eps, 1);
   auto s = CGAL::solve_linear_program(lp, CGAL::Gmpq());
-  LpResult out;
-  out.eps = s.is_optimal() ? s.objective_value() : CGAL::Quotient<CGAL::Gmpq>(-1);
+  BeliefRewardLp out;
+  // eps >= 0 is always feasible with R = 0, so the LP is optimal; eps* is a quotient of Gmpq.
+  const auto v = s.objective_value();
+  out.eps_star = rational_of(v.numerator()) / rational_of(v.denominator());
   out.beliefs = belief_index.size();
   out.constraints = rows.size();
   return out;
 }
 
+Mpfi negative_entropy_bits(const std::vector<std::vector<Rational>>& beliefs) {
+  Mpfi h = 0;
+  for (const auto& x : beliefs.back())
+    if (x != 0) h -= mpfi_of(x) * log_enclosure_cached(x);
+  return Mpfi(-h / log(Mpfi(2)));
+}
+
+namespace {
 ClaimResult check_p1(const std::vector<CheckCase>& cases) {
   ClaimResult r;
   r.id = "P1";
@@ -95,18 +103,16 @@ ClaimResult check_p1(const std::vector<CheckCase>& cases) {
   std::string prop1;
   nlohmann::json certificate;
   for (const auto& c : cases) {
-    if (c.horizon > 2) continue;
-    LpResult lp = belief_reward_lp(c);
+    if (c.horizon > 2 || !c.policy.has_rational_probabilities()) continue;
+    BeliefRewardLp lp = belief_reward_lp(c, negative_entropy_bits);
     ++r.cases;
     ++r.comparisons;
-    if (lp.eps > 0) {
+    if (lp.eps_star > 0) {
       ++infeasible;
-      std::ostringstream e;
-      e << lp.eps.numerator() << "/" << lp.eps.denominator();
-      double d = CGAL::to_double(lp.eps);
+      double d = lp.eps_star.convert_to<double>();
       if (certificate.is_null() || c.label == "prop1.json")
         certificate = {{"case", c.label},       {"horizon", c.horizon},        {"beliefs", lp.beliefs},
-                       {"constraints", lp.constraints}, {"eps_star", e.str()}, {"eps_star_approx", d}};
+                       {"constraints", lp.constraints}, {"eps_star", lp.eps_star.str()}, {"eps_star_approx", d}};
       if (c.label == "prop1.json") {
         std::ostringstream p;
         p << "; on the proof's HMM (prop1.json, T=" << c.horizon << ") eps* = " << d;

@@ -19,7 +19,7 @@ const RegisterIntervalClaim kT1(IntervalClaim{
         Mpfi rhs = 0;
         for (const auto& t : terms) {
           int k = local_index(t.d, i);
-          if (k >= 0) rhs += mpfi_of(Rational(t.py * t.d.dw[k] / t.d.w)) * t.entropy;
+          if (k >= 0) rhs += t.py * t.d.dw[k] / t.d.w * t.entropy;
         }
         nlohmann::json where = {{"theta", param_json(c.model, c.policy, i)}};
         if (!emit(IntervalComparison{where, mpfi_of(r.gradient[i]), rhs})) return;

@@ -17,7 +17,7 @@ const RegisterIntervalClaim kT2c(IntervalClaim{
       for (const auto& e : r.gradient) lhs = interval_max(lhs, abs(mpfi_of(e)));
       for (const auto& t : sequence_terms(c))
         for (std::size_t k = 0; k < t.d.params.size(); ++k)
-          beta = interval_max(beta, abs(Mpfi(t.entropy * mpfi_of(Rational(t.d.dw[k] / t.d.w)))));
+          beta = interval_max(beta, abs(Mpfi(t.entropy * t.d.dw[k] / t.d.w)));
       emit(IntervalComparison{nlohmann::json::object(), lhs, beta});
     },
     true});

@@ -15,7 +15,7 @@
 #include <random>
 #include <sstream>
 
-#include "expectations.hpp"
+#include "T2.hpp"
 
 namespace apx::proofs {
 namespace {
@@ -25,7 +25,10 @@ Mpfi square(const Mpfi& x) {  // mpfi_sqr: [0, ...] when x straddles 0, unlike x
   return r;
 }
 
-ClaimResult check_t2(const std::vector<CheckCase>& cases) {
+}  // namespace
+
+ClaimResult check_lipschitz(const std::vector<CheckCase>& cases, const LipschitzBound& bound0,
+                            const LipschitzBound& bound1) {
   ClaimResult r;
   r.id = "T2";
   r.statement = "||grad H||_2 <= L0 = log|S0| (T+1) sqrt 2 and ||grad^2 H||_2 <= L1 = log|S0| ((T+1) + 2 (T+1)^2)";
@@ -54,7 +57,7 @@ ClaimResult check_t2(const std::vector<CheckCase>& cases) {
       for (const auto& x : e.hessian) h2 += square(mpfi_of(x));
       const Mpfi logS = log(mpfi_of(Rational(static_cast<long>(c.model.initial_support.size()))));
       const Mpfi T1 = c.horizon + 1;
-      const Mpfi L0 = logS * T1 * sqrt(Mpfi(2)), L1 = logS * (T1 + 2 * T1 * T1);
+      const Mpfi L0 = bound0(logS, T1), L1 = bound1(logS, T1);
       const Enclosure n0 = enclosure_of(sqrt(g2)), n1 = enclosure_of(sqrt(h2)), b0 = enclosure_of(L0), b1 = enclosure_of(L1);
       ++r.comparisons;
       tight0 = std::max(tight0, n0.hi / b0.lo);
@@ -82,6 +85,13 @@ ClaimResult check_t2(const std::vector<CheckCase>& cases) {
   return r;
 }
 
-const RegisterCustomClaim kT2(CustomClaim{"T2", "Lipschitz constants L0, L1 for the softmax class", check_t2});
+Mpfi lipschitz_l0(const Mpfi& logS, const Mpfi& T1) { return logS * T1 * sqrt(Mpfi(2)); }
+Mpfi lipschitz_l1(const Mpfi& logS, const Mpfi& T1) { return logS * (T1 + 2 * T1 * T1); }
+
+namespace {
+const RegisterCustomClaim kT2(CustomClaim{"T2", "Lipschitz constants L0, L1 for the softmax class",
+                                          [](const std::vector<CheckCase>& cases) {
+                                            return check_lipschitz(cases, lipschitz_l0, lipschitz_l1);
+                                          }});
 }  // namespace
 }  // namespace apx::proofs

@@ -25,7 +25,7 @@ const RegisterIntervalClaim kT2dCorrected(IntervalClaim{
             if (a < 0 || b < 0) continue;
             const std::size_t n = t.d.params.size();
             // grad^2 log W + grad log W grad log W^T = W'' / W
-            rhs += mpfi_of(Rational(t.py * t.d.d2w[a * n + b] / t.d.w)) * t.entropy;
+            rhs += t.py * t.d.d2w[a * n + b] / t.d.w * t.entropy;
           }
           nlohmann::json where = {{"row", param_json(c.model, c.policy, i)}, {"col", param_json(c.model, c.policy, l)}};
           if (!emit(IntervalComparison{where, mpfi_of(r.hessian[static_cast<std::size_t>(i) * D + l]), rhs})) return;

@@ -28,11 +28,11 @@ const RegisterIntervalClaim kT2d(IntervalClaim{
           const Rational& post = t.posterior[j];
           if (post == 0) continue;
           int s0 = c.model.initial_support[j];
-          Rational f = open_loop_by_paths(c.model, t.y, s0), mu = c.model.initial[s0];
+          Mpfi f = mpfi_of(open_loop_by_paths(c.model, t.y, s0)), mu = mpfi_of(c.model.initial[s0]);
           for (std::size_t k = 0; k < n; ++k) {
-            Rational djoint = mu * t.d.dw[k] * f, dpy = t.d.dw[k] * t.fy, joint = post * t.py;
-            Rational dpost = (djoint * t.py - joint * dpy) / (t.py * t.py);
-            grad_hy[s][k] -= mpfi_of(dpost) * (log_enclosure_cached(post) + 1);
+            Mpfi djoint = mu * t.d.dw[k] * f, dpy = t.d.dw[k] * mpfi_of(t.fy), joint = mpfi_of(post) * t.py;
+            Mpfi dpost = (djoint * t.py - joint * dpy) / (t.py * t.py);
+            grad_hy[s][k] -= dpost * (log_enclosure_cached(post) + 1);
           }
         }
       }
@@ -44,10 +44,10 @@ const RegisterIntervalClaim kT2d(IntervalClaim{
             int a = local_index(t.d, i), b = local_index(t.d, l);
             if (a < 0 || b < 0) continue;
             const std::size_t n = t.d.params.size();
-            Rational glog_b = t.d.dw[b] / t.d.w;
-            Rational hlog = t.d.d2w[a * n + b] / t.d.w - t.d.dw[a] * t.d.dw[b] / (t.d.w * t.d.w);
-            Mpfi h_term = mpfi_of(Rational(t.py * hlog)) * t.entropy;
-            first += mpfi_of(Rational(t.py * glog_b)) * grad_hy[s][a] + h_term;
+            Mpfi glog_b = t.d.dw[b] / t.d.w;
+            Mpfi hlog = t.d.d2w[a * n + b] / t.d.w - t.d.dw[a] * t.d.dw[b] / (t.d.w * t.d.w);
+            Mpfi h_term = t.py * hlog * t.entropy;
+            first += t.py * glog_b * grad_hy[s][a] + h_term;
             second += h_term;
           }
           nlohmann::json where = {{"row", param_json(c.model, c.policy, i)}, {"col", param_json(c.model, c.policy, l)}};

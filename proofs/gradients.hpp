@@ -9,20 +9,24 @@
 
 namespace apx::proofs {
 
-struct SequenceDerivatives {
+template <class T>
+struct SequenceDerivativesT {
   std::vector<int> params;          // parameter indices q * |A| + a, sorted
-  Rational w;                       // W = prod_i pi(a_i | q_i)
-  std::vector<Rational> dw;         // dW / dtheta_params[k]
-  std::vector<Rational> d2w;        // d2W / dtheta_k dtheta_l, row-major
+  T w;                              // W = prod_i pi(a_i | q_i)
+  std::vector<T> dw;                // dW / dtheta_params[k]
+  std::vector<T> d2w;               // d2W / dtheta_k dtheta_l, row-major
   std::vector<int> memory;          // q_i for i = 0..t
 };
+using SequenceDerivatives = SequenceDerivativesT<Rational>;
 
 // d pi(b|q) / d theta_{q,a} = pi_b ([a=b] - pi_a);
 // d2 pi(b|q) / d theta_{q,a} d theta_{q,c} = pi_b ([a=b]-pi_a)([b=c]-pi_c) - pi_b pi_c ([a=c]-pi_a).
-inline SequenceDerivatives policy_weight_derivatives(const Policy& p, const Sequence& y) {
-  SequenceDerivatives d;
-  auto pi = p.rational_probabilities();
+// pi[q][a] are the policy's probabilities: rationals, or certified enclosures of a softmax.
+template <class T>
+SequenceDerivativesT<T> weight_derivatives(const std::vector<std::vector<T>>& pi, const Policy& p, const Sequence& y) {
+  SequenceDerivativesT<T> d;
   const int nA = p.n_actions;
+  auto delta = [](int a, int b) { return T(a == b ? 1 : 0); };
   int q = 0;
   for (std::size_t i = 0; i < y.actions.size(); ++i) {
     d.memory.push_back(q);
@@ -37,21 +41,21 @@ inline SequenceDerivatives policy_weight_derivatives(const Policy& p, const Sequ
   }
   const std::size_t n = d.params.size();
   d.w = 1;
-  d.dw.assign(n, Rational(0));
-  d.d2w.assign(n * n, Rational(0));
+  d.dw.assign(n, T(0));
+  d.d2w.assign(n * n, T(0));
   for (std::size_t i = 0; i < y.actions.size(); ++i) {
     const int qi = d.memory[i], b = y.actions[i];
     const auto& r = pi[qi];
-    std::vector<Rational> fg(n, Rational(0)), fh(n * n, Rational(0));
+    std::vector<T> fg(n, T(0)), fh(n * n, T(0));
     for (int a = 0; a < nA; ++a) {
-      fg[slot[qi * nA + a]] = r[b] * (Rational(a == b) - r[a]);
+      fg[slot[qi * nA + a]] = r[b] * (delta(a, b) - r[a]);
       for (int c = 0; c < nA; ++c)
         fh[slot[qi * nA + a] * n + slot[qi * nA + c]] =
-            r[b] * (Rational(a == b) - r[a]) * (Rational(b == c) - r[c]) - r[b] * r[c] * (Rational(a == c) - r[a]);
+            r[b] * (delta(a, b) - r[a]) * (delta(b, c) - r[c]) - r[b] * r[c] * (delta(a, c) - r[a]);
     }
-    const Rational fv = r[b];
+    const T fv = r[b];
     // (W f)'' = W'' f + W' f'^T + f' W'^T + W f''; (W f)' = W' f + W f'
-    std::vector<Rational> h(n * n), g(n);
+    std::vector<T> h(n * n), g(n);
     for (std::size_t k = 0; k < n; ++k)
       for (std::size_t l = 0; l < n; ++l)
         h[k * n + l] = d.d2w[k * n + l] * fv + d.dw[k] * fg[l] + fg[k] * d.dw[l] + d.w * fh[k * n + l];
@@ -61,6 +65,10 @@ inline SequenceDerivatives policy_weight_derivatives(const Policy& p, const Sequ
     d.w *= fv;
   }
   return d;
+}
+
+inline SequenceDerivatives policy_weight_derivatives(const Policy& p, const Sequence& y) {
+  return weight_derivatives(p.rational_probabilities(), p, y);
 }
 
 // grad log pi(b | q) in theta_{q,.}: [a=b] - pi_a;  grad^2: -pi_a ([a=c] - pi_c).

@@ -86,7 +86,12 @@ ClaimResult check_rational_claim(const RationalClaim& claim, std::vector<CheckCa
   r.id = claim.id;
   r.statement = claim.statement;
   Rational largest = 0;
+  int irrational = 0;  // cases whose softmax probabilities are irrational: not an exact question
   for (const CheckCase& c : cases) {
+    if (claim.needs_policy && !c.policy.has_rational_probabilities()) {
+      ++irrational;
+      continue;
+    }
     CaseOutcome o = run_case(claim, c);
     ++r.cases;
     r.comparisons += o.comparisons;
@@ -110,6 +115,8 @@ ClaimResult check_rational_claim(const RationalClaim& claim, std::vector<CheckCa
   r.deviation_lower = r.deviation_upper = largest.str();
   r.evidence = "exactly equal on " + std::to_string(r.comparisons) + " comparisons over " + std::to_string(r.cases) +
                " cases";
+  if (irrational > 0)
+    r.evidence += " (" + std::to_string(irrational) + " logit-policy cases skipped: their probabilities are irrational)";
   return r;
 }
 
@@ -171,9 +178,11 @@ ClaimResult check_interval_claim(const IntervalClaim& claim, std::vector<CheckCa
   bool too_wide = false;
   double widest = 0;
   std::uint64_t ties = 0;
+  int irrational = 0;
   for (const CheckCase& c : cases) {
     IntervalOutcome o = run_interval_case(claim, c);
     ++r.cases;
+    if (!c.policy.has_rational_probabilities()) ++irrational;
     r.comparisons += o.comparisons;
     too_wide = too_wide || o.too_wide;
     widest = std::max(widest, o.widest);
@@ -213,10 +222,12 @@ ClaimResult check_interval_claim(const IntervalClaim& claim, std::vector<CheckCa
     std::snprintf(bound, sizeof bound, "%.2g", dev.hi + 0.0);
     if (claim.inequality)
       r.evidence = "lhs <= rhs (certified) on " + std::to_string(r.comparisons) + " comparisons over " +
-                   std::to_string(r.cases) + " cases; " + std::to_string(ties) + " are equalities within " + w;
+                   std::to_string(r.cases) + " cases (" + std::to_string(irrational) + " with logit policies); " +
+                   std::to_string(ties) + " are equalities within " + w;
     else
       r.evidence = "|lhs - rhs| <= " + std::string(bound) + " (certified) on " + std::to_string(r.comparisons) +
-                   " comparisons over " + std::to_string(r.cases) + " cases, widest enclosure " + w;
+                   " comparisons over " + std::to_string(r.cases) + " cases (" + std::to_string(irrational) +
+                   " with logit policies), widest enclosure " + w;
   }
   return r;
 }
@@ -241,11 +252,16 @@ std::vector<CheckCase> standard_cases(const std::string& models_dir, std::uint64
     std::uint64_t s = seed * 1000003u + static_cast<std::uint64_t>(i);
     RandomModelSpec spec{1 + i % 3, 1 + (i / 3) % 3, 1 + (i / 9) % 3, 0.3, 6};
     Model m = random_model(s, spec);
-    Policy p = random_policy(s, m, i % 3, false);
+    // About half the cases get logit policies: the top bit of a hash of the seed, so that the
+    // choice is independent of the sizes and horizons (which cycle with i).
+    std::uint64_t h = (s + 0x9e3779b97f4a7c15ull) * 0xbf58476d1ce4e5b9ull;
+    h = (h ^ (h >> 31)) * 0x94d049bb133111ebull;
+    const bool logits = ((h ^ (h >> 29)) >> 63) != 0;
+    Policy p = random_policy(s, m, i % 3, logits);
     int t = i % (max_horizon + 1);
     out.push_back(CheckCase{"random seed " + std::to_string(s) + " (" + std::to_string(spec.states) + " states, " +
                                 std::to_string(spec.observations) + " observations, " + std::to_string(spec.actions) +
-                                " actions, K=" + std::to_string(p.memory) + ")",
+                                " actions, K=" + std::to_string(p.memory) + (logits ? ", logits" : "") + ")",
                             m, p, t});
   }
   return out;

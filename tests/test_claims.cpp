@@ -6,6 +6,8 @@
 #include "apx/claims.hpp"
 #include "apx/json_input.hpp"
 #include "apx/sampler.hpp"
+#include "../proofs/P1.hpp"
+#include "../proofs/T2.hpp"
 #include "../proofs/estimator.hpp"
 #include "helpers.hpp"
 
@@ -132,6 +134,10 @@ TEST_CASE("Theorems 1 and 2 and the gradient expansion as printed: T2.d is refut
   REQUIRE(t1);
   REQUIRE(t2d);
   REQUIRE(fixed);
+  // the certified claims run on logit policies too (irrational probabilities, interval engine)
+  int irrational = 0;
+  for (const auto& c : cases) irrational += c.policy.has_rational_probabilities() ? 0 : 1;
+  CHECK(irrational >= 5);
   ClaimResult r1 = check_interval_claim(*t1, cases);
   INFO(r1.evidence);
   CHECK(r1.verdict == Verdict::Holds);
@@ -255,4 +261,46 @@ TEST_CASE("P1: the exact LP certifies that no belief reward exists on the proof'
   c0.horizon = 0;
   ClaimResult r0 = p1->run({c0});
   CHECK(r0.verdict == Verdict::Inconclusive);
+}
+
+TEST_CASE("T2's check refutes a bound that is too tight", "[claims]") {
+  auto cases = small_cases();
+  // a hundredth of the derived constants: the observed norms reach 6.5% and 1.9% of them
+  auto tight0 = [](const Mpfi& s, const Mpfi& t) { return Mpfi(proofs::lipschitz_l0(s, t) / 100); };
+  auto tight1 = [](const Mpfi& s, const Mpfi& t) { return Mpfi(proofs::lipschitz_l1(s, t) / 100); };
+  ClaimResult both = proofs::check_lipschitz(cases, tight0, tight1);
+  INFO(both.evidence);
+  CHECK(both.verdict == Verdict::Refuted);
+  CHECK(both.counterexample.contains("grad_norm"));
+  // each bound alone is tested: an over-tight L1 with the true L0 still refutes
+  ClaimResult only1 = proofs::check_lipschitz(cases, proofs::lipschitz_l0, tight1);
+  CHECK(only1.verdict == Verdict::Refuted);
+  ClaimResult fine = proofs::check_lipschitz(cases, proofs::lipschitz_l0, proofs::lipschitz_l1);
+  CHECK(fine.verdict == Verdict::Holds);
+}
+
+TEST_CASE("P1's LP: a target that a belief reward reproduces gives eps* = 0, -H does not", "[claims]") {
+  CheckCase prop1;
+  for (const auto& c : small_cases())
+    if (c.label == "prop1.json" && c.horizon == 2) prop1 = c;
+  REQUIRE(prop1.horizon == 2);
+  // sum_i f(b_i) for a nonlinear f is reproduced exactly by R = f
+  auto stationary = [](const std::vector<std::vector<Rational>>& beliefs) {
+    Rational sum = 0;
+    for (const auto& b : beliefs) sum += b[0] * b[0] + Rational(1, 3);
+    return mpfi_of(sum);
+  };
+  proofs::BeliefRewardLp ok = proofs::belief_reward_lp(prop1, stationary);
+  CHECK(ok.eps_star == 0);
+  CHECK(ok.beliefs > 1);
+  // the proof's target: no reward, with the certified least violation 1/4 bit
+  proofs::BeliefRewardLp no = proofs::belief_reward_lp(prop1, proofs::negative_entropy_bits);
+  CHECK(no.eps_star > Rational(249, 1000));
+  CHECK(no.eps_star < Rational(251, 1000));
+  // a target that depends on the step, not only the belief: t alone cannot be a belief reward
+  // when a belief repeats at different depths (the uniform prior recurs on uninformative steps)
+  auto depth = [](const std::vector<std::vector<Rational>>& beliefs) {
+    return mpfi_of(Rational(static_cast<long>(beliefs.size() * beliefs.size())));
+  };
+  CHECK(proofs::belief_reward_lp(prop1, depth).eps_star > 0);
 }

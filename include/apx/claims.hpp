@@ -99,7 +99,9 @@ struct RegisterRationalClaim {
 };
 
 // The cases of the catalogue: the embedded models with their policies, and a seeded random
-// family (rational-probability policies, with zero entries) of varying N, |O|, |A|, K and T.
+// family of varying N, |O|, |A|, K and T with zero entries: rational-probability policies (with
+// zeros) and, for about half the cases (chosen by a hash of the seed), rational logits in
+// [-2, 2] (irrational softmax probabilities).
 std::vector<CheckCase> standard_cases(const std::string& models_dir, std::uint64_t seed, int random_cases,
                                       int max_horizon);
 
