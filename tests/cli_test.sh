@@ -91,4 +91,13 @@ check "progress bar with ETA after a second" "grep -q 'ETA' $tmp/err"
 check "--help lists the commands" "[ $? -eq 0 ] && grep -q exact $tmp/out && grep -q prob $tmp/out"
 "$apx" exact --help >"$tmp/out" 2>&1
 check "exact --help" "[ $? -eq 0 ] && grep -q -- '--hessian' $tmp/out"
+"$apx" gridworld >"$tmp/gw.json" 2>"$tmp/err"
+check "gridworld writes the shipped paper instance" "[ $? -eq 0 ] && cmp -s $tmp/gw.json $m/gridworld.json && grep -q '32 states' $tmp/err"
+"$apx" gridworld --starts "2,1:1" >/dev/null 2>"$tmp/err"
+check "gridworld: a start on an obstacle is exit 2 naming the option" "[ $? -eq 2 ] && grep -q 'option --starts' $tmp/err"
+"$apx" gridworld --rows 3 --cols 3 --obstacles "" --starts "0,0:1/2 2,0:1/2" --goals "2,2" --sensor "1,1 1,2" -o "$tmp/small.json" 2>/dev/null
+printf '{"format": "apx-policy/1", "memory": 0, "parameterization": "logits", "rows": []}' >"$tmp/uniform.json"
+"$apx" exact "$tmp/small.json" "$tmp/uniform.json" --horizon 2 --no-gradient >"$tmp/sum" 2>&1
+check "gridworld variant loads and evaluates" "[ $? -eq 0 ] && grep -q '9 states, 2 observations, 1 actions' $tmp/sum"
+
 exit $fail

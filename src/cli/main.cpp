@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   apx::cli::add_check_values(app);
   apx::cli::add_crosscheck(app);
   apx::cli::add_sample(app);
+  apx::cli::add_gridworld(app);
   std::signal(SIGINT, on_sigint);
   try {
     app.parse(argc, argv);

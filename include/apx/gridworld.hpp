@@ -1,0 +1,69 @@
+// The paper's grid world (Section VI; ../shared/paper/gridworld.md) as an HMM with controllable
+// emissions: the hidden state is the robot's cell, the robot follows a softmax policy from value
+// iteration, and the observer queries one of several sensors per step.
+#pragma once
+#include <nlohmann/json_fwd.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "apx/model.hpp"
+
+namespace apx {
+
+struct Cell {
+  int i = 0, j = 0;
+  bool operator==(const Cell& o) const { return i == o.i && j == o.j; }
+  bool operator<(const Cell& o) const { return i != o.i ? i < o.i : j < o.j; }
+};
+
+// Every option of `apx gridworld`; the defaults are the paper's instance.
+struct GridWorldSpec {
+  int rows = 6, cols = 6;
+  std::vector<Cell> obstacles{{2, 1}, {5, 1}, {0, 2}, {3, 3}};
+  // start cells with their prior, in type order (type 1, 2, ...)
+  std::vector<std::pair<Cell, Rational>> starts{{{3, 0}, Rational(1, 10)}, {{0, 3}, Rational(2, 5)}, {{5, 2}, Rational(1, 2)}};
+  std::vector<Cell> goals{{0, 5}, {5, 5}};
+  // sensor k covers sensors[k-1]
+  std::vector<std::vector<Cell>> sensors{{{1, 3}, {1, 4}, {2, 3}, {2, 4}},
+                                         {{4, 3}, {4, 4}, {5, 3}, {5, 4}},
+                                         {{3, 1}, {3, 2}, {4, 1}, {4, 2}},
+                                         {{1, 5}, {2, 5}, {3, 5}, {4, 5}},
+                                         {{0, 1}, {1, 1}, {1, 2}, {2, 2}}};
+  Rational slip = Rational(1, 10);        // to each perpendicular neighbour
+  Rational detection = Rational(9, 10);   // P(k | robot in sensor k's coverage, query k)
+  double temperature = 0.01;              // of the robot's softmax
+  double discount = 0.8;
+  double stop = 0.01;                     // sweeps stop when max_s (V_new - V_old) <= stop
+  // The in-place sweep order; empty: the paper's order for the paper's layout, row-major otherwise.
+  std::vector<Cell> sweep_order;
+};
+
+// The paper's sweep order of the published code (gridworld.md).
+std::vector<Cell> paper_sweep_order();
+
+struct GridWorld {
+  Model model;
+  std::vector<Cell> cells;                          // state index -> cell: starts in type order, then row-major
+  std::vector<std::vector<double>> robot_policy;    // [s][a], doubles (uncertified)
+  std::vector<std::vector<double>> chain_double;    // P(s'|s) in doubles, before exact renormalisation
+  int sweeps = 0;                                   // value-iteration sweeps until the stopping rule
+};
+
+// Robot moves, in the code's order: (1,0), (-1,0), (0,1), (0,-1), stay.
+constexpr int kRobotActions = 5;
+Cell robot_move(int a);
+
+// Builds the model. Value iteration and the softmax run in doubles as the published code does;
+// the chain P(s'|s) = sum_a pi(a|s) P(s'|s,a) is computed in doubles, each entry taken as the
+// exact rational value of its double, and every row divided exactly by its (exact) sum, so that
+// rows sum to exactly 1. Emissions and the prior are exact. Throws InputError on a bad spec.
+GridWorld build_gridworld(const GridWorldSpec& spec);
+
+// The `apx-model/1` object, with the generator's options and rule in "metadata".
+nlohmann::json gridworld_json(const GridWorld& g, const GridWorldSpec& spec);
+
+// "(i,j)"
+std::string cell_name(const Cell& c);
+
+}  // namespace apx

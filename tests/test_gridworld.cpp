@@ -1,0 +1,134 @@
+// The grid world generator: the shipped model against an independent float computation of the
+// published code's value iteration, exact rows, and clear errors for bad layouts.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <map>
+#include <sstream>
+
+#include "apx/error.hpp"
+#include "apx/gridworld.hpp"
+#include "helpers.hpp"
+
+using namespace apx;
+
+namespace {
+// An independent reimplementation on a 6 x 6 array (no state indices), from gridworld.md.
+struct FloatGrid {
+  bool blocked[6][6] = {};
+  double V[6][6] = {}, Q[6][6][5] = {};
+  static constexpr int di[5] = {1, -1, 0, 0, 0}, dj[5] = {0, 0, 1, -1, 0};
+  bool open(int i, int j) const { return i >= 0 && j >= 0 && i < 6 && j < 6 && !blocked[i][j]; }
+  // adds p * f(landing cell) for a move by (a, b) from (i, j)
+  template <class F>
+  void land(int i, int j, int a, int b, double p, F f) const {
+    if (open(i + a, j + b)) f(i + a, j + b, p); else f(i, j, p);
+  }
+  template <class F>
+  void outcomes(int i, int j, int k, F f) const {
+    if (k == 4) return f(i, j, 1.0);
+    land(i, j, di[k], dj[k], 0.8, f);
+    if (di[k] != 0) { land(i, j, 0, 1, 0.1, f); land(i, j, 0, -1, 0.1, f); }
+    else { land(i, j, 1, 0, 0.1, f); land(i, j, -1, 0, 0.1, f); }
+  }
+};
+}  // namespace
+
+TEST_CASE("the shipped grid world matches an independent float computation to 1e-12", "[gridworld]") {
+  FloatGrid g;
+  for (auto [i, j] : std::vector<std::pair<int, int>>{{2, 1}, {5, 1}, {0, 2}, {3, 3}}) g.blocked[i][j] = true;
+  auto goal = [](int i, int j) { return (i == 0 && j == 5) || (i == 5 && j == 5); };
+  std::istringstream order_text(
+      "4 0 3 4 4 3 3 1 5 4 0 5 2 2 1 0 2 5 1 3 4 2 3 0 4 5 5 0 5 3 0 1 2 4 1 2 0 4 1 5 3 2 4 1 3 5 5 2 4 4 5 5 "
+      "0 0 1 1 0 3 2 0 1 4 2 3");
+  std::vector<std::pair<int, int>> order;
+  for (int i, j; order_text >> i >> j;) order.emplace_back(i, j);
+  REQUIRE(order.size() == 32);
+  for (double rise = 1; rise > 0.01;) {
+    rise = -1e300;
+    for (auto [i, j] : order) {
+      double best = -1e300;
+      for (int k = 0; k < 5; ++k) {
+        double q = 0;
+        g.outcomes(i, j, k, [&](int a, int b, double p) { q += p * ((goal(i, j) ? 1.0 : 0.0) + 0.8 * g.V[a][b]); });
+        g.Q[i][j][k] = q;
+        best = std::max(best, q);
+      }
+      rise = std::max(rise, best - g.V[i][j]);
+      g.V[i][j] = best;
+    }
+  }
+  Model m = load_model(test::model_path("gridworld.json"));
+  REQUIRE(m.n_states() == 32);
+  REQUIRE(m.n_actions() == 5);
+  REQUIRE(m.n_obs() == 6);
+  REQUIRE(m.initial_support.size() == 3);
+  std::map<std::string, int> index;
+  for (int s = 0; s < m.n_states(); ++s) index[m.states[s]] = s;
+  auto name = [](int i, int j) { return "(" + std::to_string(i) + "," + std::to_string(j) + ")"; };
+  CHECK(m.initial[index.at(name(3, 0))] == Rational(1, 10));
+  CHECK(m.initial[index.at(name(0, 3))] == Rational(2, 5));
+  CHECK(m.initial[index.at(name(5, 2))] == Rational(1, 2));
+  double worst = 0;
+  int rows = 0;
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) {
+      if (g.blocked[i][j]) continue;
+      std::vector<double> chain(m.n_states(), 0.0), pi(5);
+      double z = 0;
+      for (int k = 0; k < 5; ++k) z += pi[k] = std::exp((g.Q[i][j][k] - g.V[i][j]) / 0.01);
+      for (int k = 0; k < 5; ++k)
+        g.outcomes(i, j, k, [&](int a, int b, double p) { chain[index.at(name(a, b))] += pi[k] / z * p; });
+      const int s = index.at(name(i, j));
+      Rational sum = 0;
+      for (int t = 0; t < m.n_states(); ++t) {
+        worst = std::max(worst, std::abs(m.transition[s][t].convert_to<double>() - chain[t]));
+        sum += m.transition[s][t];
+      }
+      CHECK(sum == 1);  // exactly
+      ++rows;
+    }
+  CHECK(rows == 32);
+  INFO("largest difference " << worst);
+  CHECK(worst < 1e-12);
+  // the generator reproduces the shipped file
+  GridWorldSpec spec;
+  GridWorld built = build_gridworld(spec);
+  CHECK(built.model.transition == m.transition);
+  CHECK(built.model.emission == m.emission);
+  // sensors: no false positives, detection 9/10 in coverage
+  const int s13 = index.at(name(1, 3)), s00 = index.at(name(0, 0));
+  CHECK(m.emission[s13][0][0] == Rational(9, 10));
+  CHECK(m.emission[s13][0][5] == Rational(1, 10));
+  CHECK(m.emission[s00][0][5] == 1);
+  for (int k = 0; k < 5; ++k) CHECK(m.emission[s00][k][k] == 0);
+}
+
+TEST_CASE("grid world variants: bad layouts are refused with the option and the fix", "[gridworld]") {
+  GridWorldSpec s;
+  s.starts = {{{2, 1}, Rational(1)}};  // an obstacle
+  CHECK_THROWS_WITH(build_gridworld(s), Catch::Contains("--starts") && Catch::Contains("obstacle"));
+  s = GridWorldSpec{};
+  s.starts = {{{0, 0}, Rational(1, 3)}, {{1, 0}, Rational(1, 3)}};
+  CHECK_THROWS_WITH(build_gridworld(s), Catch::Contains("sum to 2/3"));
+  s = GridWorldSpec{};
+  s.goals = {{9, 9}};
+  CHECK_THROWS_WITH(build_gridworld(s), Catch::Contains("outside"));
+  s = GridWorldSpec{};
+  s.discount = 1;
+  CHECK_THROWS_AS(build_gridworld(s), InputError);
+  // a variant: 3 x 3, no obstacles, one sensor, two types, exact and stochastic rows
+  s = GridWorldSpec{};
+  s.rows = s.cols = 3;
+  s.obstacles.clear();
+  s.starts = {{{0, 0}, Rational(1, 2)}, {{2, 0}, Rational(1, 2)}};
+  s.goals = {{2, 2}};
+  s.sensors = {{{1, 1}, {1, 2}}};
+  GridWorld g = build_gridworld(s);
+  CHECK(g.model.n_states() == 9);
+  CHECK(g.model.n_obs() == 2);
+  for (const auto& row : g.model.transition) {
+    Rational sum = 0;
+    for (const auto& x : row) sum += x;
+    CHECK(sum == 1);
+  }
+}
