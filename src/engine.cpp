@@ -22,6 +22,9 @@ std::atomic<bool> g_interrupt{false};
 }  // namespace
 void request_interrupt() { g_interrupt.store(true); }
 void clear_interrupt() { g_interrupt.store(false); }
+void throw_if_interrupted() {
+  if (g_interrupt.load(std::memory_order_relaxed)) throw Interrupted();
+}
 
 const char* arithmetic_name(Arithmetic a) {
   switch (a) {

@@ -1,6 +1,7 @@
 #include "apx/rational.hpp"
 
 #include <cctype>
+#include <cstring>
 
 namespace apx {
 
@@ -115,4 +116,33 @@ std::string to_display(const Rational& q) {
   return boost::multiprecision::mpf_float_50(q).str(20);
 }
 
+}  // namespace apx
+
+namespace apx {
+std::string exact_decimal(double x) {
+  if (x == 0) return "0";
+  Rational q(x);  // exact: mpq_set_d
+  const auto* r = q.backend().data();
+  // denominator 2^k: x = num * 5^k / 10^k
+  const std::size_t k = mpz_scan1(mpq_denref(r), 0);
+  mpz_t digits;
+  mpz_init(digits);
+  mpz_ui_pow_ui(digits, 5, k);
+  mpz_mul(digits, digits, mpq_numref(r));
+  const bool negative = mpz_sgn(digits) < 0;
+  mpz_abs(digits, digits);
+  char* raw = mpz_get_str(nullptr, 10, digits);
+  std::string d(raw);
+  void (*release)(void*, std::size_t);
+  mp_get_memory_functions(nullptr, nullptr, &release);
+  release(raw, std::strlen(raw) + 1);
+  mpz_clear(digits);
+  if (k > 0) {
+    if (d.size() <= k) d = std::string(k - d.size() + 1, '0') + d;
+    d.insert(d.size() - k, ".");
+    while (d.back() == '0') d.pop_back();
+    if (d.back() == '.') d.pop_back();
+  }
+  return negative ? "-" + d : d;
+}
 }  // namespace apx

@@ -1,7 +1,10 @@
+// The sampled estimator: one trajectory at a time, the filter over (s0, s) kept sparse (the
+// support of each initial state's forward vector is small), tables built once per Sampler.
 #include "apx/sampler.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <thread>
 
 namespace apx {
@@ -20,164 +23,317 @@ struct Stream {
   double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
 };
 
-int draw(const std::vector<double>& cdf, double u) {
-  auto it = std::upper_bound(cdf.begin(), cdf.end(), u);
-  return static_cast<int>(std::min<std::ptrdiff_t>(it - cdf.begin(), static_cast<std::ptrdiff_t>(cdf.size()) - 1));
-}
-std::vector<double> cdf_of(const std::vector<double>& p) {
-  std::vector<double> c(p.size());
-  double s = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) c[i] = (s += p[i]);
-  return c;
+// The first index whose cumulative probability exceeds u (the last one when rounding leaves
+// the total just below u).
+inline int draw(const double* cdf, int n, double u) {
+  for (int i = 0; i < n - 1; ++i)
+    if (u < cdf[i]) return i;
+  return n - 1;
 }
 
-struct Tables {
-  int N, nO, nA, S;
-  std::vector<double> mu;                             // initial
-  std::vector<std::vector<double>> trans_cdf;         // [s]
-  std::vector<std::vector<double>> emit_cdf;          // [s*nA+a]
-  std::vector<std::vector<std::pair<int, double>>> trans;  // [s] sparse P(s'|s)
-  std::vector<double> emit;                           // [(s*nA+a)*nO+o]
-  std::vector<std::vector<double>> pi, pi_cdf;        // [q]
-  explicit Tables(const Model& m, const Policy& p)
-      : N(m.n_states()), nO(m.n_obs()), nA(m.n_actions()), S(static_cast<int>(m.initial_support.size())) {
-    for (const auto& x : m.initial) mu.push_back(x.convert_to<double>());
-    for (int s = 0; s < N; ++s) {
-      std::vector<double> row;
-      trans.emplace_back();
-      for (int t = 0; t < N; ++t) {
-        row.push_back(m.transition[s][t].convert_to<double>());
-        if (m.transition[s][t] != 0) trans.back().emplace_back(t, row.back());
-      }
-      trans_cdf.push_back(cdf_of(row));
-      for (int a = 0; a < nA; ++a) {
-        std::vector<double> e;
-        for (int o = 0; o < nO; ++o) e.push_back(m.emission[s][a][o].convert_to<double>());
-        emit_cdf.push_back(cdf_of(e));
-        emit.insert(emit.end(), e.begin(), e.end());
-      }
-    }
-    for (int q = 0; q < p.n_memory(); ++q) {
-      std::vector<double> row(nA);
-      if (p.param == Parameterization::Logits) {
-        double mx = -1e300, sum = 0;
-        for (int a = 0; a < nA; ++a) mx = std::max(mx, p.values[q][a].convert_to<double>());
-        for (int a = 0; a < nA; ++a) sum += row[a] = std::exp(p.values[q][a].convert_to<double>() - mx);
-        for (auto& x : row) x /= sum;
-      } else {
-        for (int a = 0; a < nA; ++a) row[a] = p.values[q][a].convert_to<double>();
-      }
-      pi.push_back(row);
-      pi_cdf.push_back(cdf_of(row));
-    }
-  }
-};
-
-struct Partial {
-  double h = 0, h2 = 0;
-  std::vector<double> g, g2;
-};
 }  // namespace
 
-SampledEstimate sample_estimate(const Model& m, const Policy& p, const SamplerOptions& o) {
-  const Tables tb(m, p);
-  const int D = p.n_params(), M = o.samples, T = o.horizon;
-  std::vector<double> initial_cdf = cdf_of(tb.mu);
-  const double log_scale = o.log2 ? 1.0 / std::log(2.0) : 1.0;
-  // Fixed blocks of trajectories, summed in block order: identical for every thread count.
-  constexpr int kBlock = 256;
-  const int blocks = (M + kBlock - 1) / kBlock;
-  std::vector<Partial> parts(blocks);
-  auto run_block = [&](int b) {
-    Partial& part = parts[b];
-    part.g.assign(o.gradient ? D : 0, 0.0);
-    part.g2.assign(o.gradient ? D : 0, 0.0);
-    std::vector<double> alpha(static_cast<std::size_t>(tb.S) * tb.N), next(alpha.size()), score(o.gradient ? D : 0);
-    std::vector<int> touched;
-    for (int k = b * kBlock; k < std::min(M, (b + 1) * kBlock); ++k) {
-      Stream rng(o.seed, static_cast<std::uint64_t>(k));
-      int s = draw(initial_cdf, rng.uniform()), q = 0;
-      std::fill(alpha.begin(), alpha.end(), 0.0);
-      for (int j = 0; j < tb.S; ++j) alpha[j * tb.N + m.initial_support[j]] = tb.mu[m.initial_support[j]];
-      touched.clear();
-      for (int t = 0; t <= T; ++t) {
-        int a = draw(tb.pi_cdf[q], rng.uniform());
-        int obs = draw(tb.emit_cdf[s * tb.nA + a], rng.uniform());
-        if (o.gradient) {  // grad log pi(a | q) = e_a - pi(.|q) in row q
-          for (int c = 0; c < tb.nA; ++c) score[q * tb.nA + c] += (c == a ? 1.0 : 0.0) - tb.pi[q][c];
-          touched.push_back(q);
+struct Sampler::Impl {
+  int N, nO, nA, S, nQ;
+  std::vector<int> support;                          // S_0
+  std::vector<double> mu, initial_cdf;               // over states
+  std::vector<int> trans_begin;                      // CSR rows of P(s'|s)
+  std::vector<int> trans_to;
+  std::vector<double> trans_p, trans_cdf;
+  std::vector<double> emit, emit_cdf;                // [(s*nA+a)*nO+o]
+  std::vector<int> next;                             // [q*nO+o]
+  std::vector<double> pi, pi_cdf;                    // [q*nA+a]
+
+  Impl(const Model& m, const Policy& p)
+      : N(m.n_states()), nO(m.n_obs()), nA(m.n_actions()), S(static_cast<int>(m.initial_support.size())),
+        nQ(p.n_memory()), support(m.initial_support) {
+    double c = 0;
+    for (const auto& x : m.initial) {
+      mu.push_back(x.convert_to<double>());
+      initial_cdf.push_back(c += mu.back());
+    }
+    trans_begin.push_back(0);
+    for (int s = 0; s < N; ++s) {
+      double cum = 0;
+      for (int t = 0; t < N; ++t)
+        if (m.transition[s][t] != 0) {
+          trans_to.push_back(t);
+          trans_p.push_back(m.transition[s][t].convert_to<double>());
+          trans_cdf.push_back(cum += trans_p.back());
         }
-        // filter: alpha <- emission, then transition (normalised to avoid underflow)
-        double total = 0;
-        std::fill(next.begin(), next.end(), 0.0);
-        for (int j = 0; j < tb.S; ++j)
-          for (int x = 0; x < tb.N; ++x) {
-            double v = alpha[j * tb.N + x];
-            if (v == 0) continue;
-            v *= tb.emit[(x * tb.nA + a) * tb.nO + obs];
-            if (v == 0) continue;
-            if (t == T) {
-              next[j * tb.N + x] = v;
-            } else {
-              for (const auto& [y, pr] : tb.trans[x]) next[j * tb.N + y] += v * pr;
-            }
-            total += v;
-          }
-        for (auto& v : next) v /= total;
-        alpha.swap(next);
-        if (t < T) {
-          s = draw(tb.trans_cdf[s], rng.uniform());
-          q = p.next[q][obs];
+      trans_begin.push_back(static_cast<int>(trans_to.size()));
+      for (int a = 0; a < nA; ++a) {
+        double ce = 0;
+        for (int o = 0; o < nO; ++o) {
+          emit.push_back(m.emission[s][a][o].convert_to<double>());
+          emit_cdf.push_back(ce += emit.back());
         }
-      }
-      double h = 0;
-      for (int j = 0; j < tb.S; ++j) {
-        double post = 0;
-        for (int x = 0; x < tb.N; ++x) post += alpha[j * tb.N + x];
-        if (post > 0) h -= post * std::log(post) * log_scale;
-      }
-      part.h += h;
-      part.h2 += h * h;
-      if (o.gradient) {
-        std::sort(touched.begin(), touched.end());
-        touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
-        for (int qq : touched)
-          for (int c = 0; c < tb.nA; ++c) {
-            double& sc = score[qq * tb.nA + c];
-            part.g[qq * tb.nA + c] += h * sc;
-            part.g2[qq * tb.nA + c] += h * sc * h * sc;
-            sc = 0;
-          }
       }
     }
+    for (int q = 0; q < nQ; ++q)
+      for (int o = 0; o < nO; ++o) next.push_back(p.next[q][o]);
+    if (N <= 64)
+      for (int x = 0; x < N; ++x) {
+        std::uint64_t r = 0;
+        for (int e = trans_begin[x]; e < trans_begin[x + 1]; ++e) r |= 1ull << trans_to[e];
+        reach.push_back(r);
+      }
+    pi.assign(static_cast<std::size_t>(nQ) * nA, 0.0);
+    if (p.param == Parameterization::Logits) {
+      std::vector<double> theta;
+      for (const auto& row : p.values)
+        for (const auto& x : row) theta.push_back(x.convert_to<double>());
+      set_logits(theta);
+    } else {
+      for (int q = 0; q < nQ; ++q)
+        for (int a = 0; a < nA; ++a) pi[q * nA + a] = p.values[q][a].convert_to<double>();
+      build_pi_cdf();
+    }
+  }
+
+  void build_pi_cdf() {
+    pi_cdf.resize(pi.size());
+    for (int q = 0; q < nQ; ++q) {
+      double c = 0;
+      for (int a = 0; a < nA; ++a) pi_cdf[q * nA + a] = c += pi[q * nA + a];
+    }
+  }
+
+  void set_logits(const std::vector<double>& theta) {
+    for (int q = 0; q < nQ; ++q) {
+      double mx = -INFINITY, sum = 0;
+      for (int a = 0; a < nA; ++a) mx = std::max(mx, theta[q * nA + a]);
+      for (int a = 0; a < nA; ++a) sum += pi[q * nA + a] = std::exp(theta[q * nA + a] - mx);
+      for (int a = 0; a < nA; ++a) pi[q * nA + a] /= sum;
+    }
+    build_pi_cdf();
+  }
+
+  int lanes() const { return S <= 1 ? 1 : S <= 2 ? 2 : S <= 4 ? 4 : S <= 8 ? 8 : S; }
+
+  // A sampled trajectory: its queries and observations (code a * |O| + o per step) and the
+  // (q, a) it visited. The hidden states are drawn too but only the codes matter afterwards.
+  void sample_path(Stream& rng, int T, std::uint16_t* codes, int* visits) const {
+    int s = draw(initial_cdf.data(), N, rng.uniform()), q = 0;
+    for (int t = 0; t <= T; ++t) {
+      const int a = draw(&pi_cdf[q * nA], nA, rng.uniform());
+      const int obs = draw(&emit_cdf[(s * nA + a) * nO], nO, rng.uniform());
+      codes[t] = static_cast<std::uint16_t>(a * nO + obs);
+      visits[t] = q * nA + a;
+      if (t < T) {
+        s = trans_to[trans_begin[s] + draw(&trans_cdf[trans_begin[s]], trans_begin[s + 1] - trans_begin[s], rng.uniform())];
+        q = next[q * nO + obs];
+      }
+    }
+  }
+
+  // The forward vectors of every initial state side by side, [x * L + j], over the union of
+  // their supports; normalised to sum 1 after each step (against underflow).
+  struct Level {
+    std::vector<double> alpha;
+    std::vector<int> sup;
+    double scale = 1;  // alpha * scale sums to 1 (applied lazily by the next step)
   };
-  int threads = std::max(1, std::min(o.threads, blocks));
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t)
-    pool.emplace_back([&, t] {
-      for (int b = t; b < blocks; b += threads) run_block(b);
+  struct Scratch {
+    std::vector<Level> level;  // [t]: the vector after steps 0..t-1
+    std::vector<char> marked;
+    std::vector<double> lane, post;
+  };
+  std::vector<std::uint64_t> reach;  // [x]: bit mask of P(.|x)'s support (N <= 64)
+
+  // level t -> level t + 1 for the code (a, o); `last` keeps the emission only.
+  template <int W>
+  void step(const Level& from, int code, bool last, Level& to, Scratch& w) const {
+    const int L = W ? W : S, a = code / nO, obs = code % nO;
+    const bool small = N <= 64;
+    std::uint64_t mask = 0;
+    to.sup.clear();
+    double total = 0;
+    for (int x : from.sup) {
+      const double e = emit[(x * nA + a) * nO + obs] * from.scale;
+      if (e == 0) continue;
+      const double* al = &from.alpha[x * L];
+      double local[W ? W : 1];
+      double* v = W ? local : w.lane.data();
+      double sum = 0;
+      for (int l = 0; l < L; ++l) sum += v[l] = al[l] * e;
+      if (sum == 0) continue;
+      total += sum;
+      if (last) {
+        double* fr = &to.alpha[x * L];
+        for (int l = 0; l < L; ++l) fr[l] += v[l];
+        if (!w.marked[x]) w.marked[x] = 1, to.sup.push_back(x);
+        continue;
+      }
+      const int e0 = trans_begin[x], e1 = trans_begin[x + 1];
+      for (int e2 = e0; e2 < e1; ++e2) {
+        const double p = trans_p[e2];
+        double* fr = &to.alpha[trans_to[e2] * L];
+        for (int l = 0; l < L; ++l) fr[l] += v[l] * p;
+      }
+      if (small) {
+        mask |= reach[x];
+      } else {
+        for (int e2 = e0; e2 < e1; ++e2)
+          if (!w.marked[trans_to[e2]]) w.marked[trans_to[e2]] = 1, to.sup.push_back(trans_to[e2]);
+      }
+    }
+    if (small && !last)
+      for (; mask; mask &= mask - 1) to.sup.push_back(__builtin_ctzll(mask));
+    else
+      for (int x : to.sup) w.marked[x] = 0;
+    to.scale = 1.0 / total;
+  }
+  template <int W>
+  void clear(Level& lv) const {
+    const int L = W ? W : S;
+    for (int x : lv.sup)
+      for (int l = 0; l < L; ++l) lv.alpha[x * L + l] = 0;
+    lv.sup.clear();
+  }
+
+  // H(S0 | Y = y) of trajectories order[first..last) (sorted by their codes): the filter runs
+  // once per distinct prefix, as a depth-first walk of the prefix tree.
+  template <int W>
+  void entropies(const std::vector<int>& order, std::size_t first, std::size_t last, const std::uint16_t* codes, int T,
+                 double log_scale, std::vector<double>& h) const {
+    const int L = W ? W : S;
+    Scratch w;
+    w.level.resize(T + 2);
+    for (auto& lv : w.level) lv.alpha.assign(static_cast<std::size_t>(L) * N, 0.0);
+    w.marked.assign(N, 0);
+    w.lane.assign(L, 0.0);
+    w.post.assign(L, 0.0);
+    for (int j = 0; j < S; ++j) {
+      w.level[0].alpha[support[j] * L + j] = mu[support[j]];
+      w.level[0].sup.push_back(support[j]);
+    }
+    const std::uint16_t* prev = nullptr;
+    for (std::size_t i = first; i < last; ++i) {
+      const std::uint16_t* c = codes + static_cast<std::size_t>(order[i]) * (T + 1);
+      int common = 0;  // levels 0..common are valid
+      if (prev)
+        while (common <= T && c[common] == prev[common]) ++common;
+      if (prev && common == T + 1) {  // the same sequence: the same posterior
+        h[order[i]] = h[order[i - 1]];
+        continue;
+      }
+      for (int t = common; t <= T; ++t) {
+        clear<W>(w.level[t + 1]);
+        step<W>(w.level[t], c[t], t == T, w.level[t + 1], w);
+      }
+      std::fill(w.post.begin(), w.post.end(), 0.0);
+      const double scale = w.level[T + 1].scale;
+      for (int x : w.level[T + 1].sup)
+        for (int l = 0; l < L; ++l) w.post[l] += w.level[T + 1].alpha[x * L + l];
+      double hy = 0;
+      for (int j = 0; j < S; ++j) {
+        const double pj = w.post[j] * scale;
+        if (pj > 0) hy -= pj * std::log(pj) * log_scale;
+      }
+      h[order[i]] = hy;
+      prev = c;
+    }
+  }
+
+  SampledEstimate estimate(const SamplerOptions& o) const {
+    const int D = nQ * nA, M = o.samples, T = o.horizon;
+    const double log_scale = o.log2 ? 1.0 / std::log(2.0) : 1.0;
+    const std::size_t len = static_cast<std::size_t>(T) + 1;
+    std::vector<std::uint16_t> codes(static_cast<std::size_t>(M) * len);
+    std::vector<int> visits(codes.size());
+    std::vector<double> h(M);
+    // Work in fixed chunks (their number does not depend on the threads): results are identical
+    // for every thread count.
+    constexpr int kChunks = 16;
+    const int threads = std::max(1, std::min(o.threads, kChunks));
+    auto parallel = [&](const std::function<void(int)>& fn) {
+      if (threads == 1) {
+        for (int c = 0; c < kChunks; ++c) fn(c);
+        return;
+      }
+      std::vector<std::thread> pool;
+      for (int t = 0; t < threads; ++t)
+        pool.emplace_back([&, t] {
+          for (int c = t; c < kChunks; c += threads) fn(c);
+        });
+      for (auto& th : pool) th.join();
+    };
+    auto range = [M](int c) { return std::make_pair(static_cast<std::size_t>(M) * c / kChunks, static_cast<std::size_t>(M) * (c + 1) / kChunks); };
+    parallel([&](int c) {
+      auto [b, e] = range(c);
+      for (std::size_t k = b; k < e; ++k) {
+        Stream rng(o.seed, static_cast<std::uint64_t>(k));
+        sample_path(rng, T, &codes[k * len], &visits[k * len]);
+      }
     });
-  for (auto& th : pool) th.join();
-  SampledEstimate e;
-  e.samples = M;
-  double h = 0, h2 = 0;
-  std::vector<double> g(o.gradient ? D : 0, 0.0), g2(g.size(), 0.0);
-  for (const auto& part : parts) {
-    h += part.h;
-    h2 += part.h2;
-    for (std::size_t i = 0; i < g.size(); ++i) g[i] += part.g[i], g2[i] += part.g2[i];
+    // Sorted by code sequence (ties by index: a total order), so equal prefixes are adjacent.
+    std::vector<int> order(M);
+    for (int k = 0; k < M; ++k) order[k] = k;
+    std::sort(order.begin(), order.end(), [&](int x, int y) {
+      const std::uint16_t *a = &codes[x * len], *b = &codes[y * len];
+      for (std::size_t t = 0; t < len; ++t)
+        if (a[t] != b[t]) return a[t] < b[t];
+      return x < y;
+    });
+    parallel([&](int c) {
+      auto [b, e] = range(c);
+      switch (lanes()) {
+        case 1: entropies<1>(order, b, e, codes.data(), T, log_scale, h); break;
+        case 2: entropies<2>(order, b, e, codes.data(), T, log_scale, h); break;
+        case 4: entropies<4>(order, b, e, codes.data(), T, log_scale, h); break;
+        case 8: entropies<8>(order, b, e, codes.data(), T, log_scale, h); break;
+        default: entropies<0>(order, b, e, codes.data(), T, log_scale, h); break;
+      }
+    });
+    // Sums in trajectory order.
+    SampledEstimate est;
+    est.samples = M;
+    double hs = 0, h2 = 0;
+    std::vector<double> g(o.gradient ? D : 0, 0.0), g2(g.size(), 0.0), score(g.size(), 0.0);
+    std::vector<int> rows;
+    for (int k = 0; k < M; ++k) {
+      hs += h[k];
+      h2 += h[k] * h[k];
+      if (!o.gradient) continue;
+      // grad log P_theta(y) = sum_t (e_{a_t} - pi(.|q_t)) in row q_t
+      rows.clear();
+      for (std::size_t t = 0; t < len; ++t) {
+        const int v = visits[k * len + t], qq = v / nA;
+        if (std::find(rows.begin(), rows.end(), qq) == rows.end()) rows.push_back(qq);
+        for (int c = 0; c < nA; ++c) score[qq * nA + c] -= pi[qq * nA + c];
+        score[v] += 1.0;
+      }
+      for (int qq : rows)
+        for (int c = 0; c < nA; ++c) {
+          double& sc = score[qq * nA + c];
+          const double x = h[k] * sc;
+          g[qq * nA + c] += x;
+          g2[qq * nA + c] += x * x;
+          sc = 0;
+        }
+    }
+    auto se = [M](double sum, double sum2) {
+      double mean = sum / M, var = M > 1 ? std::max(0.0, (sum2 - M * mean * mean) / (M - 1)) : 0.0;
+      return std::sqrt(var / M);
+    };
+    est.entropy = hs / M;
+    est.entropy_se = se(hs, h2);
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      est.gradient.push_back(g[i] / M);
+      est.gradient_se.push_back(se(g[i], g2[i]));
+    }
+    return est;
   }
-  auto se = [M](double sum, double sum2) {
-    double mean = sum / M, var = M > 1 ? std::max(0.0, (sum2 - M * mean * mean) / (M - 1)) : 0.0;
-    return std::sqrt(var / M);
-  };
-  e.entropy = h / M;
-  e.entropy_se = se(h, h2);
-  for (std::size_t i = 0; i < g.size(); ++i) {
-    e.gradient.push_back(g[i] / M);
-    e.gradient_se.push_back(se(g[i], g2[i]));
-  }
-  return e;
+};
+
+Sampler::Sampler(const Model& m, const Policy& structure) : impl_(std::make_unique<Impl>(m, structure)) {}
+Sampler::~Sampler() = default;
+void Sampler::set_logits(const std::vector<double>& theta) { impl_->set_logits(theta); }
+SampledEstimate Sampler::estimate(const SamplerOptions& o) const { return impl_->estimate(o); }
+
+SampledEstimate sample_estimate(const Model& m, const Policy& p, const SamplerOptions& o) {
+  return Sampler(m, p).estimate(o);
 }
 
 double two_sided_normal_quantile(double alpha) {

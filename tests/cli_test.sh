@@ -100,4 +100,11 @@ printf '{"format": "apx-policy/1", "memory": 0, "parameterization": "logits", "r
 "$apx" exact "$tmp/small.json" "$tmp/uniform.json" --horizon 2 --no-gradient >"$tmp/sum" 2>&1
 check "gridworld variant loads and evaluates" "[ $? -eq 0 ] && grep -q '9 states, 2 observations, 1 actions' $tmp/sum"
 
+"$apx" train "$m/two-sensors.json" --memory 1 --horizon 2 --samples 200 --iterations 20 --seed 3 -o "$tmp/trained.json" --log "$tmp/train.csv" --progress never 2>"$tmp/err"
+check "train writes a logits policy and a 21-line CSV log" "[ $? -eq 0 ] && grep -q '\"parameterization\": \"logits\"' $tmp/trained.json && [ \$(wc -l <$tmp/train.csv) -eq 21 ] && head -1 $tmp/train.csv | grep -q '^iteration,entropy,se,gradient_norm,seconds$'"
+"$apx" exact "$m/two-sensors.json" "$tmp/trained.json" --horizon 2 --no-gradient >/dev/null 2>&1
+check "the trained policy loads and evaluates" "[ $? -eq 0 ]"
+"$apx" train "$m/two-sensors.json" --memory 0 --horizon 2 --iterations 1 --init "$tmp/trained.json" -o "$tmp/t2.json" --log "$tmp/t2.csv" >/dev/null 2>"$tmp/err"
+check "train --init with the wrong memory: exit 2 naming the fix" "[ $? -eq 2 ] && grep -q 'pass --memory 1' $tmp/err"
+
 exit $fail

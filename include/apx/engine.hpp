@@ -95,6 +95,8 @@ EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts
 // Set from a signal handler; the engine stops at its next check.
 void request_interrupt();
 void clear_interrupt();
+// Throws Interrupted when Ctrl-C was requested (for long loops outside the engine).
+void throw_if_interrupted();
 
 // P(o_{0:t} | a_{0:t}) (Proposition 2's quantity) or, with s0 >= 0, P(o_{0:t} | a_{0:t}, s0), exactly.
 Rational sequence_probability(const Model& m, const std::vector<int>& actions, const std::vector<int>& observations,

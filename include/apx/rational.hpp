@@ -23,6 +23,10 @@ constexpr long kMaxDecimalExponent = 100000;
 // The first characters of a long text, for messages ("0.33333...(1000002 characters)").
 std::string excerpt(const std::string& text, std::size_t max = 40);
 
+// The exact decimal expansion of a finite double (every double is m 2^e, so it has one):
+// "0.1000000000000000055511151231257827021181583404541015625" for 0.1.
+std::string exact_decimal(double x);
+
 // Decimal rendering of a rational for messages (exact when short, else ~20 digits).
 std::string to_display(const Rational& q);
 

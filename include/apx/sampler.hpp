@@ -5,6 +5,7 @@
 // (seed, k), so the result is identical for every thread count.
 #pragma once
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "apx/model.hpp"
@@ -25,6 +26,24 @@ struct SamplerOptions {
   int threads = 1;
   bool log2 = true;
   bool gradient = true;
+};
+
+// The estimator with its tables built once (model in doubles, sparse transitions), so that a
+// training loop only swaps the policy's probabilities between iterations.
+class Sampler {
+ public:
+  // `structure` gives the memory (K, the memory transitions) and the initial probabilities.
+  Sampler(const Model& m, const Policy& structure);
+  ~Sampler();
+  Sampler(const Sampler&) = delete;
+  Sampler& operator=(const Sampler&) = delete;
+  // pi(.|q) = softmax(theta[q * |A| ...]) in doubles.
+  void set_logits(const std::vector<double>& theta);
+  SampledEstimate estimate(const SamplerOptions& o) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 SampledEstimate sample_estimate(const Model& m, const Policy& p, const SamplerOptions& o);

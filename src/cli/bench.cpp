@@ -3,6 +3,9 @@
 #include <iomanip>
 #include <iostream>
 
+#include <algorithm>
+
+#include "apx/optimizer.hpp"
 #include "apx/random_model.hpp"
 #include "cli.hpp"
 
@@ -15,6 +18,8 @@ void add_bench(CLI::App& app) {
     int only_case = -1;
     std::string dump;
     std::string only_arith;
+    std::string train;
+    int train_iterations = 2000;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand("bench", "benchmark the engine on fixed seeded models (figures for the README)");
@@ -23,7 +28,44 @@ void add_bench(CLI::App& app) {
   cmd->add_option("--case", args->only_case, "run only this case (0, 1, 2)");
   cmd->add_option("--dump", args->dump, "write each case's model and policy as JSON into this folder, then run");
   cmd->add_option("--arithmetic", args->only_arith, "run only this arithmetic")->check(CLI::IsMember({"exact", "interval", "double"}));
+  cmd->add_option("--train", args->train,
+                  "instead: time the paper's sampled policy gradient on this model (K=2, T=10, M=2000, step 0.5, "
+                  "uniform [0,1) logits, seed 1)");
+  cmd->add_option("--train-iterations", args->train_iterations, "iterations for --train (default 2000)")
+      ->check(CLI::Range(1, 1000000));
   cmd->callback([args] {
+    if (!args->train.empty()) {
+      Model m = load_model(args->train);
+      Policy structure = empty_policy(m, 2);
+      structure.param = Parameterization::Logits;
+      structure.values.assign(structure.n_memory(), std::vector<Rational>(m.n_actions(), Rational(0)));
+      TrainOptions o;
+      o.horizon = 10;
+      o.samples = 2000;
+      o.iterations = args->train_iterations;
+      o.threads = args->threads;
+      std::vector<double> theta = initial_logits_uniform01(structure.n_params(), 1);
+      auto log = train_policy(m, structure, theta, o, {});
+      std::vector<double> first, last, all;
+      double total = 0;
+      for (const auto& r : log) {
+        total += r.seconds;
+        all.push_back(r.seconds);
+        if (r.iteration <= 100) first.push_back(r.seconds);
+        if (r.iteration > o.iterations - 100) last.push_back(r.seconds);
+      }
+      auto median = [](std::vector<double> v) {
+        std::sort(v.begin(), v.end());
+        return v.empty() ? 0.0 : 1000 * v[v.size() / 2];
+      };
+      std::cout << std::fixed << std::setprecision(3) << "sampled policy gradient on " << args->train
+                << " (K=2, T=10, M=2000, " << args->threads << " thread(s))\n"
+                << "  median ms per iteration: " << median(all) << " overall, " << median(first)
+                << " in the first 100, " << median(last) << " in the last 100\n"
+                << "  " << o.iterations << " iterations: " << total << " s; final estimate of H "
+                << log.back().entropy << " bits (sampled, double)\n";
+      throw CLI::RuntimeError(0);
+    }
     struct Case {
       const char* name;
       RandomModelSpec spec;

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   apx::cli::add_crosscheck(app);
   apx::cli::add_sample(app);
   apx::cli::add_gridworld(app);
+  apx::cli::add_train(app);
   std::signal(SIGINT, on_sigint);
   try {
     app.parse(argc, argv);

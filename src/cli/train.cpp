@@ -1,0 +1,101 @@
+// `apx train MODEL --memory K --horizon T ...`: the paper's policy-gradient algorithm.
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "apx/error.hpp"
+#include "apx/optimizer.hpp"
+#include "cli.hpp"
+
+namespace apx::cli {
+
+void add_train(CLI::App& app) {
+  struct Args {
+    std::string model, horizon, init = "uniform01", gradient = "sampled", output = "apx-trained-policy.json",
+                log = "apx-train-log.csv", progress = "auto", log_base = "2";
+    int memory = 2, samples = 2000, iterations = 2000, threads = 1;
+    double step = 0.5;
+    std::uint64_t seed = 1;
+  };
+  auto args = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand(
+      "train",
+      "the paper's policy gradient (Section IV): theta <- theta - eta * grad H, with the sampled estimate of M "
+      "trajectories per iteration (doubles, uncertified) or the engine's gradient (--gradient exact, double "
+      "enumeration). Writes the final policy (logits, exact decimals of the doubles) and a CSV log.");
+  cmd->add_option("model", args->model, "model file (apx-model/1)")->required();
+  cmd->add_option("--memory,-K", args->memory, "memory K of the policy (default 2)")->check(CLI::Range(0, 8));
+  cmd->add_option("--horizon,-T", args->horizon, "horizon T")->required();
+  cmd->add_option("--samples,-M", args->samples, "trajectories per iteration (default 2000)")->check(CLI::Range(1, 100000000));
+  cmd->add_option("--step", args->step, "step size eta (default 0.5)")->check(positive_finite());
+  cmd->add_option("--iterations,-N", args->iterations, "iterations (default 2000)")->check(CLI::Range(0, 100000000));
+  cmd->add_option("--seed", args->seed, "seed of the initial logits and of every iteration's samples (default 1)");
+  cmd->add_option("--gradient", args->gradient, "sampled (the paper's estimator) or exact (the engine, doubles)")
+      ->check(CLI::IsMember({"sampled", "exact"}));
+  cmd->add_option("--init", args->init, "uniform01 (default: logits uniform in [0,1)), zero, or a policy FILE (logits)");
+  cmd->add_option("--threads", args->threads, "worker threads (default 1; results do not depend on it)")->check(CLI::Range(1, 4096));
+  cmd->add_option("--output,-o", args->output, "final policy file (default apx-trained-policy.json)");
+  cmd->add_option("--log", args->log, "CSV log: iteration,entropy,se,gradient_norm,seconds (default apx-train-log.csv)");
+  cmd->add_option("--log-base", args->log_base, "2 (bits) or e (nats)")->check(CLI::IsMember({"2", "e"}));
+  cmd->add_option("--progress", args->progress, "progress bar on stderr: auto, always, never")
+      ->check(CLI::IsMember({"auto", "always", "never"}));
+  cmd->callback([args] {
+    Model m = load_model(args->model);
+    Policy structure = empty_policy(m, args->memory);
+    structure.param = Parameterization::Logits;
+    structure.values.assign(structure.n_memory(), std::vector<Rational>(m.n_actions(), Rational(0)));
+    TrainOptions o;
+    o.horizon = parse_horizon(args->horizon);
+    if (o.horizon > kMaxHorizon) throw WorkRefused("horizon over the limit of " + std::to_string(kMaxHorizon));
+    o.samples = args->samples;
+    o.iterations = args->iterations;
+    o.step = args->step;
+    o.seed = args->seed;
+    o.threads = args->threads;
+    o.log2 = args->log_base == "2";
+    o.gradient = args->gradient == "exact" ? GradientSource::Exact : GradientSource::Sampled;
+    std::vector<double> theta;
+    if (args->init == "uniform01") {
+      theta = initial_logits_uniform01(structure.n_params(), args->seed);
+    } else if (args->init == "zero") {
+      theta.assign(structure.n_params(), 0.0);
+    } else {
+      Policy p = load_policy(args->init, m);
+      if (p.param != Parameterization::Logits)
+        throw InputError(args->init, "/parameterization", "--init needs a logits policy", "give a policy with \"parameterization\": \"logits\"");
+      if (p.memory != args->memory)
+        throw InputError(args->init, "/memory", "has memory " + std::to_string(p.memory) + ", not --memory " + std::to_string(args->memory),
+                         "pass --memory " + std::to_string(p.memory));
+      for (const auto& row : p.values)
+        for (const auto& x : row) theta.push_back(x.convert_to<double>());
+    }
+    std::ofstream log(args->log);
+    if (!log) throw InputError(args->log, "", "cannot write the log", "check the directory and permissions");
+    log << "iteration,entropy,se,gradient_norm,seconds\n" << std::setprecision(17);
+    auto progress = progress_bar(args->progress);
+    double total = 0;
+    train_policy(m, structure, theta, o, [&](const TrainRecord& r) {
+      log << r.iteration << "," << r.entropy << "," << r.entropy_se << "," << r.gradient_norm << "," << r.seconds << "\n";
+      total += r.seconds;
+      if (progress) progress(static_cast<double>(r.iteration) / o.iterations, "H " + std::to_string(r.entropy).substr(0, 6));
+    });
+    finish_progress();
+    std::ofstream out(args->output);
+    const std::string source = o.gradient == GradientSource::Exact ? "the engine's gradient (double enumeration)"
+                                                                   : "the sampled gradient, M = " + std::to_string(o.samples);
+    out << logits_policy_json(structure, m, theta,
+                              "apx train: " + std::to_string(o.iterations) + " iterations of " + source + ", step " +
+                                  std::to_string(o.step) + ", T = " + std::to_string(o.horizon) + ", seed " +
+                                  std::to_string(o.seed))
+               .dump(1)
+        << "\n";
+    if (!out) throw InputError(args->output, "", "cannot write the policy", "check the directory and permissions");
+    std::cerr << "apx train: " << o.iterations << " iterations in " << std::setprecision(3) << total << " s ("
+              << (o.iterations ? 1000 * total / o.iterations : 0) << " ms each); policy " << args->output << ", log "
+              << args->log << "\n";
+    throw CLI::RuntimeError(0);
+  });
+}
+
+}  // namespace apx::cli

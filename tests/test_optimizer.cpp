@@ -1,0 +1,107 @@
+// The paper's policy-gradient loop: reproducible for a seed, identical for any thread count,
+// descending on H; logits written as the exact decimals of their doubles.
+#include <catch2/catch.hpp>
+
+#include "apx/engine.hpp"
+#include "apx/optimizer.hpp"
+#include "apx/sampler.hpp"
+#include "helpers.hpp"
+
+using namespace apx;
+
+namespace {
+Policy zero_logits(const Model& m, int K) {
+  Policy p = empty_policy(m, K);
+  p.param = Parameterization::Logits;
+  p.values.assign(p.n_memory(), std::vector<Rational>(m.n_actions(), Rational(0)));
+  return p;
+}
+double exact_entropy(const Model& m, const Policy& structure, const std::vector<double>& theta, int T) {
+  EngineOptions o;
+  o.horizon = T;
+  o.arithmetic = Arithmetic::Interval;
+  o.gradient = false;
+  o.threads = 1;
+  EngineResult r = evaluate(m, logits_policy(structure, theta), o);
+  return 0.5 * (r.entropy.lo + r.entropy.hi);
+}
+}  // namespace
+
+TEST_CASE("exact decimals of doubles read back as the same double's exact value", "[optimizer]") {
+  CHECK(exact_decimal(0.1) == "0.1000000000000000055511151231257827021181583404541015625");
+  CHECK(exact_decimal(-2.5) == "-2.5");
+  CHECK(exact_decimal(0) == "0");
+  CHECK(exact_decimal(3) == "3");
+  for (double x : {0.7074855750319781, -1e-300, 123456.789, 5e-324})
+    CHECK(*parse_rational(exact_decimal(x)) == Rational(x));
+}
+
+TEST_CASE("sampled policy gradient: reproducible, thread-independent, and it lowers H", "[optimizer]") {
+  Model m = load_model(test::model_path("two-sensors.json"));
+  Policy structure = zero_logits(m, 1);
+  TrainOptions o;
+  o.horizon = 2;
+  o.samples = 400;
+  o.iterations = 60;
+  o.step = 1.0;
+  o.seed = 5;
+  std::vector<double> init = initial_logits_uniform01(structure.n_params(), 5);
+  for (double x : init) {
+    CHECK(x >= 0);
+    CHECK(x < 1);
+  }
+  std::vector<double> a = init, b = init, c = init;
+  auto log_a = train_policy(m, structure, a, o, {});
+  train_policy(m, structure, b, o, {});
+  o.threads = 2;
+  train_policy(m, structure, c, o, {});
+  CHECK(a == b);  // same seed: the same run
+  CHECK(a == c);  // any thread count: the same run
+  REQUIRE(log_a.size() == 60);
+  CHECK(log_a.front().entropy_se > 0);
+  const double before = exact_entropy(m, structure, init, 2), after = exact_entropy(m, structure, a, 2);
+  INFO("H before " << before << ", after " << after);
+  CHECK(after < before - 0.01);
+  // a different seed gives a different run
+  std::vector<double> d = init;
+  o.seed = 6;
+  train_policy(m, structure, d, o, {});
+  CHECK(d != a);
+}
+
+TEST_CASE("exact-gradient descent lowers H at every step for a small step", "[optimizer]") {
+  Model m = load_model(test::model_path("two-sensors.json"));
+  Policy structure = zero_logits(m, 0);
+  TrainOptions o;
+  o.horizon = 2;
+  o.iterations = 1;
+  o.step = 0.2;
+  o.gradient = GradientSource::Exact;
+  std::vector<double> theta = initial_logits_uniform01(structure.n_params(), 1);
+  double h = exact_entropy(m, structure, theta, 2);
+  for (int i = 0; i < 5; ++i) {
+    auto log = train_policy(m, structure, theta, o, {});
+    CHECK(log[0].entropy == Approx(h).margin(1e-12));  // the engine's value at the point it stepped from
+    const double next = exact_entropy(m, structure, theta, 2);
+    CHECK(next < h);
+    h = next;
+  }
+}
+
+TEST_CASE("the fast sampler agrees with the exact value on the grid world at T = 3", "[optimizer]") {
+  Model m = load_model(test::model_path("gridworld.json"));
+  Policy p = load_policy(std::string(APX_SOURCE_DIR) + "/../shared/data/published-final-policy.json", m);
+  SamplerOptions so;
+  so.horizon = 3;
+  so.samples = 20000;
+  so.gradient = false;
+  SampledEstimate e = sample_estimate(m, p, so);
+  EngineOptions o;
+  o.horizon = 3;
+  o.arithmetic = Arithmetic::Interval;
+  o.gradient = false;
+  EngineResult r = evaluate(m, p, o);
+  const double exact = 0.5 * (r.entropy.lo + r.entropy.hi);
+  INFO("sampled " << e.entropy << " +- " << e.entropy_se << ", exact " << exact);
+  CHECK(std::abs(e.entropy - exact) < 4.5 * e.entropy_se);  // |z| < 4.5: a false alarm about 1 in 10^5
+}
