@@ -79,6 +79,7 @@ template <> struct ForwardTraits<DInterval> {
   static bool is_zero(const DInterval& x) { return IntervalArith::is_zero(x); }
   template <class A> static typename A::P to_p(const DInterval& x) { return x; }
   static bool overlap(const DInterval& a, const DInterval& b) { return !(a.sup() < b.inf() || b.sup() < a.inf()); }
+  static void hull_into(DInterval& a, const DInterval& b) { a = DInterval(std::min(a.inf(), b.inf()), std::max(a.sup(), b.sup())); }
 };
 template <> struct ForwardTraits<Mpfi> {
   static Mpfi from_q(const Rational& q) { return mpfi_of(q); }
@@ -88,6 +89,7 @@ template <> struct ForwardTraits<Mpfi> {
     return mpfr_cmp(&a.backend().data()->right, &b.backend().data()->left) >= 0 &&
            mpfr_cmp(&b.backend().data()->right, &a.backend().data()->left) >= 0;
   }
+  static void hull_into(Mpfi& a, const Mpfi& b) { mpfi_union(a.backend().data(), a.backend().data(), b.backend().data()); }
 };
 
 // Integers modulo the prime 2^61 - 1: a fingerprint of an exact rational vector that equal
@@ -138,6 +140,21 @@ inline void fma_into(Rational& acc, const Rational& a, const Rational& b) {
   mpq_mul(tmp.backend().data(), a.backend().data(), b.backend().data());
   mpq_add(acc.backend().data(), acc.backend().data(), tmp.backend().data());
 }
+
+// ---- upper bounds of a (nonnegative) mass as a double, for certified pruning ----
+inline double upper_of(const DInterval& x) { return x.sup(); }
+inline double upper_of(const Mpfi& x) { return mpfr_get_d(&x.backend().data()->right, MPFR_RNDU); }
+inline double upper_of(double x) { return x; }
+inline double upper_of(const Rational& x) { return std::nextafter(x.convert_to<double>(), INFINITY); }
+// x widened by [lo, hi] (lo <= 0 <= hi): the bound of what pruning left out.
+inline DInterval widened(const DInterval& x, double lo, double hi) { return x + DInterval(lo, hi); }
+inline Mpfi widened(const Mpfi& x, double lo, double hi) {
+  Mpfi r = x;
+  mpfr_add_d(&r.backend().data()->left, &x.backend().data()->left, lo, MPFR_RNDD);
+  mpfr_add_d(&r.backend().data()->right, &x.backend().data()->right, hi, MPFR_RNDU);
+  return r;
+}
+inline double widened(double x, double, double) { return x; }
 
 // ---- approximate heap bytes of a number, for the memory guard ----
 inline std::size_t bytes_of(const Rational& q) {
@@ -329,6 +346,7 @@ struct Operators {
 struct MergeStats {
   std::uint64_t filtered = 0;      // candidate merges the intervals ruled out
   std::uint64_t exact_checks = 0;  // candidate merges decided by exact rationals
+  std::uint64_t hull_merges = 0;   // merges by fingerprint, the class vector widened to the hull
 };
 
 template <class A, class F>
@@ -349,6 +367,11 @@ class Engine {
     D_ = p.n_params();
     grad_ = o.gradient || o.hessian;
     hess_ = o.hessian;
+    // Without derivatives every weight is a nonnegative mass, so a class may hold the hull of
+    // the vectors it merges: sum_h m_h f(alpha_h) lies in (sum_h m_h) f(hull) for any f
+    // evaluated in interval arithmetic. Merging then needs no exact test (the fingerprint
+    // only chooses what to merge). Derivative jets have mixed signs: those runs test exactly.
+    hull_merge_ = kFiltered && !grad_;
     build_operators();
     build_factors();
   }
@@ -370,11 +393,21 @@ class Engine {
     res.sequences = count_str(acc.sequences);
     res.classes = classes_;
     res.exact_merge_checks = stats_.exact_checks;
+    res.hull_merges = stats_.hull_merges;
+    res.pruned_mass = pruned_mass_;
     // H = -sum P log r; gradient and Hessian likewise, each divided by ln 2 for bits.
     R scale = o_.log2 ? R(R(-1) / A::ln2()) : R(-1);
     res.entropy = A::enclose(R(acc.hv * scale));
+    // what pruning left out: at most mass * log|S0| (in the chosen base), times T + 1 for derivatives
+    const double log_s = std::log(static_cast<double>(S_)) / (o_.log2 ? std::log(2.0) : 1.0);
+    const double drop_h = pruned_mass_ > 0 ? std::nextafter(pruned_mass_ * (log_s * (1 + 1e-14)), INFINITY) : 0.0;
+    const double drop_g = std::nextafter(drop_h * (o_.horizon + 1), INFINITY);
+    if (pruned_mass_ > 0) {
+      res.entropy = A::enclose(widened(R(acc.hv * scale), 0.0, drop_h));
+    }
     for (std::size_t i = 0; i < acc.hg.size(); ++i)
-      res.gradient.push_back(A::enclose(R((acc.hg[i] + A::to_r(acc.pg[i])) * scale)));
+      res.gradient.push_back(pruned_mass_ > 0 ? A::enclose(widened(R((acc.hg[i] + A::to_r(acc.pg[i])) * scale), -drop_g, drop_g))
+                                              : A::enclose(R((acc.hg[i] + A::to_r(acc.pg[i])) * scale)));
     // the leaves add the upper triangle only (the Hessian is symmetric)
     const std::size_t D = static_cast<std::size_t>(D_);
     res.hessian.resize(acc.hh.size());
@@ -392,7 +425,8 @@ class Engine {
   const Policy& p_;
   const EngineOptions& o_;
   int N_, nA_, nO_, S_, D_;
-  bool grad_, hess_;
+  bool grad_, hess_, hull_merge_ = false;
+  double pruned_mass_ = 0;  // upper bound on the probability of the histories pruned
   // Interval forward vectors merge through a filter: equal fingerprints mod p, overlapping
   // intervals, then the exact rational vectors (recomputed along the stored path) decide.
   static constexpr bool kFiltered = std::is_same_v<F, DInterval> || std::is_same_v<F, Mpfi>;
@@ -774,6 +808,10 @@ class Engine {
         ++stats.filtered;
         return false;
       }
+    if (hull_merge_) {
+      ++stats.hull_merges;
+      return true;
+    }
     ++stats.exact_checks;
     if (!e.exact) e.exact = std::make_shared<const std::vector<Rational>>(exact_vector(e.key.path, leaf));
     return *e.exact == exact_vector(key.path, leaf);
@@ -809,6 +847,9 @@ class Engine {
           for (std::size_t i = 0; i < e.alpha.size() && same; ++i) same = FT::same_key(e.alpha[i], alpha[i]);
         }
         if (!same) continue;
+        if constexpr (kFiltered)
+          if (engine->hull_merge_)
+            for (std::size_t i = 0; i < e.alpha.size(); ++i) FT::hull_into(e.alpha[i], alpha[i]);
         jet_axpy(e.u, w, s, hess);
         e.count += count;
         return;
@@ -867,6 +908,45 @@ class Engine {
     guard_time(done, projected, "merged enumeration");
   }
   double max_memory_ = 0;
+
+  // Certified truncation: drops the lightest classes of a level while their total probability
+  // stays within this level's share of --prune-mass. Every history below a dropped class has
+  // 0 <= H(S0|Y=y) <= log|S0| and |d log P(y)/d theta| <= T + 1, so what was dropped adds at
+  // most mass * log|S0| to H and mass * log|S0| * (T + 1) to each gradient entry; run() widens
+  // the enclosures by exactly that.
+  void prune(Level& level, int levels_left) {
+    const double budget = (o_.prune_mass - pruned_mass_) / std::max(1, levels_left);
+    if (!(budget > 0)) return;
+    const std::size_t n = level.classes.size();
+    std::vector<double> mass(n);
+    std::vector<std::size_t> order(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      mass[i] = upper_of(level.classes[i].u.v);
+      order[i] = i;
+    }
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return mass[a] != mass[b] ? mass[a] < mass[b] : a < b; });
+    std::vector<char> drop(n, 0);
+    double used = 0;
+    for (std::size_t k : order) {
+      const double next_used = std::nextafter(used + mass[k], INFINITY);
+      if (next_used > budget) break;
+      used = next_used;
+      drop[k] = 1;
+    }
+    if (used == 0) return;
+    std::vector<Class> kept;
+    kept.reserve(n);
+    std::size_t bytes = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      if (!drop[i]) {
+        bytes += class_bytes(level.classes[i]);
+        kept.push_back(std::move(level.classes[i]));
+      }
+    level.classes.swap(kept);
+    level.index.clear();
+    level.bytes = bytes;
+    pruned_mass_ = std::nextafter(pruned_mass_ + used, INFINITY);
+  }
 
   void run_merged(Accumulator<A>& acc) {
     const int T = o_.horizon;
@@ -953,6 +1033,8 @@ class Engine {
       }
       stats_.filtered += next.stats.filtered;
       stats_.exact_checks += next.stats.exact_checks;
+      stats_.hull_merges += next.stats.hull_merges;
+      if (!last && o_.prune_mass > 0) prune(next, T - depth);
       cur = std::move(next);
     }
     // cur now holds the leaf classes, keyed by their posterior.
@@ -1072,6 +1154,16 @@ EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts
     throw InputError("", "--max-work", "the work, time and memory budgets must be finite and positive");
   if (p.n_obs != m.n_obs() || p.n_actions != m.n_actions())
     throw InputError("", "", "policy was read for a different model");
+  if (!(opts.prune_mass >= 0) || !std::isfinite(opts.prune_mass) || opts.prune_mass >= 1)
+    throw InputError("", "--prune-mass", "must be in [0, 1)", "use e.g. 1e-10");
+  if (opts.prune_mass > 0) {
+    if (opts.arithmetic == Arithmetic::Exact)
+      throw InputError("", "--prune-mass", "pruning leaves out probability, so the result is not exact",
+                       "use --arithmetic interval (certified enclosures widened by the bound)");
+    if (opts.hessian)
+      throw InputError("", "--prune-mass", "has no bound for the Hessian", "drop --hessian or --prune-mass");
+    if (opts.mode == Mode::Tree) throw InputError("", "--prune-mass", "needs merged mode", "use --mode merged (or auto)");
+  }
   if (opts.hessian) {
     // Up to ten accumulators of D^2 entries each (an MPFI and a rational part, ~200 bytes).
     const double D = p.n_params(), budget = opts.max_memory > 0 ? opts.max_memory : default_max_memory();
@@ -1085,7 +1177,8 @@ EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts
   double tree_nodes = 0;
   EngineOptions run = opts;
   WorkEstimate w;
-  if (opts.mode != Mode::Merged) {
+  if (opts.prune_mass > 0) run.mode = Mode::Merged;
+  if (run.mode != Mode::Merged) {
     w = estimate_work(m, p, opts.horizon);
     tree_nodes = static_cast<double>(w.tree_nodes);
     if (opts.mode == Mode::Auto) run.mode = choose_mode(m, p, opts, w);

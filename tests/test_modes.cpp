@@ -146,3 +146,71 @@ TEST_CASE("auto mode merges where merging pays and walks the tree where it does 
   EngineResult tree = evaluate(m, p, options(1, Arithmetic::Exact, Mode::Tree));
   CHECK(small.entropy.lower == tree.entropy.lower);
 }
+
+TEST_CASE("H alone: interval classes hold the hull of what they merge, and still enclose the exact value", "[modes]") {
+  for (const char* name : {"erasure", "memory2", "reset-erasure", "two-sensors", "binary-symmetric"}) {
+    Model m = load_model(model_path(std::string(name) + ".json"));
+    Policy p = load_policy(model_path(std::string(name) + "-policy.json"), m);
+    for (int T : {2, 4}) {
+      EngineOptions eo = options(T, Arithmetic::Exact, Mode::Merged);
+      eo.gradient = false;
+      EngineResult ex = evaluate(m, p, eo);
+      for (int bits : {53, 128}) {
+        EngineOptions io = options(T, Arithmetic::Interval, Mode::Merged);
+        io.gradient = false;
+        io.precision_bits = bits;
+        EngineResult iv = evaluate(m, p, io);
+        INFO(name << " T=" << T << " bits " << bits);
+        CHECK(iv.classes == ex.classes);     // the fingerprint proposes the merges exact mode makes
+        CHECK(iv.exact_merge_checks == 0);   // none is tested in rationals
+        CHECK(lower_q(iv.entropy) <= lower_q(ex.entropy));
+        CHECK(upper_q(ex.entropy) <= upper_q(iv.entropy));
+        if (ex.classes < static_cast<std::uint64_t>(std::stod(ex.sequences))) CHECK(iv.hull_merges > 0);
+      }
+    }
+  }
+  // random models with logit policies: against the exact-checked interval run with the gradient
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    RandomModelSpec spec{2 + static_cast<int>(seed % 2), 2, 2, 0.3, 6};
+    Model m = random_model(seed, spec);
+    Policy p = random_policy(seed, m, static_cast<int>(seed % 3), true);
+    EngineOptions io = options(3, Arithmetic::Interval, Mode::Merged);
+    EngineResult checked = evaluate(m, p, io);
+    io.gradient = false;
+    EngineResult hull = evaluate(m, p, io);
+    INFO("seed " << seed);
+    CHECK(overlaps(checked.entropy, hull.entropy));
+    CHECK(hull.classes == checked.classes);
+  }
+}
+
+TEST_CASE("certified pruning: the widened enclosures contain the full values", "[modes]") {
+  Model m = load_model(model_path("memory2.json"));
+  Policy p = load_policy(model_path("memory2-logits.json"), m);
+  const int T = 5;
+  EngineResult full = evaluate(m, p, options(T, Arithmetic::Interval, Mode::Merged));
+  for (double eps : {1e-6, 1e-3, 3e-2}) {
+    EngineOptions o = options(T, Arithmetic::Interval, Mode::Merged);
+    o.prune_mass = eps;
+    EngineResult pr = evaluate(m, p, o);
+    INFO("prune " << eps);
+    CHECK(pr.pruned_mass > 0);
+    CHECK(pr.pruned_mass <= eps);
+    CHECK(pr.classes < full.classes);
+    CHECK(lower_q(pr.entropy) <= lower_q(full.entropy));
+    CHECK(upper_q(full.entropy) <= upper_q(pr.entropy));
+    CHECK(pr.entropy.width() >= pr.pruned_mass * std::log2(3.0) * 0.999);  // the bound is included
+    for (std::size_t i = 0; i < full.gradient.size(); ++i) {
+      CHECK(lower_q(pr.gradient[i]) <= lower_q(full.gradient[i]));
+      CHECK(upper_q(full.gradient[i]) <= upper_q(pr.gradient[i]));
+    }
+  }
+  // pruning is refused where it has no meaning or no bound
+  EngineOptions bad = options(T, Arithmetic::Exact, Mode::Merged);
+  bad.prune_mass = 1e-3;
+  Policy rational = load_policy(model_path("memory2-policy.json"), m);
+  CHECK_THROWS_WITH(evaluate(m, rational, bad), Catch::Contains("--prune-mass"));
+  bad = options(T, Arithmetic::Interval, Mode::Merged, 1, true);
+  bad.prune_mass = 1e-3;
+  CHECK_THROWS_WITH(evaluate(m, p, bad), Catch::Contains("Hessian"));
+}

@@ -57,6 +57,9 @@ struct EngineOptions {
   double max_work = 5e6;     // node expansions allowed (tree) or merged classes allowed
   double max_memory = 0;     // bytes for the merged levels; 0: 60% of physical memory
   double max_seconds = 1800; // refuse once the projected run time exceeds this
+  // Certified truncation (merged mode, interval or double arithmetic): drop the lightest
+  // classes, of total probability at most this, and widen the enclosures by their bound.
+  double prune_mass = 0;
   ProgressFn progress;       // optional
 };
 
@@ -69,6 +72,8 @@ struct EngineResult {
   std::string sequences;     // number of y with P_theta(y) > 0, decimal
   std::uint64_t classes = 0; // forward states expanded (tree: nodes; merged: distinct classes)
   std::uint64_t exact_merge_checks = 0;  // interval merged mode: merges confirmed in exact rationals
+  std::uint64_t hull_merges = 0;         // interval merged mode without derivatives: merges by hull
+  double pruned_mass = 0;                // upper bound on the probability left out by --prune-mass
   Enclosure entropy;
   std::vector<Enclosure> gradient;  // index Policy::param_index(q, a)
   std::vector<Enclosure> hessian;   // row-major D x D, empty unless requested

@@ -14,7 +14,7 @@ struct ExactArgs {
   bool json = false, hessian = false, no_gradient = false, normalize = false, posterior = false;
   std::string log_base = "2", arithmetic = "auto", mode = "auto", progress = "auto";
   int threads = 0, precision = 128;
-  double max_work = 5e6, width = 1e-25, max_memory_gib = 0, max_seconds = 1800;
+  double max_work = 5e6, width = 1e-25, max_memory_gib = 0, max_seconds = 1800, prune_mass = 0;
   std::size_t max_rows = 10000;
 };
 
@@ -45,12 +45,13 @@ int run_exact(const ExactArgs& a) {
   o.max_work = a.max_work;
   o.max_memory = a.max_memory_gib * 1073741824.0;
   o.max_seconds = a.max_seconds;
+  o.prune_mass = a.prune_mass;
   o.progress = progress_bar(a.json && a.progress == "auto" ? "auto" : a.progress);
   EngineResult r;
   if (a.arithmetic == "auto") {
     // The cheapest certified arithmetic that meets --width: exact when the policy's
     // probabilities are rational; otherwise double intervals, then MPFI at rising precision.
-    if (p.has_rational_probabilities()) {
+    if (p.has_rational_probabilities() && a.prune_mass == 0) {
       o.arithmetic = Arithmetic::Exact;
       r = evaluate(m, p, o);
     } else {
@@ -116,6 +117,10 @@ void add_exact(CLI::App& app) {
       ->check(positive_finite());
   cmd->add_option("--max-memory", args->max_memory_gib, "memory budget in GiB for merged levels (default: 60% of RAM)")
       ->check(positive_finite());
+  cmd->add_option("--prune-mass", args->prune_mass,
+                  "certified truncation (merged mode, interval arithmetic): leave out the lightest classes, of total "
+                  "probability at most this, and widen the enclosures by what they can contribute (default 0: off)")
+      ->check(CLI::Range(0.0, 0.5));
   cmd->add_option("--max-seconds", args->max_seconds, "refuse once the projected run time exceeds this (default 1800)")
       ->check(positive_finite());
   cmd->add_flag("--normalize", args->normalize, "renormalise rows that do not sum to 1 (with a warning)");

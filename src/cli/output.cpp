@@ -122,6 +122,8 @@ nlohmann::json result_json(const EngineResult& r, const Model& m, const Policy& 
   j["certified"] = r.arithmetic != "double";
   j["precision_bits"] = r.precision_bits;
   j["classes"] = r.classes;
+  j["hull_merges"] = r.hull_merges;
+  j["pruned_mass"] = r.pruned_mass;
   j["seconds"] = r.seconds;
   return j;
 }
@@ -136,8 +138,14 @@ void print_summary(std::ostream& os, const EngineResult& r, const Model& m, cons
   os << "arithmetic " << describe_arithmetic(r) << "\n";
   os << "run        " << mode << " mode, " << threads << " thread(s), " << r.sequences << " sequences with P(y) > 0, "
      << r.classes << " " << (mode == "tree" ? "nodes" : "classes") << ", " << std::fixed << std::setprecision(3)
-     << r.seconds << " s\n\n";
+     << r.seconds << " s\n";
   os.unsetf(std::ios::floatfield);
+  if (r.hull_merges > 0)
+    os << "merging    " << r.hull_merges << " merges by fingerprint, each class holding the hull of its vectors (certified)\n";
+  if (r.pruned_mass > 0)
+    os << "pruning    histories of total probability <= " << std::setprecision(3) << r.pruned_mass
+       << " left out; the enclosures include their largest possible contribution\n";
+  os << "\n";
   std::string unit = r.log_base == "2" ? "bits" : "nats";
   os << "H(S0 | Y_{0:" << r.horizon << "}) in " << unit << "\n  lower " << r.entropy.lower << "\n  upper "
      << r.entropy.upper << "\n  width " << std::setprecision(3) << r.entropy.width() << "\n";
