@@ -80,6 +80,7 @@ template <> struct ForwardTraits<DInterval> {
   template <class A> static typename A::P to_p(const DInterval& x) { return x; }
   static bool overlap(const DInterval& a, const DInterval& b) { return !(a.sup() < b.inf() || b.sup() < a.inf()); }
   static void hull_into(DInterval& a, const DInterval& b) { a = DInterval(std::min(a.inf(), b.inf()), std::max(a.sup(), b.sup())); }
+  static DInterval midpoint(const DInterval& a) { return DInterval(0.5 * a.inf() + 0.5 * a.sup()); }
 };
 template <> struct ForwardTraits<Mpfi> {
   static Mpfi from_q(const Rational& q) { return mpfi_of(q); }
@@ -90,6 +91,12 @@ template <> struct ForwardTraits<Mpfi> {
            mpfr_cmp(&b.backend().data()->right, &a.backend().data()->left) >= 0;
   }
   static void hull_into(Mpfi& a, const Mpfi& b) { mpfi_union(a.backend().data(), a.backend().data(), b.backend().data()); }
+  static Mpfi midpoint(const Mpfi& a) {
+    Mpfi r = a;
+    mpfi_mid(&r.backend().data()->left, a.backend().data());
+    mpfr_set(&r.backend().data()->right, &r.backend().data()->left, MPFR_RNDN);
+    return r;
+  }
 };
 
 // Integers modulo the prime 2^61 - 1: a fingerprint of an exact rational vector that equal
@@ -597,7 +604,7 @@ class Engine {
       // P(s0_k, y) as a jet: u times the constant f_k
       const P pkv = u.v * f[k];
       // r = P(s0|y) = pk / py as a jet, from pk = r * py by the product rule
-      const P rv = pkv / pyv;
+      const P rv = f[k] / fy;  // = pk / py without u's width entering twice
       const R logr = A::log(rv);
       add_mul_pr<A>(acc.hv, pkv, logr);
       if (!grad_) continue;
@@ -803,15 +810,15 @@ class Engine {
   bool filtered_same(const Class& e, const std::vector<F>& alpha, const Fingerprint& key, bool leaf,
                      MergeStats& stats) const {
     if (!e.key.mergeable || !key.mergeable || e.key.fp != key.fp) return false;
+    if (hull_merge_) {
+      ++stats.hull_merges;
+      return true;
+    }
     for (std::size_t i = 0; i < alpha.size(); ++i)
       if (!FT::overlap(e.alpha[i], alpha[i])) {
         ++stats.filtered;
         return false;
       }
-    if (hull_merge_) {
-      ++stats.hull_merges;
-      return true;
-    }
     ++stats.exact_checks;
     if (!e.exact) e.exact = std::make_shared<const std::vector<Rational>>(exact_vector(e.key.path, leaf));
     return *e.exact == exact_vector(key.path, leaf);
@@ -864,9 +871,18 @@ class Engine {
 
   // Normalises v in place and returns the scale (sum of entries), with the key's hash
   // (from the fingerprint, normalised too, when kFiltered).
-  static F normalise(std::vector<F>& v, int q, std::size_t& hash, Fingerprint& key) {
+  // point_scale (hull merging only): divide by a point near the sum instead of the enclosed sum.
+  // The scale multiplies the weights, so the class still stands for exactly the same products,
+  // and the vector does not inherit the sum's width (an interval divided by an interval that
+  // depends on it widens at every level).
+  static F normalise(std::vector<F>& v, int q, std::size_t& hash, Fingerprint& key, bool point_scale = false) {
     F s = FT::from_q(Rational(0));
     for (const auto& x : v) s += x;
+    if constexpr (kFiltered)
+      if (point_scale) {
+        F mid = FT::midpoint(s);
+        if (!FT::is_zero(mid) && std::isfinite(upper_of(mid))) s = mid;
+      }
     hash = std::hash<int>()(q) * 0x9e3779b97f4a7c15ull;
     for (auto& x : v)
       if (!FT::is_zero(x)) x /= s;
@@ -948,6 +964,107 @@ class Engine {
     pruned_mass_ = std::nextafter(pruned_mass_ + used, INFINITY);
   }
 
+  // The children of every class of `cur` (one step; `last`: the leaf step), merged into a new
+  // level. With partitions > 1 only the children whose hash falls in `part` are kept: the
+  // level is then built in several passes, each holding a share of it.
+  Level expand_level(const Level& cur, int depth, bool last, std::size_t partitions, std::size_t part) {
+    constexpr std::size_t kChunk = 32;  // fixed: results do not depend on the thread count
+    Level next;
+    next.hess = hess_;
+    next.engine = this;
+    next.leaf = last;
+    std::size_t n = cur.classes.size();
+    std::size_t batch = kChunk * 64;
+    for (std::size_t b0 = 0; b0 < n; b0 += batch) {
+      std::size_t b1 = std::min(n, b0 + batch);
+      std::size_t chunks = (b1 - b0 + kChunk - 1) / kChunk;
+      // Parallel: the children's normalised vectors and the weight jet of each (parent, action);
+      // sequential, in parent order: merging, so that sums do not depend on the thread count.
+      struct Child {
+        int q;
+        std::vector<F> alpha;
+        P scale;
+        std::size_t weight;  // index into the chunk's weights
+        Count count;
+        std::size_t hash;
+        Fingerprint key;
+      };
+      std::vector<std::vector<Child>> out(chunks);
+      std::vector<std::vector<JetP>> weights(chunks);
+      parallel_for(chunks, [&](std::size_t c) {
+        check_interrupt();
+        std::vector<F> child;
+        std::vector<Zp> child_fp;
+        for (std::size_t i = b0 + c * kChunk; i < std::min(b1, b0 + (c + 1) * kChunk); ++i) {
+          const Class& cl = cur.classes[i];
+          for (int a = 0; a < nA_; ++a) {
+            if (!allowed_[cl.q][a]) continue;
+            JetP ua = cl.u;
+            mul_factor(ua, cl.q, a);
+            bool used = false;
+            for (int o = 0; o < nO_; ++o) {
+              bool any = last ? leaf_vector(cl.alpha, a, o, child) : step(cl.alpha, a, o, child);
+              if (!any) continue;
+              int q2 = last ? 0 : p_.next[cl.q][o];  // a leaf's future is empty: only its posterior matters
+              Child c2{q2, child, P(0), weights[c].size(), cl.count, 0, {}};
+              if constexpr (kFiltered) {
+                if (last)
+                  modp_ops_->leaf_vector(cl.key.fp, a, o, child_fp);
+                else
+                  modp_ops_->step(cl.key.fp, a, o, child_fp);
+                c2.key.fp = child_fp;
+                if (!hull_merge_) {  // the path recomputes exact vectors; hull merging needs none
+                  c2.key.path = cl.key.path;
+                  c2.key.path.push_back(static_cast<std::uint16_t>(a * nO_ + o));
+                }
+                c2.key.mergeable = cl.key.mergeable;
+              }
+              c2.scale = FT::template to_p<A>(normalise(c2.alpha, q2, c2.hash, c2.key, hull_merge_));
+              if (partitions > 1 && (c2.hash >> 7) % partitions != part) continue;
+              out[c].push_back(std::move(c2));
+              used = true;
+            }
+            if (used) weights[c].push_back(std::move(ua));
+          }
+        }
+      });
+      for (std::size_t c = 0; c < chunks; ++c)
+        for (auto& c2 : out[c])
+          next.insert(c2.q, std::move(c2.alpha), c2.hash, c2.count, weights[c][c2.weight], c2.scale, std::move(c2.key));
+      guard_classes(depth + 1, next.classes.size() * partitions, cur.bytes + next.bytes);
+      report((depth + (static_cast<double>(part) + static_cast<double>(b1) / n) / partitions) / (o_.horizon + 1),
+             "depth " + std::to_string(depth) + (partitions > 1 ? " part " + std::to_string(part + 1) + "/" + std::to_string(partitions) : ""));
+    }
+    stats_.filtered += next.stats.filtered;
+    stats_.exact_checks += next.stats.exact_checks;
+    stats_.hull_merges += next.stats.hull_merges;
+    return next;
+  }
+
+  // The leaf classes' contributions, in fixed chunks (sums do not depend on the thread count).
+  void add_leaves(const Level& leaves, Accumulator<A>& acc) {
+    // Each chunk of leaves has its own accumulator (D^2 entries with the Hessian), so the leaf
+    // chunks are large; their size is fixed, so the sums do not depend on the thread count.
+    constexpr std::size_t kLeafChunk = 1024;
+    std::size_t n = leaves.classes.size();
+    std::size_t chunks = (n + kLeafChunk - 1) / kLeafChunk;
+    // At most kLeafBatch accumulators live at once; each batch is added in chunk order.
+    constexpr std::size_t kLeafBatch = 8;
+    std::vector<Accumulator<A>> parts(std::min(chunks, kLeafBatch));
+    for (std::size_t c0 = 0; c0 < chunks; c0 += kLeafBatch) {
+      std::size_t count = std::min(kLeafBatch, chunks - c0);
+      parallel_for(count, [&](std::size_t b) {
+        check_interrupt();
+        const std::size_t c = c0 + b;
+        parts[b] = Accumulator<A>();
+        parts[b].init(D_, grad_, hess_);
+        for (std::size_t i = c * kLeafChunk; i < std::min(n, (c + 1) * kLeafChunk); ++i)
+          leaf_contribution(leaves.classes[i].u, leaves.classes[i].alpha, leaves.classes[i].count, parts[b]);
+      });
+      for (std::size_t b = 0; b < count; ++b) acc.add(parts[b]);
+    }
+  }
+
   void run_merged(Accumulator<A>& acc) {
     const int T = o_.horizon;
     max_memory_ = o_.max_memory > 0 ? o_.max_memory : default_max_memory();
@@ -965,101 +1082,41 @@ class Engine {
       normalise(alpha, 0, hash, key);  // mu0 already sums to 1
       cur.insert(0, std::move(alpha), hash, 1, unit_jet(), P(1), std::move(key));
     }
-    constexpr std::size_t kChunk = 32;  // fixed: results do not depend on the thread count
-    for (int depth = 0; depth <= T; ++depth) {
+    // Levels 1 .. T - 1 in full; level T (the largest one kept) in hash partitions sized to the
+    // memory budget, each expanded to its leaves and added before the next is built.
+    for (int depth = 0; depth + 1 < T; ++depth) {
       classes_ += cur.classes.size();
-      const bool last = depth == T;
-      Level next;
-      next.hess = hess_;
-      next.engine = this;
-      next.leaf = last;
-      std::size_t n = cur.classes.size();
-      std::size_t batch = kChunk * 64;
-      for (std::size_t b0 = 0; b0 < n; b0 += batch) {
-        std::size_t b1 = std::min(n, b0 + batch);
-        std::size_t chunks = (b1 - b0 + kChunk - 1) / kChunk;
-        // Parallel: the children's normalised vectors and the weight jet of each (parent, action);
-        // sequential, in parent order: merging, so that sums do not depend on the thread count.
-        struct Child {
-          int q;
-          std::vector<F> alpha;
-          P scale;
-          std::size_t weight;  // index into the chunk's weights
-          Count count;
-          std::size_t hash;
-          Fingerprint key;
-        };
-        std::vector<std::vector<Child>> out(chunks);
-        std::vector<std::vector<JetP>> weights(chunks);
-        parallel_for(chunks, [&](std::size_t c) {
-          check_interrupt();
-          std::vector<F> child;
-          std::vector<Zp> child_fp;
-          for (std::size_t i = b0 + c * kChunk; i < std::min(b1, b0 + (c + 1) * kChunk); ++i) {
-            const Class& cl = cur.classes[i];
-            for (int a = 0; a < nA_; ++a) {
-              if (!allowed_[cl.q][a]) continue;
-              JetP ua = cl.u;
-              mul_factor(ua, cl.q, a);
-              bool used = false;
-              for (int o = 0; o < nO_; ++o) {
-                bool any = last ? leaf_vector(cl.alpha, a, o, child) : step(cl.alpha, a, o, child);
-                if (!any) continue;
-                int q2 = last ? 0 : p_.next[cl.q][o];  // a leaf's future is empty: only its posterior matters
-                Child c2{q2, child, P(0), weights[c].size(), cl.count, 0, {}};
-                if constexpr (kFiltered) {
-                  if (last)
-                    modp_ops_->leaf_vector(cl.key.fp, a, o, child_fp);
-                  else
-                    modp_ops_->step(cl.key.fp, a, o, child_fp);
-                  c2.key.fp = child_fp;
-                  c2.key.path = cl.key.path;
-                  c2.key.path.push_back(static_cast<std::uint16_t>(a * nO_ + o));
-                  c2.key.mergeable = cl.key.mergeable;
-                }
-                c2.scale = FT::template to_p<A>(normalise(c2.alpha, q2, c2.hash, c2.key));
-                out[c].push_back(std::move(c2));
-                used = true;
-              }
-              if (used) weights[c].push_back(std::move(ua));
-            }
-          }
-        });
-        for (std::size_t c = 0; c < chunks; ++c)
-          for (auto& c2 : out[c])
-            next.insert(c2.q, std::move(c2.alpha), c2.hash, c2.count, weights[c][c2.weight], c2.scale, std::move(c2.key));
-        guard_classes(depth + 1, next.classes.size(), cur.bytes + next.bytes);
-        report((depth + static_cast<double>(b1) / n) / (T + 1), "depth " + std::to_string(depth));
-      }
-      stats_.filtered += next.stats.filtered;
-      stats_.exact_checks += next.stats.exact_checks;
-      stats_.hull_merges += next.stats.hull_merges;
-      if (!last && o_.prune_mass > 0) prune(next, T - depth);
+      Level next = expand_level(cur, depth, false, 1, 0);
+      if (o_.prune_mass > 0) prune(next, T - depth);
+      prev_size_ = cur.classes.size();
       cur = std::move(next);
     }
-    // cur now holds the leaf classes, keyed by their posterior.
+    if (T == 0) {
+      classes_ += cur.classes.size();
+      Level leaves = expand_level(cur, 0, true, 1, 0);
+      classes_ += leaves.classes.size();
+      add_leaves(leaves, acc);
+      return;
+    }
     classes_ += cur.classes.size();
-    // Each chunk of leaves has its own accumulator (D^2 entries with the Hessian), so the leaf
-    // chunks are large; their size is fixed, so the sums do not depend on the thread count.
-    constexpr std::size_t kLeafChunk = 1024;
-    std::size_t n = cur.classes.size();
-    std::size_t chunks = (n + kLeafChunk - 1) / kLeafChunk;
-    // At most kLeafBatch accumulators live at once; each batch is added in chunk order.
-    constexpr std::size_t kLeafBatch = 8;
-    std::vector<Accumulator<A>> parts(std::min(chunks, kLeafBatch));
-    for (std::size_t c0 = 0; c0 < chunks; c0 += kLeafBatch) {
-      std::size_t count = std::min(kLeafBatch, chunks - c0);
-      parallel_for(count, [&](std::size_t b) {
-        check_interrupt();
-        const std::size_t c = c0 + b;
-        parts[b] = Accumulator<A>();
-        parts[b].init(D_, grad_, hess_);
-        for (std::size_t i = c * kLeafChunk; i < std::min(n, (c + 1) * kLeafChunk); ++i)
-          leaf_contribution(cur.classes[i].u, cur.classes[i].alpha, cur.classes[i].count, parts[b]);
-      });
-      for (std::size_t b = 0; b < count; ++b) acc.add(parts[b]);
+    // level T projected from the growth of the last step (level T-1 over level T-2)
+    const double growth = prev_size_ > 0 ? static_cast<double>(cur.classes.size()) / prev_size_ : 1.0;
+    const double per_class = cur.classes.empty() ? 0.0 : static_cast<double>(cur.bytes) / cur.classes.size();
+    const double projected = growth * static_cast<double>(cur.bytes) + per_class;
+    const double room = std::max(0.25 * max_memory_, 0.8 * max_memory_ - static_cast<double>(cur.bytes));
+    const std::size_t partitions = std::min<std::size_t>(64, std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(projected / room))));
+    partitions_ = partitions;
+    for (std::size_t part = 0; part < partitions; ++part) {
+      Level level_t = expand_level(cur, T - 1, false, partitions, part);
+      if (o_.prune_mass > 0) prune(level_t, static_cast<int>(partitions - part));
+      classes_ += level_t.classes.size();
+      Level leaves = expand_level(level_t, T, true, 1, 0);
+      level_t = Level();
+      classes_ += leaves.classes.size();
+      add_leaves(leaves, acc);
     }
   }
+  std::size_t prev_size_ = 0, partitions_ = 1;
 };
 
 }  // namespace
