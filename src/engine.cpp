@@ -1102,8 +1102,9 @@ class Engine {
     // level T projected from the growth of the last step (level T-1 over level T-2)
     const double growth = prev_size_ > 0 ? static_cast<double>(cur.classes.size()) / prev_size_ : 1.0;
     const double per_class = cur.classes.empty() ? 0.0 : static_cast<double>(cur.bytes) / cur.classes.size();
-    const double projected = growth * static_cast<double>(cur.bytes) + per_class;
-    const double room = std::max(0.25 * max_memory_, 0.8 * max_memory_ - static_cast<double>(cur.bytes));
+    // with a margin: a level's growth is not constant, and the leaves of a part are held too
+    const double projected = 1.5 * growth * static_cast<double>(cur.bytes) + per_class;
+    const double room = std::max(0.2 * max_memory_, 0.7 * max_memory_ - static_cast<double>(cur.bytes));
     const std::size_t partitions = std::min<std::size_t>(64, std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(projected / room))));
     partitions_ = partitions;
     for (std::size_t part = 0; part < partitions; ++part) {

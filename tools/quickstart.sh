@@ -12,5 +12,11 @@ for pair in prop1:prop1-policy binary-symmetric:binary-symmetric-policy erasure:
   ./build/apx exact "models/$model.json" "models/$policy.json" --horizon 3
   echo
 done
+if [ -f ../shared/data/published-final-policy.json ]; then
+  echo "== the paper's grid world: certified H at T=6 for the published final policy"
+  ./build/apx exact models/gridworld.json ../shared/data/published-final-policy.json --horizon 6 \
+    --arithmetic interval --precision 53 --no-gradient
+  echo
+fi
 echo "== apx verify (the paper's claims checked so far)"
 ./build/apx verify
