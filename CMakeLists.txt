@@ -23,7 +23,7 @@ find_library(MPFI_LIB mpfi REQUIRED)
 # number.cpp and engine.cpp.
 add_library(apxcore STATIC
   src/rational.cpp src/json_input.cpp src/model.cpp src/policy.cpp src/random_model.cpp
-  src/number.cpp src/engine.cpp src/claims.cpp src/sampler.cpp src/gridworld.cpp src/optimizer.cpp)
+  src/number.cpp src/engine.cpp src/claims.cpp src/sampler.cpp src/gridworld.cpp src/optimizer.cpp src/optimum.cpp)
 target_include_directories(apxcore PUBLIC include)
 target_link_libraries(apxcore PUBLIC nlohmann_json::nlohmann_json ${MPFI_LIB} ${MPFR_LIB} ${GMP_LIB} Threads::Threads)
 target_link_libraries(apxcore PRIVATE CGAL::CGAL)
@@ -38,7 +38,7 @@ add_library(apxproofs OBJECT ${APX_PROOFS})
 target_link_libraries(apxproofs PUBLIC apxcore Eigen3::Eigen CGAL::CGAL)
 target_compile_options(apxproofs PRIVATE -Wall -Wextra)
 
-add_executable(apx src/cli/main.cpp src/cli/exact.cpp src/cli/prob.cpp src/cli/bench.cpp src/cli/output.cpp src/cli/verify.cpp src/cli/check_values.cpp src/cli/crosscheck.cpp src/cli/sample.cpp src/cli/gridworld.cpp src/cli/train.cpp)
+add_executable(apx src/cli/main.cpp src/cli/exact.cpp src/cli/prob.cpp src/cli/bench.cpp src/cli/output.cpp src/cli/verify.cpp src/cli/check_values.cpp src/cli/crosscheck.cpp src/cli/sample.cpp src/cli/gridworld.cpp src/cli/train.cpp src/cli/optimize.cpp)
 target_link_libraries(apx PRIVATE apxcore apxproofs CLI11::CLI11 Eigen3::Eigen)
 target_compile_options(apx PRIVATE -Wall -Wextra)
 

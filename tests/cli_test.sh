@@ -107,4 +107,11 @@ check "the trained policy loads and evaluates" "[ $? -eq 0 ]"
 "$apx" train "$m/two-sensors.json" --memory 0 --horizon 2 --iterations 1 --init "$tmp/trained.json" -o "$tmp/t2.json" --log "$tmp/t2.csv" >/dev/null 2>"$tmp/err"
 check "train --init with the wrong memory: exit 2 naming the fix" "[ $? -eq 2 ] && grep -q 'pass --memory 1' $tmp/err"
 
+"$apx" optimize "$m/memory2.json" --horizon 2 --json --table "$tmp/table.json" --policy-out "$tmp/optpol.json" >"$tmp/opt.json" 2>"$tmp/err"
+check "optimize --json has optimum, arithmetic, beliefs_per_step, seconds" "[ $? -eq 0 ] && python3 -c 'import json; d=json.load(open(\"$tmp/opt.json\")); assert all(k in d for k in (\"optimum\",\"arithmetic\",\"beliefs_per_step\",\"seconds\")); assert d[\"arithmetic\"]==\"exact\" and len(d[\"beliefs_per_step\"])==3; t=json.load(open(\"$tmp/table.json\")); assert t[\"format\"]==\"apx-optimal-policy/1\" and t[\"rows\"][0][\"history\"]==[]'"
+"$apx" exact "$m/memory2.json" "$tmp/optpol.json" --horizon 2 --no-gradient --json >"$tmp/optval.json" 2>/dev/null
+check "the optimal policy file evaluates to the optimum" "python3 -c 'import json; a=json.load(open(\"$tmp/opt.json\"))[\"optimum\"]; b=json.load(open(\"$tmp/optval.json\"))[\"entropy\"]; assert a[\"lower\"][:25]==b[\"lower\"][:25], (a,b)'"
+"$apx" optimize "$m/memory2.json" --horizon 4 --max-beliefs 50 >/dev/null 2>"$tmp/err"
+check "optimize: too many beliefs is exit 3 with the horizon that fits" "[ $? -eq 3 ] && grep -q 'horizon 2 fits' $tmp/err"
+
 exit $fail

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   apx::cli::add_sample(app);
   apx::cli::add_gridworld(app);
   apx::cli::add_train(app);
+  apx::cli::add_optimize(app);
   std::signal(SIGINT, on_sigint);
   try {
     app.parse(argc, argv);

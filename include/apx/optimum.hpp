@@ -1,0 +1,47 @@
+// The best observation-based policy of all (Definition 2 of the paper), by backward induction
+// over beliefs. For a fixed sequence y the posterior P(s0 | y) does not depend on the policy, so
+// H(S0 | Y_{0:T}) is multilinear in the action distributions of the observation histories and
+// its minimum is attained by a deterministic policy:
+//   b_t = P(s0, s_t | o_{0:t-1}, a_{0:t-1})            (a belief over pairs)
+//   V_T(b) = min_a sum_o P(o | b, a) H(S0 | b, a, o)    (the entropy after the last emission)
+//   V_t(b) = min_a sum_o P(o | b, a) V_{t+1}(b')
+// Histories that reach the same belief share their value; beliefs are merged exactly (rational
+// vectors) or, in doubles, on a 2^-36 grid.
+#pragma once
+#include <cstdint>
+#include <nlohmann/json_fwd.hpp>
+#include <vector>
+
+#include "apx/engine.hpp"
+#include "apx/model.hpp"
+#include "apx/policy.hpp"
+
+namespace apx {
+
+struct OptimumOptions {
+  int horizon = 0;
+  Arithmetic arithmetic = Arithmetic::Exact;  // Exact (rational beliefs, MPFI logarithms) or Double
+  bool log2 = true;
+  double max_beliefs = 5e6;  // refuse once the beliefs held would exceed this
+  ProgressFn progress;
+};
+
+struct OptimumResult {
+  std::string arithmetic;                    // "exact" or "double"
+  Enclosure optimum;                         // min over all observation-based policies of H(S0 | Y_{0:T})
+  std::vector<std::uint64_t> beliefs_per_step;  // distinct reachable beliefs b_0 .. b_T
+  double seconds = 0;
+  // An optimal deterministic policy: memory K = T (the whole observation history), 0/1
+  // probabilities; histories that cannot occur under it get the first action.
+  Policy policy;
+  std::vector<char> reachable;  // [memory state]: the history occurs under the policy
+  bool ties = false;  // exact mode: some choice could not be separated from a rival (values enclosed alike)
+};
+
+OptimumResult optimize(const Model& m, const OptimumOptions& o);
+
+// The optimal policy as a history-to-action table: {"format": "apx-optimal-policy/1", "horizon",
+// "rows": [{"history": [...observations], "action": name}]} for the reachable histories.
+nlohmann::json optimal_policy_table(const OptimumResult& r, const Model& m);
+
+}  // namespace apx

@@ -1,0 +1,91 @@
+// `apx optimize MODEL --horizon T`: the best observation-based policy, by backward induction.
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "apx/error.hpp"
+#include "apx/optimum.hpp"
+#include "cli.hpp"
+
+namespace apx::cli {
+
+void add_optimize(CLI::App& app) {
+  struct Args {
+    std::string model, horizon, arithmetic = "exact", log_base = "2", table = "apx-optimal-policy.json",
+                policy_out, progress = "auto";
+    bool json = false;
+    double max_beliefs = 5e6;
+  };
+  auto args = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand(
+      "optimize",
+      "the minimum of H(S0 | Y_{0:T}) over all observation-based policies, by backward induction over beliefs "
+      "P(s0, s_t | history); writes an optimal deterministic policy");
+  cmd->add_option("model", args->model, "model file (apx-model/1)")->required();
+  cmd->add_option("--horizon,-T", args->horizon, "horizon T")->required();
+  cmd->add_flag("--json", args->json, "print one JSON object");
+  cmd->add_option("--arithmetic", args->arithmetic,
+                  "exact (default: rational beliefs, certified logarithms) or double (uncertified)")
+      ->check(CLI::IsMember({"exact", "interval", "double"}));
+  cmd->add_option("--log-base", args->log_base, "2 (bits) or e (nats)")->check(CLI::IsMember({"2", "e"}));
+  cmd->add_option("--table", args->table, "history-to-action table to write (default apx-optimal-policy.json)");
+  cmd->add_option("--policy-out", args->policy_out, "also write the policy as apx-policy/1 (memory K = T, 0/1 probabilities)");
+  cmd->add_option("--max-beliefs", args->max_beliefs, "refuse beyond this many distinct beliefs at a step (default 5e6)")
+      ->check(positive_finite());
+  cmd->add_option("--progress", args->progress, "progress bar on stderr: auto, always, never")
+      ->check(CLI::IsMember({"auto", "always", "never"}));
+  cmd->callback([args] {
+    Model m = load_model(args->model);
+    OptimumOptions o;
+    o.horizon = parse_horizon(args->horizon);
+    o.arithmetic = args->arithmetic == "double" ? Arithmetic::Double
+                   : args->arithmetic == "interval" ? Arithmetic::Interval
+                                                    : Arithmetic::Exact;
+    o.log2 = args->log_base == "2";
+    o.max_beliefs = args->max_beliefs;
+    o.progress = progress_bar(args->progress);
+    OptimumResult r = optimize(m, o);
+    finish_progress();
+    if (r.policy.n_memory() > 0) {
+      if (!args->table.empty()) {
+        std::ofstream f(args->table);
+        f << optimal_policy_table(r, m).dump(1) << "\n";
+        if (!f) throw InputError(args->table, "", "cannot write the table", "check the directory and permissions");
+      }
+      if (!args->policy_out.empty()) {
+        std::ofstream f(args->policy_out);
+        nlohmann::json j = policy_to_json(r.policy, m);
+        j["description"] = "an optimal deterministic policy from apx optimize, horizon " + std::to_string(o.horizon);
+        f << j.dump(1) << "\n";
+        if (!f) throw InputError(args->policy_out, "", "cannot write the policy", "check the directory and permissions");
+      }
+    }
+    if (args->json) {
+      nlohmann::json j = {{"arithmetic", r.arithmetic},
+                          {"certified", r.arithmetic != "double"},
+                          {"log_base", o.log2 ? "2" : "e"},
+                          {"horizon", o.horizon},
+                          {"optimum", {{"lower", r.optimum.lower}, {"upper", r.optimum.upper}}},
+                          {"beliefs_per_step", r.beliefs_per_step},
+                          {"ties", r.ties},
+                          {"seconds", r.seconds}};
+      std::cout << j.dump(1) << "\n";
+    } else {
+      std::cout << "model      " << m.file << ": " << m.n_states() << " states, " << m.n_obs() << " observations, "
+                << m.n_actions() << " actions, |S0| = " << m.initial_support.size() << "\n"
+                << "horizon    T=" << o.horizon << "\n"
+                << "arithmetic " << (r.arithmetic == "exact" ? "exact beliefs, certified logarithms (MPFI)" : "double (NOT certified)") << "\n"
+                << "beliefs    ";
+      for (std::size_t t = 0; t < r.beliefs_per_step.size(); ++t) std::cout << (t ? ", " : "") << r.beliefs_per_step[t];
+      std::cout << " (distinct, steps 0.." << o.horizon << ")\n"
+                << "seconds    " << std::setprecision(3) << r.seconds << "\n\n"
+                << "min over all observation-based policies of H(S0 | Y_{0:" << o.horizon << "}) in "
+                << (o.log2 ? "bits" : "nats") << "\n  lower " << r.optimum.lower << "\n  upper " << r.optimum.upper << "\n";
+      if (r.policy.n_memory() > 0 && !args->table.empty()) std::cout << "\noptimal policy table: " << args->table << "\n";
+    }
+    throw CLI::RuntimeError(0);
+  });
+}
+
+}  // namespace apx::cli

@@ -1,0 +1,292 @@
+// Backward induction over beliefs for the best observation-based policy (see optimum.hpp).
+#include "apx/optimum.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <unordered_map>
+
+#include "apx/error.hpp"
+#include "apx/mpfi.hpp"
+
+namespace apx {
+
+namespace {
+// Beliefs: exact rationals or doubles. Values: MPFI enclosures or doubles.
+template <class B>
+struct BeliefTraits;
+template <>
+struct BeliefTraits<Rational> {
+  using Value = Mpfi;
+  using Key = std::vector<Rational>;
+  static Rational of(const Rational& q) { return q; }
+  static Key key(const std::vector<Rational>& b) { return b; }
+  struct Hash {
+    std::size_t operator()(const Key& k) const {
+      std::size_t h = 0;
+      for (const auto& x : k) {
+        const auto* q = x.backend().data();
+        h = (h ^ static_cast<std::size_t>(mpz_get_si(mpq_numref(q))) ^ (static_cast<std::size_t>(mpz_get_si(mpq_denref(q))) << 1)) *
+            0x100000001b3ull;
+      }
+      return h;
+    }
+  };
+  static Value value(const Rational& q) { return mpfi_of(q); }
+  static Value xlogx(const Rational& p) { return mpfi_of(p) * log_enclosure_cached(p); }
+  static double lower(const Value& v) { return mpfr_get_d(&v.backend().data()->left, MPFR_RNDD); }
+  static double upper(const Value& v) { return mpfr_get_d(&v.backend().data()->right, MPFR_RNDU); }
+  static double mid(const Value& v) { return 0.5 * (lower(v) + upper(v)); }
+};
+template <>
+struct BeliefTraits<double> {
+  using Value = double;
+  using Key = std::vector<long long>;
+  static double of(const Rational& q) { return q.convert_to<double>(); }
+  static Key key(const std::vector<double>& b) {
+    Key k(b.size());
+    for (std::size_t i = 0; i < b.size(); ++i) k[i] = std::llround(std::ldexp(b[i], 36));
+    return k;
+  }
+  struct Hash {
+    std::size_t operator()(const Key& k) const {
+      std::size_t h = 0;
+      for (auto x : k) h = (h ^ static_cast<std::size_t>(x)) * 0x100000001b3ull;
+      return h;
+    }
+  };
+  static double value(double q) { return q; }
+  static double xlogx(double p) { return p * std::log(p); }
+  static double lower(double v) { return v; }
+  static double upper(double v) { return v; }
+  static double mid(double v) { return v; }
+};
+
+template <class B>
+class Induction {
+ public:
+  using BT = BeliefTraits<B>;
+  using V = typename BT::Value;
+  Induction(const Model& m, const OptimumOptions& o)
+      : m_(m), o_(o), N_(m.n_states()), S_(static_cast<int>(m.initial_support.size())), nA_(m.n_actions()), nO_(m.n_obs()) {
+    for (int x = 0; x < N_; ++x) {
+      std::vector<std::pair<int, B>> row;
+      for (int y = 0; y < N_; ++y)
+        if (m.transition[x][y] != 0) row.emplace_back(y, BT::of(m.transition[x][y]));
+      trans_.push_back(row);
+      for (int a = 0; a < nA_; ++a)
+        for (int ob = 0; ob < nO_; ++ob) emit_.push_back(BT::of(m.emission[x][a][ob]));
+    }
+  }
+
+  OptimumResult run() {
+    auto t0 = std::chrono::steady_clock::now();
+    const int T = o_.horizon;
+    // forward: the reachable beliefs per level, and each node's children per (a, o)
+    std::vector<B> b0(static_cast<std::size_t>(S_) * N_, B(0));
+    for (int j = 0; j < S_; ++j) b0[j * N_ + m_.initial_support[j]] = BT::of(m_.initial[m_.initial_support[j]]);
+    levels_.resize(T + 1);
+    levels_[0].beliefs.push_back(b0);
+    OptimumResult res;
+    for (int t = 0; t <= T; ++t) {
+      Level& cur = levels_[t];
+      res.beliefs_per_step.push_back(cur.beliefs.size());
+      const bool last = t == T;
+      std::unordered_map<typename BT::Key, int, typename BT::Hash> index;
+      Level* next = last ? nullptr : &levels_[t + 1];
+      cur.edges.resize(cur.beliefs.size() * nA_ * nO_);
+      for (std::size_t n = 0; n < cur.beliefs.size(); ++n) {
+        if ((n & 255) == 0) {
+          throw_if_interrupted();
+          if (o_.progress) o_.progress((t + static_cast<double>(n) / cur.beliefs.size()) / (T + 1), "depth " + std::to_string(t));
+        }
+        const std::vector<B>& b = cur.beliefs[n];
+        for (int a = 0; a < nA_; ++a)
+          for (int ob = 0; ob < nO_; ++ob) {
+            Edge& e = cur.edges[(n * nA_ + a) * nO_ + ob];
+            std::vector<B> u(b.size(), B(0));
+            B w(0);
+            for (int j = 0; j < S_; ++j)
+              for (int x = 0; x < N_; ++x) {
+                const B& bx = b[j * N_ + x];
+                if (bx == 0) continue;
+                const B& ex = emit_[(x * nA_ + a) * nO_ + ob];
+                if (ex == 0) continue;
+                B v = bx * ex;
+                w += v;
+                if (last) {
+                  u[j * N_ + x] += v;
+                } else {
+                  for (const auto& [y, p] : trans_[x]) u[j * N_ + y] += v * p;
+                }
+              }
+            if (w == 0) continue;  // o cannot follow a at this belief
+            e.weight = w;
+            for (auto& x : u)
+              if (x != 0) x /= w;
+            if (last) {
+              V h = BT::value(B(0));
+              for (int j = 0; j < S_; ++j) {
+                B pj(0);
+                for (int x = 0; x < N_; ++x) pj += u[j * N_ + x];
+                if (pj != 0) h -= BT::xlogx(pj);
+              }
+              e.leaf = h;
+              e.child = 0;
+              continue;
+            }
+            auto key = BT::key(u);
+            auto it = index.find(key);
+            if (it == index.end()) {
+              it = index.emplace(std::move(key), static_cast<int>(next->beliefs.size())).first;
+              next->beliefs.push_back(std::move(u));
+              if (static_cast<double>(next->beliefs.size()) > o_.max_beliefs) {
+                std::ostringstream msg;
+                msg << "backward induction at horizon " << T << " holds more than " << o_.max_beliefs
+                    << " distinct beliefs at step " << t + 1 << "; horizon " << t << " fits, or raise --max-beliefs";
+                throw WorkRefused(msg.str());
+              }
+            }
+            e.child = it->second;
+          }
+      }
+    }
+    // backward: V_T from the leaves, then V_t = min_a sum_o w V_{t+1}(child)
+    std::vector<V> value_next;
+    for (int t = T; t >= 0; --t) {
+      Level& cur = levels_[t];
+      std::vector<V> value(cur.beliefs.size());
+      cur.choice.assign(cur.beliefs.size(), 0);
+      for (std::size_t n = 0; n < cur.beliefs.size(); ++n) {
+        int best = -1;
+        V best_v{};
+        double best_lo = 0;
+        std::vector<V> per_action(nA_);
+        for (int a = 0; a < nA_; ++a) {
+          V sum = BT::value(B(0));
+          for (int ob = 0; ob < nO_; ++ob) {
+            const Edge& e = cur.edges[(n * nA_ + a) * nO_ + ob];
+            if (e.child < 0) continue;
+            sum += BT::value(e.weight) * (t == T ? e.leaf : value_next[e.child]);
+          }
+          per_action[a] = sum;
+          if (best < 0 || BT::mid(sum) < BT::mid(best_v)) {
+            best = a;
+            best_v = sum;
+          }
+        }
+        // the minimum lies in [min_a lower, upper of the chosen]: widen to every rival's lower end
+        best_lo = BT::lower(best_v);
+        V enclosed = best_v;
+        for (int a = 0; a < nA_; ++a) {
+          if (a == best) continue;
+          if (BT::lower(per_action[a]) < BT::upper(best_v)) {
+            res.ties = res.ties || BT::upper(per_action[a]) != BT::upper(best_v) || BT::lower(per_action[a]) != best_lo;
+            if (BT::lower(per_action[a]) < best_lo) {
+              best_lo = BT::lower(per_action[a]);
+              if constexpr (std::is_same_v<V, Mpfi>)
+                mpfr_set(&enclosed.backend().data()->left, &per_action[a].backend().data()->left, MPFR_RNDD);
+            }
+          }
+        }
+        cur.choice[n] = best;
+        value[n] = enclosed;
+      }
+      value_next.swap(value);
+    }
+    V opt = value_next[0];
+    if (o_.log2) opt = V(opt / log_two());
+    res.optimum = enclosure_of(opt);
+    res.arithmetic = std::is_same_v<B, Rational> ? "exact" : "double";
+    extract_policy(res);
+    res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return res;
+  }
+
+ private:
+  struct Edge {
+    int child = -1;  // node at the next level (or 0 at the last level: a leaf); -1: P(o | b, a) = 0
+    B weight{0};     // P(o | b, a)
+    V leaf{};        // at the last level: H(S0 | the posterior)
+  };
+  struct Level {
+    std::vector<std::vector<B>> beliefs;
+    std::vector<Edge> edges;  // [(node * |A| + a) * |O| + o]
+    std::vector<int> choice;  // the optimal action per node
+  };
+
+  static V log_two() {
+    if constexpr (std::is_same_v<V, Mpfi>)
+      return log(Mpfi(2));
+    else
+      return std::log(2.0);
+  }
+
+  // The optimal choices as a K = T policy with 0/1 probabilities.
+  void extract_policy(OptimumResult& res) const {
+    const int T = o_.horizon;
+    Policy p;
+    try {
+      p = empty_policy(m_, T);
+    } catch (const WorkRefused&) {
+      return;  // too many histories to write; the optimum stands without the table
+    }
+    p.param = Parameterization::Probabilities;
+    p.file = "(optimal policy)";
+    p.values.assign(p.n_memory(), std::vector<Rational>(nA_, Rational(0)));
+    std::vector<char> set(p.n_memory(), 0);
+    // walk: (level t, node, memory state)
+    std::vector<std::tuple<int, int, int>> stack{{0, 0, 0}};
+    while (!stack.empty()) {
+      auto [t, n, q] = stack.back();
+      stack.pop_back();
+      const int a = levels_[t].choice[n];
+      p.values[q][a] = 1;
+      set[q] = 1;
+      if (t == T) continue;
+      for (int ob = 0; ob < nO_; ++ob) {
+        const Edge& e = levels_[t].edges[(static_cast<std::size_t>(n) * nA_ + a) * nO_ + ob];
+        if (e.child >= 0) stack.emplace_back(t + 1, e.child, p.next[q][ob]);
+      }
+    }
+    for (int q = 0; q < p.n_memory(); ++q)
+      if (!set[q]) p.values[q][0] = 1;
+    res.reachable = std::move(set);
+    res.policy = std::move(p);
+  }
+
+  const Model& m_;
+  const OptimumOptions& o_;
+  int N_, S_, nA_, nO_;
+  std::vector<std::vector<std::pair<int, B>>> trans_;
+  std::vector<B> emit_;
+  std::vector<Level> levels_;
+};
+}  // namespace
+
+OptimumResult optimize(const Model& m, const OptimumOptions& o) {
+  if (o.horizon < 0) throw InputError("", "--horizon", "horizon must be >= 0");
+  if (o.horizon > kMaxHorizon) throw WorkRefused("horizon over the limit of " + std::to_string(kMaxHorizon));
+  if (o.arithmetic == Arithmetic::Interval)
+    throw InputError("", "--arithmetic", "interval beliefs are not implemented yet", "use --arithmetic exact (certified) or double");
+  clear_interrupt();
+  if (o.arithmetic == Arithmetic::Double) return Induction<double>(m, o).run();
+  set_mpfi_precision(128);
+  return Induction<Rational>(m, o).run();
+}
+
+nlohmann::json optimal_policy_table(const OptimumResult& r, const Model& m) {
+  nlohmann::json rows = nlohmann::json::array();
+  const Policy& p = r.policy;
+  for (int q = 0; q < p.n_memory(); ++q)
+    for (int a = 0; a < p.n_actions; ++a)
+      if (r.reachable[q] && p.values[q][a] == 1) {
+        nlohmann::json h = nlohmann::json::array();
+        for (int ob : p.histories[q]) h.push_back(m.observations[ob]);
+        rows.push_back({{"history", h}, {"action", m.actions[a]}});
+      }
+  return {{"format", "apx-optimal-policy/1"}, {"horizon", static_cast<int>(p.memory)}, {"rows", rows}};
+}
+
+}  // namespace apx

@@ -1,0 +1,95 @@
+// The global optimum by backward induction over beliefs: against brute force over every
+// deterministic history-dependent policy, against the engine's value of the policy it writes,
+// and double against exact.
+#include <catch2/catch.hpp>
+
+#include "apx/optimum.hpp"
+#include "apx/random_model.hpp"
+#include "helpers.hpp"
+
+using namespace apx;
+using namespace apx::test;
+
+namespace {
+EngineResult value_of(const Model& m, const Policy& p, int T) {
+  EngineOptions o = options(T, Arithmetic::Exact, Mode::Tree);
+  o.gradient = false;
+  return evaluate(m, p, o);
+}
+}  // namespace
+
+TEST_CASE("the induction's optimum equals the best of all deterministic policies (brute force)", "[optimum]") {
+  int compared = 0;
+  for (std::uint64_t seed = 1; seed <= 14; ++seed) {
+    RandomModelSpec spec{2 + static_cast<int>(seed % 2), 2, 2, 0.3, 6};
+    Model m = random_model(seed, spec);
+    for (int T : {1, 2}) {
+      OptimumOptions oo;
+      oo.horizon = T;
+      OptimumResult r = optimize(m, oo);
+      // every deterministic policy over the observation histories of length <= T
+      Policy p = empty_policy(m, T);
+      p.param = Parameterization::Probabilities;
+      const int n = p.n_memory(), A = m.n_actions();
+      long long total = 1;
+      for (int i = 0; i < n; ++i) total *= A;
+      Rational best_upper = 1000;
+      Enclosure best;
+      for (long long code = 0; code < total; ++code) {
+        long long c = code;
+        p.values.assign(n, std::vector<Rational>(A, Rational(0)));
+        for (int q = 0; q < n; ++q, c /= A) p.values[q][c % A] = 1;
+        EngineResult e = value_of(m, p, T);
+        CHECK(upper_q(e.entropy) >= lower_q(r.optimum));  // no policy beats the optimum
+        if (upper_q(e.entropy) < best_upper) {
+          best_upper = upper_q(e.entropy);
+          best = e.entropy;
+        }
+      }
+      INFO("seed " << seed << " T=" << T << ": optimum [" << r.optimum.lower << ", " << r.optimum.upper << "], best "
+                   << best.lower);
+      CHECK(overlaps(best, r.optimum));  // and the best one attains it
+      // the written policy attains it too
+      REQUIRE(r.policy.n_memory() == n);
+      CHECK(overlaps(value_of(m, r.policy, T).entropy, r.optimum));
+      ++compared;
+    }
+  }
+  CHECK(compared == 28);
+}
+
+TEST_CASE("optimum: double agrees with exact, is below every embedded policy, and counts beliefs", "[optimum]") {
+  for (const char* name : {"memory2", "erasure", "two-sensors", "binary-symmetric", "reset-erasure"}) {
+    Model m = load_model(model_path(std::string(name) + ".json"));
+    Policy p = load_policy(model_path(std::string(name) + "-policy.json"), m);
+    for (int T : {0, 2, 3}) {
+      OptimumOptions oo;
+      oo.horizon = T;
+      OptimumResult ex = optimize(m, oo);
+      oo.arithmetic = Arithmetic::Double;
+      OptimumResult db = optimize(m, oo);
+      INFO(name << " T=" << T);
+      CHECK(ex.arithmetic == "exact");
+      CHECK(db.arithmetic == "double");
+      CHECK(std::abs(ex.optimum.lo - db.optimum.lo) < 1e-12);
+      CHECK(ex.beliefs_per_step.size() == static_cast<std::size_t>(T + 1));
+      CHECK(ex.beliefs_per_step[0] == 1);
+      CHECK(ex.optimum.width() < 1e-30);
+      CHECK(lower_q(ex.optimum) <= upper_q(value_of(m, p, T).entropy));
+      CHECK(overlaps(value_of(m, ex.policy, T).entropy, ex.optimum));
+    }
+  }
+  // prop1's proof HMM: one look resolves the state
+  Model m = load_model(model_path("prop1.json"));
+  OptimumOptions oo;
+  oo.horizon = 2;
+  CHECK(optimize(m, oo).optimum.hi < 1e-30);
+}
+
+TEST_CASE("optimum: too many beliefs are refused with the horizon that fits", "[optimum]") {
+  Model m = load_model(model_path("memory2.json"));
+  OptimumOptions oo;
+  oo.horizon = 4;
+  oo.max_beliefs = 50;
+  CHECK_THROWS_WITH(optimize(m, oo), Catch::Contains("horizon 2 fits"));
+}
