@@ -276,6 +276,43 @@ OptimumResult optimize(const Model& m, const OptimumOptions& o) {
   return Induction<Rational>(m, o).run();
 }
 
+MemoryOptimum best_deterministic_memory_policy(const Model& m, int memory, int horizon, double max_policies) {
+  Policy p = empty_policy(m, memory);
+  p.param = Parameterization::Probabilities;
+  const int n = p.n_memory(), A = m.n_actions();
+  double total = std::pow(static_cast<double>(A), n);
+  if (total > max_policies) {
+    std::ostringstream msg;
+    msg << "memory K=" << memory << " has " << n << " memory states, so " << total
+        << " deterministic policies, over the limit of " << max_policies << "; a smaller K or model fits";
+    throw WorkRefused(msg.str());
+  }
+  MemoryOptimum best;
+  best.memory = memory;
+  EngineOptions o;
+  o.horizon = horizon;
+  o.arithmetic = Arithmetic::Exact;
+  o.gradient = false;
+  o.threads = 1;
+  std::vector<int> digits(n, 0);
+  Rational best_upper;
+  for (std::uint64_t code = 0; code < static_cast<std::uint64_t>(total); ++code) {
+    throw_if_interrupted();
+    p.values.assign(n, std::vector<Rational>(A, Rational(0)));
+    std::uint64_t c = code;
+    for (int q = 0; q < n; ++q, c /= static_cast<std::uint64_t>(A)) p.values[q][c % A] = 1;
+    EngineResult r = evaluate(m, p, o);
+    Rational upper = *parse_rational(r.entropy.upper);
+    if (best.policies == 0 || upper < best_upper) {
+      best_upper = upper;
+      best.best = r.entropy;
+      best.policy = p;
+    }
+    ++best.policies;
+  }
+  return best;
+}
+
 nlohmann::json optimal_policy_table(const OptimumResult& r, const Model& m) {
   nlohmann::json rows = nlohmann::json::array();
   const Policy& p = r.policy;

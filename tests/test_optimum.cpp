@@ -93,3 +93,22 @@ TEST_CASE("optimum: too many beliefs are refused with the horizon that fits", "[
   oo.max_beliefs = 50;
   CHECK_THROWS_WITH(optimize(m, oo), Catch::Contains("horizon 2 fits"));
 }
+
+TEST_CASE("memory-K search: K = T reaches the global optimum, smaller K never beats it", "[optimum]") {
+  for (std::uint64_t seed = 20; seed <= 26; ++seed) {
+    RandomModelSpec spec{2 + static_cast<int>(seed % 2), 2, 2, 0.3, 6};
+    Model m = random_model(seed, spec);
+    OptimumOptions oo;
+    oo.horizon = 2;
+    OptimumResult g = optimize(m, oo);
+    MemoryOptimum k0 = best_deterministic_memory_policy(m, 0, 2);
+    MemoryOptimum k2 = best_deterministic_memory_policy(m, 2, 2);
+    INFO("seed " << seed);
+    CHECK(k0.policies == 2);
+    CHECK(k2.policies == 128);
+    CHECK(upper_q(k0.best) >= lower_q(g.optimum));
+    CHECK(overlaps(k2.best, g.optimum));
+  }
+  Model m = load_model(model_path("memory2.json"));
+  CHECK_THROWS_WITH(best_deterministic_memory_policy(m, 2, 3), Catch::Contains("a smaller K or model fits"));
+}

@@ -40,6 +40,17 @@ struct OptimumResult {
 
 OptimumResult optimize(const Model& m, const OptimumOptions& o);
 
+// The best deterministic policy with memory K (the last K observations), by exhaustive search:
+// every assignment of an action to each memory state, each evaluated by the exact engine
+// (exact arithmetic, tree mode, H only). Refused above max_policies assignments.
+struct MemoryOptimum {
+  int memory = 0;
+  std::uint64_t policies = 0;  // assignments evaluated
+  Enclosure best;              // the smallest H among them (certified)
+  Policy policy;               // one that attains it
+};
+MemoryOptimum best_deterministic_memory_policy(const Model& m, int memory, int horizon, double max_policies = 2e4);
+
 // The optimal policy as a history-to-action table: {"format": "apx-optimal-policy/1", "horizon",
 // "rows": [{"history": [...observations], "action": name}]} for the reachable histories.
 nlohmann::json optimal_policy_table(const OptimumResult& r, const Model& m);

@@ -15,7 +15,8 @@ void add_optimize(CLI::App& app) {
     std::string model, horizon, arithmetic = "exact", log_base = "2", table = "apx-optimal-policy.json",
                 policy_out, progress = "auto";
     bool json = false;
-    double max_beliefs = 5e6;
+    double max_beliefs = 5e6, max_policies = 2e4;
+    std::vector<int> memories;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -32,6 +33,11 @@ void add_optimize(CLI::App& app) {
   cmd->add_option("--table", args->table, "history-to-action table to write (default apx-optimal-policy.json)");
   cmd->add_option("--policy-out", args->policy_out, "also write the policy as apx-policy/1 (memory K = T, 0/1 probabilities)");
   cmd->add_option("--max-beliefs", args->max_beliefs, "refuse beyond this many distinct beliefs at a step (default 5e6)")
+      ->check(positive_finite());
+  cmd->add_option("--memory", args->memories,
+                  "also the best deterministic policy with memory K (exhaustive, exact engine); repeat for several K")
+      ->check(CLI::Range(0, 8));
+  cmd->add_option("--max-policies", args->max_policies, "refuse --memory searches over this many policies (default 2e4)")
       ->check(positive_finite());
   cmd->add_option("--progress", args->progress, "progress bar on stderr: auto, always, never")
       ->check(CLI::IsMember({"auto", "always", "never"}));
@@ -61,7 +67,12 @@ void add_optimize(CLI::App& app) {
         if (!f) throw InputError(args->policy_out, "", "cannot write the policy", "check the directory and permissions");
       }
     }
+    std::vector<MemoryOptimum> by_memory;
+    for (int K : args->memories) by_memory.push_back(best_deterministic_memory_policy(m, K, o.horizon, args->max_policies));
     if (args->json) {
+      nlohmann::json mem = nlohmann::json::array();
+      for (const auto& b : by_memory)
+        mem.push_back({{"memory", b.memory}, {"policies", b.policies}, {"best", {{"lower", b.best.lower}, {"upper", b.best.upper}}}});
       nlohmann::json j = {{"arithmetic", r.arithmetic},
                           {"certified", r.arithmetic != "double"},
                           {"log_base", o.log2 ? "2" : "e"},
@@ -70,6 +81,7 @@ void add_optimize(CLI::App& app) {
                           {"beliefs_per_step", r.beliefs_per_step},
                           {"ties", r.ties},
                           {"seconds", r.seconds}};
+      if (!by_memory.empty()) j["memory"] = mem;
       std::cout << j.dump(1) << "\n";
     } else {
       std::cout << "model      " << m.file << ": " << m.n_states() << " states, " << m.n_obs() << " observations, "
@@ -82,6 +94,9 @@ void add_optimize(CLI::App& app) {
                 << "seconds    " << std::setprecision(3) << r.seconds << "\n\n"
                 << "min over all observation-based policies of H(S0 | Y_{0:" << o.horizon << "}) in "
                 << (o.log2 ? "bits" : "nats") << "\n  lower " << r.optimum.lower << "\n  upper " << r.optimum.upper << "\n";
+      for (const auto& b : by_memory)
+        std::cout << "\nbest deterministic policy with memory K=" << b.memory << " (" << b.policies
+                  << " policies, exact engine)\n  lower " << b.best.lower << "\n  upper " << b.best.upper << "\n";
       if (r.policy.n_memory() > 0 && !args->table.empty()) std::cout << "\noptimal policy table: " << args->table << "\n";
     }
     throw CLI::RuntimeError(0);
