@@ -67,6 +67,54 @@ std::vector<std::pair<int, double>> move_distribution(const Layout& L, int s, in
 }
 }  // namespace
 
+namespace {
+// The pair chain (s_t, s_{t-1}) -> (s_{t+1}, s_t) with P = sum_a pi(a | s_{t-1}) P(s_{t+1} | s_t, a),
+// over the pairs reachable from (s0, s0); the same exactness rule as the plain chain.
+Model lagged_model(const GridWorld& g) {
+  const Model& base = g.model;
+  std::map<std::pair<int, int>, int> index;
+  std::vector<std::pair<int, int>> pairs;
+  for (int s : base.initial_support) {
+    index[{s, s}] = static_cast<int>(pairs.size());
+    pairs.push_back({s, s});
+  }
+  std::vector<std::map<int, double>> rows;
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    auto [s, prev] = pairs[i];
+    std::map<int, double> row;
+    for (int a = 0; a < kRobotActions; ++a)
+      for (const auto& [t, p] : g.moves[s][a]) {
+        auto key = std::make_pair(t, s);
+        auto it = index.find(key);
+        if (it == index.end()) {
+          it = index.emplace(key, static_cast<int>(pairs.size())).first;
+          pairs.push_back(key);
+        }
+        row[it->second] += g.robot_policy[prev][a] * p;
+      }
+    rows.push_back(row);
+  }
+  Model m;
+  m.name = "grid world, robot acting on the previous state (not the paper's model)";
+  m.observations = base.observations;
+  m.actions = base.actions;
+  const int N = static_cast<int>(pairs.size());
+  for (auto [s, prev] : pairs) m.states.push_back(base.states[s] + "<-" + base.states[prev]);
+  m.initial.assign(N, Rational(0));
+  for (std::size_t j = 0; j < base.initial_support.size(); ++j) m.initial[j] = base.initial[base.initial_support[j]];
+  for (int i = 0; i < N; ++i)
+    if (m.initial[i] != 0) m.initial_support.push_back(i);
+  m.transition.assign(N, std::vector<Rational>(N, Rational(0)));
+  for (int i = 0; i < N; ++i) {
+    Rational sum = 0;
+    for (const auto& [t, p] : rows[i]) sum += m.transition[i][t] = Rational(p);
+    for (auto& x : m.transition[i]) x /= sum;
+  }
+  for (auto [s, prev] : pairs) m.emission.push_back(base.emission[s]);
+  return m;
+}
+}  // namespace
+
 GridWorld build_gridworld(const GridWorldSpec& spec) {
   if (spec.rows < 1 || spec.cols < 1 || static_cast<long long>(spec.rows) * spec.cols > 10000)
     bad("--rows/--cols", "the grid must have between 1 and 10000 cells", "use a smaller grid");
@@ -211,6 +259,8 @@ GridWorld build_gridworld(const GridWorldSpec& spec) {
         m.emission[s][k][K] = 1;
       }
     }
+  g.moves = P;
+  if (spec.robot_lag) g.model = lagged_model(g);
   return g;
 }
 
@@ -250,6 +300,10 @@ nlohmann::json gridworld_json(const GridWorld& g, const GridWorldSpec& spec) {
                    {"stop", spec.stop},
                    {"value_iteration_sweeps", g.sweeps},
                    {"robot_policy_double", robot}};
+  if (spec.robot_lag) {
+    j["metadata"]["robot_lag"] = "the robot's move from s_t follows its action drawn at s_{t-1} (at s_0 for the first): NOT the paper's model";
+    j["name"] = g.model.name;
+  }
   return j;
 }
 

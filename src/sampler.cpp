@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+
+#include "apx/error.hpp"
 #include <thread>
 
 namespace apx {
@@ -35,6 +37,7 @@ inline int draw(const double* cdf, int n, double u) {
 
 struct Sampler::Impl {
   int N, nO, nA, S, nQ;
+  std::vector<std::string> observations, actions;
   std::vector<int> support;                          // S_0
   std::vector<double> mu, initial_cdf;               // over states
   std::vector<int> trans_begin;                      // CSR rows of P(s'|s)
@@ -46,7 +49,7 @@ struct Sampler::Impl {
 
   Impl(const Model& m, const Policy& p)
       : N(m.n_states()), nO(m.n_obs()), nA(m.n_actions()), S(static_cast<int>(m.initial_support.size())),
-        nQ(p.n_memory()), support(m.initial_support) {
+        nQ(p.n_memory()), observations(m.observations), actions(m.actions), support(m.initial_support) {
     double c = 0;
     for (const auto& x : m.initial) {
       mu.push_back(x.convert_to<double>());
@@ -72,6 +75,7 @@ struct Sampler::Impl {
     }
     for (int q = 0; q < nQ; ++q)
       for (int o = 0; o < nO; ++o) next.push_back(p.next[q][o]);
+    build_generator(m);
     if (N <= 64)
       for (int x = 0; x < N; ++x) {
         std::uint64_t r = 0;
@@ -113,15 +117,45 @@ struct Sampler::Impl {
 
   // A sampled trajectory: its queries and observations (code a * |O| + o per step) and the
   // (q, a) it visited. The hidden states are drawn too but only the codes matter afterwards.
+  // The process that generates the trajectories: this model, or another one (set_generator).
+  struct Generator {
+    int N = 0;
+    std::vector<double> initial_cdf, trans_cdf, emit_cdf;
+    std::vector<int> trans_begin, trans_to;
+  };
+  Generator gen;
+  void build_generator(const Model& g) {
+    gen = Generator();
+    gen.N = g.n_states();
+    double c = 0;
+    for (const auto& x : g.initial) gen.initial_cdf.push_back(c += x.convert_to<double>());
+    gen.trans_begin.push_back(0);
+    for (int s = 0; s < gen.N; ++s) {
+      double cum = 0;
+      for (int t = 0; t < gen.N; ++t)
+        if (g.transition[s][t] != 0) {
+          gen.trans_to.push_back(t);
+          gen.trans_cdf.push_back(cum += g.transition[s][t].convert_to<double>());
+        }
+      gen.trans_begin.push_back(static_cast<int>(gen.trans_to.size()));
+      for (int a = 0; a < nA; ++a) {
+        double ce = 0;
+        for (int o = 0; o < nO; ++o) gen.emit_cdf.push_back(ce += g.emission[s][a][o].convert_to<double>());
+      }
+    }
+  }
+
   void sample_path(Stream& rng, int T, std::uint16_t* codes, int* visits) const {
-    int s = draw(initial_cdf.data(), N, rng.uniform()), q = 0;
+    const Generator& G = gen;
+    int s = draw(G.initial_cdf.data(), G.N, rng.uniform()), q = 0;
     for (int t = 0; t <= T; ++t) {
       const int a = draw(&pi_cdf[q * nA], nA, rng.uniform());
-      const int obs = draw(&emit_cdf[(s * nA + a) * nO], nO, rng.uniform());
+      const int obs = draw(&G.emit_cdf[(s * nA + a) * nO], nO, rng.uniform());
       codes[t] = static_cast<std::uint16_t>(a * nO + obs);
       visits[t] = q * nA + a;
       if (t < T) {
-        s = trans_to[trans_begin[s] + draw(&trans_cdf[trans_begin[s]], trans_begin[s + 1] - trans_begin[s], rng.uniform())];
+        const int b = G.trans_begin[s];
+        s = G.trans_to[b + draw(&G.trans_cdf[b], G.trans_begin[s + 1] - b, rng.uniform())];
         q = next[q * nO + obs];
       }
     }
@@ -330,6 +364,13 @@ struct Sampler::Impl {
 Sampler::Sampler(const Model& m, const Policy& structure) : impl_(std::make_unique<Impl>(m, structure)) {}
 Sampler::~Sampler() = default;
 void Sampler::set_logits(const std::vector<double>& theta) { impl_->set_logits(theta); }
+void Sampler::set_generator(const Model& g) {
+  if (g.n_obs() != impl_->nO || g.n_actions() != impl_->nA || g.observations != impl_->observations ||
+      g.actions != impl_->actions)
+    throw InputError(g.file, "", "the generating model must have the same observations and actions as the model",
+                     "give a variant of the same model");
+  impl_->build_generator(g);
+}
 SampledEstimate Sampler::estimate(const SamplerOptions& o) const { return impl_->estimate(o); }
 
 SampledEstimate sample_estimate(const Model& m, const Policy& p, const SamplerOptions& o) {

@@ -132,3 +132,31 @@ TEST_CASE("grid world variants: bad layouts are refused with the option and the 
     CHECK(sum == 1);
   }
 }
+
+TEST_CASE("the lagged-robot variant: pair states, exact rows, the same observations", "[gridworld]") {
+  GridWorldSpec s;
+  s.robot_lag = true;
+  GridWorld g = build_gridworld(s);
+  const Model& m = g.model;
+  CHECK(m.n_states() > 32);
+  REQUIRE(m.initial_support.size() == 3);
+  CHECK(m.states[0] == "(3,0)<-(3,0)");
+  CHECK(m.initial[0] == Rational(1, 10));
+  CHECK(m.n_obs() == 6);
+  for (const auto& row : m.transition) {
+    Rational sum = 0;
+    for (const auto& x : row) sum += x;
+    CHECK(sum == 1);
+  }
+  // the first move from (s0, s0) is the plain chain's row of s0
+  GridWorld plain = build_gridworld(GridWorldSpec{});
+  for (int t = 0; t < m.n_states(); ++t)
+    if (m.transition[0][t] != 0) {
+      const std::string cell = m.states[t].substr(0, m.states[t].find("<-"));
+      int s_t = -1;
+      for (int k = 0; k < 32; ++k)
+        if (plain.model.states[k] == cell) s_t = k;
+      REQUIRE(s_t >= 0);
+      CHECK(std::abs(m.transition[0][t].convert_to<double>() - plain.model.transition[0][s_t].convert_to<double>()) < 1e-15);
+    }
+}

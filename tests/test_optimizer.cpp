@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include "apx/engine.hpp"
+#include "apx/error.hpp"
 #include "apx/optimizer.hpp"
 #include "apx/sampler.hpp"
 #include "helpers.hpp"
@@ -104,4 +105,26 @@ TEST_CASE("the fast sampler agrees with the exact value on the grid world at T =
   const double exact = 0.5 * (r.entropy.lo + r.entropy.hi);
   INFO("sampled " << e.entropy << " +- " << e.entropy_se << ", exact " << exact);
   CHECK(std::abs(e.entropy - exact) < 4.5 * e.entropy_se);  // |z| < 4.5: a false alarm about 1 in 10^5
+}
+
+TEST_CASE("the sampler's generator: the model itself changes nothing, a variant changes the estimate", "[optimizer]") {
+  Model m = load_model(test::model_path("memory2.json"));
+  Policy p = load_policy(test::model_path("memory2-logits.json"), m);
+  SamplerOptions so;
+  so.horizon = 3;
+  so.samples = 3000;
+  Sampler plain(m, p);
+  Sampler same(m, p);
+  same.set_generator(m);
+  SampledEstimate a = plain.estimate(so), b = same.estimate(so);
+  CHECK(a.entropy == b.entropy);
+  CHECK(a.gradient == b.gradient);
+  Model other = m;
+  other.emission[0] = other.emission[1];  // a different sensor at state 0
+  Sampler mismatched(m, p);
+  mismatched.set_generator(other);
+  CHECK(mismatched.estimate(so).entropy != a.entropy);
+  Model wrong = m;
+  wrong.observations[0] = "renamed";
+  CHECK_THROWS_AS(mismatched.set_generator(wrong), InputError);
 }

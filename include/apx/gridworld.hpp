@@ -37,6 +37,9 @@ struct GridWorldSpec {
   double stop = 0.01;                     // sweeps stop when max_s (V_new - V_old) <= stop
   // The in-place sweep order; empty: the paper's order for the paper's layout, row-major otherwise.
   std::vector<Cell> sweep_order;
+  // Not the paper's model: the robot's move from s_t follows the action it drew at s_{t-1} (at
+  // s_0 for the first move), a one-step lag. The hidden state is then the pair (s_t, s_{t-1}).
+  bool robot_lag = false;
 };
 
 // The paper's sweep order of the published code (gridworld.md).
@@ -48,6 +51,7 @@ struct GridWorld {
   std::vector<std::vector<double>> robot_policy;    // [s][a], doubles (uncertified)
   std::vector<std::vector<double>> chain_double;    // P(s'|s) in doubles, before exact renormalisation
   int sweeps = 0;                                   // value-iteration sweeps until the stopping rule
+  std::vector<std::vector<std::vector<std::pair<int, double>>>> moves;  // [s][a]: P(s' | s, a), doubles
 };
 
 // Robot moves, in the code's order: (1,0), (-1,0), (0,1), (0,-1), stay.

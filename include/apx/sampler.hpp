@@ -39,6 +39,10 @@ class Sampler {
   Sampler& operator=(const Sampler&) = delete;
   // pi(.|q) = softmax(theta[q * |A| ...]) in doubles.
   void set_logits(const std::vector<double>& theta);
+  // Draw the trajectories from another model with the same observations and actions (a variant
+  // whose hidden process differs); posteriors are still computed with the model. The types
+  // (initial states) correspond by their order.
+  void set_generator(const Model& generator);
   SampledEstimate estimate(const SamplerOptions& o) const;
 
  private:

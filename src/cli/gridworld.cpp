@@ -63,6 +63,7 @@ void add_gridworld(CLI::App& app) {
     std::vector<std::string> sensors;
     std::string slip = "1/10", detection = "9/10", temperature = "0.01", discount = "0.8", stop = "0.01", sweep;
     std::string output;
+    bool robot_lag = false;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -86,6 +87,9 @@ void add_gridworld(CLI::App& app) {
                   "in-place sweep order, every free cell once (default: the published code's order on the paper's "
                   "layout, row-major otherwise)");
   cmd->add_option("--output,-o", args->output, "write here instead of standard output");
+  cmd->add_flag("--robot-lag", args->robot_lag,
+                "NOT the paper's model: the robot moves by the action it drew at the previous state (hidden state "
+                "(s_t, s_{t-1})), to test a hypothesis about the published run");
   cmd->callback([args] {
     GridWorldSpec s;
     s.rows = args->rows;
@@ -109,6 +113,7 @@ void add_gridworld(CLI::App& app) {
     s.discount = parse_positive_double(args->discount, "--discount");
     s.stop = parse_positive_double(args->stop, "--stop");
     s.sweep_order = parse_cells(args->sweep, "--sweep-order");
+    s.robot_lag = args->robot_lag;
     GridWorld g = build_gridworld(s);
     const std::string text = gridworld_json(g, s).dump(1) + "\n";
     if (args->output.empty()) {

@@ -10,7 +10,7 @@ namespace apx::cli {
 
 void add_sample(CLI::App& app) {
   struct Args {
-    std::string model, policy, horizon, log_base = "2";
+    std::string model, policy, horizon, log_base = "2", generator;
     int samples = 2000, batches = 1, threads = 1;
     std::uint64_t seed = 1;
   };
@@ -26,6 +26,9 @@ void add_sample(CLI::App& app) {
   cmd->add_option("--seed", args->seed, "seed (batch b uses seed + b)");
   cmd->add_option("--threads", args->threads, "worker threads (default 1)")->check(CLI::Range(1, 4096));
   cmd->add_option("--log-base", args->log_base, "2 (bits) or e (nats)")->check(CLI::IsMember({"2", "e"}));
+  cmd->add_option("--generator", args->generator,
+                  "draw the trajectories from this model instead (same observations and actions), while the posteriors "
+                  "use MODEL: a mismatched estimator, for testing hypotheses about other implementations");
   cmd->callback([args] {
     Model m = load_model(args->model);
     Policy p = load_policy(args->policy, m);
@@ -36,10 +39,18 @@ void add_sample(CLI::App& app) {
     o.threads = args->threads;
     o.gradient = false;
     o.log2 = args->log_base == "2";
+    Sampler sampler(m, p);
+    if (!args->generator.empty()) {
+      Model g = load_model(args->generator);
+      if (g.initial_support.size() != m.initial_support.size())
+        throw InputError(args->generator, "/initial", "has " + std::to_string(g.initial_support.size()) +
+                         " initial states, the model " + std::to_string(m.initial_support.size()), "give a variant of the same model");
+      sampler.set_generator(g);
+    }
     std::cout << "batch,samples,entropy,se\n" << std::setprecision(17);
     for (int b = 0; b < args->batches; ++b) {
       o.seed = args->seed + static_cast<std::uint64_t>(b);
-      SampledEstimate e = sample_estimate(m, p, o);
+      SampledEstimate e = sampler.estimate(o);
       std::cout << b << "," << e.samples << "," << e.entropy << "," << e.entropy_se << "\n";
     }
     throw CLI::RuntimeError(0);
