@@ -114,4 +114,20 @@ check "the optimal policy file evaluates to the optimum" "python3 -c 'import jso
 "$apx" optimize "$m/memory2.json" --horizon 4 --max-beliefs 50 >/dev/null 2>"$tmp/err"
 check "optimize: too many beliefs is exit 3 with the horizon that fits" "[ $? -eq 3 ] && grep -q 'horizon 2 fits' $tmp/err"
 
+python3 - "$m/memory2-logits.json" "$tmp" <<'PYCLI'
+import json, sys
+p = json.load(open(sys.argv[1]))
+json.dump({"format": "apx-policy-trajectory/1", "memory": p["memory"], "parameterization": "logits",
+           "iterations": [{"iteration": 0, "rows": p["rows"]}, {"iteration": 20, "rows": p["rows"]}]},
+          open(sys.argv[2] + "/traj.json", "w"))
+PYCLI
+"$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 3 --no-gradient --json 2>/dev/null >"$tmp/h.json"
+hv=$(python3 -c "import json; print(json.load(open('$tmp/h.json'))['entropy']['lower'][:10])")
+printf 'iteration,entropy\n1,%s\n21,%s\n' "$hv" "$hv" >"$tmp/curve-ok.csv"
+printf 'iteration,entropy\n1,%s\n21,%s\n' "0.1" "0.1" >"$tmp/curve-bad.csv"
+"$apx" crosscheck "$m/memory2.json" --horizon 3 --trajectory "$tmp/traj.json" --curve "$tmp/curve-ok.csv" --csv "$tmp/x.csv" >"$tmp/out" 2>&1
+check "crosscheck --trajectory: exact values as the log are consistent (exit 0)" "[ $? -eq 0 ] && grep -q CONSISTENT $tmp/out && [ \$(wc -l <$tmp/x.csv) -eq 3 ]"
+"$apx" crosscheck "$m/memory2.json" --horizon 3 --trajectory "$tmp/traj.json" --curve "$tmp/curve-bad.csv" --csv "$tmp/x.csv" --plot "$tmp/fig" >"$tmp/out" 2>&1
+check "crosscheck --trajectory: a wrong log is inconsistent (exit 1), with a figure" "[ $? -eq 1 ] && grep -q INCONSISTENT $tmp/out && [ -s $tmp/fig.png ] && [ -s $tmp/fig.svg ]"
+
 exit $fail

@@ -21,6 +21,16 @@ void add_bench(CLI::App& app);
 void add_verify(CLI::App& app);
 void add_check_values(CLI::App& app);
 void add_crosscheck(CLI::App& app);
+// `apx crosscheck MODEL --trajectory FILE --curve CSV`: a published run's policies, each against
+// its logged estimate (src/cli/crosscheck_run.cpp).
+struct TrajectoryArgs {
+  std::string file, curve, csv = "apx-crosscheck-run.csv", plot;
+  int samples = 20000, threads = 1;
+  std::uint64_t seed = 1;
+  double confidence = 0.99;
+};
+void add_trajectory_options(CLI::App* cmd, TrajectoryArgs& a);
+int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, bool log2);
 void add_sample(CLI::App& app);
 void add_gridworld(CLI::App& app);
 void add_train(CLI::App& app);

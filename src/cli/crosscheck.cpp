@@ -28,6 +28,7 @@ std::vector<std::string> split_csv(const std::string& line) {
 void add_crosscheck(CLI::App& app) {
   struct Args {
     std::string model, policy, estimates, horizon, log_base = "2";
+    TrajectoryArgs trajectory;
     double confidence = 0.99;
     bool json = false;
   };
@@ -37,15 +38,23 @@ void add_crosscheck(CLI::App& app) {
       "are sampled entropy estimates (a CSV with an \"entropy\" column, one independent estimate per row, and "
       "optionally an \"se\" column) consistent with the exact value?");
   cmd->add_option("model", args->model, "model file (apx-model/1)")->required();
-  cmd->add_option("policy", args->policy, "policy file (apx-policy/1)")->required();
+  cmd->add_option("policy", args->policy, "policy file (apx-policy/1); not with --trajectory");
   cmd->add_option("--horizon,-T", args->horizon, "horizon T")->required();
-  cmd->add_option("--estimates", args->estimates, "CSV file of estimates")->required();
+  cmd->add_option("--estimates", args->estimates, "CSV file of estimates");
+  add_trajectory_options(cmd, args->trajectory);
   cmd->add_option("--confidence", args->confidence, "confidence level of the test (default 0.99)")
       ->check(CLI::Range(0.5, 0.999999999));
   cmd->add_option("--log-base", args->log_base, "2 (bits) or e (nats) of the estimates")->check(CLI::IsMember({"2", "e"}));
   cmd->add_flag("--json", args->json, "print JSON");
   cmd->callback([args] {
     Model m = load_model(args->model);
+    if (!args->trajectory.file.empty()) {
+      if (!args->policy.empty() || !args->estimates.empty())
+        throw InputError("", "--trajectory", "takes no POLICY and no --estimates", "drop them, or drop --trajectory");
+      throw CLI::RuntimeError(crosscheck_trajectory(m, args->trajectory, parse_horizon(args->horizon), args->log_base == "2"));
+    }
+    if (args->policy.empty() || args->estimates.empty())
+      throw InputError("", "--estimates", "needs a POLICY and --estimates FILE (or --trajectory)", "see apx crosscheck --help");
     Policy p = load_policy(args->policy, m);
     std::ifstream in(args->estimates);
     if (!in) throw InputError(args->estimates, "", "cannot open the file", "check the path");

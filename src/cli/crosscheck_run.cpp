@@ -1,0 +1,137 @@
+// `apx crosscheck MODEL --trajectory FILE --curve CSV --horizon T`: every policy of a published
+// run (e.g. every 20 iterations) against the estimate that run logged for it, with apx's own
+// sampled estimate (many more trajectories) as the reference; a figure through gnuplot.
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "apx/error.hpp"
+#include "apx/json_input.hpp"
+#include "apx/sampler.hpp"
+#include "cli.hpp"
+
+namespace apx::cli {
+
+void add_trajectory_options(CLI::App* cmd, TrajectoryArgs& a) {
+  cmd->add_option("--trajectory", a.file,
+                  "instead of POLICY: a run's policies, {\"memory\", \"parameterization\": \"logits\", \"iterations\": "
+                  "[{\"iteration\", \"rows\"}]}");
+  cmd->add_option("--curve", a.curve, "with --trajectory: the run's CSV iteration,<estimate>; the estimate at iteration "
+                                      "i + 1 is taken to come from the policy of iteration i");
+  cmd->add_option("--samples", a.samples, "with --trajectory: apx's trajectories per policy (default 20000)")
+      ->check(CLI::Range(2, 100000000));
+  cmd->add_option("--seed", a.seed, "with --trajectory: seed of apx's samples (default 1)");
+  cmd->add_option("--threads", a.threads, "with --trajectory: worker threads (default 1)")->check(CLI::Range(1, 4096));
+  cmd->add_option("--csv", a.csv, "with --trajectory: the table to write (default apx-crosscheck-run.csv)");
+  cmd->add_option("--plot", a.plot, "with --trajectory: write PREFIX.png and PREFIX.svg with gnuplot");
+}
+
+namespace {
+std::map<int, double> read_curve(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw InputError(file, "", "cannot open the file", "check the path");
+  std::string line;
+  std::getline(in, line);
+  std::map<int, double> out;
+  for (int n = 2; std::getline(in, line); ++n) {
+    if (line.empty()) continue;
+    auto comma = line.find(',');
+    auto it = comma == std::string::npos ? std::nullopt : parse_rational(line.substr(0, comma));
+    auto v = comma == std::string::npos ? std::nullopt : parse_rational(line.substr(comma + 1));
+    if (!it || !v || it->convert_to<double>() != std::floor(it->convert_to<double>()))
+      throw InputError(file, "line " + std::to_string(n), "expected iteration,estimate", "give an integer and a number");
+    out[static_cast<int>(it->convert_to<double>())] = v->convert_to<double>();
+  }
+  return out;
+}
+}  // namespace
+
+int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, bool log2) {
+  if (a.curve.empty()) throw InputError("", "--curve", "--trajectory needs --curve", "give the run's logged estimates");
+  const nlohmann::json j = read_json_file(a.file);
+  if (!j.contains("iterations") || !j["iterations"].is_array())
+    throw InputError(a.file, "/iterations", "missing or not an array", "give {\"iterations\": [{\"iteration\", \"rows\"}]}");
+  const auto curve = read_curve(a.curve);
+  std::ofstream csv(a.csv);
+  if (!csv) throw InputError(a.csv, "", "cannot write the table", "check the directory and permissions");
+  csv << "iteration,published,apx_sampled,apx_se,z\n" << std::setprecision(10);
+  const double zc = two_sided_normal_quantile(1 - a.confidence);
+  int compared = 0, outside = 0;
+  double zsum = 0, gap = 0;
+  for (std::size_t k = 0; k < j["iterations"].size(); ++k) {
+    const auto& entry = j["iterations"][k];
+    const std::string path = "/iterations/" + std::to_string(k);
+    if (!entry.contains("iteration") || !entry.contains("rows"))
+      throw InputError(a.file, path, "needs \"iteration\" and \"rows\"", "give both");
+    auto integer = [&](const nlohmann::json& v, const std::string& where) {
+      auto q = is_json_number(v) ? parse_rational(literal_text(v)) : std::nullopt;
+      if (!q || *q < 0 || *q > 1000000000 || q->convert_to<double>() != std::floor(q->convert_to<double>()))
+        throw InputError(a.file, where, "is not a non-negative integer", "write it as a JSON integer");
+      return static_cast<int>(q->convert_to<double>());
+    };
+    nlohmann::json pj = {{"format", "apx-policy/1"},
+                         {"memory", j.contains("memory") ? j["memory"] : nlohmann::json(0)},
+                         {"parameterization", j.value("parameterization", std::string("logits"))},
+                         {"rows", entry["rows"]}};
+    Policy p = policy_from_json(pj, a.file + " (" + path + ")", m);
+    const int it = integer(entry["iteration"], path + "/iteration");
+    SamplerOptions so;
+    so.horizon = horizon;
+    so.samples = a.samples;
+    so.seed = a.seed + static_cast<std::uint64_t>(it);
+    so.threads = a.threads;
+    so.gradient = false;
+    so.log2 = log2;
+    SampledEstimate e = Sampler(m, p).estimate(so);
+    auto pub = curve.find(it + 1);
+    csv << it << ",";
+    if (pub == curve.end()) {
+      csv << "," << e.entropy << "," << e.entropy_se << ",\n";
+      continue;
+    }
+    // the published estimate's own standard error, from apx's spread at the run's M = 2000
+    const double se_pub = e.entropy_se * std::sqrt(static_cast<double>(a.samples) / 2000.0);
+    const double z = (pub->second - e.entropy) / std::sqrt(se_pub * se_pub + e.entropy_se * e.entropy_se);
+    csv << pub->second << "," << e.entropy << "," << e.entropy_se << "," << z << "\n";
+    ++compared;
+    zsum += z;
+    gap += pub->second - e.entropy;
+    if (std::abs(z) > zc) ++outside;
+  }
+  csv.close();
+  if (compared == 0) throw InputError(a.curve, "", "no iteration of the trajectory has a logged estimate", "check the files");
+  const double expected = compared * (1 - a.confidence);
+  const bool consistent = outside <= std::max(1.0, 3 * expected);
+  std::cout << std::setprecision(4) << "policies compared " << compared << " (apx: " << a.samples
+            << " sampled trajectories each, double; the run: M = 2000 assumed)\n"
+            << "mean of published - apx " << gap / compared << " (bits)\n"
+            << "mean z " << zsum / compared << "; |z| > " << zc << " for " << outside << " of " << compared
+            << " (about " << expected << " expected by chance)\n"
+            << (consistent ? "CONSISTENT" : "INCONSISTENT") << ": the logged estimates "
+            << (consistent ? "agree" : "do not agree") << " with the model as given\n"
+            << "table " << a.csv << "\n";
+  if (!a.plot.empty()) {
+    const std::string gp = a.plot + ".gp";
+    std::ofstream g(gp);
+    for (const char* term : {"pngcairo size 900,540", "svg size 900,540"}) {
+      const std::string ext = std::string(term).rfind("png", 0) == 0 ? ".png" : ".svg";
+      g << "set terminal " << term << "\nset output '" << a.plot << ext << "'\n"
+        << "set datafile separator ','\nset key top right\nset grid\n"
+        << "set xlabel 'iteration'\nset ylabel 'H(S0 | Y) estimate (bits)'\n"
+        << "set title 'published run against apx (sampled, " << a.samples << " trajectories per policy)'\n"
+        << "plot '" << a.csv << "' every ::1 using 1:2 with linespoints title 'published log (M = 2000)', \\\n"
+        << "     '' every ::1 using 1:3:4 with yerrorlines title 'apx sampled, same policy'\n";
+    }
+    g.close();
+    if (std::system(("gnuplot '" + gp + "'").c_str()) != 0)
+      throw InputError(gp, "", "gnuplot failed", "install gnuplot (Debian: gnuplot-nox) or drop --plot");
+    std::cout << "figure " << a.plot << ".png, " << a.plot << ".svg\n";
+  }
+  return consistent ? 0 : 1;
+}
+
+}  // namespace apx::cli
