@@ -130,4 +130,7 @@ check "crosscheck --trajectory: exact values as the log are consistent (exit 0)"
 "$apx" crosscheck "$m/memory2.json" --horizon 3 --trajectory "$tmp/traj.json" --curve "$tmp/curve-bad.csv" --csv "$tmp/x.csv" --plot "$tmp/fig" >"$tmp/out" 2>&1
 check "crosscheck --trajectory: a wrong log is inconsistent (exit 1), with a figure" "[ $? -eq 1 ] && grep -q INCONSISTENT $tmp/out && [ -s $tmp/fig.png ] && [ -s $tmp/fig.svg ]"
 
+"$apx" train "$m/two-sensors.json" --memory 1 --horizon 2 --samples 100 --iterations 5 -o "$tmp/tp.json" --log "$tmp/tp.csv" --plot "$tmp/conv" --compare "$tmp/tp.csv" --progress never >/dev/null 2>&1
+check "train --plot writes PNG and SVG through gnuplot" "[ $? -eq 0 ] && [ -s $tmp/conv.png ] && [ -s $tmp/conv.svg ]"
+
 exit $fail

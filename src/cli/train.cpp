@@ -1,4 +1,5 @@
 // `apx train MODEL --memory K --horizon T ...`: the paper's policy-gradient algorithm.
+#include <cstdlib>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -13,7 +14,7 @@ namespace apx::cli {
 void add_train(CLI::App& app) {
   struct Args {
     std::string model, horizon, init = "uniform01", gradient = "sampled", output = "apx-trained-policy.json",
-                log = "apx-train-log.csv", progress = "auto", log_base = "2";
+                log = "apx-train-log.csv", progress = "auto", log_base = "2", plot, compare, compare_title = "compared run";
     int memory = 2, samples = 2000, iterations = 2000, threads = 1;
     double step = 0.5;
     std::uint64_t seed = 1;
@@ -40,6 +41,9 @@ void add_train(CLI::App& app) {
   cmd->add_option("--log-base", args->log_base, "2 (bits) or e (nats)")->check(CLI::IsMember({"2", "e"}));
   cmd->add_option("--progress", args->progress, "progress bar on stderr: auto, always, never")
       ->check(CLI::IsMember({"auto", "always", "never"}));
+  cmd->add_option("--plot", args->plot, "write the convergence curve as PREFIX.png and PREFIX.svg (gnuplot)");
+  cmd->add_option("--compare", args->compare, "with --plot: another run's CSV (iteration,estimate) on the same axes");
+  cmd->add_option("--compare-title", args->compare_title, "legend of the --compare curve (default \"compared run\")");
   cmd->callback([args] {
     Model m = load_model(args->model);
     Policy structure = empty_policy(m, args->memory);
@@ -91,6 +95,24 @@ void add_train(CLI::App& app) {
                .dump(1)
         << "\n";
     if (!out) throw InputError(args->output, "", "cannot write the policy", "check the directory and permissions");
+    log.close();
+    if (!args->plot.empty()) {
+      const std::string gp = args->plot + ".gp";
+      std::ofstream g(gp);
+      for (const char* term : {"pngcairo size 900,540", "svg size 900,540"}) {
+        const std::string ext = std::string(term).rfind("png", 0) == 0 ? ".png" : ".svg";
+        g << "set terminal " << term << "\nset output '" << args->plot << ext << "'\n"
+          << "set datafile separator ','\nset key top right\nset grid\nset xlabel 'iteration'\n"
+          << "set ylabel 'sampled estimate of H(S0 | Y) (" << (o.log2 ? "bits" : "nats") << ")'\n"
+          << "set title 'policy gradient, M = " << o.samples << ", T = " << o.horizon << ", step " << o.step << "'\n"
+          << "plot '" << args->log << "' every ::1 using 1:2 with lines title 'apx train (seed " << o.seed << ")'";
+        if (!args->compare.empty()) g << ", \\\n     '" << args->compare << "' every ::1 using 1:2 with lines title '" << args->compare_title << "'";
+        g << "\n";
+      }
+      g.close();
+      if (std::system(("gnuplot '" + gp + "'").c_str()) != 0)
+        throw InputError(gp, "", "gnuplot failed", "install gnuplot (Debian: gnuplot-nox) or drop --plot");
+    }
     std::cerr << "apx train: " << o.iterations << " iterations in " << std::setprecision(3) << total << " s ("
               << (o.iterations ? 1000 * total / o.iterations : 0) << " ms each); policy " << args->output << ", log "
               << args->log << "\n";
