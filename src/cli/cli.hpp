@@ -40,6 +40,10 @@ void add_optimize(CLI::App& app);
 ProgressFn progress_bar(const std::string& when);  // "auto" (when stderr is a terminal), "always", "never"
 void finish_progress();
 
+// Renders PREFIX.png and PREFIX.svg with gnuplot from `commands` (everything after the
+// terminal and output lines); the script is written to PREFIX.gp and removed afterwards.
+void render_gnuplot(const std::string& prefix, const std::string& commands);
+
 nlohmann::json result_json(const EngineResult& r, const Model& m, const Policy& p);
 void print_summary(std::ostream& os, const EngineResult& r, const Model& m, const Policy& p, const std::string& mode,
                    int threads);

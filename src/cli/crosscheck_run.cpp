@@ -7,6 +7,7 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "apx/error.hpp"
@@ -115,20 +116,13 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
             << (consistent ? "agree" : "do not agree") << " with the model as given\n"
             << "table " << a.csv << "\n";
   if (!a.plot.empty()) {
-    const std::string gp = a.plot + ".gp";
-    std::ofstream g(gp);
-    for (const char* term : {"pngcairo size 900,540", "svg size 900,540"}) {
-      const std::string ext = std::string(term).rfind("png", 0) == 0 ? ".png" : ".svg";
-      g << "set terminal " << term << "\nset output '" << a.plot << ext << "'\n"
-        << "set datafile separator ','\nset key top right\nset grid\n"
-        << "set xlabel 'iteration'\nset ylabel 'H(S0 | Y) estimate (bits)'\n"
-        << "set title 'published run against apx (sampled, " << a.samples << " trajectories per policy)'\n"
-        << "plot '" << a.csv << "' every ::1 using 1:2 with linespoints title 'published log (M = 2000)', \\\n"
-        << "     '' every ::1 using 1:3:4 with yerrorlines title 'apx sampled, same policy'\n";
-    }
-    g.close();
-    if (std::system(("gnuplot '" + gp + "'").c_str()) != 0)
-      throw InputError(gp, "", "gnuplot failed", "install gnuplot (Debian: gnuplot-nox) or drop --plot");
+    std::ostringstream g;
+    g << "set datafile separator ','\nset key top right\nset grid\n"
+      << "set xlabel 'iteration'\nset ylabel 'H(S0 | Y) estimate (bits)'\n"
+      << "set title 'published run against apx (sampled, " << a.samples << " trajectories per policy)'\n"
+      << "plot '" << a.csv << "' every ::1 using 1:2 with linespoints title 'published log (M = 2000)', \\\n"
+      << "     '' every ::1 using 1:3:4 with yerrorlines title 'apx sampled, same policy'\n";
+    render_gnuplot(a.plot, g.str());
     std::cout << "figure " << a.plot << ".png, " << a.plot << ".svg\n";
   }
   return consistent ? 0 : 1;

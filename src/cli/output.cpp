@@ -3,6 +3,9 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -36,6 +39,19 @@ ProgressFn progress_bar(const std::string& when) {
     std::fflush(stderr);
     g_progress_drawn = true;
   };
+}
+
+void render_gnuplot(const std::string& prefix, const std::string& commands) {
+  const std::string gp = prefix + ".gp";
+  {
+    std::ofstream g(gp);
+    g << "set terminal pngcairo size 900,540\nset output '" << prefix << ".png'\n" << commands
+      << "set terminal svg size 900,540\nset output '" << prefix << ".svg'\nreplot\n";
+    if (!g) throw InputError(gp, "", "cannot write the gnuplot script", "check the directory and permissions");
+  }
+  const int rc = std::system(("gnuplot '" + gp + "' 2>/dev/null").c_str());
+  std::remove(gp.c_str());
+  if (rc != 0) throw InputError(gp, "", "gnuplot failed", "install gnuplot (Debian: gnuplot-nox) or drop --plot");
 }
 
 void finish_progress() {

@@ -3,6 +3,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "apx/error.hpp"
@@ -97,21 +98,15 @@ void add_train(CLI::App& app) {
     if (!out) throw InputError(args->output, "", "cannot write the policy", "check the directory and permissions");
     log.close();
     if (!args->plot.empty()) {
-      const std::string gp = args->plot + ".gp";
-      std::ofstream g(gp);
-      for (const char* term : {"pngcairo size 900,540", "svg size 900,540"}) {
-        const std::string ext = std::string(term).rfind("png", 0) == 0 ? ".png" : ".svg";
-        g << "set terminal " << term << "\nset output '" << args->plot << ext << "'\n"
-          << "set datafile separator ','\nset key top right\nset grid\nset xlabel 'iteration'\n"
-          << "set ylabel 'sampled estimate of H(S0 | Y) (" << (o.log2 ? "bits" : "nats") << ")'\n"
-          << "set title 'policy gradient, M = " << o.samples << ", T = " << o.horizon << ", step " << o.step << "'\n"
-          << "plot '" << args->log << "' every ::1 using 1:2 with lines title 'apx train (seed " << o.seed << ")'";
-        if (!args->compare.empty()) g << ", \\\n     '" << args->compare << "' every ::1 using 1:2 with lines title '" << args->compare_title << "'";
-        g << "\n";
-      }
-      g.close();
-      if (std::system(("gnuplot '" + gp + "'").c_str()) != 0)
-        throw InputError(gp, "", "gnuplot failed", "install gnuplot (Debian: gnuplot-nox) or drop --plot");
+      std::ostringstream g;
+      g << "set datafile separator ','\nset key top right\nset grid\nset xlabel 'iteration'\n"
+        << "set ylabel 'sampled estimate of H(S0 | Y) (" << (o.log2 ? "bits" : "nats") << ")'\n"
+        << "set title 'policy gradient, M = " << o.samples << ", T = " << o.horizon << ", step " << o.step << "'\n"
+        << "plot '" << args->log << "' every ::1 using 1:2 with lines title 'apx train (seed " << o.seed << ")'";
+      if (!args->compare.empty())
+        g << ", \\\n     '" << args->compare << "' every ::1 using 1:2 with lines title '" << args->compare_title << "'";
+      g << "\n";
+      render_gnuplot(args->plot, g.str());
     }
     std::cerr << "apx train: " << o.iterations << " iterations in " << std::setprecision(3) << total << " s ("
               << (o.iterations ? 1000 * total / o.iterations : 0) << " ms each); policy " << args->output << ", log "
