@@ -120,6 +120,11 @@ ClaimResult check_rational_claim(const RationalClaim& claim, std::vector<CheckCa
   return r;
 }
 
+std::string& claims_models_dir() {
+  static std::string dir = "models";
+  return dir;
+}
+
 std::vector<const CustomClaim*>& custom_claims() {
   static std::vector<const CustomClaim*> all;
   return all;

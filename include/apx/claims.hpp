@@ -71,6 +71,9 @@ struct CustomClaim {
   std::function<ClaimResult(const std::vector<CheckCase>& cases)> run;
 };
 std::vector<const CustomClaim*>& custom_claims();
+// The folder of the embedded models (set by apx verify): the experiment's claims read the grid
+// world from it.
+std::string& claims_models_dir();
 struct RegisterCustomClaim {
   explicit RegisterCustomClaim(const CustomClaim& c);
 };

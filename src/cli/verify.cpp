@@ -41,10 +41,11 @@ void add_verify(CLI::App& app) {
       for (const auto* c : rational_claims()) known = known || c->id == id;
       for (const auto* c : interval_claims()) known = known || c->id == id;
       for (const auto* c : custom_claims()) known = known || c->id == id;
-      for (const char* pid : {"X.1", "X.2", "X.3"}) known = known || id == pid;
+      for (const char* pid : {"X.2", "X.3"}) known = known || id == pid;
       if (!known) throw InputError("", "--claims", "unknown claim id \"" + id + "\"");
     }
     auto cases = standard_cases(args->models, args->seed, args->cases, args->max_horizon);
+    claims_models_dir() = args->models;
     nlohmann::json out = {{"claims", nlohmann::json::array()}};
     std::vector<ClaimResult> results;
     struct Entry {
@@ -59,9 +60,9 @@ void add_verify(CLI::App& app) {
     for (const auto* c : custom_claims()) entries.push_back({c->id, c->statement, [c, &cases] { return c->run(cases); }});
     // Every id of claims.md appears; these have no check in proofs/ yet, and say so.
     const std::vector<std::pair<std::string, std::string>> pending = {
-        {"X.1", "the experiment's claim: see the grid-world issue"},
-        {"X.2", "the experiment's claim (timing on the paper's machine): see the grid-world issue"},
-        {"X.3", "the experiment's claim: see the grid-world issue"}};
+        {"X.2", "a timing on the paper's machine (Intel i7-12700), which cannot be checked here; apx's own run takes "
+                "about 3 ms per iteration on this machine's one core (apx bench --train models/gridworld.json)"},
+        {"X.3", "posteriors along single sampled trajectories (Fig. 2b-d): not yet checked, see the grid-world issue"}};
     for (const auto& [id, why] : pending)
       entries.push_back({id, "", [id = id, why = why] {
                            ClaimResult r;
@@ -85,7 +86,8 @@ void add_verify(CLI::App& app) {
                           {"counterexample", r.counterexample},
                           {"evidence", r.evidence}};
       out["claims"].push_back(j);
-      if (!args->write.empty() && r.verdict == Verdict::Refuted) {
+      // re-runnable cases only (a model, a policy, a horizon): the experiment's run is in the evidence
+      if (!args->write.empty() && r.verdict == Verdict::Refuted && r.counterexample.contains("policy")) {
         std::filesystem::create_directories(args->write);
         nlohmann::json ce = r.counterexample;
         ce["claim"] = r.id;

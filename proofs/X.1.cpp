@@ -1,0 +1,80 @@
+// X.1 (Section VI): on the grid world with K = 2, T = 10, M = 2000, step 0.5 and 2000
+// iterations, "the entropy converges to about 0.22".
+// Check: apx runs the paper's algorithm with exactly those settings (apx::train_policy, seed 1,
+// logits uniform in [0, 1)) on models/gridworld.json, then estimates the entropy of the
+// final policy with 200,000 sampled trajectories (doubles; statistical). "About 0.22" is read
+// as within 10%: [0.198, 0.242]. REFUTED when the 99.9% confidence interval lies outside it,
+// HOLDS when inside, INCONCLUSIVE otherwise. (The README also gives the certified value of the
+// published final policy at T = 10, 0.148775 bits, and the cross-check of the published log.)
+#include <filesystem>
+#include <sstream>
+
+#include "apx/claims.hpp"
+#include "apx/optimizer.hpp"
+#include "apx/sampler.hpp"
+
+namespace apx::proofs {
+namespace {
+ClaimResult check_x1(const std::vector<CheckCase>&) {
+  ClaimResult r;
+  r.id = "X.1";
+  r.statement = "grid world, K=2, T=10, M=2000, step 0.5, 2000 iterations: the entropy converges to about 0.22";
+  r.arithmetic = "sampled";
+  const std::string file = claims_models_dir() + "/gridworld.json";
+  if (!std::filesystem::exists(file)) {
+    r.evidence = "no " + file + " (apx gridworld writes it)";
+    return r;
+  }
+  Model m = load_model(file);
+  Policy structure = empty_policy(m, 2);
+  structure.param = Parameterization::Logits;
+  structure.values.assign(structure.n_memory(), std::vector<Rational>(m.n_actions(), Rational(0)));
+  TrainOptions o;  // the paper's settings
+  o.horizon = 10;
+  o.samples = 2000;
+  o.iterations = 2000;
+  o.step = 0.5;
+  o.seed = 1;
+  std::vector<double> theta = initial_logits_uniform01(structure.n_params(), 1);
+  auto log = train_policy(m, structure, theta, o, {});
+  Sampler sampler(m, structure);
+  sampler.set_logits(theta);
+  SamplerOptions so;
+  so.horizon = 10;
+  so.samples = 200000;
+  so.seed = 7;
+  so.gradient = false;
+  SampledEstimate e = sampler.estimate(so);
+  const double z = two_sided_normal_quantile(0.001), lo = e.entropy - z * e.entropy_se, hi = e.entropy + z * e.entropy_se;
+  const double claim_lo = 0.22 * 0.9, claim_hi = 0.22 * 1.1;
+  r.cases = 1;
+  r.comparisons = 1;
+  std::ostringstream ev;
+  ev.precision(4);
+  ev << "apx's run of the algorithm (seed 1) ends at H = " << e.entropy << " +- " << e.entropy_se
+     << " bits (200000 sampled trajectories; 99.9% interval [" << lo << ", " << hi << "]; the run's last logged estimate "
+     << log.back().entropy << "), against 0.22 +- 10%";
+  r.evidence = ev.str();
+  std::ostringstream dl, du;
+  dl.precision(6);
+  du.precision(6);
+  dl << std::max(0.0, std::max(claim_lo - hi, lo - claim_hi));
+  du << std::max(std::abs(0.22 - lo), std::abs(0.22 - hi));
+  r.deviation_lower = dl.str();
+  r.deviation_upper = du.str();
+  if (hi < claim_lo || lo > claim_hi) {
+    r.verdict = Verdict::Refuted;
+    r.counterexample = {{"model", file},          {"memory", 2},
+                        {"horizon", 10},          {"samples", 2000},
+                        {"step", 0.5},            {"iterations", 2000},
+                        {"seed", 1},              {"final_entropy_estimate", e.entropy},
+                        {"standard_error", e.entropy_se}, {"claimed", 0.22}};
+  } else if (lo >= claim_lo && hi <= claim_hi) {
+    r.verdict = Verdict::Holds;
+  }
+  return r;
+}
+
+const RegisterCustomClaim kX1(CustomClaim{"X.1", "the grid-world run converges to about 0.22", check_x1});
+}  // namespace
+}  // namespace apx::proofs
