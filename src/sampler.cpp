@@ -145,9 +145,10 @@ struct Sampler::Impl {
     }
   }
 
-  void sample_path(Stream& rng, int T, std::uint16_t* codes, int* visits) const {
+  void sample_path(Stream& rng, int T, std::uint16_t* codes, int* visits, int start = -1) const {
     const Generator& G = gen;
     int s = draw(G.initial_cdf.data(), G.N, rng.uniform()), q = 0;
+    if (start >= 0) s = start;  // conditioned on the initial state (the draw keeps the stream aligned)
     for (int t = 0; t <= T; ++t) {
       const int a = draw(&pi_cdf[q * nA], nA, rng.uniform());
       const int obs = draw(&G.emit_cdf[(s * nA + a) * nO], nO, rng.uniform());
@@ -372,6 +373,24 @@ void Sampler::set_generator(const Model& g) {
   impl_->build_generator(g);
 }
 SampledEstimate Sampler::estimate(const SamplerOptions& o) const { return impl_->estimate(o); }
+std::vector<SampledPath> Sampler::paths(const SamplerOptions& o, int type) const {
+  const Impl& I = *impl_;
+  if (type < 0 || type >= static_cast<int>(I.support.size()))
+    throw InputError("", "--type", "there is no type " + std::to_string(type + 1), "give 1 .. |S0|");
+  const int start = I.gen.N == I.N ? I.support[type] : type;  // a generator lists the types first
+  std::vector<SampledPath> out(o.samples);
+  std::vector<std::uint16_t> codes(o.horizon + 1);
+  std::vector<int> visits(o.horizon + 1);
+  for (int k = 0; k < o.samples; ++k) {
+    Stream rng(o.seed, static_cast<std::uint64_t>(k));
+    I.sample_path(rng, o.horizon, codes.data(), visits.data(), start);
+    for (int c : codes) {
+      out[k].actions.push_back(c / I.nO);
+      out[k].observations.push_back(c % I.nO);
+    }
+  }
+  return out;
+}
 
 SampledEstimate sample_estimate(const Model& m, const Policy& p, const SamplerOptions& o) {
   return Sampler(m, p).estimate(o);

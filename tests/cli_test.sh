@@ -136,4 +136,9 @@ check "train --plot writes PNG and SVG through gnuplot" "[ $? -eq 0 ] && [ -s $t
 (cd "$src" && "$apx" verify --claims X.1 --json --report "" >"$tmp/x1.json" 2>/dev/null)
 check "verify X.1 runs the paper's grid-world experiment and reports a statistical verdict" "python3 -c 'import json; c=json.load(open(\"$tmp/x1.json\"))[\"claims\"][0]; assert c[\"id\"]==\"X.1\" and c[\"arithmetic\"]==\"sampled\" and c[\"verdict\"] in (\"HOLDS\",\"REFUTED\",\"INCONCLUSIVE\") and \"apx run\" in c[\"evidence\"].replace(chr(39)+\"s\",\"\"), c'"
 
+"$apx" beliefs "$m/memory2.json" "$m/memory2-logits.json" --horizon 3 --type 2 --samples 5 --csv "$tmp/bel.csv" --plot "$tmp/bel" >"$tmp/out" 2>&1
+check "beliefs: a row per step whose posteriors sum to 1, and a figure" "[ $? -eq 0 ] && python3 -c 'import csv; r=list(csv.DictReader(open(\"$tmp/bel.csv\"))); assert len(r)==4; assert all(abs(sum(float(v) for k,v in x.items() if k!=\"step\")-1)<1e-9 for x in r)' && [ -s $tmp/bel.png ]"
+"$apx" beliefs "$m/memory2.json" "$m/memory2-logits.json" --horizon 3 --type 9 >/dev/null 2>"$tmp/err"
+check "beliefs: an unknown type is exit 2" "[ $? -eq 2 ] && grep -q 'option --type' $tmp/err"
+
 exit $fail

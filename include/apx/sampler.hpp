@@ -19,6 +19,10 @@ struct SampledEstimate {
   std::vector<double> gradient, gradient_se;      // index Policy::param_index(q, a)
 };
 
+struct SampledPath {
+  std::vector<int> actions, observations;
+};
+
 struct SamplerOptions {
   int horizon = 0;
   int samples = 2000;
@@ -44,6 +48,9 @@ class Sampler {
   // (initial states) correspond by their order.
   void set_generator(const Model& generator);
   SampledEstimate estimate(const SamplerOptions& o) const;
+  // o.samples trajectories (actions and observations) whose initial state is type `type`
+  // (0-based index into S_0), each from the stream (o.seed, k).
+  std::vector<struct SampledPath> paths(const SamplerOptions& o, int type) const;
 
  private:
   struct Impl;
