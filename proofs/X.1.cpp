@@ -26,9 +26,7 @@ ClaimResult check_x1(const std::vector<CheckCase>&) {
     return r;
   }
   Model m = load_model(file);
-  Policy structure = empty_policy(m, 2);
-  structure.param = Parameterization::Logits;
-  structure.values.assign(structure.n_memory(), std::vector<Rational>(m.n_actions(), Rational(0)));
+  Policy structure = zero_logits_policy(m, 2);
   TrainOptions o;  // the paper's settings
   o.horizon = 10;
   o.samples = 2000;

@@ -1084,11 +1084,12 @@ class Engine {
     }
     // Levels 1 .. T - 1 in full; level T (the largest one kept) in hash partitions sized to the
     // memory budget, each expanded to its leaves and added before the next is built.
+    std::size_t prev_size = 0;  // level T - 2's size, for the projection of level T
     for (int depth = 0; depth + 1 < T; ++depth) {
       classes_ += cur.classes.size();
       Level next = expand_level(cur, depth, false, 1, 0);
       if (o_.prune_mass > 0) prune(next, T - depth);
-      prev_size_ = cur.classes.size();
+      prev_size = cur.classes.size();
       cur = std::move(next);
     }
     if (T == 0) {
@@ -1100,13 +1101,12 @@ class Engine {
     }
     classes_ += cur.classes.size();
     // level T projected from the growth of the last step (level T-1 over level T-2)
-    const double growth = prev_size_ > 0 ? static_cast<double>(cur.classes.size()) / prev_size_ : 1.0;
+    const double growth = prev_size > 0 ? static_cast<double>(cur.classes.size()) / prev_size : 1.0;
     const double per_class = cur.classes.empty() ? 0.0 : static_cast<double>(cur.bytes) / cur.classes.size();
     // with a margin: a level's growth is not constant, and the leaves of a part are held too
     const double projected = 1.5 * growth * static_cast<double>(cur.bytes) + per_class;
     const double room = std::max(0.2 * max_memory_, 0.7 * max_memory_ - static_cast<double>(cur.bytes));
     const std::size_t partitions = std::min<std::size_t>(64, std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(projected / room))));
-    partitions_ = partitions;
     for (std::size_t part = 0; part < partitions; ++part) {
       Level level_t = expand_level(cur, T - 1, false, partitions, part);
       if (o_.prune_mass > 0) prune(level_t, static_cast<int>(partitions - part));
@@ -1117,7 +1117,6 @@ class Engine {
       add_leaves(leaves, acc);
     }
   }
-  std::size_t prev_size_ = 0, partitions_ = 1;
 };
 
 }  // namespace

@@ -68,6 +68,14 @@ std::vector<std::pair<int, double>> move_distribution(const Layout& L, int s, in
 }  // namespace
 
 namespace {
+// The rule for the robot's irrational chain: each entry is the exact value of its double, and
+// the row is divided exactly by its exact sum.
+void make_row_exact(std::vector<Rational>& row) {
+  Rational sum = 0;
+  for (const auto& x : row) sum += x;
+  for (auto& x : row) x /= sum;
+}
+
 // The pair chain (s_t, s_{t-1}) -> (s_{t+1}, s_t) with P = sum_a pi(a | s_{t-1}) P(s_{t+1} | s_t, a),
 // over the pairs reachable from (s0, s0); the same exactness rule as the plain chain.
 Model lagged_model(const GridWorld& g) {
@@ -106,9 +114,8 @@ Model lagged_model(const GridWorld& g) {
     if (m.initial[i] != 0) m.initial_support.push_back(i);
   m.transition.assign(N, std::vector<Rational>(N, Rational(0)));
   for (int i = 0; i < N; ++i) {
-    Rational sum = 0;
-    for (const auto& [t, p] : rows[i]) sum += m.transition[i][t] = Rational(p);
-    for (auto& x : m.transition[i]) x /= sum;
+    for (const auto& [t, p] : rows[i]) m.transition[i][t] = Rational(p);
+    make_row_exact(m.transition[i]);
   }
   for (auto [s, prev] : pairs) m.emission.push_back(base.emission[s]);
   return m;
@@ -241,12 +248,8 @@ GridWorld build_gridworld(const GridWorldSpec& spec) {
   // The exact chain: each double's exact value, the row divided by its exact sum.
   m.transition.assign(N, std::vector<Rational>(N, Rational(0)));
   for (int s = 0; s < N; ++s) {
-    Rational sum = 0;
-    for (int t = 0; t < N; ++t) {
-      m.transition[s][t] = Rational(g.chain_double[s][t]);
-      sum += m.transition[s][t];
-    }
-    for (int t = 0; t < N; ++t) m.transition[s][t] /= sum;
+    for (int t = 0; t < N; ++t) m.transition[s][t] = Rational(g.chain_double[s][t]);
+    make_row_exact(m.transition[s]);
   }
   m.emission.assign(N, std::vector<std::vector<Rational>>(K, std::vector<Rational>(K + 1, Rational(0))));
   for (int s = 0; s < N; ++s)

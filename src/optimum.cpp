@@ -294,7 +294,6 @@ MemoryOptimum best_deterministic_memory_policy(const Model& m, int memory, int h
   o.arithmetic = Arithmetic::Exact;
   o.gradient = false;
   o.threads = 1;
-  std::vector<int> digits(n, 0);
   Rational best_upper;
   for (std::uint64_t code = 0; code < static_cast<std::uint64_t>(total); ++code) {
     throw_if_interrupted();

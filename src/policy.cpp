@@ -49,6 +49,13 @@ Policy empty_policy(const Model& m, int memory) {
   return p;
 }
 
+Policy zero_logits_policy(const Model& m, int memory) {
+  Policy p = empty_policy(m, memory);
+  p.param = Parameterization::Logits;
+  p.values.assign(p.n_memory(), std::vector<Rational>(m.n_actions(), Rational(0)));
+  return p;
+}
+
 bool Policy::has_rational_probabilities() const {
   if (param == Parameterization::Probabilities) return true;
   for (const auto& row : values)

@@ -39,39 +39,29 @@ struct Sampler::Impl {
   int N, nO, nA, S, nQ;
   std::vector<std::string> observations, actions;
   std::vector<int> support;                          // S_0
-  std::vector<double> mu, initial_cdf;               // over states
+  // the filter's tables (sampling draws from `gen`, built from this model or another one)
+  std::vector<double> mu;                            // over states
   std::vector<int> trans_begin;                      // CSR rows of P(s'|s)
   std::vector<int> trans_to;
-  std::vector<double> trans_p, trans_cdf;
-  std::vector<double> emit, emit_cdf;                // [(s*nA+a)*nO+o]
+  std::vector<double> trans_p;
+  std::vector<double> emit;                          // [(s*nA+a)*nO+o]
   std::vector<int> next;                             // [q*nO+o]
   std::vector<double> pi, pi_cdf;                    // [q*nA+a]
 
   Impl(const Model& m, const Policy& p)
       : N(m.n_states()), nO(m.n_obs()), nA(m.n_actions()), S(static_cast<int>(m.initial_support.size())),
         nQ(p.n_memory()), observations(m.observations), actions(m.actions), support(m.initial_support) {
-    double c = 0;
-    for (const auto& x : m.initial) {
-      mu.push_back(x.convert_to<double>());
-      initial_cdf.push_back(c += mu.back());
-    }
+    for (const auto& x : m.initial) mu.push_back(x.convert_to<double>());
     trans_begin.push_back(0);
     for (int s = 0; s < N; ++s) {
-      double cum = 0;
       for (int t = 0; t < N; ++t)
         if (m.transition[s][t] != 0) {
           trans_to.push_back(t);
           trans_p.push_back(m.transition[s][t].convert_to<double>());
-          trans_cdf.push_back(cum += trans_p.back());
         }
       trans_begin.push_back(static_cast<int>(trans_to.size()));
-      for (int a = 0; a < nA; ++a) {
-        double ce = 0;
-        for (int o = 0; o < nO; ++o) {
-          emit.push_back(m.emission[s][a][o].convert_to<double>());
-          emit_cdf.push_back(ce += emit.back());
-        }
-      }
+      for (int a = 0; a < nA; ++a)
+        for (int o = 0; o < nO; ++o) emit.push_back(m.emission[s][a][o].convert_to<double>());
     }
     for (int q = 0; q < nQ; ++q)
       for (int o = 0; o < nO; ++o) next.push_back(p.next[q][o]);

@@ -11,12 +11,6 @@
 using namespace apx;
 
 namespace {
-Policy zero_logits(const Model& m, int K) {
-  Policy p = empty_policy(m, K);
-  p.param = Parameterization::Logits;
-  p.values.assign(p.n_memory(), std::vector<Rational>(m.n_actions(), Rational(0)));
-  return p;
-}
 double exact_entropy(const Model& m, const Policy& structure, const std::vector<double>& theta, int T) {
   EngineOptions o;
   o.horizon = T;
@@ -39,7 +33,7 @@ TEST_CASE("exact decimals of doubles read back as the same double's exact value"
 
 TEST_CASE("sampled policy gradient: reproducible, thread-independent, and it lowers H", "[optimizer]") {
   Model m = load_model(test::model_path("two-sensors.json"));
-  Policy structure = zero_logits(m, 1);
+  Policy structure = zero_logits_policy(m, 1);
   TrainOptions o;
   o.horizon = 2;
   o.samples = 400;
@@ -72,7 +66,7 @@ TEST_CASE("sampled policy gradient: reproducible, thread-independent, and it low
 
 TEST_CASE("exact-gradient descent lowers H at every step for a small step", "[optimizer]") {
   Model m = load_model(test::model_path("two-sensors.json"));
-  Policy structure = zero_logits(m, 0);
+  Policy structure = zero_logits_policy(m, 0);
   TrainOptions o;
   o.horizon = 2;
   o.iterations = 1;

@@ -33,6 +33,8 @@ struct Policy {
 // Memory states for K over n_obs observations: every history of length 0..K, shortest first.
 // Throws WorkRefused beyond kMaxMemoryStates.
 Policy empty_policy(const Model& m, int memory);
+// The memory-K policy with every logit 0 (uniform rows): the structure a trainer fills in.
+Policy zero_logits_policy(const Model& m, int memory);
 
 Policy load_policy(const std::string& file, const Model& m, bool normalize = false);
 // The policy as an `apx-policy/1` object, one row per memory state.

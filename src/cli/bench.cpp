@@ -36,9 +36,7 @@ void add_bench(CLI::App& app) {
   cmd->callback([args] {
     if (!args->train.empty()) {
       Model m = load_model(args->train);
-      Policy structure = empty_policy(m, 2);
-      structure.param = Parameterization::Logits;
-      structure.values.assign(structure.n_memory(), std::vector<Rational>(m.n_actions(), Rational(0)));
+      Policy structure = zero_logits_policy(m, 2);
       TrainOptions o;
       o.horizon = 10;
       o.samples = 2000;

@@ -47,9 +47,7 @@ void add_train(CLI::App& app) {
   cmd->add_option("--compare-title", args->compare_title, "legend of the --compare curve (default \"compared run\")");
   cmd->callback([args] {
     Model m = load_model(args->model);
-    Policy structure = empty_policy(m, args->memory);
-    structure.param = Parameterization::Logits;
-    structure.values.assign(structure.n_memory(), std::vector<Rational>(m.n_actions(), Rational(0)));
+    Policy structure = zero_logits_policy(m, args->memory);
     TrainOptions o;
     o.horizon = parse_horizon(args->horizon);
     if (o.horizon > kMaxHorizon) throw WorkRefused("horizon over the limit of " + std::to_string(kMaxHorizon));
