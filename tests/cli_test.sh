@@ -133,7 +133,8 @@ check "crosscheck --trajectory: a wrong log is inconsistent (exit 1), with a fig
 "$apx" train "$m/two-sensors.json" --memory 1 --horizon 2 --samples 100 --iterations 5 -o "$tmp/tp.json" --log "$tmp/tp.csv" --plot "$tmp/conv" --compare "$tmp/tp.csv" --progress never >/dev/null 2>&1
 check "train --plot writes PNG and SVG through gnuplot" "[ $? -eq 0 ] && [ -s $tmp/conv.png ] && [ -s $tmp/conv.svg ]"
 
-(cd "$src" && "$apx" verify --claims X.1 --json --report "" >"$tmp/x1.json" 2>/dev/null)
+(cd "$src" && "$apx" verify --claims X.1 --json --report "$tmp/x1.md" >"$tmp/x1.json" 2>/dev/null)
+check "verify's report shows a refuted run's record (X.1 has no case/where/lhs/rhs)" "python3 -c 'import json; c=json.load(open(\"$tmp/x1.json\"))[\"claims\"][0]; r=open(\"$tmp/x1.md\").read(); assert c[\"verdict\"]!=\"REFUTED\" or \"final_entropy_estimate\" in r, r'"
 check "verify X.1 runs the paper's grid-world experiment and reports a statistical verdict" "python3 -c 'import json; c=json.load(open(\"$tmp/x1.json\"))[\"claims\"][0]; assert c[\"id\"]==\"X.1\" and c[\"arithmetic\"]==\"sampled\" and c[\"verdict\"] in (\"HOLDS\",\"REFUTED\",\"INCONCLUSIVE\") and \"apx run\" in c[\"evidence\"].replace(chr(39)+\"s\",\"\"), c'"
 
 "$apx" beliefs "$m/memory2.json" "$m/memory2-logits.json" --horizon 3 --type 2 --samples 5 --csv "$tmp/bel.csv" --plot "$tmp/bel" >"$tmp/out" 2>&1

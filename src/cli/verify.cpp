@@ -109,16 +109,15 @@ void add_verify(CLI::App& app) {
       for (const auto& r : results)
         md << "| " << r.id << " | " << cell(r.statement) << " | " << verdict_name(r.verdict) << " | " << cell(r.evidence)
            << " |\n";
-      for (const auto& r : results)
-        if (r.verdict == Verdict::Refuted)
-          md << "\n## " << r.id << ": counterexample\n\n```json\n"
-             << nlohmann::json{{"case", r.counterexample["case"]},
-                               {"horizon", r.counterexample["horizon"]},
-                               {"where", r.counterexample["where"]},
-                               {"lhs", r.counterexample["lhs"]},
-                               {"rhs", r.counterexample["rhs"]}}
-                    .dump(1)
-             << "\n```\n";
+      for (const auto& r : results) {
+        if (r.verdict != Verdict::Refuted || !r.counterexample.is_object()) continue;
+        // the identifying keys where the counterexample has them (a run's record has others)
+        nlohmann::json shown = nlohmann::json::object();
+        for (const char* key : {"case", "horizon", "where", "lhs", "rhs"})
+          if (r.counterexample.contains(key)) shown[key] = r.counterexample.at(key);
+        if (!shown.contains("case")) shown = r.counterexample;
+        md << "\n## " << r.id << ": counterexample\n\n```json\n" << shown.dump(1) << "\n```\n";
+      }
     }
     if (args->json) {
       std::cout << out.dump(1) << "\n";
