@@ -13,7 +13,8 @@
 namespace apx {
 
 namespace {
-// Beliefs: exact rationals or doubles. Values: MPFI enclosures or doubles.
+// Exact mode: rational beliefs, MPFI values (the interval and double modes are in
+// optimum_bounds.cpp).
 template <class B>
 struct BeliefTraits;
 template <>
@@ -39,30 +40,6 @@ struct BeliefTraits<Rational> {
   static double upper(const Value& v) { return mpfr_get_d(&v.backend().data()->right, MPFR_RNDU); }
   static double mid(const Value& v) { return 0.5 * (lower(v) + upper(v)); }
 };
-template <>
-struct BeliefTraits<double> {
-  using Value = double;
-  using Key = std::vector<long long>;
-  static double of(const Rational& q) { return q.convert_to<double>(); }
-  static Key key(const std::vector<double>& b) {
-    Key k(b.size());
-    for (std::size_t i = 0; i < b.size(); ++i) k[i] = std::llround(std::ldexp(b[i], 36));
-    return k;
-  }
-  struct Hash {
-    std::size_t operator()(const Key& k) const {
-      std::size_t h = 0;
-      for (auto x : k) h = (h ^ static_cast<std::size_t>(x)) * 0x100000001b3ull;
-      return h;
-    }
-  };
-  static double value(double q) { return q; }
-  static double xlogx(double p) { return p * std::log(p); }
-  static double lower(double v) { return v; }
-  static double upper(double v) { return v; }
-  static double mid(double v) { return v; }
-};
-
 template <class B>
 class Induction {
  public:
@@ -198,7 +175,7 @@ class Induction {
     V opt = value_next[0];
     if (o_.log2) opt = V(opt / log_two());
     res.optimum = enclosure_of(opt);
-    res.arithmetic = std::is_same_v<B, Rational> ? "exact" : "double";
+    res.arithmetic = "exact";
     extract_policy(res);
     res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return res;
@@ -268,10 +245,8 @@ class Induction {
 OptimumResult optimize(const Model& m, const OptimumOptions& o) {
   if (o.horizon < 0) throw InputError("", "--horizon", "horizon must be >= 0");
   if (o.horizon > kMaxHorizon) throw WorkRefused("horizon over the limit of " + std::to_string(kMaxHorizon));
-  if (o.arithmetic == Arithmetic::Interval)
-    throw InputError("", "--arithmetic", "interval beliefs are not implemented yet", "use --arithmetic exact (certified) or double");
   clear_interrupt();
-  if (o.arithmetic == Arithmetic::Double) return Induction<double>(m, o).run();
+  if (o.arithmetic != Arithmetic::Exact) return optimize_directed(m, o);
   set_mpfi_precision(128);
   return Induction<Rational>(m, o).run();
 }

@@ -111,6 +111,8 @@ check "train --init with the wrong memory: exit 2 naming the fix" "[ $? -eq 2 ] 
 check "optimize --json has optimum, arithmetic, beliefs_per_step, seconds" "[ $? -eq 0 ] && python3 -c 'import json; d=json.load(open(\"$tmp/opt.json\")); assert all(k in d for k in (\"optimum\",\"arithmetic\",\"beliefs_per_step\",\"seconds\")); assert d[\"arithmetic\"]==\"exact\" and len(d[\"beliefs_per_step\"])==3; t=json.load(open(\"$tmp/table.json\")); assert t[\"format\"]==\"apx-optimal-policy/1\" and t[\"rows\"][0][\"history\"]==[]'"
 "$apx" exact "$m/memory2.json" "$tmp/optpol.json" --horizon 2 --no-gradient --json >"$tmp/optval.json" 2>/dev/null
 check "the optimal policy file evaluates to the optimum" "python3 -c 'import json; a=json.load(open(\"$tmp/opt.json\"))[\"optimum\"]; b=json.load(open(\"$tmp/optval.json\"))[\"entropy\"]; assert a[\"lower\"][:25]==b[\"lower\"][:25], (a,b)'"
+"$apx" optimize "$m/gridworld.json" --horizon 5 --arithmetic interval --json --table "" >"$tmp/opti.json" 2>"$tmp/err"
+check "optimize --arithmetic interval: certified, narrow, beliefs for steps 0..T-1" "[ $? -eq 0 ] && python3 -c 'import json; d=json.load(open(\"$tmp/opti.json\")); assert d[\"arithmetic\"]==\"interval\" and d[\"certified\"]; lo=float(d[\"optimum\"][\"lower\"]); hi=float(d[\"optimum\"][\"upper\"]); assert 0.18 < lo <= hi < lo + 1e-12, d; assert len(d[\"beliefs_per_step\"])==5 and d[\"last_step_evaluated\"] > 0'"
 "$apx" optimize "$m/memory2.json" --horizon 4 --max-beliefs 50 >/dev/null 2>"$tmp/err"
 check "optimize: too many beliefs is exit 3 with the horizon that fits" "[ $? -eq 3 ] && grep -q 'horizon 2 fits' $tmp/err"
 

@@ -3,6 +3,11 @@
 // and double against exact.
 #include <catch2/catch.hpp>
 
+#include <mpfr.h>
+
+#include <cmath>
+#include <limits>
+
 #include "apx/optimum.hpp"
 #include "apx/random_model.hpp"
 #include "helpers.hpp"
@@ -111,4 +116,86 @@ TEST_CASE("memory-K search: K = T reaches the global optimum, smaller K never be
   }
   Model m = load_model(model_path("memory2.json"));
   CHECK_THROWS_WITH(best_deterministic_memory_policy(m, 2, 3), Catch::Contains("a smaller K or model fits"));
+}
+
+TEST_CASE("optimum, interval: encloses the exact optimum, and its policy's exact value lies in the enclosure", "[optimum]") {
+  int compared = 0;
+  for (std::uint64_t seed = 31; seed <= 42; ++seed) {
+    RandomModelSpec spec{2 + static_cast<int>(seed % 3), 2 + static_cast<int>(seed % 2), 2, 0.3, 6};
+    Model m = random_model(seed, spec);
+    for (int T : {0, 1, 2, 3}) {
+      OptimumOptions oo;
+      oo.horizon = T;
+      OptimumResult ex = optimize(m, oo);
+      oo.arithmetic = Arithmetic::Interval;
+      OptimumResult iv = optimize(m, oo);
+      INFO("seed " << seed << " T=" << T << ": exact [" << ex.optimum.lower << ", " << ex.optimum.upper << "], interval ["
+                   << iv.optimum.lower << ", " << iv.optimum.upper << "]");
+      CHECK(iv.arithmetic == "interval");
+      CHECK(lower_q(iv.optimum) <= lower_q(ex.optimum));
+      CHECK(upper_q(ex.optimum) <= upper_q(iv.optimum));
+      CHECK(iv.optimum.width() < 1e-12);
+      CHECK(iv.beliefs_per_step.size() == static_cast<std::size_t>(std::max(T, 1)));
+      // the upper induction's choices form a policy whose value is at most its bound
+      REQUIRE(iv.policy.n_memory() > 0);
+      Enclosure v = value_of(m, iv.policy, T).entropy;
+      CHECK(lower_q(iv.optimum) <= lower_q(v));
+      CHECK(upper_q(v) <= upper_q(iv.optimum));
+      // one thread or two: the same bounds
+      oo.threads = 1;
+      OptimumResult one = optimize(m, oo);
+      CHECK(one.optimum.lower == iv.optimum.lower);
+      CHECK(one.optimum.upper == iv.optimum.upper);
+      ++compared;
+    }
+  }
+  CHECK(compared == 48);
+}
+
+TEST_CASE("optimum, interval: the grid world at T=4 encloses the exact optimum, and double lies inside", "[optimum]") {
+  Model m = load_model(model_path("gridworld.json"));
+  OptimumOptions oo;
+  oo.horizon = 4;
+  OptimumResult ex = optimize(m, oo);
+  oo.arithmetic = Arithmetic::Interval;
+  OptimumResult iv = optimize(m, oo);
+  oo.arithmetic = Arithmetic::Double;
+  OptimumResult db = optimize(m, oo);
+  INFO("exact [" << ex.optimum.lower << ", " << ex.optimum.upper << "], interval [" << iv.optimum.lower << ", "
+                 << iv.optimum.upper << "], double " << db.optimum.lower);
+  CHECK(lower_q(iv.optimum) <= lower_q(ex.optimum));
+  CHECK(upper_q(ex.optimum) <= upper_q(iv.optimum));
+  CHECK(iv.optimum.width() < 1e-13);
+  CHECK(std::abs(db.optimum.lo - ex.optimum.lo) < 1e-13);
+  CHECK(iv.beliefs_per_step == std::vector<std::uint64_t>{1, 1, 7, 38});
+}
+
+TEST_CASE("the bounds induction's logarithm encloses MPFR's, within a few ulps", "[optimum]") {
+  mpfr_t ref;
+  mpfr_init2(ref, 256);
+  std::uint64_t state = 7;
+  int checked = 0;
+  auto check = [&](double x) {
+    auto [lo, hi] = directed_log(x);
+    mpfr_set_d(ref, x, MPFR_RNDN);
+    mpfr_log(ref, ref, MPFR_RNDN);
+    INFO("x = " << x << ": [" << lo << ", " << hi << "]");
+    CHECK(mpfr_cmp_d(ref, lo) >= 0);
+    CHECK(mpfr_cmp_d(ref, hi) <= 0);
+    const double mag = std::max(std::abs(lo), std::abs(hi));
+    CHECK(hi - lo <= 8 * std::numeric_limits<double>::epsilon() * std::max(mag, 1.0));
+    ++checked;
+  };
+  for (double x : {1.0, 2.0, 0.5, 1.0 + 0x1p-52, 2.0 - 0x1p-52, 1.0 + 1.0 / 256, 1.0 + 255.0 / 256, 0x1p-1074, 0x1p-1022,
+                   1e-300, 1e300, std::numeric_limits<double>::max(), 0.9, 0.1, 3.0})
+    check(x);
+  for (int i = 0; i < 20000; ++i) {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    const double mant = 1.0 + static_cast<double>(state >> 12) * 0x1p-52;
+    const int e = static_cast<int>((state >> 3) % 200) - 100;
+    check(std::ldexp(mant, e));
+  }
+  mpfr_clear(ref);
+  CHECK(checked == 20015);
+  CHECK_THROWS(directed_log(0.0));
 }

@@ -6,10 +6,11 @@
 //   V_T(b) = min_a sum_o P(o | b, a) H(S0 | b, a, o)    (the entropy after the last emission)
 //   V_t(b) = min_a sum_o P(o | b, a) V_{t+1}(b')
 // Histories that reach the same belief share their value; beliefs are merged exactly (rational
-// vectors) or, in doubles, on a 2^-36 grid.
+// vectors) or, in the interval and double modes, on a 2^-40 grid (see optimize_directed).
 #pragma once
 #include <cstdint>
 #include <nlohmann/json_fwd.hpp>
+#include <utility>
 #include <vector>
 
 #include "apx/engine.hpp"
@@ -20,16 +21,18 @@ namespace apx {
 
 struct OptimumOptions {
   int horizon = 0;
-  Arithmetic arithmetic = Arithmetic::Exact;  // Exact (rational beliefs, MPFI logarithms) or Double
+  Arithmetic arithmetic = Arithmetic::Exact;  // Exact (rational beliefs, MPFI logarithms), Interval or Double
   bool log2 = true;
   double max_beliefs = 5e6;  // refuse once the beliefs held would exceed this
+  int threads = 2;           // interval: the lower and upper inductions run side by side
   ProgressFn progress;
 };
 
 struct OptimumResult {
-  std::string arithmetic;                    // "exact" or "double"
+  std::string arithmetic;                    // "exact", "interval" or "double"
   Enclosure optimum;                         // min over all observation-based policies of H(S0 | Y_{0:T})
-  std::vector<std::uint64_t> beliefs_per_step;  // distinct reachable beliefs b_0 .. b_T
+  std::vector<std::uint64_t> beliefs_per_step;  // distinct reachable beliefs b_0 .. b_T (interval, double: b_0 .. b_{T-1})
+  std::uint64_t leaves = 0;  // interval, double: beliefs b_T evaluated, one per (node of step T-1, a, o), not merged
   double seconds = 0;
   // An optimal deterministic policy: memory K = T (the whole observation history), 0/1
   // probabilities; histories that cannot occur under it get the first action.
@@ -39,6 +42,16 @@ struct OptimumResult {
 };
 
 OptimumResult optimize(const Model& m, const OptimumOptions& o);
+
+// The interval and double modes (optimum_bounds.cpp): unnormalised beliefs in doubles, compact
+// (sparse) storage, the last step's beliefs evaluated as they arise. Interval: two inductions,
+// every operation rounded down in one and up in the other; each bounds the optimum from its side
+// because the value is nondecreasing in the unnormalised belief (see the file's header).
+OptimumResult optimize_directed(const Model& m, const OptimumOptions& o);
+
+// Its logarithm: {lo, hi} with lo <= log x <= hi for finite x > 0, each end computed with the
+// FPU rounding toward it (table of 256 MPFR values plus an atanh series with a bounded tail).
+std::pair<double, double> directed_log(double x);
 
 // The best deterministic policy with memory K (the last K observations), by exhaustive search:
 // every assignment of an action to each memory state, each evaluated by the exact engine

@@ -16,6 +16,7 @@ void add_optimize(CLI::App& app) {
                 policy_out, progress = "auto";
     bool json = false;
     double max_beliefs = 5e6, max_policies = 2e4;
+    int threads = 2;
     std::vector<int> memories;
   };
   auto args = std::make_shared<Args>();
@@ -27,7 +28,8 @@ void add_optimize(CLI::App& app) {
   cmd->add_option("--horizon,-T", args->horizon, "horizon T")->required();
   cmd->add_flag("--json", args->json, "print one JSON object");
   cmd->add_option("--arithmetic", args->arithmetic,
-                  "exact (default: rational beliefs, certified logarithms) or double (uncertified)")
+                  "exact (default: rational beliefs, certified logarithms), interval (certified: two inductions "
+                  "in doubles rounded down and up) or double (uncertified)")
       ->check(CLI::IsMember({"exact", "interval", "double"}));
   cmd->add_option("--log-base", args->log_base, "2 (bits) or e (nats)")->check(CLI::IsMember({"2", "e"}));
   cmd->add_option("--table", args->table, "history-to-action table to write (default apx-optimal-policy.json)");
@@ -39,6 +41,8 @@ void add_optimize(CLI::App& app) {
       ->check(CLI::Range(0, 8));
   cmd->add_option("--max-policies", args->max_policies, "refuse --memory searches over this many policies (default 2e4)")
       ->check(positive_finite());
+  cmd->add_option("--threads", args->threads, "interval: 2 runs the lower and upper inductions side by side (default 2)")
+      ->check(CLI::Range(1, 256));
   cmd->add_option("--progress", args->progress, "progress bar on stderr: auto, always, never")
       ->check(CLI::IsMember({"auto", "always", "never"}));
   cmd->callback([args] {
@@ -50,6 +54,7 @@ void add_optimize(CLI::App& app) {
                                                     : Arithmetic::Exact;
     o.log2 = args->log_base == "2";
     o.max_beliefs = args->max_beliefs;
+    o.threads = args->threads;
     o.progress = progress_bar(args->progress);
     OptimumResult r = optimize(m, o);
     finish_progress();
@@ -79,6 +84,7 @@ void add_optimize(CLI::App& app) {
                           {"horizon", o.horizon},
                           {"optimum", {{"lower", r.optimum.lower}, {"upper", r.optimum.upper}}},
                           {"beliefs_per_step", r.beliefs_per_step},
+                          {"last_step_evaluated", r.leaves},
                           {"ties", r.ties},
                           {"seconds", r.seconds}};
       if (!by_memory.empty()) j["memory"] = mem;
@@ -87,10 +93,19 @@ void add_optimize(CLI::App& app) {
       std::cout << "model      " << m.file << ": " << m.n_states() << " states, " << m.n_obs() << " observations, "
                 << m.n_actions() << " actions, |S0| = " << m.initial_support.size() << "\n"
                 << "horizon    T=" << o.horizon << "\n"
-                << "arithmetic " << (r.arithmetic == "exact" ? "exact beliefs, certified logarithms (MPFI)" : "double (NOT certified)") << "\n"
+                << "arithmetic "
+                << (r.arithmetic == "exact"      ? "exact beliefs, certified logarithms (MPFI)"
+                    : r.arithmetic == "interval" ? "certified interval (doubles rounded down and up, own log bounds)"
+                                                 : "double (NOT certified)")
+                << "\n"
                 << "beliefs    ";
       for (std::size_t t = 0; t < r.beliefs_per_step.size(); ++t) std::cout << (t ? ", " : "") << r.beliefs_per_step[t];
-      std::cout << " (distinct, steps 0.." << o.horizon << ")\n"
+      if (r.arithmetic == "exact")
+        std::cout << " (distinct, steps 0.." << o.horizon << ")\n";
+      else
+        std::cout << " (distinct, steps 0.." << o.horizon - 1 << "; step " << o.horizon << ": " << r.leaves
+                  << " evaluated unmerged)\n";
+      std::cout
                 << "seconds    " << std::setprecision(3) << r.seconds << "\n\n"
                 << "min over all observation-based policies of H(S0 | Y_{0:" << o.horizon << "}) in "
                 << (o.log2 ? "bits" : "nats") << "\n  lower " << r.optimum.lower << "\n  upper " << r.optimum.upper << "\n";

@@ -1,0 +1,625 @@
+// The optimum's certified enclosure by two inductions in directed rounding (see optimum.hpp).
+//
+// Work on unnormalised beliefs F(s0, s_t) = P(s0, s_t, o_{<t} | a_{<t}) and the homogeneous
+// extension of the value, W_t(F) = |F| V_t(F / |F|):
+//   W_T(F) = min_a sum_o G(u_{a,o}),  u_{a,o}(s0) = sum_x F(s0, x) e(o | x, a),
+//   G(u)   = sum_j u_j (log sum_k u_k - log u_j)       (|u| times the entropy of u / |u|)
+//   W_t(F) = min_a sum_o W_{t+1}(T^T diag(e_{a,o}) F).
+// G is concave and homogeneous, so superadditive, so nondecreasing on the nonnegative orthant;
+// min and sums keep all three properties, so every W_t is nondecreasing. Hence:
+//   lower pass: every constant and every operation rounds down, so each stored vector g and scale
+//   c satisfy c g <= F for every history merged into the node; merging takes the componentwise
+//   minimum (still below each member); the values computed, rounding down, are <= W_t(g).
+//   upper pass: the mirror image (round up, merge by maximum).
+// No step needs an interval: one rounding mode per pass, set once per thread, and the logarithm
+// is bounded by its own table-and-series code (MPFR only for the 256 table entries).
+#include <mpfr.h>
+
+#include <algorithm>
+#include <cfenv>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <exception>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "apx/error.hpp"
+#include "apx/mpfi.hpp"
+#include "apx/optimum.hpp"
+
+namespace apx {
+
+namespace {
+
+enum class Dir { Down, Up, Nearest };
+
+mpfr_rnd_t mpfr_mode(Dir d) { return d == Dir::Down ? MPFR_RNDD : d == Dir::Up ? MPFR_RNDU : MPFR_RNDN; }
+
+double round_rational(const Rational& q, Dir d) {
+  mpfr_t r;
+  mpfr_init2(r, 53);
+  mpfr_set_q(r, q.backend().data(), mpfr_mode(d));
+  const double v = mpfr_get_d(r, mpfr_mode(d));  // rounds again only below the normal range, the same way
+  mpfr_clear(r);
+  return v;
+}
+
+// log(1 + k/256) for k < 256, log 2 and 1/log 2, each rounded down and up.
+struct LogTable {
+  double lo[256], hi[256];
+  double ln2_lo, ln2_hi, inv_ln2_lo, inv_ln2_hi;
+  LogTable() {
+    mpfr_t x;
+    mpfr_init2(x, 128);
+    for (int k = 0; k < 256; ++k) {
+      mpfr_set_ui(x, 256 + k, MPFR_RNDN);  // exact
+      mpfr_div_ui(x, x, 256, MPFR_RNDN);   // exact: a power of two
+      mpfr_log(x, x, MPFR_RNDD);
+      lo[k] = mpfr_get_d(x, MPFR_RNDD);
+      mpfr_set_ui(x, 256 + k, MPFR_RNDN);
+      mpfr_div_ui(x, x, 256, MPFR_RNDN);
+      mpfr_log(x, x, MPFR_RNDU);
+      hi[k] = mpfr_get_d(x, MPFR_RNDU);
+    }
+    mpfr_const_log2(x, MPFR_RNDD);
+    ln2_lo = mpfr_get_d(x, MPFR_RNDD);
+    mpfr_const_log2(x, MPFR_RNDU);
+    ln2_hi = mpfr_get_d(x, MPFR_RNDU);
+    mpfr_const_log2(x, MPFR_RNDU);
+    mpfr_ui_div(x, 1, x, MPFR_RNDD);
+    inv_ln2_lo = mpfr_get_d(x, MPFR_RNDD);
+    mpfr_const_log2(x, MPFR_RNDD);
+    mpfr_ui_div(x, 1, x, MPFR_RNDU);
+    inv_ln2_hi = mpfr_get_d(x, MPFR_RNDU);
+    mpfr_clear(x);
+  }
+};
+
+// A bound on log x for finite x > 0: a lower bound when the FPU rounds down and D == Down, an
+// upper bound when it rounds up and D == Up. With x = 2^e m, m in [1, 2), c = 1 + k/256 <= m:
+//   log x = e log 2 + log c + 2 atanh(z),  z = (m - c) / (m + c) in [0, 2^-9),
+//   2 atanh(z) = 2 (z + z^3/3 + z^5/5 + r),  0 <= r <= z^7 / (7 (1 - z^2)) < z^7.
+// m - c is exact (Sterbenz); m + c is rounded against D (so z rounds with D); all terms are
+// nonnegative, so rounding each operation with D bounds the sum in direction D.
+template <Dir D>
+inline double log_bound(double x, const LogTable& t) {
+  if constexpr (D == Dir::Nearest) return std::log(x);
+  int e = 0;
+  double m = std::frexp(x, &e) * 2.0;  // exact
+  e -= 1;
+  const int k = static_cast<int>((m - 1.0) * 256.0);  // exact
+  const double c = 1.0 + k / 256.0;                   // exact
+  const double d = m - c;                              // exact
+  const double den = -(-m - c);                        // m + c, rounded against D
+  const double z = d / den;
+  const double z2 = z * z;
+  double s = z + z * z2 / 3.0 + z * z2 * z2 / 5.0;
+  if constexpr (D == Dir::Up) s += z * z2 * z2 * z2;
+  const double ln2 = ((D == Dir::Down) == (e >= 0)) ? t.ln2_lo : t.ln2_hi;
+  return static_cast<double>(e) * ln2 + (D == Dir::Down ? t.lo[k] : t.hi[k]) + 2.0 * s;
+}
+
+// The same direction's bound on log(1/x) = -log x: the reciprocal rounds with D, and log is
+// increasing. Below 2^-1000 the reciprocal could overflow; there log(1/x) lies in [693, 745.2].
+template <Dir D>
+inline double log_reciprocal_bound(double x, const LogTable& t) {
+  if constexpr (D == Dir::Nearest) return -std::log(x);
+  if (x < 0x1p-1000) return D == Dir::Down ? 693.0 : 745.2;
+  return log_bound<D>(1.0 / x, t);
+}
+
+constexpr int kGridBits = 40;  // beliefs whose entries agree on this grid are merged
+
+std::uint64_t mix(std::uint64_t h, std::uint64_t v) {
+  h ^= v + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
+  return h * 0xff51afd7ed558ccdull;
+}
+
+template <Dir D>
+class BoundPass {
+ public:
+  struct Result {
+    double value = 0;  // W_0(F_root), nats
+    std::vector<std::uint64_t> nodes_per_step;
+    std::uint64_t leaves = 0;
+    Policy policy;
+    std::vector<char> reachable;
+  };
+
+  BoundPass(const Model& m, const OptimumOptions& o, bool report, bool extract)
+      : m_(m), o_(o), report_(report), extract_(extract), N_(m.n_states()), S_(static_cast<int>(m.initial_support.size())),
+        nA_(m.n_actions()), nO_(m.n_obs()), nAO_(nA_ * nO_) {
+    trans_.resize(N_);
+    emit_.assign(static_cast<std::size_t>(N_) * nAO_, 0.0);
+    emit_nz_.resize(N_);
+    for (int x = 0; x < N_; ++x) {
+      for (int y = 0; y < N_; ++y)
+        if (m.transition[x][y] != 0) trans_[x].emplace_back(y, round_rational(m.transition[x][y], D));
+      for (int a = 0; a < nA_; ++a)
+        for (int ob = 0; ob < nO_; ++ob)
+          if (m.emission[x][a][ob] != 0) {
+            const double e = round_rational(m.emission[x][a][ob], D);
+            emit_[x * nAO_ + a * nO_ + ob] = e;
+            emit_nz_[x].emplace_back(a * nO_ + ob, e);
+          }
+    }
+    f_.assign(static_cast<std::size_t>(S_) * N_, 0.0);
+    mark_.assign(f_.size(), 0);
+    acc_.assign(f_.size(), 0.0);
+    acc_mark_.assign(f_.size(), 0);
+    u_.assign(static_cast<std::size_t>(nAO_) * S_, 0.0);
+  }
+
+  Result run() {
+    const int T = o_.horizon;
+    Result res;
+    // level 0: the joint prior on the diagonal (s0 = s_0)
+    levels_.resize(std::max(T, 1));
+    Level& root = levels_[0];
+    root.start = {0};
+    for (int j = 0; j < S_; ++j) {
+      const int s = m_.initial_support[j];
+      root.idx.push_back(static_cast<std::uint16_t>(j * N_ + s));
+      root.val.push_back(round_rational(m_.initial[s], D));
+    }
+    root.start.push_back(root.idx.size());
+    res.nodes_per_step.push_back(1);
+    root.count = 1;
+    if (T == 0) {
+      for (std::size_t i = 0; i < root.idx.size(); ++i) touch(root.idx[i], root.val[i]);
+      int choice = 0;
+      res.value = leaf(&choice);
+      clear_f();
+      res.leaves = 1;
+      if (extract_) {
+        res.policy = empty_policy(m_, 0);
+        res.policy.param = Parameterization::Probabilities;
+        res.policy.file = "(optimal policy)";
+        res.policy.values.assign(1, std::vector<Rational>(nA_, Rational(0)));
+        res.policy.values[0][choice] = 1;
+        res.reachable.assign(1, 1);
+      }
+      return res;
+    }
+    // levels 1 .. T-1; the nodes of level T-1 get their values from their leaves (evaluated on the
+    // fly, not merged) as they are made, and their vectors are kept only to extract the policy
+    if (T == 1) {
+      root.value.assign(1, 0.0);
+      root.choice.assign(1, 0);
+      root.value[0] = value_from_leaves(root, 0, &root.choice[0], res.leaves);
+    }
+    for (int t = 0; t + 1 < T; ++t) {
+      build_next(t, t + 2 == T, res.leaves);
+      res.nodes_per_step.push_back(levels_[t + 1].n());
+    }
+    // backward: W_t = min_a sum_o c W_{t+1}(child)
+    for (int t = T - 2; t >= 0; --t) {
+      Level& cur = levels_[t];
+      const Level& nxt = levels_[t + 1];
+      cur.value.assign(cur.n(), 0.0);
+      cur.choice.assign(cur.n(), 0);
+      for (std::size_t n = 0; n < cur.n(); ++n) {
+        double best = std::numeric_limits<double>::infinity();
+        int best_a = 0;
+        std::size_t e = cur.edge_start[n];
+        for (int a = 0; a < nA_; ++a) {
+          double sum = 0;
+          for (; e < cur.edge_start[n + 1] && cur.edge_ao[e] / nO_ == a; ++e) sum += cur.edge_scale[e] * nxt.value[cur.edge_child[e]];
+          if (sum < best) {
+            best = sum;
+            best_a = a;
+          }
+        }
+        cur.value[n] = best;
+        cur.choice[n] = static_cast<std::uint8_t>(best_a);
+      }
+      if (!extract_) levels_[t + 1] = Level();  // release as we go
+    }
+    res.value = levels_[0].value[0];
+    if (extract_) extract_policy(res);
+    return res;
+  }
+
+ private:
+  struct Level {
+    std::vector<std::uint64_t> start;  // node n's entries: [start[n], start[n + 1])
+    std::vector<std::uint16_t> idx;    // j * N + x
+    std::vector<double> val;
+    std::vector<std::uint64_t> edge_start;  // node n's children: [edge_start[n], edge_start[n + 1]), in (a, o) order
+    std::vector<std::uint16_t> edge_ao;
+    std::vector<std::uint32_t> edge_child;
+    std::vector<double> edge_scale;  // c with c g_child bounding the child's vector
+    std::vector<double> value;
+    std::vector<std::uint8_t> choice;
+    std::size_t count = 0;
+    std::size_t n() const { return count; }
+  };
+
+  void progress(double fraction, const std::string& stage) const {
+    if (report_ && o_.progress) o_.progress(fraction, stage);
+  }
+
+  void touch(int i, double v) {
+    if (!mark_[i]) {
+      mark_[i] = 1;
+      touched_.push_back(i);
+    }
+    f_[i] += v;
+  }
+  void clear_f() {
+    for (int i : touched_) {
+      f_[i] = 0;
+      mark_[i] = 0;
+    }
+    touched_.clear();
+  }
+
+  // f = T^T diag(e_{a,o}) g for node n of level L, over touched_ (sorted); returns sum f (rounded
+  // with D), 0 when no mass is left.
+  double child(const Level& L, std::size_t n, int ao) {
+    for (std::uint64_t k = L.start[n]; k < L.start[n + 1]; ++k) {
+      const int i = L.idx[k];
+      const int j = i / N_, x = i % N_;
+      const double ex = emit_[x * nAO_ + ao];
+      if (ex == 0) continue;
+      const double v = L.val[k] * ex;
+      for (const auto& [y, p] : trans_[x]) touch(j * N_ + y, v * p);
+    }
+    std::sort(touched_.begin(), touched_.end());
+    double c = 0;
+    for (int i : touched_) c += f_[i];
+    return c;
+  }
+
+  // W_T at f (touched_): min over the last action of sum_o G(u_{a,o}).
+  double leaf(int* choice) {
+    const LogTable& t = table();
+    std::fill(u_.begin(), u_.end(), 0.0);
+    for (int i : touched_) {
+      const int j = i / N_, x = i % N_;
+      const double v = f_[i];
+      for (const auto& [ao, e] : emit_nz_[x]) u_[ao * S_ + j] += v * e;
+    }
+    double best = std::numeric_limits<double>::infinity();
+    for (int a = 0; a < nA_; ++a) {
+      double sum = 0;
+      for (int ob = 0; ob < nO_; ++ob) {
+        const double* u = &u_[(a * nO_ + ob) * S_];
+        double s = 0;
+        for (int j = 0; j < S_; ++j) s += u[j];
+        if (s == 0) continue;
+        const double log_s = log_bound<D>(s, t);
+        double g = 0;
+        for (int j = 0; j < S_; ++j)
+          if (u[j] > 0) g += u[j] * (log_s + log_reciprocal_bound<D>(u[j], t));
+        if (D == Dir::Down && g < 0) g = 0;  // G >= 0
+        sum += g;
+      }
+      if (sum < best) {
+        best = sum;
+        if (choice) *choice = a;
+      }
+    }
+    return best;
+  }
+
+  double value_from_leaves(const Level& L, std::size_t n, std::uint8_t* choice, std::uint64_t& leaves) {
+    double best = std::numeric_limits<double>::infinity();
+    for (int a = 0; a < nA_; ++a) {
+      double sum = 0;
+      for (int ob = 0; ob < nO_; ++ob) {
+        const double c = child(L, n, a * nO_ + ob);
+        if (c > 0) {
+          sum += leaf(nullptr);
+          ++leaves;
+        }
+        clear_f();
+      }
+      if (sum < best) {
+        best = sum;
+        *choice = static_cast<std::uint8_t>(a);
+      }
+    }
+    return best;
+  }
+
+  // The merge key of g = f / c: its entries on a 2^-kGridBits grid.
+  std::uint64_t key_hash(double c) {
+    std::uint64_t h = 0x12345678;
+    for (int i : touched_) {
+      const long long q = std::llround(std::ldexp(f_[i] / c, kGridBits));
+      if (q != 0) h = mix(mix(h, static_cast<std::uint64_t>(i)), static_cast<std::uint64_t>(q));
+    }
+    return h;
+  }
+
+  // Level t + 1 from level t: every child, keyed; members of a key merged into one node. With
+  // `last`, each new node's value is computed from its leaves at once.
+  void build_next(int t, bool last, std::uint64_t& leaves) {
+    Level& cur = levels_[t];
+    Level& nxt = levels_[t + 1];
+    struct Tuple {
+      std::uint64_t hash;
+      std::uint32_t pos;    // edge position, parent-major in (a, o) order
+      std::uint32_t parent;
+    };
+    std::vector<Tuple> tuples;
+    cur.edge_start.assign(1, 0);
+    for (std::size_t n = 0; n < cur.n(); ++n) {
+      if ((n & 1023) == 0) {
+        throw_if_interrupted();
+        progress((t + 0.5 * n / cur.n()) / o_.horizon, "step " + std::to_string(t + 1) + ": children");
+      }
+      for (int ao = 0; ao < nAO_; ++ao) {
+        const double c = child(cur, n, ao);
+        if (c > 0) {
+          if (tuples.size() >= std::numeric_limits<std::uint32_t>::max()) refuse(t + 1, static_cast<double>(tuples.size()));
+          tuples.push_back({key_hash(c), static_cast<std::uint32_t>(tuples.size()), static_cast<std::uint32_t>(n)});
+          cur.edge_ao.push_back(static_cast<std::uint16_t>(ao));
+        }
+        clear_f();
+      }
+      cur.edge_start.push_back(tuples.size());
+    }
+    std::sort(tuples.begin(), tuples.end(), [](const Tuple& a, const Tuple& b) { return a.hash != b.hash ? a.hash < b.hash : a.pos < b.pos; });
+    std::size_t distinct = 0;
+    for (std::size_t i = 0; i < tuples.size(); ++i) distinct += i == 0 || tuples[i].hash != tuples[i - 1].hash;
+    if (static_cast<double>(distinct) > o_.max_beliefs) refuse(t + 1, static_cast<double>(distinct));
+    cur.edge_child.assign(tuples.size(), 0);
+    cur.edge_scale.assign(tuples.size(), 0.0);
+    nxt.start.assign(1, 0);
+    const bool keep = !last || extract_;
+    if (last) {
+      nxt.value.reserve(distinct);
+      nxt.choice.reserve(distinct);
+    }
+    Level one;  // a streamed node
+    std::vector<int> acc_touched;
+    for (std::size_t i = 0, g = 0; i < tuples.size(); ++g) {
+      if ((g & 1023) == 0) {
+        throw_if_interrupted();
+        progress((t + 0.5 + 0.5 * i / tuples.size()) / o_.horizon, "step " + std::to_string(t + 1) + ": merging");
+      }
+      std::size_t end = i;
+      while (end < tuples.size() && tuples[end].hash == tuples[i].hash) ++end;
+      // merge the members: componentwise minimum (Down), maximum (Up), the first (Nearest)
+      for (std::size_t k = i; k < end; ++k) {
+        const Tuple& tu = tuples[k];
+        const double c = child(cur, tu.parent, cur.edge_ao[tu.pos]);
+        cur.edge_child[tu.pos] = static_cast<std::uint32_t>(g);
+        cur.edge_scale[tu.pos] = c;
+        if (k == i) {
+          for (int x : touched_) {
+            acc_[x] = f_[x] / c;
+            acc_mark_[x] = 1;
+            acc_touched.push_back(x);
+          }
+        } else if (D == Dir::Down) {
+          for (int x : acc_touched) acc_[x] = mark_[x] ? std::min(acc_[x], f_[x] / c) : 0.0;
+        } else if (D == Dir::Up) {
+          for (int x : touched_) {
+            const double v = f_[x] / c;
+            if (!acc_mark_[x]) {
+              acc_mark_[x] = 1;
+              acc_touched.push_back(x);
+              acc_[x] = v;
+            } else {
+              acc_[x] = std::max(acc_[x], v);
+            }
+          }
+        }
+        clear_f();
+      }
+      std::sort(acc_touched.begin(), acc_touched.end());
+      Level& into = keep ? nxt : one;
+      if (!keep) {
+        one.idx.clear();
+        one.val.clear();
+        one.start.assign(1, 0);
+      }
+      const std::size_t first = into.start.size() - 1;
+      for (int x : acc_touched) {
+        if (acc_[x] != 0) {
+          into.idx.push_back(static_cast<std::uint16_t>(x));
+          into.val.push_back(acc_[x]);
+        }
+        acc_[x] = 0;
+        acc_mark_[x] = 0;
+      }
+      acc_touched.clear();
+      into.start.push_back(into.idx.size());
+      ++nxt.count;
+      if (last) {
+        std::uint8_t choice = 0;
+        nxt.value.push_back(value_from_leaves(into, first, &choice, leaves));
+        nxt.choice.push_back(choice);
+      }
+      i = end;
+    }
+    // the parent level's vectors are no longer needed unless the policy is extracted
+    if (!extract_) {
+      std::vector<std::uint16_t>().swap(cur.idx);
+      std::vector<double>().swap(cur.val);
+    }
+  }
+
+  [[noreturn]] void refuse(int step, double count) const {
+    std::ostringstream msg;
+    msg << "backward induction at horizon " << o_.horizon << " holds " << count << " distinct beliefs at step " << step
+        << ", over the limit of " << o_.max_beliefs << " (--max-beliefs); horizon " << step << " fits, or raise --max-beliefs";
+    throw WorkRefused(msg.str());
+  }
+
+  // The upper pass's choices as a K = T policy (each merged node's choice serves all its
+  // histories, and by monotonicity its value stays below the node's upper bound).
+  void extract_policy(Result& res) {
+    const int T = o_.horizon;
+    Policy p;
+    try {
+      p = empty_policy(m_, T);
+    } catch (const WorkRefused&) {
+      return;
+    }
+    p.param = Parameterization::Probabilities;
+    p.file = "(optimal policy)";
+    p.values.assign(p.n_memory(), std::vector<Rational>(nA_, Rational(0)));
+    std::vector<char> set(p.n_memory(), 0);
+    std::vector<std::tuple<int, std::size_t, int>> stack{{0, 0, 0}};
+    while (!stack.empty()) {
+      auto [t, n, q] = stack.back();
+      stack.pop_back();
+      const Level& L = levels_[t];
+      const int a = L.choice[n];
+      p.values[q][a] = 1;
+      set[q] = 1;
+      if (t == T - 1) {
+        for (int ob = 0; ob < nO_; ++ob) {
+          if (child(L, n, a * nO_ + ob) > 0) {
+            int a_last = 0;
+            leaf(&a_last);
+            const int q2 = p.next[q][ob];
+            p.values[q2][a_last] = 1;
+            set[q2] = 1;
+          }
+          clear_f();
+        }
+        continue;
+      }
+      for (std::uint64_t e = L.edge_start[n]; e < L.edge_start[n + 1]; ++e)
+        if (L.edge_ao[e] / nO_ == a) stack.emplace_back(t + 1, L.edge_child[e], p.next[q][L.edge_ao[e] % nO_]);
+    }
+    for (int q = 0; q < p.n_memory(); ++q)
+      if (!set[q]) p.values[q][0] = 1;
+    res.reachable = std::move(set);
+    res.policy = std::move(p);
+  }
+
+  static const LogTable& table() {
+    static const LogTable t;
+    return t;
+  }
+
+  const Model& m_;
+  const OptimumOptions& o_;
+  bool report_, extract_;
+  int N_, S_, nA_, nO_, nAO_;
+  std::vector<std::vector<std::pair<int, double>>> trans_;
+  std::vector<double> emit_;
+  std::vector<std::vector<std::pair<int, double>>> emit_nz_;
+  std::vector<double> f_, acc_, u_;
+  std::vector<char> mark_, acc_mark_;
+  std::vector<int> touched_;
+  std::vector<Level> levels_;
+};
+
+// Run one pass with the FPU rounding in its direction (the mode is per thread).
+template <Dir D>
+typename BoundPass<D>::Result run_pass(const Model& m, const OptimumOptions& o, bool report, bool extract) {
+  const int saved = std::fegetround();
+  std::fesetround(D == Dir::Down ? FE_DOWNWARD : D == Dir::Up ? FE_UPWARD : FE_TONEAREST);
+  try {
+    auto r = BoundPass<D>(m, o, report, extract).run();
+    std::fesetround(saved);
+    return r;
+  } catch (...) {
+    std::fesetround(saved);
+    throw;
+  }
+}
+
+Enclosure enclosure_from_doubles(double lo, double hi) {
+  mpfr_t a, b;
+  mpfr_init2(a, 53);
+  mpfr_init2(b, 53);
+  mpfr_set_d(a, lo, MPFR_RNDD);
+  mpfr_set_d(b, hi, MPFR_RNDU);
+  Enclosure e = enclosure_from_mpfr(a, b, 17);
+  mpfr_clear(a);
+  mpfr_clear(b);
+  return e;
+}
+
+}  // namespace
+
+std::pair<double, double> directed_log(double x) {
+  if (!(x > 0) || !std::isfinite(x)) throw std::invalid_argument("directed_log: x must be finite and > 0");
+  static const LogTable t;
+  const int saved = std::fegetround();
+  std::fesetround(FE_DOWNWARD);
+  const double lo = log_bound<Dir::Down>(x, t);
+  std::fesetround(FE_UPWARD);
+  const double hi = log_bound<Dir::Up>(x, t);
+  std::fesetround(saved);
+  return {lo, hi};
+}
+
+OptimumResult optimize_directed(const Model& m, const OptimumOptions& o) {
+  static_assert(std::numeric_limits<double>::is_iec559, "directed rounding needs IEEE doubles");
+  if (static_cast<long long>(m.n_states()) * static_cast<long long>(m.initial_support.size()) > 65535)
+    throw WorkRefused("the belief pairs (s0, s) number over 65535; the bounds induction stores them as 16-bit indices");
+  if (m.n_actions() > 255) throw WorkRefused("over 255 actions; the bounds induction stores choices in 8 bits");
+  const auto t0 = std::chrono::steady_clock::now();
+  OptimumResult res;
+  const LogTable table;  // touch MPFR once here, not in two threads at once
+  // keep every level for the policy table only when the table fits (memory K = T)
+  double histories = 0, power = 1;
+  for (int t = 0; t <= o.horizon && histories <= static_cast<double>(kMaxMemoryStates); ++t, power *= m.n_obs()) histories += power;
+  const bool extract = histories <= static_cast<double>(kMaxMemoryStates);
+  if (o.arithmetic == Arithmetic::Double) {
+    auto r = run_pass<Dir::Nearest>(m, o, true, extract);
+    const double v = o.log2 ? r.value / std::log(2.0) : r.value;
+    res.optimum = enclosure_from_doubles(v, v);
+    res.arithmetic = "double";
+    res.beliefs_per_step = r.nodes_per_step;
+    res.leaves = r.leaves;
+    res.policy = std::move(r.policy);
+    res.reachable = std::move(r.reachable);
+  } else {
+    typename BoundPass<Dir::Down>::Result lower;
+    typename BoundPass<Dir::Up>::Result upper;
+    if (o.threads >= 2) {
+      std::exception_ptr failure;
+      std::thread worker([&] {
+        try {
+          lower = run_pass<Dir::Down>(m, o, false, false);
+        } catch (...) {
+          failure = std::current_exception();
+        }
+      });
+      try {
+        upper = run_pass<Dir::Up>(m, o, true, extract);
+      } catch (...) {
+        request_interrupt();
+        worker.join();
+        throw;
+      }
+      worker.join();
+      if (failure) std::rethrow_exception(failure);
+    } else {
+      lower = run_pass<Dir::Down>(m, o, true, false);
+      upper = run_pass<Dir::Up>(m, o, true, extract);
+    }
+    double lo = std::max(lower.value, 0.0), hi = upper.value;
+    {
+      const int saved = std::fegetround();
+      std::fesetround(FE_DOWNWARD);
+      if (o.log2) lo *= table.inv_ln2_lo;
+      std::fesetround(FE_UPWARD);
+      if (o.log2) hi *= table.inv_ln2_hi;
+      std::fesetround(saved);
+    }
+    res.optimum = enclosure_from_doubles(lo, hi);
+    res.arithmetic = "interval";
+    res.beliefs_per_step = upper.nodes_per_step;
+    res.leaves = upper.leaves;
+    res.policy = std::move(upper.policy);
+    res.reachable = std::move(upper.reachable);
+  }
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+}  // namespace apx
