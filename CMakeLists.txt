@@ -23,12 +23,12 @@ find_library(MPFI_LIB mpfi REQUIRED)
 # number.cpp and engine.cpp.
 add_library(apxcore STATIC
   src/rational.cpp src/json_input.cpp src/model.cpp src/policy.cpp src/random_model.cpp
-  src/number.cpp src/engine.cpp src/claims.cpp src/sampler.cpp src/gridworld.cpp src/optimizer.cpp src/optimum.cpp src/optimum_bounds.cpp)
+  src/number.cpp src/engine.cpp src/claims.cpp src/sampler.cpp src/gridworld.cpp src/optimizer.cpp src/optimum.cpp src/bounds.cpp)
 target_include_directories(apxcore PUBLIC include)
 target_link_libraries(apxcore PUBLIC nlohmann_json::nlohmann_json ${MPFI_LIB} ${MPFR_LIB} ${GMP_LIB} Threads::Threads)
 target_link_libraries(apxcore PRIVATE CGAL::CGAL)
 # Interval arithmetic needs the compiler to respect the rounding mode.
-set_source_files_properties(src/number.cpp src/engine.cpp src/optimum_bounds.cpp PROPERTIES COMPILE_OPTIONS "-frounding-math")
+set_source_files_properties(src/number.cpp src/engine.cpp src/bounds.cpp PROPERTIES COMPILE_OPTIONS "-frounding-math")
 target_compile_options(apxcore PRIVATE -Wall -Wextra)
 
 # The claim catalogue: one file per claim id, registered by static objects, so an OBJECT library

@@ -1,5 +1,6 @@
 // The enumeration engine, written once and instantiated for each arithmetic at the bottom.
 #include "apx/engine.hpp"
+#include "apx/bounds.hpp"
 
 #include <unistd.h>
 
@@ -1202,6 +1203,45 @@ Mode choose_mode(const Model& m, const Policy& p, const EngineOptions& opts, con
 }
 }  // namespace
 
+namespace {
+// Mode::Bounds: H by the directed-rounding inductions of bounds.hpp.
+EngineResult evaluate_bounds(const Model& m, const Policy& p, const EngineOptions& opts) {
+  if (opts.gradient || opts.hessian)
+    throw InputError("", "--mode", "bounds mode computes H only", "add --no-gradient (and drop --hessian), or use --mode merged");
+  if (opts.arithmetic == Arithmetic::Exact)
+    throw InputError("", "--mode", "bounds mode rounds doubles, so it is not exact", "use --arithmetic interval (certified) or double");
+  if (opts.prune_mass > 0) throw InputError("", "--prune-mass", "bounds mode does not prune", "drop --prune-mass");
+  clear_interrupt();
+  BoundsOptions b;
+  b.horizon = opts.horizon;
+  b.certified = opts.arithmetic == Arithmetic::Interval;
+  b.log2 = opts.log2;
+  b.threads = opts.threads;
+  b.max_beliefs = opts.max_work;
+  b.progress = opts.progress;
+  BoundsResult r = bounds_policy_entropy(m, p, b);
+  EngineResult res;
+  res.arithmetic = arithmetic_name(opts.arithmetic);
+  res.log_base = opts.log2 ? "2" : "e";
+  res.mode = "bounds";
+  res.horizon = opts.horizon;
+  res.precision_bits = 53;
+  WorkEstimate w = estimate_work(m, p, opts.horizon);
+  if (w.exact) res.sequences = count_str(static_cast<Count>(w.sequences_per_depth.back()));
+  for (auto c : r.nodes_per_step) res.classes += c;
+  mpfr_t lo, hi;
+  mpfr_init2(lo, 53);
+  mpfr_init2(hi, 53);
+  mpfr_set_d(lo, r.lower, MPFR_RNDD);
+  mpfr_set_d(hi, r.upper, MPFR_RNDU);
+  res.entropy = b.certified ? enclosure_from_mpfr(lo, hi, 17) : enclosure_of(r.lower);
+  mpfr_clear(lo);
+  mpfr_clear(hi);
+  res.seconds = r.seconds;
+  return res;
+}
+}  // namespace
+
 EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts) {
   if (opts.horizon < 0) throw InputError("", "--horizon", "horizon must be >= 0");
   if (opts.horizon > kMaxHorizon)
@@ -1231,6 +1271,7 @@ EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts
                         std::to_string(static_cast<long long>(budget / 1048576)) +
                         " MiB; drop --hessian, use a smaller memory K, or raise --max-memory");
   }
+  if (opts.mode == Mode::Bounds) return evaluate_bounds(m, p, opts);
   double tree_nodes = 0;
   EngineOptions run = opts;
   WorkEstimate w;

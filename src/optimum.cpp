@@ -7,6 +7,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "apx/bounds.hpp"
 #include "apx/error.hpp"
 #include "apx/mpfi.hpp"
 
@@ -241,6 +242,33 @@ class Induction {
   std::vector<Level> levels_;
 };
 }  // namespace
+
+OptimumResult optimize_directed(const Model& m, const OptimumOptions& o) {
+  BoundsOptions b;
+  b.horizon = o.horizon;
+  b.certified = o.arithmetic == Arithmetic::Interval;
+  b.log2 = o.log2;
+  b.threads = o.threads;
+  b.max_beliefs = o.max_beliefs;
+  b.progress = o.progress;
+  BoundsResult r = bounds_optimum(m, b);
+  OptimumResult res;
+  res.arithmetic = b.certified ? "interval" : "double";
+  mpfr_t lo, hi;
+  mpfr_init2(lo, 53);
+  mpfr_init2(hi, 53);
+  mpfr_set_d(lo, r.lower, MPFR_RNDD);
+  mpfr_set_d(hi, r.upper, MPFR_RNDU);
+  res.optimum = enclosure_from_mpfr(lo, hi, 17);
+  mpfr_clear(lo);
+  mpfr_clear(hi);
+  res.beliefs_per_step = std::move(r.nodes_per_step);
+  res.leaves = r.leaves;
+  res.policy = std::move(r.policy);
+  res.reachable = std::move(r.reachable);
+  res.seconds = r.seconds;
+  return res;
+}
 
 OptimumResult optimize(const Model& m, const OptimumOptions& o) {
   if (o.horizon < 0) throw InputError("", "--horizon", "horizon must be >= 0");

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 
+#include "apx/bounds.hpp"
 #include "apx/optimum.hpp"
 #include "apx/random_model.hpp"
 #include "helpers.hpp"

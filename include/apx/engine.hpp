@@ -29,7 +29,9 @@ enum class Arithmetic {
 // Auto: merged when a short probe (the first kAutoProbeDepth levels, merged in doubles without
 // derivatives) finds at most a fifth as many classes as tree nodes and leaves, or when the tree would exceed
 // --max-work; tree otherwise, since merging costs more than it saves when little merges.
-enum class Mode { Auto, Tree, Merged };
+// Bounds: H only, interval or double: bounds_policy_entropy (bounds.hpp), two inductions in
+// doubles rounded down and up; far cheaper than merged at scale, no derivatives.
+enum class Mode { Auto, Tree, Merged, Bounds };
 constexpr int kAutoProbeDepth = 4;
 
 const char* arithmetic_name(Arithmetic a);
@@ -66,7 +68,7 @@ struct EngineOptions {
 struct EngineResult {
   std::string arithmetic;    // "exact", "interval", "double"
   std::string log_base;      // "2" or "e"
-  std::string mode;          // "tree" or "merged": the mode that ran
+  std::string mode;          // "tree", "merged" or "bounds": the mode that ran
   int horizon = 0;
   int precision_bits = 0;
   std::string sequences;     // number of y with P_theta(y) > 0, decimal

@@ -10,7 +10,6 @@
 #pragma once
 #include <cstdint>
 #include <nlohmann/json_fwd.hpp>
-#include <utility>
 #include <vector>
 
 #include "apx/engine.hpp"
@@ -43,15 +42,9 @@ struct OptimumResult {
 
 OptimumResult optimize(const Model& m, const OptimumOptions& o);
 
-// The interval and double modes (optimum_bounds.cpp): unnormalised beliefs in doubles, compact
-// (sparse) storage, the last step's beliefs evaluated as they arise. Interval: two inductions,
-// every operation rounded down in one and up in the other; each bounds the optimum from its side
-// because the value is nondecreasing in the unnormalised belief (see the file's header).
+// The interval and double modes: bounds_optimum (bounds.hpp), two inductions rounded down and
+// up in doubles (one to nearest for double).
 OptimumResult optimize_directed(const Model& m, const OptimumOptions& o);
-
-// Its logarithm: {lo, hi} with lo <= log x <= hi for finite x > 0, each end computed with the
-// FPU rounding toward it (table of 256 MPFR values plus an atanh series with a bounded tail).
-std::pair<double, double> directed_log(double x);
 
 // The best deterministic policy with memory K (the last K observations), by exhaustive search:
 // every assignment of an action to each memory state, each evaluated by the exact engine

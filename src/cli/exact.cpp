@@ -36,7 +36,7 @@ int run_exact(const ExactArgs& a) {
   Policy p = load_policy(a.policy, m, a.normalize);
   EngineOptions o;
   o.horizon = parse_horizon(a.horizon);
-  o.mode = a.mode == "tree" ? Mode::Tree : a.mode == "merged" ? Mode::Merged : Mode::Auto;
+  o.mode = a.mode == "tree" ? Mode::Tree : a.mode == "merged" ? Mode::Merged : a.mode == "bounds" ? Mode::Bounds : Mode::Auto;
   o.threads = a.threads > 0 ? a.threads : std::max(1u, std::thread::hardware_concurrency());
   o.precision_bits = a.precision;
   o.gradient = !a.no_gradient;
@@ -48,7 +48,10 @@ int run_exact(const ExactArgs& a) {
   o.prune_mass = a.prune_mass;
   o.progress = progress_bar(a.json && a.progress == "auto" ? "auto" : a.progress);
   EngineResult r;
-  if (a.arithmetic == "auto") {
+  if (a.arithmetic == "auto" && o.mode == Mode::Bounds) {
+    o.arithmetic = Arithmetic::Interval;  // bounds mode is certified by directed rounding, never exact
+    r = evaluate(m, p, o);
+  } else if (a.arithmetic == "auto") {
     // The cheapest certified arithmetic that meets --width: exact when the policy's
     // probabilities are rational; otherwise double intervals, then MPFI at rising precision.
     if (p.has_rational_probabilities() && a.prune_mass == 0) {
@@ -106,8 +109,9 @@ void add_exact(CLI::App& app) {
                   "auto (default: exact for rational policies, else interval), exact, interval (certified), double (uncertified)")
       ->check(CLI::IsMember({"auto", "exact", "interval", "double"}));
   cmd->add_option("--mode", args->mode,
-                  "auto (default: tree for small runs, else merged), merged (histories with proportional futures merge), tree (depth first)")
-      ->check(CLI::IsMember({"auto", "tree", "merged"}));
+                  "auto (default: tree for small runs, else merged), merged (histories with proportional futures merge), tree (depth "
+                  "first), bounds (H only, interval or double: two passes in doubles rounded down and up; fastest at scale)")
+      ->check(CLI::IsMember({"auto", "tree", "merged", "bounds"}));
   cmd->add_option("--threads", args->threads, "worker threads (default: every core)")->check(CLI::Range(0, 4096));
   cmd->add_option("--precision", args->precision, "MPFI bits for logarithms and intervals (default 128; <= 53: double intervals)")
       ->check(CLI::Range(2, 1 << 16));

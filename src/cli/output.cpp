@@ -95,6 +95,8 @@ std::string describe_arithmetic(const EngineResult& r) {
   if (r.arithmetic == "exact")
     return "exact (rational probabilities and derivatives; logarithms enclosed by MPFI at " +
            std::to_string(r.precision_bits) + " bits): certified";
+  if (r.arithmetic == "interval" && r.mode == "bounds")
+    return "interval (two passes in doubles, rounded down and up, own logarithm bounds): certified";
   if (r.arithmetic == "interval")
     return r.precision_bits <= 53 ? "interval (double intervals, outward rounding): certified"
                                   : "interval (MPFI at " + std::to_string(r.precision_bits) + " bits): certified";
@@ -107,7 +109,9 @@ nlohmann::json result_json(const EngineResult& r, const Model& m, const Policy& 
   j["log_base"] = r.log_base;
   j["horizon"] = r.horizon;
   // A count beyond 64 bits stays exact as a decimal string.
-  j["sequences"] = r.sequences.size() <= 19 ? nlohmann::json(std::stoull(r.sequences)) : nlohmann::json(r.sequences);
+  j["sequences"] = r.sequences.empty()         ? nlohmann::json(nullptr)  // not counted (bounds mode, too many to count)
+                   : r.sequences.size() <= 19 ? nlohmann::json(std::stoull(r.sequences))
+                                              : nlohmann::json(r.sequences);
   j["entropy"] = {{"lower", r.entropy.lower}, {"upper", r.entropy.upper}};
   auto key = [&](int idx) {
     int q = idx / m.n_actions(), a = idx % m.n_actions();
@@ -152,8 +156,10 @@ void print_summary(std::ostream& os, const EngineResult& r, const Model& m, cons
      << (p.param == Parameterization::Logits ? "logits" : "probabilities") << "\n";
   os << "horizon    T=" << r.horizon << " (observations o_0..o_" << r.horizon << ")\n";
   os << "arithmetic " << describe_arithmetic(r) << "\n";
-  os << "run        " << mode << " mode, " << threads << " thread(s), " << r.sequences << " sequences with P(y) > 0, "
-     << r.classes << " " << (mode == "tree" ? "nodes" : "classes") << ", " << std::fixed << std::setprecision(3)
+  os << "run        " << mode << " mode, " << threads << " thread(s), " << (r.sequences.empty() ? "uncounted" : r.sequences)
+     << " sequences with P(y) > 0, " << r.classes << " "
+     << (mode == "tree" ? "nodes" : mode == "bounds" ? "merged beliefs (steps 0..T-1)" : "classes") << ", " << std::fixed
+     << std::setprecision(3)
      << r.seconds << " s\n";
   os.unsetf(std::ios::floatfield);
   if (r.hull_merges > 0)

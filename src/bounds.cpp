@@ -1,10 +1,13 @@
-// The optimum's certified enclosure by two inductions in directed rounding (see optimum.hpp).
+// Certified bounds on H(S0 | Y_{0:T}) by two inductions in directed rounding (see bounds.hpp):
+// for the best observation-based policy (min over actions) or for a given policy (expectation).
 //
 // Work on unnormalised beliefs F(s0, s_t) = P(s0, s_t, o_{<t} | a_{<t}) and the homogeneous
 // extension of the value, W_t(F) = |F| V_t(F / |F|):
 //   W_T(F) = min_a sum_o G(u_{a,o}),  u_{a,o}(s0) = sum_x F(s0, x) e(o | x, a),
 //   G(u)   = sum_j u_j (log sum_k u_k - log u_j)       (|u| times the entropy of u / |u|)
-//   W_t(F) = min_a sum_o W_{t+1}(T^T diag(e_{a,o}) F).
+//   W_t(F) = min_a sum_o W_{t+1}(T^T diag(e_{a,o}) F)
+// and, for a policy with memory q (q' = next(q, o)), the same with min_a replaced by
+// sum_a pi(a | q) and the node keyed by (q, F).
 // G is concave and homogeneous, so superadditive, so nondecreasing on the nonnegative orthant;
 // min and sums keep all three properties, so every W_t is nondecreasing. Hence:
 //   lower pass: every constant and every operation rounds down, so each stored vector g and scale
@@ -26,9 +29,9 @@
 #include <stdexcept>
 #include <thread>
 
+#include "apx/bounds.hpp"
 #include "apx/error.hpp"
 #include "apx/mpfi.hpp"
-#include "apx/optimum.hpp"
 
 namespace apx {
 
@@ -129,9 +132,11 @@ class BoundPass {
     std::vector<char> reachable;
   };
 
-  BoundPass(const Model& m, const OptimumOptions& o, bool report, bool extract)
-      : m_(m), o_(o), report_(report), extract_(extract), N_(m.n_states()), S_(static_cast<int>(m.initial_support.size())),
-        nA_(m.n_actions()), nO_(m.n_obs()), nAO_(nA_ * nO_) {
+  // policy == nullptr: the optimum (min over actions); else that policy's H.
+  BoundPass(const Model& m, const Policy* policy, const BoundsOptions& o, bool report, bool extract)
+      : m_(m), policy_(policy), o_(o), report_(report), extract_(extract && !policy), N_(m.n_states()),
+        S_(static_cast<int>(m.initial_support.size())), nA_(m.n_actions()), nO_(m.n_obs()), nAO_(nA_ * nO_) {
+    if (policy_) pi_ = policy_probability_bounds(*policy_, D == Dir::Down ? -1 : D == Dir::Up ? 1 : 0);
     trans_.resize(N_);
     emit_.assign(static_cast<std::size_t>(N_) * nAO_, 0.0);
     emit_nz_.resize(N_);
@@ -168,10 +173,11 @@ class BoundPass {
     root.start.push_back(root.idx.size());
     res.nodes_per_step.push_back(1);
     root.count = 1;
+    root.q.assign(1, 0);
     if (T == 0) {
       for (std::size_t i = 0; i < root.idx.size(); ++i) touch(root.idx[i], root.val[i]);
       int choice = 0;
-      res.value = leaf(&choice);
+      res.value = leaf(0, &choice);
       clear_f();
       res.leaves = 1;
       if (extract_) {
@@ -189,7 +195,7 @@ class BoundPass {
     if (T == 1) {
       root.value.assign(1, 0.0);
       root.choice.assign(1, 0);
-      root.value[0] = value_from_leaves(root, 0, &root.choice[0], res.leaves);
+      root.value[0] = value_from_leaves(root, 0, 0, &root.choice[0], res.leaves);
     }
     for (int t = 0; t + 1 < T; ++t) {
       build_next(t, t + 2 == T, res.leaves);
@@ -202,19 +208,12 @@ class BoundPass {
       cur.value.assign(cur.n(), 0.0);
       cur.choice.assign(cur.n(), 0);
       for (std::size_t n = 0; n < cur.n(); ++n) {
-        double best = std::numeric_limits<double>::infinity();
-        int best_a = 0;
-        std::size_t e = cur.edge_start[n];
-        for (int a = 0; a < nA_; ++a) {
-          double sum = 0;
-          for (; e < cur.edge_start[n + 1] && cur.edge_ao[e] / nO_ == a; ++e) sum += cur.edge_scale[e] * nxt.value[cur.edge_child[e]];
-          if (sum < best) {
-            best = sum;
-            best_a = a;
-          }
-        }
-        cur.value[n] = best;
-        cur.choice[n] = static_cast<std::uint8_t>(best_a);
+        std::fill(per_action_.begin(), per_action_.end(), 0.0);
+        for (std::size_t e = cur.edge_start[n]; e < cur.edge_start[n + 1]; ++e)
+          per_action_[cur.edge_ao[e] / nO_] += cur.edge_scale[e] * nxt.value[cur.edge_child[e]];
+        int choice = 0;
+        cur.value[n] = combine(cur.q[n], &choice);
+        cur.choice[n] = static_cast<std::uint8_t>(choice);
       }
       if (!extract_) levels_[t + 1] = Level();  // release as we go
     }
@@ -234,6 +233,7 @@ class BoundPass {
     std::vector<double> edge_scale;  // c with c g_child bounding the child's vector
     std::vector<double> value;
     std::vector<std::uint8_t> choice;
+    std::vector<std::uint32_t> q;  // memory state (0 for the optimum)
     std::size_t count = 0;
     std::size_t n() const { return count; }
   };
@@ -274,8 +274,28 @@ class BoundPass {
     return c;
   }
 
-  // W_T at f (touched_): min over the last action of sum_o G(u_{a,o}).
-  double leaf(int* choice) {
+  // The node's value from per_action_[a] = sum_o c W(child): the minimum (its argmin in
+  // *choice) or the policy's expectation at memory q.
+  double combine(std::uint32_t q, int* choice) const {
+    if (policy_) {
+      double sum = 0;
+      for (int a = 0; a < nA_; ++a) sum += pi_[static_cast<std::size_t>(q) * nA_ + a] * per_action_[a];
+      return sum;
+    }
+    double best = per_action_[0];
+    int best_a = 0;
+    for (int a = 1; a < nA_; ++a)
+      if (per_action_[a] < best) {
+        best = per_action_[a];
+        best_a = a;
+      }
+    if (choice) *choice = best_a;
+    return best;
+  }
+  bool acts(std::uint32_t q, int a) const { return !policy_ || pi_[static_cast<std::size_t>(q) * nA_ + a] > 0; }
+
+  // W_T at f (touched_), memory q: sum_o G(u_{a,o}) per last action, combined.
+  double leaf(std::uint32_t q, int* choice) {
     const LogTable& t = table();
     std::fill(u_.begin(), u_.end(), 0.0);
     for (int i : touched_) {
@@ -283,10 +303,9 @@ class BoundPass {
       const double v = f_[i];
       for (const auto& [ao, e] : emit_nz_[x]) u_[ao * S_ + j] += v * e;
     }
-    double best = std::numeric_limits<double>::infinity();
     for (int a = 0; a < nA_; ++a) {
       double sum = 0;
-      for (int ob = 0; ob < nO_; ++ob) {
+      for (int ob = 0; ob < nO_ && acts(q, a); ++ob) {
         const double* u = &u_[(a * nO_ + ob) * S_];
         double s = 0;
         for (int j = 0; j < S_; ++j) s += u[j];
@@ -298,37 +317,36 @@ class BoundPass {
         if (D == Dir::Down && g < 0) g = 0;  // G >= 0
         sum += g;
       }
-      if (sum < best) {
-        best = sum;
-        if (choice) *choice = a;
-      }
+      leaf_action_[a] = sum;
     }
-    return best;
+    per_action_.swap(leaf_action_);
+    const double v = combine(q, choice);
+    per_action_.swap(leaf_action_);
+    return v;
   }
 
-  double value_from_leaves(const Level& L, std::size_t n, std::uint8_t* choice, std::uint64_t& leaves) {
-    double best = std::numeric_limits<double>::infinity();
-    for (int a = 0; a < nA_; ++a) {
-      double sum = 0;
-      for (int ob = 0; ob < nO_; ++ob) {
+  // A node of step T-1: its children are the leaves, W_T(child) evaluated as they arise.
+  double value_from_leaves(const Level& L, std::size_t n, std::uint32_t q, std::uint8_t* choice, std::uint64_t& leaves) {
+    std::vector<double> sums(nA_, 0.0);
+    for (int a = 0; a < nA_; ++a)
+      for (int ob = 0; ob < nO_ && acts(q, a); ++ob) {
         const double c = child(L, n, a * nO_ + ob);
         if (c > 0) {
-          sum += leaf(nullptr);
+          sums[a] += leaf(policy_ ? policy_->next[q][ob] : 0, nullptr);
           ++leaves;
         }
         clear_f();
       }
-      if (sum < best) {
-        best = sum;
-        *choice = static_cast<std::uint8_t>(a);
-      }
-    }
-    return best;
+    per_action_ = sums;
+    int ch = 0;
+    const double v = combine(q, &ch);
+    *choice = static_cast<std::uint8_t>(ch);
+    return v;
   }
 
   // The merge key of g = f / c: its entries on a 2^-kGridBits grid.
-  std::uint64_t key_hash(double c) {
-    std::uint64_t h = 0x12345678;
+  std::uint64_t key_hash(double c, std::uint32_t q) {
+    std::uint64_t h = mix(0x12345678, q);
     for (int i : touched_) {
       const long long q = std::llround(std::ldexp(f_[i] / c, kGridBits));
       if (q != 0) h = mix(mix(h, static_cast<std::uint64_t>(i)), static_cast<std::uint64_t>(q));
@@ -343,8 +361,9 @@ class BoundPass {
     Level& nxt = levels_[t + 1];
     struct Tuple {
       std::uint64_t hash;
-      std::uint32_t pos;    // edge position, parent-major in (a, o) order
+      std::uint32_t pos;  // edge position, parent-major in (a, o) order
       std::uint32_t parent;
+      std::uint32_t q;    // the child's memory state
     };
     std::vector<Tuple> tuples;
     cur.edge_start.assign(1, 0);
@@ -354,19 +373,26 @@ class BoundPass {
         progress((t + 0.5 * n / cur.n()) / o_.horizon, "step " + std::to_string(t + 1) + ": children");
       }
       for (int ao = 0; ao < nAO_; ++ao) {
+        if (!acts(cur.q[n], ao / nO_)) continue;
         const double c = child(cur, n, ao);
         if (c > 0) {
           if (tuples.size() >= std::numeric_limits<std::uint32_t>::max()) refuse(t + 1, static_cast<double>(tuples.size()));
-          tuples.push_back({key_hash(c), static_cast<std::uint32_t>(tuples.size()), static_cast<std::uint32_t>(n)});
+          const std::uint32_t q = policy_ ? static_cast<std::uint32_t>(policy_->next[cur.q[n]][ao % nO_]) : 0;
+          tuples.push_back({key_hash(c, q), static_cast<std::uint32_t>(tuples.size()), static_cast<std::uint32_t>(n), q});
           cur.edge_ao.push_back(static_cast<std::uint16_t>(ao));
         }
         clear_f();
       }
       cur.edge_start.push_back(tuples.size());
     }
-    std::sort(tuples.begin(), tuples.end(), [](const Tuple& a, const Tuple& b) { return a.hash != b.hash ? a.hash < b.hash : a.pos < b.pos; });
+    // one node per (hash, memory state): a hash collision only merges more (still sound), but
+    // distinct memory states must never share a node
+    std::sort(tuples.begin(), tuples.end(), [](const Tuple& a, const Tuple& b) {
+      return a.hash != b.hash ? a.hash < b.hash : a.q != b.q ? a.q < b.q : a.pos < b.pos;
+    });
+    auto same = [&](std::size_t i, std::size_t k) { return tuples[i].hash == tuples[k].hash && tuples[i].q == tuples[k].q; };
     std::size_t distinct = 0;
-    for (std::size_t i = 0; i < tuples.size(); ++i) distinct += i == 0 || tuples[i].hash != tuples[i - 1].hash;
+    for (std::size_t i = 0; i < tuples.size(); ++i) distinct += i == 0 || !same(i, i - 1);
     if (static_cast<double>(distinct) > o_.max_beliefs) refuse(t + 1, static_cast<double>(distinct));
     cur.edge_child.assign(tuples.size(), 0);
     cur.edge_scale.assign(tuples.size(), 0.0);
@@ -384,7 +410,8 @@ class BoundPass {
         progress((t + 0.5 + 0.5 * i / tuples.size()) / o_.horizon, "step " + std::to_string(t + 1) + ": merging");
       }
       std::size_t end = i;
-      while (end < tuples.size() && tuples[end].hash == tuples[i].hash) ++end;
+      while (end < tuples.size() && same(end, i)) ++end;
+      nxt.q.push_back(tuples[i].q);
       // merge the members: componentwise minimum (Down), maximum (Up), the first (Nearest)
       for (std::size_t k = i; k < end; ++k) {
         const Tuple& tu = tuples[k];
@@ -434,7 +461,7 @@ class BoundPass {
       ++nxt.count;
       if (last) {
         std::uint8_t choice = 0;
-        nxt.value.push_back(value_from_leaves(into, first, &choice, leaves));
+        nxt.value.push_back(value_from_leaves(into, first, tuples[i].q, &choice, leaves));
         nxt.choice.push_back(choice);
       }
       i = end;
@@ -479,7 +506,7 @@ class BoundPass {
         for (int ob = 0; ob < nO_; ++ob) {
           if (child(L, n, a * nO_ + ob) > 0) {
             int a_last = 0;
-            leaf(&a_last);
+            leaf(0, &a_last);
             const int q2 = p.next[q][ob];
             p.values[q2][a_last] = 1;
             set[q2] = 1;
@@ -503,7 +530,10 @@ class BoundPass {
   }
 
   const Model& m_;
-  const OptimumOptions& o_;
+  const Policy* policy_;
+  const BoundsOptions& o_;
+  std::vector<double> pi_;  // [q * nA + a]: pi(a | q) rounded with D
+  std::vector<double> per_action_ = std::vector<double>(static_cast<std::size_t>(m_.n_actions()), 0.0), leaf_action_ = per_action_;
   bool report_, extract_;
   int N_, S_, nA_, nO_, nAO_;
   std::vector<std::vector<std::pair<int, double>>> trans_;
@@ -517,11 +547,11 @@ class BoundPass {
 
 // Run one pass with the FPU rounding in its direction (the mode is per thread).
 template <Dir D>
-typename BoundPass<D>::Result run_pass(const Model& m, const OptimumOptions& o, bool report, bool extract) {
+typename BoundPass<D>::Result run_pass(const Model& m, const Policy* p, const BoundsOptions& o, bool report, bool extract) {
   const int saved = std::fegetround();
   std::fesetround(D == Dir::Down ? FE_DOWNWARD : D == Dir::Up ? FE_UPWARD : FE_TONEAREST);
   try {
-    auto r = BoundPass<D>(m, o, report, extract).run();
+    auto r = BoundPass<D>(m, p, o, report, extract).run();
     std::fesetround(saved);
     return r;
   } catch (...) {
@@ -530,19 +560,103 @@ typename BoundPass<D>::Result run_pass(const Model& m, const OptimumOptions& o, 
   }
 }
 
-Enclosure enclosure_from_doubles(double lo, double hi) {
-  mpfr_t a, b;
-  mpfr_init2(a, 53);
-  mpfr_init2(b, 53);
-  mpfr_set_d(a, lo, MPFR_RNDD);
-  mpfr_set_d(b, hi, MPFR_RNDU);
-  Enclosure e = enclosure_from_mpfr(a, b, 17);
-  mpfr_clear(a);
-  mpfr_clear(b);
-  return e;
+BoundsResult run_bounds(const Model& m, const Policy* p, const BoundsOptions& o) {
+  if (o.horizon < 0) throw InputError("", "--horizon", "horizon must be >= 0");
+  if (static_cast<long long>(m.n_states()) * static_cast<long long>(m.initial_support.size()) > 65535)
+    throw WorkRefused("the belief pairs (s0, s) number over 65535; the bounds induction stores them as 16-bit indices");
+  if (m.n_actions() > 255) throw WorkRefused("over 255 actions; the bounds induction stores choices in 8 bits");
+  if (p && (p->n_obs != m.n_obs() || p->n_actions != m.n_actions())) throw InputError("", "", "policy was read for a different model");
+  const auto t0 = std::chrono::steady_clock::now();
+  BoundsResult res;
+  static const LogTable table;  // built once, before any worker thread
+  // keep every level for the policy table only when the table fits (memory K = T)
+  double histories = 0, power = 1;
+  for (int t = 0; t <= o.horizon && histories <= static_cast<double>(kMaxMemoryStates); ++t, power *= m.n_obs()) histories += power;
+  const bool extract = !p && o.extract_policy && histories <= static_cast<double>(kMaxMemoryStates);
+  auto finish = [&](auto& r) {
+    res.nodes_per_step = r.nodes_per_step;
+    res.leaves = r.leaves;
+    res.policy = std::move(r.policy);
+    res.reachable = std::move(r.reachable);
+  };
+  if (!o.certified) {
+    auto r = run_pass<Dir::Nearest>(m, p, o, true, extract);
+    res.lower = res.upper = o.log2 ? r.value / std::log(2.0) : r.value;
+    finish(r);
+  } else {
+    typename BoundPass<Dir::Down>::Result lower;
+    typename BoundPass<Dir::Up>::Result upper;
+    if (o.threads >= 2) {
+      std::exception_ptr failure;
+      std::thread worker([&] {
+        try {
+          lower = run_pass<Dir::Down>(m, p, o, false, false);
+        } catch (...) {
+          failure = std::current_exception();
+        }
+      });
+      try {
+        upper = run_pass<Dir::Up>(m, p, o, true, extract);
+      } catch (...) {
+        request_interrupt();  // stop the other pass too
+        worker.join();
+        throw;
+      }
+      worker.join();
+      if (failure) std::rethrow_exception(failure);
+    } else {
+      lower = run_pass<Dir::Down>(m, p, o, true, false);
+      upper = run_pass<Dir::Up>(m, p, o, true, extract);
+    }
+    double lo = std::max(lower.value, 0.0), hi = upper.value;
+    const int saved = std::fegetround();
+    std::fesetround(FE_DOWNWARD);
+    if (o.log2) lo *= table.inv_ln2_lo;
+    std::fesetround(FE_UPWARD);
+    if (o.log2) hi *= table.inv_ln2_hi;
+    std::fesetround(saved);
+    res.lower = lo;
+    res.upper = hi;
+    finish(upper);
+  }
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
 }
 
 }  // namespace
+
+std::vector<double> policy_probability_bounds(const Policy& p, int direction) {
+  const Dir d = direction < 0 ? Dir::Down : direction > 0 ? Dir::Up : Dir::Nearest;
+  const int nQ = p.n_memory(), nA = p.n_actions;
+  std::vector<double> out(static_cast<std::size_t>(nQ) * nA, 0.0);
+  if (p.param == Parameterization::Probabilities) {
+    for (int q = 0; q < nQ; ++q)
+      for (int a = 0; a < nA; ++a) out[static_cast<std::size_t>(q) * nA + a] = round_rational(p.values[q][a], d);
+    return out;
+  }
+  // logits: pi(a | q) = 1 / sum_b exp(theta_b - theta_a); for a bound in direction d the sum is
+  // bounded in the other direction, each difference exact as a rational
+  const mpfr_rnd_t toward = mpfr_mode(d);
+  const mpfr_rnd_t against = d == Dir::Down ? MPFR_RNDU : d == Dir::Up ? MPFR_RNDD : MPFR_RNDN;
+  mpfr_t term, sum;
+  mpfr_init2(term, 64);
+  mpfr_init2(sum, 64);
+  for (int q = 0; q < nQ; ++q)
+    for (int a = 0; a < nA; ++a) {
+      mpfr_set_ui(sum, 0, MPFR_RNDN);
+      for (int b = 0; b < nA; ++b) {
+        const Rational diff = p.values[q][b] - p.values[q][a];
+        mpfr_set_q(term, diff.backend().data(), against);
+        mpfr_exp(term, term, against);
+        mpfr_add(sum, sum, term, against);
+      }
+      mpfr_ui_div(term, 1, sum, toward);
+      out[static_cast<std::size_t>(q) * nA + a] = mpfr_get_d(term, toward);
+    }
+  mpfr_clear(term);
+  mpfr_clear(sum);
+  return out;
+}
 
 std::pair<double, double> directed_log(double x) {
   if (!(x > 0) || !std::isfinite(x)) throw std::invalid_argument("directed_log: x must be finite and > 0");
@@ -556,70 +670,7 @@ std::pair<double, double> directed_log(double x) {
   return {lo, hi};
 }
 
-OptimumResult optimize_directed(const Model& m, const OptimumOptions& o) {
-  static_assert(std::numeric_limits<double>::is_iec559, "directed rounding needs IEEE doubles");
-  if (static_cast<long long>(m.n_states()) * static_cast<long long>(m.initial_support.size()) > 65535)
-    throw WorkRefused("the belief pairs (s0, s) number over 65535; the bounds induction stores them as 16-bit indices");
-  if (m.n_actions() > 255) throw WorkRefused("over 255 actions; the bounds induction stores choices in 8 bits");
-  const auto t0 = std::chrono::steady_clock::now();
-  OptimumResult res;
-  const LogTable table;  // touch MPFR once here, not in two threads at once
-  // keep every level for the policy table only when the table fits (memory K = T)
-  double histories = 0, power = 1;
-  for (int t = 0; t <= o.horizon && histories <= static_cast<double>(kMaxMemoryStates); ++t, power *= m.n_obs()) histories += power;
-  const bool extract = histories <= static_cast<double>(kMaxMemoryStates);
-  if (o.arithmetic == Arithmetic::Double) {
-    auto r = run_pass<Dir::Nearest>(m, o, true, extract);
-    const double v = o.log2 ? r.value / std::log(2.0) : r.value;
-    res.optimum = enclosure_from_doubles(v, v);
-    res.arithmetic = "double";
-    res.beliefs_per_step = r.nodes_per_step;
-    res.leaves = r.leaves;
-    res.policy = std::move(r.policy);
-    res.reachable = std::move(r.reachable);
-  } else {
-    typename BoundPass<Dir::Down>::Result lower;
-    typename BoundPass<Dir::Up>::Result upper;
-    if (o.threads >= 2) {
-      std::exception_ptr failure;
-      std::thread worker([&] {
-        try {
-          lower = run_pass<Dir::Down>(m, o, false, false);
-        } catch (...) {
-          failure = std::current_exception();
-        }
-      });
-      try {
-        upper = run_pass<Dir::Up>(m, o, true, extract);
-      } catch (...) {
-        request_interrupt();
-        worker.join();
-        throw;
-      }
-      worker.join();
-      if (failure) std::rethrow_exception(failure);
-    } else {
-      lower = run_pass<Dir::Down>(m, o, true, false);
-      upper = run_pass<Dir::Up>(m, o, true, extract);
-    }
-    double lo = std::max(lower.value, 0.0), hi = upper.value;
-    {
-      const int saved = std::fegetround();
-      std::fesetround(FE_DOWNWARD);
-      if (o.log2) lo *= table.inv_ln2_lo;
-      std::fesetround(FE_UPWARD);
-      if (o.log2) hi *= table.inv_ln2_hi;
-      std::fesetround(saved);
-    }
-    res.optimum = enclosure_from_doubles(lo, hi);
-    res.arithmetic = "interval";
-    res.beliefs_per_step = upper.nodes_per_step;
-    res.leaves = upper.leaves;
-    res.policy = std::move(upper.policy);
-    res.reachable = std::move(upper.reachable);
-  }
-  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return res;
-}
+BoundsResult bounds_optimum(const Model& m, const BoundsOptions& o) { return run_bounds(m, nullptr, o); }
+BoundsResult bounds_policy_entropy(const Model& m, const Policy& p, const BoundsOptions& o) { return run_bounds(m, &p, o); }
 
 }  // namespace apx

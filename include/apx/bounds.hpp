@@ -1,0 +1,56 @@
+// Certified bounds on H(S0 | Y_{0:T}) without intervals: two inductions over unnormalised
+// beliefs F(s0, s_t) = P(s0, s_t, history), one with every operation rounded down, one rounded up.
+//
+// Why one-sided rounding suffices: with G(u) = sum_j u_j log(sum_k u_k / u_j) (|u| times the
+// entropy of u/|u|), the value W_T(F) = sum_o G(u_{a,o}) and every W_t built from it by sums,
+// minima over actions or expectations under a policy is concave and homogeneous of degree 1,
+// hence superadditive, hence nondecreasing in F >= 0. So a vector below F (rounded down, and
+// merged with others by componentwise minimum) gives a value below W(F), and symmetrically above.
+// The logarithm is bounded by directed_log's table and series; no libm call is trusted.
+//
+// Beliefs whose entries agree on a 2^-40 grid (and, for a policy, whose memory states agree) share
+// one node; the last step's beliefs are evaluated as they arise, unmerged. H only: no gradient.
+#pragma once
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "apx/engine.hpp"
+#include "apx/model.hpp"
+#include "apx/policy.hpp"
+
+namespace apx {
+
+struct BoundsOptions {
+  int horizon = 0;
+  bool certified = true;       // false: one pass rounding to nearest (uncertified double)
+  bool log2 = true;            // bits; false: nats
+  int threads = 2;             // >= 2: the two passes run side by side
+  double max_beliefs = 5e6;    // refuse a step with more distinct beliefs
+  bool extract_policy = true;  // optimum: keep the levels to write the optimal policy (when it fits)
+  ProgressFn progress;
+};
+
+struct BoundsResult {
+  double lower = 0, upper = 0;                 // lower <= H <= upper (certified); equal when uncertified
+  std::vector<std::uint64_t> nodes_per_step;   // merged beliefs at steps 0 .. max(T-1, 0)
+  std::uint64_t leaves = 0;                    // beliefs of step T evaluated (unmerged)
+  Policy policy;                               // optimum: the upper pass's choices (memory K = T), when it fits
+  std::vector<char> reachable;                 // [memory state]: the history occurs under that policy
+  double seconds = 0;
+};
+
+// min over all observation-based policies of H(S0 | Y_{0:T}).
+BoundsResult bounds_optimum(const Model& m, const BoundsOptions& o);
+// H(S0 | Y_{0:T}) under the policy p.
+BoundsResult bounds_policy_entropy(const Model& m, const Policy& p, const BoundsOptions& o);
+
+// pi(a | q) rounded down (direction < 0), up (> 0) or to nearest (0), as [q * |A| + a]; logits
+// through MPFR with the direction carried through exp, sum and reciprocal.
+std::vector<double> policy_probability_bounds(const Policy& p, int direction);
+
+// {lo, hi} with lo <= log x <= hi for finite x > 0, each end computed with the FPU rounding
+// toward it (table of 256 MPFR values plus an atanh series with a bounded tail).
+std::pair<double, double> directed_log(double x);
+
+}  // namespace apx
