@@ -125,7 +125,8 @@ template <Dir D>
 class BoundPass {
  public:
   struct Result {
-    double value = 0;  // W_0(F_root), nats
+    double value = 0;            // W_0(F_root), nats
+    std::vector<double> score;   // gradient: A_{q,a} = sum_y P(y) h(y) N_{q,a}(y), nats, [q * |A| + a]
     std::vector<std::uint64_t> nodes_per_step;
     std::uint64_t leaves = 0;
     Policy policy;
@@ -137,6 +138,13 @@ class BoundPass {
       : m_(m), policy_(policy), o_(o), report_(report), extract_(extract && !policy), N_(m.n_states()),
         S_(static_cast<int>(m.initial_support.size())), nA_(m.n_actions()), nO_(m.n_obs()), nAO_(nA_ * nO_) {
     if (policy_) pi_ = policy_probability_bounds(*policy_, D == Dir::Down ? -1 : D == Dir::Up ? 1 : 0);
+    grad_ = policy_ && o.gradient;
+    if (grad_) {
+      score_.assign(static_cast<std::size_t>(policy_->n_memory()) * nA_, 0.0L);
+      score_total_ = score_;
+      cacc_.assign(score_.size(), 0.0);
+      cmark_.assign(score_.size(), 0);
+    }
     trans_.resize(N_);
     emit_.assign(static_cast<std::size_t>(N_) * nAO_, 0.0);
     emit_nz_.resize(N_);
@@ -174,12 +182,17 @@ class BoundPass {
     res.nodes_per_step.push_back(1);
     root.count = 1;
     root.q.assign(1, 0);
+    root.mass.assign(1, 1.0);
+    root.cstart.assign(2, 0);
     if (T == 0) {
       for (std::size_t i = 0; i < root.idx.size(); ++i) touch(root.idx[i], root.val[i]);
       int choice = 0;
       res.value = leaf(0, &choice);
       clear_f();
       res.leaves = 1;
+      if (grad_)
+        for (int a = 0; a < nA_; ++a) score_[a] += static_cast<long double>(pi_[a] * leaf_action_[a]);
+      res.score = score_sums();
       if (extract_) {
         res.policy = empty_policy(m_, 0);
         res.policy.param = Parameterization::Probabilities;
@@ -195,7 +208,7 @@ class BoundPass {
     if (T == 1) {
       root.value.assign(1, 0.0);
       root.choice.assign(1, 0);
-      root.value[0] = value_from_leaves(root, 0, 0, &root.choice[0], res.leaves);
+      root.value[0] = value_from_leaves(root, 0, 0, &root.choice[0], res.leaves, 1.0, nullptr, nullptr);
     }
     for (int t = 0; t + 1 < T; ++t) {
       build_next(t, t + 2 == T, res.leaves);
@@ -218,6 +231,7 @@ class BoundPass {
       if (!extract_) levels_[t + 1] = Level();  // release as we go
     }
     res.value = levels_[0].value[0];
+    res.score = score_sums();
     if (extract_) extract_policy(res);
     return res;
   }
@@ -234,6 +248,12 @@ class BoundPass {
     std::vector<double> value;
     std::vector<std::uint8_t> choice;
     std::vector<std::uint32_t> q;  // memory state (0 for the optimum)
+    // gradient: K = sum over the node's histories h of kappa_h (F_h ~ kappa_h g), and the count
+    // masses C_{q,a} = sum_h kappa_h N_{q,a}(h) as sparse [cstart[n], cstart[n + 1]) entries
+    std::vector<double> mass;
+    std::vector<std::uint64_t> cstart;
+    std::vector<std::uint32_t> ckey;  // q * |A| + a
+    std::vector<double> cval;
     std::size_t count = 0;
     std::size_t n() const { return count; }
   };
@@ -325,15 +345,30 @@ class BoundPass {
     return v;
   }
 
-  // A node of step T-1: its children are the leaves, W_T(child) evaluated as they arise.
-  double value_from_leaves(const Level& L, std::size_t n, std::uint32_t q, std::uint8_t* choice, std::uint64_t& leaves) {
+  // A node of step T-1: its children are the leaves, W_T(child) evaluated as they arise. With the
+  // gradient, the node (mass K, count masses C over [ckey, cval)) adds to A_{q,a} what its
+  // histories' completions contribute: C V plus K times the counts of the last two steps,
+  //   A_{q_n, a}  += K pi(a | q_n) sum_o W_T(f_{a,o}),
+  //   A_{q', a''} += K pi(a | q_n) pi(a'' | q') S_{a''}(f_{a,o}),  q' = next(q_n, o),
+  // with S_{a''} the leaf's sum over its last observation under action a''.
+  double value_from_leaves(const Level& L, std::size_t n, std::uint32_t q, std::uint8_t* choice, std::uint64_t& leaves,
+                           double mass, const std::uint32_t* ckey, const double* cval, std::size_t ccount = 0) {
     std::vector<double> sums(nA_, 0.0);
     for (int a = 0; a < nA_; ++a)
       for (int ob = 0; ob < nO_ && acts(q, a); ++ob) {
         const double c = child(L, n, a * nO_ + ob);
         if (c > 0) {
-          sums[a] += leaf(policy_ ? policy_->next[q][ob] : 0, nullptr);
+          const std::uint32_t q2 = policy_ ? static_cast<std::uint32_t>(policy_->next[q][ob]) : 0;
+          const double w = leaf(q2, nullptr);
+          sums[a] += w;
           ++leaves;
+          if (grad_) {
+            const double k = mass * pi_[static_cast<std::size_t>(q) * nA_ + a];
+            score_[static_cast<std::size_t>(q) * nA_ + a] += static_cast<long double>(k * w);
+            for (int a2 = 0; a2 < nA_; ++a2)
+              score_[static_cast<std::size_t>(q2) * nA_ + a2] +=
+                  static_cast<long double>(k * pi_[static_cast<std::size_t>(q2) * nA_ + a2] * leaf_action_[a2]);
+          }
         }
         clear_f();
       }
@@ -341,7 +376,34 @@ class BoundPass {
     int ch = 0;
     const double v = combine(q, &ch);
     *choice = static_cast<std::uint8_t>(ch);
+    if (grad_) {
+      for (std::size_t e = 0; e < ccount; ++e) score_[ckey[e]] += static_cast<long double>(cval[e] * v);
+      if (++score_terms_ % 4096 == 0) flush_score();
+    }
     return v;
+  }
+
+  // Directed rounding makes every addition's error one-sided, so a long sum drifts: sum blocks of
+  // nodes in extended precision, then add the blocks.
+  void flush_score() {
+    for (std::size_t i = 0; i < score_.size(); ++i) {
+      score_total_[i] += score_[i];
+      score_[i] = 0;
+    }
+  }
+  std::vector<double> score_sums() {
+    flush_score();
+    std::vector<double> out(score_total_.size());
+    for (std::size_t i = 0; i < out.size(); ++i) out[i] = static_cast<double>(score_total_[i]);  // rounds with D
+    return out;
+  }
+
+  void count_add(std::uint32_t key, double v) {
+    if (!cmark_[key]) {
+      cmark_[key] = 1;
+      ctouched_.push_back(key);
+    }
+    cacc_[key] += v;
   }
 
   // The merge key of g = f / c: its entries on a 2^-kGridBits grid.
@@ -404,6 +466,9 @@ class BoundPass {
     }
     Level one;  // a streamed node
     std::vector<int> acc_touched;
+    if (grad_) nxt.cstart.assign(1, 0);
+    std::vector<std::uint32_t> ckeys;
+    std::vector<double> cvals;
     for (std::size_t i = 0, g = 0; i < tuples.size(); ++g) {
       if ((g & 1023) == 0) {
         throw_if_interrupted();
@@ -413,11 +478,21 @@ class BoundPass {
       while (end < tuples.size() && same(end, i)) ++end;
       nxt.q.push_back(tuples[i].q);
       // merge the members: componentwise minimum (Down), maximum (Up), the first (Nearest)
+      double mass = 0;
       for (std::size_t k = i; k < end; ++k) {
         const Tuple& tu = tuples[k];
         const double c = child(cur, tu.parent, cur.edge_ao[tu.pos]);
         cur.edge_child[tu.pos] = static_cast<std::uint32_t>(g);
         cur.edge_scale[tu.pos] = c;
+        if (grad_) {  // the child's histories: the parent's, times pi(a | q_parent) c, one more visit of (q_parent, a)
+          const std::uint32_t key = cur.q[tu.parent] * static_cast<std::uint32_t>(nA_) + cur.edge_ao[tu.pos] / nO_;
+          const double step = pi_[key] * c;
+          const double kp = cur.mass[tu.parent] * step;
+          mass += kp;
+          for (std::uint64_t e = cur.cstart[tu.parent]; e < cur.cstart[tu.parent + 1]; ++e)
+            count_add(cur.ckey[e], cur.cval[e] * step);
+          count_add(key, kp);
+        }
         if (k == i) {
           for (int x : touched_) {
             acc_[x] = f_[x] / c;
@@ -459,9 +534,27 @@ class BoundPass {
       acc_touched.clear();
       into.start.push_back(into.idx.size());
       ++nxt.count;
+      if (grad_) {
+        std::sort(ctouched_.begin(), ctouched_.end());
+        ckeys.clear();
+        cvals.clear();
+        for (std::uint32_t key : ctouched_) {
+          ckeys.push_back(key);
+          cvals.push_back(cacc_[key]);
+          cacc_[key] = 0;
+          cmark_[key] = 0;
+        }
+        ctouched_.clear();
+        if (!last) {
+          nxt.mass.push_back(mass);
+          nxt.ckey.insert(nxt.ckey.end(), ckeys.begin(), ckeys.end());
+          nxt.cval.insert(nxt.cval.end(), cvals.begin(), cvals.end());
+          nxt.cstart.push_back(nxt.ckey.size());
+        }
+      }
       if (last) {
         std::uint8_t choice = 0;
-        nxt.value.push_back(value_from_leaves(into, first, tuples[i].q, &choice, leaves));
+        nxt.value.push_back(value_from_leaves(into, first, tuples[i].q, &choice, leaves, mass, ckeys.data(), cvals.data(), ckeys.size()));
         nxt.choice.push_back(choice);
       }
       i = end;
@@ -471,6 +564,10 @@ class BoundPass {
       std::vector<std::uint16_t>().swap(cur.idx);
       std::vector<double>().swap(cur.val);
     }
+    std::vector<double>().swap(cur.mass);
+    std::vector<std::uint64_t>().swap(cur.cstart);
+    std::vector<std::uint32_t>().swap(cur.ckey);
+    std::vector<double>().swap(cur.cval);
   }
 
   [[noreturn]] void refuse(int step, double count) const {
@@ -533,6 +630,12 @@ class BoundPass {
   const Policy* policy_;
   const BoundsOptions& o_;
   std::vector<double> pi_;  // [q * nA + a]: pi(a | q) rounded with D
+  bool grad_ = false;
+  std::vector<long double> score_, score_total_;  // A_{q,a}: the current block, the blocks' sum
+  std::uint64_t score_terms_ = 0;
+  std::vector<double> cacc_;  // a node's count masses being merged
+  std::vector<char> cmark_;
+  std::vector<std::uint32_t> ctouched_;
   std::vector<double> per_action_ = std::vector<double>(static_cast<std::size_t>(m_.n_actions()), 0.0), leaf_action_ = per_action_;
   bool report_, extract_;
   int N_, S_, nA_, nO_, nAO_;
@@ -560,6 +663,36 @@ typename BoundPass<D>::Result run_pass(const Model& m, const Policy* p, const Bo
   }
 }
 
+// dH/dtheta_{q,a} = A_{q,a} - pi(a|q) sum_b A_{q,b}: lower from (A_lo, pi_hi, sum A_hi), upper from
+// (A_hi, pi_lo, sum A_lo), each end rounded toward itself; then to bits.
+void gradient_enclosure(const Policy& p, const std::vector<double>& a_lo, const std::vector<double>& a_hi, bool log2,
+                        const LogTable& t, BoundsResult& res) {
+  const std::vector<double> pi_lo = policy_probability_bounds(p, -1), pi_hi = policy_probability_bounds(p, 1);
+  const std::size_t nA = static_cast<std::size_t>(p.n_actions);
+  const int saved = std::fegetround();
+  res.gradient_lower.assign(a_lo.size(), 0.0);
+  res.gradient_upper.assign(a_lo.size(), 0.0);
+  for (std::size_t i = 0; i < a_lo.size(); ++i) {
+    const std::size_t row = i / nA * nA;
+    std::fesetround(FE_UPWARD);
+    double sum_hi = 0;
+    for (std::size_t b = 0; b < nA; ++b) sum_hi += a_hi[row + b];
+    const double sub_hi = pi_hi[i] * sum_hi;
+    std::fesetround(FE_DOWNWARD);
+    double sum_lo = 0;
+    for (std::size_t b = 0; b < nA; ++b) sum_lo += a_lo[row + b];
+    const double sub_lo = pi_lo[i] * sum_lo;
+    double lo = a_lo[i] - sub_hi;
+    if (log2) lo *= lo >= 0 ? t.inv_ln2_lo : t.inv_ln2_hi;
+    std::fesetround(FE_UPWARD);
+    double hi = a_hi[i] - sub_lo;
+    if (log2) hi *= hi >= 0 ? t.inv_ln2_hi : t.inv_ln2_lo;
+    res.gradient_lower[i] = lo;
+    res.gradient_upper[i] = hi;
+  }
+  std::fesetround(saved);
+}
+
 BoundsResult run_bounds(const Model& m, const Policy* p, const BoundsOptions& o) {
   if (o.horizon < 0) throw InputError("", "--horizon", "horizon must be >= 0");
   if (static_cast<long long>(m.n_states()) * static_cast<long long>(m.initial_support.size()) > 65535)
@@ -582,6 +715,17 @@ BoundsResult run_bounds(const Model& m, const Policy* p, const BoundsOptions& o)
   if (!o.certified) {
     auto r = run_pass<Dir::Nearest>(m, p, o, true, extract);
     res.lower = res.upper = o.log2 ? r.value / std::log(2.0) : r.value;
+    if (p && o.gradient) {
+      const std::vector<double> pi = policy_probability_bounds(*p, 0);
+      const std::size_t nA = static_cast<std::size_t>(p->n_actions);
+      for (std::size_t i = 0; i < r.score.size(); ++i) {
+        double total = 0;
+        for (std::size_t b = 0; b < nA; ++b) total += r.score[i / nA * nA + b];
+        const double g = (r.score[i] - pi[i] * total) / (o.log2 ? std::log(2.0) : 1.0);
+        res.gradient_lower.push_back(g);
+        res.gradient_upper.push_back(g);
+      }
+    }
     finish(r);
   } else {
     typename BoundPass<Dir::Down>::Result lower;
@@ -617,6 +761,7 @@ BoundsResult run_bounds(const Model& m, const Policy* p, const BoundsOptions& o)
     std::fesetround(saved);
     res.lower = lo;
     res.upper = hi;
+    if (p && o.gradient) gradient_enclosure(*p, lower.score, upper.score, o.log2, table, res);
     finish(upper);
   }
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

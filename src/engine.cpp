@@ -1206,8 +1206,7 @@ Mode choose_mode(const Model& m, const Policy& p, const EngineOptions& opts, con
 namespace {
 // Mode::Bounds: H by the directed-rounding inductions of bounds.hpp.
 EngineResult evaluate_bounds(const Model& m, const Policy& p, const EngineOptions& opts) {
-  if (opts.gradient || opts.hessian)
-    throw InputError("", "--mode", "bounds mode computes H only", "add --no-gradient (and drop --hessian), or use --mode merged");
+  if (opts.hessian) throw InputError("", "--mode", "bounds mode has no Hessian", "drop --hessian, or use --mode merged");
   if (opts.arithmetic == Arithmetic::Exact)
     throw InputError("", "--mode", "bounds mode rounds doubles, so it is not exact", "use --arithmetic interval (certified) or double");
   if (opts.prune_mass > 0) throw InputError("", "--prune-mass", "bounds mode does not prune", "drop --prune-mass");
@@ -1219,6 +1218,7 @@ EngineResult evaluate_bounds(const Model& m, const Policy& p, const EngineOption
   b.threads = opts.threads;
   b.max_beliefs = opts.max_work;
   b.progress = opts.progress;
+  b.gradient = opts.gradient;
   BoundsResult r = bounds_policy_entropy(m, p, b);
   EngineResult res;
   res.arithmetic = arithmetic_name(opts.arithmetic);
@@ -1235,6 +1235,15 @@ EngineResult evaluate_bounds(const Model& m, const Policy& p, const EngineOption
   mpfr_set_d(lo, r.lower, MPFR_RNDD);
   mpfr_set_d(hi, r.upper, MPFR_RNDU);
   res.entropy = b.certified ? enclosure_from_mpfr(lo, hi, 17) : enclosure_of(r.lower);
+  for (std::size_t i = 0; i < r.gradient_lower.size(); ++i) {
+    if (!b.certified) {
+      res.gradient.push_back(enclosure_of(r.gradient_lower[i]));
+      continue;
+    }
+    mpfr_set_d(lo, r.gradient_lower[i], MPFR_RNDD);
+    mpfr_set_d(hi, r.gradient_upper[i], MPFR_RNDU);
+    res.gradient.push_back(enclosure_from_mpfr(lo, hi, 17));
+  }
   mpfr_clear(lo);
   mpfr_clear(hi);
   res.seconds = r.seconds;

@@ -5,7 +5,7 @@ target_link_libraries(apx_tests PRIVATE apxcore apxproofs Catch2::Catch2 Eigen3:
 target_compile_definitions(apx_tests PRIVATE APX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_source_files_properties(${APX_TEST_SOURCES} PROPERTIES COMPILE_OPTIONS "-frounding-math")
 
-foreach(tag closed-form bruteforce modes arithmetic finite-difference inputs estimate claims gridworld optimizer optimum)
+foreach(tag closed-form bruteforce modes arithmetic finite-difference inputs estimate claims gridworld optimizer optimum bounds)
   add_test(NAME unit-${tag} COMMAND apx_tests "[${tag}]")
 endforeach()
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:apx> ${PROJECT_SOURCE_DIR})

@@ -28,6 +28,7 @@ struct BoundsOptions {
   int threads = 2;             // >= 2: the two passes run side by side
   double max_beliefs = 5e6;    // refuse a step with more distinct beliefs
   bool extract_policy = true;  // optimum: keep the levels to write the optimal policy (when it fits)
+  bool gradient = false;       // policy: also the gradient in the logits (see BoundsResult::gradient_*)
   ProgressFn progress;
 };
 
@@ -35,6 +36,12 @@ struct BoundsResult {
   double lower = 0, upper = 0;                 // lower <= H <= upper (certified); equal when uncertified
   std::vector<std::uint64_t> nodes_per_step;   // merged beliefs at steps 0 .. max(T-1, 0)
   std::uint64_t leaves = 0;                    // beliefs of step T evaluated (unmerged)
+  // Policy with gradient: d H / d theta_{q,a} in [gradient_lower, gradient_upper] at q * |A| + a, by
+  // the score identity dH/dtheta_{q,a} = A_{q,a} - pi(a|q) sum_b A_{q,b}, A_{q,a} = sum_y P(y) h(y)
+  // N_{q,a}(y) (h: posterior entropy, N: visits of memory q with action a), which holds because
+  // P(s0 | y) does not depend on theta; each A is nonnegative and nondecreasing in the belief, so
+  // the two passes bound it like H.
+  std::vector<double> gradient_lower, gradient_upper;
   Policy policy;                               // optimum: the upper pass's choices (memory K = T), when it fits
   std::vector<char> reachable;                 // [memory state]: the history occurs under that policy
   double seconds = 0;

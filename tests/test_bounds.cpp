@@ -1,0 +1,106 @@
+// Bounds mode (two inductions in doubles rounded down and up): H and the gradient must enclose
+// the exact engine's values, on random models and policies of every memory, rational and logit.
+#include <catch2/catch.hpp>
+
+#include "apx/bounds.hpp"
+#include "apx/random_model.hpp"
+#include "helpers.hpp"
+
+using namespace apx;
+using namespace apx::test;
+
+namespace {
+// a within b, both as exact decimals
+bool inside(const Enclosure& a, const Enclosure& b) { return lower_q(b) <= lower_q(a) && upper_q(a) <= upper_q(b); }
+}  // namespace
+
+TEST_CASE("bounds mode encloses the exact H and gradient; one thread or two give the same bounds", "[bounds]") {
+  int compared = 0, logit_cases = 0;
+  for (std::uint64_t seed = 1; seed <= 24; ++seed) {
+    RandomModelSpec spec{2 + static_cast<int>(seed % 3), 2 + static_cast<int>(seed % 2), 2, 0.3, 6};
+    Model m = random_model(seed, spec);
+    const bool logits = seed % 2 == 0;
+    Policy p = random_policy(seed, m, static_cast<int>(seed % 3), logits);
+    logit_cases += logits;
+    for (int T : {0, 1, 2, 3}) {
+      // the reference: exact for rational policies, 128-bit MPFI (exact merge tests) for logits
+      EngineOptions ro = options(T, logits ? Arithmetic::Interval : Arithmetic::Exact, Mode::Tree);
+      ro.precision_bits = 128;
+      EngineResult ref = evaluate(m, p, ro);
+      EngineOptions bo = options(T, Arithmetic::Interval, Mode::Bounds, 2);
+      EngineResult b = evaluate(m, p, bo);
+      INFO("seed " << seed << " T=" << T << " K=" << p.memory << (logits ? " logits" : "") << ": reference ["
+                   << ref.entropy.lower << ", " << ref.entropy.upper << "], bounds [" << b.entropy.lower << ", "
+                   << b.entropy.upper << "]");
+      CHECK(b.mode == "bounds");
+      CHECK(inside(ref.entropy, b.entropy));
+      CHECK(b.entropy.width() < 1e-12);
+      REQUIRE(b.gradient.size() == ref.gradient.size());
+      for (std::size_t i = 0; i < b.gradient.size(); ++i) {
+        INFO("gradient " << i << ": reference [" << ref.gradient[i].lower << ", " << ref.gradient[i].upper
+                         << "], bounds [" << b.gradient[i].lower << ", " << b.gradient[i].upper << "]");
+        CHECK(inside(ref.gradient[i], b.gradient[i]));
+        CHECK(b.gradient[i].width() < 1e-11);
+      }
+      bo.threads = 1;
+      EngineResult one = evaluate(m, p, bo);
+      CHECK(one.entropy.lower == b.entropy.lower);
+      CHECK(one.entropy.upper == b.entropy.upper);
+      // double: one pass to nearest, close to the certified value
+      EngineResult db = evaluate(m, p, options(T, Arithmetic::Double, Mode::Bounds));
+      CHECK(db.arithmetic == "double");
+      CHECK(std::abs(db.entropy.lo - b.entropy.lo) < 1e-12);
+      ++compared;
+    }
+  }
+  CHECK(compared == 96);
+  CHECK(logit_cases == 12);
+}
+
+TEST_CASE("bounds mode on the embedded models, deeper: encloses the exact merged value", "[bounds]") {
+  for (const char* name : {"erasure", "memory2", "reset-erasure", "two-sensors", "binary-symmetric"}) {
+    Model m = load_model(model_path(std::string(name) + ".json"));
+    Policy p = load_policy(model_path(std::string(name) + "-policy.json"), m);
+    for (int T : {4, 6}) {
+      EngineOptions eo = options(T, Arithmetic::Exact, Mode::Merged);
+      EngineResult ex = evaluate(m, p, eo);
+      EngineResult b = evaluate(m, p, options(T, Arithmetic::Interval, Mode::Bounds, 2));
+      INFO(name << " T=" << T);
+      CHECK(inside(ex.entropy, b.entropy));
+      CHECK(b.sequences == ex.sequences);
+      for (std::size_t i = 0; i < b.gradient.size(); ++i) CHECK(inside(ex.gradient[i], b.gradient[i]));
+    }
+  }
+}
+
+TEST_CASE("bounds mode refuses what it cannot do, with the fix", "[bounds]") {
+  Model m = load_model(model_path("memory2.json"));
+  Policy p = load_policy(model_path("memory2-policy.json"), m);
+  EngineOptions o = options(2, Arithmetic::Exact, Mode::Bounds);
+  CHECK_THROWS_WITH(evaluate(m, p, o), Catch::Contains("--arithmetic interval"));
+  o = options(2, Arithmetic::Interval, Mode::Bounds, 1, true);
+  CHECK_THROWS_WITH(evaluate(m, p, o), Catch::Contains("drop --hessian"));
+  o = options(6, Arithmetic::Interval, Mode::Bounds);
+  o.max_work = 3;
+  CHECK_THROWS_WITH(evaluate(m, p, o), Catch::Contains("fits"));
+}
+
+TEST_CASE("policy probability bounds bracket the softmax", "[bounds]") {
+  Model m = load_model(model_path("memory2.json"));
+  Policy p = load_policy(model_path("memory2-logits.json"), m);
+  const std::vector<double> lo = policy_probability_bounds(p, -1), hi = policy_probability_bounds(p, 1),
+                            mid = policy_probability_bounds(p, 0);
+  for (int q = 0; q < p.n_memory(); ++q) {
+    double sum_lo = 0, sum_hi = 0;
+    for (int a = 0; a < p.n_actions; ++a) {
+      const std::size_t i = static_cast<std::size_t>(p.param_index(q, a));
+      CHECK(lo[i] <= mid[i]);
+      CHECK(mid[i] <= hi[i]);
+      CHECK(hi[i] - lo[i] < 1e-15);
+      sum_lo += lo[i];
+      sum_hi += hi[i];
+    }
+    CHECK(sum_lo <= 1.0 + 1e-15);
+    CHECK(sum_hi >= 1.0 - 1e-15);
+  }
+}
