@@ -139,6 +139,7 @@ class BoundPass {
         S_(static_cast<int>(m.initial_support.size())), nA_(m.n_actions()), nO_(m.n_obs()), nAO_(nA_ * nO_) {
     if (policy_) pi_ = policy_probability_bounds(*policy_, D == Dir::Down ? -1 : D == Dir::Up ? 1 : 0);
     grad_ = policy_ && o.gradient;
+    count_last_ = !policy_ && report_ && o.horizon > 0;
     if (grad_) {
       score_.assign(static_cast<std::size_t>(policy_->n_memory()) * nA_, 0.0L);
       score_total_ = score_;
@@ -213,6 +214,11 @@ class BoundPass {
     for (int t = 0; t + 1 < T; ++t) {
       build_next(t, t + 2 == T, res.leaves);
       res.nodes_per_step.push_back(levels_[t + 1].n());
+    }
+    if (count_last_) {  // the last step's distinct beliefs, by their merge keys' hashes (a count only)
+      std::sort(last_keys_.begin(), last_keys_.end());
+      res.nodes_per_step.push_back(static_cast<std::uint64_t>(std::unique(last_keys_.begin(), last_keys_.end()) - last_keys_.begin()));
+      std::vector<std::uint64_t>().swap(last_keys_);
     }
     // backward: W_t = min_a sum_o c W_{t+1}(child)
     for (int t = T - 2; t >= 0; --t) {
@@ -362,6 +368,7 @@ class BoundPass {
           const double w = leaf(q2, nullptr);
           sums[a] += w;
           ++leaves;
+          if (count_last_) last_keys_.push_back(key_hash(c, q2));
           if (grad_) {
             const double k = mass * pi_[static_cast<std::size_t>(q) * nA_ + a];
             score_[static_cast<std::size_t>(q) * nA_ + a] += static_cast<long double>(k * w);
@@ -631,6 +638,8 @@ class BoundPass {
   const BoundsOptions& o_;
   std::vector<double> pi_;  // [q * nA + a]: pi(a | q) rounded with D
   bool grad_ = false;
+  bool count_last_ = false;                 // optimum: count the last step's distinct beliefs
+  std::vector<std::uint64_t> last_keys_;
   std::vector<long double> score_, score_total_;  // A_{q,a}: the current block, the blocks' sum
   std::uint64_t score_terms_ = 0;
   std::vector<double> cacc_;  // a node's count masses being merged

@@ -112,7 +112,16 @@ check "optimize --json has optimum, arithmetic, beliefs_per_step, seconds" "[ $?
 "$apx" exact "$m/memory2.json" "$tmp/optpol.json" --horizon 2 --no-gradient --json >"$tmp/optval.json" 2>/dev/null
 check "the optimal policy file evaluates to the optimum" "python3 -c 'import json; a=json.load(open(\"$tmp/opt.json\"))[\"optimum\"]; b=json.load(open(\"$tmp/optval.json\"))[\"entropy\"]; assert a[\"lower\"][:25]==b[\"lower\"][:25], (a,b)'"
 "$apx" optimize "$m/gridworld.json" --horizon 5 --arithmetic interval --json --table "" >"$tmp/opti.json" 2>"$tmp/err"
-check "optimize --arithmetic interval: certified, narrow, beliefs for steps 0..T-1" "[ $? -eq 0 ] && python3 -c 'import json; d=json.load(open(\"$tmp/opti.json\")); assert d[\"arithmetic\"]==\"interval\" and d[\"certified\"]; lo=float(d[\"optimum\"][\"lower\"]); hi=float(d[\"optimum\"][\"upper\"]); assert 0.18 < lo <= hi < lo + 1e-12, d; assert len(d[\"beliefs_per_step\"])==5 and d[\"last_step_evaluated\"] > 0'"
+check "optimize --arithmetic interval: certified, narrow, beliefs for steps 0..T" "[ $? -eq 0 ] && python3 -c 'import json; d=json.load(open(\"$tmp/opti.json\")); assert d[\"arithmetic\"]==\"interval\" and d[\"certified\"]; lo=float(d[\"optimum\"][\"lower\"]); hi=float(d[\"optimum\"][\"upper\"]); assert 0.18 < lo <= hi < lo + 1e-12, d; assert len(d[\"beliefs_per_step\"])==6 and d[\"last_step_evaluated\"] > 0'"
+"$apx" gap "$m/two-sensors.json" --horizon-max 3 --policy "given=$m/two-sensors-policy.json" --random 2 --random-memory 1 --csv "$tmp/gap.csv" --plot "$tmp/gap" >"$tmp/gap.md" 2>"$tmp/err"
+check "gap: a Markdown row per T, a CSV, PNG and SVG figures, optimum below every policy" "[ $? -eq 0 ] && [ \$(grep -c '^| [0-9]' $tmp/gap.md) -eq 3 ] && [ -s $tmp/gap.png ] && [ -s $tmp/gap.svg ] && python3 -c 'import csv; rows=list(csv.reader(open(\"$tmp/gap.csv\"))); assert len(rows)==4 and len(rows[0])==7; assert all(float(r[1]) <= float(r[4]) + 1e-12 and float(r[1]) <= float(r[6]) + 1e-12 for r in rows[1:])'"
+"$apx" gap "$m/two-sensors.json" --policy "nolabel" >/dev/null 2>"$tmp/err"
+check "gap: a --policy without LABEL= is exit 2 naming the fix" "[ $? -eq 2 ] && grep -q 'LABEL=FILE' $tmp/err"
+"$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 4 --mode bounds --json >"$tmp/b.json" 2>"$tmp/err"
+"$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 4 --arithmetic interval --json >"$tmp/bi.json" 2>/dev/null
+check "exact --mode bounds: certified H and gradient overlapping the interval engine's" "[ $? -eq 0 ] && python3 -c 'import json; b=json.load(open(\"$tmp/b.json\")); r=json.load(open(\"$tmp/bi.json\")); assert b[\"arithmetic\"]==\"interval\"; ov=lambda x,y: float(x[\"lower\"]) <= float(y[\"upper\"]) and float(y[\"lower\"]) <= float(x[\"upper\"]); assert ov(b[\"entropy\"], r[\"entropy\"]); assert len(b[\"gradient\"])==len(r[\"gradient\"]) and all(ov(x,y) for x,y in zip(b[\"gradient\"], r[\"gradient\"]))'"
+"$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 2 --mode bounds --hessian >/dev/null 2>"$tmp/err"
+check "exact --mode bounds --hessian is exit 2 naming the fix" "[ $? -eq 2 ] && grep -q 'drop --hessian' $tmp/err"
 "$apx" optimize "$m/memory2.json" --horizon 4 --max-beliefs 50 >/dev/null 2>"$tmp/err"
 check "optimize: too many beliefs is exit 3 with the horizon that fits" "[ $? -eq 3 ] && grep -q 'horizon 2 fits' $tmp/err"
 

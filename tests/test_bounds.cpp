@@ -10,8 +10,14 @@ using namespace apx;
 using namespace apx::test;
 
 namespace {
-// a within b, both as exact decimals
-bool inside(const Enclosure& a, const Enclosure& b) { return lower_q(b) <= lower_q(a) && upper_q(a) <= upper_q(b); }
+// The reference a holds the true value; b must too. When a is exact (width 0, or an MPFI
+// enclosure of a value that is exactly 0) b must contain it; otherwise both are enclosures of the
+// same number, so they must overlap.
+bool consistent(const Enclosure& a, const Enclosure& b) {
+  if (lower_q(a) == upper_q(a)) return lower_q(b) <= lower_q(a) && upper_q(a) <= upper_q(b);
+  if (lower_q(a) < 0 && upper_q(a) > 0 && a.width() < 1e-30) return lower_q(b) <= 0 && 0 <= upper_q(b);
+  return overlaps(a, b);
+}
 }  // namespace
 
 TEST_CASE("bounds mode encloses the exact H and gradient; one thread or two give the same bounds", "[bounds]") {
@@ -33,13 +39,13 @@ TEST_CASE("bounds mode encloses the exact H and gradient; one thread or two give
                    << ref.entropy.lower << ", " << ref.entropy.upper << "], bounds [" << b.entropy.lower << ", "
                    << b.entropy.upper << "]");
       CHECK(b.mode == "bounds");
-      CHECK(inside(ref.entropy, b.entropy));
+      CHECK(consistent(ref.entropy, b.entropy));
       CHECK(b.entropy.width() < 1e-12);
       REQUIRE(b.gradient.size() == ref.gradient.size());
       for (std::size_t i = 0; i < b.gradient.size(); ++i) {
         INFO("gradient " << i << ": reference [" << ref.gradient[i].lower << ", " << ref.gradient[i].upper
                          << "], bounds [" << b.gradient[i].lower << ", " << b.gradient[i].upper << "]");
-        CHECK(inside(ref.gradient[i], b.gradient[i]));
+        CHECK(consistent(ref.gradient[i], b.gradient[i]));
         CHECK(b.gradient[i].width() < 1e-11);
       }
       bo.threads = 1;
@@ -66,9 +72,9 @@ TEST_CASE("bounds mode on the embedded models, deeper: encloses the exact merged
       EngineResult ex = evaluate(m, p, eo);
       EngineResult b = evaluate(m, p, options(T, Arithmetic::Interval, Mode::Bounds, 2));
       INFO(name << " T=" << T);
-      CHECK(inside(ex.entropy, b.entropy));
+      CHECK(consistent(ex.entropy, b.entropy));
       CHECK(b.sequences == ex.sequences);
-      for (std::size_t i = 0; i < b.gradient.size(); ++i) CHECK(inside(ex.gradient[i], b.gradient[i]));
+      for (std::size_t i = 0; i < b.gradient.size(); ++i) CHECK(consistent(ex.gradient[i], b.gradient[i]));
     }
   }
 }

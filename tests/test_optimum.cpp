@@ -136,7 +136,8 @@ TEST_CASE("optimum, interval: encloses the exact optimum, and its policy's exact
       CHECK(lower_q(iv.optimum) <= lower_q(ex.optimum));
       CHECK(upper_q(ex.optimum) <= upper_q(iv.optimum));
       CHECK(iv.optimum.width() < 1e-12);
-      CHECK(iv.beliefs_per_step.size() == static_cast<std::size_t>(std::max(T, 1)));
+      CHECK(iv.beliefs_per_step.size() == static_cast<std::size_t>(T + 1));
+      CHECK(iv.beliefs_per_step == ex.beliefs_per_step);  // the grid merges what exact equality merges
       // the upper induction's choices form a policy whose value is at most its bound
       REQUIRE(iv.policy.n_memory() > 0);
       Enclosure v = value_of(m, iv.policy, T).entropy;
@@ -168,7 +169,7 @@ TEST_CASE("optimum, interval: the grid world at T=4 encloses the exact optimum, 
   CHECK(upper_q(ex.optimum) <= upper_q(iv.optimum));
   CHECK(iv.optimum.width() < 1e-13);
   CHECK(std::abs(db.optimum.lo - ex.optimum.lo) < 1e-13);
-  CHECK(iv.beliefs_per_step == std::vector<std::uint64_t>{1, 1, 7, 38});
+  CHECK(iv.beliefs_per_step == std::vector<std::uint64_t>{1, 1, 7, 38, 231});
 }
 
 TEST_CASE("the bounds induction's logarithm encloses MPFR's, within a few ulps", "[optimum]") {

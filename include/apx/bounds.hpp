@@ -34,7 +34,9 @@ struct BoundsOptions {
 
 struct BoundsResult {
   double lower = 0, upper = 0;                 // lower <= H <= upper (certified); equal when uncertified
-  std::vector<std::uint64_t> nodes_per_step;   // merged beliefs at steps 0 .. max(T-1, 0)
+  // merged beliefs at steps 0 .. T-1; the optimum adds step T's distinct beliefs (counted by the
+  // 64-bit hash of their merge keys: a count only, they are evaluated unmerged)
+  std::vector<std::uint64_t> nodes_per_step;
   std::uint64_t leaves = 0;                    // beliefs of step T evaluated (unmerged)
   // Policy with gradient: d H / d theta_{q,a} in [gradient_lower, gradient_upper] at q * |A| + a, by
   // the score identity dH/dtheta_{q,a} = A_{q,a} - pi(a|q) sum_b A_{q,b}, A_{q,a} = sum_y P(y) h(y)

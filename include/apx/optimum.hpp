@@ -30,7 +30,7 @@ struct OptimumOptions {
 struct OptimumResult {
   std::string arithmetic;                    // "exact", "interval" or "double"
   Enclosure optimum;                         // min over all observation-based policies of H(S0 | Y_{0:T})
-  std::vector<std::uint64_t> beliefs_per_step;  // distinct reachable beliefs b_0 .. b_T (interval, double: b_0 .. b_{T-1})
+  std::vector<std::uint64_t> beliefs_per_step;  // distinct reachable beliefs b_0 .. b_T (interval, double: b_T by hash)
   std::uint64_t leaves = 0;  // interval, double: beliefs b_T evaluated, one per (node of step T-1, a, o), not merged
   double seconds = 0;
   // An optimal deterministic policy: memory K = T (the whole observation history), 0/1

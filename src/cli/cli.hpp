@@ -35,6 +35,7 @@ void add_sample(CLI::App& app);
 void add_gridworld(CLI::App& app);
 void add_train(CLI::App& app);
 void add_optimize(CLI::App& app);
+void add_gap(CLI::App& app);
 void add_beliefs(CLI::App& app);
 
 // A progress bar with ETA on stderr, shown once a run passes one second (thread-safe).

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   apx::cli::add_gridworld(app);
   apx::cli::add_train(app);
   apx::cli::add_optimize(app);
+  apx::cli::add_gap(app);
   apx::cli::add_beliefs(app);
   std::signal(SIGINT, on_sigint);
   try {

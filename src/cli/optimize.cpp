@@ -103,8 +103,8 @@ void add_optimize(CLI::App& app) {
       if (r.arithmetic == "exact")
         std::cout << " (distinct, steps 0.." << o.horizon << ")\n";
       else
-        std::cout << " (distinct, steps 0.." << o.horizon - 1 << "; step " << o.horizon << ": " << r.leaves
-                  << " evaluated unmerged)\n";
+        std::cout << " (distinct, steps 0.." << o.horizon << "; step " << o.horizon << " counted by hash, its " << r.leaves
+                  << " beliefs evaluated unmerged)\n";
       std::cout
                 << "seconds    " << std::setprecision(3) << r.seconds << "\n\n"
                 << "min over all observation-based policies of H(S0 | Y_{0:" << o.horizon << "}) in "

@@ -1,0 +1,159 @@
+// `apx gap MODEL`: the optimality gap. For T = 1..T_max, the certified global optimum (apx
+// optimize, interval) beside the certified H of given policies and of the best of several random
+// ones (engine, bounds mode); a Markdown table, a CSV and a gnuplot figure.
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "apx/error.hpp"
+#include "apx/optimizer.hpp"
+#include "apx/optimum.hpp"
+#include "cli.hpp"
+
+namespace apx::cli {
+
+void add_gap(CLI::App& app) {
+  struct Args {
+    std::string model, csv, plot, progress = "auto";
+    std::vector<std::string> policies;
+    int horizon_max = 10, random = 5, random_memory = 2, threads = 2;
+    std::uint64_t seed = 1;
+    bool json = false;
+  };
+  auto args = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand(
+      "gap",
+      "the optimality gap: the certified optimum over all observation-based policies beside the certified H of "
+      "given policies and of the best of several random ones, for T = 1..T_max");
+  cmd->add_option("model", args->model, "model file (apx-model/1)")->required();
+  cmd->add_option("--horizon-max", args->horizon_max, "largest horizon (default 10)")->check(CLI::Range(1, 64));
+  cmd->add_option("--policy", args->policies, "LABEL=FILE: a policy to compare (repeat for several; the last = splits)");
+  cmd->add_option("--random", args->random, "random policies (logits uniform in [0, 1)) of which the best is shown (default 5; 0: none)")
+      ->check(CLI::Range(0, 1000));
+  cmd->add_option("--random-memory", args->random_memory, "memory K of the random policies (default 2)")->check(CLI::Range(0, 8));
+  cmd->add_option("--seed", args->seed, "seed of the first random policy (the i-th uses seed + i; default 1)");
+  cmd->add_option("--csv", args->csv, "also write the table as CSV (lower and upper ends)");
+  cmd->add_option("--plot", args->plot, "render PREFIX.png and PREFIX.svg with gnuplot (needs --csv)");
+  cmd->add_option("--threads", args->threads, "2: each certification runs its lower and upper pass side by side (default 2)")
+      ->check(CLI::Range(1, 256));
+  cmd->add_flag("--json", args->json, "print one JSON object instead of the table");
+  cmd->add_option("--progress", args->progress, "progress on stderr: auto, always, never")
+      ->check(CLI::IsMember({"auto", "always", "never"}));
+  cmd->callback([args] {
+    const Args& a = *args;
+    if (!a.plot.empty() && a.csv.empty()) throw InputError("", "--plot", "the figure is drawn from the CSV", "add --csv FILE");
+    Model m = load_model(a.model);
+    struct Column {
+      std::string label;
+      std::vector<Policy> policies;  // the best of these per T
+    };
+    std::vector<Column> columns;
+    for (const std::string& spec : a.policies) {
+      const auto eq = spec.rfind('=');  // labels may hold '=' ("K=2"), paths rarely do
+      if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
+        throw InputError("", "--policy", "\"" + spec + "\" is not LABEL=FILE", "pass e.g. --policy final=policy.json");
+      columns.push_back({spec.substr(0, eq), {load_policy(spec.substr(eq + 1), m)}});
+    }
+    if (a.random > 0) {
+      Column c{"best of " + std::to_string(a.random) + " random K=" + std::to_string(a.random_memory), {}};
+      Policy structure = zero_logits_policy(m, a.random_memory);
+      for (int i = 0; i < a.random; ++i)
+        c.policies.push_back(logits_policy(structure, initial_logits_uniform01(structure.n_memory() * m.n_actions(), a.seed + i)));
+      columns.push_back(std::move(c));
+    }
+    auto progress = progress_bar(a.progress);
+    const int total_runs = a.horizon_max * (1 + [&] {
+      int n = 0;
+      for (const auto& c : columns) n += static_cast<int>(c.policies.size());
+      return n;
+    }());
+    int done = 0;
+    auto tick = [&](const std::string& what) {
+      if (progress) progress(static_cast<double>(done++) / total_runs, what);
+    };
+    struct Cell {
+      Enclosure value;
+      int best = 0;  // index of the best random policy
+    };
+    std::vector<Enclosure> optimum;
+    std::vector<std::vector<Cell>> cells(columns.size());
+    for (int T = 1; T <= a.horizon_max; ++T) {
+      tick("optimum T=" + std::to_string(T));
+      OptimumOptions oo;
+      oo.horizon = T;
+      oo.arithmetic = Arithmetic::Interval;
+      oo.threads = a.threads;
+      optimum.push_back(optimize(m, oo).optimum);
+      for (std::size_t c = 0; c < columns.size(); ++c) {
+        Cell best;
+        for (std::size_t i = 0; i < columns[c].policies.size(); ++i) {
+          tick(columns[c].label + " T=" + std::to_string(T));
+          EngineOptions eo;
+          eo.horizon = T;
+          eo.arithmetic = Arithmetic::Interval;
+          eo.mode = Mode::Bounds;
+          eo.gradient = false;
+          eo.threads = a.threads;
+          eo.max_work = 5e7;
+          Enclosure v = evaluate(m, columns[c].policies[i], eo).entropy;
+          if (i == 0 || v.hi < best.value.hi) best = {v, static_cast<int>(i)};
+        }
+        cells[c].push_back(best);
+      }
+    }
+    finish_progress();
+    if (!a.csv.empty()) {
+      std::ofstream f(a.csv);
+      f << "horizon,optimum_lower,optimum_upper";
+      for (const auto& c : columns) f << ",\"" << c.label << " lower\",\"" << c.label << " upper\"";
+      f << "\n";
+      for (int T = 1; T <= a.horizon_max; ++T) {
+        f << T << "," << optimum[T - 1].lower << "," << optimum[T - 1].upper;
+        for (const auto& col : cells) f << "," << col[T - 1].value.lower << "," << col[T - 1].value.upper;
+        f << "\n";
+      }
+      if (!f) throw InputError(a.csv, "", "cannot write the CSV", "check the directory and permissions");
+    }
+    if (a.json) {
+      nlohmann::json rows = nlohmann::json::array();
+      for (int T = 1; T <= a.horizon_max; ++T) {
+        nlohmann::json row = {{"horizon", T}, {"optimum", {{"lower", optimum[T - 1].lower}, {"upper", optimum[T - 1].upper}}}};
+        for (std::size_t c = 0; c < columns.size(); ++c) {
+          row[columns[c].label] = {{"lower", cells[c][T - 1].value.lower}, {"upper", cells[c][T - 1].value.upper}};
+          if (columns[c].policies.size() > 1) row[columns[c].label]["best_seed"] = a.seed + cells[c][T - 1].best;
+        }
+        rows.push_back(row);
+      }
+      std::cout << nlohmann::json{{"arithmetic", "interval"}, {"certified", true}, {"log_base", "2"}, {"rows", rows}}.dump(1)
+                << "\n";
+    } else {
+      std::cout << "All values certified (interval arithmetic; optimum: apx optimize; policies: engine, bounds mode), "
+                   "H(S0 | Y_{0:T}) in bits, shown as the lower end to 6 decimals\n\n| T | global optimum |";
+      for (const auto& c : columns) std::cout << " " << c.label << " |";
+      std::cout << "\n|---|---|";
+      for (std::size_t c = 0; c < columns.size(); ++c) std::cout << "---|";
+      std::cout << "\n" << std::fixed << std::setprecision(6);
+      for (int T = 1; T <= a.horizon_max; ++T) {
+        std::cout << "| " << T << " | " << optimum[T - 1].lo << " |";
+        for (const auto& col : cells) std::cout << " " << col[T - 1].value.lo << " |";
+        std::cout << "\n";
+      }
+      std::cout.unsetf(std::ios::floatfield);
+    }
+    if (!a.plot.empty()) {
+      std::ostringstream g;
+      g << "set datafile separator ','\nset key top right\nset grid\nset xlabel 'horizon T'\n"
+        << "set ylabel 'H(S0 | Y_{0:T}) (bits, certified)'\nset title 'optimality gap: " << m.name << "'\n"
+        << "plot '" << a.csv << "' every ::1 using 1:2 with linespoints lw 2 title 'global optimum'";
+      for (std::size_t c = 0; c < columns.size(); ++c)
+        g << ", \\\n     '' every ::1 using 1:" << 4 + 2 * c << " with linespoints title '" << columns[c].label << "'";
+      g << "\n";
+      render_gnuplot(a.plot, g.str());
+    }
+    throw CLI::RuntimeError(0);
+  });
+}
+
+}  // namespace apx::cli
