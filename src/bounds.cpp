@@ -127,6 +127,7 @@ class BoundPass {
   struct Result {
     double value = 0;            // W_0(F_root), nats
     std::vector<double> score;   // gradient: A_{q,a} = sum_y P(y) h(y) N_{q,a}(y), nats, [q * |A| + a]
+    std::vector<double> residual;  // posterior: sum_{y_{0:t}} R_k(P(., y_{0:t})), [t * |S0| + k]
     std::vector<std::uint64_t> nodes_per_step;
     std::uint64_t leaves = 0;
     Policy policy;
@@ -139,6 +140,9 @@ class BoundPass {
         S_(static_cast<int>(m.initial_support.size())), nA_(m.n_actions()), nO_(m.n_obs()), nAO_(nA_ * nO_) {
     if (policy_) pi_ = policy_probability_bounds(*policy_, D == Dir::Down ? -1 : D == Dir::Up ? 1 : 0);
     grad_ = policy_ && o.gradient;
+    post_ = policy_ && o.posterior;
+    mass_ = grad_ || post_;
+    if (post_) resid_.assign(static_cast<std::size_t>(o.horizon + 1) * S_, 0.0L), resid_total_ = resid_;
     count_last_ = !policy_ && report_ && o.horizon > 0;
     if (grad_) {
       score_.assign(static_cast<std::size_t>(policy_->n_memory()) * nA_, 0.0L);
@@ -189,7 +193,9 @@ class BoundPass {
       for (std::size_t i = 0; i < root.idx.size(); ++i) touch(root.idx[i], root.val[i]);
       int choice = 0;
       res.value = leaf(0, &choice);
+      if (post_) add_residual(0, 1.0, 0);
       clear_f();
+      res.residual = resid_sums();
       res.leaves = 1;
       if (grad_)
         for (int a = 0; a < nA_; ++a) score_[a] += static_cast<long double>(pi_[a] * leaf_action_[a]);
@@ -206,6 +212,7 @@ class BoundPass {
     }
     // levels 1 .. T-1; the nodes of level T-1 get their values from their leaves (evaluated on the
     // fly, not merged) as they are made, and their vectors are kept only to extract the policy
+    if (post_) node_residual(root, 0, 0, 1.0, 0);
     if (T == 1) {
       root.value.assign(1, 0.0);
       root.choice.assign(1, 0);
@@ -238,6 +245,7 @@ class BoundPass {
     }
     res.value = levels_[0].value[0];
     res.score = score_sums();
+    res.residual = resid_sums();
     if (extract_) extract_policy(res);
     return res;
   }
@@ -323,12 +331,7 @@ class BoundPass {
   // W_T at f (touched_), memory q: sum_o G(u_{a,o}) per last action, combined.
   double leaf(std::uint32_t q, int* choice) {
     const LogTable& t = table();
-    std::fill(u_.begin(), u_.end(), 0.0);
-    for (int i : touched_) {
-      const int j = i / N_, x = i % N_;
-      const double v = f_[i];
-      for (const auto& [ao, e] : emit_nz_[x]) u_[ao * S_ + j] += v * e;
-    }
+    fill_u();
     for (int a = 0; a < nA_; ++a) {
       double sum = 0;
       for (int ob = 0; ob < nO_ && acts(q, a); ++ob) {
@@ -351,6 +354,60 @@ class BoundPass {
     return v;
   }
 
+  // u_{a,o}(s0) = sum_x f(s0, x) e(o | x, a) for f = f_ over touched_.
+  void fill_u() {
+    std::fill(u_.begin(), u_.end(), 0.0);
+    for (int i : touched_) {
+      const int j = i / N_, x = i % N_;
+      const double v = f_[i];
+      for (const auto& [ao, e] : emit_nz_[x]) u_[ao * S_ + j] += v * e;
+    }
+  }
+
+  // Posterior: the expected posterior of the true type k at step t is
+  //   E[P(S0 = k | Y_{0:t}) | S0 = k] = 1 - sum_{y_{0:t}} R_k(u_y) / P(S0 = k),
+  //   R_k(u) = u_k v / (u_k + v),  v = sum_{j != k} u_j,
+  // since u_k^2 / |u| = u_k - R_k(u). R_k is concave, homogeneous and nondecreasing, so the two
+  // passes bound its sum like H. Adds weight * sum_a pi(a|q) sum_o R_k(u_{a,o}) for u_ as filled.
+  void add_residual(int t, double weight, std::uint32_t q) {
+    for (int a = 0; a < nA_; ++a) {
+      if (!acts(q, a)) continue;
+      const double w = weight * pi_[static_cast<std::size_t>(q) * nA_ + a];
+      for (int ob = 0; ob < nO_; ++ob) {
+        const double* u = &u_[(a * nO_ + ob) * S_];
+        for (int k = 0; k < S_; ++k) {
+          if (u[k] <= 0) continue;
+          double v = 0;
+          for (int j = 0; j < S_; ++j)
+            if (j != k) v += u[j];
+          if (v <= 0) continue;
+          const double den = -(-u[k] - v);  // rounded against D
+          resid_[static_cast<std::size_t>(t) * S_ + k] += static_cast<long double>(w * (u[k] * v / den));
+        }
+      }
+    }
+    if (++resid_terms_ % 4096 == 0) flush_resid();
+  }
+  // The same for a stored or streamed node's own vector (step t, before its emission).
+  void node_residual(const Level& L, std::size_t n, int t, double mass, std::uint32_t q) {
+    for (std::uint64_t k = L.start[n]; k < L.start[n + 1]; ++k) touch(L.idx[k], L.val[k]);
+    fill_u();
+    add_residual(t, mass, q);
+    clear_f();
+  }
+  void flush_resid() {
+    for (std::size_t i = 0; i < resid_.size(); ++i) {
+      resid_total_[i] += resid_[i];
+      resid_[i] = 0;
+    }
+  }
+  std::vector<double> resid_sums() {
+    flush_resid();
+    std::vector<double> out(resid_total_.size());
+    for (std::size_t i = 0; i < out.size(); ++i) out[i] = static_cast<double>(resid_total_[i]);
+    return out;
+  }
+
   // A node of step T-1: its children are the leaves, W_T(child) evaluated as they arise. With the
   // gradient, the node (mass K, count masses C over [ckey, cval)) adds to A_{q,a} what its
   // histories' completions contribute: C V plus K times the counts of the last two steps,
@@ -369,6 +426,7 @@ class BoundPass {
           sums[a] += w;
           ++leaves;
           if (count_last_) last_keys_.push_back(key_hash(c, q2));
+          if (post_) add_residual(o_.horizon, mass * pi_[static_cast<std::size_t>(q) * nA_ + a], q2);  // u_ as the leaf filled it
           if (grad_) {
             const double k = mass * pi_[static_cast<std::size_t>(q) * nA_ + a];
             score_[static_cast<std::size_t>(q) * nA_ + a] += static_cast<long double>(k * w);
@@ -491,14 +549,15 @@ class BoundPass {
         const double c = child(cur, tu.parent, cur.edge_ao[tu.pos]);
         cur.edge_child[tu.pos] = static_cast<std::uint32_t>(g);
         cur.edge_scale[tu.pos] = c;
-        if (grad_) {  // the child's histories: the parent's, times pi(a | q_parent) c, one more visit of (q_parent, a)
+        if (mass_) {  // the child's histories: the parent's, times pi(a | q_parent) c, one more visit of (q_parent, a)
           const std::uint32_t key = cur.q[tu.parent] * static_cast<std::uint32_t>(nA_) + cur.edge_ao[tu.pos] / nO_;
           const double step = pi_[key] * c;
           const double kp = cur.mass[tu.parent] * step;
           mass += kp;
-          for (std::uint64_t e = cur.cstart[tu.parent]; e < cur.cstart[tu.parent + 1]; ++e)
+          if (grad_)
+            for (std::uint64_t e = cur.cstart[tu.parent]; e < cur.cstart[tu.parent + 1]; ++e)
             count_add(cur.ckey[e], cur.cval[e] * step);
-          count_add(key, kp);
+          if (grad_) count_add(key, kp);
         }
         if (k == i) {
           for (int x : touched_) {
@@ -553,12 +612,13 @@ class BoundPass {
         }
         ctouched_.clear();
         if (!last) {
-          nxt.mass.push_back(mass);
           nxt.ckey.insert(nxt.ckey.end(), ckeys.begin(), ckeys.end());
           nxt.cval.insert(nxt.cval.end(), cvals.begin(), cvals.end());
           nxt.cstart.push_back(nxt.ckey.size());
         }
       }
+      if (mass_ && !last) nxt.mass.push_back(mass);
+      if (post_) node_residual(into, first, t + 1, mass, tuples[i].q);
       if (last) {
         std::uint8_t choice = 0;
         nxt.value.push_back(value_from_leaves(into, first, tuples[i].q, &choice, leaves, mass, ckeys.data(), cvals.data(), ckeys.size()));
@@ -637,7 +697,9 @@ class BoundPass {
   const Policy* policy_;
   const BoundsOptions& o_;
   std::vector<double> pi_;  // [q * nA + a]: pi(a | q) rounded with D
-  bool grad_ = false;
+  bool grad_ = false, post_ = false, mass_ = false;
+  std::vector<long double> resid_, resid_total_;  // posterior: R sums per (step, type), block and total
+  std::uint64_t resid_terms_ = 0;
   bool count_last_ = false;                 // optimum: count the last step's distinct beliefs
   std::vector<std::uint64_t> last_keys_;
   std::vector<long double> score_, score_total_;  // A_{q,a}: the current block, the blocks' sum
@@ -724,6 +786,14 @@ BoundsResult run_bounds(const Model& m, const Policy* p, const BoundsOptions& o)
   if (!o.certified) {
     auto r = run_pass<Dir::Nearest>(m, p, o, true, extract);
     res.lower = res.upper = o.log2 ? r.value / std::log(2.0) : r.value;
+    if (p && o.posterior) {
+      const std::size_t S = m.initial_support.size();
+      for (std::size_t i = 0; i < r.residual.size(); ++i) {
+        const double e = 1.0 - r.residual[i] / m.initial[m.initial_support[i % S]].convert_to<double>();
+        res.posterior_lower.push_back(e);
+        res.posterior_upper.push_back(e);
+      }
+    }
     if (p && o.gradient) {
       const std::vector<double> pi = policy_probability_bounds(*p, 0);
       const std::size_t nA = static_cast<std::size_t>(p->n_actions);
@@ -771,6 +841,24 @@ BoundsResult run_bounds(const Model& m, const Policy* p, const BoundsOptions& o)
     res.lower = lo;
     res.upper = hi;
     if (p && o.gradient) gradient_enclosure(*p, lower.score, upper.score, o.log2, table, res);
+    if (p && o.posterior) {
+      // lower end from the largest residual and the smallest prior, and back
+      const std::size_t S = m.initial_support.size();
+      const int saved = std::fegetround();
+      for (std::size_t i = 0; i < lower.residual.size(); ++i) {
+        const Rational& prior = m.initial[m.initial_support[i % S]];
+        std::fesetround(FE_UPWARD);
+        const double worst = upper.residual[i] / round_rational(prior, Dir::Down);
+        std::fesetround(FE_DOWNWARD);
+        const double best = lower.residual[i] / round_rational(prior, Dir::Up);
+        const double lo = 1.0 - worst;
+        std::fesetround(FE_UPWARD);
+        const double hi = 1.0 - best;
+        res.posterior_lower.push_back(std::max(lo, 0.0));
+        res.posterior_upper.push_back(std::min(hi, 1.0));
+      }
+      std::fesetround(saved);
+    }
     finish(upper);
   }
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -110,3 +110,35 @@ TEST_CASE("policy probability bounds bracket the softmax", "[bounds]") {
     CHECK(sum_hi >= 1.0 - 1e-15);
   }
 }
+
+TEST_CASE("bounds mode: the expected posterior of the true type encloses the exact one at every step", "[bounds]") {
+  int compared = 0;
+  for (std::uint64_t seed = 40; seed <= 51; ++seed) {
+    RandomModelSpec spec{2 + static_cast<int>(seed % 3), 2 + static_cast<int>(seed % 2), 2, 0.3, 6};
+    Model m = random_model(seed, spec);
+    Policy p = random_policy(seed, m, static_cast<int>(seed % 3), false);
+    const int T = 3;
+    BoundsOptions o;
+    o.horizon = T;
+    o.posterior = true;
+    BoundsResult b = bounds_policy_entropy(m, p, o);
+    const std::size_t S = m.initial_support.size();
+    REQUIRE(b.posterior_lower.size() == (T + 1) * S);
+    for (int t = 0; t <= T; ++t) {
+      // E[P(S0=k | y) | S0=k] = sum_y P(y) P(k|y)^2 / P(k), exactly from the posterior table
+      std::vector<Rational> expect(S, Rational(0));
+      for (const PosteriorRow& row : posterior_table(m, p, t, 1000000))
+        for (std::size_t k = 0; k < S; ++k) expect[k] += row.probability * row.posterior[k] * row.posterior[k];
+      for (std::size_t k = 0; k < S; ++k) {
+        const Rational e = expect[k] / m.initial[m.initial_support[k]];
+        INFO("seed " << seed << " t=" << t << " type " << k + 1 << ": exact " << e.convert_to<double>() << ", bounds ["
+                     << b.posterior_lower[t * S + k] << ", " << b.posterior_upper[t * S + k] << "]");
+        CHECK(Rational(b.posterior_lower[t * S + k]) <= e);
+        CHECK(e <= Rational(b.posterior_upper[t * S + k]));
+        CHECK(b.posterior_upper[t * S + k] - b.posterior_lower[t * S + k] < 1e-13);
+        ++compared;
+      }
+    }
+  }
+  CHECK(compared == 96);
+}

@@ -29,6 +29,7 @@ struct BoundsOptions {
   double max_beliefs = 5e6;    // refuse a step with more distinct beliefs
   bool extract_policy = true;  // optimum: keep the levels to write the optimal policy (when it fits)
   bool gradient = false;       // policy: also the gradient in the logits (see BoundsResult::gradient_*)
+  bool posterior = false;      // policy: also the expected posterior of the true type per step
   ProgressFn progress;
 };
 
@@ -44,6 +45,11 @@ struct BoundsResult {
   // P(s0 | y) does not depend on theta; each A is nonnegative and nondecreasing in the belief, so
   // the two passes bound it like H.
   std::vector<double> gradient_lower, gradient_upper;
+  // Policy with posterior: E[P(S0 = k | Y_{0:t}) | S0 = k] in [posterior_lower, posterior_upper]
+  // at t * |S0| + k (k in the order of Model::initial_support), t = 0..T, through
+  // 1 - sum_y R_k(P(., y)) / P(S0 = k) with R_k(u) = u_k v / (u_k + v), v = sum_{j != k} u_j,
+  // concave, homogeneous and nondecreasing, so bounded by the two passes like H.
+  std::vector<double> posterior_lower, posterior_upper;
   Policy policy;                               // optimum: the upper pass's choices (memory K = T), when it fits
   std::vector<char> reachable;                 // [memory state]: the history occurs under that policy
   double seconds = 0;

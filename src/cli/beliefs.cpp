@@ -1,22 +1,86 @@
 // `apx beliefs MODEL POLICY --horizon T --type K`: the posterior over the types along sampled
 // trajectories that start in type K (the paper's Fig. 2b-d). The trajectories are sampled;
 // each posterior P(s0 | y_{0:t}) along them is exact (rational, independent of the policy).
+// With --expected: no sampling; the certified expected posterior of the true type at every step,
+// for every type (bounds.hpp). --compare POLICY adds a second policy to either.
 #include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
 
+#include "apx/bounds.hpp"
 #include "apx/error.hpp"
 #include "apx/sampler.hpp"
 #include "cli.hpp"
 
 namespace apx::cli {
 
+namespace {
+// E[P(S0 = k | Y_{0:t}) | S0 = k] for every step and type, certified, per policy.
+void expected_posteriors(const Model& m, const std::vector<Policy>& policies, const std::vector<std::string>& labels,
+                         int horizon, const std::string& csv_path, const std::string& plot) {
+  const std::size_t S = m.initial_support.size();
+  std::vector<BoundsResult> results;
+  for (const Policy& p : policies) {
+    BoundsOptions o;
+    o.horizon = horizon;
+    o.posterior = true;
+    o.max_beliefs = 5e7;
+    results.push_back(bounds_policy_entropy(m, p, o));
+  }
+  std::ofstream csv(csv_path);
+  csv << "step";
+  for (std::size_t pi = 0; pi < results.size(); ++pi)
+    for (std::size_t k = 0; k < S; ++k) csv << "," << (pi ? "compare_" : "") << "type" << k + 1 << "_lower," << (pi ? "compare_" : "") << "type" << k + 1 << "_upper";
+  csv << "\n" << std::setprecision(17);
+  for (int t = 0; t <= horizon; ++t) {
+    csv << t;
+    for (const auto& r : results)
+      for (std::size_t k = 0; k < S; ++k) csv << "," << r.posterior_lower[t * S + k] << "," << r.posterior_upper[t * S + k];
+    csv << "\n";
+  }
+  if (!csv) throw InputError(csv_path, "", "cannot write the table", "check the directory and permissions");
+  csv.close();
+  std::cout << "expected posterior of the true type, E[P(S0=k | Y_{0:t}) | S0=k]: certified (two passes in doubles rounded "
+               "down and up), shown as the lower end to 4 decimals; widest enclosure ";
+  double widest = 0;
+  for (const auto& r : results)
+    for (std::size_t i = 0; i < r.posterior_lower.size(); ++i) widest = std::max(widest, r.posterior_upper[i] - r.posterior_lower[i]);
+  std::cout << widest << "\n";
+  for (std::size_t pi = 0; pi < results.size(); ++pi) {
+    std::cout << "\n" << labels[pi] << " (" << policies[pi].file << ")\nstep";
+    for (std::size_t k = 0; k < S; ++k) std::cout << "  type " << k + 1;
+    std::cout << "\n" << std::fixed << std::setprecision(4);
+    for (int t = 0; t <= horizon; ++t) {
+      std::cout << std::setw(4) << t;
+      for (std::size_t k = 0; k < S; ++k) std::cout << "  " << std::setw(6) << results[pi].posterior_lower[t * S + k];
+      std::cout << "\n";
+    }
+    std::cout.unsetf(std::ios::floatfield);
+  }
+  std::cout << "table " << csv_path << "\n";
+  if (!plot.empty()) {
+    std::ostringstream g;
+    g << "set datafile separator ','\nset key outside right\nset grid\nset yrange [0:1]\n"
+      << "set xlabel 'step t'\nset ylabel 'E[ P(true type | Y_{0:t}) ] (certified)'\n"
+      << "set title 'expected posterior of the true type'\nplot ";
+    for (std::size_t pi = 0; pi < results.size(); ++pi)
+      for (std::size_t k = 0; k < S; ++k)
+        g << (pi + k ? ", \\\n     " : "") << "'" << csv_path << "' every ::1 using 1:" << 2 + 2 * (pi * S + k) << " with linespoints dt "
+          << (pi ? 2 : 1) << " lc " << k + 1 << " title '" << labels[pi] << ", type " << k + 1 << "'";
+    g << "\n";
+    render_gnuplot(plot, g.str());
+  }
+}
+}  // namespace
+
 void add_beliefs(CLI::App& app) {
   struct Args {
-    std::string model, policy, horizon, csv = "apx-beliefs.csv", plot;
+    std::string model, policy, horizon, csv = "apx-beliefs.csv", plot, compare, label = "policy",
+                                            compare_label = "compare";
     int type = 1, samples = 1;
     std::uint64_t seed = 1;
+    bool expected = false;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -32,9 +96,25 @@ void add_beliefs(CLI::App& app) {
   cmd->add_option("--seed", args->seed, "seed (default 1)");
   cmd->add_option("--csv", args->csv, "table to write: step, then the posterior of each type (default apx-beliefs.csv)");
   cmd->add_option("--plot", args->plot, "write PREFIX.png and PREFIX.svg with gnuplot");
+  cmd->add_flag("--expected", args->expected,
+                "no sampling: the certified expected posterior of the true type, E[P(S0=k | Y_{0:t}) | S0=k], at every "
+                "step t for every type k (two passes in doubles rounded down and up)");
+  cmd->add_option("--compare", args->compare, "a second policy, sampled with the same seeds (or, with --expected, evaluated alike)");
+  cmd->add_option("--label", args->label, "the policy's name in the table and the figure (default \"policy\")");
+  cmd->add_option("--compare-label", args->compare_label, "the second policy's name (default \"compare\")");
   cmd->callback([args] {
     Model m = load_model(args->model);
     Policy p = load_policy(args->policy, m);
+    std::vector<Policy> policies{p};
+    std::vector<std::string> labels{args->label};
+    if (!args->compare.empty()) {
+      policies.push_back(load_policy(args->compare, m));
+      labels.push_back(args->compare_label);
+    }
+    if (args->expected) {
+      expected_posteriors(m, policies, labels, parse_horizon(args->horizon), args->csv, args->plot);
+      throw CLI::RuntimeError(0);
+    }
     SamplerOptions o;
     o.horizon = parse_horizon(args->horizon);
     if (o.horizon > 1000) throw WorkRefused("beliefs: horizon over 1000");
@@ -42,28 +122,35 @@ void add_beliefs(CLI::App& app) {
     o.seed = args->seed;
     const int S = static_cast<int>(m.initial_support.size());
     if (args->type > S) throw InputError("", "--type", "the model has " + std::to_string(S) + " types", "give 1 .. " + std::to_string(S));
-    auto paths = Sampler(m, p).paths(o, args->type - 1);
-    // mean over the trajectories of the exact posterior at each step t
-    std::vector<std::vector<double>> mean(o.horizon + 1, std::vector<double>(S, 0.0));
-    for (const auto& y : paths)
-      for (int t = 0; t <= o.horizon; ++t) {
-        std::vector<int> a(y.actions.begin(), y.actions.begin() + t + 1), ob(y.observations.begin(), y.observations.begin() + t + 1);
-        std::vector<Rational> joint(S);
-        Rational total = 0;
-        for (int j = 0; j < S; ++j) {
-          const int s0 = m.initial_support[j];
-          joint[j] = m.initial[s0] * sequence_probability(m, a, ob, s0);
-          total += joint[j];
+    // per policy: the mean over the trajectories of the exact posterior at each step t
+    std::vector<std::vector<std::vector<double>>> means;
+    for (const Policy& pol : policies) {
+      auto paths = Sampler(m, pol).paths(o, args->type - 1);
+      std::vector<std::vector<double>> mean(o.horizon + 1, std::vector<double>(S, 0.0));
+      for (const auto& y : paths)
+        for (int t = 0; t <= o.horizon; ++t) {
+          std::vector<int> a(y.actions.begin(), y.actions.begin() + t + 1), ob(y.observations.begin(), y.observations.begin() + t + 1);
+          std::vector<Rational> joint(S);
+          Rational total = 0;
+          for (int j = 0; j < S; ++j) {
+            const int s0 = m.initial_support[j];
+            joint[j] = m.initial[s0] * sequence_probability(m, a, ob, s0);
+            total += joint[j];
+          }
+          for (int j = 0; j < S; ++j) mean[t][j] += Rational(joint[j] / total).convert_to<double>() / o.samples;
         }
-        for (int j = 0; j < S; ++j) mean[t][j] += Rational(joint[j] / total).convert_to<double>() / o.samples;
-      }
+      means.push_back(std::move(mean));
+    }
+    const auto& mean = means[0];
     std::ofstream csv(args->csv);
     csv << "step";
-    for (int j = 0; j < S; ++j) csv << ",type" << j + 1;
+    for (std::size_t pi = 0; pi < means.size(); ++pi)
+      for (int j = 0; j < S; ++j) csv << "," << (pi ? "compare_" : "") << "type" << j + 1;
     csv << "\n" << std::setprecision(12);
     for (int t = 0; t <= o.horizon; ++t) {
       csv << t;
-      for (int j = 0; j < S; ++j) csv << "," << mean[t][j];
+      for (const auto& mn : means)
+        for (int j = 0; j < S; ++j) csv << "," << mn[t][j];
       csv << "\n";
     }
     if (!csv) throw InputError(args->csv, "", "cannot write the table", "check the directory and permissions");
@@ -79,12 +166,22 @@ void add_beliefs(CLI::App& app) {
       for (int j = 0; j < S; ++j) std::cout << "  " << std::setw(6) << mean[t][j];
       std::cout << "\n";
     }
+    if (means.size() > 1) {
+      std::cout << "\n" << labels[1] << " (the same seeds): the true type's posterior\nstep  " << labels[0] << "  " << labels[1] << "\n";
+      for (int t = 0; t <= o.horizon; ++t)
+        std::cout << std::setw(4) << t << "  " << std::setw(6) << means[0][t][args->type - 1] << "  " << std::setw(6)
+                  << means[1][t][args->type - 1] << "\n";
+    }
     if (!args->plot.empty()) {
       std::ostringstream g;
       g << "set datafile separator ','\nset key outside right\nset grid\nset yrange [0:1]\n"
         << "set xlabel 'step t'\nset ylabel 'P(type | y_{0:t})'\n"
-        << "set title 'true type " << args->type << (o.samples == 1 ? ", one sampled trajectory" : ", mean over samples") << "'\n"
-        << "plot for [k=2:" << S + 1 << "] '" << args->csv << "' every ::1 using 1:k with linespoints title sprintf('type %d', k-1)\n";
+        << "set title 'true type " << args->type << (o.samples == 1 ? ", one sampled trajectory" : ", mean over samples") << "'\n";
+      if (means.size() == 1)
+        g << "plot for [k=2:" << S + 1 << "] '" << args->csv << "' every ::1 using 1:k with linespoints title sprintf('type %d', k-1)\n";
+      else  // the true type's posterior under both policies
+        g << "plot '" << args->csv << "' every ::1 using 1:" << 1 + args->type << " with linespoints lw 2 title '" << labels[0]
+          << "', '' every ::1 using 1:" << 1 + S + args->type << " with linespoints title '" << labels[1] << "'\n";
       render_gnuplot(args->plot, g.str());
     }
     throw CLI::RuntimeError(0);
