@@ -71,7 +71,9 @@ std::vector<TrainRecord> train_policy(const Model& m, const Policy& structure, s
       EngineOptions eo;
       eo.horizon = o.horizon;
       eo.arithmetic = Arithmetic::Double;
+      eo.mode = Mode::Bounds;  // one pass in doubles: H and the gradient through the score identity
       eo.threads = o.threads;
+      eo.max_work = 5e7;
       eo.log2 = o.log2;
       EngineResult e = evaluate(m, logits_policy(structure, theta), eo);
       r.entropy = 0.5 * (e.entropy.lo + e.entropy.hi);

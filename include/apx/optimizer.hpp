@@ -1,6 +1,7 @@
 // The paper's policy-gradient algorithm (Section IV): gradient descent on H(S0 | Y) over the
 // softmax logits of a finite-memory policy, with the sampled gradient estimate (or, beyond
-// the paper, the engine's gradient from exact enumeration).
+// the paper, the gradient from enumerating every sequence: the engine in bounds mode, doubles,
+// uncertified).
 #pragma once
 #include <cstdint>
 #include <functional>

@@ -41,7 +41,7 @@ void add_verify(CLI::App& app) {
       for (const auto* c : rational_claims()) known = known || c->id == id;
       for (const auto* c : interval_claims()) known = known || c->id == id;
       for (const auto* c : custom_claims()) known = known || c->id == id;
-      for (const char* pid : {"X.2", "X.3"}) known = known || id == pid;
+      for (const char* pid : {"X.2"}) known = known || id == pid;
       if (!known) throw InputError("", "--claims", "unknown claim id \"" + id + "\"");
     }
     auto cases = standard_cases(args->models, args->seed, args->cases, args->max_horizon);
@@ -61,8 +61,7 @@ void add_verify(CLI::App& app) {
     // Every id of claims.md appears; these have no check in proofs/ yet, and say so.
     const std::vector<std::pair<std::string, std::string>> pending = {
         {"X.2", "a timing on the paper's machine (Intel i7-12700), which cannot be checked here; apx's own run takes "
-                "about 3 ms per iteration on this machine's one core (apx bench --train models/gridworld.json)"},
-        {"X.3", "posteriors along single sampled trajectories (Fig. 2b-d): not yet checked, see the grid-world issue"}};
+                "about 3 ms per iteration on this machine's one core (apx bench --train models/gridworld.json)"}};
     for (const auto& [id, why] : pending)
       entries.push_back({id, "", [id = id, why = why] {
                            ClaimResult r;
