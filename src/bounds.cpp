@@ -132,6 +132,7 @@ class BoundPass {
     std::uint64_t leaves = 0;
     Policy policy;
     std::vector<char> reachable;
+    std::vector<std::pair<std::vector<int>, int>> table_rows;  // walk: (history, action)
   };
 
   // policy == nullptr: the optimum (min over actions); else that policy's H.
@@ -144,6 +145,7 @@ class BoundPass {
     mass_ = grad_ || post_;
     if (post_) resid_.assign(static_cast<std::size_t>(o.horizon + 1) * S_, 0.0L), resid_total_ = resid_;
     count_last_ = !policy_ && report_ && o.horizon > 0;
+    walk_ = !policy_ && report_ && !extract_ && o.extract_policy;
     if (grad_) {
       score_.assign(static_cast<std::size_t>(policy_->n_memory()) * nA_, 0.0L);
       score_total_ = score_;
@@ -208,6 +210,7 @@ class BoundPass {
         res.policy.values[0][choice] = 1;
         res.reachable.assign(1, 1);
       }
+      if (walk_) res.table_rows = {{{}, choice}};
       return res;
     }
     // levels 1 .. T-1; the nodes of level T-1 get their values from their leaves (evaluated on the
@@ -241,12 +244,13 @@ class BoundPass {
         cur.value[n] = combine(cur.q[n], &choice);
         cur.choice[n] = static_cast<std::uint8_t>(choice);
       }
-      if (!extract_) levels_[t + 1] = Level();  // release as we go
+      if (!extract_ && !walk_) levels_[t + 1] = Level();  // release as we go
     }
     res.value = levels_[0].value[0];
     res.score = score_sums();
     res.residual = resid_sums();
     if (extract_) extract_policy(res);
+    if (walk_) walk_table(res);
     return res;
   }
 
@@ -417,12 +421,13 @@ class BoundPass {
   double value_from_leaves(const Level& L, std::size_t n, std::uint32_t q, std::uint8_t* choice, std::uint64_t& leaves,
                            double mass, const std::uint32_t* ckey, const double* cval, std::size_t ccount = 0) {
     std::vector<double> sums(nA_, 0.0);
+    std::vector<int> last_choice(static_cast<std::size_t>(nAO_), -1);  // the leaf's best action per (a, o)
     for (int a = 0; a < nA_; ++a)
       for (int ob = 0; ob < nO_ && acts(q, a); ++ob) {
         const double c = child(L, n, a * nO_ + ob);
         if (c > 0) {
           const std::uint32_t q2 = policy_ ? static_cast<std::uint32_t>(policy_->next[q][ob]) : 0;
-          const double w = leaf(q2, nullptr);
+          const double w = leaf(q2, &last_choice[a * nO_ + ob]);
           sums[a] += w;
           ++leaves;
           if (count_last_) last_keys_.push_back(key_hash(c, q2));
@@ -441,6 +446,8 @@ class BoundPass {
     int ch = 0;
     const double v = combine(q, &ch);
     *choice = static_cast<std::uint8_t>(ch);
+    if (walk_)
+      for (int ob = 0; ob < nO_; ++ob) leaf_choices_.push_back(static_cast<std::uint8_t>(last_choice[ch * nO_ + ob] < 0 ? 255 : last_choice[ch * nO_ + ob]));
     if (grad_) {
       for (std::size_t e = 0; e < ccount; ++e) score_[ckey[e]] += static_cast<long double>(cval[e] * v);
       if (++score_terms_ % 4096 == 0) flush_score();
@@ -644,6 +651,41 @@ class BoundPass {
     throw WorkRefused(msg.str());
   }
 
+  // The optimal policy's rows, history -> action, for the histories that occur under it: the walk
+  // follows the chosen action's edges, and the last step's choices were kept per (node, o).
+  void walk_table(Result& res) {
+    const int T = o_.horizon;
+    constexpr std::size_t kMaxRows = 1000000;
+    std::vector<std::pair<std::vector<int>, int>> rows;
+    std::vector<std::tuple<int, std::size_t, std::vector<int>>> stack{{0, 0, {}}};
+    while (!stack.empty()) {
+      auto [t, n, h] = stack.back();
+      stack.pop_back();
+      if (rows.size() > kMaxRows) return;  // too many to write
+      const Level& L = levels_[t];
+      const int a = L.choice[n];
+      rows.emplace_back(h, a);
+      if (t == T - 1) {
+        for (int ob = 0; ob < nO_; ++ob) {
+          const std::uint8_t last = leaf_choices_[n * static_cast<std::size_t>(nO_) + ob];
+          if (last == 255) continue;
+          auto h2 = h;
+          h2.push_back(ob);
+          rows.emplace_back(std::move(h2), last);
+        }
+        continue;
+      }
+      for (std::uint64_t e = L.edge_start[n]; e < L.edge_start[n + 1]; ++e)
+        if (L.edge_ao[e] / nO_ == a) {
+          auto h2 = h;
+          h2.push_back(L.edge_ao[e] % nO_);
+          stack.emplace_back(t + 1, L.edge_child[e], std::move(h2));
+        }
+    }
+    std::sort(rows.begin(), rows.end());
+    res.table_rows = std::move(rows);
+  }
+
   // The upper pass's choices as a K = T policy (each merged node's choice serves all its
   // histories, and by monotonicity its value stays below the node's upper bound).
   void extract_policy(Result& res) {
@@ -701,6 +743,8 @@ class BoundPass {
   std::vector<long double> resid_, resid_total_;  // posterior: R sums per (step, type), block and total
   std::uint64_t resid_terms_ = 0;
   bool count_last_ = false;                 // optimum: count the last step's distinct beliefs
+  bool walk_ = false;                       // optimum, policy too large to extract: walk the table of its rows
+  std::vector<std::uint8_t> leaf_choices_;  // walk: per node of step T-1 (in order) and o, the last action (255: none)
   std::vector<std::uint64_t> last_keys_;
   std::vector<long double> score_, score_total_;  // A_{q,a}: the current block, the blocks' sum
   std::uint64_t score_terms_ = 0;
@@ -775,9 +819,10 @@ BoundsResult run_bounds(const Model& m, const Policy* p, const BoundsOptions& o)
   static const LogTable table;  // built once, before any worker thread
   // keep every level for the policy table only when the table fits (memory K = T)
   double histories = 0, power = 1;
-  for (int t = 0; t <= o.horizon && histories <= static_cast<double>(kMaxMemoryStates); ++t, power *= m.n_obs()) histories += power;
-  const bool extract = !p && o.extract_policy && histories <= static_cast<double>(kMaxMemoryStates);
+  for (int t = 0; t <= o.horizon && histories <= o.max_policy_histories; ++t, power *= m.n_obs()) histories += power;
+  const bool extract = !p && o.extract_policy && histories <= o.max_policy_histories;
   auto finish = [&](auto& r) {
+    res.table_rows = std::move(r.table_rows);
     res.nodes_per_step = r.nodes_per_step;
     res.leaves = r.leaves;
     res.policy = std::move(r.policy);

@@ -266,6 +266,7 @@ OptimumResult optimize_directed(const Model& m, const OptimumOptions& o) {
   res.leaves = r.leaves;
   res.policy = std::move(r.policy);
   res.reachable = std::move(r.reachable);
+  res.table_rows = std::move(r.table_rows);
   res.seconds = r.seconds;
   return res;
 }
@@ -317,6 +318,15 @@ MemoryOptimum best_deterministic_memory_policy(const Model& m, int memory, int h
 
 nlohmann::json optimal_policy_table(const OptimumResult& r, const Model& m) {
   nlohmann::json rows = nlohmann::json::array();
+  if (r.policy.n_memory() == 0) {  // the walked rows
+    for (const auto& [hist, a] : r.table_rows) {
+      nlohmann::json h = nlohmann::json::array();
+      for (int ob : hist) h.push_back(m.observations[ob]);
+      rows.push_back({{"history", h}, {"action", m.actions[a]}});
+    }
+    return {{"format", "apx-optimal-policy/1"}, {"horizon", r.beliefs_per_step.empty() ? 0 : r.beliefs_per_step.size() - 1},
+            {"rows", rows}};
+  }
   const Policy& p = r.policy;
   for (int q = 0; q < p.n_memory(); ++q)
     for (int a = 0; a < p.n_actions; ++a)

@@ -140,6 +140,8 @@ printf 'iteration,entropy\n1,%s\n21,%s\n' "0.1" "0.1" >"$tmp/curve-bad.csv"
 check "crosscheck --trajectory: exact values as the log are consistent (exit 0)" "[ $? -eq 0 ] && grep -q CONSISTENT $tmp/out && [ \$(wc -l <$tmp/x.csv) -eq 3 ]"
 "$apx" crosscheck "$m/memory2.json" --horizon 3 --trajectory "$tmp/traj.json" --curve "$tmp/curve-bad.csv" --csv "$tmp/x.csv" --plot "$tmp/fig" >"$tmp/out" 2>&1
 check "crosscheck --trajectory: a wrong log is inconsistent (exit 1), with a figure" "[ $? -eq 1 ] && grep -q INCONSISTENT $tmp/out && [ -s $tmp/fig.png ] && [ -s $tmp/fig.svg ]"
+"$apx" crosscheck "$m/memory2.json" --horizon 3 --trajectory "$tmp/traj.json" --curve "$tmp/curve-ok.csv" --csv "$tmp/xc.csv" --certify-every 1 >"$tmp/out" 2>&1
+check "crosscheck --trajectory --certify-every: certified columns holding the exact value" "[ $? -eq 0 ] && grep -q 'certified H for 2 policies' $tmp/out && python3 -c 'import csv; rows=list(csv.DictReader(open(\"$tmp/xc.csv\"))); assert len(rows)==2; assert all(float(r[\"certified_lower\"]) <= $hv + 1e-7 and $hv - 1e-7 <= float(r[\"certified_upper\"]) for r in rows), rows'"
 
 "$apx" train "$m/two-sensors.json" --memory 1 --horizon 2 --samples 100 --iterations 5 -o "$tmp/tp.json" --log "$tmp/tp.csv" --plot "$tmp/conv" --compare "$tmp/tp.csv" --progress never >/dev/null 2>&1
 check "train --plot writes PNG and SVG through gnuplot" "[ $? -eq 0 ] && [ -s $tmp/conv.png ] && [ -s $tmp/conv.svg ]"

@@ -201,3 +201,26 @@ TEST_CASE("the bounds induction's logarithm encloses MPFR's, within a few ulps",
   CHECK(checked == 20015);
   CHECK_THROWS(directed_log(0.0));
 }
+
+TEST_CASE("optimum, interval: the walked table rows are the extracted policy's reachable rows", "[optimum]") {
+  Model m = load_model(model_path("gridworld.json"));
+  for (int T : {0, 1, 3, 5}) {
+    BoundsOptions o;
+    o.horizon = T;
+    BoundsResult full = bounds_optimum(m, o);
+    o.max_policy_histories = 0;  // force the walk
+    BoundsResult walked = bounds_optimum(m, o);
+    INFO("T=" << T);
+    REQUIRE(full.policy.n_memory() > 0);
+    CHECK(walked.policy.n_memory() == 0);
+    std::vector<std::pair<std::vector<int>, int>> rows;
+    for (int q = 0; q < full.policy.n_memory(); ++q)
+      if (full.reachable[q])
+        for (int a = 0; a < m.n_actions(); ++a)
+          if (full.policy.values[q][a] == 1) rows.emplace_back(full.policy.histories[q], a);
+    std::sort(rows.begin(), rows.end());
+    CHECK(rows == walked.table_rows);
+    CHECK(walked.lower == full.lower);
+    CHECK(walked.upper == full.upper);
+  }
+}

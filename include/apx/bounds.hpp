@@ -27,7 +27,8 @@ struct BoundsOptions {
   bool log2 = true;            // bits; false: nats
   int threads = 2;             // >= 2: the two passes run side by side
   double max_beliefs = 5e6;    // refuse a step with more distinct beliefs
-  bool extract_policy = true;  // optimum: keep the levels to write the optimal policy (when it fits)
+  bool extract_policy = true;  // optimum: the optimal policy (as a Policy when it fits, else its table rows)
+  double max_policy_histories = static_cast<double>(kMaxMemoryStates);  // larger: table rows only
   bool gradient = false;       // policy: also the gradient in the logits (see BoundsResult::gradient_*)
   bool posterior = false;      // policy: also the expected posterior of the true type per step
   ProgressFn progress;
@@ -51,6 +52,9 @@ struct BoundsResult {
   // concave, homogeneous and nondecreasing, so bounded by the two passes like H.
   std::vector<double> posterior_lower, posterior_upper;
   Policy policy;                               // optimum: the upper pass's choices (memory K = T), when it fits
+  // optimum, when the K = T policy does not fit: its rows (observation history -> action) for the
+  // histories that occur under it, sorted (at most 10^6)
+  std::vector<std::pair<std::vector<int>, int>> table_rows;
   std::vector<char> reachable;                 // [memory state]: the history occurs under that policy
   double seconds = 0;
 };

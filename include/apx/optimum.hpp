@@ -37,6 +37,8 @@ struct OptimumResult {
   // probabilities; histories that cannot occur under it get the first action.
   Policy policy;
   std::vector<char> reachable;  // [memory state]: the history occurs under the policy
+  // interval and double mode, when `policy` does not fit: the table's rows (history, action)
+  std::vector<std::pair<std::vector<int>, int>> table_rows;
   bool ties = false;  // exact mode: some choice could not be separated from a rival (values enclosed alike)
 };
 

@@ -26,6 +26,7 @@ void add_crosscheck(CLI::App& app);
 struct TrajectoryArgs {
   std::string file, curve, csv = "apx-crosscheck-run.csv", plot;
   int samples = 20000, threads = 1;
+  int certify_every = 0;  // certify H (bounds mode) for every N-th policy; 0: none
   std::uint64_t seed = 1;
   double confidence = 0.99;
 };

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <nlohmann/json.hpp>
 
+#include "apx/bounds.hpp"
 #include "apx/error.hpp"
 #include "apx/json_input.hpp"
 #include "apx/sampler.hpp"
@@ -27,6 +28,10 @@ void add_trajectory_options(CLI::App* cmd, TrajectoryArgs& a) {
       ->check(CLI::Range(2, 100000000));
   cmd->add_option("--seed", a.seed, "with --trajectory: seed of apx's samples (default 1)");
   cmd->add_option("--threads", a.threads, "with --trajectory: worker threads (default 1)")->check(CLI::Range(1, 4096));
+  cmd->add_option("--certify-every", a.certify_every,
+                  "with --trajectory: also the certified H (bounds mode, interval) of every N-th policy, the first and the "
+                  "last (default 0: none; about 90 s per policy on the grid world at T=10)")
+      ->check(CLI::Range(0, 1000000));
   cmd->add_option("--csv", a.csv, "with --trajectory: the table to write (default apx-crosscheck-run.csv)");
   cmd->add_option("--plot", a.plot, "with --trajectory: write PREFIX.png and PREFIX.svg with gnuplot");
 }
@@ -59,7 +64,9 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
   const auto curve = read_curve(a.curve);
   std::ofstream csv(a.csv);
   if (!csv) throw InputError(a.csv, "", "cannot write the table", "check the directory and permissions");
-  csv << "iteration,published,apx_sampled,apx_se,z\n" << std::setprecision(10);
+  csv << "iteration,published,apx_sampled,apx_se,z,certified_lower,certified_upper,z_certified\n" << std::setprecision(10);
+  int certified = 0, cert_pub = 0;
+  double cert_gap = 0, cert_dev = 0;  // sum of published - certified; largest |apx sampled - certified| / se
   const double zc = two_sided_normal_quantile(1 - a.confidence);
   int compared = 0, outside = 0;
   double zsum = 0, gap = 0;
@@ -89,15 +96,38 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
     so.log2 = log2;
     SampledEstimate e = Sampler(m, p).estimate(so);
     auto pub = curve.find(it + 1);
+    // the certified value, for every N-th policy and the last
+    std::string cert_cols = ",,";
+    double cert_mid = std::nan("");
+    const std::size_t n_pol = j["iterations"].size();
+    if (a.certify_every > 0 && (k % static_cast<std::size_t>(a.certify_every) == 0 || k + 1 == n_pol)) {
+      BoundsOptions bo;
+      bo.horizon = horizon;
+      bo.log2 = log2;
+      bo.max_beliefs = 5e7;
+      BoundsResult b = bounds_policy_entropy(m, p, bo);
+      std::ostringstream c;
+      c << std::setprecision(17) << "," << b.lower << "," << b.upper;
+      cert_cols = c.str();
+      cert_mid = 0.5 * (b.lower + b.upper);
+      cert_dev = std::max(cert_dev, std::abs(e.entropy - cert_mid) / e.entropy_se);
+      ++certified;
+    }
     csv << it << ",";
     if (pub == curve.end()) {
-      csv << "," << e.entropy << "," << e.entropy_se << ",\n";
+      csv << "," << e.entropy << "," << e.entropy_se << "," << cert_cols << ",\n";
       continue;
     }
     // the published estimate's own standard error, from apx's spread at the run's M = 2000
     const double se_pub = e.entropy_se * std::sqrt(static_cast<double>(a.samples) / 2000.0);
     const double z = (pub->second - e.entropy) / std::sqrt(se_pub * se_pub + e.entropy_se * e.entropy_se);
-    csv << pub->second << "," << e.entropy << "," << e.entropy_se << "," << z << "\n";
+    csv << pub->second << "," << e.entropy << "," << e.entropy_se << "," << z << cert_cols << ",";
+    if (!std::isnan(cert_mid)) {
+      csv << (pub->second - cert_mid) / se_pub;
+      cert_gap += pub->second - cert_mid;
+      ++cert_pub;
+    }
+    csv << "\n";
     ++compared;
     zsum += z;
     gap += pub->second - e.entropy;
@@ -112,6 +142,11 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
             << "mean of published - apx " << gap / compared << " (bits)\n"
             << "mean z " << zsum / compared << "; |z| > " << zc << " for " << outside << " of " << compared
             << " (about " << expected << " expected by chance)\n"
+            << (certified > 0 ? "certified H for " + std::to_string(certified) +
+                                      " policies (interval, bounds mode): apx's sampled estimates within " +
+                                      std::to_string(cert_dev) + " standard errors of them; mean of published - certified " +
+                                      std::to_string(cert_pub ? cert_gap / cert_pub : 0.0) + " bits\n"
+                              : "")
             << (consistent ? "CONSISTENT" : "INCONSISTENT") << ": the logged estimates "
             << (consistent ? "agree" : "do not agree") << " with the model as given\n"
             << "table " << a.csv << "\n";
@@ -121,7 +156,9 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
       << "set xlabel 'iteration'\nset ylabel 'H(S0 | Y) estimate (bits)'\n"
       << "set title 'published run against apx (sampled, " << a.samples << " trajectories per policy)'\n"
       << "plot '" << a.csv << "' every ::1 using 1:2 with linespoints title 'published log (M = 2000)', \\\n"
-      << "     '' every ::1 using 1:3:4 with yerrorlines title 'apx sampled, same policy'\n";
+      << "     '' every ::1 using 1:3:4 with yerrorlines title 'apx sampled, same policy'"
+      << (certified > 0 ? ", \\\n     '' every ::1 using 1:6 with points pt 7 ps 1.2 title 'apx certified (exact enumeration)'" : "")
+      << "\n";
     render_gnuplot(a.plot, g.str());
     std::cout << "figure " << a.plot << ".png, " << a.plot << ".svg\n";
   }

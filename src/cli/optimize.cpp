@@ -58,12 +58,16 @@ void add_optimize(CLI::App& app) {
     o.progress = progress_bar(args->progress);
     OptimumResult r = optimize(m, o);
     finish_progress();
+    const bool has_table = r.policy.n_memory() > 0 || !r.table_rows.empty();
+    if (has_table && !args->table.empty()) {
+      std::ofstream f(args->table);
+      f << optimal_policy_table(r, m).dump(1) << "\n";
+      if (!f) throw InputError(args->table, "", "cannot write the table", "check the directory and permissions");
+    }
+    if (!args->policy_out.empty() && r.policy.n_memory() == 0)
+      std::cerr << "apx: note: no --policy-out file: a memory K = " << o.horizon
+                << " policy has over 100000 memory states (the table lists the histories that occur)\n";
     if (r.policy.n_memory() > 0) {
-      if (!args->table.empty()) {
-        std::ofstream f(args->table);
-        f << optimal_policy_table(r, m).dump(1) << "\n";
-        if (!f) throw InputError(args->table, "", "cannot write the table", "check the directory and permissions");
-      }
       if (!args->policy_out.empty()) {
         std::ofstream f(args->policy_out);
         nlohmann::json j = policy_to_json(r.policy, m);
@@ -112,7 +116,7 @@ void add_optimize(CLI::App& app) {
       for (const auto& b : by_memory)
         std::cout << "\nbest deterministic policy with memory K=" << b.memory << " (" << b.policies
                   << " policies, exact engine)\n  lower " << b.best.lower << "\n  upper " << b.best.upper << "\n";
-      if (r.policy.n_memory() > 0 && !args->table.empty()) std::cout << "\noptimal policy table: " << args->table << "\n";
+      if (has_table && !args->table.empty()) std::cout << "\noptimal policy table: " << args->table << "\n";
     }
     throw CLI::RuntimeError(0);
   });

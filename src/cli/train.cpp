@@ -97,13 +97,17 @@ void add_train(CLI::App& app) {
     log.close();
     if (!args->plot.empty()) {
       std::ostringstream g;
-      g << "set datafile separator ','\nset key top right\nset grid\nset xlabel 'iteration'\n"
-        << "set ylabel 'sampled estimate of H(S0 | Y) (" << (o.log2 ? "bits" : "nats") << ")'\n"
-        << "set title 'policy gradient, M = " << o.samples << ", T = " << o.horizon << ", step " << o.step << "'\n"
-        << "plot '" << args->log << "' every ::1 using 1:2 with lines title 'apx train (seed " << o.seed << ")'";
+      const bool exact = o.gradient == GradientSource::Exact;
+      g << "set datafile separator ','\nset key top right\nset grid\nset xlabel 'iteration (log scale)'\nset logscale x\n"
+        << "set ylabel '" << (exact ? "H(S0 | Y)" : "sampled estimate of H(S0 | Y)") << " (" << (o.log2 ? "bits" : "nats")
+        << ")'\n"
+        << "set title 'policy gradient, " << (exact ? "exact gradient (every sequence, doubles)" : "M = " + std::to_string(o.samples))
+        << ", T = " << o.horizon << ", step " << o.step << "'\nplot ";
+      // the compared run first, so that this run's curve stays on top
       if (!args->compare.empty())
-        g << ", \\\n     '" << args->compare << "' every ::1 using 1:2 with lines title '" << args->compare_title << "'";
-      g << "\n";
+        g << "'" << args->compare << "' every ::1 using 1:2 with lines title '" << args->compare_title << "', \\\n     ";
+      g << "'" << args->log << "' every ::1 using 1:2 with lines lw 2 title 'apx train, "
+        << (exact ? "exact gradient" : "sampled gradient") << " (seed " << o.seed << ")'\n";
       render_gnuplot(args->plot, g.str());
     }
     std::cerr << "apx train: " << o.iterations << " iterations in " << std::setprecision(3) << total << " s ("
