@@ -19,6 +19,7 @@
 #include <mpfr.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cfenv>
 #include <chrono>
 #include <cmath>
@@ -815,6 +816,7 @@ BoundsResult run_bounds(const Model& m, const Policy* p, const BoundsOptions& o)
   if (m.n_actions() > 255) throw WorkRefused("over 255 actions; the bounds induction stores choices in 8 bits");
   if (p && (p->n_obs != m.n_obs() || p->n_actions != m.n_actions())) throw InputError("", "", "policy was read for a different model");
   const auto t0 = std::chrono::steady_clock::now();
+  clear_interrupt();
   BoundsResult res;
   static const LogTable table;  // built once, before any worker thread
   // keep every level for the policy table only when the table fits (memory K = T)
@@ -855,23 +857,30 @@ BoundsResult run_bounds(const Model& m, const Policy* p, const BoundsOptions& o)
     typename BoundPass<Dir::Down>::Result lower;
     typename BoundPass<Dir::Up>::Result upper;
     if (o.threads >= 2) {
-      std::exception_ptr failure;
+      // the first pass to fail stops the other, and its error is the one reported
+      std::exception_ptr lower_error, upper_error;
+      std::atomic<int> first_failure{0};  // 1: lower, 2: upper
       std::thread worker([&] {
         try {
           lower = run_pass<Dir::Down>(m, p, o, false, false);
         } catch (...) {
-          failure = std::current_exception();
+          lower_error = std::current_exception();
+          int none = 0;
+          first_failure.compare_exchange_strong(none, 1);
+          request_interrupt();
         }
       });
       try {
         upper = run_pass<Dir::Up>(m, p, o, true, extract);
       } catch (...) {
-        request_interrupt();  // stop the other pass too
-        worker.join();
-        throw;
+        upper_error = std::current_exception();
+        int none = 0;
+        first_failure.compare_exchange_strong(none, 2);
+        request_interrupt();
       }
       worker.join();
-      if (failure) std::rethrow_exception(failure);
+      if (first_failure == 1) std::rethrow_exception(lower_error);
+      if (first_failure == 2) std::rethrow_exception(upper_error);
     } else {
       lower = run_pass<Dir::Down>(m, p, o, true, false);
       upper = run_pass<Dir::Up>(m, p, o, true, extract);

@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "apx/bounds.hpp"
+#include "apx/error.hpp"
 #include "apx/optimum.hpp"
 #include "apx/random_model.hpp"
 #include "helpers.hpp"
@@ -222,5 +223,21 @@ TEST_CASE("optimum, interval: the walked table rows are the extracted policy's r
     CHECK(rows == walked.table_rows);
     CHECK(walked.lower == full.lower);
     CHECK(walked.upper == full.upper);
+  }
+}
+
+TEST_CASE("optimum, interval: a refusal in either pass is reported as such, not as an interruption", "[optimum]") {
+  Model m = load_model(model_path("gridworld.json"));
+  for (int threads : {1, 2}) {
+    OptimumOptions oo;
+    oo.horizon = 7;
+    oo.arithmetic = Arithmetic::Interval;
+    oo.threads = threads;
+    oo.max_beliefs = 1000;
+    INFO("threads " << threads);
+    CHECK_THROWS_AS(optimize(m, oo), WorkRefused);
+    CHECK_THROWS_WITH(optimize(m, oo), Catch::Contains("horizon 5 fits"));
+    oo.max_beliefs = 5e6;  // and the next run is not left interrupted
+    CHECK(optimize(m, oo).optimum.lo > 0.14);
   }
 }
