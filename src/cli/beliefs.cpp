@@ -86,7 +86,8 @@ void add_beliefs(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "beliefs",
       "the posterior of every type along trajectories sampled from type K (Fig. 2b-d): with --samples 1 one "
-      "trajectory, otherwise the mean over the samples (sampled) of the exact posteriors");
+      "trajectory, otherwise the mean over the samples (sampled) of the exact posteriors; with --expected the "
+      "certified expected posterior of the true type instead, without sampling");
   cmd->add_option("model", args->model, "model file (apx-model/1)")->required();
   cmd->add_option("policy", args->policy, "policy file (apx-policy/1)")->required();
   cmd->add_option("--horizon,-T", args->horizon, "horizon T")->required();

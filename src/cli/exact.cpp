@@ -97,7 +97,10 @@ int run_exact(const ExactArgs& a) {
 
 void add_exact(CLI::App& app) {
   auto args = std::make_shared<ExactArgs>();
-  auto* cmd = app.add_subcommand("exact", "H(S0 | Y_{0:T}), its gradient and Hessian in the policy's logits, by exact enumeration");
+  auto* cmd = app.add_subcommand(
+      "exact",
+      "H(S0 | Y_{0:T}), its gradient and Hessian in the policy's logits, by exact enumeration (--mode bounds: H and the "
+      "gradient at scale, certified by two passes in directed rounding)");
   cmd->add_option("model", args->model, "model file (apx-model/1)")->required();
   cmd->add_option("policy", args->policy, "policy file (apx-policy/1)")->required();
   cmd->add_option("--horizon,-T", args->horizon, "horizon T >= 0: observations o_0..o_T")->required();
