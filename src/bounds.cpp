@@ -122,6 +122,32 @@ std::uint64_t mix(std::uint64_t h, std::uint64_t v) {
   return h * 0xff51afd7ed558ccdull;
 }
 
+// Directed rounding makes every addition's error one-sided, so a long sum drifts: terms go into an
+// extended-precision block, and every 4096 nodes the block into the total.
+struct BlockSums {
+  std::vector<long double> block, total;
+  std::uint64_t nodes = 0;
+  void resize(std::size_t n) {
+    block.assign(n, 0.0L);
+    total = block;
+  }
+  std::size_t size() const { return block.size(); }
+  void add(std::size_t i, double v) { block[i] += static_cast<long double>(v); }
+  void end_node() {
+    if (++nodes % 4096 == 0) flush();
+  }
+  void flush() {
+    for (std::size_t i = 0; i < block.size(); ++i) {
+      total[i] += block[i];
+      block[i] = 0;
+    }
+  }
+  std::vector<double> sums() {  // each rounded with the FPU's direction
+    flush();
+    return std::vector<double>(total.begin(), total.end());
+  }
+};
+
 template <Dir D>
 class BoundPass {
  public:
@@ -144,12 +170,11 @@ class BoundPass {
     grad_ = policy_ && o.gradient;
     post_ = policy_ && o.posterior;
     mass_ = grad_ || post_;
-    if (post_) resid_.assign(static_cast<std::size_t>(o.horizon + 1) * S_, 0.0L), resid_total_ = resid_;
+    if (post_) resid_.resize(static_cast<std::size_t>(o.horizon + 1) * S_);
     count_last_ = !policy_ && report_ && o.horizon > 0;
     walk_ = !policy_ && report_ && !extract_ && o.extract_policy;
     if (grad_) {
-      score_.assign(static_cast<std::size_t>(policy_->n_memory()) * nA_, 0.0L);
-      score_total_ = score_;
+      score_.resize(static_cast<std::size_t>(policy_->n_memory()) * nA_);
       cacc_.assign(score_.size(), 0.0);
       cmark_.assign(score_.size(), 0);
     }
@@ -198,11 +223,11 @@ class BoundPass {
       res.value = leaf(0, &choice);
       if (post_) add_residual(0, 1.0, 0);
       clear_f();
-      res.residual = resid_sums();
+      res.residual = resid_.sums();
       res.leaves = 1;
       if (grad_)
-        for (int a = 0; a < nA_; ++a) score_[a] += static_cast<long double>(pi_[a] * leaf_action_[a]);
-      res.score = score_sums();
+        for (int a = 0; a < nA_; ++a) score_.add(a, pi_[a] * leaf_action_[a]);
+      res.score = score_.sums();
       if (extract_) {
         res.policy = empty_policy(m_, 0);
         res.policy.param = Parameterization::Probabilities;
@@ -248,8 +273,8 @@ class BoundPass {
       if (!extract_ && !walk_) levels_[t + 1] = Level();  // release as we go
     }
     res.value = levels_[0].value[0];
-    res.score = score_sums();
-    res.residual = resid_sums();
+    res.score = score_.sums();
+    res.residual = resid_.sums();
     if (extract_) extract_policy(res);
     if (walk_) walk_table(res);
     return res;
@@ -387,11 +412,11 @@ class BoundPass {
             if (j != k) v += u[j];
           if (v <= 0) continue;
           const double den = -(-u[k] - v);  // rounded against D
-          resid_[static_cast<std::size_t>(t) * S_ + k] += static_cast<long double>(w * (u[k] * v / den));
+          resid_.add(static_cast<std::size_t>(t) * S_ + k, w * (u[k] * v / den));
         }
       }
     }
-    if (++resid_terms_ % 4096 == 0) flush_resid();
+    resid_.end_node();
   }
   // The same for a stored or streamed node's own vector (step t, before its emission).
   void node_residual(const Level& L, std::size_t n, int t, double mass, std::uint32_t q) {
@@ -399,18 +424,6 @@ class BoundPass {
     fill_u();
     add_residual(t, mass, q);
     clear_f();
-  }
-  void flush_resid() {
-    for (std::size_t i = 0; i < resid_.size(); ++i) {
-      resid_total_[i] += resid_[i];
-      resid_[i] = 0;
-    }
-  }
-  std::vector<double> resid_sums() {
-    flush_resid();
-    std::vector<double> out(resid_total_.size());
-    for (std::size_t i = 0; i < out.size(); ++i) out[i] = static_cast<double>(resid_total_[i]);
-    return out;
   }
 
   // A node of step T-1: its children are the leaves, W_T(child) evaluated as they arise. With the
@@ -421,8 +434,10 @@ class BoundPass {
   // with S_{a''} the leaf's sum over its last observation under action a''.
   double value_from_leaves(const Level& L, std::size_t n, std::uint32_t q, std::uint8_t* choice, std::uint64_t& leaves,
                            double mass, const std::uint32_t* ckey, const double* cval, std::size_t ccount = 0) {
-    std::vector<double> sums(nA_, 0.0);
-    std::vector<int> last_choice(static_cast<std::size_t>(nAO_), -1);  // the leaf's best action per (a, o)
+    std::vector<double>& sums = node_sums_;
+    std::vector<int>& last_choice = last_choice_;  // the leaf's best action per (a, o)
+    sums.assign(nA_, 0.0);
+    last_choice.assign(nAO_, -1);
     for (int a = 0; a < nA_; ++a)
       for (int ob = 0; ob < nO_ && acts(q, a); ++ob) {
         const double c = child(L, n, a * nO_ + ob);
@@ -435,10 +450,9 @@ class BoundPass {
           if (post_) add_residual(o_.horizon, mass * pi_[static_cast<std::size_t>(q) * nA_ + a], q2);  // u_ as the leaf filled it
           if (grad_) {
             const double k = mass * pi_[static_cast<std::size_t>(q) * nA_ + a];
-            score_[static_cast<std::size_t>(q) * nA_ + a] += static_cast<long double>(k * w);
+            score_.add(static_cast<std::size_t>(q) * nA_ + a, k * w);
             for (int a2 = 0; a2 < nA_; ++a2)
-              score_[static_cast<std::size_t>(q2) * nA_ + a2] +=
-                  static_cast<long double>(k * pi_[static_cast<std::size_t>(q2) * nA_ + a2] * leaf_action_[a2]);
+              score_.add(static_cast<std::size_t>(q2) * nA_ + a2, k * pi_[static_cast<std::size_t>(q2) * nA_ + a2] * leaf_action_[a2]);
           }
         }
         clear_f();
@@ -450,26 +464,12 @@ class BoundPass {
     if (walk_)
       for (int ob = 0; ob < nO_; ++ob) leaf_choices_.push_back(static_cast<std::uint8_t>(last_choice[ch * nO_ + ob] < 0 ? 255 : last_choice[ch * nO_ + ob]));
     if (grad_) {
-      for (std::size_t e = 0; e < ccount; ++e) score_[ckey[e]] += static_cast<long double>(cval[e] * v);
-      if (++score_terms_ % 4096 == 0) flush_score();
+      for (std::size_t e = 0; e < ccount; ++e) score_.add(ckey[e], cval[e] * v);
+      score_.end_node();
     }
     return v;
   }
 
-  // Directed rounding makes every addition's error one-sided, so a long sum drifts: sum blocks of
-  // nodes in extended precision, then add the blocks.
-  void flush_score() {
-    for (std::size_t i = 0; i < score_.size(); ++i) {
-      score_total_[i] += score_[i];
-      score_[i] = 0;
-    }
-  }
-  std::vector<double> score_sums() {
-    flush_score();
-    std::vector<double> out(score_total_.size());
-    for (std::size_t i = 0; i < out.size(); ++i) out[i] = static_cast<double>(score_total_[i]);  // rounds with D
-    return out;
-  }
 
   void count_add(std::uint32_t key, double v) {
     if (!cmark_[key]) {
@@ -741,14 +741,14 @@ class BoundPass {
   const BoundsOptions& o_;
   std::vector<double> pi_;  // [q * nA + a]: pi(a | q) rounded with D
   bool grad_ = false, post_ = false, mass_ = false;
-  std::vector<long double> resid_, resid_total_;  // posterior: R sums per (step, type), block and total
-  std::uint64_t resid_terms_ = 0;
+  BlockSums resid_;  // posterior: R sums per (step, type)
   bool count_last_ = false;                 // optimum: count the last step's distinct beliefs
   bool walk_ = false;                       // optimum, policy too large to extract: walk the table of its rows
   std::vector<std::uint8_t> leaf_choices_;  // walk: per node of step T-1 (in order) and o, the last action (255: none)
   std::vector<std::uint64_t> last_keys_;
-  std::vector<long double> score_, score_total_;  // A_{q,a}: the current block, the blocks' sum
-  std::uint64_t score_terms_ = 0;
+  BlockSums score_;  // gradient: A_{q,a}
+  std::vector<double> node_sums_;  // value_from_leaves' per-action sums and leaf choices (scratch)
+  std::vector<int> last_choice_;
   std::vector<double> cacc_;  // a node's count masses being merged
   std::vector<char> cmark_;
   std::vector<std::uint32_t> ctouched_;

@@ -1229,23 +1229,10 @@ EngineResult evaluate_bounds(const Model& m, const Policy& p, const EngineOption
   WorkEstimate w = estimate_work(m, p, opts.horizon);
   if (w.exact) res.sequences = count_str(static_cast<Count>(w.sequences_per_depth.back()));
   for (auto c : r.nodes_per_step) res.classes += c;
-  mpfr_t lo, hi;
-  mpfr_init2(lo, 53);
-  mpfr_init2(hi, 53);
-  mpfr_set_d(lo, r.lower, MPFR_RNDD);
-  mpfr_set_d(hi, r.upper, MPFR_RNDU);
-  res.entropy = b.certified ? enclosure_from_mpfr(lo, hi, 17) : enclosure_of(r.lower);
-  for (std::size_t i = 0; i < r.gradient_lower.size(); ++i) {
-    if (!b.certified) {
-      res.gradient.push_back(enclosure_of(r.gradient_lower[i]));
-      continue;
-    }
-    mpfr_set_d(lo, r.gradient_lower[i], MPFR_RNDD);
-    mpfr_set_d(hi, r.gradient_upper[i], MPFR_RNDU);
-    res.gradient.push_back(enclosure_from_mpfr(lo, hi, 17));
-  }
-  mpfr_clear(lo);
-  mpfr_clear(hi);
+  res.entropy = b.certified ? enclosure_of_bounds(r.lower, r.upper) : enclosure_of(r.lower);
+  for (std::size_t i = 0; i < r.gradient_lower.size(); ++i)
+    res.gradient.push_back(b.certified ? enclosure_of_bounds(r.gradient_lower[i], r.gradient_upper[i])
+                                       : enclosure_of(r.gradient_lower[i]));
   res.seconds = r.seconds;
   return res;
 }

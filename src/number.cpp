@@ -67,17 +67,19 @@ Enclosure enclosure_of(const Mpfi& x) {
   return e;
 }
 
-Enclosure enclosure_of(const DInterval& x) {
+Enclosure enclosure_of_bounds(double lo_d, double hi_d) {
   mpfr_t lo, hi;
   mpfr_init2(lo, 53);
   mpfr_init2(hi, 53);
-  mpfr_set_d(lo, x.inf(), MPFR_RNDD);
-  mpfr_set_d(hi, x.sup(), MPFR_RNDU);
+  mpfr_set_d(lo, lo_d, MPFR_RNDD);
+  mpfr_set_d(hi, hi_d, MPFR_RNDU);
   Enclosure e = enclosure_from_mpfr(lo, hi, 17);
   mpfr_clear(lo);
   mpfr_clear(hi);
   return e;
 }
+
+Enclosure enclosure_of(const DInterval& x) { return enclosure_of_bounds(x.inf(), x.sup()); }
 
 Enclosure enclosure_of(double x) {
   if (x == 0) x = 0.0;  // print "0", not "-0"

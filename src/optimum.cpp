@@ -254,14 +254,7 @@ OptimumResult optimize_directed(const Model& m, const OptimumOptions& o) {
   BoundsResult r = bounds_optimum(m, b);
   OptimumResult res;
   res.arithmetic = b.certified ? "interval" : "double";
-  mpfr_t lo, hi;
-  mpfr_init2(lo, 53);
-  mpfr_init2(hi, 53);
-  mpfr_set_d(lo, r.lower, MPFR_RNDD);
-  mpfr_set_d(hi, r.upper, MPFR_RNDU);
-  res.optimum = enclosure_from_mpfr(lo, hi, 17);
-  mpfr_clear(lo);
-  mpfr_clear(hi);
+  res.optimum = enclosure_of_bounds(r.lower, r.upper);
   res.beliefs_per_step = std::move(r.nodes_per_step);
   res.leaves = r.leaves;
   res.policy = std::move(r.policy);

@@ -16,6 +16,8 @@ using Mpfi = boost::multiprecision::number<boost::multiprecision::mpfi_float_bac
 void set_mpfi_precision(int bits);
 // Decimal enclosure of [lo, hi] with outward rounding, `digits` significant digits.
 Enclosure enclosure_from_mpfr(const mpfr_t lo, const mpfr_t hi, int digits);
+// [lo, hi] as an enclosure (17 digits, rounded outward).
+Enclosure enclosure_of_bounds(double lo, double hi);
 Enclosure enclosure_of(const Mpfi& x);
 Mpfi mpfi_of(const Rational& q);
 // The interval [lower, upper] of a printed enclosure (its decimals are exact values).
