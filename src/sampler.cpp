@@ -27,10 +27,12 @@ struct Stream {
 
 // The first index whose cumulative probability exceeds u (the last one when rounding leaves
 // the total just below u).
+// Counted without branches (cdf is nondecreasing: the count of entries <= u is that index);
+// the outcome of a draw is what a branch would mispredict.
 inline int draw(const double* cdf, int n, double u) {
-  for (int i = 0; i < n - 1; ++i)
-    if (u < cdf[i]) return i;
-  return n - 1;
+  int i = 0;
+  for (int k = 0; k < n - 1; ++k) i += u >= cdf[k];
+  return i;
 }
 
 }  // namespace
@@ -45,6 +47,9 @@ struct Sampler::Impl {
   std::vector<int> trans_to;
   std::vector<double> trans_p;
   std::vector<double> emit;                          // [(s*nA+a)*nO+o]
+  std::vector<double> emit_code;                     // [(a*nO+o)*N+s]: one code's column, contiguous
+  std::vector<int> in_begin, in_from;                // CSR columns of P(s'|s) (N <= 64 only)
+  std::vector<double> in_p;
   std::vector<int> next;                             // [q*nO+o]
   std::vector<double> pi, pi_cdf;                    // [q*nA+a]
 
@@ -66,12 +71,29 @@ struct Sampler::Impl {
     for (int q = 0; q < nQ; ++q)
       for (int o = 0; o < nO; ++o) next.push_back(p.next[q][o]);
     build_generator(m);
-    if (N <= 64)
+    emit_code.assign(static_cast<std::size_t>(nA) * nO * N, 0.0);
+    for (int x = 0; x < N; ++x)
+      for (int c = 0; c < nA * nO; ++c) emit_code[static_cast<std::size_t>(c) * N + x] = emit[x * nA * nO + c];
+    build_suffix_table();
+    if (N <= 64) {
       for (int x = 0; x < N; ++x) {
         std::uint64_t r = 0;
         for (int e = trans_begin[x]; e < trans_begin[x + 1]; ++e) r |= 1ull << trans_to[e];
         reach.push_back(r);
       }
+      in_begin.assign(N + 1, 0);
+      for (int t : trans_to) ++in_begin[t + 1];
+      for (int y = 0; y < N; ++y) in_begin[y + 1] += in_begin[y];
+      in_from.resize(trans_to.size());
+      in_p.resize(trans_to.size());
+      std::vector<int> fill(in_begin.begin(), in_begin.end() - 1);
+      for (int x = 0; x < N; ++x)  // sources in increasing order within each column
+        for (int e = trans_begin[x]; e < trans_begin[x + 1]; ++e) {
+          const int k = fill[trans_to[e]]++;
+          in_from[k] = x;
+          in_p[k] = trans_p[e];
+        }
+    }
     pi.assign(static_cast<std::size_t>(nQ) * nA, 0.0);
     if (p.param == Parameterization::Logits) {
       std::vector<double> theta;
@@ -163,19 +185,66 @@ struct Sampler::Impl {
     std::vector<Level> level;  // [t]: the vector after steps 0..t-1
     std::vector<char> marked;
     std::vector<double> lane, post;
+    std::vector<double> weighted;  // [x * L + l]: alpha * emission, zero outside the live states
   };
   std::vector<std::uint64_t> reach;  // [x]: bit mask of P(.|x)'s support (N <= 64)
 
-  // level t -> level t + 1 for the code (a, o); `last` keeps the emission only.
+  // The same step for N <= 64 and a fixed lane count: weight by the emission into a dense
+  // scratch, then pull each reachable state's mass over its in-edges (one store per state and
+  // the sum kept in registers; pushing along out-edges chained loads and stores on the same
+  // targets). No clearing is needed: only the states in `to.sup` are read later.
   template <int W>
-  void step(const Level& from, int code, bool last, Level& to, Scratch& w) const {
-    const int L = W ? W : S, a = code / nO, obs = code % nO;
+  void step_pull(const Level& from, int code, Level& to, Scratch& w) const {
+    constexpr int L = W;
+    const double* ec = &emit_code[static_cast<std::size_t>(code) * N];
+    double* v = w.weighted.data();
+    // Branch-free: whether the emission is zero is hard to predict, and a zero weight writes
+    // the zeros the scratch holds anyway.
+    std::uint64_t live = 0, mask = 0;
+    double lane_total[L] = {};
+    for (int x : from.sup) {
+      const double e = ec[x] * from.scale;
+      const double* al = &from.alpha[x * L];
+      double* vx = &v[x * L];
+      for (int l = 0; l < L; ++l) lane_total[l] += vx[l] = al[l] * e;
+      const std::uint64_t on = 0 - static_cast<std::uint64_t>(e != 0);
+      live |= (1ull << x) & on;
+      mask |= reach[x] & on;
+    }
+    double total = 0;
+    for (int l = 0; l < L; ++l) total += lane_total[l];
+    to.sup.clear();
+    for (std::uint64_t m = mask; m; m &= m - 1) {
+      const int y = __builtin_ctzll(m);
+      double acc[L] = {};
+      for (int k = in_begin[y]; k < in_begin[y + 1]; ++k) {
+        const double p = in_p[k];
+        const double* vx = &v[in_from[k] * L];
+        for (int l = 0; l < L; ++l) acc[l] += vx[l] * p;
+      }
+      for (int l = 0; l < L; ++l) to.alpha[y * L + l] = acc[l];
+      to.sup.push_back(y);
+    }
+    for (std::uint64_t m = live; m; m &= m - 1) {
+      const int x = __builtin_ctzll(m);
+      for (int l = 0; l < L; ++l) v[x * L + l] = 0;
+    }
+    to.scale = 1.0 / total;
+  }
+
+  // level t -> level t + 1 for the code (a, o), any size: push along out-edges.
+  template <int W>
+  void step(const Level& from, int code, Level& to, Scratch& w) const {
+    const int L = W ? W : S;
+    const double* ec = &emit_code[static_cast<std::size_t>(code) * N];
     const bool small = N <= 64;
     std::uint64_t mask = 0;
+    for (int x : to.sup)
+      for (int l = 0; l < L; ++l) to.alpha[x * L + l] = 0;
     to.sup.clear();
     double total = 0;
     for (int x : from.sup) {
-      const double e = emit[(x * nA + a) * nO + obs] * from.scale;
+      const double e = ec[x] * from.scale;
       if (e == 0) continue;
       const double* al = &from.alpha[x * L];
       double local[W ? W : 1];
@@ -184,12 +253,6 @@ struct Sampler::Impl {
       for (int l = 0; l < L; ++l) sum += v[l] = al[l] * e;
       if (sum == 0) continue;
       total += sum;
-      if (last) {
-        double* fr = &to.alpha[x * L];
-        for (int l = 0; l < L; ++l) fr[l] += v[l];
-        if (!w.marked[x]) w.marked[x] = 1, to.sup.push_back(x);
-        continue;
-      }
       const int e0 = trans_begin[x], e1 = trans_begin[x + 1];
       for (int e2 = e0; e2 < e1; ++e2) {
         const double p = trans_p[e2];
@@ -203,32 +266,80 @@ struct Sampler::Impl {
           if (!w.marked[trans_to[e2]]) w.marked[trans_to[e2]] = 1, to.sup.push_back(trans_to[e2]);
       }
     }
-    if (small && !last)
+    if (small)
       for (; mask; mask &= mask - 1) to.sup.push_back(__builtin_ctzll(mask));
     else
       for (int x : to.sup) w.marked[x] = 0;
     to.scale = 1.0 / total;
   }
-  template <int W>
-  void clear(Level& lv) const {
-    const int L = W ? W : S;
-    for (int x : lv.sup)
-      for (int l = 0; l < L; ++l) lv.alpha[x * L + l] = 0;
-    lv.sup.clear();
+
+  // The last `suffix_depth` steps of every trajectory end in one dot product with a table built
+  // once per model: for the codes c_1..c_d (indices among the codes some state can emit),
+  //   beta(c_1..c_d)[x] = E(c_1|x) sum_y P(y|x) beta(c_2..c_d)[y],  beta(c)[x] = E(c|x),
+  // so that P(s0, y) is proportional to sum_x alpha_{T+1-d}(s0, x) beta(c_{T+1-d..T})[x]. The
+  // table does not depend on the policy, and it removes the widest levels of the prefix tree.
+  int suffix_depth = 1, n_emittable = 0;
+  std::vector<int> emittable_index;  // [code]: its index among the emittable codes, or -1
+  std::vector<std::vector<double>> suffix_tables;  // [d - 1][index * N + x], index in base n_emittable, c_1 first
+
+  void build_suffix_table() {
+    const int C = nA * nO;
+    emittable_index.assign(C, -1);
+    std::vector<int> code_of;
+    for (int c = 0; c < C; ++c)
+      for (int x = 0; x < N; ++x)
+        if (emit_code[static_cast<std::size_t>(c) * N + x] != 0) {
+          emittable_index[c] = n_emittable++;
+          code_of.push_back(c);
+          break;
+        }
+    constexpr double kTableBytes = 1 << 20;  // stays in the L2 cache
+    suffix_depth = 1;
+    while (suffix_depth < 6 && std::pow(n_emittable, suffix_depth + 1) * N * 8.0 <= kTableBytes) ++suffix_depth;
+    std::vector<double> table(static_cast<std::size_t>(n_emittable) * N);
+    for (int i = 0; i < n_emittable; ++i)
+      std::copy_n(&emit_code[static_cast<std::size_t>(code_of[i]) * N], N, &table[static_cast<std::size_t>(i) * N]);
+    std::vector<double> pushed(N);
+    suffix_tables.clear();
+    suffix_tables.push_back(table);
+    for (int depth = 1; depth < suffix_depth; ++depth) {
+      const std::size_t rows = table.size() / N;
+      std::vector<double> longer(rows * n_emittable * N);
+      for (std::size_t r = 0; r < rows; ++r) {
+        const double* b = &table[r * N];
+        for (int x = 0; x < N; ++x) {
+          double sum = 0;
+          for (int e = trans_begin[x]; e < trans_begin[x + 1]; ++e) sum += trans_p[e] * b[trans_to[e]];
+          pushed[x] = sum;
+        }
+        for (int i = 0; i < n_emittable; ++i) {
+          const double* ec = &emit_code[static_cast<std::size_t>(code_of[i]) * N];
+          double* out = &longer[(i * rows + r) * N];
+          for (int x = 0; x < N; ++x) out[x] = ec[x] * pushed[x];
+        }
+      }
+      table.swap(longer);
+      suffix_tables.push_back(table);
+    }
   }
 
   // H(S0 | Y = y) of trajectories order[first..last) (sorted by their codes): the filter runs
-  // once per distinct prefix, as a depth-first walk of the prefix tree.
+  // once per distinct prefix up to level T + 1 - d, as a depth-first walk of the prefix tree,
+  // and each trajectory ends with the suffix table's dot product.
   template <int W>
   void entropies(const std::vector<int>& order, std::size_t first, std::size_t last, const std::uint16_t* codes, int T,
                  double log_scale, std::vector<double>& h) const {
     const int L = W ? W : S;
+    const int d = std::min(suffix_depth, T + 1), top = T + 1 - d;
     Scratch w;
-    w.level.resize(T + 2);
+    w.level.resize(top + 1);
     for (auto& lv : w.level) lv.alpha.assign(static_cast<std::size_t>(L) * N, 0.0);
     w.marked.assign(N, 0);
     w.lane.assign(L, 0.0);
     w.post.assign(L, 0.0);
+    w.weighted.assign(static_cast<std::size_t>(L) * N, 0.0);
+    constexpr bool pull_ok = W > 0;
+    const bool pull = pull_ok && N <= 64;
     for (int j = 0; j < S; ++j) {
       w.level[0].alpha[support[j] * L + j] = mu[support[j]];
       w.level[0].sup.push_back(support[j]);
@@ -243,21 +354,38 @@ struct Sampler::Impl {
         h[order[i]] = h[order[i - 1]];
         continue;
       }
-      for (int t = common; t <= T; ++t) {
-        clear<W>(w.level[t + 1]);
-        step<W>(w.level[t], c[t], t == T, w.level[t + 1], w);
+      prev = c;
+      for (int t = common; t < top; ++t) {
+        if constexpr (pull_ok) {
+          if (pull) {
+            step_pull<W>(w.level[t], c[t], w.level[t + 1], w);
+            continue;
+          }
+        }
+        step<W>(w.level[t], c[t], w.level[t + 1], w);
+      }
+      std::size_t index = 0;
+      bool possible = true;
+      for (int t = top; t <= T; ++t) {
+        const int k = emittable_index[c[t]];
+        possible = possible && k >= 0;
+        index = index * n_emittable + static_cast<std::size_t>(std::max(k, 0));
       }
       std::fill(w.post.begin(), w.post.end(), 0.0);
-      const double scale = w.level[T + 1].scale;
-      for (int x : w.level[T + 1].sup)
-        for (int l = 0; l < L; ++l) w.post[l] += w.level[T + 1].alpha[x * L + l];
-      double hy = 0;
+      if (possible) {
+        const double* beta = &suffix_tables[d - 1][index * N];
+        const Level& lv = w.level[top];
+        for (int x : lv.sup)
+          for (int l = 0; l < L; ++l) w.post[l] += lv.alpha[x * L + l] * beta[x];
+      }
+      double total = 0;
+      for (int j = 0; j < S; ++j) total += w.post[j];
+      double hy = 0;  // a sequence the model cannot emit (from another generator) counts 0
       for (int j = 0; j < S; ++j) {
-        const double pj = w.post[j] * scale;
+        const double pj = w.post[j] / total;
         if (pj > 0) hy -= pj * std::log(pj) * log_scale;
       }
       h[order[i]] = hy;
-      prev = c;
     }
   }
 
@@ -295,12 +423,26 @@ struct Sampler::Impl {
     // Sorted by code sequence (ties by index: a total order), so equal prefixes are adjacent.
     std::vector<int> order(M);
     for (int k = 0; k < M; ++k) order[k] = k;
-    std::sort(order.begin(), order.end(), [&](int x, int y) {
-      const std::uint16_t *a = &codes[x * len], *b = &codes[y * len];
-      for (std::size_t t = 0; t < len; ++t)
-        if (a[t] != b[t]) return a[t] < b[t];
-      return x < y;
-    });
+    int bits = 1;
+    while ((1 << bits) < nA * nO) ++bits;
+    if (static_cast<std::size_t>(bits) * len <= 64) {
+      // The whole sequence packed into one key, first code in the high bits: the same order.
+      std::vector<std::pair<std::uint64_t, int>> keyed(M);
+      for (int k = 0; k < M; ++k) {
+        std::uint64_t key = 0;
+        for (std::size_t t = 0; t < len; ++t) key = (key << bits) | codes[k * len + t];
+        keyed[k] = {key, k};
+      }
+      std::sort(keyed.begin(), keyed.end());
+      for (int k = 0; k < M; ++k) order[k] = keyed[k].second;
+    } else {
+      std::sort(order.begin(), order.end(), [&](int x, int y) {
+        const std::uint16_t *a = &codes[x * len], *b = &codes[y * len];
+        for (std::size_t t = 0; t < len; ++t)
+          if (a[t] != b[t]) return a[t] < b[t];
+        return x < y;
+      });
+    }
     parallel([&](int c) {
       auto [b, e] = range(c);
       switch (lanes()) {
@@ -316,7 +458,7 @@ struct Sampler::Impl {
     est.samples = M;
     double hs = 0, h2 = 0;
     std::vector<double> g(o.gradient ? D : 0, 0.0), g2(g.size(), 0.0), score(g.size(), 0.0);
-    std::vector<int> rows;
+    std::vector<int> rows, row_seen(o.gradient ? nQ : 0, -1);
     for (int k = 0; k < M; ++k) {
       hs += h[k];
       h2 += h[k] * h[k];
@@ -325,7 +467,7 @@ struct Sampler::Impl {
       rows.clear();
       for (std::size_t t = 0; t < len; ++t) {
         const int v = visits[k * len + t], qq = v / nA;
-        if (std::find(rows.begin(), rows.end(), qq) == rows.end()) rows.push_back(qq);
+        if (row_seen[qq] != k) row_seen[qq] = k, rows.push_back(qq);
         for (int c = 0; c < nA; ++c) score[qq * nA + c] -= pi[qq * nA + c];
         score[v] += 1.0;
       }

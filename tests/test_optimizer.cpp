@@ -1,10 +1,12 @@
 // The paper's policy-gradient loop: reproducible for a seed, identical for any thread count,
 // descending on H; logits written as the exact decimals of their doubles.
 #include <catch2/catch.hpp>
+#include <set>
 
 #include "apx/engine.hpp"
 #include "apx/error.hpp"
 #include "apx/optimizer.hpp"
+#include "apx/random_model.hpp"
 #include "apx/sampler.hpp"
 #include "helpers.hpp"
 
@@ -121,4 +123,65 @@ TEST_CASE("the sampler's generator: the model itself changes nothing, a variant 
   Model wrong = m;
   wrong.observations[0] = "renamed";
   CHECK_THROWS_AS(mismatched.set_generator(wrong), InputError);
+}
+
+TEST_CASE("the sampler's two filters (N <= 64 pulls, larger models push) give the same estimate", "[optimizer]") {
+  // The grid world padded with 40 unreachable states takes the general path; the trajectories
+  // are the same draws, so the estimates differ only by the summation order.
+  Model m = load_model(test::model_path("gridworld.json"));
+  Policy p = load_policy(std::string(APX_SOURCE_DIR) + "/../shared/data/published-initial-policy.json", m);
+  Model padded = m;
+  const int N = m.n_states();
+  for (int k = 0; k < 40; ++k) {
+    padded.states.push_back("pad" + std::to_string(k));
+    padded.initial.push_back(Rational(0));
+    for (auto& row : padded.transition) row.push_back(Rational(0));
+    padded.transition.emplace_back(N + 40, Rational(0));
+    padded.transition.back()[N + k] = Rational(1);
+    padded.emission.push_back(m.emission[0]);
+  }
+  REQUIRE(padded.n_states() > 64);
+  SamplerOptions so;
+  so.horizon = 10;
+  so.samples = 2000;
+  SampledEstimate a = sample_estimate(m, p, so), b = sample_estimate(padded, p, so);
+  CHECK(std::abs(a.entropy - b.entropy) < 1e-12);
+  REQUIRE(a.gradient.size() == b.gradient.size());
+  for (std::size_t i = 0; i < a.gradient.size(); ++i) CHECK(std::abs(a.gradient[i] - b.gradient[i]) < 1e-12);
+  CHECK(a.entropy > 0.5);  // the initial policy's H is about 0.77: a real estimate, not zeros
+}
+
+TEST_CASE("the sampler agrees with the exact H and gradient on random models (every lane width, short horizons)", "[optimizer]") {
+  // Random models of 2..12 states, so that the initial support takes every lane width (1, 2,
+  // 4, 8 and the general one); horizons from 0 (only the suffix table) to 3.
+  std::set<std::size_t> supports;
+  int checks = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    RandomModelSpec spec{2 + static_cast<int>(seed % 11), 2 + static_cast<int>(seed % 3), 2, 0.2, 7};
+    Model m = random_model(seed, spec);
+    Policy p = random_policy(seed, m, static_cast<int>(seed % 3), true);
+    supports.insert(m.initial_support.size());
+    for (int T : {0, 1, 3}) {
+      SamplerOptions so;
+      so.horizon = T;
+      so.samples = 20000;
+      so.seed = seed;
+      SampledEstimate e = sample_estimate(m, p, so);
+      EngineOptions o;
+      o.horizon = T;
+      o.arithmetic = Arithmetic::Interval;
+      EngineResult r = evaluate(m, p, o);
+      INFO("seed " << seed << " T=" << T << " |S0|=" << m.initial_support.size() << ": sampled " << e.entropy
+                   << " +- " << e.entropy_se << ", exact " << r.entropy.lo);
+      // |z| < 5 for a fixed seed: a false alarm about 1 in 10^6 per check
+      CHECK(std::abs(e.entropy - r.entropy.lo) <= 5 * e.entropy_se + 1e-12);
+      REQUIRE(e.gradient.size() == r.gradient.size());
+      for (std::size_t i = 0; i < e.gradient.size(); ++i)
+        CHECK(std::abs(e.gradient[i] - r.gradient[i].lo) <= 5 * e.gradient_se[i] + 1e-12);
+      ++checks;
+    }
+  }
+  CHECK(checks == 60);
+  CHECK(*supports.rbegin() > 8);  // the general lane path was taken
+  CHECK(supports.count(1) + supports.count(2) > 0);
 }

@@ -61,7 +61,7 @@ void add_verify(CLI::App& app) {
     // Every id of claims.md appears; these have no check in proofs/ yet, and say so.
     const std::vector<std::pair<std::string, std::string>> pending = {
         {"X.2", "a timing on the paper's machine (Intel i7-12700), which cannot be checked here; apx's own run takes "
-                "1.9-2.9 ms per iteration on this machine's one core, depending on its load (apx bench --train models/gridworld.json)"}};
+                "1.05-1.54 ms per iteration on this machine's one core, depending on its load (apx bench --train models/gridworld.json)"}};
     for (const auto& [id, why] : pending)
       entries.push_back({id, "", [id = id, why = why] {
                            ClaimResult r;
