@@ -41,6 +41,9 @@ target_compile_options(apxproofs PRIVATE -Wall -Wextra)
 add_executable(apx src/cli/main.cpp src/cli/exact.cpp src/cli/prob.cpp src/cli/bench.cpp src/cli/output.cpp src/cli/verify.cpp src/cli/check_values.cpp src/cli/crosscheck.cpp src/cli/sample.cpp src/cli/gridworld.cpp src/cli/train.cpp src/cli/optimize.cpp src/cli/gap.cpp src/cli/crosscheck_run.cpp src/cli/beliefs.cpp)
 target_link_libraries(apx PRIVATE apxcore apxproofs CLI11::CLI11 Eigen3::Eigen)
 target_compile_options(apx PRIVATE -Wall -Wextra)
+# CGAL's usage requirements add -frounding-math to every file of apx; under it, Boost.Math's
+# gamma_q (the chi-square tail in crosscheck) returns NaN at -O3. That file rounds nothing.
+set_source_files_properties(src/cli/crosscheck_run.cpp PROPERTIES COMPILE_OPTIONS "-fno-rounding-math")
 
 include(CTest)
 if(BUILD_TESTING)

@@ -115,7 +115,6 @@ inline double log_reciprocal_bound(double x, const LogTable& t) {
   return log_bound<D>(1.0 / x, t);
 }
 
-constexpr int kGridBits = 40;  // beliefs whose entries agree on this grid are merged
 
 std::uint64_t mix(std::uint64_t h, std::uint64_t v) {
   h ^= v + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
@@ -479,11 +478,11 @@ class BoundPass {
     cacc_[key] += v;
   }
 
-  // The merge key of g = f / c: its entries on a 2^-kGridBits grid.
+  // The merge key of g = f / c: its entries on a 2^-merge_bits grid.
   std::uint64_t key_hash(double c, std::uint32_t q) {
     std::uint64_t h = mix(0x12345678, q);
     for (int i : touched_) {
-      const long long q = std::llround(std::ldexp(f_[i] / c, kGridBits));
+      const long long q = std::llround(std::ldexp(f_[i] / c, o_.merge_bits));
       if (q != 0) h = mix(mix(h, static_cast<std::uint64_t>(i)), static_cast<std::uint64_t>(q));
     }
     return h;

@@ -1217,6 +1217,7 @@ EngineResult evaluate_bounds(const Model& m, const Policy& p, const EngineOption
   b.log2 = opts.log2;
   b.threads = opts.threads;
   b.max_beliefs = opts.max_work;
+  b.merge_bits = opts.merge_bits;
   b.progress = opts.progress;
   b.gradient = opts.gradient;
   BoundsResult r = bounds_policy_entropy(m, p, b);
@@ -1267,6 +1268,10 @@ EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts
                         std::to_string(static_cast<long long>(budget / 1048576)) +
                         " MiB; drop --hessian, use a smaller memory K, or raise --max-memory");
   }
+  if (opts.merge_bits < 1 || opts.merge_bits > 52)
+    throw InputError("", "--merge-bits", "must be in [1, 52]", "use the default 40, or e.g. 16 for a faster, wider enclosure");
+  if (opts.mode != Mode::Bounds && opts.merge_bits != EngineOptions{}.merge_bits)
+    throw InputError("", "--merge-bits", "only bounds mode merges beliefs on a grid", "add --mode bounds, or drop --merge-bits");
   if (opts.mode == Mode::Bounds) return evaluate_bounds(m, p, opts);
   double tree_nodes = 0;
   EngineOptions run = opts;

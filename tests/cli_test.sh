@@ -122,6 +122,10 @@ check "gap: a --policy without LABEL= is exit 2 naming the fix" "[ $? -eq 2 ] &&
 check "exact --mode bounds: certified H and gradient overlapping the interval engine's" "[ $? -eq 0 ] && python3 -c 'import json; b=json.load(open(\"$tmp/b.json\")); r=json.load(open(\"$tmp/bi.json\")); assert b[\"arithmetic\"]==\"interval\"; ov=lambda x,y: float(x[\"lower\"]) <= float(y[\"upper\"]) and float(y[\"lower\"]) <= float(x[\"upper\"]); assert ov(b[\"entropy\"], r[\"entropy\"]); assert len(b[\"gradient\"])==len(r[\"gradient\"]) and all(ov(x,y) for x,y in zip(b[\"gradient\"], r[\"gradient\"]))'"
 "$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 2 --mode bounds --hessian >/dev/null 2>"$tmp/err"
 check "exact --mode bounds --hessian is exit 2 naming the fix" "[ $? -eq 2 ] && grep -q 'drop --hessian' $tmp/err"
+"$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 4 --mode bounds --merge-bits 6 --json >"$tmp/b6.json" 2>"$tmp/err"
+check "exact --mode bounds --merge-bits 6: a wider enclosure overlapping the fine one" "[ $? -eq 0 ] && python3 -c 'import json; b=json.load(open(\"$tmp/b6.json\")); r=json.load(open(\"$tmp/b.json\")); w=lambda x: float(x[\"upper\"])-float(x[\"lower\"]); assert float(b[\"entropy\"][\"lower\"]) <= float(r[\"entropy\"][\"upper\"]) and float(r[\"entropy\"][\"lower\"]) <= float(b[\"entropy\"][\"upper\"]); assert w(b[\"entropy\"]) >= w(r[\"entropy\"])'"
+"$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 2 --mode merged --merge-bits 6 >/dev/null 2>"$tmp/err"
+check "exact --merge-bits without bounds mode is exit 2 naming the fix" "[ $? -eq 2 ] && grep -q 'add --mode bounds' $tmp/err"
 "$apx" optimize "$m/memory2.json" --horizon 4 --max-beliefs 50 >/dev/null 2>"$tmp/err"
 check "optimize: too many beliefs is exit 3 with the horizon that fits" "[ $? -eq 3 ] && grep -q 'horizon 2 fits' $tmp/err"
 
@@ -138,6 +142,7 @@ printf 'iteration,entropy\n1,%s\n21,%s\n' "$hv" "$hv" >"$tmp/curve-ok.csv"
 printf 'iteration,entropy\n1,%s\n21,%s\n' "0.1" "0.1" >"$tmp/curve-bad.csv"
 "$apx" crosscheck "$m/memory2.json" --horizon 3 --trajectory "$tmp/traj.json" --curve "$tmp/curve-ok.csv" --csv "$tmp/x.csv" >"$tmp/out" 2>&1
 check "crosscheck --trajectory: exact values as the log are consistent (exit 0)" "[ $? -eq 0 ] && grep -q CONSISTENT $tmp/out && [ \$(wc -l <$tmp/x.csv) -eq 3 ]"
+check "crosscheck --trajectory: the chi-square tail is a probability, not NaN" "python3 -c 'import re,sys; m=re.search(r\"P\\(larger\\) = ([^)]*)\\)\", open(\"$tmp/out\").read()); p=float(m.group(1)); assert 0 <= p <= 1, p'"
 "$apx" crosscheck "$m/memory2.json" --horizon 3 --trajectory "$tmp/traj.json" --curve "$tmp/curve-bad.csv" --csv "$tmp/x.csv" --plot "$tmp/fig" >"$tmp/out" 2>&1
 check "crosscheck --trajectory: a wrong log is inconsistent (exit 1), with a figure" "[ $? -eq 1 ] && grep -q INCONSISTENT $tmp/out && [ -s $tmp/fig.png ] && [ -s $tmp/fig.svg ]"
 "$apx" crosscheck "$m/memory2.json" --horizon 3 --trajectory "$tmp/traj.json" --curve "$tmp/curve-ok.csv" --csv "$tmp/xc.csv" --certify-every 1 >"$tmp/out" 2>&1

@@ -79,6 +79,36 @@ TEST_CASE("bounds mode on the embedded models, deeper: encloses the exact merged
   }
 }
 
+TEST_CASE("bounds mode on a coarse merge grid: still encloses the exact value, only wider", "[bounds]") {
+  int wider = 0;
+  for (const char* name : {"erasure", "memory2", "reset-erasure", "two-sensors", "binary-symmetric"}) {
+    Model m = load_model(model_path(std::string(name) + ".json"));
+    Policy p = load_policy(model_path(std::string(name) + "-policy.json"), m);
+    const int T = 6;
+    EngineResult ex = evaluate(m, p, options(T, Arithmetic::Exact, Mode::Merged));
+    EngineResult fine = evaluate(m, p, options(T, Arithmetic::Interval, Mode::Bounds, 2));
+    for (int bits : {3, 10}) {
+      EngineOptions o = options(T, Arithmetic::Interval, Mode::Bounds, 2);
+      o.merge_bits = bits;
+      EngineResult b = evaluate(m, p, o);
+      INFO(name << " merge bits " << bits << ": [" << b.entropy.lower << ", " << b.entropy.upper << "]");
+      CHECK(consistent(ex.entropy, b.entropy));
+      for (std::size_t i = 0; i < b.gradient.size(); ++i) CHECK(consistent(ex.gradient[i], b.gradient[i]));
+      CHECK(b.classes <= fine.classes);
+      wider += b.entropy.width() > 1e3 * fine.entropy.width();
+    }
+  }
+  CHECK(wider >= 3);  // the grid is honoured: coarse merges widen the enclosure
+  EngineOptions o = options(3, Arithmetic::Interval, Mode::Merged);
+  o.merge_bits = 12;
+  Model m = load_model(model_path("memory2.json"));
+  Policy p = load_policy(model_path("memory2-policy.json"), m);
+  CHECK_THROWS_WITH(evaluate(m, p, o), Catch::Contains("--mode bounds"));
+  o.mode = Mode::Bounds;
+  o.merge_bits = 60;
+  CHECK_THROWS_WITH(evaluate(m, p, o), Catch::Contains("[1, 52]"));
+}
+
 TEST_CASE("bounds mode refuses what it cannot do, with the fix", "[bounds]") {
   Model m = load_model(model_path("memory2.json"));
   Policy p = load_policy(model_path("memory2-policy.json"), m);

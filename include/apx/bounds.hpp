@@ -27,6 +27,10 @@ struct BoundsOptions {
   bool log2 = true;            // bits; false: nats
   int threads = 2;             // >= 2: the two passes run side by side
   double max_beliefs = 5e6;    // refuse a step with more distinct beliefs
+  // Beliefs whose normalised entries agree on a 2^-merge_bits grid share a node (the lower pass
+  // keeps their componentwise minimum, the upper pass the maximum). Any grid is sound; a coarser
+  // one merges more, so it is faster and its enclosures are wider.
+  int merge_bits = 40;
   bool extract_policy = true;  // optimum: the optimal policy (as a Policy when it fits, else its table rows)
   double max_policy_histories = static_cast<double>(kMaxMemoryStates);  // larger: table rows only
   bool gradient = false;       // policy: also the gradient in the logits (see BoundsResult::gradient_*)

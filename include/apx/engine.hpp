@@ -62,6 +62,7 @@ struct EngineOptions {
   // Certified truncation (merged mode, interval or double arithmetic): drop the lightest
   // classes, of total probability at most this, and widen the enclosures by their bound.
   double prune_mass = 0;
+  int merge_bits = 40;       // bounds mode: the merge grid (BoundsOptions::merge_bits)
   ProgressFn progress;       // optional
 };
 

@@ -27,6 +27,7 @@ struct TrajectoryArgs {
   std::string file, curve, csv = "apx-crosscheck-run.csv", plot;
   int samples = 20000, threads = 1;
   int certify_every = 0;  // certify H (bounds mode) for every N-th policy; 0: none
+  int certify_merge_bits = 40;  // the bounds mode's merge grid for those (BoundsOptions::merge_bits)
   std::uint64_t seed = 1;
   double confidence = 0.99;
 };

@@ -8,6 +8,7 @@
 #include <iostream>
 #include <map>
 #include <sstream>
+#include <boost/math/special_functions/gamma.hpp>
 #include <nlohmann/json.hpp>
 
 #include "apx/bounds.hpp"
@@ -32,6 +33,10 @@ void add_trajectory_options(CLI::App* cmd, TrajectoryArgs& a) {
                   "with --trajectory: also the certified H (bounds mode, interval) of every N-th policy, the first and the "
                   "last (default 0: none; about 90 s per policy on the grid world at T=10)")
       ->check(CLI::Range(0, 1000000));
+  cmd->add_option("--certify-merge-bits", a.certify_merge_bits,
+                  "with --certify-every: bounds mode's merge grid 2^-B (default 40; 12 takes a third of the time on the "
+                  "grid world at T=10 with enclosures about 2e-5 wide, still certified)")
+      ->check(CLI::Range(1, 52));
   cmd->add_option("--csv", a.csv, "with --trajectory: the table to write (default apx-crosscheck-run.csv)");
   cmd->add_option("--plot", a.plot, "with --trajectory: write PREFIX.png and PREFIX.svg with gnuplot");
 }
@@ -67,9 +72,10 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
   csv << "iteration,published,apx_sampled,apx_se,z,certified_lower,certified_upper,z_certified\n" << std::setprecision(10);
   int certified = 0, cert_pub = 0;
   double cert_gap = 0, cert_dev = 0;  // sum of published - certified; largest |apx sampled - certified| / se
+  double cert_width = 0;              // widest certified enclosure
   const double zc = two_sided_normal_quantile(1 - a.confidence);
   int compared = 0, outside = 0;
-  double zsum = 0, gap = 0;
+  double zsum = 0, z2sum = 0, gap = 0;
   for (std::size_t k = 0; k < j["iterations"].size(); ++k) {
     const auto& entry = j["iterations"][k];
     const std::string path = "/iterations/" + std::to_string(k);
@@ -105,11 +111,13 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
       bo.horizon = horizon;
       bo.log2 = log2;
       bo.max_beliefs = 5e7;
+      bo.merge_bits = a.certify_merge_bits;
       BoundsResult b = bounds_policy_entropy(m, p, bo);
       std::ostringstream c;
       c << std::setprecision(17) << "," << b.lower << "," << b.upper;
       cert_cols = c.str();
       cert_mid = 0.5 * (b.lower + b.upper);
+      cert_width = std::max(cert_width, b.upper - b.lower);
       cert_dev = std::max(cert_dev, std::abs(e.entropy - cert_mid) / e.entropy_se);
       ++certified;
     }
@@ -130,6 +138,7 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
     csv << "\n";
     ++compared;
     zsum += z;
+    z2sum += z * z;
     gap += pub->second - e.entropy;
     if (std::abs(z) > zc) ++outside;
   }
@@ -142,10 +151,14 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
             << "mean of published - apx " << gap / compared << " (bits)\n"
             << "mean z " << zsum / compared << "; |z| > " << zc << " for " << outside << " of " << compared
             << " (about " << expected << " expected by chance)\n"
+            << "sum of z^2 " << z2sum << " over " << compared << " policies (chi-square with " << compared
+            << " degrees of freedom if the log estimates this model: P(larger) = "
+            << boost::math::gamma_q(0.5 * compared, 0.5 * z2sum) << ")\n"
             << (certified > 0 ? "certified H for " + std::to_string(certified) +
                                       " policies (interval, bounds mode): apx's sampled estimates within " +
                                       std::to_string(cert_dev) + " standard errors of them; mean of published - certified " +
-                                      std::to_string(cert_pub ? cert_gap / cert_pub : 0.0) + " bits\n"
+                                      std::to_string(cert_pub ? cert_gap / cert_pub : 0.0) + " bits; widest enclosure " +
+                                      [&] { std::ostringstream w; w << std::setprecision(2) << cert_width; return w.str(); }() + "\n"
                               : "")
             << (consistent ? "CONSISTENT" : "INCONSISTENT") << ": the logged estimates "
             << (consistent ? "agree" : "do not agree") << " with the model as given\n"

@@ -13,7 +13,7 @@ struct ExactArgs {
   std::string horizon;
   bool json = false, hessian = false, no_gradient = false, normalize = false, posterior = false;
   std::string log_base = "2", arithmetic = "auto", mode = "auto", progress = "auto";
-  int threads = 0, precision = 128;
+  int threads = 0, precision = 128, merge_bits = 40;
   double max_work = 5e6, width = 1e-25, max_memory_gib = 0, max_seconds = 1800, prune_mass = 0;
   std::size_t max_rows = 10000;
 };
@@ -46,6 +46,7 @@ int run_exact(const ExactArgs& a) {
   o.max_memory = a.max_memory_gib * 1073741824.0;
   o.max_seconds = a.max_seconds;
   o.prune_mass = a.prune_mass;
+  o.merge_bits = a.merge_bits;
   o.progress = progress_bar(a.json && a.progress == "auto" ? "auto" : a.progress);
   EngineResult r;
   if (a.arithmetic == "auto" && o.mode == Mode::Bounds) {
@@ -128,6 +129,10 @@ void add_exact(CLI::App& app) {
                   "certified truncation (merged mode, interval arithmetic): leave out the lightest classes, of total "
                   "probability at most this, and widen the enclosures by what they can contribute (default 0: off)")
       ->check(CLI::Range(0.0, 0.5));
+  cmd->add_option("--merge-bits", args->merge_bits,
+                  "bounds mode: beliefs agreeing on a 2^-B grid share a node (default 40; any B is sound, a smaller one is "
+                  "faster with wider enclosures)")
+      ->check(CLI::Range(1, 52));
   cmd->add_option("--max-seconds", args->max_seconds, "refuse once the projected run time exceeds this (default 1800)")
       ->check(positive_finite());
   cmd->add_flag("--normalize", args->normalize, "renormalise rows that do not sum to 1 (with a warning)");
