@@ -1,5 +1,6 @@
-// The sampled estimator: one trajectory at a time, the filter over (s0, s) kept sparse (the
-// support of each initial state's forward vector is small), tables built once per Sampler.
+// The sampled estimator: trajectories drawn one at a time, sorted, and filtered once per
+// distinct prefix (the forward vectors over (s0, s) kept sparse), each ending in a dot product
+// with a policy-independent suffix table; tables built once per Sampler.
 #include "apx/sampler.hpp"
 
 #include <algorithm>
