@@ -47,7 +47,6 @@ struct Sampler::Impl {
   std::vector<int> trans_begin;                      // CSR rows of P(s'|s)
   std::vector<int> trans_to;
   std::vector<double> trans_p;
-  std::vector<double> emit;                          // [(s*nA+a)*nO+o]
   std::vector<double> emit_code;                     // [(a*nO+o)*N+s]: one code's column, contiguous
   std::vector<int> in_begin, in_from;                // CSR columns of P(s'|s) (N <= 64 only)
   std::vector<double> in_p;
@@ -58,6 +57,7 @@ struct Sampler::Impl {
       : N(m.n_states()), nO(m.n_obs()), nA(m.n_actions()), S(static_cast<int>(m.initial_support.size())),
         nQ(p.n_memory()), observations(m.observations), actions(m.actions), support(m.initial_support) {
     for (const auto& x : m.initial) mu.push_back(x.convert_to<double>());
+    emit_code.assign(static_cast<std::size_t>(nA) * nO * N, 0.0);
     trans_begin.push_back(0);
     for (int s = 0; s < N; ++s) {
       for (int t = 0; t < N; ++t)
@@ -67,14 +67,12 @@ struct Sampler::Impl {
         }
       trans_begin.push_back(static_cast<int>(trans_to.size()));
       for (int a = 0; a < nA; ++a)
-        for (int o = 0; o < nO; ++o) emit.push_back(m.emission[s][a][o].convert_to<double>());
+        for (int o = 0; o < nO; ++o)
+          emit_code[static_cast<std::size_t>(a * nO + o) * N + s] = m.emission[s][a][o].convert_to<double>();
     }
     for (int q = 0; q < nQ; ++q)
       for (int o = 0; o < nO; ++o) next.push_back(p.next[q][o]);
     build_generator(m);
-    emit_code.assign(static_cast<std::size_t>(nA) * nO * N, 0.0);
-    for (int x = 0; x < N; ++x)
-      for (int c = 0; c < nA * nO; ++c) emit_code[static_cast<std::size_t>(c) * N + x] = emit[x * nA * nO + c];
     build_suffix_table();
     if (N <= 64) {
       for (int x = 0; x < N; ++x) {

@@ -76,7 +76,8 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
   const double zc = two_sided_normal_quantile(1 - a.confidence);
   int compared = 0, outside = 0;
   double zsum = 0, z2sum = 0, gap = 0;
-  for (std::size_t k = 0; k < j["iterations"].size(); ++k) {
+  const std::size_t n_pol = j["iterations"].size();
+  for (std::size_t k = 0; k < n_pol; ++k) {
     const auto& entry = j["iterations"][k];
     const std::string path = "/iterations/" + std::to_string(k);
     if (!entry.contains("iteration") || !entry.contains("rows"))
@@ -105,7 +106,6 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
     // the certified value, for every N-th policy and the last
     std::string cert_cols = ",,";
     double cert_mid = std::nan("");
-    const std::size_t n_pol = j["iterations"].size();
     if (a.certify_every > 0 && (k % static_cast<std::size_t>(a.certify_every) == 0 || k + 1 == n_pol)) {
       BoundsOptions bo;
       bo.horizon = horizon;
