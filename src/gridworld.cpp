@@ -14,6 +14,8 @@ namespace apx {
 
 std::string cell_name(const Cell& c) { return "(" + std::to_string(c.i) + "," + std::to_string(c.j) + ")"; }
 
+std::string softmax_q_name(GridWorldSpec::SoftmaxQ q) { return q == GridWorldSpec::SoftmaxQ::kFinalV ? "final-v" : "last-sweep"; }
+
 std::vector<Cell> paper_sweep_order() {
   return {{4, 0}, {3, 4}, {4, 3}, {3, 1}, {5, 4}, {0, 5}, {2, 2}, {1, 0}, {2, 5}, {1, 3}, {4, 2},
           {3, 0}, {4, 5}, {5, 0}, {5, 3}, {0, 1}, {2, 4}, {1, 2}, {0, 4}, {1, 5}, {3, 2}, {4, 1},
@@ -200,36 +202,59 @@ GridWorld build_gridworld(const GridWorldSpec& spec) {
   std::vector<double> R(N, 0.0);
   for (const auto& g : spec.goals) R[L.index.at(g)] = 1.0;
 
-  // Value iteration, in place, in the sweep order; Q kept from the last sweep.
+  // Value iteration, in place, in the sweep order, with the signed stopping rule.
   GridWorld g;
   std::vector<double> V(N, 0.0);
-  std::vector<std::vector<double>> Q(N, std::vector<double>(kRobotActions, 0.0));
+  std::vector<std::vector<double>> Q(N, std::vector<double>(kRobotActions, 0.0));  // as met in the sweep
+  auto q_value = [&](int s, int a) {
+    double q = 0;
+    for (const auto& [t, p] : P[s][a]) q += p * (R[s] + spec.discount * V[t]);
+    return q;
+  };
   constexpr int kMaxSweeps = 1000000;
   for (;;) {
     if (++g.sweeps > kMaxSweeps) bad("--stop", "value iteration did not stop within 1e6 sweeps", "raise --stop or lower --discount");
     double increase = -INFINITY;
     for (int s : order) {
       double best = -INFINITY;
-      for (int a = 0; a < kRobotActions; ++a) {
-        double q = 0;
-        for (const auto& [t, p] : P[s][a]) q += p * (R[s] + spec.discount * V[t]);
-        Q[s][a] = q;
-        best = std::max(best, q);
-      }
+      for (int a = 0; a < kRobotActions; ++a) best = std::max(best, Q[s][a] = q_value(s, a));
       increase = std::max(increase, best - V[s]);
       V[s] = best;
     }
     if (increase <= spec.stop) break;
   }
   g.robot_policy.assign(N, std::vector<double>(kRobotActions, 0.0));
+  if (spec.softmax_q == GridWorldSpec::SoftmaxQ::kFinalV) {
+    // The published code's order of operations: Q from the returned V, logits
+    // log(exp(Q/tau) / exp(V/tau)), then their softmax. Where exp overflows doubles the published
+    // code gives NaN; refuse rather than change the formula.
+    for (int s = 0; s < N; ++s) {
+      const double ev = std::exp(V[s] / spec.temperature);
+      double z = 0;
+      for (int a = 0; a < kRobotActions; ++a) {
+        const double eq = std::exp(q_value(s, a) / spec.temperature);
+        if (!std::isfinite(eq) || !std::isfinite(ev) || ev == 0)
+          bad("--temperature", "exp(Q/temperature) or exp(V/temperature) is not a finite positive double at cell " +
+                                   cell_name(L.cells[s]) + ", as in the published code's softmax",
+              "raise --temperature (Q/temperature must stay below about 709)");
+        z += g.robot_policy[s][a] = std::exp(std::log(eq / ev));
+      }
+      if (!(z > 0) || !std::isfinite(z))
+        bad("--temperature", "the robot's softmax at cell " + cell_name(L.cells[s]) + " has no positive weight",
+            "raise --temperature");
+      for (int a = 0; a < kRobotActions; ++a) g.robot_policy[s][a] /= z;
+    }
+  } else {
+    for (int s = 0; s < N; ++s) {
+      double z = 0;
+      for (int a = 0; a < kRobotActions; ++a) z += g.robot_policy[s][a] = std::exp((Q[s][a] - V[s]) / spec.temperature);
+      for (int a = 0; a < kRobotActions; ++a) g.robot_policy[s][a] /= z;
+    }
+  }
   g.chain_double.assign(N, std::vector<double>(N, 0.0));
-  for (int s = 0; s < N; ++s) {
-    double z = 0;
-    for (int a = 0; a < kRobotActions; ++a) z += g.robot_policy[s][a] = std::exp((Q[s][a] - V[s]) / spec.temperature);
-    for (int a = 0; a < kRobotActions; ++a) g.robot_policy[s][a] /= z;
+  for (int s = 0; s < N; ++s)
     for (int a = 0; a < kRobotActions; ++a)
       for (const auto& [t, p] : P[s][a]) g.chain_double[s][t] += g.robot_policy[s][a] * p;
-  }
 
   Model& m = g.model;
   m.name = "grid world";
@@ -242,7 +267,8 @@ GridWorld build_gridworld(const GridWorldSpec& spec) {
   }
   m.observations.push_back("n");
   m.initial.assign(N, Rational(0));
-  for (const auto& [c, p] : spec.starts) m.initial[L.index.at(c)] = p;
+  for (const auto& [c, p] : spec.starts)
+    m.initial[L.index.at(c)] = spec.uniform_start ? Rational(1, static_cast<long>(spec.starts.size())) : p;
   for (int s = 0; s < N; ++s)
     if (m.initial[s] != 0) m.initial_support.push_back(s);
   // The exact chain: each double's exact value, the row divided by its exact sum.
@@ -285,10 +311,15 @@ nlohmann::json gridworld_json(const GridWorld& g, const GridWorldSpec& spec) {
       std::snprintf(buf, sizeof buf, "%.17g", g.robot_policy[s][a]);
       robot[cell_name(g.cells[s])][cell_name(robot_move(a))] = buf;
     }
+  const bool final_v = spec.softmax_q == GridWorldSpec::SoftmaxQ::kFinalV;
   j["description"] =
-      "the grid world of the paper's Section VI, generated by apx gridworld. The robot's softmax policy is computed "
-      "in doubles; each entry of the chain P(s'|s) = sum_a pi(a|s) P(s'|s,a) is the exact value of its double, and "
-      "each row is divided exactly by its sum.";
+      std::string("the grid world of the paper's Section VI, generated by apx gridworld. The robot's softmax policy is "
+                  "computed in doubles, ") +
+      (final_v ? "as the published code's softmax_policy does: Q recomputed from the final V of value iteration, logits "
+                 "log(exp(Q/tau) / exp(V/tau)), their softmax per state"
+               : "from the Q values of the last in-place sweep of value iteration (NOT the published code's rule)") +
+      "; each entry of the chain P(s'|s) = sum_a pi(a|s) P(s'|s,a) is the exact value of its double, and each row is "
+      "divided exactly by its sum.";
   j["metadata"] = {{"generator", "apx gridworld"},
                    {"rows", spec.rows},
                    {"cols", spec.cols},
@@ -302,7 +333,11 @@ nlohmann::json gridworld_json(const GridWorld& g, const GridWorldSpec& spec) {
                    {"discount", spec.discount},
                    {"stop", spec.stop},
                    {"value_iteration_sweeps", g.sweeps},
+                   {"softmax_q", softmax_q_name(spec.softmax_q)},
                    {"robot_policy_double", robot}};
+  if (!final_v) j["metadata"]["softmax_q_note"] = "Q from the last in-place sweep: NOT the published code's rule";
+  if (spec.uniform_start)
+    j["metadata"]["uniform_start"] = "the start cell is drawn uniformly, as the published sampler draws it: NOT the paper's prior";
   if (spec.robot_lag) {
     j["metadata"]["robot_lag"] = "the robot's move from s_t follows its action drawn at s_{t-1} (at s_0 for the first): NOT the paper's model";
     j["name"] = g.model.name;

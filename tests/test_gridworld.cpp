@@ -2,6 +2,7 @@
 // published code's value iteration, exact rows, and clear errors for bad layouts.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <sstream>
 
@@ -18,6 +19,7 @@ struct FloatGrid {
   double V[6][6] = {}, Q[6][6][5] = {};
   static constexpr int di[5] = {1, -1, 0, 0, 0}, dj[5] = {0, 0, 1, -1, 0};
   bool open(int i, int j) const { return i >= 0 && j >= 0 && i < 6 && j < 6 && !blocked[i][j]; }
+  static bool goal(int i, int j) { return (i == 0 && j == 5) || (i == 5 && j == 5); }
   // adds p * f(landing cell) for a move by (a, b) from (i, j)
   template <class F>
   void land(int i, int j, int a, int b, double p, F f) const {
@@ -33,10 +35,12 @@ struct FloatGrid {
 };
 }  // namespace
 
-TEST_CASE("the shipped grid world matches an independent float computation to 1e-12", "[gridworld]") {
+namespace {
+// Value iteration as gridworld.md states it: in place, in the published sweep order, stopping when
+// the largest signed rise of a sweep is at most 0.01; Q[i][j][k] keeps what the last sweep met.
+FloatGrid paper_value_iteration() {
   FloatGrid g;
   for (auto [i, j] : std::vector<std::pair<int, int>>{{2, 1}, {5, 1}, {0, 2}, {3, 3}}) g.blocked[i][j] = true;
-  auto goal = [](int i, int j) { return (i == 0 && j == 5) || (i == 5 && j == 5); };
   std::istringstream order_text(
       "4 0 3 4 4 3 3 1 5 4 0 5 2 2 1 0 2 5 1 3 4 2 3 0 4 5 5 0 5 3 0 1 2 4 1 2 0 4 1 5 3 2 4 1 3 5 5 2 4 4 5 5 "
       "0 0 1 1 0 3 2 0 1 4 2 3");
@@ -49,7 +53,7 @@ TEST_CASE("the shipped grid world matches an independent float computation to 1e
       double best = -1e300;
       for (int k = 0; k < 5; ++k) {
         double q = 0;
-        g.outcomes(i, j, k, [&](int a, int b, double p) { q += p * ((goal(i, j) ? 1.0 : 0.0) + 0.8 * g.V[a][b]); });
+        g.outcomes(i, j, k, [&](int a, int b, double p) { q += p * ((g.goal(i, j) ? 1.0 : 0.0) + 0.8 * g.V[a][b]); });
         g.Q[i][j][k] = q;
         best = std::max(best, q);
       }
@@ -57,6 +61,65 @@ TEST_CASE("the shipped grid world matches an independent float computation to 1e
       g.V[i][j] = best;
     }
   }
+  return g;
+}
+
+// The published code's softmax_policy, step by step: after value iteration, Q recomputed from
+// the returned V for every state and action, logits log(exp(Q/0.01) / exp(V/0.01)), their
+// softmax normalised per state.
+std::vector<double> published_softmax(const FloatGrid& g, int i, int j) {
+  std::vector<double> logit(5), pi(5);
+  for (int k = 0; k < 5; ++k) {
+    double q = 0;
+    g.outcomes(i, j, k, [&](int a, int b, double p) { q += p * ((g.goal(i, j) ? 1.0 : 0.0) + 0.8 * g.V[a][b]); });
+    logit[k] = std::log(std::exp(q / 0.01) / std::exp(g.V[i][j] / 0.01));
+  }
+  double z = 0;
+  for (int k = 0; k < 5; ++k) z += std::exp(logit[k]);
+  for (int k = 0; k < 5; ++k) pi[k] = std::exp(logit[k]) / z;
+  return pi;
+}
+
+// The superseded rule (apx gridworld --softmax-q last-sweep): the Q met in the last sweep.
+std::vector<double> last_sweep_softmax(const FloatGrid& g, int i, int j) {
+  std::vector<double> pi(5);
+  double z = 0;
+  for (int k = 0; k < 5; ++k) z += pi[k] = std::exp((g.Q[i][j][k] - g.V[i][j]) / 0.01);
+  for (double& x : pi) x /= z;
+  return pi;
+}
+
+// Largest |model chain - chain from `softmax`| over all 32 rows; every row must sum to exactly 1.
+template <class Softmax>
+double chain_difference(const FloatGrid& g, const Model& m, Softmax softmax) {
+  std::map<std::string, int> index;
+  for (int s = 0; s < m.n_states(); ++s) index[m.states[s]] = s;
+  auto name = [](int i, int j) { return "(" + std::to_string(i) + "," + std::to_string(j) + ")"; };
+  double worst = 0;
+  int rows = 0;
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) {
+      if (g.blocked[i][j]) continue;
+      std::vector<double> chain(m.n_states(), 0.0);
+      const std::vector<double> pi = softmax(g, i, j);
+      for (int k = 0; k < 5; ++k)
+        g.outcomes(i, j, k, [&](int a, int b, double p) { chain[index.at(name(a, b))] += pi[k] * p; });
+      const int s = index.at(name(i, j));
+      Rational sum = 0;
+      for (int t = 0; t < m.n_states(); ++t) {
+        worst = std::max(worst, std::abs(m.transition[s][t].convert_to<double>() - chain[t]));
+        sum += m.transition[s][t];
+      }
+      CHECK(sum == 1);  // exactly
+      ++rows;
+    }
+  CHECK(rows == 32);
+  return worst;
+}
+}  // namespace
+
+TEST_CASE("the shipped grid world matches an independent float computation to 1e-12", "[gridworld]") {
+  const FloatGrid g = paper_value_iteration();
   Model m = load_model(test::model_path("gridworld.json"));
   REQUIRE(m.n_states() == 32);
   REQUIRE(m.n_actions() == 5);
@@ -68,28 +131,18 @@ TEST_CASE("the shipped grid world matches an independent float computation to 1e
   CHECK(m.initial[index.at(name(3, 0))] == Rational(1, 10));
   CHECK(m.initial[index.at(name(0, 3))] == Rational(2, 5));
   CHECK(m.initial[index.at(name(5, 2))] == Rational(1, 2));
-  double worst = 0;
-  int rows = 0;
-  for (int i = 0; i < 6; ++i)
-    for (int j = 0; j < 6; ++j) {
-      if (g.blocked[i][j]) continue;
-      std::vector<double> chain(m.n_states(), 0.0), pi(5);
-      double z = 0;
-      for (int k = 0; k < 5; ++k) z += pi[k] = std::exp((g.Q[i][j][k] - g.V[i][j]) / 0.01);
-      for (int k = 0; k < 5; ++k)
-        g.outcomes(i, j, k, [&](int a, int b, double p) { chain[index.at(name(a, b))] += pi[k] / z * p; });
-      const int s = index.at(name(i, j));
-      Rational sum = 0;
-      for (int t = 0; t < m.n_states(); ++t) {
-        worst = std::max(worst, std::abs(m.transition[s][t].convert_to<double>() - chain[t]));
-        sum += m.transition[s][t];
-      }
-      CHECK(sum == 1);  // exactly
-      ++rows;
-    }
-  CHECK(rows == 32);
-  INFO("largest difference " << worst);
+  const double worst = chain_difference(g, m, published_softmax);
+  INFO("largest difference from the published softmax_policy's chain " << worst);
   CHECK(worst < 1e-12);
+  // the superseded rule is a different chain (the test can tell them apart) and is still built
+  // exactly by --softmax-q last-sweep
+  CHECK(chain_difference(g, m, last_sweep_softmax) > 0.05);
+  GridWorldSpec old_rule;
+  old_rule.softmax_q = GridWorldSpec::SoftmaxQ::kLastSweep;
+  const double worst_old = chain_difference(g, build_gridworld(old_rule).model, last_sweep_softmax);
+  INFO("largest difference of --softmax-q last-sweep from the last sweep's chain " << worst_old);
+  CHECK(worst_old < 1e-12);
+  CHECK(chain_difference(g, build_gridworld(old_rule).model, published_softmax) > 0.05);
   // the generator reproduces the shipped file
   GridWorldSpec spec;
   GridWorld built = build_gridworld(spec);
@@ -159,4 +212,59 @@ TEST_CASE("the lagged-robot variant: pair states, exact rows, the same observati
       REQUIRE(s_t >= 0);
       CHECK(std::abs(m.transition[0][t].convert_to<double>() - plain.model.transition[0][s_t].convert_to<double>()) < 1e-15);
     }
+}
+
+TEST_CASE("the pair-chain generator is built on the published softmax's chain", "[gridworld]") {
+  // P((t, s) | (s, prev)) = sum_k pi(k | prev) P(t | s, k), with pi the published softmax_policy,
+  // recomputed independently; every row's targets are pairs (t, s).
+  const FloatGrid g = paper_value_iteration();
+  GridWorldSpec spec;
+  spec.robot_lag = true;
+  const Model m = build_gridworld(spec).model;
+  auto cell = [](const std::string& text) {
+    int i = -1, j = -1;
+    REQUIRE(std::sscanf(text.c_str(), "(%d,%d)", &i, &j) == 2);
+    return std::make_pair(i, j);
+  };
+  auto split = [&](const std::string& name) {
+    const auto arrow = name.find("<-");
+    REQUIRE(arrow != std::string::npos);
+    return std::make_pair(cell(name.substr(0, arrow)), cell(name.substr(arrow + 2)));
+  };
+  double worst = 0;
+  for (int r = 0; r < m.n_states(); ++r) {
+    const auto [s, prev] = split(m.states[r]);
+    const std::vector<double> pi = published_softmax(g, prev.first, prev.second);
+    std::map<std::pair<int, int>, double> expected;
+    for (int k = 0; k < 5; ++k)
+      g.outcomes(s.first, s.second, k, [&](int a, int b, double p) { expected[{a, b}] += pi[k] * p; });
+    for (int c = 0; c < m.n_states(); ++c) {
+      if (m.transition[r][c] == 0) continue;
+      const auto [t, from] = split(m.states[c]);
+      CHECK(from == s);
+      worst = std::max(worst, std::abs(m.transition[r][c].convert_to<double>() - expected[t]));
+      expected.erase(t);
+    }
+    for (const auto& [t, p] : expected) worst = std::max(worst, p);  // a missing target
+  }
+  INFO("largest difference " << worst);
+  CHECK(worst < 1e-12);
+  // built on the last sweep's chain instead, it differs
+  spec.softmax_q = GridWorldSpec::SoftmaxQ::kLastSweep;
+  CHECK(build_gridworld(spec).model.transition != m.transition);
+}
+
+TEST_CASE("the uniform-start generator: prior 1/n on the start cells, the same chain", "[gridworld]") {
+  GridWorldSpec spec;
+  spec.uniform_start = true;
+  const Model u = build_gridworld(spec).model;
+  const Model plain = build_gridworld(GridWorldSpec{}).model;
+  REQUIRE(u.initial_support == plain.initial_support);
+  for (int s : u.initial_support) CHECK(u.initial[s] == Rational(1, 3));
+  CHECK(u.transition == plain.transition);
+  CHECK(u.emission == plain.emission);
+  spec.robot_lag = true;
+  const Model both = build_gridworld(spec).model;
+  REQUIRE(both.initial_support.size() == 3);
+  for (int s : both.initial_support) CHECK(both.initial[s] == Rational(1, 3));
 }

@@ -37,6 +37,16 @@ struct GridWorldSpec {
   double stop = 0.01;                     // sweeps stop when max_s (V_new - V_old) <= stop
   // The in-place sweep order; empty: the paper's order for the paper's layout, row-major otherwise.
   std::vector<Cell> sweep_order;
+  // Which Q values the robot's softmax uses. kFinalV is the published code's `softmax_policy`:
+  // after value iteration has returned V, Q(s,a) = sum_{s'} P(s'|s,a) (R(s) + discount V(s')) is
+  // recomputed for every state and action, the logits are log(exp(Q/tau) / exp(V/tau)), and
+  // their softmax is normalised per state. kLastSweep (NOT the paper's model) reuses the Q met in
+  // the last in-place sweep, computed with a partly updated V: exp((Q - V)/tau), normalised.
+  enum class SoftmaxQ { kFinalV, kLastSweep };
+  SoftmaxQ softmax_q = SoftmaxQ::kFinalV;
+  // Not the paper's model: the start cell is drawn uniformly from `starts` (prior 1/n each; the
+  // priors given there are replaced), as the published sampler draws it.
+  bool uniform_start = false;
   // Not the paper's model: the robot's move from s_t follows the action it drew at s_{t-1} (at
   // s_0 for the first move), a one-step lag. The hidden state is then the pair (s_t, s_{t-1}).
   bool robot_lag = false;
@@ -58,7 +68,8 @@ struct GridWorld {
 constexpr int kRobotActions = 5;
 Cell robot_move(int a);
 
-// Builds the model. Value iteration and the softmax run in doubles as the published code does;
+// Builds the model. Value iteration and the softmax run in doubles as the published code does
+// (spec.softmax_q says which Q the softmax uses);
 // the chain P(s'|s) = sum_a pi(a|s) P(s'|s,a) is computed in doubles, each entry taken as the
 // exact rational value of its double, and every row divided exactly by its (exact) sum, so that
 // rows sum to exactly 1. Emissions and the prior are exact. Throws InputError on a bad spec.
@@ -69,5 +80,8 @@ nlohmann::json gridworld_json(const GridWorld& g, const GridWorldSpec& spec);
 
 // "(i,j)"
 std::string cell_name(const Cell& c);
+
+// "final-v" or "last-sweep" (the --softmax-q names).
+std::string softmax_q_name(GridWorldSpec::SoftmaxQ q);
 
 }  // namespace apx

@@ -63,14 +63,16 @@ void add_gridworld(CLI::App& app) {
     std::vector<std::string> sensors;
     std::string slip = "1/10", detection = "9/10", temperature = "0.01", discount = "0.8", stop = "0.01", sweep;
     std::string output;
-    bool robot_lag = false;
+    std::string softmax_q = "final-v";
+    bool robot_lag = false, uniform_start = false;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
       "gridworld",
       "writes the paper's grid world (Section VI), or a variant, as an apx-model/1 file. The robot's policy comes "
-      "from value iteration and a softmax in doubles; each entry of its chain P(s'|s) is the exact value of its "
-      "double, each row divided exactly by its sum. Cells are i,j; lists are separated by spaces.");
+      "from value iteration and a softmax in doubles, in the published code's order of operations (Q recomputed from "
+      "the final V); each entry of its chain P(s'|s) is the exact value of its double, each row divided exactly by "
+      "its sum. Cells are i,j; lists are separated by spaces.");
   cmd->add_option("--rows", args->rows, "grid rows (default 6)")->check(CLI::Range(1, 100));
   cmd->add_option("--cols", args->cols, "grid columns (default 6)")->check(CLI::Range(1, 100));
   cmd->add_option("--obstacles", args->obstacles, "obstacle cells (default \"2,1 5,1 0,2 3,3\"; \"\" for none)");
@@ -87,6 +89,14 @@ void add_gridworld(CLI::App& app) {
                   "in-place sweep order, every free cell once (default: the published code's order on the paper's "
                   "layout, row-major otherwise)");
   cmd->add_option("--output,-o", args->output, "write here instead of standard output");
+  cmd->add_option("--softmax-q", args->softmax_q,
+                  "which Q the robot's softmax uses: final-v (default; the published code's softmax_policy: Q recomputed "
+                  "from the final V, logits log(exp(Q/tau)/exp(V/tau))) or last-sweep (NOT the paper's model: the Q met "
+                  "in the last in-place sweep, with a partly updated V)")
+      ->check(CLI::IsMember({"final-v", "last-sweep"}));
+  cmd->add_flag("--uniform-start", args->uniform_start,
+                "NOT the paper's model: prior 1/n on each of the --starts cells (their priors are replaced), as the "
+                "published sampler draws its start cell; to build a generator for crosscheck --generator");
   cmd->add_flag("--robot-lag", args->robot_lag,
                 "NOT the paper's model: the robot moves by the action it drew at the previous state (hidden state "
                 "(s_t, s_{t-1})), to test a hypothesis about the published run");
@@ -114,6 +124,8 @@ void add_gridworld(CLI::App& app) {
     s.stop = parse_positive_double(args->stop, "--stop");
     s.sweep_order = parse_cells(args->sweep, "--sweep-order");
     s.robot_lag = args->robot_lag;
+    s.uniform_start = args->uniform_start;
+    s.softmax_q = args->softmax_q == "last-sweep" ? GridWorldSpec::SoftmaxQ::kLastSweep : GridWorldSpec::SoftmaxQ::kFinalV;
     GridWorld g = build_gridworld(s);
     const std::string text = gridworld_json(g, s).dump(1) + "\n";
     if (args->output.empty()) {
