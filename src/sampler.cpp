@@ -501,6 +501,11 @@ void Sampler::set_generator(const Model& g) {
       g.actions != impl_->actions)
     throw InputError(g.file, "", "the generating model must have the same observations and actions as the model",
                      "give a variant of the same model");
+  if (g.initial_support.size() != impl_->support.size())
+    throw InputError(g.file, "/initial",
+                     "has " + std::to_string(g.initial_support.size()) + " initial states, the model " +
+                         std::to_string(impl_->support.size()) + " (the types correspond by their order)",
+                     "give a variant of the same model");
   impl_->build_generator(g);
 }
 SampledEstimate Sampler::estimate(const SamplerOptions& o) const { return impl_->estimate(o); }

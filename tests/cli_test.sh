@@ -148,6 +148,31 @@ check "crosscheck --trajectory: a wrong log is inconsistent (exit 1), with a fig
 "$apx" crosscheck "$m/memory2.json" --horizon 3 --trajectory "$tmp/traj.json" --curve "$tmp/curve-ok.csv" --csv "$tmp/xc.csv" --certify-every 1 >"$tmp/out" 2>&1
 check "crosscheck --trajectory --certify-every: certified columns holding the exact value" "[ $? -eq 0 ] && grep -q 'certified H for 2 policies' $tmp/out && python3 -c 'import csv; rows=list(csv.DictReader(open(\"$tmp/xc.csv\"))); assert len(rows)==2; assert all(float(r[\"certified_lower\"]) <= $hv + 1e-7 and $hv - 1e-7 <= float(r[\"certified_upper\"]) for r in rows), rows'"
 
+python3 - "$m/memory2.json" "$tmp" <<'PYGEN'
+import json, sys
+m = json.load(open(sys.argv[1]))
+m["initial"] = {s: "1/3" for s in m["initial"]}
+json.dump(m, open(sys.argv[2] + "/memory2-uniform.json", "w"))
+m["initial"] = {s: ("1/2" if i < 2 else "0") for i, s in enumerate(m["initial"])}
+json.dump(m, open(sys.argv[2] + "/memory2-two-types.json", "w"))
+PYGEN
+"$apx" crosscheck "$m/memory2.json" --horizon 3 --trajectory "$tmp/traj.json" --curve "$tmp/curve-ok.csv" --csv "$tmp/xg.csv" --generator "$m/memory2.json" >"$tmp/out" 2>&1
+"$apx" crosscheck "$m/memory2.json" --horizon 3 --trajectory "$tmp/traj.json" --curve "$tmp/curve-ok.csv" --csv "$tmp/x0.csv" >/dev/null 2>&1
+check "crosscheck --generator MODEL itself: the same table as without a generator" "cmp -s $tmp/x0.csv $tmp/xg.csv"
+check "crosscheck --generator: the output names the generator and iteration 0's z" "grep -q 'trajectories drawn from' $tmp/out && grep -q 'z of the first policy (iteration 0)' $tmp/out"
+"$apx" crosscheck "$m/memory2.json" --horizon 3 --trajectory "$tmp/traj.json" --curve "$tmp/curve-ok.csv" --csv "$tmp/xu.csv" --samples 200000 --generator "$tmp/memory2-uniform.json" >"$tmp/out" 2>&1
+check "crosscheck --generator with another prior moves apx's sampled column off the exact H" "python3 -c 'import csv; r=list(csv.DictReader(open(\"$tmp/xu.csv\"))); assert all(abs(float(x[\"apx_sampled\"]) - $hv) > 10 * float(x[\"apx_se\"]) for x in r), r'"
+"$apx" crosscheck "$m/memory2.json" --horizon 3 --trajectory "$tmp/traj.json" --curve "$tmp/curve-ok.csv" --csv "$tmp/xu.csv" --generator "$tmp/memory2-uniform.json" --certify-every 1 >/dev/null 2>"$tmp/err"
+check "crosscheck --generator with --certify-every is exit 2 naming the option" "[ $? -eq 2 ] && grep -q 'option --generator' $tmp/err"
+"$apx" crosscheck "$m/memory2.json" --horizon 3 --trajectory "$tmp/traj.json" --curve "$tmp/curve-ok.csv" --csv "$tmp/xu.csv" --generator "$tmp/memory2-two-types.json" >/dev/null 2>"$tmp/err"
+check "crosscheck --generator with another number of types is exit 2 naming the file" "[ $? -eq 2 ] && grep -q 'memory2-two-types.json' $tmp/err && grep -q 'initial states' $tmp/err"
+"$apx" gridworld --softmax-q last-sweep -o "$tmp/gw-old.json" 2>/dev/null
+check "gridworld --softmax-q last-sweep: another chain, labelled not the published rule" "[ $? -eq 0 ] && ! cmp -s $tmp/gw-old.json $m/gridworld.json && grep -q 'NOT the published' $tmp/gw-old.json && grep -q '\"softmax_q\": \"final-v\"' $m/gridworld.json"
+"$apx" gridworld --uniform-start --robot-lag -o "$tmp/gw-ul.json" 2>/dev/null
+check "gridworld --uniform-start --robot-lag: prior 1/3 on the three pair states (s0, s0)" "[ $? -eq 0 ] && python3 -c 'import json; m=json.load(open(\"$tmp/gw-ul.json\")); i=m[\"initial\"]; assert sorted(i.values())==[\"1/3\"]*3 and all(k.split(\"<-\")[0]==k.split(\"<-\")[1] for k in i), i'"
+"$apx" gridworld --softmax-q last >/dev/null 2>"$tmp/err"
+check "gridworld: an unknown --softmax-q is exit 2 listing the choices" "[ $? -ne 0 ] && grep -q 'final-v' $tmp/err"
+
 "$apx" train "$m/two-sensors.json" --memory 1 --horizon 2 --samples 100 --iterations 5 -o "$tmp/tp.json" --log "$tmp/tp.csv" --plot "$tmp/conv" --compare "$tmp/tp.csv" --progress never >/dev/null 2>&1
 check "train --plot writes PNG and SVG through gnuplot" "[ $? -eq 0 ] && [ -s $tmp/conv.png ] && [ -s $tmp/conv.svg ]"
 

@@ -185,3 +185,104 @@ TEST_CASE("the sampler agrees with the exact H and gradient on random models (ev
   CHECK(*supports.rbegin() > 8);  // the general lane path was taken
   CHECK(supports.count(1) + supports.count(2) > 0);
 }
+
+namespace {
+// E_{y ~ G}[H_M(S0 | y)] by brute force over every (query, observation) sequence, in doubles: the
+// expectation the sampled estimator has when trajectories come from G and posteriors from M
+// (memory-0 policy pi; the types of G and M correspond by their order).
+double cross_entropy_brute_force(const Model& M, const Model& G, const std::vector<double>& pi, int T) {
+  const int nA = M.n_actions(), nO = M.n_obs(), codes = nA * nO;
+  long long count = 1;
+  for (int t = 0; t <= T; ++t) count *= codes;
+  auto d = [](const Rational& q) { return q.convert_to<double>(); };
+  // f[k] = P(o_{0:T} | a_{0:T}, S0 = type k) under model X
+  auto likelihoods = [&](const Model& X, const std::vector<int>& code) {
+    std::vector<double> f;
+    for (int s0 : X.initial_support) {
+      std::vector<double> v(X.n_states(), 0.0);
+      v[s0] = 1;
+      for (int t = 0; t <= T; ++t) {
+        const int a = code[t] / nO, o = code[t] % nO;
+        for (int s = 0; s < X.n_states(); ++s) v[s] *= d(X.emission[s][a][o]);
+        if (t == T) break;
+        std::vector<double> w(X.n_states(), 0.0);
+        for (int s = 0; s < X.n_states(); ++s)
+          for (int u = 0; u < X.n_states(); ++u) w[u] += v[s] * d(X.transition[s][u]);
+        v = w;
+      }
+      double sum = 0;
+      for (double x : v) sum += x;
+      f.push_back(sum);
+    }
+    return f;
+  };
+  double total = 0;
+  std::vector<int> code(T + 1);
+  for (long long n = 0; n < count; ++n) {
+    long long r = n;
+    double policy = 1;
+    for (int t = 0; t <= T; ++t) {
+      code[t] = static_cast<int>(r % codes);
+      r /= codes;
+      policy *= pi[code[t] / nO];
+    }
+    const auto fg = likelihoods(G, code), fm = likelihoods(M, code);
+    double pg = 0, z = 0;
+    for (std::size_t k = 0; k < fg.size(); ++k) {
+      pg += d(G.initial[G.initial_support[k]]) * fg[k];
+      z += d(M.initial[M.initial_support[k]]) * fm[k];
+    }
+    if (pg == 0 || z == 0) continue;
+    double h = 0;
+    for (std::size_t k = 0; k < fm.size(); ++k) {
+      const double p = d(M.initial[M.initial_support[k]]) * fm[k] / z;
+      if (p > 0) h -= p * std::log2(p);
+    }
+    total += policy * pg * h;
+  }
+  return total;
+}
+}  // namespace
+
+TEST_CASE("a mismatched generator shifts the sampled estimate as the exact calculation predicts", "[optimizer]") {
+  const Model m = load_model(test::model_path("memory2.json"));
+  const int T = 2;
+  Policy structure = zero_logits_policy(m, 0);
+  const std::vector<double> theta = {0.3, -0.2, 0.5};
+  std::vector<double> pi(3);
+  double z = 0;
+  for (int a = 0; a < 3; ++a) z += pi[a] = std::exp(theta[a]);
+  for (double& x : pi) x /= z;
+  // generators: the prior made uniform (as a sampler that draws the start uniformly), and
+  // that with a static hidden state
+  Model uniform = m;
+  for (int s : uniform.initial_support) uniform.initial[s] = Rational(1, 3);
+  Model uniform_static = uniform;
+  for (int s = 0; s < m.n_states(); ++s)
+    for (int t = 0; t < m.n_states(); ++t) uniform_static.transition[s][t] = s == t ? 1 : 0;
+  const double h_model = cross_entropy_brute_force(m, m, pi, T);
+  CHECK(std::abs(h_model - exact_entropy(m, structure, theta, T)) < 1e-12);  // the brute force itself
+  for (const Model* g : {&uniform, &uniform_static}) {
+    const double predicted = cross_entropy_brute_force(m, *g, pi, T);
+    Sampler sampler(m, structure);
+    sampler.set_logits(theta);
+    sampler.set_generator(*g);
+    SamplerOptions so;
+    so.horizon = T;
+    so.samples = 200000;
+    so.seed = 3;
+    so.gradient = false;
+    const SampledEstimate e = sampler.estimate(so);
+    INFO("H " << h_model << ", predicted with the generator " << predicted << ", sampled " << e.entropy << " +- " << e.entropy_se);
+    CHECK(std::abs(predicted - h_model) > 10 * e.entropy_se);  // the shift is visible at this M
+    CHECK(std::abs(e.entropy - predicted) < 5 * e.entropy_se);
+    CHECK((e.entropy - h_model) * (predicted - h_model) > 0);  // in the predicted direction
+  }
+  // a generator with another number of types is refused
+  Model two = m;
+  two.initial[two.initial_support[2]] = 0;
+  two.initial[two.initial_support[0]] += Rational(1, 6);
+  two.initial_support.pop_back();
+  Sampler sampler(m, structure);
+  CHECK_THROWS_WITH(sampler.set_generator(two), Catch::Contains("initial states"));
+}

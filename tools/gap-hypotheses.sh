@@ -1,48 +1,138 @@
 #!/bin/bash
-# Which variant of the grid world did the published run estimate? For each variant (built with
-# `apx gridworld`), `apx crosscheck` compares the run's logged entropies with apx's sampled H of
-# the same policies on that variant, and this prints one Markdown row per variant.
-# Usage: tools/gap-hypotheses.sh [APX] [SHARED] [SAMPLES]   (defaults: build/apx, ../shared, 20000)
+# Which process did the published run sample, and which model did its estimator filter with?
+# `apx crosscheck --trajectory` compares the run's logged entropies with apx's sampled estimate of
+# the same policies, trajectories drawn from a generator (--generator) and posteriors from the
+# estimator's model, as the published estimator computes them.
+#
+# Table 1: every combination of {start from the prior, uniform start (the published sampler's
+# choice(env.initial_states))} x {no lag, the robot's action drawn at s_{t-1} (the published
+# sampler's order)} x {the estimator's priors as gridworld.md pairs them, exchanged (the paper's
+# text)}, on the published code's chain, SAMPLES trajectories per policy (default 10^6).
+# Then, for the best-fitting hypotheses, the Neyman-Pearson log-likelihood-ratio test between
+# each pair (the most powerful test between two simple hypotheses), with its expected size.
+# Table 2: other variants of the model (prior pairings, layout, temperature, slip, detection,
+# horizon), generator = model, VARIANT_SAMPLES per policy (default 20000).
+# Usage: tools/gap-hypotheses.sh [APX] [SHARED] [SAMPLES] [VARIANT_SAMPLES] [THREADS]
 set -u
 apx=${1:-build/apx}
 shared=${2:-../shared}
-samples=${3:-20000}
+samples=${3:-1000000}
+variant_samples=${4:-20000}
+threads=${5:-2}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
+traj=$shared/data/published-policy-trajectory.json
+curve=$shared/data/published-entropy-curve.csv
 
-row() {  # row NAME HORIZON [apx gridworld options...]
-  local name=$1 T=$2
-  shift 2
-  if ! "$apx" gridworld "$@" -o "$work/model.json" 2>"$work/err"; then
-    echo "| $name | (model not built: $(head -c 200 "$work/err")) | | | |"
-    return
-  fi
-  "$apx" crosscheck "$work/model.json" --horizon "$T" --samples "$samples" \
-    --trajectory "$shared/data/published-policy-trajectory.json" \
-    --curve "$shared/data/published-entropy-curve.csv" --csv "$work/run.csv" >"$work/out" 2>&1
-  local gap outside chi p
-  gap=$(sed -n 's/^mean of published - apx \([^ ]*\).*/\1/p' "$work/out")
-  outside=$(sed -n 's/.*|z| > [^ ]* for \([0-9]* of [0-9]*\).*/\1/p' "$work/out")
-  chi=$(sed -n 's/^sum of z^2 \([^ ]*\) .*/\1/p' "$work/out")
-  p=$(sed -n 's/.*P(larger) = \([^)]*\)).*/\1/p' "$work/out")
-  echo "| $name | $gap | $outside | $chi | $p |"
+# crosscheck NAME MODEL GENERATOR HORIZON SAMPLES: the run's table in $work/NAME.csv, its output in $work/NAME.out
+crosscheck() {
+  local gen=()
+  [ "$3" != "-" ] && gen=(--generator "$3")
+  "$apx" crosscheck "$2" --horizon "$4" --samples "$5" --threads "$threads" --trajectory "$traj" --curve "$curve" \
+    "${gen[@]}" --csv "$work/$1.csv" >"$work/$1.out" 2>&1
+}
+# the row's numbers from crosscheck's summary lines
+summary() {
+  local out=$work/$1.out
+  local chi p gap z0 outside
+  chi=$(sed -n 's/^sum of z^2 \([^ ]*\) .*/\1/p' "$out")
+  p=$(sed -n 's/.*P(larger) = \([^)]*\)).*/\1/p' "$out")
+  gap=$(sed -n 's/^mean of published - apx \([^ ]*\).*/\1/p' "$out")
+  z0=$(sed -n 's/^z of the first policy (iteration [0-9]*) \(.*\)/\1/p' "$out")
+  outside=$(sed -n 's/.*|z| > [^ ]* for \([0-9]* of [0-9]*\).*/\1/p' "$out")
+  if [ -z "$chi" ]; then echo "(failed: $(head -c 300 "$out"))"; return; fi
+  echo "$chi | $p | $gap | $z0 | $outside"
+}
+build() {  # build FILE [apx gridworld options...]
+  local f=$1
+  shift
+  "$apx" gridworld "$@" -o "$f" 2>"$work/err" || { echo "apx gridworld $*: $(cat "$work/err")" >&2; exit 2; }
 }
 
-echo "| variant (T = 10 unless named) | mean published - apx (bits) | \|z\| > 2.58 | sum of z^2 (100 policies) | P(chi-square larger) |"
-echo "|---|---|---|---|---|"
-row "the paper's model as gridworld.md pairs it: (3,0) 0.1, (0,3) 0.4, (5,2) 0.5" 10
-row "the same, T = 9" 9
-row "the same, T = 11" 11
-row "priors (3,0) 0.4, (0,3) 0.1, (5,2) 0.5: the paper's text, type 1 = (0,3)" 10 --starts "3,0:2/5 0,3:1/10 5,2:1/2"
-row "priors (3,0) 0.5, (0,3) 0.1, (5,2) 0.4" 10 --starts "3,0:1/2 0,3:1/10 5,2:2/5"
-row "priors (3,0) 0.1, (0,3) 0.5, (5,2) 0.4" 10 --starts "3,0:1/10 0,3:1/2 5,2:2/5"
-row "priors (3,0) 0.5, (0,3) 0.4, (5,2) 0.1" 10 --starts "3,0:1/2 0,3:2/5 5,2:1/10"
-row "priors (3,0) 0.4, (0,3) 0.5, (5,2) 0.1" 10 --starts "3,0:2/5 0,3:1/2 5,2:1/10"
-row "uniform prior 1/3 each" 10 --starts "3,0:1/3 0,3:1/3 5,2:1/3"
-row "start cells with i and j swapped: (0,3) 0.1, (3,0) 0.4, (2,5) 0.5" 10 --starts "0,3:1/10 3,0:2/5 2,5:1/2"
-row "robot temperature 0.1" 10 --temperature 0.1
-row "slip 1/20 each side" 10 --slip 1/20
-row "slip 1/5 each side" 10 --slip 1/5
-row "detection 4/5" 10 --detection 4/5
-row "detection 1" 10 --detection 1
-row "robot moves by the previous state's action (--robot-lag)" 10 --robot-lag
+md="3,0:1/10 0,3:2/5 5,2:1/2"
+ex="3,0:2/5 0,3:1/10 5,2:1/2"
+build "$work/model-md.json" --starts "$md"
+build "$work/model-ex.json" --starts "$ex"
+build "$work/gen-md-lag.json" --starts "$md" --robot-lag
+build "$work/gen-ex-lag.json" --starts "$ex" --robot-lag
+build "$work/gen-uniform.json" --starts "$md" --uniform-start
+build "$work/gen-uniform-lag.json" --starts "$md" --uniform-start --robot-lag
+
+names=() labels=()
+add() {  # add NAME LABEL MODEL GENERATOR
+  crosscheck "$1" "$3" "$4" 10 "$samples"
+  names+=("$1")
+  labels+=("$2")
+}
+add md      "prior start, no lag, priors as gridworld.md (the paper's model)" "$work/model-md.json" -
+add md-lag  "prior start, lag, priors as gridworld.md" "$work/model-md.json" "$work/gen-md-lag.json"
+add md-u    "uniform start, no lag, priors as gridworld.md" "$work/model-md.json" "$work/gen-uniform.json"
+add md-ul   "uniform start, lag, priors as gridworld.md (the published code as read)" "$work/model-md.json" "$work/gen-uniform-lag.json"
+add ex      "prior start, no lag, priors exchanged (the paper's text)" "$work/model-ex.json" -
+add ex-lag  "prior start, lag, priors exchanged" "$work/model-ex.json" "$work/gen-ex-lag.json"
+add ex-u    "uniform start, no lag, priors exchanged" "$work/model-ex.json" "$work/gen-uniform.json"
+add ex-ul   "uniform start, lag, priors exchanged" "$work/model-ex.json" "$work/gen-uniform-lag.json"
+
+echo "Table 1: generator x estimator's priors, $samples trajectories per policy, T = 10 (100 logged policies)"
+echo
+echo "| hypothesis (trajectories drawn from; posteriors with) | sum of z^2 | P(chi-square larger) | mean published - apx (bits) | z at iteration 0 | \|z\| > 2.58 |"
+echo "|---|---|---|---|---|---|"
+for i in "${!names[@]}"; do echo "| ${labels[$i]} | $(summary "${names[$i]}") |"; done
+
+# Pairwise likelihood ratio between the hypotheses with the smallest sum of z^2. For log values
+# x_i ~ N(mu_i, s_i^2): Lambda = sum z_B^2 - sum z_A^2 is about N(+D, 4D) when A is true and
+# N(-D, 4D) when B is, with D = sum ((mu_A - mu_B) / s)^2; D/(2 sqrt D) = sqrt(D)/2 is how many
+# standard deviations each hypothesis's expected Lambda lies from 0.
+echo
+echo "Pairwise likelihood-ratio tests between the four best-fitting hypotheses (Lambda = sum z_B^2 - sum z_A^2; > 0 favours A)"
+echo
+echo "| A | B | Lambda | D (expected Lambda if A; -D if B) | separation sqrt(D)/2 (SDs) | Lambda in SDs under A, under B |"
+echo "|---|---|---|---|---|---|"
+best=$(for i in "${!names[@]}"; do echo "$(sed -n 's/^sum of z^2 \([^ ]*\) .*/\1/p' "$work/${names[$i]}.out") $i"; done | sort -g | head -4 | awk '{print $2}')
+for i in $best; do
+  for j in $best; do
+    [ "$i" -lt "$j" ] || continue
+    # csv: iteration,published,apx_sampled,apx_se,z,...
+    paste -d, "$work/${names[$i]}.csv" "$work/${names[$j]}.csv" | awk -F, -v n="$samples" -v A="${labels[$i]}" -v B="${labels[$j]}" '
+      NR > 1 && $2 != "" {
+        sa = $4 * sqrt(n / 2000); sb = $12 * sqrt(n / 2000)
+        za = ($2 - $3) / sqrt(sa * sa + $4 * $4); zb = ($10 - $11) / sqrt(sb * sb + $12 * $12)
+        L += zb * zb - za * za
+        s = (sa + sb) / 2; D += (($3 - $11) / s) ^ 2
+      }
+      END { printf "| %s | %s | %.1f | %.1f | %.1f | %.1f, %.1f |\n", A, B, L, D, sqrt(D) / 2, (L - D) / (2 * sqrt(D)), (L + D) / (2 * sqrt(D)) }'
+  done
+done
+
+echo
+echo "Table 2: variants of the model (generator = model), $variant_samples trajectories per policy"
+echo
+echo "| variant (T = 10 unless named) | sum of z^2 | P(chi-square larger) | mean published - apx (bits) | z at iteration 0 | \|z\| > 2.58 |"
+echo "|---|---|---|---|---|---|"
+v=0
+variant() {  # variant LABEL HORIZON [apx gridworld options...]
+  local label=$1 T=$2
+  shift 2
+  v=$((v + 1))
+  build "$work/variant.json" "$@"
+  crosscheck "variant$v" "$work/variant.json" - "$T" "$variant_samples"
+  echo "| $label | $(summary "variant$v") |"
+}
+variant "the paper's model as gridworld.md pairs it: (3,0) 0.1, (0,3) 0.4, (5,2) 0.5" 10
+variant "the same, T = 9" 9
+variant "the same, T = 11" 11
+variant "priors (3,0) 0.4, (0,3) 0.1, (5,2) 0.5: the paper's text, type 1 = (0,3)" 10 --starts "$ex"
+variant "priors (3,0) 0.5, (0,3) 0.1, (5,2) 0.4" 10 --starts "3,0:1/2 0,3:1/10 5,2:2/5"
+variant "priors (3,0) 0.1, (0,3) 0.5, (5,2) 0.4" 10 --starts "3,0:1/10 0,3:1/2 5,2:2/5"
+variant "priors (3,0) 0.5, (0,3) 0.4, (5,2) 0.1" 10 --starts "3,0:1/2 0,3:2/5 5,2:1/10"
+variant "priors (3,0) 0.4, (0,3) 0.5, (5,2) 0.1" 10 --starts "3,0:2/5 0,3:1/2 5,2:1/10"
+variant "uniform prior 1/3 each (model and estimator)" 10 --starts "$md" --uniform-start
+variant "start cells with i and j swapped: (0,3) 0.1, (3,0) 0.4, (2,5) 0.5" 10 --starts "0,3:1/10 3,0:2/5 2,5:1/2"
+variant "robot temperature 0.1" 10 --temperature 0.1
+variant "slip 1/20 each side" 10 --slip 1/20
+variant "slip 1/5 each side" 10 --slip 1/5
+variant "detection 4/5" 10 --detection 4/5
+variant "detection 1" 10 --detection 1
+variant "robot moves by the previous state's action, in model and estimator (--robot-lag)" 10 --robot-lag
+variant "the superseded chain (--softmax-q last-sweep): NOT the published code's rule" 10 --softmax-q last-sweep
+variant "the superseded chain, priors exchanged" 10 --softmax-q last-sweep --starts "$ex"

@@ -25,6 +25,7 @@ void add_crosscheck(CLI::App& app);
 // its logged estimate (src/cli/crosscheck_run.cpp).
 struct TrajectoryArgs {
   std::string file, curve, csv = "apx-crosscheck-run.csv", plot;
+  std::string generator;  // draw the trajectories from this model; posteriors still use the model
   int samples = 20000, threads = 1;
   int certify_every = 0;  // certify H (bounds mode) for every N-th policy; 0: none
   int certify_merge_bits = 40;  // the bounds mode's merge grid for those (BoundsOptions::merge_bits)

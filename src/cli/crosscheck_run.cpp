@@ -7,6 +7,7 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <boost/math/special_functions/gamma.hpp>
 #include <nlohmann/json.hpp>
@@ -37,6 +38,10 @@ void add_trajectory_options(CLI::App* cmd, TrajectoryArgs& a) {
                   "with --certify-every: bounds mode's merge grid 2^-B (default 40; 12 takes a third of the time on the "
                   "grid world at T=10 with enclosures about 2e-5 wide, still certified)")
       ->check(CLI::Range(1, 52));
+  cmd->add_option("--generator", a.generator,
+                  "with --trajectory: draw apx's trajectories from this model (same observations, actions and number of "
+                  "types), while the posteriors use MODEL, as an estimator that samples one process and filters with "
+                  "another does (e.g. apx gridworld --uniform-start --robot-lag); not with --certify-every");
   cmd->add_option("--csv", a.csv, "with --trajectory: the table to write (default apx-crosscheck-run.csv)");
   cmd->add_option("--plot", a.plot, "with --trajectory: write PREFIX.png and PREFIX.svg with gnuplot");
 }
@@ -67,6 +72,15 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
   if (!j.contains("iterations") || !j["iterations"].is_array())
     throw InputError(a.file, "/iterations", "missing or not an array", "give {\"iterations\": [{\"iteration\", \"rows\"}]}");
   const auto curve = read_curve(a.curve);
+  std::optional<Model> generator;
+  if (!a.generator.empty()) {
+    if (a.certify_every > 0)
+      throw InputError("", "--generator",
+                       "with a generator the log estimates E_generator[H_model(S0 | y)], which --certify-every does not "
+                       "compute (it certifies H under MODEL)",
+                       "drop --certify-every, or drop --generator");
+    generator = load_model(a.generator);
+  }
   std::ofstream csv(a.csv);
   if (!csv) throw InputError(a.csv, "", "cannot write the table", "check the directory and permissions");
   csv << "iteration,published,apx_sampled,apx_se,z,certified_lower,certified_upper,z_certified\n" << std::setprecision(10);
@@ -76,6 +90,8 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
   const double zc = two_sided_normal_quantile(1 - a.confidence);
   int compared = 0, outside = 0;
   double zsum = 0, z2sum = 0, gap = 0;
+  double z_first = std::nan("");  // z of the first compared policy (iteration 0 on a published run)
+  int it_first = -1;
   const std::size_t n_pol = j["iterations"].size();
   for (std::size_t k = 0; k < n_pol; ++k) {
     const auto& entry = j["iterations"][k];
@@ -101,7 +117,9 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
     so.threads = a.threads;
     so.gradient = false;
     so.log2 = log2;
-    SampledEstimate e = Sampler(m, p).estimate(so);
+    Sampler sampler(m, p);
+    if (generator) sampler.set_generator(*generator);
+    SampledEstimate e = sampler.estimate(so);
     auto pub = curve.find(it + 1);
     // the certified value, for every N-th policy and the last
     std::string cert_cols = ",,";
@@ -136,6 +154,10 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
       ++cert_pub;
     }
     csv << "\n";
+    if (compared == 0) {
+      z_first = z;
+      it_first = it;
+    }
     ++compared;
     zsum += z;
     z2sum += z * z;
@@ -148,9 +170,11 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
   const bool consistent = outside <= std::max(1.0, 3 * expected);
   std::cout << std::setprecision(4) << "policies compared " << compared << " (apx: " << a.samples
             << " sampled trajectories each, double; the run: M = 2000 assumed)\n"
+            << (generator ? "trajectories drawn from " + a.generator + ", posteriors from the model\n" : "")
             << "mean of published - apx " << gap / compared << " (bits)\n"
             << "mean z " << zsum / compared << "; |z| > " << zc << " for " << outside << " of " << compared
             << " (about " << expected << " expected by chance)\n"
+            << "z of the first policy (iteration " << it_first << ") " << z_first << "\n"
             << "sum of z^2 " << z2sum << " over " << compared << " policies (chi-square with " << compared
             << " degrees of freedom if the log estimates this model: P(larger) = "
             << boost::math::gamma_q(0.5 * compared, 0.5 * z2sum) << ")\n"

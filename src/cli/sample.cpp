@@ -40,13 +40,7 @@ void add_sample(CLI::App& app) {
     o.gradient = false;
     o.log2 = args->log_base == "2";
     Sampler sampler(m, p);
-    if (!args->generator.empty()) {
-      Model g = load_model(args->generator);
-      if (g.initial_support.size() != m.initial_support.size())
-        throw InputError(args->generator, "/initial", "has " + std::to_string(g.initial_support.size()) +
-                         " initial states, the model " + std::to_string(m.initial_support.size()), "give a variant of the same model");
-      sampler.set_generator(g);
-    }
+    if (!args->generator.empty()) sampler.set_generator(load_model(args->generator));
     std::cout << "batch,samples,entropy,se\n" << std::setprecision(17);
     for (int b = 0; b < args->batches; ++b) {
       o.seed = args->seed + static_cast<std::uint64_t>(b);
