@@ -1,50 +1,47 @@
 // P5.a (Proposition 5): for every y in Y_theta, grad log P_theta(s0 | y) = 0.
-// Left: P_theta(s0 | y) = P_theta(s0, y) / P_theta(y), both sums over state paths; the gradient
-// by the quotient rule on their product-rule gradients, divided by P_theta(s0 | y). Right: 0.
-// Checked for every s0 with P_theta(s0 | y) > 0: where it is 0 the logarithm does not exist,
-// and the printed claim does not say what it means there.
-#include "gradients.hpp"
+// Left: grad log P_theta(s0 | y) = grad P(s0, y) / P(s0, y) - grad P(y) / P(y), from the jets of
+// the two path sums (path_jets.hpp: the product rule over every factor of every path; no
+// factorisation P(s0, y) = mu W F is assumed). Right: 0. Checked for every s0 with
+// P_theta(s0 | y) > 0: where it is 0 the logarithm does not exist, and the printed claim does
+// not say what it means there.
+#include "path_jets.hpp"
 
 namespace apx::proofs {
 
-// Calls back (s0, P(s0|y), grad P(s0|y)) for every y in Y_theta and s0 with P(s0, y) > 0.
-void posterior_gradients(const CheckCase& c,
-                         const std::function<bool(const Sequence&, const SequenceDerivatives&, int, const Rational&,
-                                                  const std::vector<Rational>&)>& fn) {
+// Calls fn(y, params, s0, P(s0, y) jet, P(y) jet) for every y in Y_theta and s0 with P(s0, y) > 0.
+void for_each_posterior_jet(const CheckCase& c, const FactorMaker& make_factor,
+                            const std::function<bool(const Sequence&, const std::vector<int>&, int, const Jet&,
+                                                     const Jet&)>& fn) {
   for (const Sequence& y : all_sequences(c.model, c.horizon)) {
-    SequenceDerivatives d = policy_weight_derivatives(c.policy, y);
-    Rational py = joint_by_paths(c.model, c.policy, y);
-    if (py == 0) continue;
-    Rational fy = open_loop_by_paths(c.model, y);
+    const std::vector<int> params = policy_weight_derivatives(c.policy, y).params;
+    const PolicyFactor factor = make_factor(params, false);
+    const Jet py = joint_jet(c.model, c.policy, y, -1, params.size(), false, factor);
+    if (py.v == 0) continue;
     for (int s0 : c.model.initial_support) {
-      Rational f = open_loop_by_paths(c.model, y, s0), mu = c.model.initial[s0];
-      Rational joint = mu * joint_by_paths(c.model, c.policy, y, s0);
-      if (joint == 0) continue;
-      std::vector<Rational> g(d.params.size());
-      for (std::size_t k = 0; k < g.size(); ++k) {
-        Rational djoint = mu * d.dw[k] * f, dpy = d.dw[k] * fy;
-        g[k] = (djoint * py - joint * dpy) / (py * py);
-      }
-      if (!fn(y, d, s0, Rational(joint / py), g)) return;
+      const Jet joint = joint_jet(c.model, c.policy, y, s0, params.size(), false, factor);
+      if (joint.v == 0) continue;
+      if (!fn(y, params, s0, joint, py)) return;
     }
   }
 }
 
+void p5a_comparisons(const CheckCase& c, const FactorMaker& make_factor, const Emit& emit) {
+  for_each_posterior_jet(c, make_factor, [&](const Sequence& y, const std::vector<int>& params, int s0, const Jet& joint,
+                                             const Jet& py) {
+    for (std::size_t k = 0; k < params.size(); ++k) {
+      nlohmann::json where = sequence_json(c.model, y);
+      where["s0"] = c.model.states[s0];
+      where["theta"] = param_json(c.model, c.policy, params[k]);
+      if (!emit(Comparison{where, Rational(joint.g[k] / joint.v - py.g[k] / py.v), Rational(0)})) return false;
+    }
+    return true;
+  });
+}
+
 namespace {
 const RegisterRationalClaim kP5a(RationalClaim{
-    "P5.a", "for every y in Y_theta, grad log P_theta(s0 | y) = 0",
-    "grad_theta log P_theta(s0 | y) = 0", "left: quotient rule on path-sum gradients, over P(s0|y); right: 0", true,
-    [](const CheckCase& c, const std::function<bool(Comparison&&)>& emit) {
-      posterior_gradients(c, [&](const Sequence& y, const SequenceDerivatives& d, int s0, const Rational& post,
-                                 const std::vector<Rational>& g) {
-        for (std::size_t k = 0; k < g.size(); ++k) {
-          nlohmann::json where = sequence_json(c.model, y);
-          where["s0"] = c.model.states[s0];
-          where["theta"] = param_json(c.model, c.policy, d.params[k]);
-          if (!emit(Comparison{where, Rational(g[k] / post), Rational(0)})) return false;
-        }
-        return true;
-      });
-    }});
+    "P5.a", "for every y in Y_theta, grad log P_theta(s0 | y) = 0", "grad_theta log P_theta(s0 | y) = 0",
+    "left: grad P(s0,y)/P(s0,y) - grad P(y)/P(y) from jets of the path sums; right: 0", true,
+    [](const CheckCase& c, const Emit& emit) { p5a_comparisons(c, paper_factor_maker(c.policy), emit); }});
 }  // namespace
 }  // namespace apx::proofs

@@ -5,7 +5,7 @@
 // final policy with 200,000 sampled trajectories (doubles; statistical). "About 0.22" is read
 // as within 10%: [0.198, 0.242]. REFUTED when the 99.9% confidence interval lies outside it,
 // HOLDS when inside, INCONCLUSIVE otherwise. (The README also gives the certified value of the
-// published final policy at T = 10, 0.148775 bits, and the cross-check of the published log.)
+// published final policy at T = 10, 0.148344 bits, and the cross-check of the published log.)
 // The evidence adds the same run on the variant whose priors follow the paper's text.
 #include <filesystem>
 #include <sstream>

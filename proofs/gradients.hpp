@@ -93,18 +93,6 @@ inline void add_log_policy_terms(const Policy& p, const Sequence& y, const Seque
   }
 }
 
-// Calls fn(y, P_theta(y), W's derivatives, F) for every y in Y_theta at the case's horizon,
-// where P_theta(y) = W F; stops when fn returns false.
-inline void for_each_reachable(const CheckCase& c,
-                               const std::function<bool(const Sequence&, const Rational&, const SequenceDerivatives&,
-                                                        const Rational&)>& fn) {
-  for (const Sequence& y : all_sequences(c.model, c.horizon)) {
-    Rational py = joint_by_paths(c.model, c.policy, y);
-    if (py == 0) continue;
-    if (!fn(y, py, policy_weight_derivatives(c.policy, y), open_loop_by_paths(c.model, y))) return;
-  }
-}
-
 inline nlohmann::json param_json(const Model& m, const Policy& p, int param) {
   return {{"history", p.history_label(param / m.n_actions(), m)}, {"action", m.actions[param % m.n_actions()]}};
 }

@@ -9,6 +9,7 @@
 #include "../proofs/P1.hpp"
 #include "../proofs/T2.hpp"
 #include "../proofs/estimator.hpp"
+#include "../proofs/path_jets.hpp"
 #include "helpers.hpp"
 
 using namespace apx;
@@ -303,4 +304,57 @@ TEST_CASE("P1's LP: a target that a belief reward reproduces gives eps* = 0, -H 
     return mpfi_of(Rational(static_cast<long>(beliefs.size() * beliefs.size())));
   };
   CHECK(proofs::belief_reward_lp(prop1, depth).eps_star > 0);
+}
+
+TEST_CASE("P4, P5.a, P5.b, T2.b and T2.e hold on the paper's class and refute a process outside it", "[claims]") {
+  // Outside the paper's class: the action's probability depends on the hidden state (in state 0
+  // the first action's softmax weight doubles), so P_theta(s0, y) no longer factors as mu W F and
+  // every one of these identities fails somewhere. The checks differentiate the path sums
+  // themselves, so they must notice.
+  using namespace apx::proofs;
+  auto cases = small_cases();
+  const std::vector<std::pair<std::string, decltype(&p4_comparisons)>> checks = {
+      {"P4", p4_comparisons}, {"P5.a", p5a_comparisons}, {"P5.b", p5b_comparisons},
+      {"T2.b", t2b_comparisons}, {"T2.e", t2e_comparisons}};
+  for (const auto& [id, fn] : checks) {
+    INFO(id);
+    RationalClaim paper{id, "paper's class", "", "", true, [fn = fn](const CheckCase& c, const Emit& emit) {
+                          fn(c, paper_factor_maker(c.policy), emit);
+                        }};
+    RationalClaim hidden{id + " (actions see the hidden state)", "outside the paper's class", "", "", true,
+                         [fn = fn](const CheckCase& c, const Emit& emit) {
+                           auto pi = std::make_shared<std::vector<std::vector<Rational>>>(c.policy.rational_probabilities());
+                           FactorMaker deviant = [pi](const std::vector<int>& params, bool second) -> PolicyFactor {
+                             return [pi, params, second](int, int q, int s, int a) {
+                               std::vector<Rational> weight((*pi)[q].size(), Rational(1));
+                               if (s == 0) weight[0] = 2;
+                               return softmax_factor((*pi)[q], weight, q, a, params, second);
+                             };
+                           };
+                           fn(c, deviant, emit);
+                         }};
+    const ClaimResult holds = check_rational_claim(paper, cases);
+    CHECK(holds.verdict == Verdict::Holds);
+    CHECK(holds.comparisons > 100);
+    CHECK(check_rational_claim(hidden, cases).verdict == Verdict::Refuted);
+  }
+}
+
+TEST_CASE("path jets: the softmax factor from its definition equals the closed-form derivatives", "[claims]") {
+  // pi = (1/2, 1/3, 1/6) in one memory state: d pi_b / d theta_a = pi_b ([a=b] - pi_a) and the
+  // second derivatives pi_b ([a=b]-pi_a)([b=c]-pi_c) - pi_b pi_c ([a=c]-pi_a).
+  using namespace apx::proofs;
+  const std::vector<Rational> pi = {Rational(1, 2), Rational(1, 3), Rational(1, 6)};
+  const std::vector<int> params = {0, 1, 2};
+  auto delta = [](int a, int b) { return Rational(a == b ? 1 : 0); };
+  for (int b = 0; b < 3; ++b) {
+    const Jet j = softmax_factor(pi, {1, 1, 1}, 0, b, params, true);
+    CHECK(j.v == pi[b]);
+    for (int a = 0; a < 3; ++a) {
+      CHECK(j.g[a] == pi[b] * (delta(a, b) - pi[a]));
+      for (int c = 0; c < 3; ++c)
+        CHECK(j.h[a * 3 + c] ==
+              pi[b] * (delta(a, b) - pi[a]) * (delta(b, c) - pi[c]) - pi[b] * pi[c] * (delta(a, c) - pi[a]));
+    }
+  }
 }
