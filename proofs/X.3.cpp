@@ -18,6 +18,7 @@
 #include "apx/bounds.hpp"
 #include "apx/claims.hpp"
 #include "apx/sampler.hpp"
+#include "X.hpp"
 
 namespace apx::proofs {
 namespace {
@@ -50,28 +51,17 @@ double posterior_at(const Model& m, const SampledPath& y, int type, int t) {
   return joint[type] / total;
 }
 
-ClaimResult check_x3(const std::vector<CheckCase>&) {
+}  // namespace
+
+ClaimResult check_x3_run(const Model& m, const Policy& p, const std::string& which, int T,
+                         const std::vector<double>& printed, int samples) {
   ClaimResult r;
   r.id = "X.3";
   r.statement = "posterior of the true type at T=9: 0.94, 0.96, 1.00 (min-entropy policy); 0.93, 0.45, 0.81 (best random)";
   r.arithmetic = "sampled";
-  const std::string model_file = claims_models_dir() + "/gridworld.json";
-  std::string policy_file = claims_models_dir() + "/../../shared/data/published-final-policy.json";
-  std::string which = "the published final policy";
-  if (!std::filesystem::exists(policy_file)) {
-    policy_file = claims_models_dir() + "/gridworld-apx-trained.json";
-    which = "apx's trained policy (the published one is not beside the repository)";
-  }
-  if (!std::filesystem::exists(model_file) || !std::filesystem::exists(policy_file)) {
-    r.evidence = "no " + model_file + " or " + policy_file;
-    return r;
-  }
-  Model m = load_model(model_file);
-  Policy p = load_policy(policy_file, m);
-  const int T = 9, samples = 2000;
-  const double printed[3] = {0.94, 0.96, 1.00};
-  if (m.initial_support.size() != 3) {
-    r.evidence = "the grid world does not have three types";
+  const int S = static_cast<int>(printed.size());
+  if (static_cast<int>(m.initial_support.size()) != S) {
+    r.evidence = "the model has " + std::to_string(m.initial_support.size()) + " types, the claim " + std::to_string(S);
     return r;
   }
   BoundsOptions bo;
@@ -81,10 +71,10 @@ ClaimResult check_x3(const std::vector<CheckCase>&) {
   Sampler sampler(m, p);
   std::ostringstream ev;
   ev.precision(4);
-  ev << which << ": expected posterior at t=9 (certified)";
+  ev << which << ": expected posterior at t=" << T << " (certified)";
   bool never = false;
-  std::vector<int> hits(3, 0);
-  for (int k = 0; k < 3; ++k) {
+  std::vector<int> hits(S, 0);
+  for (int k = 0; k < S; ++k) {
     SamplerOptions so;
     so.horizon = T;
     so.samples = samples;
@@ -92,18 +82,41 @@ ClaimResult check_x3(const std::vector<CheckCase>&) {
     for (const SampledPath& y : sampler.paths(so, k))
       if (std::abs(posterior_at(m, y, k, T) - printed[k]) < 0.005) ++hits[k];
     never = never || hits[k] == 0;
-    ev << (k ? ", " : " ") << std::fixed << std::setprecision(4) << expected.posterior_lower[T * 3 + k];
+    ev << (k ? ", " : " ") << std::fixed << std::setprecision(4) << expected.posterior_lower[T * S + k];
   }
-  ev << "; single trajectories rounding to the printed value: " << hits[0] << ", " << hits[1] << ", " << hits[2] << " of "
-     << samples << " (types 1-3); the random half is not reproducible (its policies are not published)";
+  ev << "; single trajectories rounding to the printed value:";
+  for (int k = 0; k < S; ++k) ev << (k ? ", " : " ") << hits[k];
+  ev << " of " << samples << " (types 1-" << S << ")";
   r.cases = 1;
-  r.comparisons = 3 * samples;
+  r.comparisons = static_cast<std::uint64_t>(S) * samples;
   r.evidence = ev.str();
   if (never) {
     r.verdict = Verdict::Refuted;
-    r.counterexample = {{"model", model_file}, {"policy", policy_file}, {"horizon", T}, {"samples_per_type", samples},
-                        {"hits", hits}, {"printed", {0.94, 0.96, 1.00}}};
+    r.counterexample = {{"policy", which}, {"horizon", T}, {"samples_per_type", samples}, {"hits", hits}, {"printed", printed}};
   }
+  return r;
+}
+
+namespace {
+ClaimResult check_x3(const std::vector<CheckCase>&) {
+  const std::string model_file = claims_models_dir() + "/gridworld.json";
+  std::string policy_file = claims_models_dir() + "/../../shared/data/published-final-policy.json";
+  std::string which = "the published final policy";
+  if (!std::filesystem::exists(policy_file)) {
+    policy_file = claims_models_dir() + "/gridworld-apx-trained.json";
+    which = "apx's trained policy (the published one is not beside the repository)";
+  }
+  if (!std::filesystem::exists(model_file) || !std::filesystem::exists(policy_file)) {
+    ClaimResult r;
+    r.id = "X.3";
+    r.arithmetic = "sampled";
+    r.evidence = "no " + model_file + " or " + policy_file;
+    return r;
+  }
+  Model m = load_model(model_file);
+  ClaimResult r = check_x3_run(m, load_policy(policy_file, m), which, 9, {0.94, 0.96, 1.00}, 2000);
+  r.evidence += "; the random half is not reproducible (its policies are not published)";
+  if (r.verdict == Verdict::Refuted) r.counterexample["model"] = model_file, r.counterexample["policy"] = policy_file;
   return r;
 }
 

@@ -9,6 +9,7 @@
 #include "../proofs/P1.hpp"
 #include "../proofs/T2.hpp"
 #include "../proofs/estimator.hpp"
+#include "../proofs/X.hpp"
 #include "../proofs/path_jets.hpp"
 #include "helpers.hpp"
 
@@ -357,4 +358,76 @@ TEST_CASE("path jets: the softmax factor from its definition equals the closed-f
               pi[b] * (delta(a, b) - pi[a]) * (delta(b, c) - pi[c]) - pi[b] * pi[c] * (delta(a, c) - pi[a]));
     }
   }
+}
+
+TEST_CASE("X.1's decision: a synthetic run is refuted against a far claim and holds against its own value", "[claims]") {
+  using namespace apx::proofs;
+  const Model m = load_model(model_path("two-sensors.json"));
+  X1Run run;
+  run.memory = 1;
+  run.horizon = 2;
+  run.samples = 400;
+  run.iterations = 60;
+  run.step = 1.0;
+  run.seed = 5;
+  run.final_samples = 20000;
+  run.claimed = 1.5;  // near log2(3), far above what the trained policy reaches
+  const ClaimResult far = check_x1_run(m, "two-sensors", run);
+  REQUIRE(far.verdict == Verdict::Refuted);
+  const double reached = far.counterexample.at("final_entropy_estimate").get<double>();
+  CHECK(reached < 0.5);
+  run.claimed = reached;  // the run's own value: its 99.9% interval lies within +-10%
+  CHECK(check_x1_run(m, "two-sensors", run).verdict == Verdict::Holds);
+  run.claimed = reached * 1.1;  // the interval straddles the claim's upper edge... or lies inside
+  CHECK(check_x1_run(m, "two-sensors", run).verdict != Verdict::Refuted);
+}
+
+TEST_CASE("X.3's decision: printed posteriors that no trajectory attains are refuted, attained ones are not", "[claims]") {
+  using namespace apx::proofs;
+  const Model m = load_model(model_path("memory2.json"));
+  const Policy p = load_policy(model_path("memory2-policy.json"), m);
+  const int T = 2, S = static_cast<int>(m.initial_support.size());
+  REQUIRE(S == 3);
+  // every posterior of each type at T, over every sequence the policy can produce
+  std::vector<std::vector<double>> attainable(S);
+  for (const Sequence& y : all_sequences(m, T)) {
+    if (joint_by_paths(m, p, y) == 0) continue;
+    Rational z = 0;
+    std::vector<Rational> f;
+    for (int s0 : m.initial_support) z += m.initial[s0] * open_loop_by_paths(m, y, s0);
+    for (int k = 0; k < S; ++k)
+      attainable[k].push_back(Rational(m.initial[m.initial_support[k]] * open_loop_by_paths(m, y, m.initial_support[k]) / z)
+                                  .convert_to<double>());
+  }
+  // false: for each type a two-decimal value at least 0.006 from every attainable posterior
+  std::vector<double> unattained(S, -1), attained(S);
+  for (int k = 0; k < S; ++k) {
+    for (int c = 0; c <= 100 && unattained[k] < 0; ++c) {
+      double gap = 1;
+      for (double v : attainable[k]) gap = std::min(gap, std::abs(v - c / 100.0));
+      if (gap > 0.006) unattained[k] = c / 100.0;
+    }
+    REQUIRE(unattained[k] >= 0);
+  }
+  const ClaimResult refuted = check_x3_run(m, p, "memory2-policy", T, unattained, 500);
+  CHECK(refuted.verdict == Verdict::Refuted);
+  // not refuted: each type's printed value is the rounding of a posterior its first sampled
+  // trajectory (the check's own seed 31 + k) attains
+  Sampler sampler(m, p);
+  for (int k = 0; k < S; ++k) {
+    SamplerOptions so;
+    so.horizon = T;
+    so.samples = 1;
+    so.seed = 31 + static_cast<std::uint64_t>(k);
+    const SampledPath path = sampler.paths(so, k).front();
+    Sequence y{path.actions, path.observations};
+    Rational z = 0;
+    for (int s0 : m.initial_support) z += m.initial[s0] * open_loop_by_paths(m, y, s0);
+    const double post = Rational(m.initial[m.initial_support[k]] * open_loop_by_paths(m, y, m.initial_support[k]) / z)
+                            .convert_to<double>();
+    attained[k] = std::round(post * 100) / 100;
+  }
+  const ClaimResult open = check_x3_run(m, p, "memory2-policy", T, attained, 500);
+  CHECK(open.verdict == Verdict::Inconclusive);
+  CHECK(open.evidence.find("expected posterior") != std::string::npos);
 }
