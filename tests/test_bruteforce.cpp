@@ -36,7 +36,10 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "apx/engine.hpp"
+#include "apx/json_input.hpp"
 #include "apx/model.hpp"
 #include "apx/policy.hpp"
 #include "apx/random_model.hpp"
@@ -289,6 +292,11 @@ std::vector<Case> cases(std::uint64_t base, int per_combo, double max_cost) {
   return out;
 }
 
+// The references are computed in 100-digit MPFR (unit roundoff 1e-100) over at most ~1e8
+// operations on values below 1e3, so their error is below ~1e-89; the engine's enclosure must
+// contain the reference up to this, and no more: every enclosure is compared at its own width.
+const Big kReferenceError("1e-70");
+
 double g_engine_seconds = 0;  // time spent in apx::evaluate
 Big g_max_width = 0;          // widest engine enclosure seen
 
@@ -373,7 +381,7 @@ TEST_CASE("brute force: exact engine matches an independent enumeration (probabi
   auto t0 = std::chrono::steady_clock::now();
   g_engine_seconds = 0;
   g_max_width = 0;
-  const Big slack("1e-35");
+  const Big slack = kReferenceError;
   long long checked = 0;
   auto cs = cases(1, 2, 1e9);
   for (const Case& c : cs) {
@@ -392,7 +400,7 @@ TEST_CASE("brute force: interval engine matches an independent enumeration (logi
   auto t0 = std::chrono::steady_clock::now();
   g_engine_seconds = 0;
   g_max_width = 0;
-  const Big slack("1e-25");
+  const Big slack = kReferenceError;
   long long checked = 0;
   auto cs = cases(100001, 1, 2e8);
   for (const Case& c : cs) {
@@ -480,4 +488,56 @@ TEST_CASE("brute force: hand-checked tiny model", "[bruteforce]") {
   CHECK(abs(r.gradient[0] + Big("0.25")) < Big("1e-90"));
   CHECK(abs(r.gradient[1] - Big("0.25")) < Big("1e-90"));
   for (auto& x : r.hessian) CHECK(abs(x) < Big("1e-90"));
+}
+
+TEST_CASE("the engine encloses models/reference-values.json (an independent 80-digit brute force)", "[bruteforce]") {
+  // Each entry: H(S0 | Y_{0:T}) and its gradient in the logits for T = 0..4, error < 1e-38 as the
+  // file states, and the number of sequences with P(y) > 0. The engine runs in exact arithmetic
+  // for the probabilities policy and in certified intervals for the logits policy.
+  const std::string dir = std::string(APX_SOURCE_DIR) + "/models/";
+  const nlohmann::json refs = apx::read_json_file(dir + "reference-values.json");
+  const Big error("1e-38");
+  int entries = 0;
+  long long checked = 0;
+  for (const auto& entry : refs.at("entries")) {
+    apx::Model m = apx::load_model(dir + entry.at("model").get<std::string>());
+    apx::Policy p = apx::load_policy(dir + entry.at("policy").get<std::string>(), m);
+    for (const auto& [T, value] : entry.at("values_bits").items()) {
+      apx::EngineOptions o;
+      o.horizon = std::stoi(T);
+      o.arithmetic = p.has_rational_probabilities() ? apx::Arithmetic::Exact : apx::Arithmetic::Interval;
+      o.precision_bits = 160;
+      o.threads = 1;
+      apx::EngineResult r = apx::evaluate(m, p, o);
+      const std::string where = entry.at("policy").get<std::string>() + " T=" + T;
+      INFO(where);
+      auto inside = [&](const Big& ref, const apx::Enclosure& e) {
+        ++checked;
+        return parse_big(e.lower) - error <= ref && ref <= parse_big(e.upper) + error;
+      };
+      CHECK(inside(parse_big(value.get<std::string>()), r.entropy));
+      const auto& count = entry.at("sequences").at(T);
+      REQUIRE(apx::is_json_number(count));
+      CHECK(r.sequences == apx::literal_text(count));
+      const auto& grads = entry.at("gradient_bits").at(T);
+      REQUIRE(static_cast<int>(grads.size()) == p.n_params());
+      for (const auto& g : grads) {
+        std::string label = "[";
+        for (std::size_t i = 0; i < g.at("history").size(); ++i) label += (i ? "," : "") + g.at("history")[i].get<std::string>();
+        label += "]";
+        int q = -1, a = -1;
+        for (int k = 0; k < p.n_memory(); ++k)
+          if (p.history_label(k, m) == label) q = k;
+        for (int k = 0; k < m.n_actions(); ++k)
+          if (m.actions[k] == g.at("action").get<std::string>()) a = k;
+        REQUIRE(q >= 0);
+        REQUIRE(a >= 0);
+        INFO("gradient " << label << " " << m.actions[a]);
+        CHECK(inside(parse_big(g.at("value").get<std::string>()), r.gradient[p.param_index(q, a)]));
+      }
+    }
+    ++entries;
+  }
+  CHECK(entries == 2);
+  CHECK(checked == 2 * 5 * (1 + 39));
 }
