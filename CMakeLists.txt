@@ -7,6 +7,9 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# The tests build by default; CGAL's CMake files declare this option OFF, so it is declared here
+# first (`-DBUILD_TESTING=OFF` skips them).
+option(BUILD_TESTING "Build the tests (tests/)" ON)
 
 find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)

@@ -50,10 +50,9 @@ printf '{"format": "apx-policy/1", "memory": 8}' >"$tmp/k8.json"
 timeout 60 "$apx" exact "$m/memory2.json" "$tmp/k8.json" --horizon 1 --hessian >/dev/null 2>"$tmp/err"
 check "a Hessian too large for memory: refused with exit 3" "[ $? -eq 3 ] && grep -q 'drop --hessian' $tmp/err"
 (cd "$src" && "$apx" verify --json --cases 10 --max-horizon 2 --report "$tmp/report.md") >"$tmp/v.json" 2>"$tmp/err"
-if [ -f "$src/../shared/paper/claims.md" ]; then
-  check "verify --json lists every claim id of claims.md" \
-    "python3 -c 'import json,re; ids=set(re.findall(r\"\\*\\*([A-Z][A-Za-z0-9.]*)\\*\\*\", open(\"$src/../shared/paper/claims.md\").read()))-{\"HOLDS\",\"REFUTED\",\"INCONCLUSIVE\"}|{\"G.1\",\"G.2\",\"G.3\"}; got={c[\"id\"] for c in json.load(open(\"$tmp/v.json\"))[\"claims\"]}; missing=ids-got; assert not missing, missing'"
-fi
+check "this test needs ../shared/paper/claims.md beside the repository (the project's shared folder)" "[ -f $src/../shared/paper/claims.md ]"
+check "verify --json lists every claim id of claims.md" \
+  "python3 -c 'import json,re; ids=set(re.findall(r\"\\*\\*([A-Z][A-Za-z0-9.]*)\\*\\*\", open(\"$src/../shared/paper/claims.md\").read()))-{\"HOLDS\",\"REFUTED\",\"INCONCLUSIVE\"}|{\"G.1\",\"G.2\",\"G.3\"}; got={c[\"id\"] for c in json.load(open(\"$tmp/v.json\"))[\"claims\"]}; missing=ids-got; assert not missing, missing'"
 check "verify writes a Markdown report with the refuted claims' counterexamples" "grep -q '## P3.d: counterexample' $tmp/report.md"
 check "verify --json: exit 0, P3.d refuted, P2.a holds" \
   "python3 -c 'import json; d={c[\"id\"]: c[\"verdict\"] for c in json.load(open(\"$tmp/v.json\"))[\"claims\"]}; assert d[\"P3.d\"]==\"REFUTED\" and d[\"P2.a\"]==\"HOLDS\"'"
@@ -110,9 +109,9 @@ check "train --init with the wrong memory: exit 2 naming the fix" "[ $? -eq 2 ] 
 "$apx" optimize "$m/memory2.json" --horizon 2 --json --table "$tmp/table.json" --policy-out "$tmp/optpol.json" >"$tmp/opt.json" 2>"$tmp/err"
 check "optimize --json has optimum, arithmetic, beliefs_per_step, seconds" "[ $? -eq 0 ] && python3 -c 'import json; d=json.load(open(\"$tmp/opt.json\")); assert all(k in d for k in (\"optimum\",\"arithmetic\",\"beliefs_per_step\",\"seconds\")); assert d[\"arithmetic\"]==\"exact\" and len(d[\"beliefs_per_step\"])==3; t=json.load(open(\"$tmp/table.json\")); assert t[\"format\"]==\"apx-optimal-policy/1\" and t[\"rows\"][0][\"history\"]==[]'"
 "$apx" exact "$m/memory2.json" "$tmp/optpol.json" --horizon 2 --no-gradient --json >"$tmp/optval.json" 2>/dev/null
-check "the optimal policy file evaluates to the optimum" "python3 -c 'import json; a=json.load(open(\"$tmp/opt.json\"))[\"optimum\"]; b=json.load(open(\"$tmp/optval.json\"))[\"entropy\"]; assert a[\"lower\"][:25]==b[\"lower\"][:25], (a,b)'"
+check "the optimal policy file evaluates to the optimum" "python3 -c 'import json; a=json.load(open(\"$tmp/opt.json\"))[\"optimum\"]; b=json.load(open(\"$tmp/optval.json\"))[\"entropy\"]; from fractions import Fraction as F; w=lambda e: F(e[\"upper\"])-F(e[\"lower\"]); assert F(a[\"lower\"]) <= F(b[\"upper\"]) and F(b[\"lower\"]) <= F(a[\"upper\"]), (a,b); assert w(a) < F(1,10**30) and w(b) < F(1,10**30), (a,b)'"
 "$apx" optimize "$m/gridworld.json" --horizon 5 --arithmetic interval --json --table "" >"$tmp/opti.json" 2>"$tmp/err"
-check "optimize --arithmetic interval: certified, narrow, beliefs for steps 0..T" "[ $? -eq 0 ] && python3 -c 'import json; d=json.load(open(\"$tmp/opti.json\")); assert d[\"arithmetic\"]==\"interval\" and d[\"certified\"]; lo=float(d[\"optimum\"][\"lower\"]); hi=float(d[\"optimum\"][\"upper\"]); assert 0.18 < lo <= hi < lo + 1e-12, d; assert len(d[\"beliefs_per_step\"])==6 and d[\"last_step_evaluated\"] > 0'"
+check "optimize --arithmetic interval: certified, narrow, overlapping the stored T=5 enclosure (figures/regen/optimum-T5.txt), beliefs for steps 0..T" "[ $? -eq 0 ] && python3 -c 'import json; d=json.load(open(\"$tmp/opti.json\")); assert d[\"arithmetic\"]==\"interval\" and d[\"certified\"]; from fractions import Fraction as F; lo=F(d[\"optimum\"][\"lower\"]); hi=F(d[\"optimum\"][\"upper\"]); t=open(\"$src/figures/regen/optimum-T5.txt\").read(); r=json.loads(t[t.index(\"{\"):t.rindex(\"}\")+1])[\"optimum\"]; assert lo <= hi < lo + F(1,10**12), d; assert lo <= F(r[\"upper\"]) and F(r[\"lower\"]) <= hi, (d, r); assert len(d[\"beliefs_per_step\"])==6 and d[\"last_step_evaluated\"] > 0'"
 "$apx" gap "$m/two-sensors.json" --horizon-max 3 --policy "given=$m/two-sensors-policy.json" --random 2 --random-memory 1 --csv "$tmp/gap.csv" --plot "$tmp/gap" >"$tmp/gap.md" 2>"$tmp/err"
 check "gap: a Markdown row per T, a CSV, PNG and SVG figures, optimum below every policy" "[ $? -eq 0 ] && [ \$(grep -c '^| [0-9]' $tmp/gap.md) -eq 3 ] && [ -s $tmp/gap.png ] && [ -s $tmp/gap.svg ] && python3 -c 'import csv; rows=list(csv.reader(open(\"$tmp/gap.csv\"))); assert len(rows)==4 and len(rows[0])==7; assert all(float(r[1]) <= float(r[4]) + 1e-12 and float(r[1]) <= float(r[6]) + 1e-12 for r in rows[1:])'"
 "$apx" gap "$m/two-sensors.json" --policy "nolabel" >/dev/null 2>"$tmp/err"
@@ -146,7 +145,7 @@ check "crosscheck --trajectory: the chi-square tail is a probability, not NaN" "
 "$apx" crosscheck "$m/memory2.json" --horizon 3 --trajectory "$tmp/traj.json" --curve "$tmp/curve-bad.csv" --csv "$tmp/x.csv" --plot "$tmp/fig" >"$tmp/out" 2>&1
 check "crosscheck --trajectory: a wrong log is inconsistent (exit 1), with a figure" "[ $? -eq 1 ] && grep -q INCONSISTENT $tmp/out && [ -s $tmp/fig.png ] && [ -s $tmp/fig.svg ]"
 "$apx" crosscheck "$m/memory2.json" --horizon 3 --trajectory "$tmp/traj.json" --curve "$tmp/curve-ok.csv" --csv "$tmp/xc.csv" --certify-every 1 >"$tmp/out" 2>&1
-check "crosscheck --trajectory --certify-every: certified columns holding the exact value" "[ $? -eq 0 ] && grep -q 'certified H for 2 policies' $tmp/out && python3 -c 'import csv; rows=list(csv.DictReader(open(\"$tmp/xc.csv\"))); assert len(rows)==2; assert all(float(r[\"certified_lower\"]) <= $hv + 1e-7 and $hv - 1e-7 <= float(r[\"certified_upper\"]) for r in rows), rows'"
+check "crosscheck --trajectory --certify-every: certified columns (17-digit doubles) overlapping the exact enclosure, narrower than 1e-12" "[ $? -eq 0 ] && grep -q 'certified H for 2 policies' $tmp/out && python3 -c 'import csv; rows=list(csv.DictReader(open(\"$tmp/xc.csv\"))); assert len(rows)==2; import json; from fractions import Fraction as F; e=json.load(open(\"$tmp/h.json\"))[\"entropy\"]; lo=F(e[\"lower\"]); hi=F(e[\"upper\"]); ulp=F(1,2**52); assert all(F(r[\"certified_lower\"])*(1-ulp) <= hi and lo <= F(r[\"certified_upper\"])*(1+ulp) and F(r[\"certified_upper\"])-F(r[\"certified_lower\"]) < F(1,10**12) for r in rows), (rows, e)'"
 
 python3 - "$m/memory2.json" "$tmp" <<'PYGEN'
 import json, sys

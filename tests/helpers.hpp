@@ -1,5 +1,7 @@
 // Shared test helpers: where the embedded models live, and reading decimal enclosures exactly.
 #pragma once
+#include <fstream>
+#include <stdexcept>
 #include <string>
 
 #include "apx/engine.hpp"
@@ -9,6 +11,15 @@
 namespace apx::test {
 
 inline std::string model_path(const std::string& name) { return std::string(APX_SOURCE_DIR) + "/models/" + name; }
+
+// A file of the project's shared folder beside the repository (../shared/NAME). Tests that need
+// one fail with this message when it is missing, not with an unrelated error.
+inline std::string shared_path(const std::string& name) {
+  const std::string path = std::string(APX_SOURCE_DIR) + "/../shared/" + name;
+  if (!std::ifstream(path))
+    throw std::runtime_error("this test needs " + path + ": check out the project's shared folder beside the repository");
+  return path;
+}
 
 // [lower, upper] of an enclosure as exact rationals (the printed decimals are exact values).
 inline Rational lower_q(const Enclosure& e) { return *parse_rational(e.lower); }

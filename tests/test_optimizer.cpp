@@ -87,7 +87,7 @@ TEST_CASE("exact-gradient descent lowers H at every step for a small step", "[op
 
 TEST_CASE("the fast sampler agrees with the exact value on the grid world at T = 3", "[optimizer]") {
   Model m = load_model(test::model_path("gridworld.json"));
-  Policy p = load_policy(std::string(APX_SOURCE_DIR) + "/../shared/data/published-final-policy.json", m);
+  Policy p = load_policy(test::shared_path("data/published-final-policy.json"), m);
   SamplerOptions so;
   so.horizon = 3;
   so.samples = 20000;
@@ -129,7 +129,7 @@ TEST_CASE("the sampler's two filters (N <= 64 pulls, larger models push) give th
   // The grid world padded with 40 unreachable states takes the general path; the trajectories
   // are the same draws, so the estimates differ only by the summation order.
   Model m = load_model(test::model_path("gridworld.json"));
-  Policy p = load_policy(std::string(APX_SOURCE_DIR) + "/../shared/data/published-initial-policy.json", m);
+  Policy p = load_policy(test::shared_path("data/published-initial-policy.json"), m);
   Model padded = m;
   const int N = m.n_states();
   for (int k = 0; k < 40; ++k) {
