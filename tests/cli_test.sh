@@ -54,6 +54,8 @@ check "this test needs ../shared/paper/claims.md beside the repository (the proj
 check "verify --json lists every claim id of claims.md" \
   "python3 -c 'import json,re; ids=set(re.findall(r\"\\*\\*([A-Z][A-Za-z0-9.]*)\\*\\*\", open(\"$src/../shared/paper/claims.md\").read()))-{\"HOLDS\",\"REFUTED\",\"INCONCLUSIVE\"}|{\"G.1\",\"G.2\",\"G.3\"}; got={c[\"id\"] for c in json.load(open(\"$tmp/v.json\"))[\"claims\"]}; missing=ids-got; assert not missing, missing'"
 check "verify writes a Markdown report with the refuted claims' counterexamples" "grep -q '## P3.d: counterexample' $tmp/report.md"
+check "verify --json: the statistical and experiment verdicts (E.1, E.2 hold; X.1 refuted; X.2, X.3 inconclusive)" \
+  "python3 -c 'import json; d={c[\"id\"]: c[\"verdict\"] for c in json.load(open(\"$tmp/v.json\"))[\"claims\"]}; assert (d[\"E.1\"], d[\"E.2\"], d[\"X.1\"], d[\"X.2\"], d[\"X.3\"]) == (\"HOLDS\", \"HOLDS\", \"REFUTED\", \"INCONCLUSIVE\", \"INCONCLUSIVE\"), d'"
 check "verify --json: exit 0, P3.d refuted, P2.a holds" \
   "python3 -c 'import json; d={c[\"id\"]: c[\"verdict\"] for c in json.load(open(\"$tmp/v.json\"))[\"claims\"]}; assert d[\"P3.d\"]==\"REFUTED\" and d[\"P2.a\"]==\"HOLDS\"'"
 cat >"$tmp/vals.json" <<'VALS'
@@ -176,8 +178,8 @@ check "gridworld: an unknown --softmax-q is exit 2 listing the choices" "[ $? -n
 check "train --plot writes PNG and SVG through gnuplot" "[ $? -eq 0 ] && [ -s $tmp/conv.png ] && [ -s $tmp/conv.svg ]"
 
 (cd "$src" && "$apx" verify --claims X.1 --json --report "$tmp/x1.md" >"$tmp/x1.json" 2>/dev/null)
-check "verify's report shows a refuted run's record (X.1 has no case/where/lhs/rhs)" "python3 -c 'import json; c=json.load(open(\"$tmp/x1.json\"))[\"claims\"][0]; r=open(\"$tmp/x1.md\").read(); assert c[\"verdict\"]!=\"REFUTED\" or \"final_entropy_estimate\" in r, r'"
-check "verify X.1 runs the paper's grid-world experiment and reports a statistical verdict" "python3 -c 'import json; c=json.load(open(\"$tmp/x1.json\"))[\"claims\"][0]; assert c[\"id\"]==\"X.1\" and c[\"arithmetic\"]==\"sampled\" and c[\"verdict\"] in (\"HOLDS\",\"REFUTED\",\"INCONCLUSIVE\") and \"apx run\" in c[\"evidence\"].replace(chr(39)+\"s\",\"\"), c'"
+check "verify's report shows a refuted run's record (X.1 has no case/where/lhs/rhs)" "python3 -c 'import json; c=json.load(open(\"$tmp/x1.json\"))[\"claims\"][0]; r=open(\"$tmp/x1.md\").read(); assert c[\"verdict\"]==\"REFUTED\" and \"final_entropy_estimate\" in r, r'"
+check "verify X.1: the paper's grid-world run is REFUTED, its estimate far below 0.22 - 10%" "python3 -c 'import json; c=json.load(open(\"$tmp/x1.json\"))[\"claims\"][0]; x=c[\"counterexample\"]; assert c[\"id\"]==\"X.1\" and c[\"arithmetic\"]==\"sampled\" and c[\"verdict\"]==\"REFUTED\" and \"apx run\" in c[\"evidence\"].replace(chr(39)+\"s\",\"\"), c; assert x[\"final_entropy_estimate\"] + 4 * x[\"standard_error\"] < 0.198, x'"
 
 "$apx" beliefs "$m/memory2.json" "$m/memory2-logits.json" --horizon 3 --type 2 --samples 5 --csv "$tmp/bel.csv" --plot "$tmp/bel" >"$tmp/out" 2>&1
 check "beliefs: a row per step whose posteriors sum to 1, and a figure" "[ $? -eq 0 ] && python3 -c 'import csv; r=list(csv.DictReader(open(\"$tmp/bel.csv\"))); assert len(r)==4; assert all(abs(sum(float(v) for k,v in x.items() if k!=\"step\")-1)<1e-9 for x in r)' && [ -s $tmp/bel.png ]"

@@ -12,13 +12,18 @@
 # each pair (the most powerful test between two simple hypotheses), with its expected size.
 # Table 2: other variants of the model (prior pairings, layout, temperature, slip, detection,
 # horizon), generator = model, VARIANT_SAMPLES per policy (default 20000).
-# Usage: tools/gap-hypotheses.sh [APX] [SHARED] [SAMPLES] [VARIANT_SAMPLES] [THREADS]
+# Table 1's per-policy CSVs (apx crosscheck's columns) are kept in OUT (default
+# figures/gap-hypotheses), with a figure of the two best hypotheses' z per iteration
+# (OUT.png, OUT.svg).
+# Usage: tools/gap-hypotheses.sh [APX] [SHARED] [SAMPLES] [VARIANT_SAMPLES] [THREADS] [OUT]
 set -u
 apx=${1:-build/apx}
 shared=${2:-../shared}
 samples=${3:-1000000}
 variant_samples=${4:-20000}
 threads=${5:-2}
+out=${6:-figures/gap-hypotheses}
+mkdir -p "$out"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 traj=$shared/data/published-policy-trajectory.json
@@ -78,6 +83,23 @@ echo
 echo "| hypothesis (trajectories drawn from; posteriors with) | sum of z^2 | P(chi-square larger) | mean published - apx (bits) | z at iteration 0 | \|z\| > 2.58 |"
 echo "|---|---|---|---|---|---|"
 for i in "${!names[@]}"; do echo "| ${labels[$i]} | $(summary "${names[$i]}") |"; done
+
+for i in "${!names[@]}"; do cp "$work/${names[$i]}.csv" "$out/${names[$i]}.csv"; done
+for term in "pngcairo size 900,500 font ',11'|png" "svg size 900,500|svg"; do
+  echo "set datafile separator ','"
+  echo "set terminal ${term%|*}"
+  echo "set output '$out.${term#*|}'"
+  echo "set key outside bottom center horizontal"
+  echo "set grid"
+  echo "set xlabel 'iteration of the published run'"
+  echo "set ylabel 'z of the published log (standard errors)'"
+  echo "set title 'published log against the two best-fitting hypotheses ($samples trajectories per policy)'"
+  echo "plot '$out/ex.csv' every ::1 using 1:5 with linespoints pt 7 ps 0.6 title \"${labels[4]}\", \\"
+  echo "     '$out/md-ul.csv' every ::1 using 1:5 with linespoints pt 5 ps 0.6 title \"${labels[3]}\", \\"
+  echo "     2.58 with lines dt 2 lc 'gray' notitle, -2.58 with lines dt 2 lc 'gray' notitle"
+  echo "unset output"
+done >"$work/fig.gp"
+gnuplot "$work/fig.gp" 2>"$work/gp.err" || echo "(figure not drawn: $(cat "$work/gp.err"))" >&2
 
 # Pairwise likelihood ratio between the hypotheses with the smallest sum of z^2. For log values
 # x_i ~ N(mu_i, s_i^2): Lambda = sum z_B^2 - sum z_A^2 is about N(+D, 4D) when A is true and
