@@ -82,7 +82,8 @@ ClaimResult check_x1(const std::vector<CheckCase>&) {
   }
   ClaimResult r = check_x1_run(load_model(file), file, X1Run{});
   // Context, not the verdict: the priors paired as the paper's text pairs them (type 1 at (0,3)
-  // with 0.1), a variant whose H the published run's log matches (README, the cross-check).
+  // with 0.1), a variant whose H is near the published run's log (README, the cross-check:
+  // its mean fits the log, its predicted spread does not).
   GridWorldSpec text_priors;
   text_priors.starts = {{{3, 0}, Rational(2, 5)}, {{0, 3}, Rational(1, 10)}, {{5, 2}, Rational(1, 2)}};
   const ClaimResult variant = check_x1_run(build_gridworld(text_priors).model, "text-priors variant", X1Run{});

@@ -143,7 +143,7 @@ printf 'iteration,entropy\n1,%s\n21,%s\n' "$hv" "$hv" >"$tmp/curve-ok.csv"
 printf 'iteration,entropy\n1,%s\n21,%s\n' "0.1" "0.1" >"$tmp/curve-bad.csv"
 "$apx" crosscheck "$m/memory2.json" --horizon 3 --trajectory "$tmp/traj.json" --curve "$tmp/curve-ok.csv" --csv "$tmp/x.csv" >"$tmp/out" 2>&1
 check "crosscheck --trajectory: exact values as the log are consistent (exit 0)" "[ $? -eq 0 ] && grep -q CONSISTENT $tmp/out && [ \$(wc -l <$tmp/x.csv) -eq 3 ]"
-check "crosscheck --trajectory: the chi-square tail is a probability, not NaN" "python3 -c 'import re,sys; m=re.search(r\"P\\(larger\\) = ([^)]*)\\)\", open(\"$tmp/out\").read()); p=float(m.group(1)); assert 0 <= p <= 1, p'"
+check "crosscheck --trajectory: the chi-square tails are probabilities summing to 1, not NaN" "python3 -c 'import re,sys; t=open(\"$tmp/out\").read(); p=float(re.search(r\"P\\(larger\\) = ([^)]*)\\)\", t).group(1)); q=float(re.search(r\"P\\(smaller\\) = ([^ ]*) \", t).group(1)); assert 0 <= p <= 1 and 0 <= q <= 1 and abs(p + q - 1) < 1e-9, (p, q)'"
 "$apx" crosscheck "$m/memory2.json" --horizon 3 --trajectory "$tmp/traj.json" --curve "$tmp/curve-bad.csv" --csv "$tmp/x.csv" --plot "$tmp/fig" >"$tmp/out" 2>&1
 check "crosscheck --trajectory: a wrong log is inconsistent (exit 1), with a figure" "[ $? -eq 1 ] && grep -q INCONSISTENT $tmp/out && [ -s $tmp/fig.png ] && [ -s $tmp/fig.svg ]"
 "$apx" crosscheck "$m/memory2.json" --horizon 3 --trajectory "$tmp/traj.json" --curve "$tmp/curve-ok.csv" --csv "$tmp/xc.csv" --certify-every 1 >"$tmp/out" 2>&1

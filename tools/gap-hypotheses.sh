@@ -36,17 +36,27 @@ crosscheck() {
   "$apx" crosscheck "$2" --horizon "$4" --samples "$5" --threads "$threads" --trajectory "$traj" --curve "$curve" \
     "${gen[@]}" --csv "$work/$1.csv" >"$work/$1.out" 2>&1
 }
-# the row's numbers from crosscheck's summary lines
+# the row's numbers from crosscheck's summary lines, and the log's scatter against the spread
+# the hypothesis predicts: from iteration 200 on, where the policy changes slowly, the
+# residuals r_k = log_k - apx_k of successive logged policies have var(r_{k+1} - r_k) = 2 s^2
+# whatever slowly varying offset they share, so sqrt(mean (r_{k+1} - r_k)^2 / 2) estimates the
+# log's own standard deviation s; the hypothesis predicts sqrt(se_log^2 + se_apx^2).
 summary() {
-  local out=$work/$1.out
-  local chi p gap z0 outside
+  local out=$work/$1.out n=$2
+  local chi p plow gap z0 outside scatter
   chi=$(sed -n 's/^sum of z^2 \([^ ]*\) .*/\1/p' "$out")
   p=$(sed -n 's/.*P(larger) = \([^)]*\)).*/\1/p' "$out")
+  plow=$(sed -n 's/.*P(smaller) = \([^ ]*\) .*/\1/p' "$out")
   gap=$(sed -n 's/^mean of published - apx \([^ ]*\).*/\1/p' "$out")
   z0=$(sed -n 's/^z of the first policy (iteration [0-9]*) \(.*\)/\1/p' "$out")
   outside=$(sed -n 's/.*|z| > [^ ]* for \([0-9]* of [0-9]*\).*/\1/p' "$out")
+  scatter=$(awk -F, -v n="$n" 'NR > 1 && $2 != "" && $1 >= 200 {
+      r = $2 - $3; se = $4 * sqrt(n / 2000); s += sqrt(se * se + $4 * $4); m++
+      if (m > 1) d += (r - prev) ^ 2
+      prev = r }
+    END { printf "%.2f", sqrt(d / (m - 1) / 2) / (s / m) }' "$work/$1.csv")
   if [ -z "$chi" ]; then echo "(failed: $(head -c 300 "$out"))"; return; fi
-  echo "$chi | $p | $gap | $z0 | $outside"
+  echo "$chi | $p | $plow | $scatter | $gap | $z0 | $outside"
 }
 build() {  # build FILE [apx gridworld options...]
   local f=$1
@@ -80,9 +90,9 @@ add ex-ul   "uniform start, lag, priors exchanged" "$work/model-ex.json" "$work/
 
 echo "Table 1: generator x estimator's priors, $samples trajectories per policy, T = 10 (100 logged policies)"
 echo
-echo "| hypothesis (trajectories drawn from; posteriors with) | sum of z^2 | P(chi-square larger) | mean published - apx (bits) | z at iteration 0 | \|z\| > 2.58 |"
-echo "|---|---|---|---|---|---|"
-for i in "${!names[@]}"; do echo "| ${labels[$i]} | $(summary "${names[$i]}") |"; done
+echo "| hypothesis (trajectories drawn from; posteriors with) | sum of z^2 | P(chi-square larger) | P(chi-square smaller) | log's scatter / predicted (iterations >= 200) | mean published - apx (bits) | z at iteration 0 | \|z\| > 2.58 |"
+echo "|---|---|---|---|---|---|---|---|"
+for i in "${!names[@]}"; do echo "| ${labels[$i]} | $(summary "${names[$i]}" "$samples") |"; done
 
 for i in "${!names[@]}"; do cp "$work/${names[$i]}.csv" "$out/${names[$i]}.csv"; done
 for term in "pngcairo size 900,500 font ',11'|png" "svg size 900,500|svg"; do
@@ -101,36 +111,44 @@ for term in "pngcairo size 900,500 font ',11'|png" "svg size 900,500|svg"; do
 done >"$work/fig.gp"
 gnuplot "$work/fig.gp" 2>"$work/gp.err" || echo "(figure not drawn: $(cat "$work/gp.err"))" >&2
 
-# Pairwise likelihood ratio between the hypotheses with the smallest sum of z^2. For log values
-# x_i ~ N(mu_i, s_i^2): Lambda = sum z_B^2 - sum z_A^2 is about N(+D, 4D) when A is true and
-# N(-D, 4D) when B is, with D = sum ((mu_A - mu_B) / s)^2; D/(2 sqrt D) = sqrt(D)/2 is how many
-# standard deviations each hypothesis's expected Lambda lies from 0.
+# Pairwise likelihood-ratio tests (Neyman-Pearson: the most powerful test between two simple
+# hypotheses). Under hypothesis H the log's value at policy i is x_i ~ N(mu_i, s_i^2), mu from
+# apx's estimate and s_i^2 = se_log^2 + se_apx^2 from apx's spread. With
+#   Lambda = 2 log(L_A / L_B) = sum_i [ (x_i - mu_Bi)^2 / s_Bi^2 - (x_i - mu_Ai)^2 / s_Ai^2 + 2 log(s_Bi / s_Ai) ],
+# per term, with u ~ N(0, 1), d = mu_A - mu_B and r = s_A^2 / s_B^2, under A
+#   E = r + d^2 / s_B^2 - 1 + 2 log(s_B / s_A),  Var = 2 (r - 1)^2 + 4 s_A^2 d^2 / s_B^4,
+# and under B the mirror image (Lambda's sign flipped). The table says where the observed
+# Lambda falls under each.
 echo
-echo "Pairwise likelihood-ratio tests between the four best-fitting hypotheses (Lambda = sum z_B^2 - sum z_A^2; > 0 favours A)"
+echo "Pairwise likelihood-ratio tests between the four hypotheses with the largest likelihood (Lambda = 2 log(L_A / L_B); > 0 favours A)"
 echo
-echo "| A | B | Lambda | D (expected Lambda if A; -D if B) | separation sqrt(D)/2 (SDs) | Lambda in SDs under A, under B |"
+echo "| A | B | Lambda | expected if A (mean +- sd) | expected if B (mean +- sd) | Lambda in sds from A's expectation, from B's |"
 echo "|---|---|---|---|---|---|"
-best=$(for i in "${!names[@]}"; do echo "$(sed -n 's/^sum of z^2 \([^ ]*\) .*/\1/p' "$work/${names[$i]}.out") $i"; done | sort -g | head -4 | awk '{print $2}')
+loglik() {  # the Gaussian log-likelihood of the log under one hypothesis
+  awk -F, -v n="$samples" 'NR > 1 && $2 != "" { se = $4 * sqrt(n / 2000); s = sqrt(se * se + $4 * $4); L += -0.5 * (($2 - $3) / s) ^ 2 - log(s) } END { printf "%.6f", L }' "$1"
+}
+best=$(for i in "${!names[@]}"; do echo "$(loglik "$work/${names[$i]}.csv") $i"; done | sort -g -r | head -4 | awk '{print $2}')
 for i in $best; do
   for j in $best; do
     [ "$i" -lt "$j" ] || continue
-    # csv: iteration,published,apx_sampled,apx_se,z,...
     paste -d, "$work/${names[$i]}.csv" "$work/${names[$j]}.csv" | awk -F, -v n="$samples" -v A="${labels[$i]}" -v B="${labels[$j]}" '
       NR > 1 && $2 != "" {
-        sa = $4 * sqrt(n / 2000); sb = $12 * sqrt(n / 2000)
-        za = ($2 - $3) / sqrt(sa * sa + $4 * $4); zb = ($10 - $11) / sqrt(sb * sb + $12 * $12)
-        L += zb * zb - za * za
-        s = (sa + sb) / 2; D += (($3 - $11) / s) ^ 2
+        x = $2
+        sea = $4 * sqrt(n / 2000); sa = sqrt(sea * sea + $4 * $4)
+        seb = $12 * sqrt(n / 2000); sb = sqrt(seb * seb + $12 * $12)
+        L += (x - $11) ^ 2 / sb ^ 2 - (x - $3) ^ 2 / sa ^ 2 + 2 * log(sb / sa)
+        d = $3 - $11
+        r = sa ^ 2 / sb ^ 2; EA += r + d ^ 2 / sb ^ 2 - 1 + 2 * log(sb / sa); VA += 2 * (r - 1) ^ 2 + 4 * sa ^ 2 * d ^ 2 / sb ^ 4
+        r = sb ^ 2 / sa ^ 2; EB -= r + d ^ 2 / sa ^ 2 - 1 + 2 * log(sa / sb); VB += 2 * (r - 1) ^ 2 + 4 * sb ^ 2 * d ^ 2 / sa ^ 4
       }
-      END { printf "| %s | %s | %.1f | %.1f | %.1f | %.1f, %.1f |\n", A, B, L, D, sqrt(D) / 2, (L - D) / (2 * sqrt(D)), (L + D) / (2 * sqrt(D)) }'
+      END { printf "| %s | %s | %.1f | %.1f +- %.1f | %.1f +- %.1f | %.1f, %.1f |\n", A, B, L, EA, sqrt(VA), EB, sqrt(VB), (L - EA) / sqrt(VA), (L - EB) / sqrt(VB) }'
   done
 done
-
 echo
 echo "Table 2: variants of the model (generator = model), $variant_samples trajectories per policy"
 echo
-echo "| variant (T = 10 unless named) | sum of z^2 | P(chi-square larger) | mean published - apx (bits) | z at iteration 0 | \|z\| > 2.58 |"
-echo "|---|---|---|---|---|---|"
+echo "| variant (T = 10 unless named) | sum of z^2 | P(chi-square larger) | P(chi-square smaller) | log's scatter / predicted (iterations >= 200) | mean published - apx (bits) | z at iteration 0 | \|z\| > 2.58 |"
+echo "|---|---|---|---|---|---|---|---|"
 v=0
 variant() {  # variant LABEL HORIZON [apx gridworld options...]
   local label=$1 T=$2
@@ -138,7 +156,7 @@ variant() {  # variant LABEL HORIZON [apx gridworld options...]
   v=$((v + 1))
   build "$work/variant.json" "$@"
   crosscheck "variant$v" "$work/variant.json" - "$T" "$variant_samples"
-  echo "| $label | $(summary "variant$v") |"
+  echo "| $label | $(summary "variant$v" "$variant_samples") |"
 }
 variant "the paper's model as gridworld.md pairs it: (3,0) 0.1, (0,3) 0.4, (5,2) 0.5" 10
 variant "the same, T = 9" 9

@@ -178,6 +178,8 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
             << "sum of z^2 " << z2sum << " over " << compared << " policies (chi-square with " << compared
             << " degrees of freedom if the log estimates this model: P(larger) = "
             << boost::math::gamma_q(0.5 * compared, 0.5 * z2sum) << ")\n"
+            << "lower tail of the same chi-square: P(smaller) = " << boost::math::gamma_p(0.5 * compared, 0.5 * z2sum)
+            << " (small when the log scatters less than this model predicts)\n"
             << (certified > 0 ? "certified H for " + std::to_string(certified) +
                                       " policies (interval, bounds mode): apx's sampled estimates within " +
                                       std::to_string(cert_dev) + " standard errors of them; mean of published - certified " +
