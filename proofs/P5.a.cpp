@@ -8,10 +8,8 @@
 
 namespace apx::proofs {
 
-// Calls fn(y, params, s0, P(s0, y) jet, P(y) jet) for every y in Y_theta and s0 with P(s0, y) > 0.
-void for_each_posterior_jet(const CheckCase& c, const FactorMaker& make_factor,
-                            const std::function<bool(const Sequence&, const std::vector<int>&, int, const Jet&,
-                                                     const Jet&)>& fn) {
+void posterior_comparisons(const CheckCase& c, const FactorMaker& make_factor, const Emit& emit,
+                           const std::function<Rational(const Jet&, const Jet&, std::size_t)>& lhs) {
   for (const Sequence& y : all_sequences(c.model, c.horizon)) {
     const std::vector<int> params = policy_weight_derivatives(c.policy, y).params;
     const PolicyFactor factor = make_factor(params, false);
@@ -20,21 +18,19 @@ void for_each_posterior_jet(const CheckCase& c, const FactorMaker& make_factor,
     for (int s0 : c.model.initial_support) {
       const Jet joint = joint_jet(c.model, c.policy, y, s0, params.size(), false, factor);
       if (joint.v == 0) continue;
-      if (!fn(y, params, s0, joint, py)) return;
+      for (std::size_t k = 0; k < params.size(); ++k) {
+        nlohmann::json where = sequence_json(c.model, y);
+        where["s0"] = c.model.states[s0];
+        where["theta"] = param_json(c.model, c.policy, params[k]);
+        if (!emit(Comparison{where, lhs(joint, py, k), Rational(0)})) return;
+      }
     }
   }
 }
 
 void p5a_comparisons(const CheckCase& c, const FactorMaker& make_factor, const Emit& emit) {
-  for_each_posterior_jet(c, make_factor, [&](const Sequence& y, const std::vector<int>& params, int s0, const Jet& joint,
-                                             const Jet& py) {
-    for (std::size_t k = 0; k < params.size(); ++k) {
-      nlohmann::json where = sequence_json(c.model, y);
-      where["s0"] = c.model.states[s0];
-      where["theta"] = param_json(c.model, c.policy, params[k]);
-      if (!emit(Comparison{where, Rational(joint.g[k] / joint.v - py.g[k] / py.v), Rational(0)})) return false;
-    }
-    return true;
+  posterior_comparisons(c, make_factor, emit, [](const Jet& joint, const Jet& py, std::size_t k) {
+    return Rational(joint.g[k] / joint.v - py.g[k] / py.v);  // grad log P(s0, y) - grad log P(y)
   });
 }
 

@@ -153,6 +153,10 @@ void p5a_comparisons(const CheckCase& c, const FactorMaker& make_factor, const E
 void p5b_comparisons(const CheckCase& c, const FactorMaker& make_factor, const Emit& emit);
 void t2b_comparisons(const CheckCase& c, const FactorMaker& make_factor, const Emit& emit);
 void t2e_comparisons(const CheckCase& c, const FactorMaker& make_factor, const Emit& emit);
+// P5's shared loop (P5.a.cpp): for every y in Y_theta, s0 with P(s0, y) > 0 and logit k of the
+// memory states y visits, the comparison lhs(jet of P(s0, y), jet of P(y), k) = 0.
+void posterior_comparisons(const CheckCase& c, const FactorMaker& make_factor, const Emit& emit,
+                           const std::function<Rational(const Jet&, const Jet&, std::size_t)>& lhs);
 
 inline FactorMaker paper_factor_maker(const Policy& p) {
   return [&p](const std::vector<int>& params, bool second) { return paper_policy_factor(p, params, second); };

@@ -68,6 +68,20 @@ check "check-values: within 1e-12 passes (exit 0), worst first" "[ $? -eq 0 ] &&
 "$apx" check-values "$m/two-sensors.json" "$m/two-sensors-policy.json" --horizon 3 --values "$tmp/vals.json" --tolerance 1e-15 >"$tmp/out" 2>&1
 check "check-values: outside the tolerance exits 1" "[ $? -eq 1 ] && grep -q OUTSIDE $tmp/out"
 printf '{"entropy": "abc"}' >"$tmp/badvals.json"
+printf '{"entropy": 0.1654957511492530, "gradients": [{"history": [], "action": "look-a", "value": 0}]}' >"$tmp/typo.json"
+"$apx" check-values "$m/two-sensors.json" "$m/two-sensors-policy.json" --horizon 3 --values "$tmp/typo.json" >/dev/null 2>"$tmp/err"
+check "check-values: an unknown key (\"gradients\") is exit 2 listing the keys" "[ $? -eq 2 ] && grep -q 'unknown key \"gradients\"' $tmp/err && grep -q 'entropy, gradient, hessian' $tmp/err"
+printf '{"entropy": 0.1654957511492530, "gradient": [{"history": [], "action": "look-a", "value": 0}, {"history": [], "action": "look-a", "value": 0}]}' >"$tmp/dup.json"
+"$apx" check-values "$m/two-sensors.json" "$m/two-sensors-policy.json" --horizon 3 --values "$tmp/dup.json" >/dev/null 2>"$tmp/err"
+check "check-values: a duplicated entry is exit 2 naming both places" "[ $? -eq 2 ] && grep -q 'again (first at /gradient/0)' $tmp/err"
+"$apx" check-values "$m/two-sensors.json" "$m/two-sensors-policy.json" --horizon 3 --values "$tmp/vals.json" --require gradient,hessian >/dev/null 2>"$tmp/err"
+check "check-values --require hessian: a missing part is exit 2" "[ $? -eq 2 ] && grep -q 'require hessian' $tmp/err"
+printf '{"entropy": 0.1654957511492530, "gradient": [{"history": ["0"], "action": "look-a", "value": 0}]}' >"$tmp/noq.json"
+"$apx" check-values "$m/two-sensors.json" "$m/two-sensors-policy.json" --horizon 3 --values "$tmp/noq.json" >/dev/null 2>"$tmp/err"
+check "check-values: an entry naming no memory state says which exist" "[ $? -eq 2 ] && grep -q 'memory states (histories): \[\]' $tmp/err && grep -q 'actions: look-a, look-c' $tmp/err"
+printf '{"entropy": 0.16549575114925300342429485983847627813780001, "gradient": [{"history": [], "action": "look-a", "value": -0.19798703032111537457098395441966837474940001}], "hessian": [{"row": {"history": [], "action": "look-a"}, "col": {"history": [], "action": "look-c"}, "value": 0.1}]}' >"$tmp/long.json"
+"$apx" check-values "$m/two-sensors.json" "$m/two-sensors-policy.json" --horizon 3 --values "$tmp/long.json" >"$tmp/out" 2>&1
+check "check-values: long values keep their columns apart, Hessian rows labelled by history and action" "python3 -c 'import sys; t=open(\"$tmp/out\").read().splitlines(); h=[l for l in t if l.startswith(\"quantity\")][0]; rows=[l for l in t if l.startswith(\"dH\") or l.startswith(\"d2H\") or l.startswith(\"H \")]; c=h.index(\"abs error\"); assert len(rows)==3, t; assert all(r[c-2:c]==\"  \" and r[c]!=\" \" for r in rows), t; assert any(\"d2H/dtheta [] look-a dtheta [] look-c\" in r for r in rows), t'"
 "$apx" check-values "$m/two-sensors.json" "$m/two-sensors-policy.json" --horizon 3 --values "$tmp/badvals.json" >/dev/null 2>"$tmp/err"
 check "check-values: a bad value names the file and path, exit 2" "[ $? -eq 2 ] && grep -q 'badvals.json: at /entropy' $tmp/err"
 "$apx" sample "$m/memory2.json" "$m/memory2-logits.json" --horizon 3 --samples 500 --batches 40 >"$tmp/est.csv"
@@ -143,7 +157,7 @@ printf 'iteration,entropy\n1,%s\n21,%s\n' "$hv" "$hv" >"$tmp/curve-ok.csv"
 printf 'iteration,entropy\n1,%s\n21,%s\n' "0.1" "0.1" >"$tmp/curve-bad.csv"
 "$apx" crosscheck "$m/memory2.json" --horizon 3 --trajectory "$tmp/traj.json" --curve "$tmp/curve-ok.csv" --csv "$tmp/x.csv" >"$tmp/out" 2>&1
 check "crosscheck --trajectory: exact values as the log are consistent (exit 0)" "[ $? -eq 0 ] && grep -q CONSISTENT $tmp/out && [ \$(wc -l <$tmp/x.csv) -eq 3 ]"
-check "crosscheck --trajectory: the chi-square tails are probabilities summing to 1, not NaN" "python3 -c 'import re,sys; t=open(\"$tmp/out\").read(); p=float(re.search(r\"P\\(larger\\) = ([^)]*)\\)\", t).group(1)); q=float(re.search(r\"P\\(smaller\\) = ([^ ]*) \", t).group(1)); assert 0 <= p <= 1 and 0 <= q <= 1 and abs(p + q - 1) < 1e-9, (p, q)'"
+check "crosscheck --trajectory: the chi-square tails are probabilities summing to 1 (to their 4 printed digits), not NaN" "python3 -c 'import re,sys; t=open(\"$tmp/out\").read(); p=float(re.search(r\"P\\(larger\\) = ([^)]*)\\)\", t).group(1)); q=float(re.search(r\"P\\(smaller\\) = ([^ ]*) \", t).group(1)); assert 0 <= p <= 1 and 0 <= q <= 1 and abs(p + q - 1) < 1e-3, (p, q)'"
 "$apx" crosscheck "$m/memory2.json" --horizon 3 --trajectory "$tmp/traj.json" --curve "$tmp/curve-bad.csv" --csv "$tmp/x.csv" --plot "$tmp/fig" >"$tmp/out" 2>&1
 check "crosscheck --trajectory: a wrong log is inconsistent (exit 1), with a figure" "[ $? -eq 1 ] && grep -q INCONSISTENT $tmp/out && [ -s $tmp/fig.png ] && [ -s $tmp/fig.svg ]"
 "$apx" crosscheck "$m/memory2.json" --horizon 3 --trajectory "$tmp/traj.json" --curve "$tmp/curve-ok.csv" --csv "$tmp/xc.csv" --certify-every 1 >"$tmp/out" 2>&1
@@ -185,5 +199,18 @@ check "verify X.1: the paper's grid-world run is REFUTED, its estimate far below
 check "beliefs: a row per step whose posteriors sum to 1, and a figure" "[ $? -eq 0 ] && python3 -c 'import csv; r=list(csv.DictReader(open(\"$tmp/bel.csv\"))); assert len(r)==4; assert all(abs(sum(float(v) for k,v in x.items() if k!=\"step\")-1)<1e-9 for x in r)' && [ -s $tmp/bel.png ]"
 "$apx" beliefs "$m/memory2.json" "$m/memory2-logits.json" --horizon 3 --type 9 >/dev/null 2>"$tmp/err"
 check "beliefs: an unknown type is exit 2" "[ $? -eq 2 ] && grep -q 'option --type' $tmp/err"
+
+"$apx" exakt models/memory2.json >/dev/null 2>"$tmp/err"
+check "a misspelled command is exit 2 naming it and the nearest command" "[ $? -eq 2 ] && grep -q 'unknown command \"exakt\"' $tmp/err && grep -q 'did you mean \"exact\"' $tmp/err"
+(cd "$src" && "$apx" verify --claims P9 >/dev/null 2>"$tmp/err")
+check "verify --claims with an unknown id lists the ids" "[ $? -eq 2 ] && grep -q 'unknown claim id \"P9\"' $tmp/err && grep -q 'the ids are .*P3.d.*X.2' $tmp/err"
+(cd "$src" && "$apx" verify --claims P3.d --fail-on refuted >/dev/null 2>&1)
+check "verify --fail-on refuted: exit 1 when a claim is refuted" "[ $? -eq 1 ]"
+(cd "$src" && "$apx" verify --claims P2.a --fail-on refuted --report '' >/dev/null 2>&1)
+check "verify --fail-on refuted: exit 0 when every claim holds" "[ $? -eq 0 ]"
+"$apx" bench --dump "$tmp/new/dump" --case 0 >/dev/null 2>&1
+check "bench --dump creates a missing folder and writes the case" "[ $? -eq 0 ] && [ -s $tmp/new/dump/bench-case0-model.json ] && [ -s $tmp/new/dump/bench-case0-policy.json ]"
+"$apx" train "$m/two-sensors.json" --horizon 2 --iterations 1 --init uniform -o "$tmp/u.json" --log "$tmp/u.csv" >/dev/null 2>"$tmp/err"
+check "train --init uniform (not a choice) is exit 2 listing the choices" "[ $? -eq 2 ] && grep -q 'choices are uniform01' $tmp/err && [ ! -e $tmp/u.json ]"
 
 exit $fail

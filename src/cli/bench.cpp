@@ -1,10 +1,12 @@
 // `apx bench`: sequences per second and classes per second in each arithmetic, on fixed models.
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
 
 #include <algorithm>
 
+#include "apx/error.hpp"
 #include "apx/optimizer.hpp"
 #include "apx/random_model.hpp"
 #include "cli.hpp"
@@ -75,6 +77,12 @@ void add_bench(CLI::App& app) {
         {"3 states, 3 actions, 2 obs, K=2, T=6, gradient", {3, 2, 3, 0.2, 12}, 2, args->quick ? 4 : 6, false, false},
         {"4 states, 2 actions, 3 obs, K=1, T=6, H only", {4, 3, 2, 0.3, 12}, 1, args->quick ? 4 : 6, false, false},
     };
+    if (!args->dump.empty()) {  // create the folder, as verify --write-counterexamples does
+      std::error_code ec;
+      std::filesystem::create_directories(args->dump, ec);
+      if (ec || !std::filesystem::is_directory(args->dump))
+        throw InputError(args->dump, "", "cannot create the folder for --dump", "check the path and permissions");
+    }
     std::cout << std::left << std::setw(48) << "case" << std::setw(10) << "arith" << std::setw(8) << "mode"
               << std::right << std::setw(12) << "sequences" << std::setw(10) << "classes" << std::setw(11) << "seconds"
               << std::setw(14) << "seq/s" << std::setw(14) << "classes/s" << "\n";
@@ -86,8 +94,12 @@ void add_bench(CLI::App& app) {
       p.file = "(bench)";
       if (!args->dump.empty()) {
         std::string stem = args->dump + "/bench-case" + std::to_string(ci);
-        std::ofstream(stem + "-model.json") << model_to_json(m).dump(1) << "\n";
-        std::ofstream(stem + "-policy.json") << policy_to_json(p, m).dump(1) << "\n";
+        for (const auto& [file, text] : {std::pair{stem + "-model.json", model_to_json(m).dump(1)},
+                                         std::pair{stem + "-policy.json", policy_to_json(p, m).dump(1)}}) {
+          std::ofstream out(file);
+          out << text << "\n";
+          if (!out) throw InputError(file, "", "cannot write the file", "check the folder and permissions");
+        }
       }
       for (Arithmetic ar : {Arithmetic::Exact, Arithmetic::Interval, Arithmetic::Double})
         for (Mode mode : {Mode::Tree, Mode::Merged}) {

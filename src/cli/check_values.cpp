@@ -1,5 +1,6 @@
 // `apx check-values MODEL POLICY --horizon T --values FILE`: another implementation's H,
 // gradient (and Hessian), in floating point, against apx's certified enclosures.
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <iostream>
@@ -15,6 +16,7 @@ namespace apx::cli {
 namespace {
 struct Checked {
   std::string name;
+  std::string text;  // the value as the file writes it
   Rational value;
   Enclosure enclosure;
   Rational error;  // distance from the value to the enclosure (0 inside)
@@ -44,6 +46,7 @@ std::string key_of(const nlohmann::json& history, const std::string& action) {
 void add_check_values(CLI::App& app) {
   struct Args {
     std::string model, policy, values, horizon, log_base = "2";
+    std::vector<std::string> require;
     double tolerance = 1e-12;
     bool json = false;
   };
@@ -57,6 +60,11 @@ void add_check_values(CLI::App& app) {
                   "JSON: {\"entropy\": x, \"gradient\": [{\"history\", \"action\", \"value\"}], \"hessian\": "
                   "[{\"row\", \"col\", \"value\"}]}")
       ->required();
+  cmd->add_option("--require", args->require,
+                  "parts the file must contain besides entropy: gradient, hessian (comma-separated); without it a "
+                  "missing part is simply not checked")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"gradient", "hessian"}));
   cmd->add_option("--tolerance", args->tolerance, "largest absolute error accepted (default 1e-12)")->check(positive_finite());
   cmd->add_option("--log-base", args->log_base, "2 (bits) or e (nats) of the values")->check(CLI::IsMember({"2", "e"}));
   cmd->add_flag("--json", args->json, "print JSON");
@@ -66,6 +74,21 @@ void add_check_values(CLI::App& app) {
     nlohmann::json v = read_json_file(args->values);
     const std::string& f = args->values;
     if (!v.is_object() || !v.contains("entropy")) throw InputError(f, "/entropy", "missing \"entropy\"", "give the value of H");
+    // A typo must not pass as "nothing to check": every key is one apx reads.
+    auto only_keys = [&](const nlohmann::json& obj, const std::string& path, const std::vector<std::string>& allowed) {
+      for (const auto& [key, value] : obj.items()) {
+        (void)value;
+        if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
+          std::string list;
+          for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+          throw InputError(f, json_child(path, key), "unknown key \"" + key + "\"", "the keys here are " + list);
+        }
+      }
+    };
+    only_keys(v, "", {"entropy", "gradient", "hessian"});
+    for (const auto& part : args->require)
+      if (!v.contains(part))
+        throw InputError(f, "/" + part, "missing, and --require " + part + " asks for it", "add the \"" + part + "\" array");
     const bool want_hessian = v.contains("hessian");
     EngineOptions o = certified_options(p, args->horizon, args->log_base);
     o.hessian = want_hessian;
@@ -75,15 +98,33 @@ void add_check_values(CLI::App& app) {
     auto param = [&](const nlohmann::json& e, const std::string& path) {
       if (!e.is_object() || !e.contains("history") || !e.at("history").is_array() || !e.contains("action"))
         throw InputError(f, path, "needs \"history\" (an array) and \"action\"");
-      auto it = index.find(key_of(e.at("history"), literal_text(e.at("action"))));
-      if (it == index.end()) throw InputError(f, path, "no such memory state and action in the policy");
+      only_keys(e, path, {"history", "action", "value"});
+      const std::string action = literal_text(e.at("action"));
+      auto it = index.find(key_of(e.at("history"), action));
+      if (it == index.end()) {
+        std::string memory, actions;
+        for (int q = 0; q < p.n_memory() && q < 12; ++q) memory += (q ? " " : "") + p.history_label(q, m);
+        if (p.n_memory() > 12) memory += " ... (" + std::to_string(p.n_memory()) + " in all)";
+        for (const auto& a : m.actions) actions += (actions.empty() ? "" : ", ") + a;
+        std::string history = key_of(e.at("history"), "");
+        history.pop_back();  // key_of ends "[...] " + action
+        throw InputError(f, path, "no memory state " + history + " with action " + action + " in the policy",
+                         "memory states (histories): " + memory + "; actions: " + actions);
+      }
       return it->second;
     };
+    // Each quantity once: a duplicate would be checked twice and count twice in "numbers checked".
+    std::map<std::string, std::string> seen;
+    auto once = [&](const std::string& quantity, const std::string& path) {
+      auto [it, fresh] = seen.emplace(quantity, path);
+      if (!fresh) throw InputError(f, path, "gives " + quantity + " again (first at " + it->second + ")", "give each value once");
+    };
+    auto label = [&](int k) { return p.history_label(k / m.n_actions(), m) + " " + m.actions[k % m.n_actions()]; };
     std::vector<Checked> out;
     auto add = [&](const std::string& name, const nlohmann::json& value, const std::string& path, const Enclosure& e) {
       Rational x = rational_at(value, f, path);
       Rational err = distance(x, e);
-      out.push_back({name, x, e, err, ulps_of(err, x)});
+      out.push_back({name, literal_text(value), x, e, err, ulps_of(err, x)});
     };
     add("H", v.at("entropy"), "/entropy", r.entropy);
     if (v.contains("gradient")) {
@@ -93,8 +134,8 @@ void add_check_values(CLI::App& app) {
         std::string path = json_child("/gradient", i);
         int k = param(g[i], path);
         if (!g[i].contains("value")) throw InputError(f, path, "missing \"value\"");
-        add("dH/dtheta" + key_of(g[i].at("history"), literal_text(g[i].at("action"))), g[i].at("value"),
-            json_child(path, "value"), r.gradient[k]);
+        once("dH/dtheta " + label(k), path);
+        add("dH/dtheta " + label(k), g[i].at("value"), json_child(path, "value"), r.gradient[k]);
       }
     }
     if (want_hessian) {
@@ -105,9 +146,18 @@ void add_check_values(CLI::App& app) {
         std::string path = json_child("/hessian", i);
         if (!h[i].is_object() || !h[i].contains("row") || !h[i].contains("col") || !h[i].contains("value"))
           throw InputError(f, path, "needs \"row\", \"col\" and \"value\"");
-        int a = param(h[i].at("row"), json_child(path, "row")), b = param(h[i].at("col"), json_child(path, "col"));
-        add("d2H " + std::to_string(a) + "," + std::to_string(b), h[i].at("value"), json_child(path, "value"),
-            r.hessian[static_cast<std::size_t>(a) * D + b]);
+        only_keys(h[i], path, {"row", "col", "value"});
+        auto entry = [&](const char* key) {
+          const nlohmann::json& e = h[i].at(key);
+          if (!e.is_object() || !e.contains("history") || !e.contains("action"))
+            throw InputError(f, json_child(path, key), "needs \"history\" and \"action\"");
+          only_keys(e, json_child(path, key), {"history", "action"});
+          return param(e, json_child(path, key));
+        };
+        int a = entry("row"), b = entry("col");
+        const std::string name = "d2H/dtheta " + label(a) + " dtheta " + label(b);
+        once(name, path);
+        add(name, h[i].at("value"), json_child(path, "value"), r.hessian[static_cast<std::size_t>(a) * D + b]);
       }
     }
     std::stable_sort(out.begin(), out.end(), [](const Checked& x, const Checked& y) { return x.error > y.error; });
@@ -129,13 +179,28 @@ void add_check_values(CLI::App& app) {
                                {"ulps", c.ulps}});
       std::cout << j.dump(1) << "\n";
     } else {
+      // Every column as wide as its widest entry, two spaces apart.
+      auto num = [](double x) {
+        std::ostringstream o;
+        o << std::setprecision(6) << x;
+        return o.str();
+      };
+      std::size_t wn = 8, wv = 5, we = 9;
+      for (const auto& c : out) {
+        wn = std::max(wn, c.name.size());
+        wv = std::max(wv, c.text.size());
+        we = std::max(we, num(c.error.convert_to<double>()).size());
+      }
       std::cout << "apx enclosures: " << describe_arithmetic(r) << "\n"
-                << "errors are distances to the certified enclosure, worst first; tolerance " << args->tolerance << "\n\n"
-                << std::left << std::setw(28) << "quantity" << std::setw(26) << "value" << std::setw(14) << "abs error"
-                << "ulps\n";
+                << "values as the file writes them; errors are distances to the certified enclosure, worst first; "
+                   "tolerance "
+                << args->tolerance << "\n\n"
+                << std::left << std::setw(static_cast<int>(wn + 2)) << "quantity" << std::setw(static_cast<int>(wv + 2))
+                << "value" << std::setw(static_cast<int>(we + 2)) << "abs error" << "ulps\n";
       for (const auto& c : out)
-        std::cout << std::setw(28) << c.name << std::setw(26) << to_display(c.value) << std::setw(14)
-                  << c.error.convert_to<double>() << c.ulps << (c.error > tol ? "   OUTSIDE" : "") << "\n";
+        std::cout << std::setw(static_cast<int>(wn + 2)) << c.name << std::setw(static_cast<int>(wv + 2)) << c.text
+                  << std::setw(static_cast<int>(we + 2)) << num(c.error.convert_to<double>()) << num(c.ulps)
+                  << (c.error > tol ? "   OUTSIDE" : "") << "\n";
       std::cout << "\n" << (fail ? "FAIL" : "PASS") << ": " << out.size() << " numbers checked\n";
     }
     throw CLI::RuntimeError(fail ? 1 : 0);

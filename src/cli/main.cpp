@@ -1,5 +1,9 @@
 // apx: exact verification of active perception with initial-state uncertainty.
+#include <algorithm>
 #include <csignal>
+#include <cstdint>
+#include <string>
+#include <vector>
 #include <iostream>
 
 #include "apx/error.hpp"
@@ -7,6 +11,39 @@
 
 namespace {
 void on_sigint(int) { apx::request_interrupt(); }
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// "apx exakt": CLI11 would only say that a subcommand is required; name the word and the
+// nearest command instead.
+void check_command_word(CLI::App& app, int argc, char** argv) {
+  if (argc < 2 || argv[1][0] == '-') return;
+  const std::string word = argv[1];
+  std::string nearest, all;
+  std::size_t best = SIZE_MAX;
+  for (const CLI::App* sub : app.get_subcommands({})) {
+    const std::string& name = sub->get_name();
+    if (name == word) return;
+    all += (all.empty() ? "" : ", ") + name;
+    const std::size_t d = edit_distance(word, name);
+    if (d < best) best = d, nearest = name;
+  }
+  throw apx::InputError("", "", "unknown command \"" + word + "\"",
+                        (best <= 3 ? "did you mean \"" + nearest + "\"? " : std::string()) + "the commands are " + all);
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -29,6 +66,7 @@ int main(int argc, char** argv) {
   apx::cli::add_beliefs(app);
   std::signal(SIGINT, on_sigint);
   try {
+    check_command_word(app, argc, argv);
     app.parse(argc, argv);
   } catch (const CLI::RuntimeError& e) {
     return e.get_exit_code();

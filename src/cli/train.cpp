@@ -1,4 +1,5 @@
 // `apx train MODEL --memory K --horizon T ...`: the paper's policy-gradient algorithm.
+#include <filesystem>
 #include <cstdlib>
 #include <fstream>
 #include <iomanip>
@@ -64,6 +65,9 @@ void add_train(CLI::App& app) {
     } else if (args->init == "zero") {
       theta.assign(structure.n_params(), 0.0);
     } else {
+      if (!std::filesystem::exists(args->init))
+        throw InputError("", "--init", "\"" + args->init + "\" is neither a choice nor a file",
+                         "the choices are uniform01 (logits uniform in [0,1)), zero, or a logits policy FILE");
       Policy p = load_policy(args->init, m);
       if (p.param != Parameterization::Logits)
         throw InputError(args->init, "/parameterization", "--init needs a logits policy", "give a policy with \"parameterization\": \"logits\"");

@@ -1,4 +1,5 @@
 // `apx verify`: the claim catalogue of proofs/, checked on the embedded and random cases.
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -16,7 +17,7 @@ void add_verify(CLI::App& app) {
     bool json = false;
     std::uint64_t seed = 1;
     int cases = 60, max_horizon = 3;
-    std::string claims, models = "models", write, report = "apx-verify-report.md";
+    std::string claims, models = "models", write, report = "apx-verify-report.md", fail_on;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -29,6 +30,11 @@ void add_verify(CLI::App& app) {
   cmd->add_option("--claims", args->claims, "comma-separated claim ids (default: all)");
   cmd->add_option("--models", args->models, "folder of embedded models with their -policy.json files (default models)");
   cmd->add_option("--write-counterexamples", args->write, "save each refuted claim's counterexample as DIR/ID.json");
+  cmd->add_option("--fail-on", args->fail_on,
+                  "exit 1 when some claim is REFUTED (refuted) or is not HOLDS (inconclusive: refuted or "
+                  "inconclusive); without it verify exits 0 whatever the verdicts, since a refuted claim is a finding, "
+                  "not a failure of apx")
+      ->check(CLI::IsMember({"refuted", "inconclusive"}));
   cmd->add_option("--report", args->report, "Markdown report to write (default apx-verify-report.md; \"\" for none)");
   cmd->callback([args] {
     if (!std::filesystem::is_directory(args->models))
@@ -36,14 +42,17 @@ void add_verify(CLI::App& app) {
     std::vector<std::string> wanted;
     std::stringstream ss(args->claims);
     for (std::string id; std::getline(ss, id, ',');) wanted.push_back(id);
-    for (const auto& id : wanted) {
-      bool known = false;
-      for (const auto* c : rational_claims()) known = known || c->id == id;
-      for (const auto* c : interval_claims()) known = known || c->id == id;
-      for (const auto* c : custom_claims()) known = known || c->id == id;
-      for (const char* pid : {"X.2"}) known = known || id == pid;
-      if (!known) throw InputError("", "--claims", "unknown claim id \"" + id + "\"");
-    }
+    std::vector<std::string> ids;
+    for (const auto* c : rational_claims()) ids.push_back(c->id);
+    for (const auto* c : interval_claims()) ids.push_back(c->id);
+    for (const auto* c : custom_claims()) ids.push_back(c->id);
+    ids.push_back("X.2");
+    for (const auto& id : wanted)
+      if (std::find(ids.begin(), ids.end(), id) == ids.end()) {
+        std::string list;
+        for (const auto& k : ids) list += (list.empty() ? "" : ", ") + k;
+        throw InputError("", "--claims", "unknown claim id \"" + id + "\"", "the ids are " + list);
+      }
     auto cases = standard_cases(args->models, args->seed, args->cases, args->max_horizon);
     claims_models_dir() = args->models;
     nlohmann::json out = {{"claims", nlohmann::json::array()}};
@@ -125,7 +134,11 @@ void add_verify(CLI::App& app) {
       for (const auto& r : results)
         std::cout << std::setw(16) << r.id << std::setw(13) << verdict_name(r.verdict) << r.evidence << "\n";
     }
-    throw CLI::RuntimeError(0);
+    bool fails = false;
+    for (const auto& r : results)
+      fails = fails || (!args->fail_on.empty() && r.verdict == Verdict::Refuted) ||
+              (args->fail_on == "inconclusive" && r.verdict == Verdict::Inconclusive);
+    throw CLI::RuntimeError(fails ? 1 : 0);
   });
 }
 
