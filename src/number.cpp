@@ -49,6 +49,7 @@ Enclosure enclosure_from_mpfr(const mpfr_t lo, const mpfr_t hi, int digits) {
   mpfr_init2(w, 64);
   mpfr_sub(w, hi, lo, MPFR_RNDU);
   e.width_up = mpfr_get_d(w, MPFR_RNDU);
+  if (e.width_up == 0) e.width_up = 0;  // 0 - 0 may come out as -0 ("width -0" on an exact 0)
   mpfr_clear(w);
   return e;
 }

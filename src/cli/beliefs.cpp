@@ -3,6 +3,7 @@
 // each posterior P(s0 | y_{0:t}) along them is exact (rational, independent of the policy).
 // With --expected: no sampling; the certified expected posterior of the true type at every step,
 // for every type (bounds.hpp). --compare POLICY adds a second policy to either.
+#include <algorithm>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -159,6 +160,7 @@ void add_beliefs(CLI::App& app) {
     std::cout << (o.samples == 1 ? "one sampled trajectory" : "mean over " + std::to_string(o.samples) + " sampled trajectories")
               << " from type " << args->type << " (" << m.states[m.initial_support[args->type - 1]]
               << "); posteriors exact per trajectory, printed as doubles\n"
+              << labels[0] << " (" << policies[0].file << ")\n"
               << "step";
     for (int j = 0; j < S; ++j) std::cout << "  type " << j + 1;
     std::cout << "\n" << std::fixed << std::setprecision(4);
@@ -167,12 +169,15 @@ void add_beliefs(CLI::App& app) {
       for (int j = 0; j < S; ++j) std::cout << "  " << std::setw(6) << mean[t][j];
       std::cout << "\n";
     }
-    if (means.size() > 1) {
-      std::cout << "\n" << labels[1] << " (the same seeds): the true type's posterior\nstep  " << labels[0] << "  " << labels[1] << "\n";
+    if (means.size() > 1) {  // each column as wide as its label
+      const int w0 = std::max<int>(6, static_cast<int>(labels[0].size())), w1 = std::max<int>(6, static_cast<int>(labels[1].size()));
+      std::cout << "\n" << labels[1] << " (" << policies[1].file << ", the same seeds): the true type's posterior\n"
+                << "step  " << std::left << std::setw(w0) << labels[0] << "  " << labels[1] << "\n" << std::right;
       for (int t = 0; t <= o.horizon; ++t)
-        std::cout << std::setw(4) << t << "  " << std::setw(6) << means[0][t][args->type - 1] << "  " << std::setw(6)
+        std::cout << std::setw(4) << t << "  " << std::setw(w0) << means[0][t][args->type - 1] << "  " << std::setw(w1)
                   << means[1][t][args->type - 1] << "\n";
     }
+    std::cout << "table " << args->csv << "\n";
     if (!args->plot.empty()) {
       std::ostringstream g;
       g << "set datafile separator ','\nset key outside right\nset grid\nset yrange [0:1]\n"
@@ -184,6 +189,7 @@ void add_beliefs(CLI::App& app) {
         g << "plot '" << args->csv << "' every ::1 using 1:" << 1 + args->type << " with linespoints lw 2 title '" << labels[0]
           << "', '' every ::1 using 1:" << 1 + S + args->type << " with linespoints title '" << labels[1] << "'\n";
       render_gnuplot(args->plot, g.str());
+      std::cout << "figure " << args->plot << ".png, " << args->plot << ".svg\n";
     }
     throw CLI::RuntimeError(0);
   });

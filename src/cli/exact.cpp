@@ -114,7 +114,7 @@ void add_exact(CLI::App& app) {
       ->check(CLI::IsMember({"auto", "exact", "interval", "double"}));
   cmd->add_option("--mode", args->mode,
                   "auto (default: tree for small runs, else merged), merged (histories with proportional futures merge), tree (depth "
-                  "first), bounds (H only, interval or double: two passes in doubles rounded down and up; fastest at scale)")
+                  "first), bounds (H and the gradient, no Hessian; interval or double: two passes in doubles rounded down and up; fastest at scale)")
       ->check(CLI::IsMember({"auto", "tree", "merged", "bounds"}));
   cmd->add_option("--threads", args->threads, "worker threads (default: every core)")->check(CLI::Range(0, 4096));
   cmd->add_option("--precision", args->precision, "MPFI bits for logarithms and intervals (default 128; <= 53: double intervals)")
@@ -126,7 +126,7 @@ void add_exact(CLI::App& app) {
   cmd->add_option("--max-memory", args->max_memory_gib, "memory budget in GiB for merged levels (default: 60% of RAM)")
       ->check(positive_finite());
   cmd->add_option("--prune-mass", args->prune_mass,
-                  "certified truncation (merged mode, interval arithmetic): leave out the lightest classes, of total "
+                  "certified truncation (merged mode, interval or double arithmetic; exact refuses it): leave out the lightest classes, of total "
                   "probability at most this, and widen the enclosures by what they can contribute (default 0: off)")
       ->check(CLI::Range(0.0, 0.5));
   cmd->add_option("--merge-bits", args->merge_bits,
