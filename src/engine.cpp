@@ -1352,8 +1352,8 @@ Rational sequence_probability(const Model& m, const std::vector<int>& actions, c
 
 std::vector<PosteriorRow> posterior_table(const Model& m, const Policy& p, int horizon, std::size_t limit) {
   if (!p.has_rational_probabilities())
-    throw InputError("", "/parameterization", "the exact posterior table needs rational policy probabilities",
-                     "give the policy as probabilities");
+    throw InputError(p.file, "/parameterization", "the exact posterior table needs rational policy probabilities",
+                     "give the policy as probabilities, or drop --posterior");
   auto pi = p.rational_probabilities();
   const int N = m.n_states(), S = static_cast<int>(m.initial_support.size());
   std::vector<PosteriorRow> rows;

@@ -200,6 +200,10 @@ check "beliefs: a row per step whose posteriors sum to 1, and a figure" "[ $? -e
 "$apx" beliefs "$m/memory2.json" "$m/memory2-logits.json" --horizon 3 --type 9 >/dev/null 2>"$tmp/err"
 check "beliefs: an unknown type is exit 2" "[ $? -eq 2 ] && grep -q 'option --type' $tmp/err"
 
+"$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 2 --posterior >"$tmp/out" 2>"$tmp/err"
+check "exact --posterior with a logits policy: exit 2 naming the file, before printing anything" "[ $? -eq 2 ] && [ ! -s $tmp/out ] && grep -q 'memory2-logits.json: at /parameterization' $tmp/err"
+"$apx" exact "$m/memory2.json" "$m/memory2-policy.json" --horizon 3 --posterior --max-rows 5 >"$tmp/out" 2>"$tmp/err"
+check "exact --posterior over --max-rows: refused (exit 3) before printing anything" "[ $? -eq 3 ] && [ ! -s $tmp/out ] && grep -q 'max-rows' $tmp/err"
 "$apx" exakt models/memory2.json >/dev/null 2>"$tmp/err"
 check "a misspelled command is exit 2 naming it and the nearest command" "[ $? -eq 2 ] && grep -q 'unknown command \"exakt\"' $tmp/err && grep -q 'did you mean \"exact\"' $tmp/err"
 (cd "$src" && "$apx" verify --claims P9 >/dev/null 2>"$tmp/err")

@@ -18,9 +18,9 @@ struct ExactArgs {
   std::size_t max_rows = 10000;
 };
 
-nlohmann::json posterior_json(const Model& m, const Policy& p, int horizon, std::size_t limit) {
+nlohmann::json posterior_json(const Model& m, const std::vector<PosteriorRow>& table) {
   nlohmann::json rows = nlohmann::json::array();
-  for (const auto& r : posterior_table(m, p, horizon, limit)) {
+  for (const auto& r : table) {
     nlohmann::json row;
     for (int a : r.actions) row["actions"].push_back(m.actions[a]);
     for (int o : r.observations) row["observations"].push_back(m.observations[o]);
@@ -48,6 +48,10 @@ int run_exact(const ExactArgs& a) {
   o.prune_mass = a.prune_mass;
   o.merge_bits = a.merge_bits;
   o.progress = progress_bar(a.json && a.progress == "auto" ? "auto" : a.progress);
+  // The posterior table first: its refusals (irrational probabilities, --max-rows) come before
+  // anything is printed, not after the whole run.
+  std::vector<PosteriorRow> table;
+  if (a.posterior) table = posterior_table(m, p, o.horizon, a.max_rows);
   EngineResult r;
   if (a.arithmetic == "auto" && o.mode == Mode::Bounds) {
     o.arithmetic = Arithmetic::Interval;  // bounds mode is certified by directed rounding, never exact
@@ -75,13 +79,13 @@ int run_exact(const ExactArgs& a) {
   if (a.json) {
     nlohmann::json j = result_json(r, m, p);
     j["mode"] = r.mode;
-    if (a.posterior) j["posterior"] = posterior_json(m, p, o.horizon, a.max_rows);
+    if (a.posterior) j["posterior"] = posterior_json(m, table);
     std::cout << j.dump(1) << "\n";
   } else {
     print_summary(std::cout, r, m, p, r.mode, o.threads);
     if (a.posterior) {
       std::cout << "\nposterior table (exact)\n";
-      for (const auto& row : posterior_table(m, p, o.horizon, a.max_rows)) {
+      for (const auto& row : table) {
         std::cout << "  y =";
         for (std::size_t t = 0; t < row.actions.size(); ++t)
           std::cout << " (" << m.actions[row.actions[t]] << "," << m.observations[row.observations[t]] << ")";
