@@ -62,7 +62,7 @@ void expected_posteriors(const Model& m, const std::vector<Policy>& policies, co
   std::cout << "table " << csv_path << "\n";
   if (!plot.empty()) {
     std::ostringstream g;
-    g << "set datafile separator ','\nset key outside right\nset grid\nset yrange [0:1]\n"
+    g << "set datafile separator ','\nset key below\nset grid\nset yrange [0:1]\n"
       << "set xlabel 'step t'\nset ylabel 'E[ P(true type | Y_{0:t}) ] (certified)'\n"
       << "set title 'expected posterior of the true type'\nplot ";
     for (std::size_t pi = 0; pi < results.size(); ++pi)
@@ -180,7 +180,7 @@ void add_beliefs(CLI::App& app) {
     std::cout << "table " << args->csv << "\n";
     if (!args->plot.empty()) {
       std::ostringstream g;
-      g << "set datafile separator ','\nset key outside right\nset grid\nset yrange [0:1]\n"
+      g << "set datafile separator ','\nset key below\nset grid\nset yrange [0:1]\n"
         << "set xlabel 'step t'\nset ylabel 'P(type | y_{0:t})'\n"
         << "set title 'true type " << args->type << (o.samples == 1 ? ", one sampled trajectory" : ", mean over samples") << "'\n";
       if (means.size() == 1)

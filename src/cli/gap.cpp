@@ -144,11 +144,14 @@ void add_gap(CLI::App& app) {
     }
     if (!a.plot.empty()) {
       std::ostringstream g;
+      // Curves that nearly coincide (two trained policies) stay visible: each its own point
+      // type, dash pattern and size, the later ones drawn thinner on top.
       g << "set datafile separator ','\nset key top right\nset grid\nset xlabel 'horizon T'\n"
         << "set ylabel 'H(S0 | Y_{0:T}) (bits, certified)'\nset title 'optimality gap: " << m.name << "'\n"
-        << "plot '" << a.csv << "' every ::1 using 1:2 with linespoints lw 2 title 'global optimum'";
+        << "plot '" << a.csv << "' every ::1 using 1:2 with linespoints lw 2 pt 7 title 'global optimum'";
       for (std::size_t c = 0; c < columns.size(); ++c)
-        g << ", \\\n     '' every ::1 using 1:" << 4 + 2 * c << " with linespoints title '" << columns[c].label << "'";
+        g << ", \\\n     '' every ::1 using 1:" << 4 + 2 * c << " with linespoints lw " << (c == 0 ? 4 : 1.5) << " dt "
+          << c + 1 << " pt " << 4 + 2 * c << " ps " << (c == 0 ? 2.0 : 1.2) << " title '" << columns[c].label << "'";
       g << "\n";
       render_gnuplot(a.plot, g.str());
     }

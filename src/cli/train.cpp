@@ -1,4 +1,5 @@
 // `apx train MODEL --memory K --horizon T ...`: the paper's policy-gradient algorithm.
+#include <algorithm>
 #include <filesystem>
 #include <cstdlib>
 #include <fstream>
@@ -102,7 +103,9 @@ void add_train(CLI::App& app) {
     if (!args->plot.empty()) {
       std::ostringstream g;
       const bool exact = o.gradient == GradientSource::Exact;
+      // the log axis ends at the last iteration, not at the next power of ten
       g << "set datafile separator ','\nset key top right\nset grid\nset xlabel 'iteration (log scale)'\nset logscale x\n"
+        << "set xrange [1:" << std::max(2, o.iterations) << "]\n"
         << "set ylabel '" << (exact ? "H(S0 | Y)" : "sampled estimate of H(S0 | Y)") << " (" << (o.log2 ? "bits" : "nats")
         << ")'\n"
         << "set title 'policy gradient, " << (exact ? "exact gradient (every sequence, doubles)" : "M = " + std::to_string(o.samples))
