@@ -109,9 +109,8 @@ inline Jet softmax_factor(const std::vector<Rational>& pi_row, const std::vector
 // The paper's class: pi_theta(a | q), the same for every hidden state.
 inline PolicyFactor paper_policy_factor(const Policy& p, const std::vector<int>& params, bool second) {
   auto pi = std::make_shared<std::vector<std::vector<Rational>>>(p.rational_probabilities());
-  return [pi, params, second](int, int q, int, int a) {
-    return softmax_factor((*pi)[q], std::vector<Rational>((*pi)[q].size(), Rational(1)), q, a, params, second);
-  };
+  auto ones = std::make_shared<std::vector<Rational>>(p.n_actions, Rational(1));  // built once, not per factor
+  return [pi, ones, params, second](int, int q, int, int a) { return softmax_factor((*pi)[q], *ones, q, a, params, second); };
 }
 
 // The jet of P_theta(s0, y) (s0 >= 0) or of P_theta(y) (s0 = -1), by the forward recursion.

@@ -78,11 +78,9 @@ void add_check_values(CLI::App& app) {
     auto only_keys = [&](const nlohmann::json& obj, const std::string& path, const std::vector<std::string>& allowed) {
       for (const auto& [key, value] : obj.items()) {
         (void)value;
-        if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
-          std::string list;
-          for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-          throw InputError(f, json_child(path, key), "unknown key \"" + key + "\"", "the keys here are " + list);
-        }
+        if (std::find(allowed.begin(), allowed.end(), key) == allowed.end())
+          throw InputError(f, json_child(path, key), "unknown key \"" + key + "\"",
+                           "the keys here are " + CLI::detail::join(allowed, ", "));
       }
     };
     only_keys(v, "", {"entropy", "gradient", "hessian"});
@@ -102,14 +100,13 @@ void add_check_values(CLI::App& app) {
       const std::string action = literal_text(e.at("action"));
       auto it = index.find(key_of(e.at("history"), action));
       if (it == index.end()) {
-        std::string memory, actions;
+        std::string memory;
         for (int q = 0; q < p.n_memory() && q < 12; ++q) memory += (q ? " " : "") + p.history_label(q, m);
         if (p.n_memory() > 12) memory += " ... (" + std::to_string(p.n_memory()) + " in all)";
-        for (const auto& a : m.actions) actions += (actions.empty() ? "" : ", ") + a;
         std::string history = key_of(e.at("history"), "");
         history.pop_back();  // key_of ends "[...] " + action
         throw InputError(f, path, "no memory state " + history + " with action " + action + " in the policy",
-                         "memory states (histories): " + memory + "; actions: " + actions);
+                         "memory states (histories): " + memory + "; actions: " + CLI::detail::join(m.actions, ", "));
       }
       return it->second;
     };

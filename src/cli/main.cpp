@@ -32,17 +32,18 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
 void check_command_word(CLI::App& app, int argc, char** argv) {
   if (argc < 2 || argv[1][0] == '-') return;
   const std::string word = argv[1];
-  std::string nearest, all;
+  std::string nearest;
+  std::vector<std::string> all;
   std::size_t best = SIZE_MAX;
   for (const CLI::App* sub : app.get_subcommands({})) {
     const std::string& name = sub->get_name();
     if (name == word) return;
-    all += (all.empty() ? "" : ", ") + name;
+    all.push_back(name);
     const std::size_t d = edit_distance(word, name);
     if (d < best) best = d, nearest = name;
   }
   throw apx::InputError("", "", "unknown command \"" + word + "\"",
-                        (best <= 3 ? "did you mean \"" + nearest + "\"? " : std::string()) + "the commands are " + all);
+                        (best <= 3 ? "did you mean \"" + nearest + "\"? " : std::string()) + "the commands are " + CLI::detail::join(all, ", "));
 }
 }  // namespace
 

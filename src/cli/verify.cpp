@@ -48,11 +48,8 @@ void add_verify(CLI::App& app) {
     for (const auto* c : custom_claims()) ids.push_back(c->id);
     ids.push_back("X.2");
     for (const auto& id : wanted)
-      if (std::find(ids.begin(), ids.end(), id) == ids.end()) {
-        std::string list;
-        for (const auto& k : ids) list += (list.empty() ? "" : ", ") + k;
-        throw InputError("", "--claims", "unknown claim id \"" + id + "\"", "the ids are " + list);
-      }
+      if (std::find(ids.begin(), ids.end(), id) == ids.end())
+        throw InputError("", "--claims", "unknown claim id \"" + id + "\"", "the ids are " + CLI::detail::join(ids, ", "));
     auto cases = standard_cases(args->models, args->seed, args->cases, args->max_horizon);
     claims_models_dir() = args->models;
     nlohmann::json out = {{"claims", nlohmann::json::array()}};
