@@ -26,7 +26,7 @@ find_library(MPFI_LIB mpfi REQUIRED)
 # number.cpp and engine.cpp.
 add_library(apxcore STATIC
   src/rational.cpp src/json_input.cpp src/model.cpp src/policy.cpp src/random_model.cpp
-  src/number.cpp src/engine.cpp src/claims.cpp src/sampler.cpp src/gridworld.cpp src/optimizer.cpp src/optimum.cpp src/bounds.cpp)
+  src/number.cpp src/engine.cpp src/claims.cpp src/sampler.cpp src/gridworld.cpp src/optimizer.cpp src/optimum.cpp src/bounds.cpp src/projection.cpp)
 target_include_directories(apxcore PUBLIC include)
 target_link_libraries(apxcore PUBLIC nlohmann_json::nlohmann_json ${MPFI_LIB} ${MPFR_LIB} ${GMP_LIB} Threads::Threads)
 target_link_libraries(apxcore PRIVATE CGAL::CGAL)

@@ -33,6 +33,7 @@
 #include "apx/bounds.hpp"
 #include "apx/error.hpp"
 #include "apx/mpfi.hpp"
+#include "apx/projection.hpp"
 
 namespace apx {
 
@@ -201,6 +202,8 @@ class BoundPass {
   Result run() {
     const int T = o_.horizon;
     Result res;
+    start_ = std::chrono::steady_clock::now();
+    steps_ = LevelProjection(std::max(1, T - 1));
     // level 0: the joint prior on the diagonal (s0 = s_0)
     levels_.resize(std::max(T, 1));
     Level& root = levels_[0];
@@ -301,9 +304,32 @@ class BoundPass {
     std::size_t n() const { return count; }
   };
 
-  void progress(double fraction, const std::string& stage) const {
-    if (report_ && o_.progress) o_.progress(fraction, stage);
+  // Progress and the time guard of step t + 1, `within` (0..1) of it done: the fraction and
+  // the projection come from the steps' growth (projection.hpp), not from the step count.
+  void progress(int t, double within, const std::string& stage) {
+    if (!report_) return;
+    if (steps_.levels_done() < t) {  // step t finished: record it
+      const double now = seconds();
+      steps_.level_done(now - step_start_, static_cast<double>(levels_[t].n()));
+      step_start_ = now;
+    }
+    const double in_step = seconds() - step_start_;
+    if (o_.progress) o_.progress(steps_.fraction(within, in_step), stage);
+    if (o_.max_seconds > 0 && seconds() >= 1) {
+      const double projected = steps_.total(within, in_step) * (o_.threads >= 2 ? 1 : 2);  // one pass, or both in turn
+      if (projected > o_.max_seconds) {
+        std::ostringstream msg;
+        msg << "bounds mode at horizon " << o_.horizon << " is projected to take " << seconds_text(projected) << " ("
+            << static_cast<long long>(seconds()) << " s so far), over --max-seconds " << o_.max_seconds
+            << "; a smaller --merge-bits is faster with wider enclosures, or lower the horizon, or raise --max-seconds";
+        throw WorkRefused(msg.str());
+      }
+    }
   }
+  double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  LevelProjection steps_{1};
+  double step_start_ = 0;
 
   void touch(int i, double v) {
     if (!mark_[i]) {
@@ -500,11 +526,14 @@ class BoundPass {
       std::uint32_t q;    // the child's memory state
     };
     std::vector<Tuple> tuples;
+    // the share of the step's time spent making children (the last step's merging also
+    // evaluates every leaf), for the progress fraction
+    const double children_share = last ? 0.05 : 0.25;
     cur.edge_start.assign(1, 0);
     for (std::size_t n = 0; n < cur.n(); ++n) {
       if ((n & 1023) == 0) {
         throw_if_interrupted();
-        progress((t + 0.5 * n / cur.n()) / o_.horizon, "step " + std::to_string(t + 1) + ": children");
+        progress(t, children_share * n / cur.n(), "step " + std::to_string(t + 1) + ": children");
       }
       for (int ao = 0; ao < nAO_; ++ao) {
         if (!acts(cur.q[n], ao / nO_)) continue;
@@ -544,7 +573,7 @@ class BoundPass {
     for (std::size_t i = 0, g = 0; i < tuples.size(); ++g) {
       if ((g & 1023) == 0) {
         throw_if_interrupted();
-        progress((t + 0.5 + 0.5 * i / tuples.size()) / o_.horizon, "step " + std::to_string(t + 1) + ": merging");
+        progress(t, children_share + (1 - children_share) * i / tuples.size(), "step " + std::to_string(t + 1) + ": merging");
       }
       std::size_t end = i;
       while (end < tuples.size() && same(end, i)) ++end;

@@ -15,6 +15,7 @@
 
 #include "apx/error.hpp"
 #include "apx/number.hpp"
+#include "apx/projection.hpp"
 
 namespace apx {
 
@@ -450,18 +451,24 @@ class Engine {
   double tree_nodes_;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 
-  // Refuses once the run, projected from its rate so far, would exceed --max-seconds.
+  double elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+
+  // Tree mode: refuses once the run, projected from its rate so far (nodes cost alike), would
+  // exceed --max-seconds.
   void guard_time(double done, double total, const char* what) const {
-    double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-    if (elapsed < 2 || done <= 0) return;
-    double projected = elapsed * std::max(1.0, total / done);
-    if (projected > o_.max_seconds || elapsed > o_.max_seconds) {
-      std::ostringstream msg;
-      msg << what << " at horizon " << o_.horizon << " is projected to take " << static_cast<long long>(projected)
-          << " s (" << static_cast<long long>(elapsed) << " s so far), over --max-seconds " << o_.max_seconds
-          << "; lower the horizon or raise --max-seconds";
-      throw WorkRefused(msg.str());
-    }
+    const double so_far = elapsed();
+    if (so_far < 2 || done <= 0) return;
+    refuse_time(so_far * std::max(1.0, total / done), so_far, what, -1);
+  }
+  void refuse_time(double projected, double so_far, const char* what, int fits) const {
+    if (!(projected > o_.max_seconds) && !(so_far > o_.max_seconds)) return;
+    std::ostringstream msg;
+    msg << what << " at horizon " << o_.horizon << " is projected to take " << seconds_text(projected) << " ("
+        << static_cast<long long>(so_far) << " s so far), over --max-seconds " << o_.max_seconds << "; "
+        << (fits >= 0 && fits < o_.horizon ? "horizon " + std::to_string(fits) + " fits, " : "")
+        << (hess_ ? "" : "--mode bounds computes H and the gradient far faster (certified, wider enclosures), ")
+        << "or raise --max-seconds";
+    throw WorkRefused(msg.str());
   }
 
   void build_operators() {
@@ -922,9 +929,17 @@ class Engine {
           << " fits, or raise --max-memory";
       throw WorkRefused(msg.str());
     }
-    guard_time(done, projected, "merged enumeration");
+    // time: the levels done, this one at its rate so far, the rest growing (projection.hpp)
+    const double level_seconds = elapsed() - level_start_;
+    if (elapsed() >= 1) refuse_time(levels_.total(within_, level_seconds), elapsed(), "merged enumeration", -1);
   }
   double max_memory_ = 0;
+  LevelProjection levels_{1};  // merged mode: one level per depth (the last with the leaves)
+  double level_start_ = 0;     // elapsed() when the current level began
+  double within_ = 0;          // how much of the current level is done, 0..1
+
+  void begin_level() { level_start_ = elapsed(); within_ = 0; }
+  void end_level(std::size_t size) { levels_.level_done(elapsed() - level_start_, static_cast<double>(size)); }
 
   // Certified truncation: drops the lightest classes of a level while their total probability
   // stays within this level's share of --prune-mass. Every history below a dropped class has
@@ -975,8 +990,14 @@ class Engine {
     next.engine = this;
     next.leaf = last;
     std::size_t n = cur.classes.size();
-    std::size_t batch = kChunk * 64;
+    // Batches of parents, each expanded in parallel and merged in parent order (so the batch
+    // size changes nothing in the result); small at first, so that the guards and the progress
+    // see a slow level early, doubled while a batch takes under a tenth of a second.
+    std::size_t batch = kChunk * 4;
+    double batch_seconds = 0;
     for (std::size_t b0 = 0; b0 < n; b0 += batch) {
+      if (b0 > 0 && batch < kChunk * 64 && batch_seconds < 0.1) batch *= 2;
+      const double batch_start = elapsed();
       std::size_t b1 = std::min(n, b0 + batch);
       std::size_t chunks = (b1 - b0 + kChunk - 1) / kChunk;
       // Parallel: the children's normalised vectors and the weight jet of each (parent, action);
@@ -1032,9 +1053,11 @@ class Engine {
       for (std::size_t c = 0; c < chunks; ++c)
         for (auto& c2 : out[c])
           next.insert(c2.q, std::move(c2.alpha), c2.hash, c2.count, weights[c][c2.weight], c2.scale, std::move(c2.key));
+      within_ = within_lo_ + (within_hi_ - within_lo_) * static_cast<double>(b1) / n;
       guard_classes(depth + 1, next.classes.size() * partitions, cur.bytes + next.bytes);
-      report((depth + (static_cast<double>(part) + static_cast<double>(b1) / n) / partitions) / (o_.horizon + 1),
+      report(levels_.fraction(within_, elapsed() - level_start_),
              "depth " + std::to_string(depth) + (partitions > 1 ? " part " + std::to_string(part + 1) + "/" + std::to_string(partitions) : ""));
+      batch_seconds = elapsed() - batch_start;
     }
     stats_.filtered += next.stats.filtered;
     stats_.exact_checks += next.stats.exact_checks;
@@ -1066,9 +1089,13 @@ class Engine {
     }
   }
 
+  double within_lo_ = 0, within_hi_ = 1;  // the share of the current level an expand_level call covers
+
   void run_merged(Accumulator<A>& acc) {
     const int T = o_.horizon;
     max_memory_ = o_.max_memory > 0 ? o_.max_memory : default_max_memory();
+    levels_ = LevelProjection(std::max(1, T));
+    begin_level();
     Level cur;
     cur.hess = hess_;
     cur.engine = this;
@@ -1092,6 +1119,8 @@ class Engine {
       if (o_.prune_mass > 0) prune(next, T - depth);
       prev_size = cur.classes.size();
       cur = std::move(next);
+      end_level(cur.classes.size());
+      begin_level();
     }
     if (T == 0) {
       classes_ += cur.classes.size();
@@ -1109,9 +1138,13 @@ class Engine {
     const double room = std::max(0.2 * max_memory_, 0.7 * max_memory_ - static_cast<double>(cur.bytes));
     const std::size_t partitions = std::min<std::size_t>(64, std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(projected / room))));
     for (std::size_t part = 0; part < partitions; ++part) {
+      within_lo_ = static_cast<double>(part) / partitions;
+      within_hi_ = (part + 0.5) / partitions;
       Level level_t = expand_level(cur, T - 1, false, partitions, part);
       if (o_.prune_mass > 0) prune(level_t, static_cast<int>(partitions - part));
       classes_ += level_t.classes.size();
+      within_lo_ = within_hi_;
+      within_hi_ = (part + 1.0) / partitions;
       Level leaves = expand_level(level_t, T, true, 1, 0);
       level_t = Level();
       classes_ += leaves.classes.size();
@@ -1203,6 +1236,87 @@ Mode choose_mode(const Model& m, const Policy& p, const EngineOptions& opts, con
 }
 }  // namespace
 
+ModePlan plan_mode(const Model& m, const Policy& p, const EngineOptions& opts) {
+  ModePlan plan;
+  const int T = opts.horizon;
+  WorkEstimate w = estimate_work(m, p, std::max(0, T));
+  plan.mode = opts.mode == Mode::Tree || opts.mode == Mode::Merged ? opts.mode
+              : opts.prune_mass > 0                                ? Mode::Merged
+                                                                   : choose_mode(m, p, opts, w);
+  if (T <= 0) return plan;
+  const char* what = plan.mode == Mode::Tree ? "tree mode" : "merged enumeration";
+  EngineOptions c = opts;
+  c.mode = plan.mode;
+  c.progress = {};
+  c.max_seconds = 1e9;  // the plan's own projection decides
+  // Level k: what horizon k adds to horizon k - 1 (level 0: the run at horizon 0).
+  LevelProjection levels(T + 1);
+  double last_seconds = 0, last_classes = 0, probing = 0, level_classes = 0, growth = 1;
+  int h = 0;
+  for (; h < T; ++h) {
+    EngineResult r;
+    c.horizon = h;
+    try {
+      r = evaluate(m, p, c);
+    } catch (const WorkRefused& e) {
+      plan.fits = false;
+      plan.fits_horizon = h - 1;
+      plan.over = e.what();
+      plan.budget = "the budget";
+      return plan;
+    }
+    const double added = static_cast<double>(r.classes) - last_classes;
+    growth = level_classes > 0 ? std::max(1.0, added / level_classes) : 1.0;
+    level_classes = added;
+    levels.level_done(r.seconds - last_seconds, added);
+    last_seconds = r.seconds;
+    last_classes = static_cast<double>(r.classes);
+    probing += r.seconds;
+    if (r.seconds >= 0.25 || probing >= 1.0) break;
+  }
+  h = std::min(h, T - 1);
+  auto work = [&](int k) {  // tree mode: node expansions and leaves at horizon k
+    long double n = 0;
+    for (int d = 0; d <= k + 1 && d < static_cast<int>(w.sequences_per_depth.size()); ++d) n += w.sequences_per_depth[d];
+    return static_cast<double>(n);
+  };
+  if (plan.mode == Mode::Tree) {
+    const double rate = last_seconds / std::max(1.0, work(h));
+    plan.projected_seconds = rate * work(T);
+    for (int k = 0; k <= T && rate * work(k) <= opts.max_seconds; ++k) plan.fits_horizon = k;
+  } else {
+    plan.projected_seconds = last_seconds + levels.beyond(T - h);
+    plan.fits_horizon = levels.levels_fitting(opts.max_seconds, 0, 0) - 1;
+  }
+  // merged: the classes projected level by level with the last size ratio, against --max-work
+  int work_fits = T;
+  if (plan.mode == Mode::Merged) {
+    double classes = last_classes, level = level_classes;
+    for (int k = h + 1; k <= T && work_fits == T; ++k) {
+      level *= growth;
+      classes += level;
+      if (classes > opts.max_work) work_fits = k - 1;
+    }
+  }
+  if (work_fits < T) {
+    std::ostringstream msg;
+    msg << "merged enumeration at horizon " << T << " is projected to need more than " << opts.max_work
+        << " classes (from runs up to horizon " << h << "), over --max-work " << opts.max_work;
+    plan.over = msg.str();
+    plan.budget = "--max-work";
+    plan.fits = false;
+    plan.fits_horizon = std::min(work_fits, plan.fits_horizon);
+  } else if (plan.projected_seconds > opts.max_seconds) {
+    std::ostringstream msg;
+    msg << what << " at horizon " << T << " is projected to take " << seconds_text(plan.projected_seconds)
+        << " (from runs up to horizon " << h << "), over --max-seconds " << opts.max_seconds;
+    plan.over = msg.str();
+    plan.budget = "--max-seconds";
+    plan.fits = false;
+  }
+  return plan;
+}
+
 namespace {
 // Mode::Bounds: H by the directed-rounding inductions of bounds.hpp.
 EngineResult evaluate_bounds(const Model& m, const Policy& p, const EngineOptions& opts) {
@@ -1217,6 +1331,7 @@ EngineResult evaluate_bounds(const Model& m, const Policy& p, const EngineOption
   b.log2 = opts.log2;
   b.threads = opts.threads;
   b.max_beliefs = opts.max_work;
+  b.max_seconds = opts.max_seconds;
   b.merge_bits = opts.merge_bits;
   b.progress = opts.progress;
   b.gradient = opts.gradient;
@@ -1280,7 +1395,20 @@ EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts
   if (run.mode != Mode::Merged) {
     w = estimate_work(m, p, opts.horizon);
     tree_nodes = static_cast<double>(w.tree_nodes);
-    if (opts.mode == Mode::Auto) run.mode = choose_mode(m, p, opts, w);
+    if (opts.mode == Mode::Auto) {
+      ModePlan plan = plan_mode(m, p, opts);
+      if (!plan.fits) {
+        std::string fix = plan.fits_horizon >= 0 ? "horizon " + std::to_string(plan.fits_horizon) + " fits, " : "";
+        if (opts.hessian)
+          fix += "or drop --hessian and use --mode bounds (H and the gradient)";
+        else if (opts.arithmetic == Arithmetic::Exact)
+          fix += "or --mode bounds --arithmetic interval computes H and the gradient (certified)";
+        else
+          fix += "or --mode bounds computes H and the gradient";
+        throw WorkRefused(plan.over + "; " + fix + ", or raise " + plan.budget);
+      }
+      run.mode = plan.mode;
+    }
   }
   if (run.mode == Mode::Tree) {
     if (static_cast<double>(w.tree_nodes) > opts.max_work) {

@@ -1,5 +1,7 @@
 #include "apx/number.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <unordered_map>
 
@@ -62,6 +64,17 @@ Enclosure enclosure_of(const Mpfi& x) {
   mpfr_init2(hi, mpfi_get_prec(v));
   mpfi_get_left(lo, v);
   mpfi_get_right(hi, v);
+  // Printed digits follow the width: three beyond the first digit where lower and upper may
+  // differ (at least 17), so a wide enclosure at high precision does not print hundreds of
+  // digits that say nothing. Rounding stays outward, so the printed enclosure still holds.
+  mpfr_t w;
+  mpfr_init2(w, 64);
+  mpfr_sub(w, hi, lo, MPFR_RNDU);
+  const double width = mpfr_get_d(w, MPFR_RNDU);
+  mpfr_clear(w);
+  const double magnitude = std::max(std::fabs(mpfr_get_d(lo, MPFR_RNDD)), std::fabs(mpfr_get_d(hi, MPFR_RNDU)));
+  if (width > 0 && std::isfinite(width) && magnitude > 0 && std::isfinite(magnitude))
+    digits = std::clamp(static_cast<int>(std::ceil(std::log10(magnitude / width))) + 3, 17, digits);
   Enclosure e = enclosure_from_mpfr(lo, hi, digits);
   mpfr_clear(lo);
   mpfr_clear(hi);

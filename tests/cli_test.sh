@@ -34,7 +34,9 @@ check "too much work: exit 3 saying what fits" "[ $? -eq 3 ] && grep -q 'fits' $
 timeout 60 "$apx" exact "$m/memory2.json" "$m/memory2-policy.json" --horizon 1000000 >/dev/null 2>"$tmp/err"
 check "absurd horizon: refused at once with exit 3" "[ $? -eq 3 ] && grep -q 'over the limit' $tmp/err"
 timeout 60 "$apx" exact "$m/memory2.json" "$m/memory2-policy.json" --horizon 60 >/dev/null 2>"$tmp/err"
-check "exploding merged run: refused by the projection with exit 3" "[ $? -eq 3 ] && grep -q 'projected to need' $tmp/err"
+check "exploding run: auto mode's probe projects merged and bounds mode past the budget, refused (exit 3) at once" "[ $? -eq 3 ] && grep -q 'merged enumeration at horizon 60 is projected to' $tmp/err && grep -q 'bounds mode at horizon 60 is projected to take' $tmp/err"
+timeout 60 "$apx" exact "$m/memory2.json" "$m/memory2-policy.json" --horizon 60 --mode merged --max-seconds 100000 --max-work 1e5 >/dev/null 2>"$tmp/err"
+check "exploding merged run over --max-work: refused by the projection with exit 3" "[ $? -eq 3 ] && grep -q 'projected to need' $tmp/err"
 "$apx" exact /dev/zero "$m/prop1-policy.json" --horizon 1 >/dev/null 2>"$tmp/err"
 check "a device as the model: exit 2" "[ $? -eq 2 ] && grep -q 'not a regular file' $tmp/err"
 for bad in "--horizon 0x10" "--horizon ''" "--horizon 1.5" "--horizon 2 --max-work nan" "--horizon 2 --threads -1" "--horizon 2 --bogus"; do
@@ -94,7 +96,7 @@ awk -F, 'NR==1{print; next}{printf "%s,%s,%.17g,%s\n",$1,$2,$3+0.02,$4}' "$tmp/e
 check "crosscheck: estimates biased by 0.02 are inconsistent (exit 1)" "[ $? -eq 1 ] && grep -q INCONSISTENT $tmp/out"
 # A long run shows a progress bar with an ETA, and Ctrl-C stops it cleanly.
 "$apx" exact "$m/memory2.json" "$m/memory2-policy.json" --horizon 9 --mode merged --hessian --progress always \
-  --max-seconds 600 --max-work 1e9 >/dev/null 2>"$tmp/err" &
+  --max-seconds 100000 --max-work 1e9 >/dev/null 2>"$tmp/err" &
 pid=$!
 sleep 3
 kill -INT $pid

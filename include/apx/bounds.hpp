@@ -27,6 +27,7 @@ struct BoundsOptions {
   bool log2 = true;            // bits; false: nats
   int threads = 2;             // >= 2: the two passes run side by side
   double max_beliefs = 5e6;    // refuse a step with more distinct beliefs
+  double max_seconds = 0;      // refuse once the run is projected past this (projection.hpp); 0: no limit
   // Beliefs whose normalised entries agree on a 2^-merge_bits grid share a node (the lower pass
   // keeps their componentwise minimum, the upper pass the maximum). Any grid is sound; a coarser
   // one merges more, so it is faster and its enclosures are wider.

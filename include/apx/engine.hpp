@@ -100,6 +100,22 @@ double default_max_memory();  // 60% of physical memory, in bytes
 // WorkRefused (over max_work) or Interrupted (Ctrl-C via request_interrupt()).
 EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts);
 
+// The plan of a tree or merged run, made before it: the mode (Mode::Auto's choice, or the one
+// asked), timed by runs of that mode, arithmetic and derivatives at horizons 0, 1, ... (until
+// one takes a quarter second) and projected to T (projection.hpp: tree by its node count,
+// merged by level growth). When the projection exceeds --max-seconds, or a shorter run is
+// refused, the plan does not fit: evaluate() with Mode::Auto then refuses, naming what fits,
+// and a caller that may change the arithmetic (the CLI's auto) runs bounds mode instead.
+struct ModePlan {
+  Mode mode = Mode::Tree;        // Tree or Merged
+  bool fits = true;
+  double projected_seconds = 0;  // at the full horizon
+  int fits_horizon = -1;         // the largest horizon projected to fit --max-seconds (-1: unknown)
+  std::string over;              // when it does not fit: why
+  std::string budget;            // and the option it exceeds: "--max-seconds" or "--max-work"
+};
+ModePlan plan_mode(const Model& m, const Policy& p, const EngineOptions& opts);
+
 // Set from a signal handler; the engine stops at its next check.
 void request_interrupt();
 void clear_interrupt();

@@ -1,8 +1,10 @@
 // `apx exact MODEL POLICY --horizon T`: H(S0|Y), gradient and Hessian by enumeration.
+#include <cmath>
 #include <iostream>
 #include <thread>
 
 #include "apx/error.hpp"
+#include "apx/projection.hpp"
 #include "cli.hpp"
 
 namespace apx::cli {
@@ -52,6 +54,43 @@ int run_exact(const ExactArgs& a) {
   // anything is printed, not after the whole run.
   std::vector<PosteriorRow> table;
   if (a.posterior) table = posterior_table(m, p, o.horizon, a.max_rows);
+  // Auto mode decides before the run: tree or merged when projected to fit --max-seconds;
+  // otherwise bounds mode, when auto arithmetic may become interval and nothing needs the
+  // others (the Hessian; the posterior table stands beside bounds mode but asks for the
+  // exact path), else a refusal from the probe, naming what fits.
+  if (o.mode != Mode::Bounds) {
+    EngineOptions probe = o;
+    probe.arithmetic = a.arithmetic == "double"   ? Arithmetic::Double
+                       : a.arithmetic == "exact"  ? Arithmetic::Exact
+                       : a.arithmetic == "interval" || !p.has_rational_probabilities() || a.prune_mass > 0
+                           ? Arithmetic::Interval
+                           : Arithmetic::Exact;
+    if (probe.arithmetic == Arithmetic::Interval) probe.precision_bits = a.width >= 1e-12 || a.prune_mass > 0 ? 53 : a.precision;
+    ModePlan plan = plan_mode(m, p, probe);
+    const bool bounds_ok =
+        o.mode == Mode::Auto && !a.hessian && !a.posterior && a.arithmetic != "exact" && a.prune_mass == 0;
+    if (!plan.fits && bounds_ok) {
+      std::cerr << "apx: note: " << plan.over << "; running bounds mode instead (H and the gradient, "
+                << (a.arithmetic == "double" ? "uncertified" : "certified, enclosures of about 1e-12") << ")\n";
+      o.mode = Mode::Bounds;
+    } else if (!plan.fits) {
+      std::string fix = plan.fits_horizon >= 0 ? "horizon " + std::to_string(plan.fits_horizon) + " fits, or " : "";
+      fix += a.hessian            ? "drop --hessian and use --mode bounds (H and the gradient)"
+             : a.posterior        ? "drop --posterior and use --mode bounds (H and the gradient)"
+             : a.prune_mass > 0   ? "drop --prune-mass and use --mode bounds (H and the gradient)"
+             : a.arithmetic == "double" ? "use --mode bounds (H and the gradient)"
+                                        : "use --mode bounds --arithmetic interval (H and the gradient, certified)";
+      throw WorkRefused(plan.over + "; " + fix + ", or raise " + plan.budget);
+    } else {
+      o.mode = plan.mode;
+      if (plan.projected_seconds > 60)
+        std::cerr << "apx: note: " << (plan.mode == Mode::Tree ? "tree" : "merged") << " mode is projected to take about "
+                  << seconds_text(plan.projected_seconds)
+                  << (a.hessian ? "\n"
+                                : "; --mode bounds computes H and the gradient far faster (certified, enclosures of about "
+                                  "1e-12)\n");
+    }
+  }
   EngineResult r;
   if (a.arithmetic == "auto" && o.mode == Mode::Bounds) {
     o.arithmetic = Arithmetic::Interval;  // bounds mode is certified by directed rounding, never exact
@@ -64,10 +103,15 @@ int run_exact(const ExactArgs& a) {
       r = evaluate(m, p, o);
     } else {
       o.arithmetic = Arithmetic::Interval;
-      o.precision_bits = a.width >= 1e-12 ? 53 : a.precision;
+      o.precision_bits = a.width >= 1e-12 || a.prune_mass > 0 ? 53 : a.precision;
       for (;;) {
         r = evaluate(m, p, o);
-        if (r.entropy.width() <= a.width || o.precision_bits >= 4096) break;
+        // Pruning adds up to pruned mass x log|S0| that no precision removes: only the
+        // arithmetic's share is chased, and only down to a thousandth of pruning's.
+        const double pruning = r.pruned_mass * std::log(static_cast<double>(m.initial_support.size())) /
+                               (o.log2 ? std::log(2.0) : 1.0);
+        const double arithmetic_share = r.entropy.width() - pruning;
+        if (arithmetic_share <= std::max(a.width, 1e-3 * pruning) || o.precision_bits >= 4096) break;
         o.precision_bits = o.precision_bits <= 53 ? a.precision : 2 * o.precision_bits;
       }
     }
@@ -117,7 +161,7 @@ void add_exact(CLI::App& app) {
                   "auto (default: exact for rational policies, else interval), exact, interval (certified), double (uncertified)")
       ->check(CLI::IsMember({"auto", "exact", "interval", "double"}));
   cmd->add_option("--mode", args->mode,
-                  "auto (default: tree for small runs, else merged), merged (histories with proportional futures merge), tree (depth "
+                  "auto (default: tree for small runs, else merged, timed by short runs first; bounds when those are projected past --max-seconds and no Hessian, posterior or exact arithmetic is asked), merged (histories with proportional futures merge), tree (depth "
                   "first), bounds (H and the gradient, no Hessian; interval or double: two passes in doubles rounded down and up; fastest at scale)")
       ->check(CLI::IsMember({"auto", "tree", "merged", "bounds"}));
   cmd->add_option("--threads", args->threads, "worker threads (default: every core)")->check(CLI::Range(0, 4096));
@@ -137,7 +181,7 @@ void add_exact(CLI::App& app) {
                   "bounds mode: beliefs agreeing on a 2^-B grid share a node (default 40; any B is sound, a smaller one is "
                   "faster with wider enclosures)")
       ->check(CLI::Range(1, 52));
-  cmd->add_option("--max-seconds", args->max_seconds, "refuse once the projected run time exceeds this (default 1800)")
+  cmd->add_option("--max-seconds", args->max_seconds, "refuse once the projected run time exceeds this (default 1800; auto mode projects it before the run)")
       ->check(positive_finite());
   cmd->add_flag("--normalize", args->normalize, "renormalise rows that do not sum to 1 (with a warning)");
   cmd->add_flag("--posterior", args->posterior, "print the exact posterior table P(s0 | y) of every sequence");

@@ -1,0 +1,103 @@
+#include "apx/projection.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+
+namespace apx {
+
+void LevelProjection::level_done(double seconds, double size) {
+  seconds_.push_back(std::max(0.0, seconds));
+  sizes_.push_back(std::max(0.0, size));
+}
+
+double LevelProjection::seconds_done() const { return std::accumulate(seconds_.begin(), seconds_.end(), 0.0); }
+
+double LevelProjection::growth() const {
+  const std::size_t k = seconds_.size();
+  if (k < 2) return 1.0;
+  double r = 1.0;
+  if (seconds_[k - 2] >= kTimedLevel)
+    r = seconds_[k - 1] / seconds_[k - 2];
+  else if (sizes_[k - 2] > 0)
+    r = sizes_[k - 1] / sizes_[k - 2];
+  return std::isfinite(r) ? std::max(1.0, r) : 1.0;
+}
+
+double LevelProjection::following(double current, int more) const {
+  const double r = growth();
+  double sum = 0, d = current;
+  for (int j = 0; j < more; ++j) {
+    d *= r;
+    sum += d;
+    if (!std::isfinite(sum)) return HUGE_VAL;
+  }
+  return sum;
+}
+
+double LevelProjection::current(double within, double elapsed_in_level) const {
+  const double from_last = seconds_.empty() ? 0.0 : seconds_.back() * growth();
+  // the rate inside the level once a tenth of it is done, the previous level's growth before
+  const double from_rate = within >= 0.1 ? elapsed_in_level / within : 0.0;
+  return std::max({elapsed_in_level, within >= 0.1 ? from_rate : from_last});
+}
+
+double LevelProjection::total(double within, double elapsed_in_level) const {
+  const double cur = current(within, elapsed_in_level);
+  const int more = std::max(0, levels_ - levels_done() - 1);
+  return seconds_done() + cur + following(cur, more);
+}
+
+double LevelProjection::fraction(double within, double elapsed_in_level) const {
+  const double t = total(within, elapsed_in_level);
+  if (!(t > 0) || !std::isfinite(t)) return static_cast<double>(levels_done()) / std::max(1, levels_);
+  return std::clamp((seconds_done() + elapsed_in_level) / t, 0.0, 1.0);
+}
+
+double LevelProjection::beyond(int more) const {
+  if (seconds_.empty() || more <= 0) return 0.0;
+  return following(seconds_.back(), more);
+}
+
+int LevelProjection::levels_fitting(double budget, double within, double elapsed_in_level) const {
+  double sum = 0;
+  int k = 0;
+  for (; k < levels_done(); ++k) {
+    sum += seconds_[k];
+    if (sum > budget) return k;
+  }
+  double d = current(within, elapsed_in_level);
+  const double r = growth();
+  for (; k < levels_; ++k, d *= r) {
+    sum += d;
+    if (!(sum <= budget)) return k;
+  }
+  return k;
+}
+
+std::string seconds_text(double seconds) {
+  std::ostringstream s;
+  if (!(seconds < 1e15)) return "more than 1e15 s";
+  if (seconds < 1e6) {
+    s << static_cast<long long>(std::ceil(seconds)) << " s";
+  } else {
+    s.precision(2);
+    s << seconds << " s";
+  }
+  auto about = [&](double n, const char* unit) {
+    std::ostringstream a;
+    a.precision(n < 10 ? 2 : 3);
+    a << " (about " << n << " " << unit << ")";
+    return a.str();
+  };
+  if (seconds >= 86400 * 365.0)
+    s << about(seconds / (86400 * 365.0), "years");
+  else if (seconds >= 86400)
+    s << about(seconds / 86400, "days");
+  else if (seconds >= 3600)
+    s << about(seconds / 3600, "hours");
+  return s.str();
+}
+
+}  // namespace apx
