@@ -68,8 +68,10 @@ template <> struct ForwardTraits<double> {
   static double from_q(const Rational& q) { return q.convert_to<double>(); }
   static bool is_zero(double x) { return x == 0; }
   template <class A> static typename A::P to_p(double x) { return x; }
-  // Uncertified merging: histories whose normalised vectors agree on a 2^-36 grid merge.
-  static double key(double x) { return std::nearbyint(std::ldexp(x, 36)); }
+  // Uncertified merging: histories whose normalised vectors agree on a 2^-36 grid merge, and
+  // only with the same zero pattern (a tiny entry is not zero: its children differ, and so
+  // would the sequence count).
+  static double key(double x) { return x == 0 ? -1.0 : std::nearbyint(std::ldexp(x, 36)); }
   static std::size_t hash(double x) { return std::hash<double>()(key(x)); }
   static bool same_key(double a, double b) { return key(a) == key(b); }
 };

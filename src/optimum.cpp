@@ -10,6 +10,7 @@
 #include "apx/bounds.hpp"
 #include "apx/error.hpp"
 #include "apx/mpfi.hpp"
+#include "apx/projection.hpp"
 
 namespace apx {
 
@@ -58,6 +59,12 @@ class Induction {
     }
   }
 
+  // progress: the levels' growth projects the rest (projection.hpp)
+  LevelProjection progress_{1};
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  double previous_start = 0;
+  double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+
   OptimumResult run() {
     auto t0 = std::chrono::steady_clock::now();
     const int T = o_.horizon;
@@ -67,7 +74,11 @@ class Induction {
     levels_.resize(T + 1);
     levels_[0].beliefs.push_back(b0);
     OptimumResult res;
+    progress_ = LevelProjection(T + 1);
     for (int t = 0; t <= T; ++t) {
+      const double level_start = seconds();
+      if (t > 0) progress_.level_done(level_start - previous_start, static_cast<double>(levels_[t - 1].beliefs.size()));
+      previous_start = level_start;
       Level& cur = levels_[t];
       res.beliefs_per_step.push_back(cur.beliefs.size());
       const bool last = t == T;
@@ -77,7 +88,8 @@ class Induction {
       for (std::size_t n = 0; n < cur.beliefs.size(); ++n) {
         if ((n & 255) == 0) {
           throw_if_interrupted();
-          if (o_.progress) o_.progress((t + static_cast<double>(n) / cur.beliefs.size()) / (T + 1), "depth " + std::to_string(t));
+          if (o_.progress) o_.progress(progress_.fraction(static_cast<double>(n) / cur.beliefs.size(), seconds() - level_start),
+                                       "depth " + std::to_string(t));
         }
         const std::vector<B>& b = cur.beliefs[n];
         for (int a = 0; a < nA_; ++a)
@@ -271,6 +283,26 @@ OptimumResult optimize(const Model& m, const OptimumOptions& o) {
   if (o.arithmetic != Arithmetic::Exact) return optimize_directed(m, o);
   set_mpfi_precision(128);
   return Induction<Rational>(m, o).run();
+}
+
+double project_exact_seconds(const Model& m, const OptimumOptions& o) {
+  if (o.horizon <= 0) return 0;
+  OptimumOptions c = o;
+  c.arithmetic = Arithmetic::Exact;
+  c.progress = {};
+  LevelProjection levels(o.horizon + 1);  // level k: what horizon k adds to horizon k - 1
+  double last = 0, probing = 0;
+  int h = 0;
+  for (; h < o.horizon; ++h) {
+    c.horizon = h;
+    const double s = optimize(m, c).seconds;
+    levels.level_done(s - last, 1);
+    last = s;
+    probing += s;
+    if (s >= 0.25 || probing >= 1.0) break;
+  }
+  h = std::min(h, o.horizon - 1);
+  return last + levels.beyond(o.horizon - h);
 }
 
 MemoryOptimum best_deterministic_memory_policy(const Model& m, int memory, int horizon, double max_policies) {

@@ -44,6 +44,11 @@ struct OptimumResult {
 
 OptimumResult optimize(const Model& m, const OptimumOptions& o);
 
+// Seconds the exact induction is projected to take at o.horizon: exact runs at horizons 0, 1,
+// ... (until one takes a quarter second, or a second in all), projected by their growth
+// (projection.hpp). The CLI's auto arithmetic takes exact only when this is within a minute.
+double project_exact_seconds(const Model& m, const OptimumOptions& o);
+
 // The interval and double modes: bounds_optimum (bounds.hpp), two inductions rounded down and
 // up in doubles (one to nearest for double).
 OptimumResult optimize_directed(const Model& m, const OptimumOptions& o);

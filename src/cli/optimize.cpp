@@ -6,16 +6,17 @@
 
 #include "apx/error.hpp"
 #include "apx/optimum.hpp"
+#include "apx/projection.hpp"
 #include "cli.hpp"
 
 namespace apx::cli {
 
 void add_optimize(CLI::App& app) {
   struct Args {
-    std::string model, horizon, arithmetic = "exact", log_base = "2", table = "apx-optimal-policy.json",
+    std::string model, horizon, arithmetic = "auto", log_base = "2", table = "apx-optimal-policy.json",
                 policy_out, progress = "auto";
     bool json = false;
-    double max_beliefs = 5e6, max_policies = 2e4;
+    double max_beliefs = 5e6, max_policies = 2e4, max_seconds = 1800;
     int threads = 2;
     std::vector<int> memories;
   };
@@ -28,13 +29,17 @@ void add_optimize(CLI::App& app) {
   cmd->add_option("--horizon,-T", args->horizon, "horizon T")->required();
   cmd->add_flag("--json", args->json, "print one JSON object");
   cmd->add_option("--arithmetic", args->arithmetic,
-                  "exact (default: rational beliefs, certified logarithms), interval (certified: two inductions "
-                  "in doubles rounded down and up) or double (uncertified)")
-      ->check(CLI::IsMember({"exact", "interval", "double"}));
+                  "auto (default: exact when short exact runs project it to finish within a minute, else interval), "
+                  "exact (rational beliefs, certified logarithms), interval (certified: two inductions in doubles "
+                  "rounded down and up) or double (uncertified)")
+      ->check(CLI::IsMember({"auto", "exact", "interval", "double"}));
   cmd->add_option("--log-base", args->log_base, "2 (bits) or e (nats)")->check(CLI::IsMember({"2", "e"}));
   cmd->add_option("--table", args->table, "history-to-action table to write (default apx-optimal-policy.json)");
   cmd->add_option("--policy-out", args->policy_out, "also write the policy as apx-policy/1 (memory K = T, 0/1 probabilities)");
   cmd->add_option("--max-beliefs", args->max_beliefs, "refuse beyond this many distinct beliefs at a step (default 5e6)")
+      ->check(positive_finite());
+  cmd->add_option("--max-seconds", args->max_seconds,
+                  "exact: refuse when short exact runs project the induction past this (default 1800)")
       ->check(positive_finite());
   cmd->add_option("--memory", args->memories,
                   "also the best deterministic policy with memory K (exhaustive, exact engine); repeat for several K")
@@ -55,6 +60,23 @@ void add_optimize(CLI::App& app) {
     o.log2 = args->log_base == "2";
     o.max_beliefs = args->max_beliefs;
     o.threads = args->threads;
+    if (args->arithmetic == "auto" || args->arithmetic == "exact") {
+      // Rational beliefs grow in size as well as number: exact runs at short horizons project
+      // the full one before it starts.
+      const double projected = project_exact_seconds(m, o);
+      if (args->arithmetic == "auto" && projected > 60) {
+        std::cerr << "apx: note: exact beliefs are projected to take about " << seconds_text(projected)
+                  << "; running the interval induction instead (certified; --arithmetic exact to insist)\n";
+        o.arithmetic = Arithmetic::Interval;
+      } else if (projected > args->max_seconds) {
+        throw WorkRefused("the exact induction at horizon " + std::to_string(o.horizon) + " is projected to take " +
+                          seconds_text(projected) + ", over --max-seconds " + std::to_string(static_cast<long long>(args->max_seconds)) +
+                          "; --arithmetic interval is certified and far faster, or raise --max-seconds");
+      } else if (projected > 60) {
+        std::cerr << "apx: note: exact beliefs are projected to take about " << seconds_text(projected)
+                  << " (--arithmetic interval is certified and far faster)\n";
+      }
+    }
     o.progress = progress_bar(args->progress);
     OptimumResult r = optimize(m, o);
     finish_progress();
