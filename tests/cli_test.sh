@@ -94,6 +94,35 @@ check "crosscheck: apx's own unbiased estimates are consistent (exit 0)" "[ $? -
 awk -F, 'NR==1{print; next}{printf "%s,%s,%.17g,%s\n",$1,$2,$3+0.02,$4}' "$tmp/est.csv" >"$tmp/biased.csv"
 "$apx" crosscheck "$m/memory2.json" "$m/memory2-logits.json" --horizon 3 --estimates "$tmp/biased.csv" >"$tmp/out" 2>&1
 check "crosscheck: estimates biased by 0.02 are inconsistent (exit 1)" "[ $? -eq 1 ] && grep -q INCONSISTENT $tmp/out"
+# Auto mode plans before the run: bounds mode when merged would exceed the budget.
+g=$src/models/gridworld.json; fin=$src/../shared/data/published-final-policy.json
+timeout 120 "$apx" exact "$g" "$fin" -T 6 --max-seconds 30 >"$tmp/out" 2>"$tmp/err"
+check "auto mode: merged projected past --max-seconds runs bounds mode instead, saying so" \
+  "[ $? -eq 0 ] && grep -q 'merged enumeration at horizon 6 is projected to take' $tmp/err && grep -q 'running bounds mode' $tmp/err && grep -q '^run        bounds mode' $tmp/out"
+timeout 120 "$apx" exact "$g" "$fin" -T 6 --max-seconds 30 --hessian >"$tmp/out" 2>"$tmp/err"
+check "auto mode with --hessian over the budget: refused before any output, naming the horizon that fits and --mode bounds" \
+  "[ $? -eq 3 ] && [ ! -s $tmp/out ] && grep -q 'horizon [0-9] fits' $tmp/err && grep -q 'drop --hessian and use --mode bounds' $tmp/err"
+timeout 120 "$apx" exact "$g" "$fin" -T 6 --max-seconds 30 --mode merged >"$tmp/out" 2>"$tmp/err"
+check "--mode merged over the budget: refused by the probe, naming --mode bounds" \
+  "[ $? -eq 3 ] && [ ! -s $tmp/out ] && grep -q -- '--mode bounds' $tmp/err"
+timeout 120 "$apx" exact "$g" "$fin" -T 5 --prune-mass 1e-2 --no-gradient --json >"$tmp/out.json" 2>"$tmp/err"
+check "--prune-mass with auto arithmetic: double intervals (pruning's width is not chased), digits follow the width" \
+  "python3 -c 'import json; d=json.load(open(\"$tmp/out.json\")); assert d[\"precision_bits\"]==53, d[\"precision_bits\"]; assert len(d[\"entropy\"][\"lower\"])<25'"
+timeout 120 "$apx" exact "$g" "$fin" -T 4 --prune-mass 1e-2 --no-gradient --arithmetic interval --precision 1024 --json >"$tmp/out.json" 2>"$tmp/err"
+check "MPFI at 1024 bits with a wide (pruned) enclosure prints about 20 digits, not 300" \
+  "python3 -c 'import json; d=json.load(open(\"$tmp/out.json\")); assert len(d[\"entropy\"][\"lower\"])<25 and len(d[\"entropy\"][\"upper\"])<25, d[\"entropy\"]'"
+"$apx" exact "$g" "$fin" -T 6 --mode merged --arithmetic double --no-gradient --json >"$tmp/d.json" 2>/dev/null
+"$apx" exact "$g" "$fin" -T 6 --mode merged --arithmetic interval --precision 53 --no-gradient --json >"$tmp/i.json" 2>/dev/null
+check "double mode counts the same sequences as interval mode (merging keeps zero patterns apart)" \
+  "python3 -c 'import json; a=json.load(open(\"$tmp/d.json\")); b=json.load(open(\"$tmp/i.json\")); assert a[\"sequences\"]==b[\"sequences\"]==1763815, (a[\"sequences\"], b[\"sequences\"])'"
+timeout 120 "$apx" optimize "$g" -T 6 --table "$tmp/t.json" >"$tmp/out" 2>"$tmp/err"
+check "optimize auto: exact beliefs projected past a minute at T=6, so the interval induction, saying so" \
+  "[ $? -eq 0 ] && grep -q 'exact beliefs are projected to take' $tmp/err && grep -q 'certified interval' $tmp/out"
+"$apx" optimize "$m/memory2.json" -T 3 --table "$tmp/t.json" >"$tmp/out" 2>"$tmp/err"
+check "optimize auto on a small model: exact" "[ $? -eq 0 ] && grep -q 'exact beliefs' $tmp/out && [ ! -s $tmp/err ]"
+timeout 120 "$apx" optimize "$g" -T 6 --arithmetic exact --max-seconds 20 --table "$tmp/t.json" >"$tmp/out" 2>"$tmp/err"
+check "optimize --arithmetic exact projected past --max-seconds: refused naming --arithmetic interval" \
+  "[ $? -eq 3 ] && grep -q -- '--arithmetic interval' $tmp/err"
 # A long run shows a progress bar with an ETA, and Ctrl-C stops it cleanly.
 "$apx" exact "$m/memory2.json" "$m/memory2-policy.json" --horizon 9 --mode merged --hessian --progress always \
   --max-seconds 100000 --max-work 1e9 >/dev/null 2>"$tmp/err" &
