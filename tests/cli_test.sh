@@ -123,6 +123,17 @@ check "optimize auto on a small model: exact" "[ $? -eq 0 ] && grep -q 'exact be
 timeout 120 "$apx" optimize "$g" -T 6 --arithmetic exact --max-seconds 20 --table "$tmp/t.json" >"$tmp/out" 2>"$tmp/err"
 check "optimize --arithmetic exact projected past --max-seconds: refused naming --arithmetic interval" \
   "[ $? -eq 3 ] && grep -q -- '--arithmetic interval' $tmp/err"
+# tools/readme-check.sh itself: a true block passes (timings may differ), a false one fails.
+printf '%s\n' '<!-- check: fast -->' '```console' '$ printf "took 1.25 s\nvalue 42\nA\nB\n"' 'took 9 s' 'value 42' '...' '```' >"$tmp/true.md"
+sed 's/^value 42$/value 43/' "$tmp/true.md" >"$tmp/false.md"
+printf 'took 3 s\nvalue 42\nC\n' >"$tmp/stored.txt"
+printf '%s\n' "<!-- check: stored $tmp/stored.txt -->" '```console' '$ true' 'took 1 s' 'value 42' '...' '```' >"$tmp/stored.md"
+python3 "$src/tools/readme_check.py" "$tmp/true.md" >"$tmp/out" 2>&1
+check "readme-check: a block that matches (timings aside, '...' eliding) passes" "[ $? -eq 0 ] && grep -q '1 checked, 0 failed' $tmp/out"
+python3 "$src/tools/readme_check.py" "$tmp/false.md" >"$tmp/out" 2>&1
+check "readme-check: a block whose number differs fails (exit 1)" "[ $? -eq 1 ] && grep -q '^FAIL' $tmp/out"
+python3 "$src/tools/readme_check.py" "$tmp/stored.md" >"$tmp/out" 2>&1
+check "readme-check: a block matching its stored output passes" "[ $? -eq 0 ] && grep -q 'matches' $tmp/out"
 # A long run shows a progress bar with an ETA, and Ctrl-C stops it cleanly.
 "$apx" exact "$m/memory2.json" "$m/memory2-policy.json" --horizon 9 --mode merged --hessian --progress always \
   --max-seconds 100000 --max-work 1e9 >/dev/null 2>"$tmp/err" &

@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
-# The whole test suite: install dependencies, build, run every test through ctest.
+# The whole test suite: install dependencies, build, run every test through ctest, then
+# check the fast command blocks of the README and docs/ (tools/readme-check.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/deps.sh
 bash tools/build.sh
 ctest --test-dir build --output-on-failure -j"$(nproc)"
+# The README's and docs/'s fast command blocks, against what the binary prints.
+bash tools/readme-check.sh --fast

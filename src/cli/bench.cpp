@@ -83,6 +83,7 @@ void add_bench(CLI::App& app) {
       if (ec || !std::filesystem::is_directory(args->dump))
         throw InputError(args->dump, "", "cannot create the folder for --dump", "check the path and permissions");
     }
+    std::cout << "apx bench: " << args->threads << " thread(s); seconds and rates are timings on this machine\n";
     std::cout << std::left << std::setw(48) << "case" << std::setw(10) << "arith" << std::setw(8) << "mode"
               << std::right << std::setw(12) << "sequences" << std::setw(10) << "classes" << std::setw(11) << "seconds"
               << std::setw(14) << "seq/s" << std::setw(14) << "classes/s" << "\n";

@@ -1,0 +1,170 @@
+#!/usr/bin/env python3
+"""Runs the checkable command blocks of README.md and docs/*.md and compares their output with
+the text, numbers included; only timings may differ.
+
+A checkable block is a fenced block right after a marker line:
+
+    <!-- check: fast -->                      run by `--fast` (CI) and `--all`
+    <!-- check: slow -->                      run by `--all` only (minutes)
+    <!-- check: stored figures/regen/X.txt --> the block must match the stored output X.txt
+                                               (always); `--all` also reruns the command and
+                                               compares its output with X.txt
+
+Inside the block, a line starting with "$ " is a command (run by bash in the repository root,
+with build/ first on PATH, so `apx` is the binary just built); the lines up to the next command
+are its expected output (stdout and stderr together). A line "..." in the expected text matches
+any number of lines. Timings (a number followed by "s" or "ms") match any number: they are the
+only thing that varies by machine.
+"""
+import os
+import re
+import subprocess
+import sys
+
+TIMING = re.compile(r"\b\d+(\.\d+)?(e[+-]?\d+)? ?(ms|s)\b")
+MARKER = re.compile(r"^<!-- check: (fast|slow|stored (\S+)) -->\s*$")
+
+
+def normalize(line):
+    return TIMING.sub("<time>", line.rstrip())
+
+
+def matches(expected, actual):
+    """expected may hold '...' lines (any number of lines); compared after normalize()."""
+    e = [normalize(x) for x in expected]
+    a = [normalize(x) for x in actual]
+    # strip trailing empty lines on both sides
+    while e and not e[-1]:
+        e.pop()
+    while a and not a[-1]:
+        a.pop()
+    memo = {}
+
+    def go(i, j):
+        if (i, j) in memo:
+            return memo[(i, j)]
+        if i == len(e):
+            r = j == len(a)
+        elif e[i] == "...":
+            r = any(go(i + 1, k) for k in range(j, len(a) + 1))
+        else:
+            r = j < len(a) and e[i] == a[j] and go(i + 1, j + 1)
+        memo[(i, j)] = r
+        return r
+
+    sys.setrecursionlimit(100000)
+    return go(0, 0)
+
+
+def blocks(path):
+    lines = open(path, encoding="utf-8").read().split("\n")
+    i = 0
+    while i < len(lines):
+        m = MARKER.match(lines[i])
+        if not m:
+            i += 1
+            continue
+        start = i + 1
+        if start >= len(lines) or not lines[start].startswith("```"):
+            raise SystemExit(f"{path}:{i + 1}: a check marker must be followed by a fenced block")
+        end = start + 1
+        while end < len(lines) and not lines[end].startswith("```"):
+            end += 1
+        body = lines[start + 1:end]
+        kind = m.group(1).split()[0]
+        yield {"file": path, "line": start + 2, "kind": kind, "stored": m.group(2), "body": body}
+        i = end + 1
+
+
+def commands(body):
+    """[(command, expected lines)]"""
+    out = []
+    for line in body:
+        if line.startswith("$ "):
+            out.append((line[2:], []))
+        elif out:
+            out[-1][1].append(line)
+        elif line.strip():
+            raise ValueError("text before the first '$ ' command")
+    return out
+
+
+def run(cmd, root, env):
+    p = subprocess.run(["bash", "-o", "pipefail", "-c", cmd], cwd=root, env=env, stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, text=True)
+    return p.returncode, p.stdout.split("\n")
+
+
+def main():
+    args = sys.argv[1:]
+    mode = "--fast"
+    if args and args[0] in ("--fast", "--all", "--list"):
+        mode = args.pop(0)
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    files = args or ["README.md"] + sorted(
+        os.path.join("docs", f) for f in os.listdir(os.path.join(root, "docs")) if f.endswith(".md"))
+    env = dict(os.environ)
+    env["PATH"] = os.path.join(root, "build") + os.pathsep + env.get("PATH", "")
+    failures = checked = skipped = 0
+    for f in files:
+        for b in blocks(os.path.join(root, f)):
+            where = f"{f}:{b['line']}"
+            try:
+                cmds = commands(b["body"])
+            except ValueError as e:
+                print(f"FAIL {where}: {e}")
+                failures += 1
+                continue
+            if mode == "--list":
+                for c, _ in cmds:
+                    print(f"{b['kind']:6} {where}: {c}")
+                continue
+            if b["kind"] == "stored":
+                stored = os.path.join(root, b["stored"])
+                if not os.path.exists(stored):
+                    print(f"FAIL {where}: stored output {b['stored']} is missing")
+                    failures += 1
+                    continue
+                text = open(stored, encoding="utf-8").read().split("\n")
+                expected = [x for _, out in cmds for x in out]
+                if not matches(expected, text):
+                    print(f"FAIL {where}: the block differs from {b['stored']}")
+                    failures += 1
+                    continue
+                checked += 1
+                if mode != "--all":
+                    print(f"ok   {where}: matches {b['stored']}")
+                    continue
+                actual = []
+                for c, _ in cmds:
+                    rc, out = run(c, root, env)
+                    actual += out
+                ok = matches(text, actual)
+                print(f"{'ok  ' if ok else 'FAIL'} {where}: rerun reproduces {b['stored']}")
+                failures += not ok
+                continue
+            if b["kind"] == "slow" and mode != "--all":
+                skipped += 1
+                continue
+            for c, expected in cmds:
+                rc, actual = run(c, root, env)
+                ok = matches(expected, actual)
+                checked += 1
+                if ok:
+                    print(f"ok   {where}: {c}")
+                else:
+                    failures += 1
+                    print(f"FAIL {where}: {c} (exit {rc})")
+                    print("  expected:")
+                    for x in expected:
+                        print("    " + x)
+                    print("  actual:")
+                    for x in actual:
+                        print("    " + x)
+    if mode != "--list":
+        print(f"{checked} checked, {failures} failed, {skipped} slow blocks skipped (--all runs them)")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
