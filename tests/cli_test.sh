@@ -127,7 +127,7 @@ check "optimize --arithmetic exact projected past --max-seconds: refused naming 
 printf '%s\n' '<!-- check: fast -->' '```console' '$ printf "took 1.25 s\nvalue 42\nA\nB\n"' 'took 9 s' 'value 42' '...' '```' >"$tmp/true.md"
 sed 's/^value 42$/value 43/' "$tmp/true.md" >"$tmp/false.md"
 printf 'took 3 s\nvalue 42\nC\n' >"$tmp/stored.txt"
-printf '%s\n' "<!-- check: stored $tmp/stored.txt -->" '```console' '$ true' 'took 1 s' 'value 42' '...' '```' >"$tmp/stored.md"
+printf '%s\n' "<!-- check: stored $tmp/stored.txt -->" '```console' 'took 1 s' 'value 42' '...' '```' >"$tmp/stored.md"
 python3 "$src/tools/readme_check.py" "$tmp/true.md" >"$tmp/out" 2>&1
 check "readme-check: a block that matches (timings aside, '...' eliding) passes" "[ $? -eq 0 ] && grep -q '1 checked, 0 failed' $tmp/out"
 python3 "$src/tools/readme_check.py" "$tmp/false.md" >"$tmp/out" 2>&1

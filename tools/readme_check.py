@@ -6,15 +6,17 @@ A checkable block is a fenced block right after a marker line:
 
     <!-- check: fast -->                      run by `--fast` (CI) and `--all`
     <!-- check: slow -->                      run by `--all` only (minutes)
-    <!-- check: stored figures/regen/X.txt --> the block must match the stored output X.txt
-                                               (always); `--all` also reruns the command and
-                                               compares its output with X.txt
+    <!-- check: stored figures/regen/X.txt --> the block quotes the stored output X.txt (written
+                                               by tools/regenerate-experiment.sh: its "$ command"
+                                               line, the output, a wall-time line) and must
+                                               match it (always); `--all` also reruns the command
+                                               and compares its output with X.txt
 
 Inside the block, a line starting with "$ " is a command (run by bash in the repository root,
 with build/ first on PATH, so `apx` is the binary just built); the lines up to the next command
 are its expected output (stdout and stderr together). A line "..." in the expected text matches
-any number of lines. Timings (a number followed by "s" or "ms") match any number: they are the
-only thing that varies by machine.
+any number of lines. Timings (a number followed by "s" or "ms") and peak memory ("peak memory N
+KB") match any number: they are the only things that vary by machine.
 """
 import os
 import re
@@ -22,11 +24,12 @@ import subprocess
 import sys
 
 TIMING = re.compile(r"\b\d+(\.\d+)?(e[+-]?\d+)? ?(ms|s)\b")
+MEMORY = re.compile(r"peak memory \d+ KB")
 MARKER = re.compile(r"^<!-- check: (fast|slow|stored (\S+)) -->\s*$")
 
 
 def normalize(line):
-    return TIMING.sub("<time>", line.rstrip())
+    return MEMORY.sub("peak memory <KB>", TIMING.sub("<time>", line.rstrip()))
 
 
 def matches(expected, actual):
@@ -109,6 +112,33 @@ def main():
     for f in files:
         for b in blocks(os.path.join(root, f)):
             where = f"{f}:{b['line']}"
+            if b["kind"] == "stored":
+                if mode == "--list":
+                    print(f"stored {where}: {b['stored']}")
+                    continue
+                stored = os.path.join(root, b["stored"])
+                if not os.path.exists(stored):
+                    print(f"FAIL {where}: stored output {b['stored']} is missing")
+                    failures += 1
+                    continue
+                text = open(stored, encoding="utf-8").read().split("\n")
+                if not matches(b["body"], text):  # the block quotes the file, its "$ command" line included
+                    print(f"FAIL {where}: the block differs from {b['stored']}")
+                    failures += 1
+                    continue
+                checked += 1
+                if mode != "--all":
+                    print(f"ok   {where}: matches {b['stored']}")
+                    continue
+                actual = []
+                for c in [x[2:] for x in text if x.startswith("$ ")]:  # the stored file's own command
+                    rc, out = run(c, root, env)
+                    actual += out
+                # the stored file less its command line and the regeneration script's wall/memory line
+                ok = matches([x for x in text if not x.startswith("$ ") and not x.startswith("[wall ")], actual)
+                print(f"{'ok  ' if ok else 'FAIL'} {where}: rerun reproduces {b['stored']}")
+                failures += not ok
+                continue
             try:
                 cmds = commands(b["body"])
             except ValueError as e:
@@ -118,30 +148,6 @@ def main():
             if mode == "--list":
                 for c, _ in cmds:
                     print(f"{b['kind']:6} {where}: {c}")
-                continue
-            if b["kind"] == "stored":
-                stored = os.path.join(root, b["stored"])
-                if not os.path.exists(stored):
-                    print(f"FAIL {where}: stored output {b['stored']} is missing")
-                    failures += 1
-                    continue
-                text = open(stored, encoding="utf-8").read().split("\n")
-                expected = [x for _, out in cmds for x in out]
-                if not matches(expected, text):
-                    print(f"FAIL {where}: the block differs from {b['stored']}")
-                    failures += 1
-                    continue
-                checked += 1
-                if mode != "--all":
-                    print(f"ok   {where}: matches {b['stored']}")
-                    continue
-                actual = []
-                for c, _ in cmds:
-                    rc, out = run(c, root, env)
-                    actual += out
-                ok = matches(text, actual)
-                print(f"{'ok  ' if ok else 'FAIL'} {where}: rerun reproduces {b['stored']}")
-                failures += not ok
                 continue
             if b["kind"] == "slow" and mode != "--all":
                 skipped += 1
