@@ -921,14 +921,14 @@ class Engine {
     if (projected > o_.max_work) {
       msg << "merged enumeration at horizon " << o_.horizon << " is projected to need " << projected << " classes ("
           << in_level << " at depth " << depth << "), over --max-work " << o_.max_work << "; a horizon below " << depth
-          << " fits, or raise --max-work";
+          << " fits, " << (hess_ ? "" : "or --mode bounds (H and the gradient), ") << "or raise --max-work";
       throw WorkRefused(msg.str());
     }
     if (static_cast<double>(held_bytes) > max_memory_) {
       msg << "merged enumeration at horizon " << o_.horizon << " holds " << held_bytes / 1048576 << " MiB at depth "
           << depth << " (" << in_level << " classes), over the memory budget of "
           << static_cast<long long>(max_memory_ / 1048576) << " MiB; a horizon below " << depth
-          << " fits, or raise --max-memory";
+          << " fits, " << (hess_ ? "" : "or --mode bounds (H and the gradient, little memory), ") << "or raise --max-memory";
       throw WorkRefused(msg.str());
     }
     // time: the levels done, this one at its rate so far, the rest growing (projection.hpp)
