@@ -24,29 +24,41 @@ find_library(MPFI_LIB mpfi REQUIRED)
 
 # The library: model, policy, arithmetic, engine. Heavy headers (MPFI, CGAL) stay in
 # number.cpp and engine.cpp.
+#
+# The certified code (intervals, directed rounding: number, engine, bounds) is the only part
+# that includes CGAL, and the only part compiled with -frounding-math (CGAL's usage
+# requirement: the optimiser must not assume rounding to nearest there). Everything else (the
+# sampler, the JSON reader, models, policies, the CLI) is compiled without it: CGAL is linked
+# PRIVATE to these object libraries only, so its compile options go nowhere else.
+add_library(apxcertified OBJECT src/number.cpp src/engine.cpp src/bounds.cpp)
+target_include_directories(apxcertified PUBLIC include)
+target_link_libraries(apxcertified PUBLIC nlohmann_json::nlohmann_json PRIVATE CGAL::CGAL)
+target_compile_options(apxcertified PRIVATE -Wall -Wextra -frounding-math)
+set_target_properties(apxcertified PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
 add_library(apxcore STATIC
   src/rational.cpp src/json_input.cpp src/model.cpp src/policy.cpp src/random_model.cpp
-  src/number.cpp src/engine.cpp src/claims.cpp src/sampler.cpp src/gridworld.cpp src/optimizer.cpp src/optimum.cpp src/bounds.cpp src/projection.cpp)
+  src/claims.cpp src/sampler.cpp src/gridworld.cpp src/optimizer.cpp src/optimum.cpp src/projection.cpp
+  $<TARGET_OBJECTS:apxcertified>)
 target_include_directories(apxcore PUBLIC include)
 target_link_libraries(apxcore PUBLIC nlohmann_json::nlohmann_json ${MPFI_LIB} ${MPFR_LIB} ${GMP_LIB} Threads::Threads)
-target_link_libraries(apxcore PRIVATE CGAL::CGAL)
-# Interval arithmetic needs the compiler to respect the rounding mode.
-set_source_files_properties(src/number.cpp src/engine.cpp src/bounds.cpp PROPERTIES COMPILE_OPTIONS "-frounding-math")
 target_compile_options(apxcore PRIVATE -Wall -Wextra)
 
-# The claim catalogue: one file per claim id, registered by static objects, so an OBJECT library
-# (a static archive would drop them).
+# The claim catalogue: one file per claim id, registered by static objects, so OBJECT libraries
+# (a static archive would drop them). P1's linear program is solved by CGAL: that file alone
+# links CGAL (and gets its rounding flag).
 file(GLOB APX_PROOFS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/proofs/*.cpp)
+list(REMOVE_ITEM APX_PROOFS ${CMAKE_CURRENT_SOURCE_DIR}/proofs/P1.cpp)
+add_library(apxproofs_lp OBJECT proofs/P1.cpp)
+target_link_libraries(apxproofs_lp PRIVATE apxcore CGAL::CGAL)
+target_compile_options(apxproofs_lp PRIVATE -Wall -Wextra)
 add_library(apxproofs OBJECT ${APX_PROOFS})
-target_link_libraries(apxproofs PUBLIC apxcore Eigen3::Eigen CGAL::CGAL)
+target_link_libraries(apxproofs PUBLIC apxcore Eigen3::Eigen)
 target_compile_options(apxproofs PRIVATE -Wall -Wextra)
 
 add_executable(apx src/cli/main.cpp src/cli/exact.cpp src/cli/prob.cpp src/cli/bench.cpp src/cli/output.cpp src/cli/verify.cpp src/cli/check_values.cpp src/cli/crosscheck.cpp src/cli/sample.cpp src/cli/gridworld.cpp src/cli/train.cpp src/cli/optimize.cpp src/cli/gap.cpp src/cli/crosscheck_run.cpp src/cli/beliefs.cpp)
-target_link_libraries(apx PRIVATE apxcore apxproofs CLI11::CLI11 Eigen3::Eigen)
+target_link_libraries(apx PRIVATE apxcore apxproofs apxproofs_lp CLI11::CLI11 Eigen3::Eigen)
 target_compile_options(apx PRIVATE -Wall -Wextra)
-# CGAL's usage requirements add -frounding-math to every file of apx; under it, Boost.Math's
-# gamma_q (the chi-square tail in crosscheck) returns NaN at -O3. That file rounds nothing.
-set_source_files_properties(src/cli/crosscheck_run.cpp PROPERTIES COMPILE_OPTIONS "-fno-rounding-math")
 
 include(CTest)
 if(BUILD_TESTING)

@@ -21,11 +21,23 @@ std::vector<int> CheckCase::size() const {
   return {model.n_states(), model.n_obs(), model.n_actions(), policy.memory, horizon};
 }
 
+
+namespace {
+// The registries keep the claims in the order of their files in proofs/ (file "ID.cpp"), not in
+// the order the linker happens to run the registrations: verify's output must not depend on
+// how the objects are grouped into libraries.
+template <class C>
+void insert_in_file_order(std::vector<const C*>& all, const C* c) {
+  auto file = [](const C* x) { return x->id + ".cpp"; };
+  all.insert(std::upper_bound(all.begin(), all.end(), c, [&](const C* a, const C* b) { return file(a) < file(b); }), c);
+}
+}  // namespace
+
 std::vector<const RationalClaim*>& rational_claims() {
   static std::vector<const RationalClaim*> all;
   return all;
 }
-RegisterRationalClaim::RegisterRationalClaim(const RationalClaim& c) { rational_claims().push_back(new RationalClaim(c)); }
+RegisterRationalClaim::RegisterRationalClaim(const RationalClaim& c) { insert_in_file_order(rational_claims(), new RationalClaim(c)); }
 
 namespace {
 // Shrinks a failing case's horizon while `run` still finds a failure (`failed(outcome)`); leaves
@@ -129,13 +141,13 @@ std::vector<const CustomClaim*>& custom_claims() {
   static std::vector<const CustomClaim*> all;
   return all;
 }
-RegisterCustomClaim::RegisterCustomClaim(const CustomClaim& c) { custom_claims().push_back(new CustomClaim(c)); }
+RegisterCustomClaim::RegisterCustomClaim(const CustomClaim& c) { insert_in_file_order(custom_claims(), new CustomClaim(c)); }
 
 std::vector<const IntervalClaim*>& interval_claims() {
   static std::vector<const IntervalClaim*> all;
   return all;
 }
-RegisterIntervalClaim::RegisterIntervalClaim(const IntervalClaim& c) { interval_claims().push_back(new IntervalClaim(c)); }
+RegisterIntervalClaim::RegisterIntervalClaim(const IntervalClaim& c) { insert_in_file_order(interval_claims(), new IntervalClaim(c)); }
 
 namespace {
 struct IntervalOutcome {
