@@ -31,6 +31,7 @@
 #include <thread>
 
 #include "apx/bounds.hpp"
+#include "apx/hash.hpp"
 #include "apx/error.hpp"
 #include "apx/mpfi.hpp"
 #include "apx/projection.hpp"
@@ -117,10 +118,6 @@ inline double log_reciprocal_bound(double x, const LogTable& t) {
 }
 
 
-std::uint64_t mix(std::uint64_t h, std::uint64_t v) {
-  h ^= v + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
-  return h * 0xff51afd7ed558ccdull;
-}
 
 // Directed rounding makes every addition's error one-sided, so a long sum drifts: terms go into an
 // extended-precision block, and every 4096 nodes the block into the total.
@@ -506,10 +503,10 @@ class BoundPass {
 
   // The merge key of g = f / c: its entries on a 2^-merge_bits grid.
   std::uint64_t key_hash(double c, std::uint32_t q) {
-    std::uint64_t h = mix(0x12345678, q);
+    std::uint64_t h = hash::combine(0x12345678, q);
     for (int i : touched_) {
       const long long q = std::llround(std::ldexp(f_[i] / c, o_.merge_bits));
-      if (q != 0) h = mix(mix(h, static_cast<std::uint64_t>(i)), static_cast<std::uint64_t>(q));
+      if (q != 0) h = hash::combine(hash::combine(h, static_cast<std::uint64_t>(i)), static_cast<std::uint64_t>(q));
     }
     return h;
   }

@@ -1,4 +1,5 @@
 #include "apx/claims.hpp"
+#include "apx/hash.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -271,9 +272,7 @@ std::vector<CheckCase> standard_cases(const std::string& models_dir, std::uint64
     Model m = random_model(s, spec);
     // About half the cases get logit policies: the top bit of a hash of the seed, so that the
     // choice is independent of the sizes and horizons (which cycle with i).
-    std::uint64_t h = (s + 0x9e3779b97f4a7c15ull) * 0xbf58476d1ce4e5b9ull;
-    h = (h ^ (h >> 31)) * 0x94d049bb133111ebull;
-    const bool logits = ((h ^ (h >> 29)) >> 63) != 0;
+    const bool logits = hash::seed_coin(s);
     Policy p = random_policy(s, m, i % 3, logits);
     int t = i % (max_horizon + 1);
     out.push_back(CheckCase{"random seed " + std::to_string(s) + " (" + std::to_string(spec.states) + " states, " +

@@ -1,5 +1,6 @@
 // The enumeration engine, written once and instantiated for each arithmetic at the bottom.
 #include "apx/engine.hpp"
+#include "apx/hash.hpp"
 #include "apx/bounds.hpp"
 
 #include <unistd.h>
@@ -58,7 +59,7 @@ template <> struct ForwardTraits<Rational> {
   template <class A> static typename A::P to_p(const Rational& x) { return A::from_q(x); }
   static std::size_t hash(const Rational& x) {
     const auto* q = x.backend().data();
-    std::size_t h = std::hash<long>()(mpz_get_si(mpq_numref(q))) * 1000003u ^ std::hash<long>()(mpz_get_si(mpq_denref(q)));
+    std::size_t h = hash::poly_step(std::hash<long>()(mpz_get_si(mpq_numref(q))), std::hash<long>()(mpz_get_si(mpq_denref(q))));
     h ^= mpz_size(mpq_numref(q)) * 7919u + mpz_size(mpq_denref(q));
     return h;
   }
@@ -893,7 +894,7 @@ class Engine {
         F mid = FT::midpoint(s);
         if (!FT::is_zero(mid) && std::isfinite(upper_of(mid))) s = mid;
       }
-    hash = std::hash<int>()(q) * 0x9e3779b97f4a7c15ull;
+    hash = std::hash<int>()(q) * hash::kGolden;
     for (auto& x : v)
       if (!FT::is_zero(x)) x /= s;
     if constexpr (kFiltered) {
@@ -904,9 +905,9 @@ class Engine {
         Zp inv = sum.inverse();
         for (auto& x : key.fp) x *= inv;
       }
-      for (const auto& x : key.fp) hash = (hash ^ x.v) * 0x100000001b3ull;
+      for (const auto& x : key.fp) hash = hash::fnv_step(hash, x.v);
     } else {
-      for (const auto& x : v) hash = (hash ^ FT::hash(x)) * 0x100000001b3ull;
+      for (const auto& x : v) hash = hash::fnv_step(hash, FT::hash(x));
     }
     return s;
   }

@@ -1,4 +1,5 @@
 #include "apx/number.hpp"
+#include "apx/hash.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -146,14 +147,14 @@ struct RationalHash {
   std::size_t operator()(const Rational& q) const {
     const auto* r = q.backend().data();
     std::size_t h = mpz_size(mpq_numref(r)) * 31 + mpz_size(mpq_denref(r));
-    if (mpz_size(mpq_numref(r))) h = h * 1000003u ^ mpz_getlimbn(mpq_numref(r), 0);
-    if (mpz_size(mpq_denref(r))) h = h * 1000003u ^ mpz_getlimbn(mpq_denref(r), 0);
+    if (mpz_size(mpq_numref(r))) h = hash::poly_step(h, mpz_getlimbn(mpq_numref(r), 0));
+    if (mpz_size(mpq_denref(r))) h = hash::poly_step(h, mpz_getlimbn(mpq_denref(r), 0));
     return h;
   }
 };
 struct PairHash {
   std::size_t operator()(const std::pair<double, double>& p) const {
-    return std::hash<double>()(p.first) * 1000003u ^ std::hash<double>()(p.second);
+    return hash::poly_step(std::hash<double>()(p.first), std::hash<double>()(p.second));
   }
 };
 }  // namespace

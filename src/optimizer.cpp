@@ -1,5 +1,6 @@
 // Gradient descent on H(S0 | Y) over softmax logits: the paper's algorithm of Section IV.
 #include "apx/optimizer.hpp"
+#include "apx/hash.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -11,18 +12,13 @@
 namespace apx {
 
 namespace {
-std::uint64_t mix(std::uint64_t z) {
-  z += 0x9e3779b97f4a7c15ull;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  return z ^ (z >> 31);
-}
+using hash::splitmix64;
 }  // namespace
 
 std::vector<double> initial_logits_uniform01(int count, std::uint64_t seed) {
   std::vector<double> theta(count);
-  std::uint64_t state = mix(seed ^ 0x5bd1e995u);
-  for (auto& x : theta) x = static_cast<double>((state = mix(state)) >> 11) * 0x1.0p-53;
+  std::uint64_t state = splitmix64(seed ^ 0x5bd1e995u);
+  for (auto& x : theta) x = static_cast<double>((state = splitmix64(state)) >> 11) * 0x1.0p-53;
   return theta;
 }
 
@@ -62,7 +58,7 @@ std::vector<TrainRecord> train_policy(const Model& m, const Policy& structure, s
     std::vector<double> grad;
     if (o.gradient == GradientSource::Sampled) {
       sampler.set_logits(theta);
-      so.seed = mix(o.seed * 0x100000001b3ull + static_cast<std::uint64_t>(i));
+      so.seed = splitmix64(o.seed * hash::kFnvPrime + static_cast<std::uint64_t>(i));
       SampledEstimate e = sampler.estimate(so);
       r.entropy = e.entropy;
       r.entropy_se = e.entropy_se;

@@ -1,5 +1,6 @@
 // Backward induction over beliefs for the best observation-based policy (see optimum.hpp).
 #include "apx/optimum.hpp"
+#include "apx/hash.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -30,8 +31,8 @@ struct BeliefTraits<Rational> {
       std::size_t h = 0;
       for (const auto& x : k) {
         const auto* q = x.backend().data();
-        h = (h ^ static_cast<std::size_t>(mpz_get_si(mpq_numref(q))) ^ (static_cast<std::size_t>(mpz_get_si(mpq_denref(q))) << 1)) *
-            0x100000001b3ull;
+        h = hash::fnv_step(h, static_cast<std::size_t>(mpz_get_si(mpq_numref(q))) ^
+                                  (static_cast<std::size_t>(mpz_get_si(mpq_denref(q))) << 1));
       }
       return h;
     }

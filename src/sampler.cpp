@@ -2,6 +2,7 @@
 // distinct prefix (the forward vectors over (s0, s) kept sparse), each ending in a dot product
 // with a policy-independent suffix table; tables built once per Sampler.
 #include "apx/sampler.hpp"
+#include "apx/hash.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -14,16 +15,8 @@ namespace apx {
 
 namespace {
 // SplitMix64: a counter-based stream per (seed, trajectory).
-struct Stream {
-  std::uint64_t state;
-  Stream(std::uint64_t seed, std::uint64_t k) : state(seed * 0x9e3779b97f4a7c15ull ^ (k + 0x632be59bd9b4e019ull)) { next(); }
-  std::uint64_t next() {
-    std::uint64_t z = (state += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
+struct Stream : hash::SplitMix64 {
+  Stream(std::uint64_t seed, std::uint64_t k) : SplitMix64{seed * hash::kGolden ^ (k + 0x632be59bd9b4e019ull)} { next(); }
 };
 
 // The first index whose cumulative probability exceeds u (the last one when rounding leaves
