@@ -15,8 +15,8 @@ A checkable block is a fenced block right after a marker line:
 Inside the block, a line starting with "$ " is a command (run by bash in the repository root,
 with build/ first on PATH, so `apx` is the binary just built); the lines up to the next command
 are its expected output (stdout and stderr together). A line "..." in the expected text matches
-any number of lines. Timings (a number followed by "s" or "ms") and peak memory ("peak memory N
-KB") match any number: they are the only things that vary by machine.
+any number of lines. Timings (a number followed by "s" or "ms", JSON "seconds") and peak memory
+("peak memory N KB") match any number: they are the only things that vary by machine.
 """
 import os
 import re
@@ -25,11 +25,13 @@ import sys
 
 TIMING = re.compile(r"\b\d+(\.\d+)?(e[+-]?\d+)? ?(ms|s)\b")
 MEMORY = re.compile(r"peak memory \d+ KB")
+JSON_SECONDS = re.compile(r'"seconds": [0-9.e+-]+')
 MARKER = re.compile(r"^<!-- check: (fast|slow|stored (\S+)) -->\s*$")
 
 
 def normalize(line):
-    return MEMORY.sub("peak memory <KB>", TIMING.sub("<time>", line.rstrip()))
+    line = JSON_SECONDS.sub('"seconds": <time>', line.rstrip())
+    return MEMORY.sub("peak memory <KB>", TIMING.sub("<time>", line))
 
 
 def matches(expected, actual):
@@ -134,8 +136,10 @@ def main():
                 for c in [x[2:] for x in text if x.startswith("$ ")]:  # the stored file's own command
                     rc, out = run(c, root, env)
                     actual += out
-                # the stored file less its command line and the regeneration script's wall/memory line
-                ok = matches([x for x in text if not x.startswith("$ ") and not x.startswith("[wall ")], actual)
+                # the stored file less its command line and what the regeneration script adds (wall time,
+                # memory, exit status)
+                recorded = [x for x in text if not x.startswith(("$ ", "[wall ", "[exit ", "Command exited with"))]
+                ok = matches(recorded, actual)
                 print(f"{'ok  ' if ok else 'FAIL'} {where}: rerun reproduces {b['stored']}")
                 failures += not ok
                 continue

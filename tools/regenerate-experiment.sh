@@ -21,7 +21,8 @@ run() {  # run NAME command...: stdout+stderr to figures/regen/NAME.txt, with th
   shift
   echo "== $name: $*" >&2
   {
-    echo "\$ $*" | sed "s#$apx#./build/apx#g; s#$shared#../shared#g"
+    # the command as a shell would read it back (quoted arguments stay quoted)
+    echo "\$ $(printf '%q ' "$@" | sed 's/ $//')" | sed "s#$apx#./build/apx#g; s#$shared#../shared#g"
     /usr/bin/time -f "[wall %e s, peak memory %M KB]" "$@" 2>&1 | sed "s#$shared#../shared#g" || echo "[exit $?]"
   } >"$out/$name.txt"
   tail -1 "$out/$name.txt" >&2
