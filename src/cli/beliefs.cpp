@@ -89,9 +89,9 @@ void add_beliefs(CLI::App& app) {
       "the posterior of every type along trajectories sampled from type K (Fig. 2b-d): with --samples 1 one "
       "trajectory, otherwise the mean over the samples (sampled) of the exact posteriors; with --expected the "
       "certified expected posterior of the true type instead, without sampling");
-  cmd->add_option("model", args->model, "model file (apx-model/1)")->required();
-  cmd->add_option("policy", args->policy, "policy file (apx-policy/1)")->required();
-  cmd->add_option("--horizon,-T", args->horizon, "horizon T")->required();
+  add_model_argument(cmd, args->model);
+  add_policy_argument(cmd, args->policy)->required();
+  add_horizon_option(cmd, args->horizon);
   cmd->add_option("--type", args->type, "the true type: 1 .. |S0| in the model's order of initial states (default 1)")
       ->check(CLI::Range(1, 100000));
   cmd->add_option("--samples", args->samples, "trajectories (default 1)")->check(CLI::Range(1, 1000000));

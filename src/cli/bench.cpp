@@ -25,7 +25,7 @@ void add_bench(CLI::App& app) {
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand("bench", "benchmark the engine on fixed seeded models (figures for the README)");
-  cmd->add_option("--threads", args->threads, "worker threads (default 1)");
+  add_threads_option(cmd, args->threads, "worker threads (default 1)");
   cmd->add_flag("--quick", args->quick, "smaller cases");
   cmd->add_option("--case", args->only_case, "run only this case (0, 1, 2)");
   cmd->add_option("--dump", args->dump, "write each case's model and policy as JSON into this folder, then run");

@@ -53,9 +53,9 @@ void add_check_values(CLI::App& app) {
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand("check-values",
                                  "compare another implementation's H, gradient and Hessian with apx's certified values");
-  cmd->add_option("model", args->model, "model file (apx-model/1)")->required();
-  cmd->add_option("policy", args->policy, "policy file (apx-policy/1)")->required();
-  cmd->add_option("--horizon,-T", args->horizon, "horizon T")->required();
+  add_model_argument(cmd, args->model);
+  add_policy_argument(cmd, args->policy)->required();
+  add_horizon_option(cmd, args->horizon);
   cmd->add_option("--values", args->values,
                   "JSON: {\"entropy\": x, \"gradient\": [{\"history\", \"action\", \"value\"}], \"hessian\": "
                   "[{\"row\", \"col\", \"value\"}]}")
@@ -66,7 +66,7 @@ void add_check_values(CLI::App& app) {
       ->delimiter(',')
       ->check(CLI::IsMember({"gradient", "hessian"}));
   cmd->add_option("--tolerance", args->tolerance, "largest absolute error accepted (default 1e-12)")->check(positive_finite());
-  cmd->add_option("--log-base", args->log_base, "2 (bits) or e (nats) of the values")->check(CLI::IsMember({"2", "e"}));
+  add_log_base_option(cmd, args->log_base, "of the values");
   cmd->add_flag("--json", args->json, "print JSON");
   cmd->callback([args] {
     Model m = load_model(args->model);

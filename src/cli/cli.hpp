@@ -10,6 +10,16 @@ namespace apx::cli {
 
 void add_exact(CLI::App& app);
 
+// The options the commands share, declared once (name, help, check). `what` extends the
+// help where a command reads the option its own way ("of the estimates", "default 1").
+void add_model_argument(CLI::App* cmd, std::string& model);
+CLI::Option* add_policy_argument(CLI::App* cmd, std::string& policy, const std::string& what = "");
+CLI::Option* add_horizon_option(CLI::App* cmd, std::string& horizon);
+void add_log_base_option(CLI::App* cmd, std::string& log_base, const std::string& what = "");
+// --threads N in [min_threads, 4096]; the help says what threads do for this command.
+void add_threads_option(CLI::App* cmd, int& threads, const std::string& help, int min_threads = 1);
+void add_progress_option(CLI::App* cmd, std::string& progress);
+
 // Strict option values: a horizon is digits only ("", "0x10", "1e3" are errors).
 int parse_horizon(const std::string& text);
 CLI::Validator positive_finite();

@@ -37,14 +37,14 @@ void add_crosscheck(CLI::App& app) {
       "crosscheck",
       "are sampled entropy estimates (a CSV with an \"entropy\" column, one independent estimate per row, and "
       "optionally an \"se\" column) consistent with the exact value?");
-  cmd->add_option("model", args->model, "model file (apx-model/1)")->required();
-  cmd->add_option("policy", args->policy, "policy file (apx-policy/1); not with --trajectory");
-  cmd->add_option("--horizon,-T", args->horizon, "horizon T")->required();
+  add_model_argument(cmd, args->model);
+  add_policy_argument(cmd, args->policy, "not with --trajectory");
+  add_horizon_option(cmd, args->horizon);
   cmd->add_option("--estimates", args->estimates, "CSV file of estimates");
   add_trajectory_options(cmd, args->trajectory);
   cmd->add_option("--confidence", args->confidence, "confidence level of the test (default 0.99)")
       ->check(CLI::Range(0.5, 0.999999999));
-  cmd->add_option("--log-base", args->log_base, "2 (bits) or e (nats) of the estimates")->check(CLI::IsMember({"2", "e"}));
+  add_log_base_option(cmd, args->log_base, "of the estimates");
   cmd->add_flag("--json", args->json, "print JSON");
   cmd->callback([args] {
     Model m = load_model(args->model);

@@ -29,7 +29,7 @@ void add_trajectory_options(CLI::App* cmd, TrajectoryArgs& a) {
   cmd->add_option("--samples", a.samples, "with --trajectory: apx's trajectories per policy (default 20000)")
       ->check(CLI::Range(2, 100000000));
   cmd->add_option("--seed", a.seed, "with --trajectory: seed of apx's samples (default 1)");
-  cmd->add_option("--threads", a.threads, "with --trajectory: worker threads (default 1)")->check(CLI::Range(1, 4096));
+  add_threads_option(cmd, a.threads, "with --trajectory: worker threads (default 1)");
   cmd->add_option("--certify-every", a.certify_every,
                   "with --trajectory: also the certified H (bounds mode, interval) of every N-th policy, the first and the "
                   "last (default 0: none; about 90 s per policy on the grid world at T=10)")

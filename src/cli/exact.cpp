@@ -150,13 +150,13 @@ void add_exact(CLI::App& app) {
       "exact",
       "H(S0 | Y_{0:T}), its gradient and Hessian in the policy's logits, by exact enumeration (--mode bounds: H and the "
       "gradient at scale, certified by two passes in directed rounding)");
-  cmd->add_option("model", args->model, "model file (apx-model/1)")->required();
-  cmd->add_option("policy", args->policy, "policy file (apx-policy/1)")->required();
-  cmd->add_option("--horizon,-T", args->horizon, "horizon T >= 0: observations o_0..o_T")->required();
+  add_model_argument(cmd, args->model);
+  add_policy_argument(cmd, args->policy)->required();
+  add_horizon_option(cmd, args->horizon);
   cmd->add_flag("--json", args->json, "print the formats.md JSON object only");
   cmd->add_flag("--hessian", args->hessian, "also compute the Hessian");
   cmd->add_flag("--no-gradient", args->no_gradient, "compute H only (faster)");
-  cmd->add_option("--log-base", args->log_base, "2 (bits) or e (nats)")->check(CLI::IsMember({"2", "e"}));
+  add_log_base_option(cmd, args->log_base);
   cmd->add_option("--arithmetic", args->arithmetic,
                   "auto (default: exact for rational policies, else interval), exact, interval (certified), double (uncertified)")
       ->check(CLI::IsMember({"auto", "exact", "interval", "double"}));
@@ -164,7 +164,7 @@ void add_exact(CLI::App& app) {
                   "auto (default: tree for small runs, else merged, timed by short runs first; bounds when those are projected past --max-seconds and no Hessian, posterior or exact arithmetic is asked), merged (histories with proportional futures merge), tree (depth "
                   "first), bounds (H and the gradient, no Hessian; interval or double: two passes in doubles rounded down and up; fastest at scale)")
       ->check(CLI::IsMember({"auto", "tree", "merged", "bounds"}));
-  cmd->add_option("--threads", args->threads, "worker threads (default: every core)")->check(CLI::Range(0, 4096));
+  add_threads_option(cmd, args->threads, "worker threads (default: every core)", 0);
   cmd->add_option("--precision", args->precision, "MPFI bits for logarithms and intervals (default 128; <= 53: double intervals)")
       ->check(CLI::Range(2, 1 << 16));
   cmd->add_option("--width", args->width, "target width of the entropy enclosure for --arithmetic auto (default 1e-25)")
@@ -186,8 +186,7 @@ void add_exact(CLI::App& app) {
   cmd->add_flag("--normalize", args->normalize, "renormalise rows that do not sum to 1 (with a warning)");
   cmd->add_flag("--posterior", args->posterior, "print the exact posterior table P(s0 | y) of every sequence");
   cmd->add_option("--max-rows", args->max_rows, "largest posterior table printed (default 10000)")->check(CLI::Range(1, 100000000));
-  cmd->add_option("--progress", args->progress, "progress bar on stderr: auto, always, never")
-      ->check(CLI::IsMember({"auto", "always", "never"}));
+  add_progress_option(cmd, args->progress);
   cmd->callback([args] { throw CLI::RuntimeError(run_exact(*args)); });
 }
 

@@ -27,7 +27,7 @@ void add_gap(CLI::App& app) {
       "gap",
       "the optimality gap: the certified optimum over all observation-based policies beside the certified H of "
       "given policies and of the best of several random ones, for T = 1..T_max");
-  cmd->add_option("model", args->model, "model file (apx-model/1)")->required();
+  add_model_argument(cmd, args->model);
   cmd->add_option("--horizon-max", args->horizon_max, "largest horizon (default 10)")->check(CLI::Range(1, 64));
   cmd->add_option("--policy", args->policies, "LABEL=FILE: a policy to compare (repeat for several; the last = splits)");
   cmd->add_option("--random", args->random, "random policies (logits uniform in [0, 1)) of which the best is shown (default 5; 0: none)")
@@ -36,11 +36,9 @@ void add_gap(CLI::App& app) {
   cmd->add_option("--seed", args->seed, "seed of the first random policy (the i-th uses seed + i; default 1)");
   cmd->add_option("--csv", args->csv, "also write the table as CSV (lower and upper ends)");
   cmd->add_option("--plot", args->plot, "render PREFIX.png and PREFIX.svg with gnuplot (needs --csv)");
-  cmd->add_option("--threads", args->threads, "2: each certification runs its lower and upper pass side by side (default 2)")
-      ->check(CLI::Range(1, 256));
+  add_threads_option(cmd, args->threads, "2: each certification runs its lower and upper pass side by side (default 2)");
   cmd->add_flag("--json", args->json, "print one JSON object instead of the table");
-  cmd->add_option("--progress", args->progress, "progress on stderr: auto, always, never")
-      ->check(CLI::IsMember({"auto", "always", "never"}));
+  add_progress_option(cmd, args->progress);
   cmd->callback([args] {
     const Args& a = *args;
     if (!a.plot.empty() && a.csv.empty()) throw InputError("", "--plot", "the figure is drawn from the CSV", "add --csv FILE");

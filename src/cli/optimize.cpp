@@ -25,15 +25,15 @@ void add_optimize(CLI::App& app) {
       "optimize",
       "the minimum of H(S0 | Y_{0:T}) over all observation-based policies, by backward induction over beliefs "
       "P(s0, s_t | history); writes an optimal deterministic policy");
-  cmd->add_option("model", args->model, "model file (apx-model/1)")->required();
-  cmd->add_option("--horizon,-T", args->horizon, "horizon T")->required();
+  add_model_argument(cmd, args->model);
+  add_horizon_option(cmd, args->horizon);
   cmd->add_flag("--json", args->json, "print one JSON object");
   cmd->add_option("--arithmetic", args->arithmetic,
                   "auto (default: exact when short exact runs project it to finish within a minute, else interval), "
                   "exact (rational beliefs, certified logarithms), interval (certified: two inductions in doubles "
                   "rounded down and up) or double (uncertified)")
       ->check(CLI::IsMember({"auto", "exact", "interval", "double"}));
-  cmd->add_option("--log-base", args->log_base, "2 (bits) or e (nats)")->check(CLI::IsMember({"2", "e"}));
+  add_log_base_option(cmd, args->log_base);
   cmd->add_option("--table", args->table, "history-to-action table to write (default apx-optimal-policy.json)");
   cmd->add_option("--policy-out", args->policy_out, "also write the policy as apx-policy/1 (memory K = T, 0/1 probabilities)");
   cmd->add_option("--max-beliefs", args->max_beliefs, "refuse beyond this many distinct beliefs at a step (default 5e6)")
@@ -46,10 +46,8 @@ void add_optimize(CLI::App& app) {
       ->check(CLI::Range(0, 8));
   cmd->add_option("--max-policies", args->max_policies, "refuse --memory searches over this many policies (default 2e4)")
       ->check(positive_finite());
-  cmd->add_option("--threads", args->threads, "interval: 2 runs the lower and upper inductions side by side (default 2)")
-      ->check(CLI::Range(1, 256));
-  cmd->add_option("--progress", args->progress, "progress bar on stderr: auto, always, never")
-      ->check(CLI::IsMember({"auto", "always", "never"}));
+  add_threads_option(cmd, args->threads, "interval: 2 runs the lower and upper inductions side by side (default 2)");
+  add_progress_option(cmd, args->progress);
   cmd->callback([args] {
     Model m = load_model(args->model);
     OptimumOptions o;

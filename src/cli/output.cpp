@@ -60,6 +60,32 @@ void finish_progress() {
   g_progress_drawn = false;
 }
 
+void add_model_argument(CLI::App* cmd, std::string& model) {
+  cmd->add_option("model", model, "model file (apx-model/1)")->required();
+}
+
+CLI::Option* add_policy_argument(CLI::App* cmd, std::string& policy, const std::string& what) {
+  return cmd->add_option("policy", policy, "policy file (apx-policy/1)" + (what.empty() ? "" : "; " + what));
+}
+
+CLI::Option* add_horizon_option(CLI::App* cmd, std::string& horizon) {
+  return cmd->add_option("--horizon,-T", horizon, "horizon T >= 0: observations o_0..o_T")->required();
+}
+
+void add_log_base_option(CLI::App* cmd, std::string& log_base, const std::string& what) {
+  cmd->add_option("--log-base", log_base, "2 (bits) or e (nats)" + (what.empty() ? "" : " " + what))
+      ->check(CLI::IsMember({"2", "e"}));
+}
+
+void add_threads_option(CLI::App* cmd, int& threads, const std::string& help, int min_threads) {
+  cmd->add_option("--threads", threads, help)->check(CLI::Range(min_threads, 4096));
+}
+
+void add_progress_option(CLI::App* cmd, std::string& progress) {
+  cmd->add_option("--progress", progress, "progress bar on stderr: auto (when stderr is a terminal), always, never")
+      ->check(CLI::IsMember({"auto", "always", "never"}));
+}
+
 int parse_horizon(const std::string& text) {
   bool digits = !text.empty() && text.size() <= 9 && std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
   if (!digits)

@@ -28,7 +28,7 @@ void add_prob(CLI::App& app) {
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand("prob", "P(o_{0:t} | a_{0:t}) (open loop, Proposition 2), exactly, optionally given s0");
-  cmd->add_option("model", args->model, "model file (apx-model/1)")->required();
+  add_model_argument(cmd, args->model);
   cmd->add_option("--actions", args->actions, "comma-separated action names a_0,...,a_t")->required();
   cmd->add_option("--observations", args->observations, "comma-separated observation names o_0,...,o_t")->required();
   cmd->add_option("--s0", args->s0, "condition on this initial state");

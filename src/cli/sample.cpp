@@ -18,14 +18,14 @@ void add_sample(CLI::App& app) {
   auto* cmd = app.add_subcommand("sample",
                                  "the paper's sampled estimator of H (double, uncertified): one CSV row per batch of M "
                                  "trajectories; identical for every thread count");
-  cmd->add_option("model", args->model, "model file (apx-model/1)")->required();
-  cmd->add_option("policy", args->policy, "policy file (apx-policy/1)")->required();
-  cmd->add_option("--horizon,-T", args->horizon, "horizon T")->required();
+  add_model_argument(cmd, args->model);
+  add_policy_argument(cmd, args->policy)->required();
+  add_horizon_option(cmd, args->horizon);
   cmd->add_option("--samples,-M", args->samples, "trajectories per batch (default 2000)")->check(CLI::Range(1, 100000000));
   cmd->add_option("--batches", args->batches, "independent batches (default 1)")->check(CLI::Range(1, 1000000));
   cmd->add_option("--seed", args->seed, "seed (batch b uses seed + b)");
-  cmd->add_option("--threads", args->threads, "worker threads (default 1)")->check(CLI::Range(1, 4096));
-  cmd->add_option("--log-base", args->log_base, "2 (bits) or e (nats)")->check(CLI::IsMember({"2", "e"}));
+  add_threads_option(cmd, args->threads, "worker threads (default 1)");
+  add_log_base_option(cmd, args->log_base);
   cmd->add_option("--generator", args->generator,
                   "draw the trajectories from this model instead (same observations and actions), while the posteriors "
                   "use MODEL: a mismatched estimator, for testing hypotheses about other implementations");

@@ -28,9 +28,9 @@ void add_train(CLI::App& app) {
       "the paper's policy gradient (Section IV): theta <- theta - eta * grad H, with the sampled estimate of M "
       "trajectories per iteration (doubles, uncertified) or the engine's gradient (--gradient exact, double "
       "enumeration). Writes the final policy (logits, exact decimals of the doubles) and a CSV log.");
-  cmd->add_option("model", args->model, "model file (apx-model/1)")->required();
+  add_model_argument(cmd, args->model);
   cmd->add_option("--memory,-K", args->memory, "memory K of the policy (default 2)")->check(CLI::Range(0, 8));
-  cmd->add_option("--horizon,-T", args->horizon, "horizon T")->required();
+  add_horizon_option(cmd, args->horizon);
   cmd->add_option("--samples,-M", args->samples, "trajectories per iteration (default 2000)")->check(CLI::Range(1, 100000000));
   cmd->add_option("--step", args->step, "step size eta (default 0.5)")->check(positive_finite());
   cmd->add_option("--iterations,-N", args->iterations, "iterations (default 2000)")->check(CLI::Range(0, 100000000));
@@ -38,12 +38,11 @@ void add_train(CLI::App& app) {
   cmd->add_option("--gradient", args->gradient, "sampled (the paper's estimator) or exact (the engine, doubles)")
       ->check(CLI::IsMember({"sampled", "exact"}));
   cmd->add_option("--init", args->init, "uniform01 (default: logits uniform in [0,1)), zero, or a policy FILE (logits)");
-  cmd->add_option("--threads", args->threads, "worker threads (default 1; results do not depend on it)")->check(CLI::Range(1, 4096));
+  add_threads_option(cmd, args->threads, "worker threads (default 1; results do not depend on it)");
   cmd->add_option("--output,-o", args->output, "final policy file (default apx-trained-policy.json)");
   cmd->add_option("--log", args->log, "CSV log: iteration,entropy,se,gradient_norm,seconds (default apx-train-log.csv)");
-  cmd->add_option("--log-base", args->log_base, "2 (bits) or e (nats)")->check(CLI::IsMember({"2", "e"}));
-  cmd->add_option("--progress", args->progress, "progress bar on stderr: auto, always, never")
-      ->check(CLI::IsMember({"auto", "always", "never"}));
+  add_log_base_option(cmd, args->log_base);
+  add_progress_option(cmd, args->progress);
   cmd->add_option("--plot", args->plot, "write the convergence curve as PREFIX.png and PREFIX.svg (gnuplot)");
   cmd->add_option("--compare", args->compare, "with --plot: another run's CSV (iteration,estimate) on the same axes");
   cmd->add_option("--compare-title", args->compare_title, "legend of the --compare curve (default \"compared run\")");
