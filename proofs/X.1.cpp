@@ -12,7 +12,7 @@
 
 #include "apx/claims.hpp"
 #include "apx/gridworld.hpp"
-#include "apx/optimizer.hpp"
+#include "apx/training.hpp"
 #include "apx/sampler.hpp"
 #include "X.hpp"
 

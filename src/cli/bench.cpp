@@ -7,7 +7,7 @@
 #include <algorithm>
 
 #include "apx/error.hpp"
-#include "apx/optimizer.hpp"
+#include "apx/training.hpp"
 #include "apx/random_model.hpp"
 #include "cli.hpp"
 

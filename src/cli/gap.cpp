@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "apx/error.hpp"
-#include "apx/optimizer.hpp"
+#include "apx/training.hpp"
 #include "apx/optimum.hpp"
 #include "cli.hpp"
 

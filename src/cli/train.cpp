@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apx/error.hpp"
-#include "apx/optimizer.hpp"
+#include "apx/training.hpp"
 #include "cli.hpp"
 
 namespace apx::cli {

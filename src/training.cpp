@@ -1,5 +1,5 @@
 // Gradient descent on H(S0 | Y) over softmax logits: the paper's algorithm of Section IV.
-#include "apx/optimizer.hpp"
+#include "apx/training.hpp"
 #include "apx/hash.hpp"
 
 #include <chrono>

@@ -5,7 +5,7 @@
 
 #include "apx/engine.hpp"
 #include "apx/error.hpp"
-#include "apx/optimizer.hpp"
+#include "apx/training.hpp"
 #include "apx/random_model.hpp"
 #include "apx/sampler.hpp"
 #include "helpers.hpp"
@@ -24,7 +24,7 @@ double exact_entropy(const Model& m, const Policy& structure, const std::vector<
 }
 }  // namespace
 
-TEST_CASE("exact decimals of doubles read back as the same double's exact value", "[optimizer]") {
+TEST_CASE("exact decimals of doubles read back as the same double's exact value", "[training]") {
   CHECK(exact_decimal(0.1) == "0.1000000000000000055511151231257827021181583404541015625");
   CHECK(exact_decimal(-2.5) == "-2.5");
   CHECK(exact_decimal(0) == "0");
@@ -33,7 +33,7 @@ TEST_CASE("exact decimals of doubles read back as the same double's exact value"
     CHECK(*parse_rational(exact_decimal(x)) == Rational(x));
 }
 
-TEST_CASE("sampled policy gradient: reproducible, thread-independent, and it lowers H", "[optimizer]") {
+TEST_CASE("sampled policy gradient: reproducible, thread-independent, and it lowers H", "[training]") {
   Model m = load_model(test::model_path("two-sensors.json"));
   Policy structure = zero_logits_policy(m, 1);
   TrainOptions o;
@@ -66,7 +66,7 @@ TEST_CASE("sampled policy gradient: reproducible, thread-independent, and it low
   CHECK(d != a);
 }
 
-TEST_CASE("exact-gradient descent lowers H at every step for a small step", "[optimizer]") {
+TEST_CASE("exact-gradient descent lowers H at every step for a small step", "[training]") {
   Model m = load_model(test::model_path("two-sensors.json"));
   Policy structure = zero_logits_policy(m, 0);
   TrainOptions o;
@@ -85,7 +85,7 @@ TEST_CASE("exact-gradient descent lowers H at every step for a small step", "[op
   }
 }
 
-TEST_CASE("the fast sampler agrees with the exact value on the grid world at T = 3", "[optimizer]") {
+TEST_CASE("the fast sampler agrees with the exact value on the grid world at T = 3", "[training]") {
   Model m = load_model(test::model_path("gridworld.json"));
   Policy p = load_policy(test::shared_path("data/published-final-policy.json"), m);
   SamplerOptions so;
@@ -103,7 +103,7 @@ TEST_CASE("the fast sampler agrees with the exact value on the grid world at T =
   CHECK(std::abs(e.entropy - exact) < 4.5 * e.entropy_se);  // |z| < 4.5: a false alarm about 1 in 10^5
 }
 
-TEST_CASE("the sampler's generator: the model itself changes nothing, a variant changes the estimate", "[optimizer]") {
+TEST_CASE("the sampler's generator: the model itself changes nothing, a variant changes the estimate", "[training]") {
   Model m = load_model(test::model_path("memory2.json"));
   Policy p = load_policy(test::model_path("memory2-logits.json"), m);
   SamplerOptions so;
@@ -125,7 +125,7 @@ TEST_CASE("the sampler's generator: the model itself changes nothing, a variant 
   CHECK_THROWS_AS(mismatched.set_generator(wrong), InputError);
 }
 
-TEST_CASE("the sampler's two filters (N <= 64 pulls, larger models push) give the same estimate", "[optimizer]") {
+TEST_CASE("the sampler's two filters (N <= 64 pulls, larger models push) give the same estimate", "[training]") {
   // The grid world padded with 40 unreachable states takes the general path; the trajectories
   // are the same draws, so the estimates differ only by the summation order.
   Model m = load_model(test::model_path("gridworld.json"));
@@ -151,7 +151,7 @@ TEST_CASE("the sampler's two filters (N <= 64 pulls, larger models push) give th
   CHECK(a.entropy > 0.5);  // the initial policy's H is about 0.77: a real estimate, not zeros
 }
 
-TEST_CASE("the sampler agrees with the exact H and gradient on random models (every lane width, short horizons)", "[optimizer]") {
+TEST_CASE("the sampler agrees with the exact H and gradient on random models (every lane width, short horizons)", "[training]") {
   // Random models of 2..12 states, so that the initial support takes every lane width (1, 2,
   // 4, 8 and the general one); horizons from 0 (only the suffix table) to 3.
   std::set<std::size_t> supports;
@@ -244,7 +244,7 @@ double cross_entropy_brute_force(const Model& M, const Model& G, const std::vect
 }
 }  // namespace
 
-TEST_CASE("a mismatched generator shifts the sampled estimate as the exact calculation predicts", "[optimizer]") {
+TEST_CASE("a mismatched generator shifts the sampled estimate as the exact calculation predicts", "[training]") {
   const Model m = load_model(test::model_path("memory2.json"));
   const int T = 2;
   Policy structure = zero_logits_policy(m, 0);
