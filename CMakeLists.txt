@@ -38,7 +38,7 @@ set_target_properties(apxcertified PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(apxcore STATIC
   src/rational.cpp src/json_input.cpp src/model.cpp src/policy.cpp src/random_model.cpp
-  src/claims.cpp src/sampler.cpp src/gridworld.cpp src/training.cpp src/optimum.cpp src/projection.cpp
+  src/claims.cpp src/sampler.cpp src/gridworld.cpp src/training.cpp src/optimum.cpp src/projection.cpp src/run_control.cpp
   $<TARGET_OBJECTS:apxcertified>)
 target_include_directories(apxcore PUBLIC include)
 target_link_libraries(apxcore PUBLIC nlohmann_json::nlohmann_json ${MPFI_LIB} ${MPFR_LIB} ${GMP_LIB} Threads::Threads)

@@ -20,23 +20,6 @@
 
 namespace apx {
 
-namespace {
-std::atomic<bool> g_interrupt{false};
-}  // namespace
-void request_interrupt() { g_interrupt.store(true); }
-void clear_interrupt() { g_interrupt.store(false); }
-void throw_if_interrupted() {
-  if (g_interrupt.load(std::memory_order_relaxed)) throw Interrupted();
-}
-
-const char* arithmetic_name(Arithmetic a) {
-  switch (a) {
-    case Arithmetic::Exact: return "exact";
-    case Arithmetic::Interval: return "interval";
-    case Arithmetic::Double: return "double";
-  }
-  return "?";
-}
 
 namespace {
 
@@ -671,7 +654,7 @@ class Engine {
   }
 
   void check_interrupt() const {
-    if (g_interrupt.load(std::memory_order_relaxed)) throw Interrupted();
+    if (interrupt_requested()) throw Interrupted();
   }
 
   void report(double fraction, const std::string& stage) const {
@@ -1158,11 +1141,6 @@ class Engine {
 
 }  // namespace
 
-double default_max_memory() {
-  long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
-  if (pages <= 0 || page <= 0) return 4.0 * (1 << 30);
-  return 0.6 * static_cast<double>(pages) * static_cast<double>(page);
-}
 
 WorkEstimate estimate_work(const Model& m, const Policy& p, int horizon, double cap) {
   const int N = m.n_states(), S = static_cast<int>(m.initial_support.size());

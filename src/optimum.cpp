@@ -9,6 +9,7 @@
 #include <unordered_map>
 
 #include "apx/bounds.hpp"
+#include "apx/engine.hpp"
 #include "apx/error.hpp"
 #include "apx/mpfi.hpp"
 #include "apx/projection.hpp"

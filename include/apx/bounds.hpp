@@ -15,7 +15,8 @@
 #include <utility>
 #include <vector>
 
-#include "apx/engine.hpp"
+#include "apx/enclosure.hpp"
+#include "apx/run_control.hpp"
 #include "apx/model.hpp"
 #include "apx/policy.hpp"
 

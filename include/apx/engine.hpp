@@ -16,16 +16,13 @@
 #include <string>
 #include <vector>
 
+#include "apx/enclosure.hpp"
 #include "apx/model.hpp"
 #include "apx/policy.hpp"
+#include "apx/run_control.hpp"
 
 namespace apx {
 
-enum class Arithmetic {
-  Exact,     // rational probabilities and derivatives; logarithms enclosed by MPFI
-  Interval,  // certified intervals: double intervals (CGAL) at <=53 bits, else MPFI
-  Double     // plain doubles: fast, uncertified
-};
 // Auto: merged when a short probe (the first kAutoProbeDepth levels, merged in doubles without
 // derivatives) finds at most a fifth as many classes as tree nodes and leaves, or when the tree would exceed
 // --max-work; tree otherwise, since merging costs more than it saves when little merges.
@@ -33,19 +30,6 @@ enum class Arithmetic {
 // doubles rounded down and up; far cheaper than merged at scale, no derivatives.
 enum class Mode { Auto, Tree, Merged, Bounds };
 constexpr int kAutoProbeDepth = 4;
-
-const char* arithmetic_name(Arithmetic a);
-
-// One certified (or, for double, uncertified) enclosure of a real number.
-struct Enclosure {
-  std::string lower, upper;  // decimal, rounded outward
-  double lo = 0, hi = 0;     // the same enclosure rounded outward to doubles
-  double width_up = 0;       // upper - lower, rounded up (exact even when lo == hi as doubles)
-  bool contains(double x) const { return lo <= x && x <= hi; }
-  double width() const { return width_up; }
-};
-
-using ProgressFn = std::function<void(double fraction, const std::string& stage)>;
 
 struct EngineOptions {
   int horizon = 0;
@@ -92,10 +76,6 @@ struct WorkEstimate {
 
 WorkEstimate estimate_work(const Model& m, const Policy& p, int horizon, double cap = 5e6);
 
-// Horizons beyond this are refused outright (WorkRefused).
-constexpr int kMaxHorizon = 100000;
-double default_max_memory();  // 60% of physical memory, in bytes
-
 // Computes H, gradient (and Hessian). Throws InputError (unsupported combination),
 // WorkRefused (over max_work) or Interrupted (Ctrl-C via request_interrupt()).
 EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts);
@@ -115,12 +95,6 @@ struct ModePlan {
   std::string budget;            // and the option it exceeds: "--max-seconds" or "--max-work"
 };
 ModePlan plan_mode(const Model& m, const Policy& p, const EngineOptions& opts);
-
-// Set from a signal handler; the engine stops at its next check.
-void request_interrupt();
-void clear_interrupt();
-// Throws Interrupted when Ctrl-C was requested (for long loops outside the engine).
-void throw_if_interrupted();
 
 // P(o_{0:t} | a_{0:t}) (Proposition 2's quantity) or, with s0 >= 0, P(o_{0:t} | a_{0:t}, s0), exactly.
 Rational sequence_probability(const Model& m, const std::vector<int>& actions, const std::vector<int>& observations,

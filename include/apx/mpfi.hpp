@@ -5,7 +5,7 @@
 
 #include <boost/multiprecision/mpfi.hpp>
 
-#include "apx/engine.hpp"
+#include "apx/enclosure.hpp"
 #include "apx/rational.hpp"
 
 namespace apx {

@@ -9,7 +9,7 @@
 #include <cmath>
 #include <string>
 
-#include "apx/engine.hpp"
+#include "apx/enclosure.hpp"
 #include "apx/mpfi.hpp"
 #include "apx/rational.hpp"
 

@@ -12,7 +12,8 @@
 #include <nlohmann/json_fwd.hpp>
 #include <vector>
 
-#include "apx/engine.hpp"
+#include "apx/enclosure.hpp"
+#include "apx/run_control.hpp"
 #include "apx/model.hpp"
 #include "apx/policy.hpp"
 
