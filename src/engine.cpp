@@ -17,6 +17,7 @@
 #include "apx/error.hpp"
 #include "apx/number.hpp"
 #include "apx/projection.hpp"
+#include "apx/uncertain.hpp"
 
 namespace apx {
 
@@ -799,8 +800,18 @@ class Engine {
     return v;
   }
 
-  // Whether a new child equals an existing class: the fingerprint and the intervals filter,
-  // the exact vectors decide (certified merging with interval forward vectors).
+  // The interval filter of two forward vectors, as a predicate: False when some entries are
+  // disjoint (the exact vectors differ there), Unknown otherwise. (Overlap never proves
+  // equality, so it never answers True.)
+  static Uncertain intervals_equal(const std::vector<F>& a, const std::vector<F>& b) {
+    for (std::size_t i = 0; i < a.size(); ++i)
+      if (!FT::overlap(a[i], b[i])) return Uncertain::False;
+    return Uncertain::Unknown;
+  }
+
+  // Whether a new child equals an existing class, CGAL's Filtered_predicate shape: equal
+  // fingerprints mod p (necessary), then the interval filter, and only where it cannot decide
+  // the exact vectors (certified merging with interval forward vectors).
   bool filtered_same(const Class& e, const std::vector<F>& alpha, const Fingerprint& key, bool leaf,
                      MergeStats& stats) const {
     if (!e.key.mergeable || !key.mergeable || e.key.fp != key.fp) return false;
@@ -808,11 +819,11 @@ class Engine {
       ++stats.hull_merges;
       return true;
     }
-    for (std::size_t i = 0; i < alpha.size(); ++i)
-      if (!FT::overlap(e.alpha[i], alpha[i])) {
-        ++stats.filtered;
-        return false;
-      }
+    switch (intervals_equal(e.alpha, alpha)) {
+      case Uncertain::False: ++stats.filtered; return false;
+      case Uncertain::True: return true;
+      case Uncertain::Unknown: break;
+    }
     ++stats.exact_checks;
     if (!e.exact) e.exact = std::make_shared<const std::vector<Rational>>(exact_vector(e.key.path, leaf));
     return *e.exact == exact_vector(key.path, leaf);
@@ -1224,7 +1235,9 @@ ModePlan plan_mode(const Model& m, const Policy& p, const EngineOptions& opts) {
   plan.mode = opts.mode == Mode::Tree || opts.mode == Mode::Merged ? opts.mode
               : opts.prune_mass > 0                                ? Mode::Merged
                                                                    : choose_mode(m, p, opts, w);
-  if (T <= 0) return plan;
+  // a tree over --max-work is refused by evaluate() from its exact node count, more precisely
+  // than any projection
+  if (T <= 0 || (plan.mode == Mode::Tree && (!w.exact || static_cast<double>(w.tree_nodes) > opts.max_work))) return plan;
   const char* what = plan.mode == Mode::Tree ? "tree mode" : "merged enumeration";
   EngineOptions c = opts;
   c.mode = plan.mode;
