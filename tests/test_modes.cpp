@@ -1,6 +1,7 @@
 // Tree and merged modes, thread counts and the three arithmetics must agree.
 #include <catch2/catch.hpp>
 
+#include "apx/error.hpp"
 #include "apx/random_model.hpp"
 #include "helpers.hpp"
 
@@ -213,4 +214,23 @@ TEST_CASE("certified pruning: the widened enclosures contain the full values", "
   bad = options(T, Arithmetic::Interval, Mode::Merged, 1, true);
   bad.prune_mass = 1e-3;
   CHECK_THROWS_WITH(evaluate(m, p, bad), Catch::Contains("Hessian"));
+}
+
+TEST_CASE("auto mode's plan: a budget no run can meet is refused before the run, naming what fits", "[modes]") {
+  Model m = load_model(model_path("memory2.json"));
+  Policy p = load_policy(model_path("memory2-policy.json"), m);
+  EngineOptions o = options(6, Arithmetic::Exact, Mode::Auto);
+  ModePlan roomy = plan_mode(m, p, o);  // the default budget of 1800 s
+  CHECK(roomy.fits);
+  CHECK(roomy.projected_seconds < o.max_seconds);
+  o.max_seconds = 1e-9;  // below the time of any run
+  ModePlan tight = plan_mode(m, p, o);
+  CHECK_FALSE(tight.fits);
+  CHECK(tight.budget == "--max-seconds");
+  CHECK(tight.fits_horizon < 6);
+  CHECK_THROWS_AS(evaluate(m, p, o), WorkRefused);
+  CHECK_THROWS_WITH(evaluate(m, p, o), Catch::Contains("projected to take") && Catch::Contains("--mode bounds"));
+  o.mode = Mode::Tree;  // an explicit mode is planned too, and the plan keeps that mode
+  CHECK(plan_mode(m, p, o).mode == Mode::Tree);
+  CHECK_FALSE(plan_mode(m, p, o).fits);
 }
