@@ -17,8 +17,8 @@
 namespace apx {
 
 namespace {
-// Exact mode: rational beliefs, MPFI values (the interval and double modes are in
-// optimum_bounds.cpp).
+// Exact mode: rational beliefs, MPFI values (the interval and double modes are bounds_optimum,
+// in bounds.cpp, reached through optimize_directed below).
 template <class B>
 struct BeliefTraits;
 template <>
