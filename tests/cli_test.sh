@@ -205,6 +205,11 @@ check "crosscheck --trajectory: a wrong log is inconsistent (exit 1), with a fig
 "$apx" crosscheck "$m/memory2.json" --horizon 3 --trajectory "$tmp/traj.json" --curve "$tmp/curve-ok.csv" --csv "$tmp/xc.csv" --certify-every 1 >"$tmp/out" 2>&1
 check "crosscheck --trajectory --certify-every: certified columns (17-digit doubles) overlapping the exact enclosure, narrower than 1e-12" "[ $? -eq 0 ] && grep -q 'certified H for 2 policies' $tmp/out && python3 -c 'import csv; rows=list(csv.DictReader(open(\"$tmp/xc.csv\"))); assert len(rows)==2; import json; from fractions import Fraction as F; e=json.load(open(\"$tmp/h.json\"))[\"entropy\"]; lo=F(e[\"lower\"]); hi=F(e[\"upper\"]); ulp=F(1,2**52); assert all(F(r[\"certified_lower\"])*(1-ulp) <= hi and lo <= F(r[\"certified_upper\"])*(1+ulp) and F(r[\"certified_upper\"])-F(r[\"certified_lower\"]) < F(1,10**12) for r in rows), (rows, e)'"
 
+python3 -c "import json; t=json.load(open('$tmp/traj.json')); del t['iterations'][1]['rows']; json.dump(t, open('$tmp/traj-bad.json','w'))"
+rm -f "$tmp/xb.csv"
+"$apx" crosscheck "$m/memory2.json" --horizon 3 --trajectory "$tmp/traj-bad.json" --curve "$tmp/curve-ok.csv" --csv "$tmp/xb.csv" >"$tmp/out" 2>&1
+check "crosscheck --trajectory: a bad second entry is exit 2 naming its place, and leaves no partial table" "[ $? -eq 2 ] && grep -q 'traj-bad.json: at /iterations/1' $tmp/out && [ ! -e $tmp/xb.csv ] && [ ! -e $tmp/xb.csv.part ]"
+
 python3 - "$m/memory2.json" "$tmp" <<'PYGEN'
 import json, sys
 m = json.load(open(sys.argv[1]))

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <cstdio>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -81,8 +82,12 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
                        "drop --certify-every, or drop --generator");
     generator = load_model(a.generator);
   }
-  std::ofstream csv(a.csv);
-  if (!csv) throw InputError(a.csv, "", "cannot write the table", "check the directory and permissions");
+  // The table is written whole at the end (through a temporary file and a rename), so an
+  // error or Ctrl-C part way leaves no partial file; whether it can be written is checked now.
+  const std::string part = a.csv + ".part";
+  if (!std::ofstream(part)) throw InputError(a.csv, "", "cannot write the table", "check the directory and permissions");
+  std::remove(part.c_str());
+  std::ostringstream csv;
   csv << "iteration,published,apx_sampled,apx_se,z,certified_lower,certified_upper,z_certified\n" << std::setprecision(10);
   int certified = 0, cert_pub = 0;
   double cert_gap = 0, cert_dev = 0;  // sum of published - certified; largest |apx sampled - certified| / se
@@ -164,8 +169,16 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
     gap += pub->second - e.entropy;
     if (std::abs(z) > zc) ++outside;
   }
-  csv.close();
   if (compared == 0) throw InputError(a.curve, "", "no iteration of the trajectory has a logged estimate", "check the files");
+  {
+    std::ofstream f(part);
+    f << csv.str();
+    f.close();
+    if (!f || std::rename(part.c_str(), a.csv.c_str()) != 0) {
+      std::remove(part.c_str());
+      throw InputError(a.csv, "", "cannot write the table", "check the directory and permissions");
+    }
+  }
   const double expected = compared * (1 - a.confidence);
   const bool consistent = outside <= std::max(1.0, 3 * expected);
   std::cout << std::setprecision(4) << "policies compared " << compared << " (apx: " << a.samples
