@@ -445,14 +445,13 @@ class Engine {
   void guard_time(double done, double total, const char* what) const {
     const double so_far = elapsed();
     if (so_far < 2 || done <= 0) return;
-    refuse_time(so_far * std::max(1.0, total / done), so_far, what, -1);
+    refuse_time(so_far * std::max(1.0, total / done), so_far, what);
   }
-  void refuse_time(double projected, double so_far, const char* what, int fits) const {
+  void refuse_time(double projected, double so_far, const char* what) const {
     if (!(projected > o_.max_seconds) && !(so_far > o_.max_seconds)) return;
     std::ostringstream msg;
     msg << what << " at horizon " << o_.horizon << " is projected to take " << seconds_text(projected) << " ("
         << static_cast<long long>(so_far) << " s so far), over --max-seconds " << o_.max_seconds << "; "
-        << (fits >= 0 && fits < o_.horizon ? "horizon " + std::to_string(fits) + " fits, " : "")
         << (hess_ ? "" : "--mode bounds computes H and the gradient far faster (certified, wider enclosures), ")
         << "or raise --max-seconds";
     throw WorkRefused(msg.str());
@@ -928,7 +927,7 @@ class Engine {
     }
     // time: the levels done, this one at its rate so far, the rest growing (projection.hpp)
     const double level_seconds = elapsed() - level_start_;
-    if (elapsed() >= 1) refuse_time(levels_.total(within_, level_seconds), elapsed(), "merged enumeration", -1);
+    if (elapsed() >= 1) refuse_time(levels_.total(within_, level_seconds), elapsed(), "merged enumeration");
   }
   double max_memory_ = 0;
   LevelProjection levels_{1};  // merged mode: one level per depth (the last with the leaves)
@@ -1228,10 +1227,11 @@ Mode choose_mode(const Model& m, const Policy& p, const EngineOptions& opts, con
 }
 }  // namespace
 
-ModePlan plan_mode(const Model& m, const Policy& p, const EngineOptions& opts) {
+namespace {
+// plan_mode with the work estimate of the full horizon already made (evaluate() has it).
+ModePlan plan_with(const Model& m, const Policy& p, const EngineOptions& opts, const WorkEstimate& w) {
   ModePlan plan;
   const int T = opts.horizon;
-  WorkEstimate w = estimate_work(m, p, std::max(0, T));
   plan.mode = opts.mode == Mode::Tree || opts.mode == Mode::Merged ? opts.mode
               : opts.prune_mass > 0                                ? Mode::Merged
                                                                    : choose_mode(m, p, opts, w);
@@ -1243,51 +1243,42 @@ ModePlan plan_mode(const Model& m, const Policy& p, const EngineOptions& opts) {
   c.mode = plan.mode;
   c.progress = {};
   c.max_seconds = 1e9;  // the plan's own projection decides
-  // Level k: what horizon k adds to horizon k - 1 (level 0: the run at horizon 0).
-  LevelProjection levels(T + 1);
-  double last_seconds = 0, last_classes = 0, probing = 0, level_classes = 0, growth = 1;
-  int h = 0;
-  for (; h < T; ++h) {
-    EngineResult r;
-    c.horizon = h;
-    try {
-      r = evaluate(m, p, c);
-    } catch (const WorkRefused& e) {
-      plan.fits = false;
-      plan.fits_horizon = h - 1;
-      plan.over = e.what();
-      plan.budget = "the budget";
-      return plan;
-    }
-    const double added = static_cast<double>(r.classes) - last_classes;
-    growth = level_classes > 0 ? std::max(1.0, added / level_classes) : 1.0;
-    level_classes = added;
-    levels.level_done(r.seconds - last_seconds, added);
-    last_seconds = r.seconds;
-    last_classes = static_cast<double>(r.classes);
-    probing += r.seconds;
-    if (r.seconds >= 0.25 || probing >= 1.0) break;
+  HorizonProbe probe;
+  int tried = 0;
+  try {
+    probe = probe_horizons(T, [&](int h) {
+      c.horizon = tried = h;
+      const EngineResult r = evaluate(m, p, c);
+      return std::make_pair(r.seconds, static_cast<double>(r.classes));
+    });
+  } catch (const WorkRefused& e) {
+    plan.fits = false;
+    plan.fits_horizon = tried - 1;
+    plan.over = e.what();
+    plan.budget = "the budget";
+    return plan;
   }
-  h = std::min(h, T - 1);
+  const int h = probe.horizon;
+  const LevelProjection& levels = probe.levels;
   auto work = [&](int k) {  // tree mode: node expansions and leaves at horizon k
     long double n = 0;
     for (int d = 0; d <= k + 1 && d < static_cast<int>(w.sequences_per_depth.size()); ++d) n += w.sequences_per_depth[d];
     return static_cast<double>(n);
   };
   if (plan.mode == Mode::Tree) {
-    const double rate = last_seconds / std::max(1.0, work(h));
+    const double rate = probe.seconds / std::max(1.0, work(h));
     plan.projected_seconds = rate * work(T);
     for (int k = 0; k <= T && rate * work(k) <= opts.max_seconds; ++k) plan.fits_horizon = k;
   } else {
-    plan.projected_seconds = last_seconds + levels.beyond(T - h);
+    plan.projected_seconds = probe.projected(T);
     plan.fits_horizon = levels.levels_fitting(opts.max_seconds, 0, 0) - 1;
   }
   // merged: the classes projected level by level with the last size ratio, against --max-work
   int work_fits = T;
   if (plan.mode == Mode::Merged) {
-    double classes = last_classes, level = level_classes;
+    double classes = probe.size, level = levels.last_size();
     for (int k = h + 1; k <= T && work_fits == T; ++k) {
-      level *= growth;
+      level *= levels.size_growth();
       classes += level;
       if (classes > opts.max_work) work_fits = k - 1;
     }
@@ -1309,6 +1300,16 @@ ModePlan plan_mode(const Model& m, const Policy& p, const EngineOptions& opts) {
     plan.fits = false;
   }
   return plan;
+}
+}  // namespace
+
+ModePlan plan_mode(const Model& m, const Policy& p, const EngineOptions& opts) {
+  return plan_with(m, p, opts, estimate_work(m, p, std::max(0, opts.horizon)));
+}
+
+std::string plan_refusal(const ModePlan& plan, const std::string& alternative) {
+  return plan.over + "; " + (plan.fits_horizon >= 0 ? "horizon " + std::to_string(plan.fits_horizon) + " fits, or " : "") +
+         alternative + ", or raise " + plan.budget;
 }
 
 namespace {
@@ -1390,17 +1391,12 @@ EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts
     w = estimate_work(m, p, opts.horizon);
     tree_nodes = static_cast<double>(w.tree_nodes);
     if (opts.mode == Mode::Auto) {
-      ModePlan plan = plan_mode(m, p, opts);
-      if (!plan.fits) {
-        std::string fix = plan.fits_horizon >= 0 ? "horizon " + std::to_string(plan.fits_horizon) + " fits, " : "";
-        if (opts.hessian)
-          fix += "or drop --hessian and use --mode bounds (H and the gradient)";
-        else if (opts.arithmetic == Arithmetic::Exact)
-          fix += "or --mode bounds --arithmetic interval computes H and the gradient (certified)";
-        else
-          fix += "or --mode bounds computes H and the gradient";
-        throw WorkRefused(plan.over + "; " + fix + ", or raise " + plan.budget);
-      }
+      ModePlan plan = plan_with(m, p, opts, w);
+      if (!plan.fits)
+        throw WorkRefused(plan_refusal(plan, opts.hessian ? "drop --hessian and use --mode bounds (H and the gradient)"
+                                             : opts.arithmetic == Arithmetic::Exact
+                                                 ? "--mode bounds --arithmetic interval computes H and the gradient (certified)"
+                                                 : "--mode bounds computes H and the gradient"));
       run.mode = plan.mode;
     }
   }

@@ -292,19 +292,11 @@ double project_exact_seconds(const Model& m, const OptimumOptions& o) {
   OptimumOptions c = o;
   c.arithmetic = Arithmetic::Exact;
   c.progress = {};
-  LevelProjection levels(o.horizon + 1);  // level k: what horizon k adds to horizon k - 1
-  double last = 0, probing = 0;
-  int h = 0;
-  for (; h < o.horizon; ++h) {
+  const HorizonProbe probe = probe_horizons(o.horizon, [&](int h) {
     c.horizon = h;
-    const double s = optimize(m, c).seconds;
-    levels.level_done(s - last, 1);
-    last = s;
-    probing += s;
-    if (s >= 0.25 || probing >= 1.0) break;
-  }
-  h = std::min(h, o.horizon - 1);
-  return last + levels.beyond(o.horizon - h);
+    return std::make_pair(optimize(m, c).seconds, static_cast<double>(h + 1));
+  });
+  return probe.projected(o.horizon);
 }
 
 MemoryOptimum best_deterministic_memory_policy(const Model& m, int memory, int horizon, double max_policies) {

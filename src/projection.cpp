@@ -14,14 +14,16 @@ void LevelProjection::level_done(double seconds, double size) {
 
 double LevelProjection::seconds_done() const { return std::accumulate(seconds_.begin(), seconds_.end(), 0.0); }
 
+double LevelProjection::size_growth() const {
+  const std::size_t k = sizes_.size();
+  const double r = k >= 2 && sizes_[k - 2] > 0 ? sizes_[k - 1] / sizes_[k - 2] : 1.0;
+  return std::isfinite(r) ? std::max(1.0, r) : 1.0;
+}
+
 double LevelProjection::growth() const {
   const std::size_t k = seconds_.size();
-  if (k < 2) return 1.0;
-  double r = 1.0;
-  if (seconds_[k - 2] >= kTimedLevel)
-    r = seconds_[k - 1] / seconds_[k - 2];
-  else if (sizes_[k - 2] > 0)
-    r = sizes_[k - 1] / sizes_[k - 2];
+  if (k < 2 || seconds_[k - 2] < kTimedLevel) return size_growth();
+  const double r = seconds_[k - 1] / seconds_[k - 2];
   return std::isfinite(r) ? std::max(1.0, r) : 1.0;
 }
 
@@ -74,6 +76,22 @@ int LevelProjection::levels_fitting(double budget, double within, double elapsed
     if (!(sum <= budget)) return k;
   }
   return k;
+}
+
+HorizonProbe probe_horizons(int horizon, const std::function<std::pair<double, double>(int)>& run) {
+  HorizonProbe probe;
+  probe.levels = LevelProjection(horizon + 1);
+  double probing = 0;
+  for (int h = 0; h < horizon; ++h) {
+    const auto [seconds, size] = run(h);
+    probe.levels.level_done(seconds - probe.seconds, size - probe.size);
+    probe.horizon = h;
+    probe.seconds = seconds;
+    probe.size = size;
+    probing += seconds;
+    if (seconds >= 0.25 || probing >= 1.0) break;
+  }
+  return probe;
 }
 
 std::string seconds_text(double seconds) {

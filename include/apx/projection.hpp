@@ -9,7 +9,9 @@
 // The same projection gives the refusals (--max-seconds), auto mode's choice, and progress
 // fractions whose ETA is not fooled by growing levels.
 #pragma once
+#include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace apx {
@@ -27,6 +29,9 @@ class LevelProjection {
 
   // r above (1 before two levels are done).
   double growth() const;
+  // The last size ratio alone (>= 1; 1 before two levels are done), and the last size.
+  double size_growth() const;
+  double last_size() const { return sizes_.empty() ? 0.0 : sizes_.back(); }
 
   // Seconds projected for the levels after the current one, `more` of them, when the current
   // level is projected to take `current`.
@@ -49,6 +54,19 @@ class LevelProjection {
   int levels_;
   std::vector<double> seconds_, sizes_;
 };
+
+// A run timed at short horizons before the full one (auto mode's plan, optimize's auto): the
+// run at horizons 0, 1, ... below `horizon`, until one takes a quarter second or the runs a
+// second in all. `run(h)` returns {seconds, size}; level k is what horizon k adds to k - 1.
+struct HorizonProbe {
+  LevelProjection levels{1};
+  int horizon = 0;     // the last horizon run
+  double seconds = 0;  // its seconds
+  double size = 0;     // its size
+  // Seconds projected for the full horizon T.
+  double projected(int T) const { return seconds + levels.beyond(T - horizon); }
+};
+HorizonProbe probe_horizons(int horizon, const std::function<std::pair<double, double>(int)>& run);
 
 // "1835 s", "5.2e+07 s (about 1.6 years)": a projected duration for a message.
 std::string seconds_text(double seconds);

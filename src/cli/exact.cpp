@@ -54,19 +54,22 @@ int run_exact(const ExactArgs& a) {
   // anything is printed, not after the whole run.
   std::vector<PosteriorRow> table;
   if (a.posterior) table = posterior_table(m, p, o.horizon, a.max_rows);
-  // Auto mode decides before the run: tree or merged when projected to fit --max-seconds;
-  // otherwise bounds mode, when auto arithmetic may become interval and nothing needs the
-  // others (the Hessian; the posterior table stands beside bounds mode but asks for the
-  // exact path), else a refusal from the probe, naming what fits.
+  // The arithmetic the run starts in. Auto: the cheapest certified one that meets --width,
+  // exact when the policy's probabilities are rational (and nothing is pruned), otherwise
+  // double intervals when --width allows, then MPFI at rising precision (below).
+  const bool auto_arithmetic = a.arithmetic == "auto";
+  if (auto_arithmetic) {
+    const bool exact = p.has_rational_probabilities() && a.prune_mass == 0;
+    o.arithmetic = exact ? Arithmetic::Exact : Arithmetic::Interval;
+    if (!exact && (a.width >= 1e-12 || a.prune_mass > 0)) o.precision_bits = 53;
+  } else {
+    o.arithmetic = a.arithmetic == "exact" ? Arithmetic::Exact : a.arithmetic == "interval" ? Arithmetic::Interval : Arithmetic::Double;
+  }
+  // Tree and merged runs are planned before they start (plan_mode): when projected past the
+  // budget, auto mode runs bounds mode if nothing needs the others (the Hessian, the posterior
+  // table, pruning, exact arithmetic asked for), and otherwise the probe refuses, naming what fits.
   if (o.mode != Mode::Bounds) {
-    EngineOptions probe = o;
-    probe.arithmetic = a.arithmetic == "double"   ? Arithmetic::Double
-                       : a.arithmetic == "exact"  ? Arithmetic::Exact
-                       : a.arithmetic == "interval" || !p.has_rational_probabilities() || a.prune_mass > 0
-                           ? Arithmetic::Interval
-                           : Arithmetic::Exact;
-    if (probe.arithmetic == Arithmetic::Interval) probe.precision_bits = a.width >= 1e-12 || a.prune_mass > 0 ? 53 : a.precision;
-    ModePlan plan = plan_mode(m, p, probe);
+    ModePlan plan = plan_mode(m, p, o);
     const bool bounds_ok =
         o.mode == Mode::Auto && !a.hessian && !a.posterior && a.arithmetic != "exact" && a.prune_mass == 0;
     if (!plan.fits && bounds_ok) {
@@ -74,13 +77,11 @@ int run_exact(const ExactArgs& a) {
                 << (a.arithmetic == "double" ? "uncertified" : "certified, enclosures of about 1e-12") << ")\n";
       o.mode = Mode::Bounds;
     } else if (!plan.fits) {
-      std::string fix = plan.fits_horizon >= 0 ? "horizon " + std::to_string(plan.fits_horizon) + " fits, or " : "";
-      fix += a.hessian            ? "drop --hessian and use --mode bounds (H and the gradient)"
-             : a.posterior        ? "drop --posterior and use --mode bounds (H and the gradient)"
-             : a.prune_mass > 0   ? "drop --prune-mass and use --mode bounds (H and the gradient)"
-             : a.arithmetic == "double" ? "use --mode bounds (H and the gradient)"
-                                        : "use --mode bounds --arithmetic interval (H and the gradient, certified)";
-      throw WorkRefused(plan.over + "; " + fix + ", or raise " + plan.budget);
+      throw WorkRefused(plan_refusal(plan, a.hessian            ? "drop --hessian and use --mode bounds (H and the gradient)"
+                                           : a.posterior        ? "drop --posterior and use --mode bounds (H and the gradient)"
+                                           : a.prune_mass > 0   ? "drop --prune-mass and use --mode bounds (H and the gradient)"
+                                           : a.arithmetic == "double" ? "use --mode bounds (H and the gradient)"
+                                                                      : "use --mode bounds --arithmetic interval (H and the gradient, certified)"));
     } else {
       o.mode = plan.mode;
       if (plan.projected_seconds > 60)
@@ -92,31 +93,21 @@ int run_exact(const ExactArgs& a) {
     }
   }
   EngineResult r;
-  if (a.arithmetic == "auto" && o.mode == Mode::Bounds) {
+  if (o.mode == Mode::Bounds && o.arithmetic == Arithmetic::Exact && auto_arithmetic) {
     o.arithmetic = Arithmetic::Interval;  // bounds mode is certified by directed rounding, never exact
-    r = evaluate(m, p, o);
-  } else if (a.arithmetic == "auto") {
-    // The cheapest certified arithmetic that meets --width: exact when the policy's
-    // probabilities are rational; otherwise double intervals, then MPFI at rising precision.
-    if (p.has_rational_probabilities() && a.prune_mass == 0) {
-      o.arithmetic = Arithmetic::Exact;
+  }
+  if (auto_arithmetic && o.mode != Mode::Bounds && o.arithmetic == Arithmetic::Interval) {
+    for (;;) {
       r = evaluate(m, p, o);
-    } else {
-      o.arithmetic = Arithmetic::Interval;
-      o.precision_bits = a.width >= 1e-12 || a.prune_mass > 0 ? 53 : a.precision;
-      for (;;) {
-        r = evaluate(m, p, o);
-        // Pruning adds up to pruned mass x log|S0| that no precision removes: only the
-        // arithmetic's share is chased, and only down to a thousandth of pruning's.
-        const double pruning = r.pruned_mass * std::log(static_cast<double>(m.initial_support.size())) /
-                               (o.log2 ? std::log(2.0) : 1.0);
-        const double arithmetic_share = r.entropy.width() - pruning;
-        if (arithmetic_share <= std::max(a.width, 1e-3 * pruning) || o.precision_bits >= 4096) break;
-        o.precision_bits = o.precision_bits <= 53 ? a.precision : 2 * o.precision_bits;
-      }
+      // Pruning adds up to pruned mass x log|S0| that no precision removes: only the
+      // arithmetic's share is chased, and only down to a thousandth of pruning's.
+      const double pruning = r.pruned_mass * std::log(static_cast<double>(m.initial_support.size())) /
+                             (o.log2 ? std::log(2.0) : 1.0);
+      const double arithmetic_share = r.entropy.width() - pruning;
+      if (arithmetic_share <= std::max(a.width, 1e-3 * pruning) || o.precision_bits >= 4096) break;
+      o.precision_bits = o.precision_bits <= 53 ? a.precision : 2 * o.precision_bits;
     }
   } else {
-    o.arithmetic = a.arithmetic == "exact" ? Arithmetic::Exact : a.arithmetic == "interval" ? Arithmetic::Interval : Arithmetic::Double;
     r = evaluate(m, p, o);
   }
   finish_progress();
