@@ -22,15 +22,21 @@ find_library(GMP_LIB gmp REQUIRED)
 find_library(MPFR_LIB mpfr REQUIRED)
 find_library(MPFI_LIB mpfi REQUIRED)
 
-# The library: model, policy, arithmetic, engine. Heavy headers (MPFI, CGAL) stay in
-# number.cpp and engine.cpp.
+# The library. Where things live: src/numbers/ (the arithmetic: enclosures, MPFI, double
+# intervals, directed rounding), src/engine/ (the enumeration's run context and strategies,
+# bounds mode, evaluate(), the work estimate), the rest of src/ (models, policies, claims,
+# sampling, training, the optimum, the grid world).
 #
-# The certified code (intervals, directed rounding: number, engine, bounds) is the only part
-# that includes CGAL, and the only part compiled with -frounding-math (CGAL's usage
-# requirement: the optimiser must not assume rounding to nearest there). Everything else (the
-# sampler, the JSON reader, models, policies, the CLI) is compiled without it: CGAL is linked
-# PRIVATE to these object libraries only, so its compile options go nowhere else.
-add_library(apxcertified OBJECT src/number.cpp src/engine.cpp src/bounds.cpp)
+# The certified code (intervals, MPFI, directed rounding: src/numbers/, the strategies'
+# per-arithmetic instantiations, bounds mode) is the only part that includes CGAL, and the only
+# part compiled with -frounding-math (CGAL's usage requirement: the optimiser must not assume
+# rounding to nearest there). Everything else (the sampler, the JSON reader, models, policies,
+# the CLI) is compiled without it: CGAL is linked PRIVATE to these object libraries only, so
+# its compile options go nowhere else.
+file(GLOB APX_NUMBERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/numbers/*.cpp)
+add_library(apxcertified OBJECT ${APX_NUMBERS}
+  src/engine/run_exact.cpp src/engine/run_interval.cpp src/engine/run_mpfi.cpp src/engine/run_double.cpp
+  src/engine/bounds.cpp)
 target_include_directories(apxcertified PUBLIC include)
 target_link_libraries(apxcertified PUBLIC nlohmann_json::nlohmann_json PRIVATE CGAL::CGAL)
 target_compile_options(apxcertified PRIVATE -Wall -Wextra -frounding-math)
@@ -39,6 +45,7 @@ set_target_properties(apxcertified PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_library(apxcore STATIC
   src/rational.cpp src/json_input.cpp src/model.cpp src/policy.cpp src/random_model.cpp
   src/claims.cpp src/sampler.cpp src/gridworld.cpp src/training.cpp src/optimum.cpp src/projection.cpp src/run_control.cpp
+  src/engine/evaluate.cpp src/engine/work.cpp
   $<TARGET_OBJECTS:apxcertified>)
 target_include_directories(apxcore PUBLIC include)
 target_link_libraries(apxcore PUBLIC nlohmann_json::nlohmann_json ${MPFI_LIB} ${MPFR_LIB} ${GMP_LIB} Threads::Threads)

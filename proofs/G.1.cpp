@@ -13,7 +13,7 @@ const RegisterIntervalClaim kG1(IntervalClaim{
     "left: the engine's certified gradient; right: the printed sum, MPFI",
     [](const CheckCase& c, const std::function<bool(IntervalComparison&&)>& emit) {
       compare_gradient_sum(c, emit, [](const PosteriorTerm& p, std::size_t k) {
-        return Mpfi(p.djoint[k] * log_enclosure_cached(p.post) + p.joint * p.dpost[k] / mpfi_of(p.post));
+        return Mpfi(p.djoint[k] * log_enclosure(p.post, kClaimPrecisionBits) + p.joint * p.dpost[k] / mpfi_of(p.post));
       });
     }});
 }  // namespace

@@ -13,7 +13,7 @@ const RegisterIntervalClaim kG2(IntervalClaim{
     [](const CheckCase& c, const std::function<bool(IntervalComparison&&)>& emit) {
       compare_gradient_sum(c, emit, [](const PosteriorTerm& p, std::size_t k) {
         const Mpfi& py = p.seq->py;
-        Mpfi logp = log_enclosure_cached(p.post);
+        Mpfi logp = log_enclosure(p.post, kClaimPrecisionBits);
         return Mpfi(py * p.dpost[k] * logp + mpfi_of(p.post) * p.dpy[k] * logp + py * p.dpost[k]);
       });
     }});

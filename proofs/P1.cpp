@@ -36,7 +36,7 @@ Rational rational_of(const CGAL::Gmpq& g) {
 }  // namespace
 
 BeliefRewardLp belief_reward_lp(const CheckCase& c, const BeliefTarget& target) {
-  set_mpfi_precision(128);
+  const MpfiPrecision precision(kClaimPrecisionBits);
   std::map<std::vector<Rational>, int> belief_index;
   // each constraint: the beliefs along the prefix, and the target enclosed
   std::vector<std::pair<std::vector<int>, Mpfi>> rows;
@@ -89,7 +89,7 @@ BeliefRewardLp belief_reward_lp(const CheckCase& c, const BeliefTarget& target) 
 Mpfi negative_entropy_bits(const std::vector<std::vector<Rational>>& beliefs) {
   Mpfi h = 0;
   for (const auto& x : beliefs.back())
-    if (x != 0) h -= mpfi_of(x) * log_enclosure_cached(x);
+    if (x != 0) h -= mpfi_of(x) * log_enclosure(x, kClaimPrecisionBits);
   return Mpfi(-h / log(Mpfi(2)));
 }
 

@@ -20,7 +20,7 @@ std::vector<Rational> belief(const CheckCase& c, const Sequence& y) {
 Mpfi entropy_bits(const std::vector<Rational>& b) {
   Mpfi h = 0;
   for (const auto& x : b)
-    if (x != 0) h -= mpfi_of(x) * log_enclosure_cached(x);
+    if (x != 0) h -= mpfi_of(x) * log_enclosure(x, kClaimPrecisionBits);
   return Mpfi(h / log(Mpfi(2)));
 }
 
@@ -30,7 +30,7 @@ const RegisterIntervalClaim kP1example(IntervalClaim{
     "beliefs as exact posteriors from path sums; rewards as differences of MPFI entropies (bits)",
     [](const CheckCase& c, const std::function<bool(IntervalComparison&&)>& emit) {
       if (c.label != "prop1.json" || c.horizon != 2) return;
-      set_mpfi_precision(128);
+      const MpfiPrecision precision(kClaimPrecisionBits);
       for (const Sequence& y : all_sequences(c.model, 2)) {
         if (joint_by_paths(c.model, c.policy, y) == 0) continue;
         auto b0 = belief(c, prefix(y, 1)), b1 = belief(c, prefix(y, 2)), b2 = belief(c, y);

@@ -17,7 +17,7 @@ const RegisterIntervalClaim kS1(IntervalClaim{
     "left: certified norms of the softmax's derivatives at random logits (MPFI); right: the bounds",
     [](const CheckCase& c, const std::function<bool(IntervalComparison&&)>& emit) {
       if (c.horizon != 0) return;  // one draw of logits per model
-      set_mpfi_precision(128);
+      const MpfiPrecision precision(kClaimPrecisionBits);
       const int nA = c.model.n_actions();
       std::mt19937_64 rng(static_cast<std::uint64_t>(c.model.n_states() * 131 + nA * 17 + c.model.n_obs()));
       const Mpfi root2 = sqrt(Mpfi(2)), one = 1;

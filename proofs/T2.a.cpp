@@ -10,7 +10,7 @@ const RegisterIntervalClaim kT2a(IntervalClaim{
     "T2.a", "H(S0 | Y = y) <= log |S_0| for every y", "H(S0 | Y = y; theta) <= log |S_0|",
     "left: posterior entropy from path sums, MPFI; right: log |S_0|",
     [](const CheckCase& c, const std::function<bool(IntervalComparison&&)>& emit) {
-      set_mpfi_precision(128);
+      const MpfiPrecision precision(kClaimPrecisionBits);
       Mpfi bound = log(mpfi_of(Rational(static_cast<long>(c.model.initial_support.size()))));
       for (const auto& t : sequence_terms(c))
         if (!emit(IntervalComparison{sequence_json(c.model, t.y), t.entropy, bound})) return;

@@ -11,7 +11,7 @@ const RegisterIntervalClaim kT2c(IntervalClaim{
     "||grad H|| <= beta, beta = max_{y in Y_theta} || H(S0|Y=y; theta) grad log P_theta(y) ||_inf",
     "left: the engine's certified gradient, max norm; right: the maximum over all y, MPFI",
     [](const CheckCase& c, const std::function<bool(IntervalComparison&&)>& emit) {
-      set_mpfi_precision(128);
+      const MpfiPrecision precision(kClaimPrecisionBits);
       EngineResult r = engine_result(c, false);
       Mpfi lhs = 0, beta = 0;
       for (const auto& e : r.gradient) lhs = interval_max(lhs, abs(mpfi_of(e)));

@@ -51,7 +51,7 @@ ClaimResult check_lipschitz(const std::vector<CheckCase>& cases, const Lipschitz
       o.hessian = true;
       o.log2 = false;
       EngineResult e = evaluate(c.model, p, o);
-      set_mpfi_precision(128);
+      const MpfiPrecision precision(kClaimPrecisionBits);
       Mpfi g2 = 0, h2 = 0;
       for (const auto& x : e.gradient) g2 += square(mpfi_of(x));
       for (const auto& x : e.hessian) h2 += square(mpfi_of(x));

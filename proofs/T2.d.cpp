@@ -32,7 +32,7 @@ const RegisterIntervalClaim kT2d(IntervalClaim{
           for (std::size_t k = 0; k < n; ++k) {
             Mpfi djoint = mu * t.d.dw[k] * f, dpy = t.d.dw[k] * mpfi_of(t.fy), joint = mpfi_of(post) * t.py;
             Mpfi dpost = (djoint * t.py - joint * dpy) / (t.py * t.py);
-            grad_hy[s][k] -= dpost * (log_enclosure_cached(post) + 1);
+            grad_hy[s][k] -= dpost * (log_enclosure(post, kClaimPrecisionBits) + 1);
           }
         }
       }

@@ -47,7 +47,7 @@ struct SequenceTerms {
 // mu0(s0) W(y) F(s0, y): W the product of the policy's factors along y, F the path sum of the
 // model's factors; y is in Y_theta when both are positive.
 inline std::vector<SequenceTerms> sequence_terms(const CheckCase& c) {
-  set_mpfi_precision(128);
+  const MpfiPrecision precision(kClaimPrecisionBits);
   const auto pi = certified_probabilities(c.policy);
   std::vector<SequenceTerms> out;
   for (const Sequence& y : all_sequences(c.model, c.horizon)) {
@@ -64,7 +64,7 @@ inline std::vector<SequenceTerms> sequence_terms(const CheckCase& c) {
     for (int s0 : c.model.initial_support) {
       Rational post = c.model.initial[s0] * open_loop_by_paths(c.model, y, s0) / t.fy;
       t.posterior.push_back(post);
-      if (post != 0) t.entropy -= mpfi_of(post) * log_enclosure_cached(post);
+      if (post != 0) t.entropy -= mpfi_of(post) * log_enclosure(post, kClaimPrecisionBits);
     }
     out.push_back(std::move(t));
   }
@@ -83,7 +83,7 @@ inline EngineResult engine_result(const CheckCase& c, bool hessian) {
   o.hessian = hessian;
   o.log2 = false;
   EngineResult r = evaluate(c.model, c.policy, o);
-  set_mpfi_precision(128);
+  const MpfiPrecision precision(kClaimPrecisionBits);
   return r;
 }
 
@@ -129,7 +129,7 @@ inline std::vector<PosteriorTerm> posterior_terms(const CheckCase& c, const std:
 // Compares the engine's gradient with -sum over the posterior terms of term(p, k), per logit.
 inline void compare_gradient_sum(const CheckCase& c, const std::function<bool(IntervalComparison&&)>& emit,
                                  const std::function<Mpfi(const PosteriorTerm&, std::size_t k)>& term) {
-  set_mpfi_precision(128);
+  const MpfiPrecision precision(kClaimPrecisionBits);
   EngineResult r = engine_result(c, false);
   auto terms = sequence_terms(c);
   auto post = posterior_terms(c, terms);

@@ -142,7 +142,14 @@ std::vector<const CustomClaim*>& custom_claims() {
   static std::vector<const CustomClaim*> all;
   return all;
 }
-RegisterCustomClaim::RegisterCustomClaim(const CustomClaim& c) { insert_in_file_order(custom_claims(), new CustomClaim(c)); }
+RegisterCustomClaim::RegisterCustomClaim(const CustomClaim& c) {
+  auto* held = new CustomClaim(c);
+  held->run = [run = c.run](const std::vector<CheckCase>& cases) {
+    const MpfiPrecision precision(kClaimPrecisionBits);
+    return run(cases);
+  };
+  insert_in_file_order(custom_claims(), held);
+}
 
 std::vector<const IntervalClaim*>& interval_claims() {
   static std::vector<const IntervalClaim*> all;
@@ -187,6 +194,7 @@ IntervalOutcome run_interval_case(const IntervalClaim& claim, const CheckCase& c
 }  // namespace
 
 ClaimResult check_interval_claim(const IntervalClaim& claim, std::vector<CheckCase> cases) {
+  const MpfiPrecision precision(kClaimPrecisionBits);
   std::stable_sort(cases.begin(), cases.end(), [](const CheckCase& a, const CheckCase& b) { return a.size() < b.size(); });
   ClaimResult r;
   r.id = claim.id;

@@ -11,7 +11,8 @@
 #include "apx/bounds.hpp"
 #include "apx/engine.hpp"
 #include "apx/error.hpp"
-#include "apx/mpfi.hpp"
+#include "apx/numbers/mpfi.hpp"
+#include "apx/numbers/traits.hpp"
 #include "apx/projection.hpp"
 
 namespace apx {
@@ -19,45 +20,30 @@ namespace apx {
 namespace {
 // Exact mode: rational beliefs, MPFI values (the interval and double modes are bounds_optimum,
 // in bounds.cpp, reached through optimize_directed below).
-template <class B>
-struct BeliefTraits;
-template <>
-struct BeliefTraits<Rational> {
-  using Value = Mpfi;
-  using Key = std::vector<Rational>;
-  static Rational of(const Rational& q) { return q; }
-  static Key key(const std::vector<Rational>& b) { return b; }
-  struct Hash {
-    std::size_t operator()(const Key& k) const {
-      std::size_t h = 0;
-      for (const auto& x : k) {
-        const auto* q = x.backend().data();
-        h = hash::fnv_step(h, static_cast<std::size_t>(mpz_get_si(mpq_numref(q))) ^
-                                  (static_cast<std::size_t>(mpz_get_si(mpq_denref(q))) << 1));
-      }
-      return h;
-    }
-  };
-  static Value value(const Rational& q) { return mpfi_of(q); }
-  static Value xlogx(const Rational& p) { return mpfi_of(p) * log_enclosure_cached(p); }
-  static double lower(const Value& v) { return mpfr_get_d(&v.backend().data()->left, MPFR_RNDD); }
-  static double upper(const Value& v) { return mpfr_get_d(&v.backend().data()->right, MPFR_RNDU); }
-  static double mid(const Value& v) { return 0.5 * (lower(v) + upper(v)); }
+// Beliefs merge by their exact rational vectors.
+struct BeliefHash {
+  std::size_t operator()(const std::vector<Rational>& k) const {
+    std::size_t h = 0;
+    for (const auto& x : k) h = hash::fnv_step(h, rational_hash(x));
+    return h;
+  }
 };
-template <class B>
+
 class Induction {
  public:
-  using BT = BeliefTraits<B>;
-  using V = typename BT::Value;
+  using B = Rational;  // beliefs and weights, exact
+  using V = Mpfi;      // values: sums of -p log p, enclosed
+  using VT = NumberTraits<Mpfi>;
+  static double mid(const V& v) { return 0.5 * (VT::lower(v) + VT::upper(v)); }
   Induction(const Model& m, const OptimumOptions& o)
       : m_(m), o_(o), N_(m.n_states()), S_(static_cast<int>(m.initial_support.size())), nA_(m.n_actions()), nO_(m.n_obs()) {
     for (int x = 0; x < N_; ++x) {
       std::vector<std::pair<int, B>> row;
       for (int y = 0; y < N_; ++y)
-        if (m.transition[x][y] != 0) row.emplace_back(y, BT::of(m.transition[x][y]));
+        if (m.transition[x][y] != 0) row.emplace_back(y, B(m.transition[x][y]));
       trans_.push_back(row);
       for (int a = 0; a < nA_; ++a)
-        for (int ob = 0; ob < nO_; ++ob) emit_.push_back(BT::of(m.emission[x][a][ob]));
+        for (int ob = 0; ob < nO_; ++ob) emit_.push_back(B(m.emission[x][a][ob]));
     }
   }
 
@@ -72,7 +58,7 @@ class Induction {
     const int T = o_.horizon;
     // forward: the reachable beliefs per level, and each node's children per (a, o)
     std::vector<B> b0(static_cast<std::size_t>(S_) * N_, B(0));
-    for (int j = 0; j < S_; ++j) b0[j * N_ + m_.initial_support[j]] = BT::of(m_.initial[m_.initial_support[j]]);
+    for (int j = 0; j < S_; ++j) b0[j * N_ + m_.initial_support[j]] = B(m_.initial[m_.initial_support[j]]);
     levels_.resize(T + 1);
     levels_[0].beliefs.push_back(b0);
     OptimumResult res;
@@ -84,7 +70,7 @@ class Induction {
       Level& cur = levels_[t];
       res.beliefs_per_step.push_back(cur.beliefs.size());
       const bool last = t == T;
-      std::unordered_map<typename BT::Key, int, typename BT::Hash> index;
+      std::unordered_map<std::vector<B>, int, BeliefHash> index;
       Level* next = last ? nullptr : &levels_[t + 1];
       cur.edges.resize(cur.beliefs.size() * nA_ * nO_);
       for (std::size_t n = 0; n < cur.beliefs.size(); ++n) {
@@ -118,17 +104,17 @@ class Induction {
             for (auto& x : u)
               if (x != 0) x /= w;
             if (last) {
-              V h = BT::value(B(0));
+              V h = V(0);
               for (int j = 0; j < S_; ++j) {
                 B pj(0);
                 for (int x = 0; x < N_; ++x) pj += u[j * N_ + x];
-                if (pj != 0) h -= BT::xlogx(pj);
+                if (pj != 0) h -= mpfi_of(pj) * log_enclosure(pj, o_.precision_bits);
               }
               e.leaf = h;
               e.child = 0;
               continue;
             }
-            auto key = BT::key(u);
+            std::vector<B> key = u;
             auto it = index.find(key);
             if (it == index.end()) {
               it = index.emplace(std::move(key), static_cast<int>(next->beliefs.size())).first;
@@ -156,27 +142,27 @@ class Induction {
         double best_lo = 0;
         std::vector<V> per_action(nA_);
         for (int a = 0; a < nA_; ++a) {
-          V sum = BT::value(B(0));
+          V sum = V(0);
           for (int ob = 0; ob < nO_; ++ob) {
             const Edge& e = cur.edges[(n * nA_ + a) * nO_ + ob];
             if (e.child < 0) continue;
-            sum += BT::value(e.weight) * (t == T ? e.leaf : value_next[e.child]);
+            sum += mpfi_of(e.weight) * (t == T ? e.leaf : value_next[e.child]);
           }
           per_action[a] = sum;
-          if (best < 0 || BT::mid(sum) < BT::mid(best_v)) {
+          if (best < 0 || mid(sum) < mid(best_v)) {
             best = a;
             best_v = sum;
           }
         }
         // the minimum lies in [min_a lower, upper of the chosen]: widen to every rival's lower end
-        best_lo = BT::lower(best_v);
+        best_lo = VT::lower(best_v);
         V enclosed = best_v;
         for (int a = 0; a < nA_; ++a) {
           if (a == best) continue;
-          if (BT::lower(per_action[a]) < BT::upper(best_v)) {
-            res.ties = res.ties || BT::upper(per_action[a]) != BT::upper(best_v) || BT::lower(per_action[a]) != best_lo;
-            if (BT::lower(per_action[a]) < best_lo) {
-              best_lo = BT::lower(per_action[a]);
+          if (VT::lower(per_action[a]) < VT::upper(best_v)) {
+            res.ties = res.ties || VT::upper(per_action[a]) != VT::upper(best_v) || VT::lower(per_action[a]) != best_lo;
+            if (VT::lower(per_action[a]) < best_lo) {
+              best_lo = VT::lower(per_action[a]);
               if constexpr (std::is_same_v<V, Mpfi>)
                 mpfr_set(&enclosed.backend().data()->left, &per_action[a].backend().data()->left, MPFR_RNDD);
             }
@@ -283,8 +269,8 @@ OptimumResult optimize(const Model& m, const OptimumOptions& o) {
   if (o.horizon > kMaxHorizon) throw WorkRefused("horizon over the limit of " + std::to_string(kMaxHorizon));
   clear_interrupt();
   if (o.arithmetic != Arithmetic::Exact) return optimize_directed(m, o);
-  set_mpfi_precision(128);
-  return Induction<Rational>(m, o).run();
+  const MpfiPrecision precision(o.precision_bits);
+  return Induction(m, o).run();
 }
 
 double project_exact_seconds(const Model& m, const OptimumOptions& o) {

@@ -1,9 +1,19 @@
 #include "apx/rational.hpp"
+#include "apx/hash.hpp"
 
 #include <cctype>
 #include <cstring>
 
 namespace apx {
+
+std::size_t rational_hash(const Rational& q) {
+  const auto* r = q.backend().data();
+  std::size_t h = mpz_size(mpq_numref(r)) * 31 + mpz_size(mpq_denref(r));
+  if (mpz_size(mpq_numref(r))) h = hash::poly_step(h, mpz_getlimbn(mpq_numref(r), 0));
+  if (mpz_size(mpq_denref(r))) h = hash::poly_step(h, mpz_getlimbn(mpq_denref(r), 0));
+  return h;
+}
+
 
 namespace {
 bool all_digits(const std::string& s) {

@@ -32,7 +32,7 @@ const IntervalClaim* find_interval_claim(const std::string& id) {
 IntervalClaim synthetic_log(bool wrong) {
   return IntervalClaim{wrong ? "false-log" : "true-log", "synthetic", "log P = log P", "MPFI on both sides",
                        [wrong](const CheckCase& c, const std::function<bool(IntervalComparison&&)>& emit) {
-                         set_mpfi_precision(128);
+                         const MpfiPrecision precision(kClaimPrecisionBits);
                          for (const Sequence& y : all_sequences(c.model, c.horizon)) {
                            Rational v = open_loop_by_paths(c.model, y);
                            if (v == 0) continue;

@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "apx/bounds.hpp"
+#include "apx/numbers/directed.hpp"
 #include "apx/error.hpp"
 #include "apx/optimum.hpp"
 #include "apx/random_model.hpp"

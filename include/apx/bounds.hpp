@@ -6,7 +6,7 @@
 // minima over actions or expectations under a policy is concave and homogeneous of degree 1,
 // hence superadditive, hence nondecreasing in F >= 0. So a vector below F (rounded down, and
 // merged with others by componentwise minimum) gives a value below W(F), and symmetrically above.
-// The logarithm is bounded by directed_log's table and series; no libm call is trusted.
+// The logarithm is bounded by numbers/directed.hpp's table and series; no libm call is trusted.
 //
 // Beliefs whose entries agree on a 2^-40 grid (and, for a policy, whose memory states agree) share
 // one node; the last step's beliefs are evaluated as they arise, unmerged. H only: no gradient.
@@ -15,7 +15,7 @@
 #include <utility>
 #include <vector>
 
-#include "apx/enclosure.hpp"
+#include "apx/numbers/enclosure.hpp"
 #include "apx/run_control.hpp"
 #include "apx/model.hpp"
 #include "apx/policy.hpp"
@@ -73,9 +73,5 @@ BoundsResult bounds_policy_entropy(const Model& m, const Policy& p, const Bounds
 // pi(a | q) rounded down (direction < 0), up (> 0) or to nearest (0), as [q * |A| + a]; logits
 // through MPFR with the direction carried through exp, sum and reciprocal.
 std::vector<double> policy_probability_bounds(const Policy& p, int direction);
-
-// {lo, hi} with lo <= log x <= hi for finite x > 0, each end computed with the FPU rounding
-// toward it (table of 256 MPFR values plus an atanh series with a bounded tail).
-std::pair<double, double> directed_log(double x);
 
 }  // namespace apx

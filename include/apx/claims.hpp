@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "apx/model.hpp"
-#include "apx/mpfi.hpp"
+#include "apx/numbers/mpfi.hpp"
 #include "apx/policy.hpp"
 
 namespace apx {
@@ -17,6 +17,10 @@ enum class Verdict { Holds, Refuted, Inconclusive };
 const char* verdict_name(Verdict v);
 
 // One model, policy and horizon that a claim is checked on.
+// The MPFI precision of the catalogue's certified sides: every interval and custom claim runs
+// under MpfiPrecision(kClaimPrecisionBits) (check_interval_claim; custom claims as registered).
+constexpr int kClaimPrecisionBits = 128;
+
 struct CheckCase {
   std::string label;
   Model model;

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "apx/enclosure.hpp"
+#include "apx/numbers/enclosure.hpp"
 #include "apx/model.hpp"
 #include "apx/policy.hpp"
 #include "apx/run_control.hpp"

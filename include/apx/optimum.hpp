@@ -12,7 +12,7 @@
 #include <nlohmann/json_fwd.hpp>
 #include <vector>
 
-#include "apx/enclosure.hpp"
+#include "apx/numbers/enclosure.hpp"
 #include "apx/run_control.hpp"
 #include "apx/model.hpp"
 #include "apx/policy.hpp"
@@ -23,6 +23,7 @@ struct OptimumOptions {
   int horizon = 0;
   Arithmetic arithmetic = Arithmetic::Exact;  // Exact (rational beliefs, MPFI logarithms), Interval or Double
   bool log2 = true;
+  int precision_bits = 128;  // exact: the MPFI precision of the logarithms
   double max_beliefs = 5e6;  // refuse once the beliefs held would exceed this
   int threads = 2;           // interval: the lower and upper inductions run side by side
   ProgressFn progress;

@@ -27,6 +27,10 @@ std::string excerpt(const std::string& text, std::size_t max = 40);
 // "0.1000000000000000055511151231257827021181583404541015625" for 0.1.
 std::string exact_decimal(double x);
 
+// A hash of q's value (hash tables of rationals; equal values hash alike): the sizes and the
+// lowest limbs of numerator and denominator.
+std::size_t rational_hash(const Rational& q);
+
 // Decimal rendering of a rational for messages (exact when short, else ~20 digits).
 std::string to_display(const Rational& q);
 

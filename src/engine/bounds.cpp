@@ -33,91 +33,12 @@
 #include "apx/bounds.hpp"
 #include "apx/hash.hpp"
 #include "apx/error.hpp"
-#include "apx/mpfi.hpp"
+#include "apx/numbers/directed.hpp"
 #include "apx/projection.hpp"
 
 namespace apx {
 
 namespace {
-
-enum class Dir { Down, Up, Nearest };
-
-mpfr_rnd_t mpfr_mode(Dir d) { return d == Dir::Down ? MPFR_RNDD : d == Dir::Up ? MPFR_RNDU : MPFR_RNDN; }
-
-double round_rational(const Rational& q, Dir d) {
-  mpfr_t r;
-  mpfr_init2(r, 53);
-  mpfr_set_q(r, q.backend().data(), mpfr_mode(d));
-  const double v = mpfr_get_d(r, mpfr_mode(d));  // rounds again only below the normal range, the same way
-  mpfr_clear(r);
-  return v;
-}
-
-// log(1 + k/256) for k < 256, log 2 and 1/log 2, each rounded down and up.
-struct LogTable {
-  double lo[256], hi[256];
-  double ln2_lo, ln2_hi, inv_ln2_lo, inv_ln2_hi;
-  LogTable() {
-    mpfr_t x;
-    mpfr_init2(x, 128);
-    for (int k = 0; k < 256; ++k) {
-      mpfr_set_ui(x, 256 + k, MPFR_RNDN);  // exact
-      mpfr_div_ui(x, x, 256, MPFR_RNDN);   // exact: a power of two
-      mpfr_log(x, x, MPFR_RNDD);
-      lo[k] = mpfr_get_d(x, MPFR_RNDD);
-      mpfr_set_ui(x, 256 + k, MPFR_RNDN);
-      mpfr_div_ui(x, x, 256, MPFR_RNDN);
-      mpfr_log(x, x, MPFR_RNDU);
-      hi[k] = mpfr_get_d(x, MPFR_RNDU);
-    }
-    mpfr_const_log2(x, MPFR_RNDD);
-    ln2_lo = mpfr_get_d(x, MPFR_RNDD);
-    mpfr_const_log2(x, MPFR_RNDU);
-    ln2_hi = mpfr_get_d(x, MPFR_RNDU);
-    mpfr_const_log2(x, MPFR_RNDU);
-    mpfr_ui_div(x, 1, x, MPFR_RNDD);
-    inv_ln2_lo = mpfr_get_d(x, MPFR_RNDD);
-    mpfr_const_log2(x, MPFR_RNDD);
-    mpfr_ui_div(x, 1, x, MPFR_RNDU);
-    inv_ln2_hi = mpfr_get_d(x, MPFR_RNDU);
-    mpfr_clear(x);
-  }
-};
-
-// A bound on log x for finite x > 0: a lower bound when the FPU rounds down and D == Down, an
-// upper bound when it rounds up and D == Up. With x = 2^e m, m in [1, 2), c = 1 + k/256 <= m:
-//   log x = e log 2 + log c + 2 atanh(z),  z = (m - c) / (m + c) in [0, 2^-9),
-//   2 atanh(z) = 2 (z + z^3/3 + z^5/5 + r),  0 <= r <= z^7 / (7 (1 - z^2)) < z^7.
-// m - c is exact (Sterbenz); m + c is rounded against D (so z rounds with D); all terms are
-// nonnegative, so rounding each operation with D bounds the sum in direction D.
-template <Dir D>
-inline double log_bound(double x, const LogTable& t) {
-  if constexpr (D == Dir::Nearest) return std::log(x);
-  int e = 0;
-  double m = std::frexp(x, &e) * 2.0;  // exact
-  e -= 1;
-  const int k = static_cast<int>((m - 1.0) * 256.0);  // exact
-  const double c = 1.0 + k / 256.0;                   // exact
-  const double d = m - c;                              // exact
-  const double den = -(-m - c);                        // m + c, rounded against D
-  const double z = d / den;
-  const double z2 = z * z;
-  double s = z + z * z2 / 3.0 + z * z2 * z2 / 5.0;
-  if constexpr (D == Dir::Up) s += z * z2 * z2 * z2;
-  const double ln2 = ((D == Dir::Down) == (e >= 0)) ? t.ln2_lo : t.ln2_hi;
-  return static_cast<double>(e) * ln2 + (D == Dir::Down ? t.lo[k] : t.hi[k]) + 2.0 * s;
-}
-
-// The same direction's bound on log(1/x) = -log x: the reciprocal rounds with D, and log is
-// increasing. Below 2^-1000 the reciprocal could overflow; there log(1/x) lies in [693, 745.2].
-template <Dir D>
-inline double log_reciprocal_bound(double x, const LogTable& t) {
-  if constexpr (D == Dir::Nearest) return -std::log(x);
-  if (x < 0x1p-1000) return D == Dir::Down ? 693.0 : 745.2;
-  return log_bound<D>(1.0 / x, t);
-}
-
-
 
 // Directed rounding makes every addition's error one-sided, so a long sum drifts: terms go into an
 // extended-precision block, and every 4096 nodes the block into the total.
@@ -756,10 +677,7 @@ class BoundPass {
     res.policy = std::move(p);
   }
 
-  static const LogTable& table() {
-    static const LogTable t;
-    return t;
-  }
+  static const LogTable& table() { return log_table(); }
 
   const Model& m_;
   const Policy* policy_;
@@ -792,16 +710,8 @@ class BoundPass {
 // Run one pass with the FPU rounding in its direction (the mode is per thread).
 template <Dir D>
 typename BoundPass<D>::Result run_pass(const Model& m, const Policy* p, const BoundsOptions& o, bool report, bool extract) {
-  const int saved = std::fegetround();
-  std::fesetround(D == Dir::Down ? FE_DOWNWARD : D == Dir::Up ? FE_UPWARD : FE_TONEAREST);
-  try {
-    auto r = BoundPass<D>(m, p, o, report, extract).run();
-    std::fesetround(saved);
-    return r;
-  } catch (...) {
-    std::fesetround(saved);
-    throw;
-  }
+  RoundingScope rounding(D);
+  return BoundPass<D>(m, p, o, report, extract).run();
 }
 
 // dH/dtheta_{q,a} = A_{q,a} - pi(a|q) sum_b A_{q,b}: lower from (A_lo, pi_hi, sum A_hi), upper from
@@ -843,7 +753,7 @@ BoundsResult run_bounds(const Model& m, const Policy* p, const BoundsOptions& o)
   const auto t0 = std::chrono::steady_clock::now();
   clear_interrupt();
   BoundsResult res;
-  static const LogTable table;  // built once, before any worker thread
+  const LogTable& table = log_table();
   // keep every level for the policy table only when the table fits (memory K = T)
   double histories = 0, power = 1;
   for (int t = 0; t <= o.horizon && histories <= o.max_policy_histories; ++t, power *= m.n_obs()) histories += power;
@@ -957,7 +867,7 @@ std::vector<double> policy_probability_bounds(const Policy& p, int direction) {
   }
   // logits: pi(a | q) = 1 / sum_b exp(theta_b - theta_a); for a bound in direction d the sum is
   // bounded in the other direction, each difference exact as a rational
-  const mpfr_rnd_t toward = mpfr_mode(d);
+  const mpfr_rnd_t toward = mpfr_rounding(d);
   const mpfr_rnd_t against = d == Dir::Down ? MPFR_RNDU : d == Dir::Up ? MPFR_RNDD : MPFR_RNDN;
   mpfr_t term, sum;
   mpfr_init2(term, 64);
@@ -977,18 +887,6 @@ std::vector<double> policy_probability_bounds(const Policy& p, int direction) {
   mpfr_clear(term);
   mpfr_clear(sum);
   return out;
-}
-
-std::pair<double, double> directed_log(double x) {
-  if (!(x > 0) || !std::isfinite(x)) throw std::invalid_argument("directed_log: x must be finite and > 0");
-  static const LogTable t;
-  const int saved = std::fegetround();
-  std::fesetround(FE_DOWNWARD);
-  const double lo = log_bound<Dir::Down>(x, t);
-  std::fesetround(FE_UPWARD);
-  const double hi = log_bound<Dir::Up>(x, t);
-  std::fesetround(saved);
-  return {lo, hi};
 }
 
 BoundsResult bounds_optimum(const Model& m, const BoundsOptions& o) { return run_bounds(m, nullptr, o); }

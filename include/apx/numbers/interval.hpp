@@ -1,0 +1,44 @@
+// Double intervals (CGAL's Interval_nt, protected: it sets the rounding mode per operation).
+// Heavy (CGAL): include only from the certified translation units (the apxcertified target,
+// compiled with -frounding-math).
+#pragma once
+#include <CGAL/Interval_nt.h>
+
+#include <algorithm>
+
+#include "apx/numbers/mpfi.hpp"
+#include "apx/numbers/traits.hpp"
+
+namespace apx {
+
+using DInterval = CGAL::Interval_nt<true>;
+
+Enclosure enclosure_of(const DInterval& x);
+
+// Outward conversions.
+DInterval dinterval_of(const Rational& q);
+DInterval dinterval_of(const Mpfi& x);
+
+// An enclosure of log x, endpoints by MPFR with directed rounding (the whole line when x may be
+// <= 0), memoised per thread.
+DInterval log_enclosure(const DInterval& x);
+
+// The double intervals as numbers (traits.hpp lists the operations).
+template <>
+struct NumberTraits<DInterval> {
+  using Log = DInterval;
+  static DInterval from_rational(const Rational& q) { return dinterval_of(q); }
+  static bool is_zero(const DInterval& x) { return x.inf() == 0 && x.sup() == 0; }
+  static double upper(const DInterval& x) { return x.sup(); }
+  static DInterval widened(const DInterval& x, double lo, double hi) { return x + DInterval(lo, hi); }
+  static std::size_t bytes(const DInterval&) { return sizeof(DInterval); }
+  static bool overlap(const DInterval& a, const DInterval& b) { return !(a.sup() < b.inf() || b.sup() < a.inf()); }
+  static void hull_into(DInterval& a, const DInterval& b) {
+    a = DInterval(std::min(a.inf(), b.inf()), std::max(a.sup(), b.sup()));
+  }
+  static DInterval midpoint(const DInterval& a) { return DInterval(0.5 * a.inf() + 0.5 * a.sup()); }
+  static DInterval log(const DInterval& x, int /*bits: always 53*/) { return log_enclosure(x); }
+  static void fma_into(DInterval& acc, const DInterval& a, const DInterval& b) { acc += a * b; }
+};
+
+}  // namespace apx

@@ -1,0 +1,525 @@
+// The enumeration's shared run context: what every strategy (tree.hpp, merged.hpp) uses, the
+// model's operators and the policy's factors in the run's arithmetic, the jets and the leaf
+// term that computes H(S0 | Y) (leaf_contribution), the guards, the thread pool, and the result.
+// Internal to src/engine/; included by the explicit instantiation files run_*.cpp only.
+#pragma once
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "apx/engine.hpp"
+#include "apx/error.hpp"
+#include "apx/numbers/arith.hpp"
+#include "apx/projection.hpp"
+#include "enumeration_count.hpp"
+
+namespace apx::engine {
+
+// ---- jets: a value with its gradient and Hessian in the softmax logits ----
+// A history touches the logits of the memory states it visits only, so its derivatives are
+// stored compactly over `sup`, the sorted list of parameters that may be nonzero:
+// g[i] = d/dtheta_{sup[i]}, h[i*n+j] = d2/dtheta_{sup[i]} dtheta_{sup[j]}, n = sup.size().
+template <class P>
+struct Jet {
+  P v;
+  std::vector<int> sup;
+  std::vector<P> g, h;  // h stays empty unless the Hessian is wanted
+};
+
+template <class P>
+void jet_scale(Jet<P>& u, const P& s) {
+  u.v *= s;
+  for (auto& x : u.g) x *= s;
+  for (auto& x : u.h) x *= s;
+}
+
+// Re-lays u over a superset of its support, with zeros at the new parameters.
+template <class P>
+void jet_extend(Jet<P>& u, const std::vector<int>& sup, bool hess) {
+  const std::size_t n = u.sup.size(), m = sup.size();
+  std::vector<std::size_t> pos(n);
+  for (std::size_t i = 0, k = 0; i < n; ++i) {
+    while (sup[k] != u.sup[i]) ++k;
+    pos[i] = k;
+  }
+  // Spare buffers keep their numbers' limbs between calls: zeroing reuses them.
+  thread_local std::vector<P> g, h;
+  g.resize(m);
+  for (auto& x : g) x = 0;
+  h.resize(hess ? m * m : 0);
+  for (auto& x : h) x = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    std::swap(g[pos[i]], u.g[i]);
+    if (hess)
+      for (std::size_t j = 0; j < n; ++j) std::swap(h[pos[i] * m + pos[j]], u.h[i * n + j]);
+  }
+  u.sup = sup;
+  u.g.swap(g);
+  u.h.swap(h);
+}
+
+// u += s * w (s a scalar), over the union of the supports.
+template <class P>
+void jet_axpy(Jet<P>& u, const Jet<P>& w, const P& s, bool hess) {
+  NumberTraits<P>::fma_into(u.v, w.v, s);
+  if (w.sup != u.sup) {
+    std::vector<int> uni;
+    std::set_union(u.sup.begin(), u.sup.end(), w.sup.begin(), w.sup.end(), std::back_inserter(uni));
+    if (uni != u.sup) jet_extend(u, uni, hess);
+  }
+  const std::size_t n = w.sup.size(), m = u.sup.size();
+  std::vector<std::size_t> pos(n);
+  for (std::size_t i = 0, k = 0; i < n; ++i) {
+    while (u.sup[k] != w.sup[i]) ++k;
+    pos[i] = k;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    NumberTraits<P>::fma_into(u.g[pos[i]], w.g[i], s);
+    if (hess)
+      for (std::size_t j = 0; j < n; ++j) NumberTraits<P>::fma_into(u.h[pos[i] * m + pos[j]], w.h[i * n + j], s);
+  }
+}
+
+
+// pi(b | q) as a function of row q's logits: value, d/dtheta_{q,a}, d2/dtheta_{q,a} dtheta_{q,c}.
+template <class P>
+struct Factor {
+  P v;
+  std::vector<P> g;  // nA
+  std::vector<P> h;  // nA * nA
+};
+
+template <class A>
+struct Accumulator {
+  using P = typename A::P;
+  using R = typename A::R;
+  // sum_{y,s0} P(s0,y) log r(s0|y) and its derivatives, split into the parts multiplied by
+  // the enclosed logarithm (R) and the parts free of it (P: exact in exact arithmetic).
+  R hv{0};
+  std::vector<R> hg, hh;
+  std::vector<P> pg, ph;
+  Count sequences = 0;
+  void init(int D, bool grad, bool hess) {
+    if (grad) {
+      hg.assign(D, R(0));
+      pg.assign(D, P(0));
+    }
+    if (hess) {
+      hh.assign(static_cast<std::size_t>(D) * D, R(0));
+      ph.assign(static_cast<std::size_t>(D) * D, P(0));
+    }
+  }
+  void add(const Accumulator& o) {
+    hv += o.hv;
+    for (std::size_t i = 0; i < hg.size(); ++i) hg[i] += o.hg[i], pg[i] += o.pg[i];
+    for (std::size_t i = 0; i < hh.size(); ++i) hh[i] += o.hh[i], ph[i] += o.ph[i];
+    sequences += o.sequences;
+  }
+};
+
+
+// acc += p * r without a temporary (an MPFI temporary costs an allocation per term).
+template <class A>
+inline void add_mul_pr(typename A::R& acc, const typename A::P& p, const typename A::R& r) {
+  if constexpr (std::is_same_v<A, ExactArith>) {
+    thread_local Mpfi tmp;
+    mpfi_ptr t = tmp.backend().data();
+    mpfi_srcptr a = acc.backend().data();
+    if (mpfi_get_prec(t) != mpfi_get_prec(a)) mpfi_set_prec(t, mpfi_get_prec(a));
+    mpfi_mul_q(t, r.backend().data(), p.backend().data());
+    mpfi_add(acc.backend().data(), a, t);
+  } else {
+    acc += p * r;
+  }
+}
+
+// The model's observable operators in one number type T: column j of A_{o|a} as
+// (i, P(i|j) E(o|j,a)) for the nonzero entries, and the emission rows E(o|j,a).
+template <class T>
+struct Operators {
+  using TT = NumberTraits<T>;
+  int N = 0, S = 0, nO = 0;
+  std::vector<std::vector<std::vector<std::pair<int, T>>>> op;  // [a*nO+o][j]
+  std::vector<std::vector<T>> emit;                              // [a*nO+o][j]
+  std::vector<T> initial;                                        // [k*N+s]: mu0(s) at s = S0_k
+
+  explicit Operators(const Model& m) : N(m.n_states()), S(static_cast<int>(m.initial_support.size())), nO(m.n_obs()) {
+    const int nA = m.n_actions();
+    op.assign(static_cast<std::size_t>(nA) * nO, std::vector<std::vector<std::pair<int, T>>>(N));
+    emit.assign(static_cast<std::size_t>(nA) * nO, std::vector<T>(N, TT::from_rational(Rational(0))));
+    for (int a = 0; a < nA; ++a)
+      for (int o = 0; o < nO; ++o)
+        for (int j = 0; j < N; ++j) {
+          const Rational& e = m.emission[j][a][o];
+          emit[a * nO + o][j] = TT::from_rational(e);
+          if (e == 0) continue;
+          for (int i = 0; i < N; ++i)
+            if (m.transition[j][i] != 0) op[a * nO + o][j].emplace_back(i, TT::from_rational(Rational(e * m.transition[j][i])));
+        }
+    initial.assign(static_cast<std::size_t>(S) * N, TT::from_rational(Rational(0)));
+    for (int k = 0; k < S; ++k) initial[k * N + m.initial_support[k]] = TT::from_rational(m.initial[m.initial_support[k]]);
+  }
+
+  // alpha' = A_{o|a} alpha for each s0 block; returns false when it is all zero.
+  bool step(const std::vector<T>& alpha, int a, int o, std::vector<T>& out) const {
+    out.assign(alpha.size(), TT::from_rational(Rational(0)));
+    bool any = false;
+    const auto& cols = op[a * nO + o];
+    for (int k = 0; k < S; ++k)
+      for (int j = 0; j < N; ++j) {
+        const T& x = alpha[k * N + j];
+        if (TT::is_zero(x)) continue;
+        for (const auto& [i, c] : cols[j]) {
+          out[k * N + i] += c * x;
+          any = true;
+        }
+      }
+    return any;
+  }
+
+  // f_k = P(s0_k, o_{0:T} | a_{0:T}) up to the history's scale: the last emission, no transition.
+  bool leaf_vector(const std::vector<T>& alpha, int a, int o, std::vector<T>& f) const {
+    f.assign(S, TT::from_rational(Rational(0)));
+    bool any = false;
+    const auto& e = emit[a * nO + o];
+    for (int k = 0; k < S; ++k)
+      for (int j = 0; j < N; ++j) {
+        const T& x = alpha[k * N + j];
+        if (TT::is_zero(x) || TT::is_zero(e[j])) continue;
+        f[k] += e[j] * x;
+        any = true;
+      }
+    return any;
+  }
+};
+
+// What a strategy reports besides the sums.
+struct StrategyOutcome {
+  const char* mode = "tree";
+  std::uint64_t classes = 0;       // forward states expanded (tree: nodes; merged: distinct classes)
+  std::uint64_t exact_checks = 0;  // merged, interval: merges confirmed in exact rationals
+  std::uint64_t hull_merges = 0;   // merged, interval, no derivatives: merges by hull
+  double pruned_mass = 0;          // merged: upper bound on the probability pruned
+};
+
+template <class A>
+class RunContext {
+ public:
+  using P = typename A::P;
+  using R = typename A::R;
+  using F = P;  // forward vectors are carried in the weights' type
+  using FT = NumberTraits<F>;
+  using JetP = Jet<P>;
+
+  // tree_nodes: the exact node count of a tree run (from estimate_work), for the time guard.
+  RunContext(const Model& model, const Policy& policy, const EngineOptions& options, double tree_node_count)
+      : m(model), p(policy), o(options), ops(model), tree_nodes(tree_node_count) {
+    N = m.n_states();
+    nA = m.n_actions();
+    nO = m.n_obs();
+    S = static_cast<int>(m.initial_support.size());
+    dim = p.n_params();
+    grad = o.gradient || o.hessian;
+    hess = o.hessian;
+    // Without derivatives every weight is a nonnegative mass, so a class may hold the hull of
+    // the vectors it merges: sum_h m_h f(alpha_h) lies in (sum_h m_h) f(hull) for any f
+    // evaluated in interval arithmetic. Merging then needs no exact test (the fingerprint
+    // only chooses what to merge). Derivative jets have mixed signs: those runs test exactly.
+    bits = o.precision_bits;
+    build_factors();
+  }
+
+  const Model& m;
+  const Policy& p;
+  const EngineOptions& o;
+  int N, nA, nO, S, dim;
+  int bits;  // MPFI precision of the logarithms (exact) and of MPFI intervals
+  bool grad, hess;
+  Operators<F> ops;
+  std::vector<std::vector<Factor<P>>> factor;  // [q][a]
+  std::vector<std::vector<bool>> allowed;      // pi(a|q) != 0
+  double tree_nodes;                           // tree mode's exact node count, for its time guard
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+
+  // H = -sum P log r, gradient and Hessian likewise (each divided by ln 2 for bits), from the
+  // strategy's sums; pruning's bound widens the enclosures.
+  EngineResult result(const Accumulator<A>& acc, const StrategyOutcome& how) const {
+    EngineResult res;
+    res.arithmetic = arithmetic_name(A::kind);
+    res.log_base = o.log2 ? "2" : "e";
+    res.mode = how.mode;
+    res.horizon = o.horizon;
+    res.precision_bits = A::kind == Arithmetic::Double ? 53 : (std::is_same_v<R, DInterval> ? 53 : o.precision_bits);
+    res.sequences = count_str(acc.sequences);
+    res.classes = how.classes;
+    res.exact_merge_checks = how.exact_checks;
+    res.hull_merges = how.hull_merges;
+    res.pruned_mass = how.pruned_mass;
+    const double pruned = how.pruned_mass;
+    using RT = NumberTraits<R>;
+    R scale = o.log2 ? R(R(-1) / A::ln2(bits)) : R(-1);
+    res.entropy = A::enclose(R(acc.hv * scale));
+    // what pruning left out: at most mass * log|S0| (in the chosen base), times T + 1 for derivatives
+    const double log_s = std::log(static_cast<double>(S)) / (o.log2 ? std::log(2.0) : 1.0);
+    const double drop_h = pruned > 0 ? std::nextafter(pruned * (log_s * (1 + 1e-14)), INFINITY) : 0.0;
+    const double drop_g = std::nextafter(drop_h * (o.horizon + 1), INFINITY);
+    if (pruned > 0) res.entropy = A::enclose(RT::widened(R(acc.hv * scale), 0.0, drop_h));
+    for (std::size_t i = 0; i < acc.hg.size(); ++i)
+      res.gradient.push_back(pruned > 0 ? A::enclose(RT::widened(R((acc.hg[i] + A::to_r(acc.pg[i])) * scale), -drop_g, drop_g))
+                                        : A::enclose(R((acc.hg[i] + A::to_r(acc.pg[i])) * scale)));
+    // the leaves add the upper triangle only (the Hessian is symmetric)
+    const std::size_t D = static_cast<std::size_t>(dim);
+    res.hessian.resize(acc.hh.size());
+    for (std::size_t i = 0; i < D && hess; ++i)
+      for (std::size_t j = i; j < D; ++j) {
+        res.hessian[i * D + j] = A::enclose(R((acc.hh[i * D + j] + A::to_r(acc.ph[i * D + j])) * scale));
+        res.hessian[j * D + i] = res.hessian[i * D + j];
+      }
+    return res;
+  }
+
+  double elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); }
+
+  // Tree mode: refuses once the run, projected from its rate so far (nodes cost alike), would
+  // exceed --max-seconds.
+  void guard_time(double done, double total, const char* what) const {
+    const double so_far = elapsed();
+    if (so_far < 2 || done <= 0) return;
+    refuse_time(so_far * std::max(1.0, total / done), so_far, what);
+  }
+  void refuse_time(double projected, double so_far, const char* what) const {
+    if (!(projected > o.max_seconds) && !(so_far > o.max_seconds)) return;
+    std::ostringstream msg;
+    msg << what << " at horizon " << o.horizon << " is projected to take " << seconds_text(projected) << " ("
+        << static_cast<long long>(so_far) << " s so far), over --max-seconds " << o.max_seconds << "; "
+        << (hess ? "" : "--mode bounds computes H and the gradient far faster (certified, wider enclosures), ")
+        << "or raise --max-seconds";
+    throw WorkRefused(msg.str());
+  }
+
+  void build_factors() {
+    int nQ = p.n_memory();
+    std::vector<std::vector<P>> pi(nQ, std::vector<P>(nA));
+    if (p.has_rational_probabilities()) {
+      auto q = p.rational_probabilities();
+      for (int s = 0; s < nQ; ++s)
+        for (int a = 0; a < nA; ++a) pi[s][a] = A::from_q(q[s][a]);
+    } else if constexpr (std::is_same_v<A, ExactArith>) {
+      throw InputError(p.file, "/parameterization",
+                       "exact arithmetic needs rational probabilities, but softmax of these logits is irrational",
+                       "use --arithmetic interval (certified) or give probabilities");
+    } else {
+      // Softmax enclosed in MPFI at a generous precision, then rounded outward into P.
+      for (int s = 0; s < nQ; ++s) {
+        std::vector<Mpfi> e(nA);
+        Mpfi sum = 0;
+        for (int a = 0; a < nA; ++a) {
+          e[a] = boost::multiprecision::exp(mpfi_of(p.values[s][a]));
+          sum += e[a];
+        }
+        for (int a = 0; a < nA; ++a) {
+          Mpfi v = e[a] / sum;
+          if constexpr (std::is_same_v<P, Mpfi>)
+            pi[s][a] = v;
+          else if constexpr (std::is_same_v<P, DInterval>)
+            pi[s][a] = dinterval_of(v);
+          else
+            pi[s][a] = v.convert_to<double>();
+        }
+      }
+    }
+    factor.assign(nQ, std::vector<Factor<P>>(nA));
+    allowed.assign(nQ, std::vector<bool>(nA));
+    for (int s = 0; s < nQ; ++s)
+      for (int b = 0; b < nA; ++b) {
+        Factor<P>& f = factor[s][b];
+        const auto& r = pi[s];
+        f.v = r[b];
+        allowed[s][b] = !A::is_zero(r[b]);
+        f.g.assign(nA, P(0));
+        f.h.assign(static_cast<std::size_t>(nA) * nA, P(0));
+        for (int a = 0; a < nA; ++a) f.g[a] = r[b] * (P(a == b ? 1 : 0) - r[a]);
+        for (int a = 0; a < nA; ++a)
+          for (int c = 0; c < nA; ++c)
+            f.h[a * nA + c] = r[b] * (P(a == b ? 1 : 0) - r[a]) * (P(b == c ? 1 : 0) - r[c]) - r[b] * r[c] * (P(a == c ? 1 : 0) - r[a]);
+      }
+  }
+
+  JetP unit_jet() const {
+    JetP u;
+    u.v = P(1);
+    return u;
+  }
+
+  // u <- u * pi(b | q), by the product rule (new values use the old gradient).
+  void mul_factor(JetP& u, int q, int b) const {
+    const Factor<P>& f = factor[q][b];
+    const int base = q * nA;
+    if (grad) {
+      auto it = std::lower_bound(u.sup.begin(), u.sup.end(), base);
+      if (it == u.sup.end() || *it != base) {
+        std::vector<int> sup = u.sup;
+        for (int a = 0; a < nA; ++a) sup.push_back(base + a);
+        std::sort(sup.begin(), sup.end());
+        jet_extend(u, sup, hess);
+        it = std::lower_bound(u.sup.begin(), u.sup.end(), base);
+      }
+      const std::size_t b0 = static_cast<std::size_t>(it - u.sup.begin());  // row q's block: b0 .. b0+nA-1
+      const std::size_t n = u.sup.size();
+      if (hess) {
+        for (auto& x : u.h) x *= f.v;
+        for (std::size_t i = 0; i < n; ++i) {
+          if (A::is_zero(u.g[i])) continue;
+          for (int a = 0; a < nA; ++a) {
+            NumberTraits<P>::fma_into(u.h[i * n + b0 + a], u.g[i], f.g[a]);
+            NumberTraits<P>::fma_into(u.h[(b0 + a) * n + i], u.g[i], f.g[a]);
+          }
+        }
+        for (int a = 0; a < nA; ++a)
+          for (int c = 0; c < nA; ++c) NumberTraits<P>::fma_into(u.h[(b0 + a) * n + b0 + c], u.v, f.h[a * nA + c]);
+      }
+      for (auto& x : u.g) x *= f.v;
+      for (int a = 0; a < nA; ++a) NumberTraits<P>::fma_into(u.g[b0 + a], u.v, f.g[a]);
+    }
+    u.v *= f.v;
+  }
+
+  // The definition of H, differentiated as jets. u is the policy weight of the history (or a
+  // class of histories with proportional futures), f the emission-side factor per s0, so
+  // P(s0_k, y) = u * f_k and P(y) = u * sum_k f_k. Adds sum_k P log(P / P(y)) and its derivatives.
+  // With `shared` set, leaves with the same weight jet u (the observations after one action)
+  // add their sum_k f_k log r_k there, and add_log_terms(u, *shared) is applied once for all.
+  void leaf_contribution(const JetP& u, const std::vector<F>& fv, Count sequences, Accumulator<A>& acc,
+                         R* shared = nullptr) const {
+    acc.sequences += sequences;
+    // Scratch reused across leaves: allocating n^2 numbers per leaf cost more than the arithmetic.
+    thread_local std::vector<P> f, pyg, rg, lg, lh;
+    f.resize(S);
+    P fy(0);
+    for (int k = 0; k < S; ++k) {
+      f[k] = fv[k];
+      fy += f[k];
+    }
+    const std::vector<int>& L = u.sup;
+    const std::size_t n = grad ? L.size() : 0, D = static_cast<std::size_t>(dim);
+    const std::vector<P>& ug = u.g;
+    const std::vector<P>& uh = u.h;
+    const P pyv = u.v * fy;
+    pyg.resize(n);
+    rg.resize(n);
+    lg.resize(n);
+    if (lh.size() < uh.size()) lh.resize(uh.size());
+    bool pyg_ready = false;  // P(y)' = u' f_y, needed only when the posterior's derivative is not 0
+    // sum_k f_k log r_k multiplies u's gradient and Hessian in the pk' log r and pk'' log r terms
+    // (distributivity: sum_k (u' f_k) log r_k = u' sum_k f_k log r_k), so they cost n and n^2
+    // per leaf, not per s0.
+    R flogr(0);
+    for (int k = 0; k < S; ++k) {
+      if (FT::is_zero(fv[k])) continue;  // P(s0, y) = 0 identically: no term
+      // P(s0_k, y) as a jet: u times the constant f_k
+      const P pkv = u.v * f[k];
+      // r = P(s0|y) = pk / py as a jet, from pk = r * py by the product rule
+      const P rv = f[k] / fy;  // = pk / py without u's width entering twice
+      const R logr = A::log(rv, bits);
+      add_mul_pr<A>(acc.hv, pkv, logr);
+      if (!grad) continue;
+      add_mul_pr<A>(flogr, f[k], logr);
+      // r' = (pk' - r py') / py, with pk' = u' f_k and py' = u' f_y: r' = u' (f_k - r f_y) / py
+      const P d = f[k] - rv * fy;
+      const bool d0 = A::is_zero(d);
+      bool rg0 = true;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (d0)
+          rg[i] = 0;
+        else
+          rg[i] = ug[i] * d / pyv;
+        lg[i] = rg[i] / rv;  // (log r)' = r' / r
+        rg0 = rg0 && A::is_zero(rg[i]);
+      }
+      // r'' = (u'' (f_k - r f_y) - r' py'^T - py' r'^T) / py;  (log r)'' = r'' / r - (log r)' (log r)'^T
+      if (hess && !(d0 && rg0) && !pyg_ready) {
+        for (std::size_t i = 0; i < n; ++i) pyg[i] = ug[i] * fy;
+        pyg_ready = true;
+      }
+      if (hess && !(d0 && rg0))
+        for (std::size_t i = 0; i < n; ++i)
+          for (std::size_t j = i; j < n; ++j) {
+            P rh = (uh[i * n + j] * d - rg[i] * pyg[j] - pyg[i] * rg[j]) / pyv;
+            lh[i * n + j] = rh / rv - lg[i] * lg[j];
+          }
+      // (pk log r)' = pk' log r + pk (log r)';  '' = pk'' log r + pk' (log r)'^T + (log r)' pk'^T + pk (log r)''
+      if (!rg0)
+        for (std::size_t i = 0; i < n; ++i) NumberTraits<P>::fma_into(acc.pg[L[i]], pkv, lg[i]);
+      if (hess && !(d0 && rg0))
+        for (std::size_t i = 0; i < n; ++i)
+          for (std::size_t j = i; j < n; ++j)  // upper triangle; mirrored in run()
+            acc.ph[L[i] * D + L[j]] += ug[i] * f[k] * lg[j] + lg[i] * ug[j] * f[k] + pkv * lh[i * n + j];
+    }
+    if (shared)
+      *shared += flogr;
+    else
+      add_log_terms(u, flogr, acc);
+  }
+
+  // acc += u' * flogr and u'' * flogr (upper triangle): the pk' log r and pk'' log r terms.
+  void add_log_terms(const JetP& u, const R& flogr, Accumulator<A>& acc) const {
+    if (!grad) return;
+    const std::vector<int>& L = u.sup;
+    const std::size_t n = L.size(), D = static_cast<std::size_t>(dim);
+    for (std::size_t i = 0; i < n; ++i)
+      if (!A::is_zero(u.g[i])) add_mul_pr<A>(acc.hg[L[i]], u.g[i], flogr);
+    if (hess)
+      for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t j = i; j < n; ++j)
+          if (!A::is_zero(u.h[i * n + j])) add_mul_pr<A>(acc.hh[L[i] * D + L[j]], u.h[i * n + j], flogr);
+  }
+
+  void check_interrupt() const {
+    if (interrupt_requested()) throw Interrupted();
+  }
+
+  void report(double fraction, const std::string& stage) const {
+    if (o.progress) o.progress(fraction, stage);
+  }
+
+  // Runs fn(i) for i in [0, n) on the worker threads; exceptions are rethrown on the caller.
+  template <class Fn>
+  void parallel_for(std::size_t n, Fn fn) const {
+    int threads = std::max(1, std::min<int>(o.threads, static_cast<int>(n)));
+    std::atomic<std::size_t> next{0};
+    std::exception_ptr error;
+    std::mutex error_mutex;
+    auto worker = [&] {
+      for (;;) {
+        std::size_t i = next.fetch_add(1);
+        if (i >= n) return;
+        try {
+          fn(i);
+        } catch (...) {
+          std::lock_guard<std::mutex> lock(error_mutex);
+          if (!error) error = std::current_exception();
+          next.store(n);
+          return;
+        }
+      }
+    };
+    if (threads == 1) {
+      worker();
+    } else {
+      std::vector<std::thread> pool;
+      for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+      for (auto& th : pool) th.join();
+    }
+    if (error) std::rethrow_exception(error);
+  }
+
+};
+
+}  // namespace apx::engine

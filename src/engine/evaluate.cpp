@@ -1,0 +1,255 @@
+// evaluate(): the checks of a request, the plan of a tree or merged run (auto mode's choice
+// and its projection), bounds mode's translation, and the dispatch to the arithmetic.
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "apx/bounds.hpp"
+#include "apx/engine.hpp"
+#include "apx/error.hpp"
+#include "apx/numbers/mpfi.hpp"
+#include "apx/projection.hpp"
+#include "enumeration_count.hpp"
+#include "strategies.hpp"
+
+namespace apx {
+
+namespace {
+Mode choose_mode(const Model& m, const Policy& p, const EngineOptions& opts, const WorkEstimate& w) {
+  if (!w.exact || static_cast<double>(w.tree_nodes) > opts.max_work) return Mode::Merged;
+  EngineOptions probe;
+  probe.horizon = std::min(opts.horizon, kAutoProbeDepth);
+  probe.arithmetic = Arithmetic::Double;
+  probe.mode = Mode::Merged;
+  probe.gradient = false;
+  probe.threads = 1;
+  WorkEstimate pw = estimate_work(m, p, probe.horizon);
+  EngineResult r = engine::enumerate_double(m, p, probe, 0);
+  // a merged class costs about three tree nodes (denser jets, merging): merge when it saves 5x
+  return static_cast<double>(r.classes) * 5 <= static_cast<double>(pw.tree_nodes + pw.sequences_per_depth.back())
+             ? Mode::Merged
+             : Mode::Tree;
+}
+}  // namespace
+
+namespace {
+// plan_mode with the work estimate of the full horizon already made (evaluate() has it).
+ModePlan plan_with(const Model& m, const Policy& p, const EngineOptions& opts, const WorkEstimate& w) {
+  ModePlan plan;
+  const int T = opts.horizon;
+  plan.mode = opts.mode == Mode::Tree || opts.mode == Mode::Merged ? opts.mode
+              : opts.prune_mass > 0                                ? Mode::Merged
+                                                                   : choose_mode(m, p, opts, w);
+  // a tree over --max-work is refused by evaluate() from its exact node count, more precisely
+  // than any projection
+  if (T <= 0 || (plan.mode == Mode::Tree && (!w.exact || static_cast<double>(w.tree_nodes) > opts.max_work))) return plan;
+  const char* what = plan.mode == Mode::Tree ? "tree mode" : "merged enumeration";
+  EngineOptions c = opts;
+  c.mode = plan.mode;
+  c.progress = {};
+  c.max_seconds = 1e9;  // the plan's own projection decides
+  HorizonProbe probe;
+  int tried = 0;
+  try {
+    probe = probe_horizons(T, [&](int h) {
+      c.horizon = tried = h;
+      const EngineResult r = evaluate(m, p, c);
+      return std::make_pair(r.seconds, static_cast<double>(r.classes));
+    });
+  } catch (const WorkRefused& e) {
+    plan.fits = false;
+    plan.fits_horizon = tried - 1;
+    plan.over = e.what();
+    plan.budget = "the budget";
+    return plan;
+  }
+  const int h = probe.horizon;
+  const LevelProjection& levels = probe.levels;
+  auto work = [&](int k) {  // tree mode: node expansions and leaves at horizon k
+    long double n = 0;
+    for (int d = 0; d <= k + 1 && d < static_cast<int>(w.sequences_per_depth.size()); ++d) n += w.sequences_per_depth[d];
+    return static_cast<double>(n);
+  };
+  if (plan.mode == Mode::Tree) {
+    const double rate = probe.seconds / std::max(1.0, work(h));
+    plan.projected_seconds = rate * work(T);
+    for (int k = 0; k <= T && rate * work(k) <= opts.max_seconds; ++k) plan.fits_horizon = k;
+  } else {
+    plan.projected_seconds = probe.projected(T);
+    plan.fits_horizon = levels.levels_fitting(opts.max_seconds, 0, 0) - 1;
+  }
+  // merged: the classes projected level by level with the last size ratio, against --max-work
+  int work_fits = T;
+  if (plan.mode == Mode::Merged) {
+    double classes = probe.size, level = levels.last_size();
+    for (int k = h + 1; k <= T && work_fits == T; ++k) {
+      level *= levels.size_growth();
+      classes += level;
+      if (classes > opts.max_work) work_fits = k - 1;
+    }
+  }
+  if (work_fits < T) {
+    std::ostringstream msg;
+    msg << "merged enumeration at horizon " << T << " is projected to need more than " << opts.max_work
+        << " classes (from runs up to horizon " << h << "), over --max-work " << opts.max_work;
+    plan.over = msg.str();
+    plan.budget = "--max-work";
+    plan.fits = false;
+    plan.fits_horizon = std::min(work_fits, plan.fits_horizon);
+  } else if (plan.projected_seconds > opts.max_seconds) {
+    std::ostringstream msg;
+    msg << what << " at horizon " << T << " is projected to take " << seconds_text(plan.projected_seconds)
+        << " (from runs up to horizon " << h << "), over --max-seconds " << opts.max_seconds;
+    plan.over = msg.str();
+    plan.budget = "--max-seconds";
+    plan.fits = false;
+  }
+  return plan;
+}
+}  // namespace
+
+ModePlan plan_mode(const Model& m, const Policy& p, const EngineOptions& opts) {
+  return plan_with(m, p, opts, estimate_work(m, p, std::max(0, opts.horizon)));
+}
+
+std::string plan_refusal(const ModePlan& plan, const std::string& alternative) {
+  return plan.over + "; " + (plan.fits_horizon >= 0 ? "horizon " + std::to_string(plan.fits_horizon) + " fits, or " : "") +
+         alternative + ", or raise " + plan.budget;
+}
+
+namespace {
+// Mode::Bounds: H by the directed-rounding inductions of bounds.hpp.
+EngineResult evaluate_bounds(const Model& m, const Policy& p, const EngineOptions& opts) {
+  if (opts.hessian) throw InputError("", "--mode", "bounds mode has no Hessian", "drop --hessian, or use --mode merged");
+  if (opts.arithmetic == Arithmetic::Exact)
+    throw InputError("", "--mode", "bounds mode rounds doubles, so it is not exact", "use --arithmetic interval (certified) or double");
+  if (opts.prune_mass > 0) throw InputError("", "--prune-mass", "bounds mode does not prune", "drop --prune-mass");
+  clear_interrupt();
+  BoundsOptions b;
+  b.horizon = opts.horizon;
+  b.certified = opts.arithmetic == Arithmetic::Interval;
+  b.log2 = opts.log2;
+  b.threads = opts.threads;
+  b.max_beliefs = opts.max_work;
+  b.max_seconds = opts.max_seconds;
+  b.merge_bits = opts.merge_bits;
+  b.progress = opts.progress;
+  b.gradient = opts.gradient;
+  BoundsResult r = bounds_policy_entropy(m, p, b);
+  EngineResult res;
+  res.arithmetic = arithmetic_name(opts.arithmetic);
+  res.log_base = opts.log2 ? "2" : "e";
+  res.mode = "bounds";
+  res.horizon = opts.horizon;
+  res.precision_bits = 53;
+  WorkEstimate w = estimate_work(m, p, opts.horizon);
+  if (w.exact) res.sequences = engine::count_str(static_cast<engine::Count>(w.sequences_per_depth.back()));
+  for (auto c : r.nodes_per_step) res.classes += c;
+  res.entropy = b.certified ? enclosure_of_bounds(r.lower, r.upper) : enclosure_of(r.lower);
+  for (std::size_t i = 0; i < r.gradient_lower.size(); ++i)
+    res.gradient.push_back(b.certified ? enclosure_of_bounds(r.gradient_lower[i], r.gradient_upper[i])
+                                       : enclosure_of(r.gradient_lower[i]));
+  res.seconds = r.seconds;
+  return res;
+}
+}  // namespace
+
+EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts) {
+  if (opts.horizon < 0) throw InputError("", "--horizon", "horizon must be >= 0");
+  if (opts.horizon > kMaxHorizon)
+    throw WorkRefused("horizon " + std::to_string(opts.horizon) + " is over the limit of " + std::to_string(kMaxHorizon));
+  if (!(opts.max_work > 0) || !(opts.max_seconds > 0) || !(opts.max_memory >= 0) || std::isinf(opts.max_work) ||
+      std::isinf(opts.max_seconds) || std::isinf(opts.max_memory))
+    throw InputError("", "--max-work", "the work, time and memory budgets must be finite and positive");
+  if (p.n_obs != m.n_obs() || p.n_actions != m.n_actions())
+    throw InputError("", "", "policy was read for a different model");
+  if (!(opts.prune_mass >= 0) || !std::isfinite(opts.prune_mass) || opts.prune_mass >= 1)
+    throw InputError("", "--prune-mass", "must be in [0, 1)", "use e.g. 1e-10");
+  if (opts.prune_mass > 0) {
+    if (opts.arithmetic == Arithmetic::Exact)
+      throw InputError("", "--prune-mass", "pruning leaves out probability, so the result is not exact",
+                       "use --arithmetic interval (certified enclosures widened by the bound)");
+    if (opts.hessian)
+      throw InputError("", "--prune-mass", "has no bound for the Hessian", "drop --hessian or --prune-mass");
+    if (opts.mode == Mode::Tree) throw InputError("", "--prune-mass", "needs merged mode", "use --mode merged (or auto)");
+  }
+  if (opts.hessian) {
+    // Up to ten accumulators of D^2 entries each (an MPFI and a rational part, ~200 bytes).
+    const double D = p.n_params(), budget = opts.max_memory > 0 ? opts.max_memory : default_max_memory();
+    const double need = 10.0 * D * D * 200.0;
+    if (need > budget)
+      throw WorkRefused("the Hessian over " + std::to_string(p.n_params()) + " logits needs about " +
+                        std::to_string(static_cast<long long>(need / 1048576)) + " MiB, over the memory budget of " +
+                        std::to_string(static_cast<long long>(budget / 1048576)) +
+                        " MiB; drop --hessian, use a smaller memory K, or raise --max-memory");
+  }
+  if (opts.merge_bits < 1 || opts.merge_bits > 52)
+    throw InputError("", "--merge-bits", "must be in [1, 52]", "use the default 40, or e.g. 16 for a faster, wider enclosure");
+  if (opts.mode != Mode::Bounds && opts.merge_bits != EngineOptions{}.merge_bits)
+    throw InputError("", "--merge-bits", "only bounds mode merges beliefs on a grid", "add --mode bounds, or drop --merge-bits");
+  if (opts.mode == Mode::Bounds) return evaluate_bounds(m, p, opts);
+  double tree_nodes = 0;
+  EngineOptions run = opts;
+  WorkEstimate w;
+  if (opts.prune_mass > 0) run.mode = Mode::Merged;
+  if (run.mode != Mode::Merged) {
+    w = estimate_work(m, p, opts.horizon);
+    tree_nodes = static_cast<double>(w.tree_nodes);
+    if (opts.mode == Mode::Auto) {
+      ModePlan plan = plan_with(m, p, opts, w);
+      if (!plan.fits)
+        throw WorkRefused(plan_refusal(plan, opts.hessian ? "drop --hessian and use --mode bounds (H and the gradient)"
+                                             : opts.arithmetic == Arithmetic::Exact
+                                                 ? "--mode bounds --arithmetic interval computes H and the gradient (certified)"
+                                                 : "--mode bounds computes H and the gradient"));
+      run.mode = plan.mode;
+    }
+  }
+  if (run.mode == Mode::Tree) {
+    if (static_cast<double>(w.tree_nodes) > opts.max_work) {
+      int fits = -1;
+      long double cum = 0;
+      for (std::size_t d = 0; d + 1 < w.sequences_per_depth.size(); ++d) {
+        cum += w.sequences_per_depth[d];
+        if (static_cast<double>(cum) <= opts.max_work) fits = static_cast<int>(d);
+      }
+      std::ostringstream msg;
+      auto big = [](long double x) {
+        std::ostringstream s;
+        if (!(x < 1e300L))
+          s << "more than 1e300";
+        else
+          s << static_cast<double>(x);
+        return s.str();
+      };
+      msg << "tree mode at horizon " << opts.horizon << " needs " << big(w.tree_nodes) << " node expansions ("
+          << big(w.sequences_per_depth.back()) << " sequences), over --max-work "
+          << opts.max_work << "; " << (fits >= 0 ? "horizon " + std::to_string(fits) + " fits, " : "")
+          << "or use --mode merged, or raise --max-work";
+      throw WorkRefused(msg.str());
+    }
+  }
+  clear_interrupt();
+  switch (opts.arithmetic) {
+    case Arithmetic::Exact: {
+      MpfiPrecision precision(run.precision_bits);
+      return engine::enumerate_exact(m, p, run, tree_nodes);
+    }
+    case Arithmetic::Interval: {
+      if (opts.precision_bits <= 53) {
+        MpfiPrecision precision(std::max(opts.precision_bits, 128));  // the softmax's enclosure
+        return engine::enumerate_interval(m, p, run, tree_nodes);
+      }
+      MpfiPrecision precision(opts.precision_bits);
+      return engine::enumerate_mpfi(m, p, run, tree_nodes);
+    }
+    case Arithmetic::Double: {
+      MpfiPrecision precision(128);  // the softmax's enclosure
+      return engine::enumerate_double(m, p, run, tree_nodes);
+    }
+  }
+  throw std::logic_error("unknown arithmetic");
+}
+
+}  // namespace apx

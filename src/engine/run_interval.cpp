@@ -1,0 +1,12 @@
+// The enumeration in certified double intervals (CGAL): its explicit instantiation.
+#include "enumerate.hpp"
+
+namespace apx::engine {
+
+template EngineResult enumerate<IntervalArith>(const Model&, const Policy&, const EngineOptions&, double);
+
+EngineResult enumerate_interval(const Model& m, const Policy& p, const EngineOptions& o, double tree_nodes) {
+  return enumerate<IntervalArith>(m, p, o, tree_nodes);
+}
+
+}  // namespace apx::engine

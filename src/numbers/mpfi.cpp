@@ -1,0 +1,67 @@
+#include "apx/numbers/mpfi.hpp"
+
+#include <cmath>
+#include <unordered_map>
+
+
+namespace apx {
+
+namespace {
+// Boost counts precision in decimal digits; round up so that at least `bits` bits are used.
+unsigned digits10_for(int bits) { return static_cast<unsigned>(std::ceil(bits * 0.30102999566398120)) + 1; }
+}  // namespace
+
+MpfiPrecision::MpfiPrecision(int bits) : saved_digits10_(Mpfi::default_precision()) {
+  Mpfi::default_precision(digits10_for(bits));
+}
+MpfiPrecision::~MpfiPrecision() { Mpfi::default_precision(saved_digits10_); }
+
+int mpfi_working_bits(int bits) {
+  return static_cast<int>(boost::multiprecision::detail::digits10_2_2(digits10_for(bits)));
+}
+
+Mpfi mpfi_of(const Rational& q) {
+  Mpfi r;
+  mpfi_set_q(r.backend().data(), q.backend().data());
+  return r;
+}
+
+Mpfi mpfi_of(const Enclosure& e) {
+  auto lo = parse_rational(e.lower), hi = parse_rational(e.upper);
+  Mpfi r;
+  if (lo && hi) {
+    mpfi_interv_q(r.backend().data(), lo->backend().data(), hi->backend().data());
+  } else {  // "inf", "nan": an enclosure that says nothing
+    mpfr_set_inf(&r.backend().data()->left, -1);
+    mpfr_set_inf(&r.backend().data()->right, 1);
+  }
+  return r;
+}
+
+namespace {
+struct RationalHash {
+  std::size_t operator()(const Rational& q) const { return rational_hash(q); }
+};
+constexpr std::size_t kLogCacheEntries = 1 << 16;
+}  // namespace
+
+Mpfi log_enclosure(const Rational& q, int bits) {
+  thread_local std::unordered_map<Rational, Mpfi, RationalHash> cache;
+  thread_local int cached_bits = 0;
+  const int working = mpfi_working_bits(bits);
+  if (cached_bits != working || cache.size() >= kLogCacheEntries) {
+    cache.clear();
+    cached_bits = working;
+  }
+  auto it = cache.find(q);
+  if (it != cache.end()) return it->second;
+  Mpfi x, v;
+  mpfi_set_prec(x.backend().data(), static_cast<mpfr_prec_t>(working));
+  mpfi_set_prec(v.backend().data(), static_cast<mpfr_prec_t>(working));
+  mpfi_set_q(x.backend().data(), q.backend().data());
+  mpfi_log(v.backend().data(), x.backend().data());
+  cache.emplace(q, v);
+  return v;
+}
+
+}  // namespace apx
