@@ -36,7 +36,7 @@ find_library(MPFI_LIB mpfi REQUIRED)
 file(GLOB APX_NUMBERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/numbers/*.cpp)
 add_library(apxcertified OBJECT ${APX_NUMBERS}
   src/engine/run_exact.cpp src/engine/run_interval.cpp src/engine/run_mpfi.cpp src/engine/run_double.cpp
-  src/engine/bounds.cpp)
+  src/engine/bounds_optimum.cpp src/engine/bounds_policy.cpp)
 target_include_directories(apxcertified PUBLIC include)
 target_link_libraries(apxcertified PUBLIC nlohmann_json::nlohmann_json PRIVATE CGAL::CGAL)
 target_compile_options(apxcertified PRIVATE -Wall -Wextra -frounding-math)

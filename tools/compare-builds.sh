@@ -28,13 +28,20 @@ cases+=("exact models/gridworld.json $fin -T 5 --json"
         "exact models/gridworld.json $fin -T 8 --json --mode bounds"
         "optimize models/gridworld.json -T 7 --json --arithmetic interval --table $tmp/t.json"
         "sample models/memory2.json models/memory2-logits.json -T 3 --samples 20000 --seed 5"
+        "exact models/memory2.json models/memory2-logits.json -T 0 --json --mode bounds"
+        "exact models/memory2.json models/memory2-logits.json -T 1 --json --mode bounds --threads 1"
+        "optimize models/memory2.json -T 1 --json --arithmetic interval --table $tmp/t.json"
+        "beliefs models/memory2.json models/memory2-logits.json -T 6 --expected --csv $tmp/b.csv"
+        "beliefs models/gridworld.json $fin -T 7 --expected --csv $tmp/b.csv"
         "verify --json")
 diff=0
 for c in "${cases[@]}"; do
   # shellcheck disable=SC2086
   "$old" $c 2>&1 | strip >"$tmp/old"
+  [ -f "$tmp/b.csv" ] && mv "$tmp/b.csv" "$tmp/b-old.csv"
   # shellcheck disable=SC2086
   "$new" $c 2>&1 | strip >"$tmp/new"
+  [ -f "$tmp/b.csv" ] && cat "$tmp/b-old.csv" >>"$tmp/old" && cat "$tmp/b.csv" >>"$tmp/new" && rm -f "$tmp/b.csv" "$tmp/b-old.csv"
   if cmp -s "$tmp/old" "$tmp/new"; then echo "same   $c"; else echo "DIFFER $c"; diff -u "$tmp/old" "$tmp/new" | head -20; diff=1; fi
 done
 exit $diff

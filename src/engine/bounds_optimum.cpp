@@ -1,0 +1,222 @@
+// bounds_optimum: min over all observation-based policies of H(S0 | Y_{0:T}), by the belief
+// induction of bounds_pass.hpp with the minimum over actions, and the optimal policy it chose
+// (as a memory K = T policy when that fits, else as the rows of its table).
+#include <algorithm>
+#include <chrono>
+#include <tuple>
+
+#include "apx/bounds.hpp"
+#include "bounds_pass.hpp"
+
+namespace apx {
+
+namespace {
+using engine::BeliefInduction;
+using engine::BeliefLevel;
+
+template <Dir D>
+class MinOverActions : public BeliefInduction<D, MinOverActions<D>> {
+  using Base = BeliefInduction<D, MinOverActions<D>>;
+  friend Base;
+  using Base::levels_;
+  using Base::nA_;
+  using Base::nO_;
+  using Base::o_;
+
+ public:
+  struct Result {
+    double value = 0;  // nats
+    std::vector<std::uint64_t> nodes_per_step;
+    std::uint64_t leaves = 0;
+    Policy policy;
+    std::vector<char> reachable;
+    std::vector<std::pair<std::vector<int>, int>> table_rows;  // walk: (history, action)
+  };
+
+  // extract: keep every level and return the choices as a K = T policy; else, when reporting,
+  // walk them into table rows.
+  MinOverActions(const Model& m, const BoundsOptions& o, bool report, bool extract)
+      : Base(m, o, report), extract_(extract), count_last_(report && o.horizon > 0),
+        walk_(report && !extract && o.extract_policy) {}
+
+  Result run() {
+    Result res;
+    res.value = this->induce(res.nodes_per_step, res.leaves);
+    if (o_.horizon == 0) {
+      if (extract_) {
+        res.policy = empty_policy(this->m_, 0);
+        res.policy.param = Parameterization::Probabilities;
+        res.policy.file = "(optimal policy)";
+        res.policy.values.assign(1, std::vector<Rational>(nA_, Rational(0)));
+        res.policy.values[0][root_choice_] = 1;
+        res.reachable.assign(1, 1);
+      }
+      if (walk_) res.table_rows = {{{}, root_choice_}};
+      return res;
+    }
+    if (extract_) extract_policy(res);
+    if (walk_) walk_table(res);
+    return res;
+  }
+
+ private:
+  bool extract_, count_last_, walk_;
+  int root_choice_ = 0;
+  std::vector<std::uint64_t> last_keys_;    // the last step's merge keys (a count only)
+  std::vector<std::uint8_t> leaf_choices_;  // walk: per node of step T-1 (in order) and o, the last action (255: none)
+
+  // the rule: every action, one memory state, the minimum
+  bool acts(std::uint32_t, int) const { return true; }
+  std::uint32_t next(std::uint32_t, int) const { return 0; }
+  double combine(std::uint32_t, const std::vector<double>& per_action, int* choice) const {
+    double best = per_action[0];
+    int best_a = 0;
+    for (int a = 1; a < nA_; ++a)
+      if (per_action[a] < best) {
+        best = per_action[a];
+        best_a = a;
+      }
+    if (choice) *choice = best_a;
+    return best;
+  }
+  bool keeps_vectors() const { return extract_; }
+  bool keeps_levels() const { return extract_ || walk_; }
+
+  // the hooks
+  void start(const BeliefLevel&) {}
+  void root_leaf(int choice) { root_choice_ = choice; }
+  void member(int, const BeliefLevel&, std::size_t, int, double) {}
+  void node_done(int, const BeliefLevel&, std::size_t, std::uint32_t, bool) {}
+  void leaf_done(std::uint32_t, int, std::uint32_t q2, double c, double) {
+    if (count_last_) last_keys_.push_back(this->key_hash(c, q2));
+  }
+  void node_value(std::uint32_t, int ch, double, const std::vector<int>& last_choice) {
+    if (walk_)
+      for (int ob = 0; ob < nO_; ++ob)
+        leaf_choices_.push_back(static_cast<std::uint8_t>(last_choice[ch * nO_ + ob] < 0 ? 255 : last_choice[ch * nO_ + ob]));
+  }
+  void release(int) {}
+  void forward_done(std::vector<std::uint64_t>& nodes_per_step) {
+    if (!count_last_) return;  // the last step's distinct beliefs, by their merge keys' hashes
+    std::sort(last_keys_.begin(), last_keys_.end());
+    nodes_per_step.push_back(static_cast<std::uint64_t>(std::unique(last_keys_.begin(), last_keys_.end()) - last_keys_.begin()));
+    std::vector<std::uint64_t>().swap(last_keys_);
+  }
+
+  // The optimal policy's rows, history -> action, for the histories that occur under it: the walk
+  // follows the chosen action's edges, and the last step's choices were kept per (node, o).
+  void walk_table(Result& res) {
+    const int T = o_.horizon;
+    constexpr std::size_t kMaxRows = 1000000;
+    std::vector<std::pair<std::vector<int>, int>> rows;
+    std::vector<std::tuple<int, std::size_t, std::vector<int>>> stack{{0, 0, {}}};
+    while (!stack.empty()) {
+      auto [t, n, h] = stack.back();
+      stack.pop_back();
+      if (rows.size() > kMaxRows) return;  // too many to write
+      const BeliefLevel& L = levels_[t];
+      const int a = L.choice[n];
+      rows.emplace_back(h, a);
+      if (t == T - 1) {
+        for (int ob = 0; ob < nO_; ++ob) {
+          const std::uint8_t last = leaf_choices_[n * static_cast<std::size_t>(nO_) + ob];
+          if (last == 255) continue;
+          auto h2 = h;
+          h2.push_back(ob);
+          rows.emplace_back(std::move(h2), last);
+        }
+        continue;
+      }
+      for (std::uint64_t e = L.edge_start[n]; e < L.edge_start[n + 1]; ++e)
+        if (L.edge_ao[e] / nO_ == a) {
+          auto h2 = h;
+          h2.push_back(L.edge_ao[e] % nO_);
+          stack.emplace_back(t + 1, L.edge_child[e], std::move(h2));
+        }
+    }
+    std::sort(rows.begin(), rows.end());
+    res.table_rows = std::move(rows);
+  }
+
+  // The upper pass's choices as a K = T policy (each merged node's choice serves all its
+  // histories, and by monotonicity its value stays below the node's upper bound).
+  void extract_policy(Result& res) {
+    const int T = o_.horizon;
+    Policy p;
+    try {
+      p = empty_policy(this->m_, T);
+    } catch (const WorkRefused&) {
+      return;
+    }
+    p.param = Parameterization::Probabilities;
+    p.file = "(optimal policy)";
+    p.values.assign(p.n_memory(), std::vector<Rational>(nA_, Rational(0)));
+    std::vector<char> set(p.n_memory(), 0);
+    std::vector<std::tuple<int, std::size_t, int>> stack{{0, 0, 0}};
+    while (!stack.empty()) {
+      auto [t, n, q] = stack.back();
+      stack.pop_back();
+      const BeliefLevel& L = levels_[t];
+      const int a = L.choice[n];
+      p.values[q][a] = 1;
+      set[q] = 1;
+      if (t == T - 1) {
+        for (int ob = 0; ob < nO_; ++ob) {
+          if (this->child(L, n, a * nO_ + ob) > 0) {
+            int a_last = 0;
+            this->leaf(0, &a_last);
+            const int q2 = p.next[q][ob];
+            p.values[q2][a_last] = 1;
+            set[q2] = 1;
+          }
+          this->clear_f();
+        }
+        continue;
+      }
+      for (std::uint64_t e = L.edge_start[n]; e < L.edge_start[n + 1]; ++e)
+        if (L.edge_ao[e] / nO_ == a) stack.emplace_back(t + 1, L.edge_child[e], p.next[q][L.edge_ao[e] % nO_]);
+    }
+    for (int q = 0; q < p.n_memory(); ++q)
+      if (!set[q]) p.values[q][0] = 1;
+    res.reachable = std::move(set);
+    res.policy = std::move(p);
+  }
+};
+
+}  // namespace
+
+BoundsResult bounds_optimum(const Model& m, const BoundsOptions& o) {
+  engine::check_bounds_request(m, o);
+  const auto t0 = std::chrono::steady_clock::now();
+  clear_interrupt();
+  BoundsResult res;
+  // keep every level for the policy table only when the table fits (memory K = T)
+  double histories = 0, power = 1;
+  for (int t = 0; t <= o.horizon && histories <= o.max_policy_histories; ++t, power *= m.n_obs()) histories += power;
+  const bool extract = o.extract_policy && histories <= o.max_policy_histories;
+  auto finish = [&](auto& r) {
+    res.table_rows = std::move(r.table_rows);
+    res.nodes_per_step = r.nodes_per_step;
+    res.leaves = r.leaves;
+    res.policy = std::move(r.policy);
+    res.reachable = std::move(r.reachable);
+  };
+  if (!o.certified) {
+    RoundingScope nearest(Dir::Nearest);
+    auto r = MinOverActions<Dir::Nearest>(m, o, true, extract).run();
+    res.lower = res.upper = o.log2 ? r.value / std::log(2.0) : r.value;
+    finish(r);
+  } else {
+    typename MinOverActions<Dir::Down>::Result lower;
+    typename MinOverActions<Dir::Up>::Result upper;
+    engine::run_two_passes(
+        o.threads, [&](bool report) { lower = MinOverActions<Dir::Down>(m, o, report, false).run(); },
+        [&](bool report) { upper = MinOverActions<Dir::Up>(m, o, report, extract).run(); });
+    engine::entropy_enclosure(lower.value, upper.value, o.log2, res);
+    finish(upper);
+  }
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+}  // namespace apx

@@ -1,0 +1,543 @@
+// Bounds mode's induction over unnormalised beliefs, in one rounding direction, shared by the
+// optimum (bounds_optimum.cpp: min over actions) and the policy evaluation
+// (bounds_policy.cpp: the expectation under pi) through a Rule (CRTP), which supplies
+//   acts(q, a), next(q, o), combine(q, per_action, choice)  the step of the value,
+// and hooks that see the histories as the induction makes them (the policy's gradient and
+// posterior masses, the optimum's choices):
+//   start(root), root_leaf(choice), member(t, cur, parent, ao, c), node_done(t + 1, into, first, q, last),
+//   leaf_done(q, a, q2, c, w), node_value(q, choice, v, last_choice), release(t)
+//   keeps_vectors(), keeps_levels(), forward_done(nodes_per_step).
+//
+// Work on unnormalised beliefs F(s0, s_t) = P(s0, s_t, o_{<t} | a_{<t}) and the homogeneous
+// extension of the value, W_t(F) = |F| V_t(F / |F|):
+//   W_T(F) = min_a sum_o G(u_{a,o}),  u_{a,o}(s0) = sum_x F(s0, x) e(o | x, a),
+//   G(u)   = sum_j u_j (log sum_k u_k - log u_j)       (|u| times the entropy of u / |u|)
+//   W_t(F) = min_a sum_o W_{t+1}(T^T diag(e_{a,o}) F)
+// and, for a policy with memory q (q' = next(q, o)), the same with min_a replaced by
+// sum_a pi(a | q) and the node keyed by (q, F).
+// G is concave and homogeneous, so superadditive, so nondecreasing on the nonnegative orthant;
+// min and sums keep all three properties, so every W_t is nondecreasing. Hence:
+//   lower pass: every constant and every operation rounds down, so each stored vector g and scale
+//   c satisfy c g <= F for every history merged into the node; merging takes the componentwise
+//   minimum (still below each member); the values computed, rounding down, are <= W_t(g).
+//   upper pass: the mirror image (round up, merge by maximum).
+// No step needs an interval: one rounding mode per pass, set once per thread (RoundingScope),
+// and the logarithm is bounded by numbers/directed.hpp's table and series.
+// Internal to src/engine/.
+#pragma once
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <exception>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "apx/bounds.hpp"
+#include "apx/error.hpp"
+#include "apx/hash.hpp"
+#include "apx/numbers/directed.hpp"
+#include "apx/projection.hpp"
+
+namespace apx::engine {
+
+// Directed rounding makes every addition's error one-sided, so a long sum drifts: terms go into an
+// extended-precision block, and every 4096 nodes the block into the total.
+struct BlockSums {
+  std::vector<long double> block, total;
+  std::uint64_t nodes = 0;
+  void resize(std::size_t n) {
+    block.assign(n, 0.0L);
+    total = block;
+  }
+  std::size_t size() const { return block.size(); }
+  void add(std::size_t i, double v) { block[i] += static_cast<long double>(v); }
+  void end_node() {
+    if (++nodes % 4096 == 0) flush();
+  }
+  void flush() {
+    for (std::size_t i = 0; i < block.size(); ++i) {
+      total[i] += block[i];
+      block[i] = 0;
+    }
+  }
+  std::vector<double> sums() {  // each rounded with the FPU's direction
+    flush();
+    return std::vector<double>(total.begin(), total.end());
+  }
+};
+
+// The beliefs of one step: node n's entries, its children's edges, values and choices.
+struct BeliefLevel {
+  std::vector<std::uint64_t> start;  // node n's entries: [start[n], start[n + 1])
+  std::vector<std::uint16_t> idx;    // j * N + x
+  std::vector<double> val;
+  std::vector<std::uint64_t> edge_start;  // node n's children: [edge_start[n], edge_start[n + 1]), in (a, o) order
+  std::vector<std::uint16_t> edge_ao;
+  std::vector<std::uint32_t> edge_child;
+  std::vector<double> edge_scale;  // c with c g_child bounding the child's vector
+  std::vector<double> value;
+  std::vector<std::uint8_t> choice;
+  std::vector<std::uint32_t> q;  // memory state (0 for the optimum)
+  std::size_t count = 0;
+  std::size_t n() const { return count; }
+};
+
+template <Dir D, class Rule>
+class BeliefInduction {
+ public:
+  using Level = BeliefLevel;
+
+  BeliefInduction(const Model& m, const BoundsOptions& o, bool report)
+      : m_(m), o_(o), report_(report), N_(m.n_states()), S_(static_cast<int>(m.initial_support.size())),
+        nA_(m.n_actions()), nO_(m.n_obs()), nAO_(nA_ * nO_) {
+    trans_.resize(N_);
+    emit_.assign(static_cast<std::size_t>(N_) * nAO_, 0.0);
+    emit_nz_.resize(N_);
+    for (int x = 0; x < N_; ++x) {
+      for (int y = 0; y < N_; ++y)
+        if (m.transition[x][y] != 0) trans_[x].emplace_back(y, round_rational(m.transition[x][y], D));
+      for (int a = 0; a < nA_; ++a)
+        for (int ob = 0; ob < nO_; ++ob)
+          if (m.emission[x][a][ob] != 0) {
+            const double e = round_rational(m.emission[x][a][ob], D);
+            emit_[x * nAO_ + a * nO_ + ob] = e;
+            emit_nz_[x].emplace_back(a * nO_ + ob, e);
+          }
+    }
+    f_.assign(static_cast<std::size_t>(S_) * N_, 0.0);
+    mark_.assign(f_.size(), 0);
+    acc_.assign(f_.size(), 0.0);
+    acc_mark_.assign(f_.size(), 0);
+    u_.assign(static_cast<std::size_t>(nAO_) * S_, 0.0);
+    per_action_.assign(nA_, 0.0);
+    leaf_action_ = per_action_;
+  }
+
+  // W_0 at the prior (nats), the merged nodes per step and the leaves evaluated.
+  double induce(std::vector<std::uint64_t>& nodes_per_step, std::uint64_t& leaves) {
+    const int T = o_.horizon;
+    start_ = std::chrono::steady_clock::now();
+    steps_ = LevelProjection(std::max(1, T - 1));
+    // level 0: the joint prior on the diagonal (s0 = s_0)
+    levels_.resize(std::max(T, 1));
+    Level& root = levels_[0];
+    root.start = {0};
+    for (int j = 0; j < S_; ++j) {
+      const int s = m_.initial_support[j];
+      root.idx.push_back(static_cast<std::uint16_t>(j * N_ + s));
+      root.val.push_back(round_rational(m_.initial[s], D));
+    }
+    root.start.push_back(root.idx.size());
+    nodes_per_step.push_back(1);
+    root.count = 1;
+    root.q.assign(1, 0);
+    if (T == 0) {
+      for (std::size_t i = 0; i < root.idx.size(); ++i) touch(root.idx[i], root.val[i]);
+      int choice = 0;
+      const double value = leaf(0, &choice);
+      rule().root_leaf(choice);
+      clear_f();
+      leaves = 1;
+      return value;
+    }
+    // levels 1 .. T-1; the nodes of level T-1 get their values from their leaves (evaluated on the
+    // fly, not merged) as they are made, and their vectors are kept only to extract the policy
+    rule().start(root);
+    if (T == 1) {
+      root.value.assign(1, 0.0);
+      root.choice.assign(1, 0);
+      root.value[0] = value_from_leaves(root, 0, 0, &root.choice[0], leaves);
+    }
+    for (int t = 0; t + 1 < T; ++t) {
+      build_next(t, t + 2 == T, leaves);
+      nodes_per_step.push_back(levels_[t + 1].n());
+    }
+    rule().forward_done(nodes_per_step);
+    backward();
+    return levels_[0].value[0];
+  }
+
+ protected:
+  Rule& rule() { return static_cast<Rule&>(*this); }
+  const Rule& rule() const { return static_cast<const Rule&>(*this); }
+
+  // W_t = combine over a of sum_o c W_{t+1}(child), from level T - 2 down to 0.
+  void backward() {
+    for (int t = o_.horizon - 2; t >= 0; --t) {
+      Level& cur = levels_[t];
+      const Level& nxt = levels_[t + 1];
+      cur.value.assign(cur.n(), 0.0);
+      cur.choice.assign(cur.n(), 0);
+      for (std::size_t n = 0; n < cur.n(); ++n) {
+        std::fill(per_action_.begin(), per_action_.end(), 0.0);
+        for (std::size_t e = cur.edge_start[n]; e < cur.edge_start[n + 1]; ++e)
+          per_action_[cur.edge_ao[e] / nO_] += cur.edge_scale[e] * nxt.value[cur.edge_child[e]];
+        int choice = 0;
+        cur.value[n] = rule().combine(cur.q[n], per_action_, &choice);
+        cur.choice[n] = static_cast<std::uint8_t>(choice);
+      }
+      if (!rule().keeps_levels()) levels_[t + 1] = Level();  // release as we go
+    }
+  }
+
+  // Progress and the time guard of step t + 1, `within` (0..1) of it done: the fraction and
+  // the projection come from the steps' growth (projection.hpp), not from the step count.
+  void progress(int t, double within, const std::string& stage) {
+    if (!report_) return;
+    if (steps_.levels_done() < t) {  // step t finished: record it
+      const double now = seconds();
+      steps_.level_done(now - step_start_, static_cast<double>(levels_[t].n()));
+      step_start_ = now;
+    }
+    const double in_step = seconds() - step_start_;
+    if (o_.progress) o_.progress(steps_.fraction(within, in_step), stage);
+    if (o_.max_seconds > 0 && seconds() >= 1) {
+      const double projected = steps_.total(within, in_step) * (o_.threads >= 2 ? 1 : 2);  // one pass, or both in turn
+      if (projected > o_.max_seconds) {
+        std::ostringstream msg;
+        msg << "bounds mode at horizon " << o_.horizon << " is projected to take " << seconds_text(projected) << " ("
+            << static_cast<long long>(seconds()) << " s so far), over --max-seconds " << o_.max_seconds
+            << "; a smaller --merge-bits is faster with wider enclosures, or lower the horizon, or raise --max-seconds";
+        throw WorkRefused(msg.str());
+      }
+    }
+  }
+  double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+
+  void touch(int i, double v) {
+    if (!mark_[i]) {
+      mark_[i] = 1;
+      touched_.push_back(i);
+    }
+    f_[i] += v;
+  }
+  void clear_f() {
+    for (int i : touched_) {
+      f_[i] = 0;
+      mark_[i] = 0;
+    }
+    touched_.clear();
+  }
+
+  // f = T^T diag(e_{a,o}) g for node n of level L, over touched_ (sorted); returns sum f (rounded
+  // with D), 0 when no mass is left.
+  double child(const Level& L, std::size_t n, int ao) {
+    for (std::uint64_t k = L.start[n]; k < L.start[n + 1]; ++k) {
+      const int i = L.idx[k];
+      const int j = i / N_, x = i % N_;
+      const double ex = emit_[x * nAO_ + ao];
+      if (ex == 0) continue;
+      const double v = L.val[k] * ex;
+      for (const auto& [y, p] : trans_[x]) touch(j * N_ + y, v * p);
+    }
+    std::sort(touched_.begin(), touched_.end());
+    double c = 0;
+    for (int i : touched_) c += f_[i];
+    return c;
+  }
+
+  // W_T at f (touched_), memory q: sum_o G(u_{a,o}) per last action (in leaf_action_), combined.
+  double leaf(std::uint32_t q, int* choice) {
+    const LogTable& t = log_table();
+    fill_u();
+    for (int a = 0; a < nA_; ++a) {
+      double sum = 0;
+      for (int ob = 0; ob < nO_ && rule().acts(q, a); ++ob) {
+        const double* u = &u_[(a * nO_ + ob) * S_];
+        double s = 0;
+        for (int j = 0; j < S_; ++j) s += u[j];
+        if (s == 0) continue;
+        const double log_s = log_bound<D>(s, t);
+        double g = 0;
+        for (int j = 0; j < S_; ++j)
+          if (u[j] > 0) g += u[j] * (log_s + log_reciprocal_bound<D>(u[j], t));
+        if (D == Dir::Down && g < 0) g = 0;  // G >= 0
+        sum += g;
+      }
+      leaf_action_[a] = sum;
+    }
+    return rule().combine(q, leaf_action_, choice);
+  }
+
+  // u_{a,o}(s0) = sum_x f(s0, x) e(o | x, a) for f = f_ over touched_.
+  void fill_u() {
+    std::fill(u_.begin(), u_.end(), 0.0);
+    for (int i : touched_) {
+      const int j = i / N_, x = i % N_;
+      const double v = f_[i];
+      for (const auto& [ao, e] : emit_nz_[x]) u_[ao * S_ + j] += v * e;
+    }
+  }
+
+  // A node of step T-1: its children are the leaves, W_T(child) evaluated as they arise.
+  double value_from_leaves(const Level& L, std::size_t n, std::uint32_t q, std::uint8_t* choice, std::uint64_t& leaves) {
+    std::vector<double>& sums = node_sums_;
+    std::vector<int>& last_choice = last_choice_;  // the leaf's best action per (a, o)
+    sums.assign(nA_, 0.0);
+    last_choice.assign(nAO_, -1);
+    for (int a = 0; a < nA_; ++a)
+      for (int ob = 0; ob < nO_ && rule().acts(q, a); ++ob) {
+        const double c = child(L, n, a * nO_ + ob);
+        if (c > 0) {
+          const std::uint32_t q2 = rule().next(q, ob);
+          const double w = leaf(q2, &last_choice[a * nO_ + ob]);
+          sums[a] += w;
+          ++leaves;
+          rule().leaf_done(q, a, q2, c, w);  // f_, u_ and leaf_action_ as this leaf left them
+        }
+        clear_f();
+      }
+    int ch = 0;
+    const double v = rule().combine(q, sums, &ch);
+    *choice = static_cast<std::uint8_t>(ch);
+    rule().node_value(q, ch, v, last_choice);
+    return v;
+  }
+
+  // The merge key of g = f / c: its entries on a 2^-merge_bits grid.
+  std::uint64_t key_hash(double c, std::uint32_t q) {
+    std::uint64_t h = hash::combine(0x12345678, q);
+    for (int i : touched_) {
+      const long long k = std::llround(std::ldexp(f_[i] / c, o_.merge_bits));
+      if (k != 0) h = hash::combine(hash::combine(h, static_cast<std::uint64_t>(i)), static_cast<std::uint64_t>(k));
+    }
+    return h;
+  }
+
+  // A child of level t: its merge key, where it sits among the edges, its parent and memory.
+  struct Tuple {
+    std::uint64_t hash;
+    std::uint32_t pos;  // edge position, parent-major in (a, o) order
+    std::uint32_t parent;
+    std::uint32_t q;    // the child's memory state
+  };
+
+  // Every child of level t, keyed (cur's edges recorded in (a, o) order).
+  std::vector<Tuple> children_of(int t, double children_share) {
+    Level& cur = levels_[t];
+    std::vector<Tuple> tuples;
+    cur.edge_start.assign(1, 0);
+    for (std::size_t n = 0; n < cur.n(); ++n) {
+      if ((n & 1023) == 0) {
+        throw_if_interrupted();
+        progress(t, children_share * n / cur.n(), "step " + std::to_string(t + 1) + ": children");
+      }
+      for (int ao = 0; ao < nAO_; ++ao) {
+        if (!rule().acts(cur.q[n], ao / nO_)) continue;
+        const double c = child(cur, n, ao);
+        if (c > 0) {
+          if (tuples.size() >= std::numeric_limits<std::uint32_t>::max()) refuse(t + 1, static_cast<double>(tuples.size()));
+          const std::uint32_t q = rule().next(cur.q[n], ao % nO_);
+          tuples.push_back({key_hash(c, q), static_cast<std::uint32_t>(tuples.size()), static_cast<std::uint32_t>(n), q});
+          cur.edge_ao.push_back(static_cast<std::uint16_t>(ao));
+        }
+        clear_f();
+      }
+      cur.edge_start.push_back(tuples.size());
+    }
+    // one node per (hash, memory state): a hash collision only merges more (still sound), but
+    // distinct memory states must never share a node
+    std::sort(tuples.begin(), tuples.end(), [](const Tuple& a, const Tuple& b) {
+      return a.hash != b.hash ? a.hash < b.hash : a.q != b.q ? a.q < b.q : a.pos < b.pos;
+    });
+    return tuples;
+  }
+
+  // The members [i, end) of one key merged into acc_ (over acc_touched_, sorted): componentwise
+  // minimum (Down), maximum (Up), the first (Nearest); each member's edge points at node g.
+  void merge_members(int t, const std::vector<Tuple>& tuples, std::size_t i, std::size_t end, std::size_t g) {
+    Level& cur = levels_[t];
+    for (std::size_t k = i; k < end; ++k) {
+      const Tuple& tu = tuples[k];
+      const double c = child(cur, tu.parent, cur.edge_ao[tu.pos]);
+      cur.edge_child[tu.pos] = static_cast<std::uint32_t>(g);
+      cur.edge_scale[tu.pos] = c;
+      rule().member(t, cur, tu.parent, cur.edge_ao[tu.pos], c);
+      if (k == i) {
+        for (int x : touched_) {
+          acc_[x] = f_[x] / c;
+          acc_mark_[x] = 1;
+          acc_touched_.push_back(x);
+        }
+      } else if (D == Dir::Down) {
+        for (int x : acc_touched_) acc_[x] = mark_[x] ? std::min(acc_[x], f_[x] / c) : 0.0;
+      } else if (D == Dir::Up) {
+        for (int x : touched_) {
+          const double v = f_[x] / c;
+          if (!acc_mark_[x]) {
+            acc_mark_[x] = 1;
+            acc_touched_.push_back(x);
+            acc_[x] = v;
+          } else {
+            acc_[x] = std::max(acc_[x], v);
+          }
+        }
+      }
+      clear_f();
+    }
+    std::sort(acc_touched_.begin(), acc_touched_.end());
+  }
+
+  // Level t + 1 from level t: every child, keyed; members of a key merged into one node. With
+  // `last`, each new node's value is computed from its leaves at once.
+  void build_next(int t, bool last, std::uint64_t& leaves) {
+    Level& cur = levels_[t];
+    Level& nxt = levels_[t + 1];
+    // the share of the step's time spent making children (the last step's merging also
+    // evaluates every leaf), for the progress fraction
+    const double children_share = last ? 0.05 : 0.25;
+    const std::vector<Tuple> tuples = children_of(t, children_share);
+    auto same = [&](std::size_t i, std::size_t k) { return tuples[i].hash == tuples[k].hash && tuples[i].q == tuples[k].q; };
+    std::size_t distinct = 0;
+    for (std::size_t i = 0; i < tuples.size(); ++i) distinct += i == 0 || !same(i, i - 1);
+    if (static_cast<double>(distinct) > o_.max_beliefs) refuse(t + 1, static_cast<double>(distinct));
+    cur.edge_child.assign(tuples.size(), 0);
+    cur.edge_scale.assign(tuples.size(), 0.0);
+    nxt.start.assign(1, 0);
+    const bool keep = !last || rule().keeps_vectors();
+    if (last) {
+      nxt.value.reserve(distinct);
+      nxt.choice.reserve(distinct);
+    }
+    Level one;  // a streamed node
+    for (std::size_t i = 0, g = 0; i < tuples.size(); ++g) {
+      if ((g & 1023) == 0) {
+        throw_if_interrupted();
+        progress(t, children_share + (1 - children_share) * i / tuples.size(), "step " + std::to_string(t + 1) + ": merging");
+      }
+      std::size_t end = i;
+      while (end < tuples.size() && same(end, i)) ++end;
+      nxt.q.push_back(tuples[i].q);
+      merge_members(t, tuples, i, end, g);
+      Level& into = keep ? nxt : one;
+      if (!keep) {
+        one.idx.clear();
+        one.val.clear();
+        one.start.assign(1, 0);
+      }
+      const std::size_t first = into.start.size() - 1;
+      for (int x : acc_touched_) {
+        if (acc_[x] != 0) {
+          into.idx.push_back(static_cast<std::uint16_t>(x));
+          into.val.push_back(acc_[x]);
+        }
+        acc_[x] = 0;
+        acc_mark_[x] = 0;
+      }
+      acc_touched_.clear();
+      into.start.push_back(into.idx.size());
+      ++nxt.count;
+      rule().node_done(t + 1, into, first, tuples[i].q, last);
+      if (last) {
+        std::uint8_t choice = 0;
+        nxt.value.push_back(value_from_leaves(into, first, tuples[i].q, &choice, leaves));
+        nxt.choice.push_back(choice);
+      }
+      i = end;
+    }
+    // the parent level's vectors are no longer needed unless the policy is extracted
+    if (!rule().keeps_vectors()) {
+      std::vector<std::uint16_t>().swap(cur.idx);
+      std::vector<double>().swap(cur.val);
+    }
+    rule().release(t);
+  }
+
+  [[noreturn]] void refuse(int step, double count) const {
+    std::ostringstream msg;
+    msg << "backward induction at horizon " << o_.horizon << " holds " << count << " distinct beliefs at step " << step
+        << ", over the limit of " << o_.max_beliefs << " (--max-beliefs); horizon " << step << " fits, or raise --max-beliefs";
+    throw WorkRefused(msg.str());
+  }
+
+  const Model& m_;
+  const BoundsOptions& o_;
+  bool report_;
+  int N_, S_, nA_, nO_, nAO_;
+  std::vector<std::vector<std::pair<int, double>>> trans_;
+  std::vector<double> emit_;
+  std::vector<std::vector<std::pair<int, double>>> emit_nz_;
+  std::vector<double> f_, acc_, u_;
+  std::vector<char> mark_, acc_mark_;
+  std::vector<int> touched_, acc_touched_;
+  std::vector<Level> levels_;
+  std::vector<double> per_action_, leaf_action_;  // per action: a node's sums; a leaf's sum_o G
+  std::vector<double> node_sums_;                 // value_from_leaves' per-action sums (scratch)
+  std::vector<int> last_choice_;                  // and the leaves' choices per (a, o)
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  LevelProjection steps_{1};
+  double step_start_ = 0;
+};
+
+// Two passes, rounding down and up, side by side on two threads (threads >= 2) or in turn: the
+// first to fail stops the other, and its error is the one reported. Each pass runs under its
+// own RoundingScope.
+template <class LowerFn, class UpperFn>
+void run_two_passes(int threads, LowerFn lower, UpperFn upper) {
+  if (threads < 2) {
+    {
+      RoundingScope down(Dir::Down);
+      lower(true);
+    }
+    RoundingScope up(Dir::Up);
+    upper(true);
+    return;
+  }
+  std::exception_ptr lower_error, upper_error;
+  std::atomic<int> first_failure{0};  // 1: lower, 2: upper
+  std::thread worker([&] {
+    try {
+      RoundingScope down(Dir::Down);
+      lower(false);
+    } catch (...) {
+      lower_error = std::current_exception();
+      int none = 0;
+      first_failure.compare_exchange_strong(none, 1);
+      request_interrupt();
+    }
+  });
+  try {
+    RoundingScope up(Dir::Up);
+    upper(true);
+  } catch (...) {
+    upper_error = std::current_exception();
+    int none = 0;
+    first_failure.compare_exchange_strong(none, 2);
+    request_interrupt();
+  }
+  worker.join();
+  if (first_failure == 1) std::rethrow_exception(lower_error);
+  if (first_failure == 2) std::rethrow_exception(upper_error);
+}
+
+// lower <= H <= upper (nats, from the two passes) into res, in bits when log2, each end
+// rounded toward itself.
+inline void entropy_enclosure(double lower, double upper, bool log2, BoundsResult& res) {
+  double lo = std::max(lower, 0.0), hi = upper;
+  const LogTable& table = log_table();
+  {
+    RoundingScope down(Dir::Down);
+    if (log2) lo *= table.inv_ln2_lo;
+  }
+  {
+    RoundingScope up(Dir::Up);
+    if (log2) hi *= table.inv_ln2_hi;
+  }
+  res.lower = lo;
+  res.upper = hi;
+}
+
+// The common refusals of both uses.
+inline void check_bounds_request(const Model& m, const BoundsOptions& o) {
+  if (o.horizon < 0) throw InputError("", "--horizon", "horizon must be >= 0");
+  if (static_cast<long long>(m.n_states()) * static_cast<long long>(m.initial_support.size()) > 65535)
+    throw WorkRefused("the belief pairs (s0, s) number over 65535; the bounds induction stores them as 16-bit indices");
+  if (m.n_actions() > 255) throw WorkRefused("over 255 actions; the bounds induction stores choices in 8 bits");
+}
+
+}  // namespace apx::engine

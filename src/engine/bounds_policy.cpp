@@ -1,0 +1,375 @@
+// bounds_policy_entropy: H(S0 | Y_{0:T}) under a policy, by the belief induction of
+// bounds_pass.hpp with the expectation under pi(a | q) (rounded with the pass), the node keyed
+// by (memory state, belief); with the gradient (score identity) and the expected posteriors
+// bounded by the same two passes.
+#include <mpfr.h>
+
+#include <algorithm>
+#include <chrono>
+
+#include "apx/bounds.hpp"
+#include "bounds_pass.hpp"
+
+namespace apx {
+
+namespace {
+using engine::BeliefInduction;
+using engine::BeliefLevel;
+using engine::BlockSums;
+
+template <Dir D>
+class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
+  using Base = BeliefInduction<D, PolicyExpectation<D>>;
+  friend Base;
+  using Base::nA_;
+  using Base::nO_;
+  using Base::o_;
+  using Base::S_;
+  using Base::u_;
+
+ public:
+  struct Result {
+    double value = 0;              // W_0(F_root), nats
+    std::vector<double> score;     // gradient: A_{q,a} = sum_y P(y) h(y) N_{q,a}(y), nats, [q * |A| + a]
+    std::vector<double> residual;  // posterior: sum_{y_{0:t}} R_k(P(., y_{0:t})), [t * |S0| + k]
+    std::vector<std::uint64_t> nodes_per_step;
+    std::uint64_t leaves = 0;
+  };
+
+  PolicyExpectation(const Model& m, const Policy& policy, const BoundsOptions& o, bool report)
+      : Base(m, o, report), policy_(policy), pi_(policy_probability_bounds(policy, D == Dir::Down ? -1 : D == Dir::Up ? 1 : 0)),
+        grad_(o.gradient), post_(o.posterior), mass_(grad_ || post_) {
+    if (post_) resid_.resize(static_cast<std::size_t>(o.horizon + 1) * S_);
+    if (grad_) {
+      score_.resize(static_cast<std::size_t>(policy.n_memory()) * nA_);
+      cacc_.assign(score_.size(), 0.0);
+      cmark_.assign(score_.size(), 0);
+    }
+    const std::size_t levels = static_cast<std::size_t>(std::max(o.horizon, 1));
+    mass_of_.resize(levels);
+    cstart_.resize(levels);
+    ckey_.resize(levels);
+    cval_.resize(levels);
+  }
+
+  Result run() {
+    Result res;
+    res.value = this->induce(res.nodes_per_step, res.leaves);
+    res.score = score_.sums();
+    res.residual = resid_.sums();
+    return res;
+  }
+
+ private:
+  const Policy& policy_;
+  std::vector<double> pi_;  // [q * nA + a]: pi(a | q) rounded with D
+  bool grad_, post_, mass_;
+  BlockSums score_;  // gradient: A_{q,a}
+  BlockSums resid_;  // posterior: R sums per (step, type)
+  // Per level t and node n: the mass K = sum over the node's histories h of kappa_h
+  // (F_h ~ kappa_h g), and the count masses C_{q,a} = sum_h kappa_h N_{q,a}(h) as sparse
+  // [cstart[n], cstart[n + 1]) entries (key q * |A| + a).
+  std::vector<std::vector<double>> mass_of_;
+  std::vector<std::vector<std::uint64_t>> cstart_;
+  std::vector<std::vector<std::uint32_t>> ckey_;
+  std::vector<std::vector<double>> cval_;
+  // the node being built: its mass and count masses
+  double node_mass_ = 0;
+  std::vector<std::uint32_t> node_keys_;
+  std::vector<double> node_vals_;
+  std::vector<double> cacc_;  // a node's count masses being merged
+  std::vector<char> cmark_;
+  std::vector<std::uint32_t> ctouched_;
+
+  double prob(std::uint32_t q, int a) const { return pi_[static_cast<std::size_t>(q) * nA_ + a]; }
+
+  // the rule: the policy's actions and memory, the expectation
+  bool acts(std::uint32_t q, int a) const { return prob(q, a) > 0; }
+  std::uint32_t next(std::uint32_t q, int o) const { return static_cast<std::uint32_t>(policy_.next[q][o]); }
+  double combine(std::uint32_t q, const std::vector<double>& per_action, int* /*choice*/) const {
+    double sum = 0;
+    for (int a = 0; a < nA_; ++a) sum += prob(q, a) * per_action[a];
+    return sum;
+  }
+  bool keeps_vectors() const { return false; }
+  bool keeps_levels() const { return false; }
+
+  // Posterior: the expected posterior of the true type k at step t is
+  //   E[P(S0 = k | Y_{0:t}) | S0 = k] = 1 - sum_{y_{0:t}} R_k(u_y) / P(S0 = k),
+  //   R_k(u) = u_k v / (u_k + v),  v = sum_{j != k} u_j,
+  // since u_k^2 / |u| = u_k - R_k(u). R_k is concave, homogeneous and nondecreasing, so the two
+  // passes bound its sum like H. Adds weight * sum_a pi(a|q) sum_o R_k(u_{a,o}) for u_ as filled.
+  void add_residual(int t, double weight, std::uint32_t q) {
+    for (int a = 0; a < nA_; ++a) {
+      if (!acts(q, a)) continue;
+      const double w = weight * prob(q, a);
+      for (int ob = 0; ob < nO_; ++ob) {
+        const double* u = &u_[(a * nO_ + ob) * S_];
+        for (int k = 0; k < S_; ++k) {
+          if (u[k] <= 0) continue;
+          double v = 0;
+          for (int j = 0; j < S_; ++j)
+            if (j != k) v += u[j];
+          if (v <= 0) continue;
+          const double den = -(-u[k] - v);  // rounded against D
+          resid_.add(static_cast<std::size_t>(t) * S_ + k, w * (u[k] * v / den));
+        }
+      }
+    }
+    resid_.end_node();
+  }
+  // The same for a stored or streamed node's own vector (step t, before its emission).
+  void node_residual(const BeliefLevel& L, std::size_t n, int t, double mass, std::uint32_t q) {
+    for (std::uint64_t k = L.start[n]; k < L.start[n + 1]; ++k) this->touch(L.idx[k], L.val[k]);
+    this->fill_u();
+    add_residual(t, mass, q);
+    this->clear_f();
+  }
+
+  void count_add(std::uint32_t key, double v) {
+    if (!cmark_[key]) {
+      cmark_[key] = 1;
+      ctouched_.push_back(key);
+    }
+    cacc_[key] += v;
+  }
+
+  // the hooks
+  void start(const BeliefLevel& root) {
+    mass_of_[0].assign(1, 1.0);
+    cstart_[0].assign(2, 0);
+    node_mass_ = 0;         // level 1's first node starts from 0
+    last_node_mass_ = 1.0;  // horizon 1: the root's leaves
+    node_keys_.clear();
+    node_vals_.clear();
+    if (post_) node_residual(root, 0, 0, 1.0, 0);
+  }
+  void root_leaf(int) {
+    if (post_) add_residual(0, 1.0, 0);  // u_ as the leaf filled it
+    if (grad_)
+      for (int a = 0; a < nA_; ++a) score_.add(a, pi_[a] * this->leaf_action_[a]);
+  }
+  // The child's histories: the parent's, times pi(a | q_parent) c, one more visit of (q_parent, a).
+  void member(int t, const BeliefLevel& cur, std::size_t parent, int ao, double c) {
+    if (!mass_) return;
+    const std::uint32_t key = cur.q[parent] * static_cast<std::uint32_t>(nA_) + ao / nO_;
+    const double step = pi_[key] * c;
+    const double kp = mass_of_[t][parent] * step;
+    node_mass_ += kp;
+    if (grad_)
+      for (std::uint64_t e = cstart_[t][parent]; e < cstart_[t][parent + 1]; ++e) count_add(ckey_[t][e], cval_[t][e] * step);
+    if (grad_) count_add(key, kp);
+  }
+  // Node `first` of level t (the merged members' sums done): its count masses collected, its
+  // mass and counts stored for its children (not for the last level's, whose children are
+  // leaves), and its own posterior residual.
+  void node_done(int t, const BeliefLevel& into, std::size_t first, std::uint32_t q, bool last) {
+    const double mass = node_mass_;
+    if (grad_) {
+      std::sort(ctouched_.begin(), ctouched_.end());
+      node_keys_.clear();
+      node_vals_.clear();
+      for (std::uint32_t key : ctouched_) {
+        node_keys_.push_back(key);
+        node_vals_.push_back(cacc_[key]);
+        cacc_[key] = 0;
+        cmark_[key] = 0;
+      }
+      ctouched_.clear();
+      if (!last) {
+        if (cstart_[t].empty()) cstart_[t].assign(1, 0);
+        ckey_[t].insert(ckey_[t].end(), node_keys_.begin(), node_keys_.end());
+        cval_[t].insert(cval_[t].end(), node_vals_.begin(), node_vals_.end());
+        cstart_[t].push_back(ckey_[t].size());
+      }
+    }
+    if (mass_ && !last) mass_of_[t].push_back(mass);
+    if (post_) node_residual(into, first, t, mass, q);
+    node_mass_ = 0;  // the next node's members start from 0
+    last_node_mass_ = mass;
+  }
+  double last_node_mass_ = 1.0;  // the mass of the node whose leaves are being evaluated
+
+  // A node of step T-1 (mass K, count masses C) adds to A_{q,a} what its histories'
+  // completions contribute: C V plus K times the counts of the last two steps,
+  //   A_{q_n, a}  += K pi(a | q_n) sum_o W_T(f_{a,o}),
+  //   A_{q', a''} += K pi(a | q_n) pi(a'' | q') S_{a''}(f_{a,o}),  q' = next(q_n, o),
+  // with S_{a''} the leaf's sum over its last observation under action a''.
+  void leaf_done(std::uint32_t q, int a, std::uint32_t q2, double, double w) {
+    const double mass = last_node_mass_;
+    if (post_) add_residual(o_.horizon, mass * prob(q, a), q2);  // u_ as the leaf filled it
+    if (grad_) {
+      const double k = mass * prob(q, a);
+      score_.add(static_cast<std::size_t>(q) * nA_ + a, k * w);
+      for (int a2 = 0; a2 < nA_; ++a2)
+        score_.add(static_cast<std::size_t>(q2) * nA_ + a2, k * prob(q2, a2) * this->leaf_action_[a2]);
+    }
+  }
+  void node_value(std::uint32_t, int, double v, const std::vector<int>&) {
+    if (!grad_) return;
+    for (std::size_t e = 0; e < node_keys_.size(); ++e) score_.add(node_keys_[e], node_vals_[e] * v);
+    score_.end_node();
+  }
+  // level t's children are built: its masses are no longer needed
+  void release(int t) {
+    std::vector<double>().swap(mass_of_[t]);
+    std::vector<std::uint64_t>().swap(cstart_[t]);
+    std::vector<std::uint32_t>().swap(ckey_[t]);
+    std::vector<double>().swap(cval_[t]);
+  }
+  void forward_done(std::vector<std::uint64_t>&) {}
+};
+
+// dH/dtheta_{q,a} = A_{q,a} - pi(a|q) sum_b A_{q,b}: lower from (A_lo, pi_hi, sum A_hi), upper from
+// (A_hi, pi_lo, sum A_lo), each end rounded toward itself; then to bits.
+void gradient_enclosure(const Policy& p, const std::vector<double>& a_lo, const std::vector<double>& a_hi, bool log2,
+                        BoundsResult& res) {
+  const LogTable& t = log_table();
+  const std::vector<double> pi_lo = policy_probability_bounds(p, -1), pi_hi = policy_probability_bounds(p, 1);
+  const std::size_t nA = static_cast<std::size_t>(p.n_actions);
+  res.gradient_lower.assign(a_lo.size(), 0.0);
+  res.gradient_upper.assign(a_lo.size(), 0.0);
+  for (std::size_t i = 0; i < a_lo.size(); ++i) {
+    const std::size_t row = i / nA * nA;
+    double sub_hi, sub_lo, lo, hi;
+    {
+      RoundingScope up(Dir::Up);
+      double sum_hi = 0;
+      for (std::size_t b = 0; b < nA; ++b) sum_hi += a_hi[row + b];
+      sub_hi = pi_hi[i] * sum_hi;
+    }
+    {
+      RoundingScope down(Dir::Down);
+      double sum_lo = 0;
+      for (std::size_t b = 0; b < nA; ++b) sum_lo += a_lo[row + b];
+      sub_lo = pi_lo[i] * sum_lo;
+      lo = a_lo[i] - sub_hi;
+      if (log2) lo *= lo >= 0 ? t.inv_ln2_lo : t.inv_ln2_hi;
+    }
+    {
+      RoundingScope up(Dir::Up);
+      hi = a_hi[i] - sub_lo;
+      if (log2) hi *= hi >= 0 ? t.inv_ln2_hi : t.inv_ln2_lo;
+    }
+    res.gradient_lower[i] = lo;
+    res.gradient_upper[i] = hi;
+  }
+}
+
+// E[P(S0 = k | Y_{0:t}) | S0 = k] = 1 - residual / P(S0 = k): the lower end from the largest
+// residual and the smallest prior, and back.
+void posterior_enclosure(const Model& m, const std::vector<double>& lower, const std::vector<double>& upper,
+                         BoundsResult& res) {
+  const std::size_t S = m.initial_support.size();
+  for (std::size_t i = 0; i < lower.size(); ++i) {
+    const Rational& prior = m.initial[m.initial_support[i % S]];
+    double worst, best, lo, hi;
+    {
+      RoundingScope up(Dir::Up);
+      worst = upper[i] / round_rational(prior, Dir::Down);
+    }
+    {
+      RoundingScope down(Dir::Down);
+      best = lower[i] / round_rational(prior, Dir::Up);
+      lo = 1.0 - worst;
+    }
+    {
+      RoundingScope up(Dir::Up);
+      hi = 1.0 - best;
+    }
+    res.posterior_lower.push_back(std::max(lo, 0.0));
+    res.posterior_upper.push_back(std::min(hi, 1.0));
+  }
+}
+
+// The uncertified pass's gradient and posteriors (rounded to nearest).
+void nearest_extras(const Model& m, const Policy& p, const BoundsOptions& o,
+                    const typename PolicyExpectation<Dir::Nearest>::Result& r, BoundsResult& res) {
+  if (o.posterior) {
+    const std::size_t S = m.initial_support.size();
+    for (std::size_t i = 0; i < r.residual.size(); ++i) {
+      const double e = 1.0 - r.residual[i] / m.initial[m.initial_support[i % S]].convert_to<double>();
+      res.posterior_lower.push_back(e);
+      res.posterior_upper.push_back(e);
+    }
+  }
+  if (o.gradient) {
+    const std::vector<double> pi = policy_probability_bounds(p, 0);
+    const std::size_t nA = static_cast<std::size_t>(p.n_actions);
+    for (std::size_t i = 0; i < r.score.size(); ++i) {
+      double total = 0;
+      for (std::size_t b = 0; b < nA; ++b) total += r.score[i / nA * nA + b];
+      const double g = (r.score[i] - pi[i] * total) / (o.log2 ? std::log(2.0) : 1.0);
+      res.gradient_lower.push_back(g);
+      res.gradient_upper.push_back(g);
+    }
+  }
+}
+
+}  // namespace
+
+BoundsResult bounds_policy_entropy(const Model& m, const Policy& p, const BoundsOptions& o) {
+  engine::check_bounds_request(m, o);
+  if (p.n_obs != m.n_obs() || p.n_actions != m.n_actions()) throw InputError("", "", "policy was read for a different model");
+  const auto t0 = std::chrono::steady_clock::now();
+  clear_interrupt();
+  BoundsResult res;
+  auto finish = [&](auto& r) {
+    res.nodes_per_step = r.nodes_per_step;
+    res.leaves = r.leaves;
+  };
+  if (!o.certified) {
+    RoundingScope nearest(Dir::Nearest);
+    auto r = PolicyExpectation<Dir::Nearest>(m, p, o, true).run();
+    res.lower = res.upper = o.log2 ? r.value / std::log(2.0) : r.value;
+    nearest_extras(m, p, o, r, res);
+    finish(r);
+  } else {
+    typename PolicyExpectation<Dir::Down>::Result lower;
+    typename PolicyExpectation<Dir::Up>::Result upper;
+    engine::run_two_passes(
+        o.threads, [&](bool report) { lower = PolicyExpectation<Dir::Down>(m, p, o, report).run(); },
+        [&](bool report) { upper = PolicyExpectation<Dir::Up>(m, p, o, report).run(); });
+    engine::entropy_enclosure(lower.value, upper.value, o.log2, res);
+    if (o.gradient) gradient_enclosure(p, lower.score, upper.score, o.log2, res);
+    if (o.posterior) posterior_enclosure(m, lower.residual, upper.residual, res);
+    finish(upper);
+  }
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+std::vector<double> policy_probability_bounds(const Policy& p, int direction) {
+  const Dir d = direction < 0 ? Dir::Down : direction > 0 ? Dir::Up : Dir::Nearest;
+  const int nQ = p.n_memory(), nA = p.n_actions;
+  std::vector<double> out(static_cast<std::size_t>(nQ) * nA, 0.0);
+  if (p.param == Parameterization::Probabilities) {
+    for (int q = 0; q < nQ; ++q)
+      for (int a = 0; a < nA; ++a) out[static_cast<std::size_t>(q) * nA + a] = round_rational(p.values[q][a], d);
+    return out;
+  }
+  // logits: pi(a | q) = 1 / sum_b exp(theta_b - theta_a); for a bound in direction d the sum is
+  // bounded in the other direction, each difference exact as a rational
+  const mpfr_rnd_t toward = mpfr_rounding(d);
+  const mpfr_rnd_t against = d == Dir::Down ? MPFR_RNDU : d == Dir::Up ? MPFR_RNDD : MPFR_RNDN;
+  mpfr_t term, sum;
+  mpfr_init2(term, 64);
+  mpfr_init2(sum, 64);
+  for (int q = 0; q < nQ; ++q)
+    for (int a = 0; a < nA; ++a) {
+      mpfr_set_ui(sum, 0, MPFR_RNDN);
+      for (int b = 0; b < nA; ++b) {
+        const Rational diff = p.values[q][b] - p.values[q][a];
+        mpfr_set_q(term, diff.backend().data(), against);
+        mpfr_exp(term, term, against);
+        mpfr_add(sum, sum, term, against);
+      }
+      mpfr_ui_div(term, 1, sum, toward);
+      out[static_cast<std::size_t>(q) * nA + a] = mpfr_get_d(term, toward);
+    }
+  mpfr_clear(term);
+  mpfr_clear(sum);
+  return out;
+}
+
+}  // namespace apx
