@@ -43,7 +43,7 @@ target_compile_options(apxcertified PRIVATE -Wall -Wextra -frounding-math)
 set_target_properties(apxcertified PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(apxcore STATIC
-  src/rational.cpp src/json_input.cpp src/model.cpp src/policy.cpp src/random_model.cpp
+  src/error.cpp src/rational.cpp src/json_input.cpp src/model.cpp src/policy.cpp src/random_model.cpp
   src/claims.cpp src/sampler.cpp src/gridworld.cpp src/training.cpp src/optimum.cpp src/projection.cpp src/run_control.cpp
   src/engine/evaluate.cpp src/engine/work.cpp
   $<TARGET_OBJECTS:apxcertified>)

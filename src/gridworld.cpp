@@ -126,10 +126,10 @@ Model lagged_model(const GridWorld& g) {
 
 GridWorld build_gridworld(const GridWorldSpec& spec) {
   if (spec.rows < 1 || spec.cols < 1 || static_cast<long long>(spec.rows) * spec.cols > 10000)
-    bad("--rows/--cols", "the grid must have between 1 and 10000 cells", "use a smaller grid");
+    bad("{rows}/{cols}", "the grid must have between 1 and 10000 cells", "use a smaller grid");
   std::set<Cell> obstacles;
   for (const auto& c : spec.obstacles) {
-    check_inside(spec, c, "--obstacles");
+    check_inside(spec, c, "{obstacles}");
     obstacles.insert(c);
   }
   // States: the start cells in type order (so S_0 lists the types in order), then the other
@@ -144,30 +144,30 @@ GridWorld build_gridworld(const GridWorldSpec& spec) {
     if (st.first.i >= 0 && st.first.j >= 0 && st.first.i < spec.rows && st.first.j < spec.cols) add_cell(st.first);
   for (int i = 0; i < spec.rows; ++i)
     for (int j = 0; j < spec.cols; ++j) add_cell({i, j});
-  if (L.cells.empty()) bad("--obstacles", "every cell is an obstacle", "leave at least one cell free");
+  if (L.cells.empty()) bad("{obstacles}", "every cell is an obstacle", "leave at least one cell free");
   auto require_free = [&](const Cell& c, const std::string& option) {
     check_inside(spec, c, option);
     if (!L.free(c)) bad(option, "cell " + cell_name(c) + " is an obstacle", "move it or remove the obstacle");
   };
-  if (spec.starts.empty()) bad("--starts", "no start cell", "give at least one, e.g. --starts \"3,0:1\"");
+  if (spec.starts.empty()) bad("{starts}", "no start cell", "give at least one, e.g. {starts} \"3,0:1\"");
   Rational prior_sum = 0;
   std::set<Cell> seen;
   for (const auto& [c, p] : spec.starts) {
-    require_free(c, "--starts");
-    if (!seen.insert(c).second) bad("--starts", "cell " + cell_name(c) + " is listed twice", "list each start cell once");
-    if (p <= 0) bad("--starts", "the prior of " + cell_name(c) + " is " + p.str() + ", not positive", "give each start a positive prior");
+    require_free(c, "{starts}");
+    if (!seen.insert(c).second) bad("{starts}", "cell " + cell_name(c) + " is listed twice", "list each start cell once");
+    if (p <= 0) bad("{starts}", "the prior of " + cell_name(c) + " is " + p.str() + ", not positive", "give each start a positive prior");
     prior_sum += p;
   }
-  if (prior_sum != 1) bad("--starts", "the priors sum to " + prior_sum.str() + ", not exactly 1", "make them sum to 1");
-  for (const auto& c : spec.goals) require_free(c, "--goals");
-  if (spec.sensors.empty()) bad("--sensor", "no sensor", "give at least one --sensor");
+  if (prior_sum != 1) bad("{starts}", "the priors sum to " + prior_sum.str() + ", not exactly 1", "make them sum to 1");
+  for (const auto& c : spec.goals) require_free(c, "{goals}");
+  if (spec.sensors.empty()) bad("{sensor}", "no sensor", "give at least one {sensor}");
   for (const auto& cov : spec.sensors)
-    for (const auto& c : cov) require_free(c, "--sensor");
-  if (spec.slip < 0 || spec.slip > Rational(1, 2)) bad("--slip", "must be in [0, 1/2]", "use e.g. 1/10");
-  if (spec.detection < 0 || spec.detection > 1) bad("--detection", "must be in [0, 1]", "use e.g. 9/10");
-  if (!(spec.temperature > 0) || !std::isfinite(spec.temperature)) bad("--temperature", "must be positive", "use e.g. 0.01");
-  if (!(spec.discount >= 0 && spec.discount < 1)) bad("--discount", "must be in [0, 1)", "use e.g. 0.8");
-  if (!(spec.stop > 0) || !std::isfinite(spec.stop)) bad("--stop", "must be positive", "use e.g. 0.01");
+    for (const auto& c : cov) require_free(c, "{sensor}");
+  if (spec.slip < 0 || spec.slip > Rational(1, 2)) bad("{slip}", "must be in [0, 1/2]", "use e.g. 1/10");
+  if (spec.detection < 0 || spec.detection > 1) bad("{detection}", "must be in [0, 1]", "use e.g. 9/10");
+  if (!(spec.temperature > 0) || !std::isfinite(spec.temperature)) bad("{temperature}", "must be positive", "use e.g. 0.01");
+  if (!(spec.discount >= 0 && spec.discount < 1)) bad("{discount}", "must be in [0, 1)", "use e.g. 0.8");
+  if (!(spec.stop > 0) || !std::isfinite(spec.stop)) bad("{stop}", "must be positive", "use e.g. 0.01");
 
   std::vector<int> order;
   std::vector<Cell> sweep = spec.sweep_order;
@@ -185,12 +185,12 @@ GridWorld build_gridworld(const GridWorldSpec& spec) {
   {
     std::set<Cell> in_order;
     for (const auto& c : sweep) {
-      require_free(c, "--sweep-order");
-      if (!in_order.insert(c).second) bad("--sweep-order", "cell " + cell_name(c) + " is listed twice", "list each free cell once");
+      require_free(c, "{sweep_order}");
+      if (!in_order.insert(c).second) bad("{sweep_order}", "cell " + cell_name(c) + " is listed twice", "list each free cell once");
       order.push_back(L.index.at(c));
     }
     if (order.size() != L.cells.size())
-      bad("--sweep-order", "lists " + std::to_string(order.size()) + " of the " + std::to_string(L.cells.size()) + " free cells",
+      bad("{sweep_order}", "lists " + std::to_string(order.size()) + " of the " + std::to_string(L.cells.size()) + " free cells",
           "list every free cell once");
   }
 
@@ -213,7 +213,7 @@ GridWorld build_gridworld(const GridWorldSpec& spec) {
   };
   constexpr int kMaxSweeps = 1000000;
   for (;;) {
-    if (++g.sweeps > kMaxSweeps) bad("--stop", "value iteration did not stop within 1e6 sweeps", "raise --stop or lower --discount");
+    if (++g.sweeps > kMaxSweeps) bad("{stop}", "value iteration did not stop within 1e6 sweeps", "raise {stop} or lower {discount}");
     double increase = -INFINITY;
     for (int s : order) {
       double best = -INFINITY;
@@ -234,14 +234,14 @@ GridWorld build_gridworld(const GridWorldSpec& spec) {
       for (int a = 0; a < kRobotActions; ++a) {
         const double eq = std::exp(q_value(s, a) / spec.temperature);
         if (!std::isfinite(eq) || !std::isfinite(ev) || ev == 0)
-          bad("--temperature", "exp(Q/temperature) or exp(V/temperature) is not a finite positive double at cell " +
+          bad("{temperature}", "exp(Q/temperature) or exp(V/temperature) is not a finite positive double at cell " +
                                    cell_name(L.cells[s]) + ", as in the published code's softmax",
-              "raise --temperature (Q/temperature must stay below about 709)");
+              "raise {temperature} (Q/temperature must stay below about 709)");
         z += g.robot_policy[s][a] = std::exp(std::log(eq / ev));
       }
       if (!(z > 0) || !std::isfinite(z))
-        bad("--temperature", "the robot's softmax at cell " + cell_name(L.cells[s]) + " has no positive weight",
-            "raise --temperature");
+        bad("{temperature}", "the robot's softmax at cell " + cell_name(L.cells[s]) + " has no positive weight",
+            "raise {temperature}");
       for (int a = 0; a < kRobotActions; ++a) g.robot_policy[s][a] /= z;
     }
   } else {

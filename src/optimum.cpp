@@ -122,7 +122,7 @@ class Induction {
               if (static_cast<double>(next->beliefs.size()) > o_.max_beliefs) {
                 std::ostringstream msg;
                 msg << "backward induction at horizon " << T << " holds more than " << o_.max_beliefs
-                    << " distinct beliefs at step " << t + 1 << "; horizon " << t << " fits, or raise --max-beliefs";
+                    << " distinct beliefs at step " << t + 1 << "; horizon " << t << " fits, or raise {max_beliefs}";
                 throw WorkRefused(msg.str());
               }
             }
@@ -265,7 +265,7 @@ OptimumResult optimize_directed(const Model& m, const OptimumOptions& o) {
 }
 
 OptimumResult optimize(const Model& m, const OptimumOptions& o) {
-  if (o.horizon < 0) throw InputError("", "--horizon", "horizon must be >= 0");
+  if (o.horizon < 0) throw InputError("", "{horizon}", "horizon must be >= 0");
   if (o.horizon > kMaxHorizon) throw WorkRefused("horizon over the limit of " + std::to_string(kMaxHorizon));
   clear_interrupt();
   if (o.arithmetic != Arithmetic::Exact) return optimize_directed(m, o);

@@ -89,7 +89,7 @@ Policy policy_from_json(const nlohmann::json& j, const std::string& file, const 
   try {
     p = empty_policy(m, K);
   } catch (const WorkRefused& e) {
-    throw WorkRefused(file + ": at /memory: " + e.what());
+    throw WorkRefused(escape_braces(file) + ": at /memory: " + e.raw());
   }
   p.file = file;
   std::string par = j.contains("parameterization") ? literal_text(j.at("parameterization")) : "probabilities";
@@ -147,9 +147,9 @@ Policy policy_from_json(const nlohmann::json& j, const std::string& file, const 
       if (sum != 1) {
         if (!normalize || sum == 0)
           throw InputError(file, pv, "probabilities sum to " + to_display(sum) + ", not exactly 1",
-                           sum == 0 ? "give the row some positive mass" : "correct the row, or pass --normalize to rescale it");
-        std::cerr << "warning: " << file << ": at " << pv << ": row sums to " << to_display(sum) << " (deviation "
-                  << to_display(Rational(sum - 1)) << "); renormalised because of --normalize\n";
+                           sum == 0 ? "give the row some positive mass" : "correct the row, or pass {normalize} to rescale it");
+        warn(escape_braces(file) + ": at " + escape_braces(pv) + ": row sums to " + to_display(sum) + " (deviation " +
+             to_display(Rational(sum - 1)) + "); renormalised because of {normalize}");
         for (auto& x : v) x /= sum;
       }
     }

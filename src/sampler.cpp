@@ -505,7 +505,7 @@ SampledEstimate Sampler::estimate(const SamplerOptions& o) const { return impl_-
 std::vector<SampledPath> Sampler::paths(const SamplerOptions& o, int type) const {
   const Impl& I = *impl_;
   if (type < 0 || type >= static_cast<int>(I.support.size()))
-    throw InputError("", "--type", "there is no type " + std::to_string(type + 1), "give 1 .. |S0|");
+    throw InputError("", "{type}", "there is no type " + std::to_string(type + 1), "give 1 .. |S0|");
   const int start = I.gen.N == I.N ? I.support[type] : type;  // a generator lists the types first
   std::vector<SampledPath> out(o.samples);
   std::vector<std::uint16_t> codes(o.horizon + 1);

@@ -183,6 +183,8 @@ check "exact --mode bounds --hessian is exit 2 naming the fix" "[ $? -eq 2 ] && 
 check "exact --mode bounds --merge-bits 6: a wider enclosure overlapping the fine one" "[ $? -eq 0 ] && python3 -c 'import json; b=json.load(open(\"$tmp/b6.json\")); r=json.load(open(\"$tmp/b.json\")); w=lambda x: float(x[\"upper\"])-float(x[\"lower\"]); assert float(b[\"entropy\"][\"lower\"]) <= float(r[\"entropy\"][\"upper\"]) and float(r[\"entropy\"][\"lower\"]) <= float(b[\"entropy\"][\"upper\"]); assert w(b[\"entropy\"]) >= w(r[\"entropy\"])'"
 "$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 2 --mode merged --merge-bits 6 >/dev/null 2>"$tmp/err"
 check "exact --merge-bits without bounds mode is exit 2 naming the fix" "[ $? -eq 2 ] && grep -q 'add --mode bounds' $tmp/err"
+"$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 9 --mode bounds --max-work 10 >/dev/null 2>"$tmp/err"
+check "exact --mode bounds over --max-work is exit 3 naming exact's own option" "[ $? -eq 3 ] && grep -q 'raise --max-work' $tmp/err && ! grep -q 'max-beliefs' $tmp/err"
 "$apx" optimize "$m/memory2.json" --horizon 4 --max-beliefs 50 >/dev/null 2>"$tmp/err"
 check "optimize: too many beliefs is exit 3 with the horizon that fits" "[ $? -eq 3 ] && grep -q 'horizon 2 fits' $tmp/err"
 

@@ -103,7 +103,7 @@ TEST_CASE("bounds mode on a coarse merge grid: still encloses the exact value, o
   o.merge_bits = 12;
   Model m = load_model(model_path("memory2.json"));
   Policy p = load_policy(model_path("memory2-policy.json"), m);
-  CHECK_THROWS_WITH(evaluate(m, p, o), Catch::Contains("--mode bounds"));
+  CHECK_THROWS_WITH(evaluate(m, p, o), Catch::Contains("mode = bounds"));
   o.mode = Mode::Bounds;
   o.merge_bits = 60;
   CHECK_THROWS_WITH(evaluate(m, p, o), Catch::Contains("[1, 52]"));
@@ -113,9 +113,9 @@ TEST_CASE("bounds mode refuses what it cannot do, with the fix", "[bounds]") {
   Model m = load_model(model_path("memory2.json"));
   Policy p = load_policy(model_path("memory2-policy.json"), m);
   EngineOptions o = options(2, Arithmetic::Exact, Mode::Bounds);
-  CHECK_THROWS_WITH(evaluate(m, p, o), Catch::Contains("--arithmetic interval"));
+  CHECK_THROWS_WITH(evaluate(m, p, o), Catch::Contains("arithmetic = interval"));
   o = options(2, Arithmetic::Interval, Mode::Bounds, 1, true);
-  CHECK_THROWS_WITH(evaluate(m, p, o), Catch::Contains("drop --hessian"));
+  CHECK_THROWS_WITH(evaluate(m, p, o), Catch::Contains("drop hessian"));
   o = options(6, Arithmetic::Interval, Mode::Bounds);
   o.max_work = 3;
   CHECK_THROWS_WITH(evaluate(m, p, o), Catch::Contains("fits"));

@@ -159,7 +159,7 @@ TEST_CASE("the shipped grid world matches an independent float computation to 1e
 TEST_CASE("grid world variants: bad layouts are refused with the option and the fix", "[gridworld]") {
   GridWorldSpec s;
   s.starts = {{{2, 1}, Rational(1)}};  // an obstacle
-  CHECK_THROWS_WITH(build_gridworld(s), Catch::Contains("--starts") && Catch::Contains("obstacle"));
+  CHECK_THROWS_WITH(build_gridworld(s), Catch::Contains("option starts") && Catch::Contains("obstacle"));
   s = GridWorldSpec{};
   s.starts = {{{0, 0}, Rational(1, 3)}, {{1, 0}, Rational(1, 3)}};
   CHECK_THROWS_WITH(build_gridworld(s), Catch::Contains("sum to 2/3"));

@@ -130,7 +130,7 @@ TEST_CASE("duplicate keys, numbers as names, syntax errors and huge values name 
 TEST_CASE("rows are never silently renormalised; --normalize rescales with a warning", "[inputs]") {
   auto j = base();
   j["transition"]["a"] = {{"a", "9/10"}, {"b", "2/10"}};
-  CHECK_THAT(model_error(j), Catch::Contains("row sums to 11/10") && Catch::Contains("--normalize"));
+  CHECK_THAT(model_error(j), Catch::Contains("row sums to 11/10") && Catch::Contains("pass normalize"));
   Model m = model_from_json(j, "m.json", LoadOptions{true});
   CHECK(m.transition[0][0] == Rational(9, 11));
   CHECK(m.transition[0][1] == Rational(2, 11));
@@ -186,5 +186,43 @@ TEST_CASE("the work estimate counts the sequences exactly", "[estimate]") {
     EngineResult r = evaluate(m, p, options(T, Arithmetic::Double, Mode::Tree));
     CHECK(w.exact);
     CHECK(std::to_string(static_cast<unsigned long long>(w.sequences_per_depth.back())) == r.sequences);
+  }
+}
+
+TEST_CASE("library errors name options in the library's terms; render_options maps them for a front end", "[inputs]") {
+  // the library's reading
+  CHECK(library_terms("over {max_work} 5; or {mode bounds}") == "over max_work 5; or mode = bounds");
+  // a front end's reading (the CLI's rule: dashes and a leading --)
+  auto flags = [](const std::string& raw) {
+    return render_options(raw, [](const std::string& name, const std::string& value) {
+      std::string f = "--" + name;
+      for (auto& c : f) c = c == '_' ? '-' : c;
+      return value.empty() ? f : f + " " + value;
+    });
+  };
+  CHECK(flags("raise {max_work}, or use {mode merged}") == "raise --max-work, or use --mode merged");
+  // what is not a reference stays as it is: JSON in messages, doubled braces, unclosed braces
+  CHECK(flags("give {\"rows\": [...]}") == "give {\"rows\": [...]}");
+  CHECK(flags("a {{max_work} b") == "a {max_work} b");
+  CHECK(flags("{Max} {1x} {max_work") == "{Max} {1x} {max_work");
+  // a file name with braces is escaped, so it is never read as an option
+  InputError e("{max_work}.json", "/rows", "bad");
+  CHECK(std::string(e.what()) == "{max_work}.json: at /rows: bad");
+  CHECK(flags(e.raw()) == "{max_work}.json: at /rows: bad");
+  // an engine refusal: the library names its option, not a flag
+  Model m = model_from_json(base(), "m.json");
+  Policy p = empty_policy(m, 0);
+  p.param = Parameterization::Probabilities;
+  p.values.assign(1, std::vector<Rational>(m.n_actions(), Rational(1, m.n_actions())));
+  EngineOptions o;
+  o.horizon = 2;
+  o.prune_mass = 2;
+  try {
+    evaluate(m, p, o);
+    FAIL("accepted prune_mass 2");
+  } catch (const InputError& err) {
+    CHECK(std::string(err.what()).find("option prune_mass: must be in [0, 1)") != std::string::npos);
+    CHECK(std::string(err.what()).find("--") == std::string::npos);
+    CHECK(flags(err.raw()).find("option --prune-mass: must be in [0, 1)") != std::string::npos);
   }
 }

@@ -102,7 +102,7 @@ TEST_CASE("logit policies: exact arithmetic refuses, interval certifies", "[arit
   Model m = load_model(model_path("memory2.json"));
   Policy p = load_policy(model_path("memory2-logits.json"), m);
   CHECK_FALSE(p.has_rational_probabilities());
-  CHECK_THROWS_WITH(evaluate(m, p, options(2, Arithmetic::Exact, Mode::Merged)), Catch::Contains("--arithmetic interval"));
+  CHECK_THROWS_WITH(evaluate(m, p, options(2, Arithmetic::Exact, Mode::Merged)), Catch::Contains("arithmetic = interval"));
   EngineResult iv = evaluate(m, p, options(2, Arithmetic::Interval, Mode::Merged));
   EngineOptions mo = options(2, Arithmetic::Interval, Mode::Merged);
   mo.precision_bits = 128;
@@ -210,7 +210,7 @@ TEST_CASE("certified pruning: the widened enclosures contain the full values", "
   EngineOptions bad = options(T, Arithmetic::Exact, Mode::Merged);
   bad.prune_mass = 1e-3;
   Policy rational = load_policy(model_path("memory2-policy.json"), m);
-  CHECK_THROWS_WITH(evaluate(m, rational, bad), Catch::Contains("--prune-mass"));
+  CHECK_THROWS_WITH(evaluate(m, rational, bad), Catch::Contains("option prune_mass"));
   bad = options(T, Arithmetic::Interval, Mode::Merged, 1, true);
   bad.prune_mass = 1e-3;
   CHECK_THROWS_WITH(evaluate(m, p, bad), Catch::Contains("Hessian"));
@@ -226,10 +226,10 @@ TEST_CASE("auto mode's plan: a budget no run can meet is refused before the run,
   o.max_seconds = 1e-9;  // below the time of any run
   ModePlan tight = plan_mode(m, p, o);
   CHECK_FALSE(tight.fits);
-  CHECK(tight.budget == "--max-seconds");
+  CHECK(tight.budget == "{max_seconds}");  // the library's name of the option (error.hpp)
   CHECK(tight.fits_horizon < 6);
   CHECK_THROWS_AS(evaluate(m, p, o), WorkRefused);
-  CHECK_THROWS_WITH(evaluate(m, p, o), Catch::Contains("projected to take") && Catch::Contains("--mode bounds"));
+  CHECK_THROWS_WITH(evaluate(m, p, o), Catch::Contains("projected to take") && Catch::Contains("mode = bounds"));
   o.mode = Mode::Tree;  // an explicit mode is planned too, and the plan keeps that mode
   CHECK(plan_mode(m, p, o).mode == Mode::Tree);
   CHECK_FALSE(plan_mode(m, p, o).fits);

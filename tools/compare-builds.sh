@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Compares the outputs of two apx binaries (a refactoring must change nothing): exact --json in
-# every mode and arithmetic on the embedded models and the grid world, optimize --json, verify
-# --json, sample and bench's numbers. Timings ("seconds", "wall", rates) are left out.
+# every mode and arithmetic on the embedded models and the grid world (bounds mode at horizons
+# 0 and 1 too), optimize --json, beliefs --expected (bounds mode's posteriors), verify --json and
+# sample. Timings ("seconds", "wall", rates) are left out.
 # Usage: tools/compare-builds.sh OLD_APX NEW_APX [SHARED]   (exit 1 on any difference)
 set -uo pipefail
 cd "$(dirname "$0")/.."

@@ -91,8 +91,8 @@ struct ModePlan {
   bool fits = true;
   double projected_seconds = 0;  // at the full horizon
   int fits_horizon = -1;         // the largest horizon projected to fit --max-seconds (-1: unknown)
-  std::string over;              // when it does not fit: why
-  std::string budget;            // and the option it exceeds: "--max-seconds" or "--max-work"
+  std::string over;              // when it does not fit: why (options named as in error.hpp)
+  std::string budget;            // and the option it exceeds: "{max_seconds}" or "{max_work}"
 };
 ModePlan plan_mode(const Model& m, const Policy& p, const EngineOptions& opts);
 // The refusal of a plan that does not fit: why, the horizon that fits, `alternative` (what

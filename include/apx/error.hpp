@@ -1,24 +1,47 @@
-// Errors in user input: one line naming the file, the JSON path and the fix; exit code 2.
+// Errors of the library, in its own terms. A message names an option of a request structure
+// as {name} (EngineOptions::max_work: {max_work}) and a setting as {name value} ({mode bounds});
+// what() reads them as the library's names ("max_work", "mode = bounds"), and a front end maps
+// them to its own (the CLI: "--max-work", "--mode bounds") with render_options.
 #pragma once
+#include <functional>
 #include <stdexcept>
 #include <string>
 
 namespace apx {
 
-struct InputError : std::runtime_error {
-  InputError(const std::string& file, const std::string& json_path, const std::string& what,
-             const std::string& fix = "")
-      : std::runtime_error(compose(file, json_path, what, fix)) {}
-  static std::string compose(const std::string& file, const std::string& path,
-                             const std::string& what, const std::string& fix) {
-    // "FILE: at /json/path: ..." for files, "option --horizon: ..." for the command line
+// `text` with every {name} and {name value} replaced by name_of(name, value) (value empty for
+// {name}); "{{" stands for a literal brace. Names are [a-z][a-z0-9_]*.
+std::string render_options(const std::string& text,
+                           const std::function<std::string(const std::string& name, const std::string& value)>& name_of);
+// The library's reading: "max_work", "mode = bounds".
+std::string library_terms(const std::string& text);
+// User text (file names) made safe to embed in a message: braces doubled.
+std::string escape_braces(const std::string& text);
+
+// Every problem the library reports: the message with its option references (raw()), read in
+// the library's terms by what().
+struct Error : std::runtime_error {
+  explicit Error(const std::string& raw) : std::runtime_error(library_terms(raw)), raw_(raw) {}
+  const std::string& raw() const { return raw_; }
+
+ private:
+  std::string raw_;
+};
+
+// Errors in user input: one line naming the file, the JSON path and the fix; exit code 2.
+struct InputError : Error {
+  InputError(const std::string& file, const std::string& json_path, const std::string& what, const std::string& fix = "")
+      : Error(compose(file, json_path, what, fix)) {}
+  static std::string compose(const std::string& file, const std::string& path, const std::string& what,
+                             const std::string& fix) {
+    // "FILE: at /json/path: ..." for files, "option {horizon}: ..." for an option
     std::string s;
     if (!file.empty())
-      s = file + (path.empty() ? "" : ": at " + path);
-    else if (path.rfind("--", 0) == 0)
+      s = escape_braces(file) + (path.empty() ? "" : ": at " + escape_braces(path));
+    else if (path.rfind("{", 0) == 0 || path.rfind("--", 0) == 0)  // an option: the library's or a front end's
       s = "option " + path;
     else
-      s = path.empty() ? std::string("input") : "at " + path;
+      s = path.empty() ? std::string("input") : "at " + escape_braces(path);
     s += ": " + what;
     if (!fix.empty()) s += " (fix: " + fix + ")";
     return s;
@@ -26,13 +49,18 @@ struct InputError : std::runtime_error {
 };
 
 // Work that would not fit the budget, refused before it starts (or when a live guard trips).
-struct WorkRefused : std::runtime_error {
-  using std::runtime_error::runtime_error;
+struct WorkRefused : Error {
+  using Error::Error;
 };
 
 // Ctrl-C: the engine stops at the next check and unwinds cleanly.
 struct Interrupted : std::runtime_error {
   Interrupted() : std::runtime_error("interrupted") {}
 };
+
+// Warnings (a row renormalised on request): one line, with option references as in errors.
+// By default printed to stderr as "warning: " + library_terms(text); a front end may take them.
+void warn(const std::string& text);
+void set_warning_sink(std::function<void(const std::string& raw)> sink);
 
 }  // namespace apx

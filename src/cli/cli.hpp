@@ -8,6 +8,10 @@
 
 namespace apx::cli {
 
+// A library message (error.hpp's option references) in the CLI's terms: {max_work} as
+// --max-work, {mode bounds} as --mode bounds.
+std::string with_flags(const std::string& raw);
+
 void add_exact(CLI::App& app);
 
 // The options the commands share, declared once (name, help, check). `what` extends the

@@ -73,7 +73,7 @@ int run_exact(const ExactArgs& a) {
     const bool bounds_ok =
         o.mode == Mode::Auto && !a.hessian && !a.posterior && a.arithmetic != "exact" && a.prune_mass == 0;
     if (!plan.fits && bounds_ok) {
-      std::cerr << "apx: note: " << plan.over << "; running bounds mode instead (H and the gradient, "
+      std::cerr << "apx: note: " << with_flags(plan.over) << "; running bounds mode instead (H and the gradient, "
                 << (a.arithmetic == "double" ? "uncertified" : "certified, enclosures of about 1e-12") << ")\n";
       o.mode = Mode::Bounds;
     } else if (!plan.fits) {

@@ -66,6 +66,7 @@ int main(int argc, char** argv) {
   apx::cli::add_gap(app);
   apx::cli::add_beliefs(app);
   std::signal(SIGINT, on_sigint);
+  apx::set_warning_sink([](const std::string& raw) { std::cerr << "warning: " << apx::cli::with_flags(raw) << "\n"; });
   try {
     check_command_word(app, argc, argv);
     app.parse(argc, argv);
@@ -81,11 +82,11 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const apx::InputError& e) {
     apx::cli::finish_progress();
-    std::cerr << "apx: error: " << e.what() << "\n";
+    std::cerr << "apx: error: " << apx::cli::with_flags(e.raw()) << "\n";
     return 2;
   } catch (const apx::WorkRefused& e) {
     apx::cli::finish_progress();
-    std::cerr << "apx: refused: " << e.what() << "\n";
+    std::cerr << "apx: refused: " << apx::cli::with_flags(e.raw()) << "\n";
     return 3;
   } catch (const apx::Interrupted&) {
     apx::cli::finish_progress();

@@ -54,6 +54,14 @@ void render_gnuplot(const std::string& prefix, const std::string& commands) {
   if (rc != 0) throw InputError(gp, "", "gnuplot failed", "install gnuplot (Debian: gnuplot-nox) or drop --plot");
 }
 
+std::string with_flags(const std::string& raw) {
+  return render_options(raw, [](const std::string& name, const std::string& value) {
+    std::string flag = "--" + name;
+    std::replace(flag.begin(), flag.end(), '_', '-');
+    return value.empty() ? flag : flag + " " + value;
+  });
+}
+
 void finish_progress() {
   std::lock_guard<std::mutex> lock(g_progress_mutex);
   if (g_progress_drawn) std::fprintf(stderr, "\n");

@@ -201,8 +201,8 @@ class BeliefInduction {
       if (projected > o_.max_seconds) {
         std::ostringstream msg;
         msg << "bounds mode at horizon " << o_.horizon << " is projected to take " << seconds_text(projected) << " ("
-            << static_cast<long long>(seconds()) << " s so far), over --max-seconds " << o_.max_seconds
-            << "; a smaller --merge-bits is faster with wider enclosures, or lower the horizon, or raise --max-seconds";
+            << static_cast<long long>(seconds()) << " s so far), over {max_seconds} " << o_.max_seconds
+            << "; a smaller {merge_bits} is faster with wider enclosures, or lower the horizon, or raise {max_seconds}";
         throw WorkRefused(msg.str());
       }
     }
@@ -451,7 +451,7 @@ class BeliefInduction {
   [[noreturn]] void refuse(int step, double count) const {
     std::ostringstream msg;
     msg << "backward induction at horizon " << o_.horizon << " holds " << count << " distinct beliefs at step " << step
-        << ", over the limit of " << o_.max_beliefs << " (--max-beliefs); horizon " << step << " fits, or raise --max-beliefs";
+        << ", over the limit of " << o_.max_beliefs << " ({max_beliefs}); horizon " << step << " fits, or raise {max_beliefs}";
     throw WorkRefused(msg.str());
   }
 
@@ -534,7 +534,7 @@ inline void entropy_enclosure(double lower, double upper, bool log2, BoundsResul
 
 // The common refusals of both uses.
 inline void check_bounds_request(const Model& m, const BoundsOptions& o) {
-  if (o.horizon < 0) throw InputError("", "--horizon", "horizon must be >= 0");
+  if (o.horizon < 0) throw InputError("", "{horizon}", "horizon must be >= 0");
   if (static_cast<long long>(m.n_states()) * static_cast<long long>(m.initial_support.size()) > 65535)
     throw WorkRefused("the belief pairs (s0, s) number over 65535; the bounds induction stores them as 16-bit indices");
   if (m.n_actions() > 255) throw WorkRefused("over 255 actions; the bounds induction stores choices in 8 bits");

@@ -298,9 +298,9 @@ class RunContext {
     if (!(projected > o.max_seconds) && !(so_far > o.max_seconds)) return;
     std::ostringstream msg;
     msg << what << " at horizon " << o.horizon << " is projected to take " << seconds_text(projected) << " ("
-        << static_cast<long long>(so_far) << " s so far), over --max-seconds " << o.max_seconds << "; "
-        << (hess ? "" : "--mode bounds computes H and the gradient far faster (certified, wider enclosures), ")
-        << "or raise --max-seconds";
+        << static_cast<long long>(so_far) << " s so far), over {max_seconds} " << o.max_seconds << "; "
+        << (hess ? "" : "{mode bounds} computes H and the gradient far faster (certified, wider enclosures), ")
+        << "or raise {max_seconds}";
     throw WorkRefused(msg.str());
   }
 
@@ -314,7 +314,7 @@ class RunContext {
     } else if constexpr (std::is_same_v<A, ExactArith>) {
       throw InputError(p.file, "/parameterization",
                        "exact arithmetic needs rational probabilities, but softmax of these logits is irrational",
-                       "use --arithmetic interval (certified) or give probabilities");
+                       "use {arithmetic interval} (certified) or give probabilities");
     } else {
       // Softmax enclosed in MPFI at a generous precision, then rounded outward into P.
       for (int s = 0; s < nQ; ++s) {

@@ -60,7 +60,7 @@ ModePlan plan_with(const Model& m, const Policy& p, const EngineOptions& opts, c
   } catch (const WorkRefused& e) {
     plan.fits = false;
     plan.fits_horizon = tried - 1;
-    plan.over = e.what();
+    plan.over = e.raw();
     plan.budget = "the budget";
     return plan;
   }
@@ -92,17 +92,17 @@ ModePlan plan_with(const Model& m, const Policy& p, const EngineOptions& opts, c
   if (work_fits < T) {
     std::ostringstream msg;
     msg << "merged enumeration at horizon " << T << " is projected to need more than " << opts.max_work
-        << " classes (from runs up to horizon " << h << "), over --max-work " << opts.max_work;
+        << " classes (from runs up to horizon " << h << "), over {max_work} " << opts.max_work;
     plan.over = msg.str();
-    plan.budget = "--max-work";
+    plan.budget = "{max_work}";
     plan.fits = false;
     plan.fits_horizon = std::min(work_fits, plan.fits_horizon);
   } else if (plan.projected_seconds > opts.max_seconds) {
     std::ostringstream msg;
     msg << what << " at horizon " << T << " is projected to take " << seconds_text(plan.projected_seconds)
-        << " (from runs up to horizon " << h << "), over --max-seconds " << opts.max_seconds;
+        << " (from runs up to horizon " << h << "), over {max_seconds} " << opts.max_seconds;
     plan.over = msg.str();
-    plan.budget = "--max-seconds";
+    plan.budget = "{max_seconds}";
     plan.fits = false;
   }
   return plan;
@@ -121,10 +121,10 @@ std::string plan_refusal(const ModePlan& plan, const std::string& alternative) {
 namespace {
 // Mode::Bounds: H by the directed-rounding inductions of bounds.hpp.
 EngineResult evaluate_bounds(const Model& m, const Policy& p, const EngineOptions& opts) {
-  if (opts.hessian) throw InputError("", "--mode", "bounds mode has no Hessian", "drop --hessian, or use --mode merged");
+  if (opts.hessian) throw InputError("", "{mode}", "bounds mode has no Hessian", "drop {hessian}, or use {mode merged}");
   if (opts.arithmetic == Arithmetic::Exact)
-    throw InputError("", "--mode", "bounds mode rounds doubles, so it is not exact", "use --arithmetic interval (certified) or double");
-  if (opts.prune_mass > 0) throw InputError("", "--prune-mass", "bounds mode does not prune", "drop --prune-mass");
+    throw InputError("", "{mode}", "bounds mode rounds doubles, so it is not exact", "use {arithmetic interval} (certified) or double");
+  if (opts.prune_mass > 0) throw InputError("", "{prune_mass}", "bounds mode does not prune", "drop {prune_mass}");
   clear_interrupt();
   BoundsOptions b;
   b.horizon = opts.horizon;
@@ -136,7 +136,14 @@ EngineResult evaluate_bounds(const Model& m, const Policy& p, const EngineOption
   b.merge_bits = opts.merge_bits;
   b.progress = opts.progress;
   b.gradient = opts.gradient;
-  BoundsResult r = bounds_policy_entropy(m, p, b);
+  BoundsResult r;
+  try {
+    r = bounds_policy_entropy(m, p, b);
+  } catch (const WorkRefused& e) {  // the caller set max_work, which bounds mode reads as max_beliefs
+    std::string raw = e.raw();
+    for (std::size_t at; (at = raw.find("{max_beliefs}")) != std::string::npos;) raw.replace(at, 13, "{max_work}");
+    throw WorkRefused(raw);
+  }
   EngineResult res;
   res.arithmetic = arithmetic_name(opts.arithmetic);
   res.log_base = opts.log2 ? "2" : "e";
@@ -156,23 +163,23 @@ EngineResult evaluate_bounds(const Model& m, const Policy& p, const EngineOption
 }  // namespace
 
 EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts) {
-  if (opts.horizon < 0) throw InputError("", "--horizon", "horizon must be >= 0");
+  if (opts.horizon < 0) throw InputError("", "{horizon}", "horizon must be >= 0");
   if (opts.horizon > kMaxHorizon)
     throw WorkRefused("horizon " + std::to_string(opts.horizon) + " is over the limit of " + std::to_string(kMaxHorizon));
   if (!(opts.max_work > 0) || !(opts.max_seconds > 0) || !(opts.max_memory >= 0) || std::isinf(opts.max_work) ||
       std::isinf(opts.max_seconds) || std::isinf(opts.max_memory))
-    throw InputError("", "--max-work", "the work, time and memory budgets must be finite and positive");
+    throw InputError("", "{max_work}", "the work, time and memory budgets must be finite and positive");
   if (p.n_obs != m.n_obs() || p.n_actions != m.n_actions())
     throw InputError("", "", "policy was read for a different model");
   if (!(opts.prune_mass >= 0) || !std::isfinite(opts.prune_mass) || opts.prune_mass >= 1)
-    throw InputError("", "--prune-mass", "must be in [0, 1)", "use e.g. 1e-10");
+    throw InputError("", "{prune_mass}", "must be in [0, 1)", "use e.g. 1e-10");
   if (opts.prune_mass > 0) {
     if (opts.arithmetic == Arithmetic::Exact)
-      throw InputError("", "--prune-mass", "pruning leaves out probability, so the result is not exact",
-                       "use --arithmetic interval (certified enclosures widened by the bound)");
+      throw InputError("", "{prune_mass}", "pruning leaves out probability, so the result is not exact",
+                       "use {arithmetic interval} (certified enclosures widened by the bound)");
     if (opts.hessian)
-      throw InputError("", "--prune-mass", "has no bound for the Hessian", "drop --hessian or --prune-mass");
-    if (opts.mode == Mode::Tree) throw InputError("", "--prune-mass", "needs merged mode", "use --mode merged (or auto)");
+      throw InputError("", "{prune_mass}", "has no bound for the Hessian", "drop {hessian} or {prune_mass}");
+    if (opts.mode == Mode::Tree) throw InputError("", "{prune_mass}", "needs merged mode", "use {mode merged} (or auto)");
   }
   if (opts.hessian) {
     // Up to ten accumulators of D^2 entries each (an MPFI and a rational part, ~200 bytes).
@@ -182,12 +189,12 @@ EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts
       throw WorkRefused("the Hessian over " + std::to_string(p.n_params()) + " logits needs about " +
                         std::to_string(static_cast<long long>(need / 1048576)) + " MiB, over the memory budget of " +
                         std::to_string(static_cast<long long>(budget / 1048576)) +
-                        " MiB; drop --hessian, use a smaller memory K, or raise --max-memory");
+                        " MiB; drop {hessian}, use a smaller memory K, or raise {max_memory}");
   }
   if (opts.merge_bits < 1 || opts.merge_bits > 52)
-    throw InputError("", "--merge-bits", "must be in [1, 52]", "use the default 40, or e.g. 16 for a faster, wider enclosure");
+    throw InputError("", "{merge_bits}", "must be in [1, 52]", "use the default 40, or e.g. 16 for a faster, wider enclosure");
   if (opts.mode != Mode::Bounds && opts.merge_bits != EngineOptions{}.merge_bits)
-    throw InputError("", "--merge-bits", "only bounds mode merges beliefs on a grid", "add --mode bounds, or drop --merge-bits");
+    throw InputError("", "{merge_bits}", "only bounds mode merges beliefs on a grid", "add {mode bounds}, or drop {merge_bits}");
   if (opts.mode == Mode::Bounds) return evaluate_bounds(m, p, opts);
   double tree_nodes = 0;
   EngineOptions run = opts;
@@ -199,10 +206,10 @@ EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts
     if (opts.mode == Mode::Auto) {
       ModePlan plan = plan_with(m, p, opts, w);
       if (!plan.fits)
-        throw WorkRefused(plan_refusal(plan, opts.hessian ? "drop --hessian and use --mode bounds (H and the gradient)"
+        throw WorkRefused(plan_refusal(plan, opts.hessian ? "drop {hessian} and use {mode bounds} (H and the gradient)"
                                              : opts.arithmetic == Arithmetic::Exact
-                                                 ? "--mode bounds --arithmetic interval computes H and the gradient (certified)"
-                                                 : "--mode bounds computes H and the gradient"));
+                                                 ? "{mode bounds} {arithmetic interval} computes H and the gradient (certified)"
+                                                 : "{mode bounds} computes H and the gradient"));
       run.mode = plan.mode;
     }
   }
@@ -224,9 +231,9 @@ EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts
         return s.str();
       };
       msg << "tree mode at horizon " << opts.horizon << " needs " << big(w.tree_nodes) << " node expansions ("
-          << big(w.sequences_per_depth.back()) << " sequences), over --max-work "
+          << big(w.sequences_per_depth.back()) << " sequences), over {max_work} "
           << opts.max_work << "; " << (fits >= 0 ? "horizon " + std::to_string(fits) + " fits, " : "")
-          << "or use --mode merged, or raise --max-work";
+          << "or use {mode merged}, or raise {max_work}";
       throw WorkRefused(msg.str());
     }
   }

@@ -105,7 +105,7 @@ Rational sequence_probability(const Model& m, const std::vector<int>& actions, c
 std::vector<PosteriorRow> posterior_table(const Model& m, const Policy& p, int horizon, std::size_t limit) {
   if (!p.has_rational_probabilities())
     throw InputError(p.file, "/parameterization", "the exact posterior table needs rational policy probabilities",
-                     "give the policy as probabilities, or drop --posterior");
+                     "give the policy as probabilities, or drop {posterior}");
   auto pi = p.rational_probabilities();
   const int N = m.n_states(), S = static_cast<int>(m.initial_support.size());
   std::vector<PosteriorRow> rows;
@@ -133,7 +133,7 @@ std::vector<PosteriorRow> posterior_table(const Model& m, const Policy& p, int h
             if (t == horizon) {
               if (rows.size() >= limit)
                 throw WorkRefused("the posterior table has more than " + std::to_string(limit) +
-                                  " rows; lower the horizon or raise --max-rows");
+                                  " rows; lower the horizon or raise {max_rows}");
               PosteriorRow r = path;
               Rational fy = 0;
               for (const auto& x : f) fy += x;
