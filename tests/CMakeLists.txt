@@ -1,10 +1,18 @@
 # Every tests/test_*.cpp is part of one Catch2 binary; ctest runs it by tag so failures are named.
 file(GLOB APX_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-add_executable(apx_tests ${APX_TEST_SOURCES})
+# The tests of the arithmetic itself (tests/certified/) include CGAL: they alone get its
+# rounding flag, like the certified code they test.
+file(GLOB APX_CERTIFIED_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/certified/test_*.cpp)
+add_library(apx_tests_certified OBJECT ${APX_CERTIFIED_TESTS})
+target_link_libraries(apx_tests_certified PRIVATE apxcore Catch2::Catch2 CGAL::CGAL)
+target_compile_definitions(apx_tests_certified PRIVATE APX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_executable(apx_tests ${APX_TEST_SOURCES} $<TARGET_OBJECTS:apx_tests_certified>)
 target_link_libraries(apx_tests PRIVATE apxcore apxproofs apxproofs_lp Catch2::Catch2 Eigen3::Eigen)
 target_compile_definitions(apx_tests PRIVATE APX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-foreach(tag closed-form bruteforce modes arithmetic finite-difference inputs estimate claims gridworld training optimum bounds)
+foreach(tag closed-form bruteforce modes arithmetic finite-difference inputs estimate claims gridworld training optimum bounds numbers)
   add_test(NAME unit-${tag} COMMAND apx_tests "[${tag}]")
 endforeach()
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:apx> ${PROJECT_SOURCE_DIR})
+# CGAL's rounding flag only on the certified code (the compile database, CMAKE_EXPORT_COMPILE_COMMANDS)
+add_test(NAME build-flags COMMAND python3 ${PROJECT_SOURCE_DIR}/tools/check_build_flags.py ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
