@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "apx/engine.hpp"
+#include "apx/hash.hpp"
 #include "apx/sampler.hpp"
 #include "expectations.hpp"
 
@@ -50,7 +51,7 @@ inline ClaimResult check_estimator(const std::string& id, const std::string& sta
     for (int M : {25, 100, 400}) {
       std::vector<double> sum(ex.size(), 0), sum2(ex.size(), 0), sq(ex.size(), 0);
       for (int b = 0; b < kBatches; ++b) {
-        auto v = values(c, M, 1000003u * static_cast<std::uint64_t>(b + 1) + static_cast<std::uint64_t>(M));
+        auto v = values(c, M, hash::seed_step(static_cast<std::uint64_t>(b + 1), static_cast<std::uint64_t>(M)));
         for (std::size_t i = 0; i < ex.size(); ++i) {
           sum[i] += v[i];
           sum2[i] += v[i] * v[i];

@@ -275,7 +275,7 @@ std::vector<CheckCase> standard_cases(const std::string& models_dir, std::uint64
     for (int t = 0; t <= std::min(max_horizon, 2); ++t) out.push_back(CheckCase{n + ".json", m, p, t});
   }
   for (int i = 0; i < random_cases; ++i) {
-    std::uint64_t s = seed * 1000003u + static_cast<std::uint64_t>(i);
+    const std::uint64_t s = hash::seed_step(seed, static_cast<std::uint64_t>(i));
     RandomModelSpec spec{1 + i % 3, 1 + (i / 3) % 3, 1 + (i / 9) % 3, 0.3, 6};
     Model m = random_model(s, spec);
     // About half the cases get logit policies: the top bit of a hash of the seed, so that the

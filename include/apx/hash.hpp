@@ -23,6 +23,10 @@ constexpr std::uint64_t fnv_step(std::uint64_t h, std::uint64_t v) { return (h ^
 // One polynomial step: h * 1000003 xor v (the hash tables of rationals and doubles).
 constexpr std::uint64_t poly_step(std::uint64_t h, std::uint64_t v) { return h * 1000003u ^ v; }
 
+// The i-th seed derived from a seed: seed * 1000003 + i (the claim catalogue's random cases and
+// the estimator checks' batches; their cases depend on exactly this rule).
+constexpr std::uint64_t seed_step(std::uint64_t seed, std::uint64_t i) { return seed * 1000003u + i; }
+
 // Combining step with a multiplicative finish (boost's hash_combine shape): order-dependent.
 constexpr std::uint64_t combine(std::uint64_t h, std::uint64_t v) {
   h ^= v + kGolden + (h << 6) + (h >> 2);
