@@ -6,6 +6,7 @@
 #include <cmath>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <functional>
 #include <set>
 
 #include "apx/error.hpp"
@@ -124,16 +125,16 @@ Model lagged_model(const GridWorld& g) {
 }
 }  // namespace
 
-GridWorld build_gridworld(const GridWorldSpec& spec) {
+namespace {
+// The layout (states: the start cells in type order, so S_0 lists the types in order, then the
+// other free cells row-major), with every option checked.
+Layout checked_layout(const GridWorldSpec& spec, std::set<Cell>& obstacles) {
   if (spec.rows < 1 || spec.cols < 1 || static_cast<long long>(spec.rows) * spec.cols > 10000)
     bad("{rows}/{cols}", "the grid must have between 1 and 10000 cells", "use a smaller grid");
-  std::set<Cell> obstacles;
   for (const auto& c : spec.obstacles) {
     check_inside(spec, c, "{obstacles}");
     obstacles.insert(c);
   }
-  // States: the start cells in type order (so S_0 lists the types in order), then the other
-  // free cells row-major.
   Layout L{spec.rows, spec.cols, {}, {}};
   auto add_cell = [&](const Cell& c) {
     if (obstacles.count(c) || L.index.count(c)) return;
@@ -169,6 +170,16 @@ GridWorld build_gridworld(const GridWorldSpec& spec) {
   if (!(spec.discount >= 0 && spec.discount < 1)) bad("{discount}", "must be in [0, 1)", "use e.g. 0.8");
   if (!(spec.stop > 0) || !std::isfinite(spec.stop)) bad("{stop}", "must be positive", "use e.g. 0.01");
 
+  return L;
+}
+
+// The value iteration's sweep order as state indices: the spec's, the published code's on the
+// paper's grid, else row-major.
+std::vector<int> sweep_indices(const GridWorldSpec& spec, const Layout& L, const std::set<Cell>& obstacles) {
+  auto require_free = [&](const Cell& c, const std::string& option) {
+    check_inside(spec, c, option);
+    if (!L.free(c)) bad(option, "cell " + cell_name(c) + " is an obstacle", "move it or remove the obstacle");
+  };
   std::vector<int> order;
   std::vector<Cell> sweep = spec.sweep_order;
   if (sweep.empty()) {
@@ -194,35 +205,14 @@ GridWorld build_gridworld(const GridWorldSpec& spec) {
           "list every free cell once");
   }
 
-  const int N = static_cast<int>(L.cells.size());
-  const double slip = spec.slip.convert_to<double>();
-  std::vector<std::vector<std::vector<std::pair<int, double>>>> P(N);
-  for (int s = 0; s < N; ++s)
-    for (int a = 0; a < kRobotActions; ++a) P[s].push_back(move_distribution(L, s, a, slip));
-  std::vector<double> R(N, 0.0);
-  for (const auto& g : spec.goals) R[L.index.at(g)] = 1.0;
+  return order;
+}
 
-  // Value iteration, in place, in the sweep order, with the signed stopping rule.
-  GridWorld g;
-  std::vector<double> V(N, 0.0);
-  std::vector<std::vector<double>> Q(N, std::vector<double>(kRobotActions, 0.0));  // as met in the sweep
-  auto q_value = [&](int s, int a) {
-    double q = 0;
-    for (const auto& [t, p] : P[s][a]) q += p * (R[s] + spec.discount * V[t]);
-    return q;
-  };
-  constexpr int kMaxSweeps = 1000000;
-  for (;;) {
-    if (++g.sweeps > kMaxSweeps) bad("{stop}", "value iteration did not stop within 1e6 sweeps", "raise {stop} or lower {discount}");
-    double increase = -INFINITY;
-    for (int s : order) {
-      double best = -INFINITY;
-      for (int a = 0; a < kRobotActions; ++a) best = std::max(best, Q[s][a] = q_value(s, a));
-      increase = std::max(increase, best - V[s]);
-      V[s] = best;
-    }
-    if (increase <= spec.stop) break;
-  }
+// The robot's softmax policy from the value iteration's V and Q (the published code's order of
+// operations by default).
+void robot_softmax(const GridWorldSpec& spec, const Layout& L, const std::vector<double>& V,
+                   const std::vector<std::vector<double>>& Q, const std::function<double(int, int)>& q_value, GridWorld& g) {
+  const int N = static_cast<int>(L.cells.size());
   g.robot_policy.assign(N, std::vector<double>(kRobotActions, 0.0));
   if (spec.softmax_q == GridWorldSpec::SoftmaxQ::kFinalV) {
     // The published code's order of operations: Q from the returned V, logits
@@ -251,6 +241,13 @@ GridWorld build_gridworld(const GridWorldSpec& spec) {
       for (int a = 0; a < kRobotActions; ++a) g.robot_policy[s][a] /= z;
     }
   }
+}
+
+// The HMM: the chain under the robot's policy (exact values of its doubles, rows divided by
+// their exact sums), the sensors' emissions, the prior.
+void hmm_of(const GridWorldSpec& spec, const Layout& L, const std::vector<std::vector<std::vector<std::pair<int, double>>>>& P,
+            GridWorld& g) {
+  const int N = static_cast<int>(L.cells.size());
   g.chain_double.assign(N, std::vector<double>(N, 0.0));
   for (int s = 0; s < N; ++s)
     for (int a = 0; a < kRobotActions; ++a)
@@ -288,6 +285,44 @@ GridWorld build_gridworld(const GridWorldSpec& spec) {
         m.emission[s][k][K] = 1;
       }
     }
+}
+}  // namespace
+
+GridWorld build_gridworld(const GridWorldSpec& spec) {
+  std::set<Cell> obstacles;
+  const Layout L = checked_layout(spec, obstacles);
+  const std::vector<int> order = sweep_indices(spec, L, obstacles);
+  const int N = static_cast<int>(L.cells.size());
+  const double slip = spec.slip.convert_to<double>();
+  std::vector<std::vector<std::vector<std::pair<int, double>>>> P(N);
+  for (int s = 0; s < N; ++s)
+    for (int a = 0; a < kRobotActions; ++a) P[s].push_back(move_distribution(L, s, a, slip));
+  std::vector<double> R(N, 0.0);
+  for (const auto& g : spec.goals) R[L.index.at(g)] = 1.0;
+
+  // Value iteration, in place, in the sweep order, with the signed stopping rule.
+  GridWorld g;
+  std::vector<double> V(N, 0.0);
+  std::vector<std::vector<double>> Q(N, std::vector<double>(kRobotActions, 0.0));  // as met in the sweep
+  auto q_value = [&](int s, int a) {
+    double q = 0;
+    for (const auto& [t, p] : P[s][a]) q += p * (R[s] + spec.discount * V[t]);
+    return q;
+  };
+  constexpr int kMaxSweeps = 1000000;
+  for (;;) {
+    if (++g.sweeps > kMaxSweeps) bad("{stop}", "value iteration did not stop within 1e6 sweeps", "raise {stop} or lower {discount}");
+    double increase = -INFINITY;
+    for (int s : order) {
+      double best = -INFINITY;
+      for (int a = 0; a < kRobotActions; ++a) best = std::max(best, Q[s][a] = q_value(s, a));
+      increase = std::max(increase, best - V[s]);
+      V[s] = best;
+    }
+    if (increase <= spec.stop) break;
+  }
+  robot_softmax(spec, L, V, Q, q_value, g);
+  hmm_of(spec, L, P, g);
   g.moves = P;
   if (spec.robot_lag) g.model = lagged_model(g);
   return g;

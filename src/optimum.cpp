@@ -19,7 +19,7 @@ namespace apx {
 
 namespace {
 // Exact mode: rational beliefs, MPFI values (the interval and double modes are bounds_optimum,
-// in bounds.cpp, reached through optimize_directed below).
+// in src/engine/bounds_optimum.cpp, reached through optimize_directed below).
 // Beliefs merge by their exact rational vectors.
 struct BeliefHash {
   std::size_t operator()(const std::vector<Rational>& k) const {

@@ -1,6 +1,6 @@
 // An independent brute-force reference for H(S0 | Y_{0:T}), its gradient and Hessian in the
 // softmax logits, and the sequence count. It uses neither observable operators nor any code
-// of src/engine.cpp: it enumerates every tuple (s_{0:T}, a_{0:T}, o_{0:T}), multiplies
+// of src/engine/: it enumerates every tuple (s_{0:T}, a_{0:T}, o_{0:T}), multiplies
 //   P(s0, s_{1:T}, o, a) = mu0(s0) * prod_t pi(a_t | q_t) E(o_t | s_t, a_t) * prod_{t<T} P(s_{t+1} | s_t)
 // (q_t: the memory state, q_0 = 0, q_{t+1} = Policy::next[q_t][o_t]), and sums over the state
 // paths to get P(s0, y), y = (o, a). Probability policies are handled in exact rationals,

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Compares the outputs of two apx binaries (a refactoring must change nothing): exact --json in
 # every mode and arithmetic on the embedded models and the grid world (bounds mode at horizons
-# 0 and 1 too), optimize --json, beliefs --expected (bounds mode's posteriors), verify --json and
-# sample. Timings ("seconds", "wall", rates) are left out.
+# 0 and 1 too), optimize --json, beliefs --expected (bounds mode's posteriors), the grid world's model and its
+# variants, verify --json and sample. Timings ("seconds", "wall", rates) are left out.
 # Usage: tools/compare-builds.sh OLD_APX NEW_APX [SHARED]   (exit 1 on any difference)
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -34,6 +34,7 @@ cases+=("exact models/gridworld.json $fin -T 5 --json"
         "optimize models/memory2.json -T 1 --json --arithmetic interval --table $tmp/t.json"
         "beliefs models/memory2.json models/memory2-logits.json -T 6 --expected --csv $tmp/b.csv"
         "beliefs models/gridworld.json $fin -T 7 --expected --csv $tmp/b.csv"
+        "gridworld" "gridworld --softmax-q last-sweep" "gridworld --robot-lag" "gridworld --uniform-start"
         "verify --json")
 diff=0
 for c in "${cases[@]}"; do

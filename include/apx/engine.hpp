@@ -8,7 +8,8 @@
 // (value, gradient, Hessian) built by the product rule over the policy's factors, and the
 // quotient and the logarithm are differentiated as jets. No identity of the paper is used.
 //
-// Where H is computed: evaluate() -> engine.cpp, `leaf_contribution`.
+// Where H is computed: evaluate() (src/engine/evaluate.cpp) -> src/engine/enumeration.hpp,
+// RunContext::leaf_contribution.
 #pragma once
 #include <atomic>
 #include <cstdint>

@@ -41,6 +41,45 @@ std::string key_of(const nlohmann::json& history, const std::string& action) {
   for (std::size_t i = 0; i < history.size(); ++i) k += (i ? "," : "") + literal_text(history[i]);
   return k + "] " + action;
 }
+// The checked values, worst first, as JSON or a table.
+void print_checked(const std::vector<Checked>& out, const EngineResult& r, double tolerance, const Rational& tol, bool json,
+                   bool fail) {
+  if (json) {
+    nlohmann::json j = {{"arithmetic", r.arithmetic}, {"tolerance", tolerance}, {"pass", !fail}, {"values", nlohmann::json::array()}};
+    for (const auto& c : out)
+      j["values"].push_back({{"name", c.name},
+                             {"value", to_display(c.value)},
+                             {"lower", c.enclosure.lower},
+                             {"upper", c.enclosure.upper},
+                             {"abs_error", c.error.convert_to<double>()},
+                             {"ulps", c.ulps}});
+    std::cout << j.dump(1) << "\n";
+  } else {
+    // Every column as wide as its widest entry, two spaces apart.
+    auto num = [](double x) {
+      std::ostringstream o;
+      o << std::setprecision(6) << x;
+      return o.str();
+    };
+    std::size_t wn = 8, wv = 5, we = 9;
+    for (const auto& c : out) {
+      wn = std::max(wn, c.name.size());
+      wv = std::max(wv, c.text.size());
+      we = std::max(we, num(c.error.convert_to<double>()).size());
+    }
+    std::cout << "apx enclosures: " << describe_arithmetic(r) << "\n"
+              << "values as the file writes them; errors are distances to the certified enclosure, worst first; "
+                 "tolerance "
+              << tolerance << "\n\n"
+              << std::left << std::setw(static_cast<int>(wn + 2)) << "quantity" << std::setw(static_cast<int>(wv + 2))
+              << "value" << std::setw(static_cast<int>(we + 2)) << "abs error" << "ulps\n";
+    for (const auto& c : out)
+      std::cout << std::setw(static_cast<int>(wn + 2)) << c.name << std::setw(static_cast<int>(wv + 2)) << c.text
+                << std::setw(static_cast<int>(we + 2)) << num(c.error.convert_to<double>()) << num(c.ulps)
+                << (c.error > tol ? "   OUTSIDE" : "") << "\n";
+    std::cout << "\n" << (fail ? "FAIL" : "PASS") << ": " << out.size() << " numbers checked\n";
+  }
+}
 }  // namespace
 
 void add_check_values(CLI::App& app) {
@@ -165,41 +204,7 @@ void add_check_values(CLI::App& app) {
     }());
     bool fail = false;
     for (const auto& c : out) fail = fail || c.error > tol;
-    if (args->json) {
-      nlohmann::json j = {{"arithmetic", r.arithmetic}, {"tolerance", args->tolerance}, {"pass", !fail}, {"values", nlohmann::json::array()}};
-      for (const auto& c : out)
-        j["values"].push_back({{"name", c.name},
-                               {"value", to_display(c.value)},
-                               {"lower", c.enclosure.lower},
-                               {"upper", c.enclosure.upper},
-                               {"abs_error", c.error.convert_to<double>()},
-                               {"ulps", c.ulps}});
-      std::cout << j.dump(1) << "\n";
-    } else {
-      // Every column as wide as its widest entry, two spaces apart.
-      auto num = [](double x) {
-        std::ostringstream o;
-        o << std::setprecision(6) << x;
-        return o.str();
-      };
-      std::size_t wn = 8, wv = 5, we = 9;
-      for (const auto& c : out) {
-        wn = std::max(wn, c.name.size());
-        wv = std::max(wv, c.text.size());
-        we = std::max(we, num(c.error.convert_to<double>()).size());
-      }
-      std::cout << "apx enclosures: " << describe_arithmetic(r) << "\n"
-                << "values as the file writes them; errors are distances to the certified enclosure, worst first; "
-                   "tolerance "
-                << args->tolerance << "\n\n"
-                << std::left << std::setw(static_cast<int>(wn + 2)) << "quantity" << std::setw(static_cast<int>(wv + 2))
-                << "value" << std::setw(static_cast<int>(we + 2)) << "abs error" << "ulps\n";
-      for (const auto& c : out)
-        std::cout << std::setw(static_cast<int>(wn + 2)) << c.name << std::setw(static_cast<int>(wv + 2)) << c.text
-                  << std::setw(static_cast<int>(we + 2)) << num(c.error.convert_to<double>()) << num(c.ulps)
-                  << (c.error > tol ? "   OUTSIDE" : "") << "\n";
-      std::cout << "\n" << (fail ? "FAIL" : "PASS") << ": " << out.size() << " numbers checked\n";
-    }
+    print_checked(out, r, args->tolerance, tol, args->json, fail);
     throw CLI::RuntimeError(fail ? 1 : 0);
   });
 }
