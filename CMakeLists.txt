@@ -27,15 +27,15 @@ find_library(MPFI_LIB mpfi REQUIRED)
 # bounds mode, evaluate(), the work estimate), the rest of src/ (models, policies, claims,
 # sampling, training, the optimum, the grid world).
 #
-# The certified code (intervals, MPFI, directed rounding: src/numbers/, the strategies'
-# per-arithmetic instantiations, bounds mode) is the only part that includes CGAL, and the only
+# The certified code (intervals, MPFI, directed rounding: src/numbers/, the exact and interval
+# instantiations of the enumeration, bounds mode) is the only part that includes CGAL, and the only
 # part compiled with -frounding-math (CGAL's usage requirement: the optimiser must not assume
-# rounding to nearest there). Everything else (the sampler, the JSON reader, models, policies,
-# the CLI) is compiled without it: CGAL is linked PRIVATE to these object libraries only, so
+# rounding to nearest there). Everything else (the uncertified double enumeration, the sampler,
+# the JSON reader, models, policies, the CLI) is compiled without it: CGAL is linked PRIVATE to these object libraries only, so
 # its compile options go nowhere else.
 file(GLOB APX_NUMBERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/numbers/*.cpp)
 add_library(apxcertified OBJECT ${APX_NUMBERS}
-  src/engine/run_exact.cpp src/engine/run_interval.cpp src/engine/run_mpfi.cpp src/engine/run_double.cpp
+  src/engine/run_exact.cpp src/engine/run_interval.cpp src/engine/run_mpfi.cpp
   src/engine/bounds_optimum.cpp src/engine/bounds_policy.cpp)
 target_include_directories(apxcertified PUBLIC include)
 target_link_libraries(apxcertified PUBLIC nlohmann_json::nlohmann_json PRIVATE CGAL::CGAL)
@@ -45,7 +45,7 @@ set_target_properties(apxcertified PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_library(apxcore STATIC
   src/error.cpp src/rational.cpp src/json_input.cpp src/model.cpp src/policy.cpp src/random_model.cpp
   src/claims.cpp src/sampler.cpp src/sampling/posterior_filter.cpp src/gridworld.cpp src/training.cpp src/optimum.cpp src/projection.cpp src/run_control.cpp
-  src/engine/evaluate.cpp src/engine/work.cpp
+  src/engine/evaluate.cpp src/engine/work.cpp src/engine/run_double.cpp
   $<TARGET_OBJECTS:apxcertified>)
 target_include_directories(apxcore PUBLIC include)
 target_link_libraries(apxcore PUBLIC nlohmann_json::nlohmann_json ${MPFI_LIB} ${MPFR_LIB} ${GMP_LIB} Threads::Threads)

@@ -163,8 +163,7 @@ class Induction {
             res.ties = res.ties || VT::upper(per_action[a]) != VT::upper(best_v) || VT::lower(per_action[a]) != best_lo;
             if (VT::lower(per_action[a]) < best_lo) {
               best_lo = VT::lower(per_action[a]);
-              if constexpr (std::is_same_v<V, Mpfi>)
-                mpfr_set(&enclosed.backend().data()->left, &per_action[a].backend().data()->left, MPFR_RNDD);
+              mpfr_set(&enclosed.backend().data()->left, &per_action[a].backend().data()->left, MPFR_RNDD);
             }
           }
         }
@@ -194,12 +193,7 @@ class Induction {
     std::vector<int> choice;  // the optimal action per node
   };
 
-  static V log_two() {
-    if constexpr (std::is_same_v<V, Mpfi>)
-      return log(Mpfi(2));
-    else
-      return std::log(2.0);
-  }
+  static V log_two() { return log(Mpfi(2)); }
 
   // The optimal choices as a K = T policy with 0/1 probabilities.
   void extract_policy(OptimumResult& res) const {

@@ -11,14 +11,10 @@
 
 namespace apx {
 
-namespace {
-using hash::splitmix64;
-}  // namespace
-
 std::vector<double> initial_logits_uniform01(int count, std::uint64_t seed) {
   std::vector<double> theta(count);
-  std::uint64_t state = splitmix64(seed ^ 0x5bd1e995u);
-  for (auto& x : theta) x = static_cast<double>((state = splitmix64(state)) >> 11) * 0x1.0p-53;
+  hash::ChainedSplitMix64 stream{hash::splitmix64(seed ^ 0x5bd1e995u)};
+  for (auto& x : theta) x = stream.uniform();
   return theta;
 }
 
@@ -58,7 +54,7 @@ std::vector<TrainRecord> train_policy(const Model& m, const Policy& structure, s
     std::vector<double> grad;
     if (o.gradient == GradientSource::Sampled) {
       sampler.set_logits(theta);
-      so.seed = splitmix64(o.seed * hash::kFnvPrime + static_cast<std::uint64_t>(i));
+      so.seed = hash::iteration_seed(o.seed, static_cast<std::uint64_t>(i));
       SampledEstimate e = sampler.estimate(so);
       r.entropy = e.entropy;
       r.entropy_se = e.entropy_se;

@@ -43,4 +43,29 @@ inline EngineOptions options(int horizon, Arithmetic ar, Mode mode, int threads 
   return o;
 }
 
+// The arithmetics as light tags (no MPFI or CGAL header), for tests typed over them
+// (TEMPLATE_TEST_CASE); tests/certified/ types over the arithmetics themselves.
+struct ExactRun {
+  static constexpr Arithmetic kind = Arithmetic::Exact;
+  static constexpr int bits = 128;
+};
+struct IntervalRun {  // double intervals
+  static constexpr Arithmetic kind = Arithmetic::Interval;
+  static constexpr int bits = 53;
+};
+struct MpfiRun {  // MPFI intervals
+  static constexpr Arithmetic kind = Arithmetic::Interval;
+  static constexpr int bits = 160;
+};
+struct DoubleRun {
+  static constexpr Arithmetic kind = Arithmetic::Double;
+  static constexpr int bits = 128;
+};
+template <class Run>
+EngineOptions run_options(int horizon, Mode mode, int threads = 1, bool hessian = false) {
+  EngineOptions o = options(horizon, Run::kind, mode, threads, hessian);
+  o.precision_bits = Run::bits;
+  return o;
+}
+
 }  // namespace apx::test

@@ -59,17 +59,17 @@ TEST_CASE("merging collapses a static, noiseless model to few classes", "[modes]
   CHECK(overlaps(tree.entropy, merged.entropy));
 }
 
-TEST_CASE("1 and 2 threads give identical results in every arithmetic and mode", "[modes]") {
+TEMPLATE_TEST_CASE("1 and 2 threads give identical results in every arithmetic and mode", "[modes]", ExactRun, IntervalRun,
+                   MpfiRun, DoubleRun) {
   Model m = load_model(model_path("memory2.json"));
   for (const char* pf : {"memory2-policy.json", "memory2-logits.json"}) {
     Policy p = load_policy(model_path(pf), m);
-    for (Arithmetic ar : {Arithmetic::Exact, Arithmetic::Interval, Arithmetic::Double}) {
-      if (ar == Arithmetic::Exact && !p.has_rational_probabilities()) continue;
-      for (Mode mode : {Mode::Tree, Mode::Merged}) {
-        EngineResult one = evaluate(m, p, options(3, ar, mode, 1, true));
-        EngineResult two = evaluate(m, p, options(3, ar, mode, 2, true));
-        require_same(one, two, std::string(pf) + " " + arithmetic_name(ar) + (mode == Mode::Tree ? " tree" : " merged"));
-      }
+    if (TestType::kind == Arithmetic::Exact && !p.has_rational_probabilities()) continue;
+    for (Mode mode : {Mode::Tree, Mode::Merged}) {
+      EngineResult one = evaluate(m, p, run_options<TestType>(3, mode, 1, true));
+      EngineResult two = evaluate(m, p, run_options<TestType>(3, mode, 2, true));
+      CHECK(one.precision_bits == (TestType::kind == Arithmetic::Double ? 53 : TestType::bits));
+      require_same(one, two, std::string(pf) + " " + arithmetic_name(TestType::kind) + (mode == Mode::Tree ? " tree" : " merged"));
     }
   }
 }

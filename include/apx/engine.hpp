@@ -26,7 +26,7 @@ namespace apx {
 
 // Auto: merged when a short probe (the first kAutoProbeDepth levels, merged in doubles without
 // derivatives) finds at most a fifth as many classes as tree nodes and leaves, or when the tree would exceed
-// --max-work; tree otherwise, since merging costs more than it saves when little merges.
+// max_work; tree otherwise, since merging costs more than it saves when little merges.
 // Bounds: H only, interval or double: bounds_policy_entropy (bounds.hpp), two inductions in
 // doubles rounded down and up; far cheaper than merged at scale, no derivatives.
 enum class Mode { Auto, Tree, Merged, Bounds };
@@ -61,7 +61,7 @@ struct EngineResult {
   std::uint64_t classes = 0; // forward states expanded (tree: nodes; merged: distinct classes)
   std::uint64_t exact_merge_checks = 0;  // interval merged mode: merges confirmed in exact rationals
   std::uint64_t hull_merges = 0;         // interval merged mode without derivatives: merges by hull
-  double pruned_mass = 0;                // upper bound on the probability left out by --prune-mass
+  double pruned_mass = 0;                // upper bound on the probability left out by prune_mass
   Enclosure entropy;
   std::vector<Enclosure> gradient;  // index Policy::param_index(q, a)
   std::vector<Enclosure> hessian;   // row-major D x D, empty unless requested
@@ -84,14 +84,14 @@ EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts
 // The plan of a tree or merged run, made before it: the mode (Mode::Auto's choice, or the one
 // asked), timed by runs of that mode, arithmetic and derivatives at horizons 0, 1, ... (until
 // one takes a quarter second) and projected to T (projection.hpp: tree by its node count,
-// merged by level growth). When the projection exceeds --max-seconds, or a shorter run is
+// merged by level growth). When the projection exceeds max_seconds, or a shorter run is
 // refused, the plan does not fit: evaluate() with Mode::Auto then refuses, naming what fits,
 // and a caller that may change the arithmetic (the CLI's auto) runs bounds mode instead.
 struct ModePlan {
   Mode mode = Mode::Tree;        // Tree or Merged
   bool fits = true;
   double projected_seconds = 0;  // at the full horizon
-  int fits_horizon = -1;         // the largest horizon projected to fit --max-seconds (-1: unknown)
+  int fits_horizon = -1;         // the largest horizon projected to fit max_seconds (-1: unknown)
   std::string over;              // when it does not fit: why (options named as in error.hpp)
   std::string budget;            // and the option it exceeds: "{max_seconds}" or "{max_work}"
 };

@@ -52,4 +52,28 @@ struct SplitMix64 {
   double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }  // [0, 1), 53 bits
 };
 
+// The stream of trajectory k under `seed` (the sampled estimator: one counter-based stream per
+// trajectory, so results do not depend on the thread count); its first output is skipped.
+inline SplitMix64 trajectory_stream(std::uint64_t seed, std::uint64_t k) {
+  SplitMix64 s{seed * kGolden ^ (k + 0x632be59bd9b4e019ull)};
+  s.next();
+  return s;
+}
+
+// A chained stream: state <- splitmix64(state), each output's top 53 bits as a uniform in
+// [0, 1) (apx train's initial logits; its runs depend on exactly this rule).
+struct ChainedSplitMix64 {
+  std::uint64_t state;
+  double uniform() {
+    state = splitmix64(state);
+    return static_cast<double>(state >> 11) * 0x1.0p-53;
+  }
+};
+
+// Iteration i's seed of a run seeded `seed` (apx train's sampled gradients).
+constexpr std::uint64_t iteration_seed(std::uint64_t seed, std::uint64_t i) { return splitmix64(seed * kFnvPrime + i); }
+
+// The seed of bounds mode's merge keys (a hash of the memory state and the gridded entries).
+constexpr std::uint64_t kMergeKeySeed = 0x12345678;
+
 }  // namespace apx::hash

@@ -6,7 +6,7 @@
 // d_{k-1} is long enough to time (>= kTimedLevel seconds), else the last size ratio; r >= 1
 // (levels rarely shrink, and a projection that errs should err long). The per-level cost grows
 // faster than the size when jets fill up, so the time ratio is preferred where it is measurable.
-// The same projection gives the refusals (--max-seconds), auto mode's choice, and progress
+// The same projection gives the refusals (max_seconds), auto mode's choice, and progress
 // fractions whose ETA is not fooled by growing levels.
 #pragma once
 #include <functional>

@@ -95,7 +95,7 @@ void add_beliefs(CLI::App& app) {
   cmd->add_option("--type", args->type, "the true type: 1 .. |S0| in the model's order of initial states (default 1)")
       ->check(CLI::Range(1, 100000));
   cmd->add_option("--samples", args->samples, "trajectories (default 1)")->check(CLI::Range(1, 1000000));
-  cmd->add_option("--seed", args->seed, "seed (default 1)");
+  add_seed_option(cmd, args->seed, "seed (default 1)");
   cmd->add_option("--csv", args->csv, "table to write: step, then the posterior of each type (default apx-beliefs.csv)");
   cmd->add_option("--plot", args->plot, "write PREFIX.png and PREFIX.svg with gnuplot");
   cmd->add_flag("--expected", args->expected,

@@ -106,7 +106,7 @@ void add_check_values(CLI::App& app) {
       ->check(CLI::IsMember({"gradient", "hessian"}));
   cmd->add_option("--tolerance", args->tolerance, "largest absolute error accepted (default 1e-12)")->check(positive_finite());
   add_log_base_option(cmd, args->log_base, "of the values");
-  cmd->add_flag("--json", args->json, "print JSON");
+  add_json_flag(cmd, args->json, "print JSON");
   cmd->callback([args] {
     Model m = load_model(args->model);
     Policy p = load_policy(args->policy, m);

@@ -23,6 +23,13 @@ void add_log_base_option(CLI::App* cmd, std::string& log_base, const std::string
 // --threads N in [min_threads, 4096]; the help says what threads do for this command.
 void add_threads_option(CLI::App* cmd, int& threads, const std::string& help, int min_threads = 1);
 void add_progress_option(CLI::App* cmd, std::string& progress);
+// --json, with what the command prints as JSON
+void add_json_flag(CLI::App* cmd, bool& json, const std::string& help);
+// --seed, with what the seed seeds
+template <class Seed>
+void add_seed_option(CLI::App* cmd, Seed& seed, const std::string& help) {
+  cmd->add_option("--seed", seed, help);
+}
 
 // Strict option values: a horizon is digits only ("", "0x10", "1e3" are errors).
 int parse_horizon(const std::string& text);

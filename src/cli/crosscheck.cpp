@@ -45,7 +45,7 @@ void add_crosscheck(CLI::App& app) {
   cmd->add_option("--confidence", args->confidence, "confidence level of the test (default 0.99)")
       ->check(CLI::Range(0.5, 0.999999999));
   add_log_base_option(cmd, args->log_base, "of the estimates");
-  cmd->add_flag("--json", args->json, "print JSON");
+  add_json_flag(cmd, args->json, "print JSON");
   cmd->callback([args] {
     Model m = load_model(args->model);
     if (!args->trajectory.file.empty()) {

@@ -29,7 +29,7 @@ void add_trajectory_options(CLI::App* cmd, TrajectoryArgs& a) {
                                       "i + 1 is taken to come from the policy of iteration i");
   cmd->add_option("--samples", a.samples, "with --trajectory: apx's trajectories per policy (default 20000)")
       ->check(CLI::Range(2, 100000000));
-  cmd->add_option("--seed", a.seed, "with --trajectory: seed of apx's samples (default 1)");
+  add_seed_option(cmd, a.seed, "with --trajectory: seed of apx's samples (default 1)");
   add_threads_option(cmd, a.threads, "with --trajectory: worker threads (default 1)");
   cmd->add_option("--certify-every", a.certify_every,
                   "with --trajectory: also the certified H (bounds mode, interval) of every N-th policy, the first and the "

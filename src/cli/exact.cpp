@@ -144,7 +144,7 @@ void add_exact(CLI::App& app) {
   add_model_argument(cmd, args->model);
   add_policy_argument(cmd, args->policy)->required();
   add_horizon_option(cmd, args->horizon);
-  cmd->add_flag("--json", args->json, "print the formats.md JSON object only");
+  add_json_flag(cmd, args->json, "print the formats.md JSON object only");
   cmd->add_flag("--hessian", args->hessian, "also compute the Hessian");
   cmd->add_flag("--no-gradient", args->no_gradient, "compute H only (faster)");
   add_log_base_option(cmd, args->log_base);

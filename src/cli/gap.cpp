@@ -33,11 +33,11 @@ void add_gap(CLI::App& app) {
   cmd->add_option("--random", args->random, "random policies (logits uniform in [0, 1)) of which the best is shown (default 5; 0: none)")
       ->check(CLI::Range(0, 1000));
   cmd->add_option("--random-memory", args->random_memory, "memory K of the random policies (default 2)")->check(CLI::Range(0, 8));
-  cmd->add_option("--seed", args->seed, "seed of the first random policy (the i-th uses seed + i; default 1)");
+  add_seed_option(cmd, args->seed, "seed of the first random policy (the i-th uses seed + i; default 1)");
   cmd->add_option("--csv", args->csv, "also write the table as CSV (lower and upper ends)");
   cmd->add_option("--plot", args->plot, "render PREFIX.png and PREFIX.svg with gnuplot (needs --csv)");
   add_threads_option(cmd, args->threads, "2: each certification runs its lower and upper pass side by side (default 2)");
-  cmd->add_flag("--json", args->json, "print one JSON object instead of the table");
+  add_json_flag(cmd, args->json, "print one JSON object instead of the table");
   add_progress_option(cmd, args->progress);
   cmd->callback([args] {
     const Args& a = *args;

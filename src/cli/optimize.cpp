@@ -27,7 +27,7 @@ void add_optimize(CLI::App& app) {
       "P(s0, s_t | history); writes an optimal deterministic policy");
   add_model_argument(cmd, args->model);
   add_horizon_option(cmd, args->horizon);
-  cmd->add_flag("--json", args->json, "print one JSON object");
+  add_json_flag(cmd, args->json, "print one JSON object");
   cmd->add_option("--arithmetic", args->arithmetic,
                   "auto (default: exact when short exact runs project it to finish within a minute, else interval), "
                   "exact (rational beliefs, certified logarithms), interval (certified: two inductions in doubles "

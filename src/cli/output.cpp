@@ -89,6 +89,8 @@ void add_threads_option(CLI::App* cmd, int& threads, const std::string& help, in
   cmd->add_option("--threads", threads, help)->check(CLI::Range(min_threads, 4096));
 }
 
+void add_json_flag(CLI::App* cmd, bool& json, const std::string& help) { cmd->add_flag("--json", json, help); }
+
 void add_progress_option(CLI::App* cmd, std::string& progress) {
   cmd->add_option("--progress", progress, "progress bar on stderr: auto (when stderr is a terminal), always, never")
       ->check(CLI::IsMember({"auto", "always", "never"}));

@@ -32,7 +32,7 @@ void add_prob(CLI::App& app) {
   cmd->add_option("--actions", args->actions, "comma-separated action names a_0,...,a_t")->required();
   cmd->add_option("--observations", args->observations, "comma-separated observation names o_0,...,o_t")->required();
   cmd->add_option("--s0", args->s0, "condition on this initial state");
-  cmd->add_flag("--json", args->json, "print JSON");
+  add_json_flag(cmd, args->json, "print JSON");
   cmd->callback([args, cmd] {
     args->has_s0 = cmd->count("--s0") > 0;
     Model m = load_model(args->model);

@@ -23,7 +23,7 @@ void add_sample(CLI::App& app) {
   add_horizon_option(cmd, args->horizon);
   cmd->add_option("--samples,-M", args->samples, "trajectories per batch (default 2000)")->check(CLI::Range(1, 100000000));
   cmd->add_option("--batches", args->batches, "independent batches (default 1)")->check(CLI::Range(1, 1000000));
-  cmd->add_option("--seed", args->seed, "seed (batch b uses seed + b)");
+  add_seed_option(cmd, args->seed, "seed (batch b uses seed + b)");
   add_threads_option(cmd, args->threads, "worker threads (default 1)");
   add_log_base_option(cmd, args->log_base);
   cmd->add_option("--generator", args->generator,

@@ -34,7 +34,7 @@ void add_train(CLI::App& app) {
   cmd->add_option("--samples,-M", args->samples, "trajectories per iteration (default 2000)")->check(CLI::Range(1, 100000000));
   cmd->add_option("--step", args->step, "step size eta (default 0.5)")->check(positive_finite());
   cmd->add_option("--iterations,-N", args->iterations, "iterations (default 2000)")->check(CLI::Range(0, 100000000));
-  cmd->add_option("--seed", args->seed, "seed of the initial logits and of every iteration's samples (default 1)");
+  add_seed_option(cmd, args->seed, "seed of the initial logits and of every iteration's samples (default 1)");
   cmd->add_option("--gradient", args->gradient, "sampled (the paper's estimator) or exact (the engine, doubles)")
       ->check(CLI::IsMember({"sampled", "exact"}));
   cmd->add_option("--init", args->init, "uniform01 (default: logits uniform in [0,1)), zero, or a policy FILE (logits)");

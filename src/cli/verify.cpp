@@ -23,8 +23,8 @@ void add_verify(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "verify",
       "check every claim of the paper exactly as printed (../shared/paper/claims.md): verdict table, JSON, report");
-  cmd->add_flag("--json", args->json, "print {\"claims\": [...]} only");
-  cmd->add_option("--seed", args->seed, "seed of the random case family (default 1)");
+  add_json_flag(cmd, args->json, "print {\"claims\": [...]} only");
+  add_seed_option(cmd, args->seed, "seed of the random case family (default 1)");
   cmd->add_option("--cases", args->cases, "random cases (default 60)")->check(CLI::Range(0, 100000));
   cmd->add_option("--max-horizon", args->max_horizon, "largest horizon of the random cases (default 3)")->check(CLI::Range(0, 6));
   cmd->add_option("--claims", args->claims, "comma-separated claim ids (default: all)");

@@ -301,7 +301,7 @@ class BeliefInduction {
 
   // The merge key of g = f / c: its entries on a 2^-merge_bits grid.
   std::uint64_t key_hash(double c, std::uint32_t q) {
-    std::uint64_t h = hash::combine(0x12345678, q);
+    std::uint64_t h = hash::combine(hash::kMergeKeySeed, q);
     for (int i : touched_) {
       const long long k = std::llround(std::ldexp(f_[i] / c, o_.merge_bits));
       if (k != 0) h = hash::combine(hash::combine(h, static_cast<std::uint64_t>(i)), static_cast<std::uint64_t>(k));

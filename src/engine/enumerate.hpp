@@ -3,6 +3,7 @@
 #pragma once
 #include <chrono>
 
+#include "apx/numbers/arith.hpp"
 #include "merged.hpp"
 #include "strategies.hpp"
 #include "tree.hpp"

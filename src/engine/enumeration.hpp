@@ -125,21 +125,6 @@ struct Accumulator {
 };
 
 
-// acc += p * r without a temporary (an MPFI temporary costs an allocation per term).
-template <class A>
-inline void add_mul_pr(typename A::R& acc, const typename A::P& p, const typename A::R& r) {
-  if constexpr (std::is_same_v<A, ExactArith>) {
-    thread_local Mpfi tmp;
-    mpfi_ptr t = tmp.backend().data();
-    mpfi_srcptr a = acc.backend().data();
-    if (mpfi_get_prec(t) != mpfi_get_prec(a)) mpfi_set_prec(t, mpfi_get_prec(a));
-    mpfi_mul_q(t, r.backend().data(), p.backend().data());
-    mpfi_add(acc.backend().data(), a, t);
-  } else {
-    acc += p * r;
-  }
-}
-
 // The model's observable operators in one number type T: column j of A_{o|a} as
 // (i, P(i|j) E(o|j,a)) for the nonzero entries, and the emission rows E(o|j,a).
 template <class T>
@@ -256,7 +241,7 @@ class RunContext {
     res.log_base = o.log2 ? "2" : "e";
     res.mode = how.mode;
     res.horizon = o.horizon;
-    res.precision_bits = A::kind == Arithmetic::Double ? 53 : (std::is_same_v<R, DInterval> ? 53 : o.precision_bits);
+    res.precision_bits = NumberTraits<R>::fixed_bits ? NumberTraits<R>::fixed_bits : o.precision_bits;
     res.sequences = count_str(acc.sequences);
     res.classes = how.classes;
     res.exact_merge_checks = how.exact_checks;
@@ -311,7 +296,7 @@ class RunContext {
       auto q = p.rational_probabilities();
       for (int s = 0; s < nQ; ++s)
         for (int a = 0; a < nA; ++a) pi[s][a] = A::from_q(q[s][a]);
-    } else if constexpr (std::is_same_v<A, ExactArith>) {
+    } else if constexpr (A::kind == Arithmetic::Exact) {
       throw InputError(p.file, "/parameterization",
                        "exact arithmetic needs rational probabilities, but softmax of these logits is irrational",
                        "use {arithmetic interval} (certified) or give probabilities");
@@ -326,12 +311,7 @@ class RunContext {
         }
         for (int a = 0; a < nA; ++a) {
           Mpfi v = e[a] / sum;
-          if constexpr (std::is_same_v<P, Mpfi>)
-            pi[s][a] = v;
-          else if constexpr (std::is_same_v<P, DInterval>)
-            pi[s][a] = dinterval_of(v);
-          else
-            pi[s][a] = v.convert_to<double>();
+          pi[s][a] = NumberTraits<P>::from_mpfi(v);
         }
       }
     }
@@ -428,9 +408,9 @@ class RunContext {
       // r = P(s0|y) = pk / py as a jet, from pk = r * py by the product rule
       const P rv = f[k] / fy;  // = pk / py without u's width entering twice
       const R logr = A::log(rv, bits);
-      add_mul_pr<A>(acc.hv, pkv, logr);
+      A::add_mul(acc.hv, pkv, logr);
       if (!grad) continue;
-      add_mul_pr<A>(flogr, f[k], logr);
+      A::add_mul(flogr, f[k], logr);
       // r' = (pk' - r py') / py, with pk' = u' f_k and py' = u' f_y: r' = u' (f_k - r f_y) / py
       const P d = f[k] - rv * fy;
       const bool d0 = A::is_zero(d);
@@ -474,11 +454,11 @@ class RunContext {
     const std::vector<int>& L = u.sup;
     const std::size_t n = L.size(), D = static_cast<std::size_t>(dim);
     for (std::size_t i = 0; i < n; ++i)
-      if (!A::is_zero(u.g[i])) add_mul_pr<A>(acc.hg[L[i]], u.g[i], flogr);
+      if (!A::is_zero(u.g[i])) A::add_mul(acc.hg[L[i]], u.g[i], flogr);
     if (hess)
       for (std::size_t i = 0; i < n; ++i)
         for (std::size_t j = i; j < n; ++j)
-          if (!A::is_zero(u.h[i * n + j])) add_mul_pr<A>(acc.hh[L[i] * D + L[j]], u.h[i * n + j], flogr);
+          if (!A::is_zero(u.h[i * n + j])) A::add_mul(acc.hh[L[i] * D + L[j]], u.h[i * n + j], flogr);
   }
 
   void check_interrupt() const {

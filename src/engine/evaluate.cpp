@@ -8,7 +8,6 @@
 #include "apx/bounds.hpp"
 #include "apx/engine.hpp"
 #include "apx/error.hpp"
-#include "apx/numbers/mpfi.hpp"
 #include "apx/projection.hpp"
 #include "enumeration_count.hpp"
 #include "strategies.hpp"
@@ -239,22 +238,11 @@ EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts
   }
   clear_interrupt();
   switch (opts.arithmetic) {
-    case Arithmetic::Exact: {
-      MpfiPrecision precision(run.precision_bits);
-      return engine::enumerate_exact(m, p, run, tree_nodes);
-    }
-    case Arithmetic::Interval: {
-      if (opts.precision_bits <= 53) {
-        MpfiPrecision precision(std::max(opts.precision_bits, 128));  // the softmax's enclosure
-        return engine::enumerate_interval(m, p, run, tree_nodes);
-      }
-      MpfiPrecision precision(opts.precision_bits);
-      return engine::enumerate_mpfi(m, p, run, tree_nodes);
-    }
-    case Arithmetic::Double: {
-      MpfiPrecision precision(128);  // the softmax's enclosure
-      return engine::enumerate_double(m, p, run, tree_nodes);
-    }
+    case Arithmetic::Exact: return engine::enumerate_exact(m, p, run, tree_nodes);
+    case Arithmetic::Interval:
+      return opts.precision_bits <= 53 ? engine::enumerate_interval(m, p, run, tree_nodes)
+                                       : engine::enumerate_mpfi(m, p, run, tree_nodes);
+    case Arithmetic::Double: return engine::enumerate_double(m, p, run, tree_nodes);
   }
   throw std::logic_error("unknown arithmetic");
 }

@@ -54,7 +54,7 @@ class MergedRun {
   double pruned_mass_ = 0;  // upper bound on the probability of the histories pruned
   // Interval forward vectors merge through a filter: equal fingerprints mod p, overlapping
   // intervals, then the exact rational vectors (recomputed along the stored path) decide.
-  static constexpr bool kFiltered = std::is_same_v<F, DInterval> || std::is_same_v<F, Mpfi>;
+  static constexpr bool kFiltered = FT::is_interval;
   std::optional<Operators<Rational>> exact_ops_;
   std::optional<Operators<Zp>> modp_ops_;
   bool modp_ok_ = true;  // false when a model denominator is divisible by p: then nothing merges

@@ -1,4 +1,7 @@
 // The enumeration in certified double intervals (CGAL): its explicit instantiation.
+#include <algorithm>
+
+#include "apx/numbers/interval.hpp"
 #include "enumerate.hpp"
 
 namespace apx::engine {
@@ -6,6 +9,8 @@ namespace apx::engine {
 template EngineResult enumerate<IntervalArith>(const Model&, const Policy&, const EngineOptions&, double);
 
 EngineResult enumerate_interval(const Model& m, const Policy& p, const EngineOptions& o, double tree_nodes) {
+  // MPFI only for the softmax's enclosure
+  const MpfiPrecision precision(std::max(o.precision_bits, 128));
   return enumerate<IntervalArith>(m, p, o, tree_nodes);
 }
 

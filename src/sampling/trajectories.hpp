@@ -14,9 +14,9 @@
 
 namespace apx::sampling {
 
-// SplitMix64: a counter-based stream per (seed, trajectory).
+// A counter-based stream per (seed, trajectory) (hash.hpp).
 struct Stream : hash::SplitMix64 {
-  Stream(std::uint64_t seed, std::uint64_t k) : SplitMix64{seed * hash::kGolden ^ (k + 0x632be59bd9b4e019ull)} { next(); }
+  Stream(std::uint64_t seed, std::uint64_t k) : SplitMix64(hash::trajectory_stream(seed, k)) {}
 };
 
 // The first index whose cumulative probability exceeds u (the last one when rounding leaves

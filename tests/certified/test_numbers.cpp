@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "apx/numbers/arith.hpp"
+#include "apx/numbers/interval.hpp"
 #include "apx/numbers/filtered.hpp"
 #include "../helpers.hpp"
 

@@ -29,4 +29,9 @@ struct Enclosure {
   double width() const { return width_up; }
 };
 
+// [lo, hi] as an enclosure (17 digits, rounded outward).
+Enclosure enclosure_of_bounds(double lo, double hi);
+// An uncertified double: lower == upper (17 digits).
+Enclosure enclosure_of(double x);
+
 }  // namespace apx

@@ -7,6 +7,7 @@
 #include <algorithm>
 
 #include "apx/numbers/mpfi.hpp"
+#include "apx/numbers/arith.hpp"
 #include "apx/numbers/traits.hpp"
 
 namespace apx {
@@ -27,6 +28,10 @@ DInterval log_enclosure(const DInterval& x);
 template <>
 struct NumberTraits<DInterval> {
   using Log = DInterval;
+  static constexpr bool is_interval = true;
+  static constexpr int fixed_bits = 53;
+  static DInterval from_mpfi(const Mpfi& x) { return dinterval_of(x); }
+  static Enclosure enclose(const DInterval& x) { return enclosure_of(x); }
   static DInterval from_rational(const Rational& q) { return dinterval_of(q); }
   static bool is_zero(const DInterval& x) { return x.inf() == 0 && x.sup() == 0; }
   static double upper(const DInterval& x) { return x.sup(); }
@@ -39,6 +44,11 @@ struct NumberTraits<DInterval> {
   static DInterval midpoint(const DInterval& a) { return DInterval(0.5 * a.inf() + 0.5 * a.sup()); }
   static DInterval log(const DInterval& x, int /*bits: always 53*/) { return log_enclosure(x); }
   static void fma_into(DInterval& acc, const DInterval& a, const DInterval& b) { acc += a * b; }
+};
+
+// Certified double intervals as an arithmetic (arith.hpp has the others, without CGAL).
+struct IntervalArith : ArithOf<DInterval, Arithmetic::Interval> {
+  static R to_r(const P& p) { return p; }
 };
 
 }  // namespace apx

@@ -32,11 +32,8 @@ class MpfiPrecision {
 
 // Decimal enclosure of [lo, hi] with outward rounding, `digits` significant digits.
 Enclosure enclosure_from_mpfr(const mpfr_t lo, const mpfr_t hi, int digits);
-// [lo, hi] as an enclosure (17 digits, rounded outward).
-Enclosure enclosure_of_bounds(double lo, double hi);
 // Digits follow the width: three beyond the first digit where lower and upper may differ.
 Enclosure enclosure_of(const Mpfi& x);
-Enclosure enclosure_of(double x);  // uncertified: lower == upper
 Mpfi mpfi_of(const Rational& q);
 // The interval [lower, upper] of a printed enclosure (its decimals are exact values).
 Mpfi mpfi_of(const Enclosure& e);

@@ -2,7 +2,10 @@
 // algorithms need of a number beyond + - * /, for Rational (exact), Mpfi (MPFI intervals),
 // DInterval (double intervals), double (uncertified) and Zp (fingerprints mod p).
 //
-//   from_rational(q)   q converted (outward for intervals, to nearest for double)
+//   from_rational(q)   q converted (outward for intervals, to nearest for double); from_mpfi alike
+//   enclose(x)         the printed enclosure (log types: Mpfi, DInterval, double)
+//   is_interval        whether values are enclosures (merging then goes through filtered.hpp)
+//   fixed_bits         the precision the type always has (53 for doubles), 0 when the run sets it
 //   is_zero(x)         x is certainly 0 (an interval: [0, 0])
 //   upper(x)           a double >= x (an interval: >= its upper end); lower for intervals
 //   widened(x, lo, hi) an enclosure of x + [lo, hi] (lo <= 0 <= hi); double: x (uncertified)
@@ -30,6 +33,8 @@ struct NumberTraits;
 template <>
 struct NumberTraits<Rational> {
   using Log = Mpfi;
+  static constexpr bool is_interval = false;
+  static constexpr int fixed_bits = 0;  // exact
   static Rational from_rational(const Rational& q) { return q; }
   static bool is_zero(const Rational& x) { return mpq_sgn(x.backend().data()) == 0; }
   static double upper(const Rational& x) { return std::nextafter(x.convert_to<double>(), INFINITY); }
@@ -51,6 +56,10 @@ struct NumberTraits<Rational> {
 template <>
 struct NumberTraits<Mpfi> {
   using Log = Mpfi;
+  static constexpr bool is_interval = true;
+  static constexpr int fixed_bits = 0;  // the run's precision
+  static Mpfi from_mpfi(const Mpfi& x) { return x; }
+  static Enclosure enclose(const Mpfi& x) { return enclosure_of(x); }
   static Mpfi from_rational(const Rational& q) { return mpfi_of(q); }
   static bool is_zero(const Mpfi& x) { return mpfi_is_zero(x.backend().data()) > 0; }
   static double lower(const Mpfi& x) { return mpfr_get_d(&x.backend().data()->left, MPFR_RNDD); }
@@ -81,6 +90,10 @@ struct NumberTraits<Mpfi> {
 template <>
 struct NumberTraits<double> {
   using Log = double;
+  static constexpr bool is_interval = false;
+  static constexpr int fixed_bits = 53;
+  static double from_mpfi(const Mpfi& x) { return x.convert_to<double>(); }
+  static Enclosure enclose(double x) { return enclosure_of(x); }
   static double from_rational(const Rational& q) { return q.convert_to<double>(); }
   static bool is_zero(double x) { return x == 0; }
   static double upper(double x) { return x; }
@@ -96,8 +109,10 @@ struct NumberTraits<double> {
   static void fma_into(double& acc, double a, double b) { acc += a * b; }
 };
 
+// Fingerprints need only these two (merged mode's filter keys).
 template <>
 struct NumberTraits<Zp> {
+  static constexpr bool is_interval = false;
   static Zp from_rational(const Rational& q) { return Zp::of(q).value_or(Zp{0}); }
   static bool is_zero(const Zp& x) { return x.v == 0; }
 };
