@@ -114,19 +114,19 @@ class MergedRun {
   // the exact vectors (certified merging with interval forward vectors).
   bool filtered_same(const Class& e, const std::vector<F>& alpha, const Fingerprint& key, bool leaf,
                      MergeStats& stats) const {
-    if (!e.key.mergeable || !key.mergeable || e.key.fp != key.fp) return false;
-    if (hull_merge_) {
-      ++stats.hull_merges;
-      return true;
+    const bool keys_agree = e.key.mergeable && key.mergeable && e.key.fp == key.fp;
+    if (hull_merge_) {  // no exact test: the fingerprint chooses what to merge, the hull keeps it sound
+      if (keys_agree) ++stats.hull_merges;
+      return keys_agree;
     }
-    bool exact_ran = false;
-    const bool same = filtered_equal(e.alpha, alpha, [&] {
+    FilterStage stage;
+    const bool same = filtered_equal(keys_agree, e.alpha, alpha, [&] {
       if (!e.exact) e.exact = std::make_shared<const std::vector<Rational>>(exact_vector(e.key.path, leaf));
       return *e.exact == exact_vector(key.path, leaf);
-    }, exact_ran);
-    if (exact_ran)
+    }, stage);
+    if (stage == FilterStage::Exact)
       ++stats.exact_checks;
-    else if (!same)
+    else if (stage == FilterStage::Interval && !same)
       ++stats.filtered;
     return same;
   }

@@ -116,16 +116,19 @@ TEMPLATE_TEST_CASE("NumberTraits: the log enclosure at an explicit precision, an
   }
 }
 
-TEST_CASE("filtered_equal: the exact test runs only when the interval filter cannot decide", "[numbers]") {
+TEST_CASE("filtered_equal: fingerprints, then intervals, then the exact test only where they cannot decide", "[numbers]") {
   const std::vector<DInterval> a{DInterval(0.25, 0.5)}, b{DInterval(0.75, 1.0)}, c{DInterval(0.4, 0.8)};
-  bool exact_ran = true;
+  FilterStage stage = FilterStage::Exact;
   int calls = 0;
-  CHECK_FALSE(filtered_equal(a, b, [&] { ++calls; return true; }, exact_ran));
-  CHECK_FALSE(exact_ran);
+  auto exact_true = [&] { ++calls; return true; };
+  CHECK_FALSE(filtered_equal(false, a, c, exact_true, stage));  // fingerprints disagree
+  CHECK(stage == FilterStage::Fingerprint);
+  CHECK_FALSE(filtered_equal(true, a, b, exact_true, stage));  // disjoint intervals
+  CHECK(stage == FilterStage::Interval);
   CHECK(calls == 0);
-  CHECK(filtered_equal(a, c, [&] { ++calls; return true; }, exact_ran));
-  CHECK(exact_ran);
-  CHECK_FALSE(filtered_equal(a, c, [&] { ++calls; return false; }, exact_ran));  // the exact answer decides
+  CHECK(filtered_equal(true, a, c, exact_true, stage));  // overlap: the exact test decides
+  CHECK(stage == FilterStage::Exact);
+  CHECK_FALSE(filtered_equal(true, a, c, [&] { ++calls; return false; }, stage));
   CHECK(calls == 2);
 }
 

@@ -18,18 +18,26 @@ Uncertain intervals_equal(const std::vector<T>& a, const std::vector<T>& b) {
   return Uncertain::Unknown;
 }
 
-// Whether two exact vectors are equal, given equal fingerprints mod p (a necessary condition
-// the caller checked) and their enclosures: the interval filter, then `exact_equal()` only
-// when the filter answers Unknown. `decided_exactly` is set when the exact test ran.
+// Which stage of a filtered equality decided it.
+enum class FilterStage { Fingerprint, Interval, Exact };
+
+// Whether two exact vectors, known through fingerprints and enclosures, are equal:
+//   1. fingerprints (equal vectors always share theirs): disagreeing ones decide False;
+//   2. the interval filter: disjoint entries decide False;
+//   3. exact_equal(), only when the filter answers Unknown.
+// `decided_by` names the stage that answered.
 template <class T, class ExactEqual>
-bool filtered_equal(const std::vector<T>& a, const std::vector<T>& b, ExactEqual exact_equal, bool& decided_exactly) {
-  decided_exactly = false;
+bool filtered_equal(bool fingerprints_agree, const std::vector<T>& a, const std::vector<T>& b, ExactEqual exact_equal,
+                    FilterStage& decided_by) {
+  decided_by = FilterStage::Fingerprint;
+  if (!fingerprints_agree) return false;
+  decided_by = FilterStage::Interval;
   switch (intervals_equal(a, b)) {
     case Uncertain::False: return false;
     case Uncertain::True: return true;
     case Uncertain::Unknown: break;
   }
-  decided_exactly = true;
+  decided_by = FilterStage::Exact;
   return exact_equal();
 }
 
