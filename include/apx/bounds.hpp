@@ -12,6 +12,7 @@
 // one node; the last step's beliefs are evaluated as they arise, unmerged. H only: no gradient.
 #pragma once
 #include <cstdint>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -28,6 +29,9 @@ struct BoundsOptions {
   bool log2 = true;            // bits; false: nats
   int threads = 2;             // >= 2: the two passes run side by side
   double max_beliefs = 5e6;    // refuse a step with more distinct beliefs
+  // the option a refusal names as this budget (error.hpp): a caller whose own request calls it
+  // otherwise (EngineOptions::max_work) says so
+  std::string max_beliefs_name = "max_beliefs";
   double max_seconds = 0;      // refuse once the run is projected past this (projection.hpp); 0: no limit
   // Beliefs whose normalised entries agree on a 2^-merge_bits grid share a node (the lower pass
   // keeps their componentwise minimum, the upper pass the maximum). Any grid is sound; a coarser

@@ -451,7 +451,8 @@ class BeliefInduction {
   [[noreturn]] void refuse(int step, double count) const {
     std::ostringstream msg;
     msg << "backward induction at horizon " << o_.horizon << " holds " << count << " distinct beliefs at step " << step
-        << ", over the limit of " << o_.max_beliefs << " ({max_beliefs}); horizon " << step << " fits, or raise {max_beliefs}";
+        << ", over the limit of " << o_.max_beliefs << " ({" << o_.max_beliefs_name << "}); horizon " << step
+        << " fits, or raise {" << o_.max_beliefs_name << "}";
     throw WorkRefused(msg.str());
   }
 

@@ -131,18 +131,12 @@ EngineResult evaluate_bounds(const Model& m, const Policy& p, const EngineOption
   b.log2 = opts.log2;
   b.threads = opts.threads;
   b.max_beliefs = opts.max_work;
+  b.max_beliefs_name = "max_work";
   b.max_seconds = opts.max_seconds;
   b.merge_bits = opts.merge_bits;
   b.progress = opts.progress;
   b.gradient = opts.gradient;
-  BoundsResult r;
-  try {
-    r = bounds_policy_entropy(m, p, b);
-  } catch (const WorkRefused& e) {  // the caller set max_work, which bounds mode reads as max_beliefs
-    std::string raw = e.raw();
-    for (std::size_t at; (at = raw.find("{max_beliefs}")) != std::string::npos;) raw.replace(at, 13, "{max_work}");
-    throw WorkRefused(raw);
-  }
+  const BoundsResult r = bounds_policy_entropy(m, p, b);
   EngineResult res;
   res.arithmetic = arithmetic_name(opts.arithmetic);
   res.log_base = opts.log2 ? "2" : "e";
