@@ -30,6 +30,17 @@ namespace apx {
 // Bounds: H only, interval or double: bounds_policy_entropy (bounds.hpp), two inductions in
 // doubles rounded down and up; far cheaper than merged at scale, no derivatives.
 enum class Mode { Auto, Tree, Merged, Bounds };
+
+// How the gradient and Hessian are computed (tree mode):
+// Jets: every history's policy weight carries its derivatives (the product rule), and the leaf
+//   differentiates P(s0, y), P(y) and log P(s0 | y) as jets; no identity of the paper is used
+//   (the independent reference, and what apx verify compares the claims against).
+// Score: the score identity. P(s0 | y) does not depend on theta, so with Phi(y) = sum_s0
+//   P(s0, y) log P(s0 | y) and N_{q,a}(y) the visits of memory q with action a,
+//     dH/dtheta_{q,a} ~ sum_y Phi N_{q,a} - pi(a|q) sum_b sum_y Phi N_{q,b},
+//   and the Hessian from sum_y Phi N_i N_j and the softmax's second derivative
+//   -N_q pi_a ([a=c] - pi_c); only scalar weights travel, and each edge adds its subtree's Phi.
+enum class Derivatives { Jets, Score };
 constexpr int kAutoProbeDepth = 4;
 
 struct EngineOptions {
@@ -47,6 +58,7 @@ struct EngineOptions {
   // Certified truncation (merged mode, interval or double arithmetic): drop the lightest
   // classes, of total probability at most this, and widen the enclosures by their bound.
   double prune_mass = 0;
+  Derivatives derivatives = Derivatives::Jets;
   int merge_bits = 40;       // bounds mode: the merge grid (BoundsOptions::merge_bits)
   ProgressFn progress;       // optional
 };
@@ -55,6 +67,7 @@ struct EngineResult {
   std::string arithmetic;    // "exact", "interval", "double"
   std::string log_base;      // "2" or "e"
   std::string mode;          // "tree", "merged" or "bounds": the mode that ran
+  std::string derivatives = "jets";  // "jets" or "score" (Derivatives); bounds mode: "score"
   int horizon = 0;
   int precision_bits = 0;
   std::string sequences;     // number of y with P_theta(y) > 0, decimal

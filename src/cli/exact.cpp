@@ -11,7 +11,7 @@ namespace apx::cli {
 
 namespace {
 struct ExactArgs {
-  std::string model, policy;
+  std::string model, policy, derivatives = "jets";
   std::string horizon;
   bool json = false, hessian = false, no_gradient = false, normalize = false, posterior = false;
   std::string log_base = "2", arithmetic = "auto", mode = "auto", progress = "auto";
@@ -49,6 +49,7 @@ int run_exact(const ExactArgs& a) {
   o.max_seconds = a.max_seconds;
   o.prune_mass = a.prune_mass;
   o.merge_bits = a.merge_bits;
+  o.derivatives = a.derivatives == "score" ? Derivatives::Score : Derivatives::Jets;
   o.progress = progress_bar(a.json && a.progress == "auto" ? "auto" : a.progress);
   // The posterior table first: its refusals (irrational probabilities, --max-rows) come before
   // anything is printed, not after the whole run.
@@ -155,6 +156,11 @@ void add_exact(CLI::App& app) {
                   "auto (default: tree for small runs, else merged, timed by short runs first; bounds when those are projected past --max-seconds and no Hessian, posterior or exact arithmetic is asked), merged (histories with proportional futures merge), tree (depth "
                   "first), bounds (H and the gradient, no Hessian; interval or double: two passes in doubles rounded down and up; fastest at scale)")
       ->check(CLI::IsMember({"auto", "tree", "merged", "bounds"}));
+  cmd->add_option("--derivatives", args->derivatives,
+                  "jets (default: every weight carries its derivatives; no identity of the paper is used) or score (the "
+                  "score identity, as bounds mode: scalar weights and visit counts, far faster with the Hessian; tree "
+                  "mode)")
+      ->check(CLI::IsMember({"jets", "score"}));
   add_threads_option(cmd, args->threads, "worker threads (default: every core)", 0);
   cmd->add_option("--precision", args->precision, "MPFI bits for logarithms and intervals (default 128; <= 53: double intervals)")
       ->check(CLI::Range(2, 1 << 16));

@@ -144,6 +144,7 @@ nlohmann::json result_json(const EngineResult& r, const Model& m, const Policy& 
   j["arithmetic"] = r.arithmetic;
   j["log_base"] = r.log_base;
   j["horizon"] = r.horizon;
+  if (r.derivatives == "score" && r.mode != "bounds" && !r.gradient.empty()) j["derivatives"] = "score";  // how the gradient was computed
   // A count beyond 64 bits stays exact as a decimal string.
   j["sequences"] = r.sequences.empty()         ? nlohmann::json(nullptr)  // not counted (bounds mode, too many to count)
                    : r.sequences.size() <= 19 ? nlohmann::json(std::stoull(r.sequences))

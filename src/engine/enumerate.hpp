@@ -5,6 +5,7 @@
 
 #include "apx/numbers/arith.hpp"
 #include "merged.hpp"
+#include "score_tree.hpp"
 #include "strategies.hpp"
 #include "tree.hpp"
 
@@ -16,7 +17,9 @@ EngineResult enumerate(const Model& m, const Policy& p, const EngineOptions& o, 
   const auto t0 = std::chrono::steady_clock::now();
   Accumulator<A> acc;
   acc.init(c.dim, c.grad, c.hess);
-  const StrategyOutcome how = o.mode == Mode::Tree ? TreeRun<A>(c).run(acc) : MergedRun<A>(c).run(acc);
+  const StrategyOutcome how = o.mode == Mode::Merged                ? MergedRun<A>(c).run(acc)
+                              : o.derivatives == Derivatives::Score ? ScoreTreeRun<A>(c).run(acc)
+                                                                    : TreeRun<A>(c).run(acc);
   EngineResult res = c.result(acc, how);
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;

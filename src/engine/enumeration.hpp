@@ -211,8 +211,10 @@ class RunContext {
     nO = m.n_obs();
     S = static_cast<int>(m.initial_support.size());
     dim = p.n_params();
-    grad = o.gradient || o.hessian;
-    hess = o.hessian;
+    // jets carry derivatives only when they are the method; the score path's weights are scalars
+    const bool jets = o.derivatives == Derivatives::Jets;
+    grad = jets && (o.gradient || o.hessian);
+    hess = jets && o.hessian;
     // Without derivatives every weight is a nonnegative mass, so a class may hold the hull of
     // the vectors it merges: sum_h m_h f(alpha_h) lies in (sum_h m_h) f(hull) for any f
     // evaluated in interval arithmetic. Merging then needs no exact test (the fingerprint
@@ -226,7 +228,7 @@ class RunContext {
   const EngineOptions& o;
   int N, nA, nO, S, dim;
   int bits;  // MPFI precision of the logarithms (exact) and of MPFI intervals
-  bool grad, hess;
+  bool grad, hess;  // the weights carry gradient / Hessian jets
   Operators<F> ops;
   std::vector<std::vector<Factor<P>>> factor;  // [q][a]
   std::vector<std::vector<bool>> allowed;      // pi(a|q) != 0
@@ -240,6 +242,7 @@ class RunContext {
     res.arithmetic = arithmetic_name(A::kind);
     res.log_base = o.log2 ? "2" : "e";
     res.mode = how.mode;
+    res.derivatives = o.derivatives == Derivatives::Score ? "score" : "jets";
     res.horizon = o.horizon;
     res.precision_bits = NumberTraits<R>::fixed_bits ? NumberTraits<R>::fixed_bits : o.precision_bits;
     res.sequences = count_str(acc.sequences);
@@ -262,7 +265,7 @@ class RunContext {
     // the leaves add the upper triangle only (the Hessian is symmetric)
     const std::size_t D = static_cast<std::size_t>(dim);
     res.hessian.resize(acc.hh.size());
-    for (std::size_t i = 0; i < D && hess; ++i)
+    for (std::size_t i = 0; i < D && !acc.hh.empty(); ++i)
       for (std::size_t j = i; j < D; ++j) {
         res.hessian[i * D + j] = A::enclose(R((acc.hh[i * D + j] + A::to_r(acc.ph[i * D + j])) * scale));
         res.hessian[j * D + i] = res.hessian[i * D + j];
@@ -446,6 +449,19 @@ class RunContext {
       *shared += flogr;
     else
       add_log_terms(u, flogr, acc);
+  }
+
+  // sum_k P(s0_k, y) log P(s0_k | y) for the scalar weight w of the history (the score path's
+  // Phi(y)); fv as in leaf_contribution.
+  R leaf_value(const P& w, const std::vector<F>& fv) const {
+    P fy(0);
+    for (int k = 0; k < S; ++k) fy += fv[k];
+    R phi(0);
+    for (int k = 0; k < S; ++k) {
+      if (FT::is_zero(fv[k])) continue;
+      A::add_mul(phi, P(w * fv[k]), A::log(P(fv[k] / fy), bits));
+    }
+    return phi;
   }
 
   // acc += u' * flogr and u'' * flogr (upper triangle): the pk' log r and pk'' log r terms.

@@ -1,0 +1,186 @@
+// Tree mode with the score identity (Derivatives::Score, engine.hpp): the weights are scalars,
+// and the derivatives come from visit counts. With Phi(y) = sum_s0 P(s0, y) log P(s0 | y) (so
+// H = -sum_y Phi(y), in nats) and N_i(y) the visits of label i = q * |A| + a along y:
+//   A_i    = sum_y Phi N_i      (each edge labelled i adds the Phi of its subtree)
+//   B_ij   = sum_y Phi N_i N_j  (each edge labelled j adds its subtree's Phi once to B_jj and
+//                                once to B_ij and B_ji for every edge i above it)
+//   d(-H)/dtheta_i       = A_i - pi_i A_{q(i)},   A_q = sum_a A_{q,a}
+//   d2(-H)/dtheta_i dtheta_j = B_ij - pi_j B_{i,q'} - pi_i B_{q,j} + pi_i pi_j B_{q,q'}
+//                              - [q = q'] pi_a ([a = c] - pi_c) A_q
+// for i = (q, a), j = (q', c), B_{i,q'} = sum_c B_{i,(q',c)} and so on: s(y) = N(y) - pi N_q(y)
+// is grad log P_theta(y), and -N_q pi_a ([a=c] - pi_c) its second derivative. Internal to
+// src/engine/; instantiated per arithmetic in run_*.cpp.
+#pragma once
+#include "enumeration.hpp"
+
+namespace apx::engine {
+
+template <class A>
+class ScoreTreeRun {
+ public:
+  using P = typename A::P;
+  using R = typename A::R;
+  using F = P;
+  using JetP = Jet<P>;
+  explicit ScoreTreeRun(const RunContext<A>& c) : c_(c), D_(c.dim), grad_(c.o.gradient || c.o.hessian), hess_(c.o.hessian) {}
+
+  StrategyOutcome run(Accumulator<A>& acc) {
+    run_tree(acc);
+    StrategyOutcome how;
+    how.mode = "tree";
+    how.classes = work_done_.load();
+    return how;
+  }
+
+ private:
+  const RunContext<A>& c_;
+  const int D_;
+  const bool grad_, hess_;
+  std::atomic<std::uint64_t> work_done_{0};
+
+  // One task's sums: H's (in acc.hv), A and B.
+  struct Sums {
+    Accumulator<A> acc;
+    std::vector<R> a, b;  // A_i; B_ij row-major (full: both orders added)
+  };
+
+  void init(Sums& s) const {
+    s.acc.init(D_, false, false);
+    if (grad_) s.a.assign(D_, R(0));
+    if (hess_) s.b.assign(static_cast<std::size_t>(D_) * D_, R(0));
+  }
+
+  // Edge `label` at depth `depth` (labels[0..depth) above it) carries phi.
+  void add_edge(Sums& s, const int* labels, int depth, int label, const R& phi) const {
+    if (!grad_) return;
+    s.a[label] += phi;
+    if (!hess_) return;
+    const std::size_t D = static_cast<std::size_t>(D_), j = static_cast<std::size_t>(label);
+    s.b[j * D + j] += phi;
+    for (int t = 0; t < depth; ++t) {
+      const std::size_t i = static_cast<std::size_t>(labels[t]);
+      s.b[i * D + j] += phi;
+      s.b[j * D + i] += phi;
+    }
+  }
+
+  // Phi of the subtree below (depth, q, alpha) reached with weight w; labels[0..depth) the
+  // edges above.
+  R dfs(int depth, int q, const std::vector<F>& alpha, const P& w, int* labels, Sums& s) {
+    if ((++work_done_ & 1023u) == 0) {
+      c_.check_interrupt();
+      c_.guard_time(static_cast<double>(work_done_.load()), c_.tree_nodes, "tree mode");
+    }
+    thread_local std::vector<std::vector<F>> children;
+    if (children.size() < static_cast<std::size_t>(c_.o.horizon) + 1) children.resize(c_.o.horizon + 1);
+    std::vector<F>& child = children[depth];
+    R total(0);
+    for (int a = 0; a < c_.nA; ++a) {
+      if (!c_.allowed[q][a]) continue;
+      const P wa = w * c_.factor[q][a].v;
+      const int label = q * c_.nA + a;
+      R phi(0);
+      if (depth == c_.o.horizon) {
+        for (int o = 0; o < c_.nO; ++o)
+          if (c_.ops.leaf_vector(alpha, a, o, child)) {
+            phi += c_.leaf_value(wa, child);
+            ++s.acc.sequences;
+          }
+      } else {
+        labels[depth] = label;
+        for (int o = 0; o < c_.nO; ++o)
+          if (c_.ops.step(alpha, a, o, child)) phi += dfs(depth + 1, c_.p.next[q][o], child, wa, labels, s);
+      }
+      add_edge(s, labels, depth, label, phi);
+      total += phi;
+    }
+    return total;
+  }
+
+  struct Task {
+    int depth, q;
+    std::vector<F> alpha;
+    P w;
+    std::vector<int> labels;  // the prefix's edges
+  };
+
+  void run_tree(Accumulator<A>& acc) {
+    // A fixed task list by prefix (independent of the thread count), as in TreeRun.
+    std::vector<Task> tasks;
+    tasks.push_back(Task{0, 0, c_.ops.initial, P(1), {}});
+    while (tasks.size() < 8 && tasks.front().depth < c_.o.horizon) {
+      std::vector<Task> next;
+      std::vector<F> child;
+      for (const Task& n : tasks)
+        for (int a = 0; a < c_.nA; ++a) {
+          if (!c_.allowed[n.q][a]) continue;
+          const P wa = n.w * c_.factor[n.q][a].v;
+          for (int o = 0; o < c_.nO; ++o)
+            if (c_.ops.step(n.alpha, a, o, child)) {
+              std::vector<int> labels = n.labels;
+              labels.push_back(n.q * c_.nA + a);
+              next.push_back(Task{n.depth + 1, c_.p.next[n.q][o], child, wa, std::move(labels)});
+            }
+        }
+      tasks.swap(next);
+      if (tasks.empty()) break;
+    }
+    std::vector<Sums> parts(tasks.size());
+    std::vector<R> phis(tasks.size(), R(0));
+    std::atomic<std::size_t> finished{0};
+    auto t0 = std::chrono::steady_clock::now();
+    c_.parallel_for(tasks.size(), [&](std::size_t i) {
+      init(parts[i]);
+      std::vector<int> labels(static_cast<std::size_t>(c_.o.horizon) + 1, 0);
+      std::copy(tasks[i].labels.begin(), tasks[i].labels.end(), labels.begin());
+      phis[i] = dfs(tasks[i].depth, tasks[i].q, tasks[i].alpha, tasks[i].w, labels.data(), parts[i]);
+      // the prefix's own edges: each carries this task's Phi
+      for (int t = 0; t < tasks[i].depth; ++t) add_edge(parts[i], labels.data(), t, labels[t], phis[i]);
+      std::size_t done = ++finished;
+      if (c_.o.progress && std::chrono::steady_clock::now() - t0 > std::chrono::milliseconds(200))
+        c_.report(static_cast<double>(done) / tasks.size(), "tree");
+    });
+    acc.init(D_, grad_, hess_);
+    Sums total;
+    init(total);
+    for (std::size_t i = 0; i < parts.size(); ++i) {  // in task order: the same sums for every thread count
+      total.acc.hv += phis[i];
+      total.acc.sequences += parts[i].acc.sequences;
+      for (std::size_t k = 0; k < total.a.size(); ++k) total.a[k] += parts[i].a[k];
+      for (std::size_t k = 0; k < total.b.size(); ++k) total.b[k] += parts[i].b[k];
+    }
+    acc.hv = total.acc.hv;
+    acc.sequences = total.acc.sequences;
+    if (grad_) derivatives(total, acc);
+  }
+
+  // The gradient and the Hessian (upper triangle) of sum_y Phi from A and B, into acc's
+  // log-multiplied parts (result() scales them like H).
+  void derivatives(const Sums& s, Accumulator<A>& acc) const {
+    const int nA = c_.nA, nQ = c_.p.n_memory();
+    const std::size_t D = static_cast<std::size_t>(D_);
+    std::vector<R> pi(D);
+    for (int q = 0; q < nQ; ++q)
+      for (int a = 0; a < nA; ++a) pi[static_cast<std::size_t>(q) * nA + a] = A::to_r(c_.factor[q][a].v);
+    std::vector<R> aq(nQ, R(0));  // A_q
+    for (std::size_t i = 0; i < D; ++i) aq[i / nA] += s.a[i];
+    for (std::size_t i = 0; i < D; ++i) acc.hg[i] = s.a[i] - pi[i] * aq[i / nA];
+    if (!hess_) return;
+    // B_{i,q'} (row i summed over q''s actions) and B_{q,q'}
+    std::vector<R> b_iq(D * nQ, R(0)), b_qq(static_cast<std::size_t>(nQ) * nQ, R(0));
+    for (std::size_t i = 0; i < D; ++i)
+      for (std::size_t j = 0; j < D; ++j) b_iq[i * nQ + j / nA] += s.b[i * D + j];
+    for (std::size_t i = 0; i < D; ++i)
+      for (int q2 = 0; q2 < nQ; ++q2) b_qq[(i / nA) * nQ + q2] += b_iq[i * nQ + q2];
+    for (std::size_t i = 0; i < D; ++i)
+      for (std::size_t j = i; j < D; ++j) {
+        const std::size_t q = i / nA, q2 = j / nA;
+        // B_{q,j} = B_{j,q} by symmetry
+        R h = s.b[i * D + j] - pi[j] * b_iq[i * nQ + q2] - pi[i] * b_iq[j * nQ + q] + pi[i] * pi[j] * b_qq[q * nQ + q2];
+        if (q == q2) h -= pi[i] * (R(i == j ? 1 : 0) - pi[j]) * aq[q];
+        acc.hh[i * D + j] = h;
+      }
+  }
+};
+
+}  // namespace apx::engine
