@@ -47,30 +47,36 @@ TEMPLATE_TEST_CASE("score-identity derivatives agree with the jets on random mod
       EngineOptions o = run_options<TestType>(T, Mode::Tree, 1, true);
       const EngineResult jets = evaluate(m, p, o);
       o.derivatives = Derivatives::Score;
-      const EngineResult score = evaluate(m, p, o);
-      require_consistent(jets, score, TestType::kind != Arithmetic::Double,
-                         "seed " + std::to_string(seed) + (logits ? " logits" : " probabilities") + " K=" +
-                             std::to_string(K) + " T=" + std::to_string(T));
-      ++cases;
+      for (Mode mode : {Mode::Tree, Mode::Merged}) {
+        o.mode = mode;
+        const EngineResult score = evaluate(m, p, o);
+        CHECK(score.mode == (mode == Mode::Tree ? "tree" : "merged"));
+        require_consistent(jets, score, TestType::kind != Arithmetic::Double,
+                           "seed " + std::to_string(seed) + (logits ? " logits" : " probabilities") + " K=" +
+                               std::to_string(K) + " T=" + std::to_string(T) + " " + score.mode);
+        ++cases;
+      }
     }
   }
-  CHECK(cases >= 12);
+  CHECK(cases >= 24);
 }
 
-TEST_CASE("score-identity derivatives: 1 and 2 threads identical, auto mode runs tree, merged refused", "[score]") {
+TEST_CASE("score-identity derivatives: 1 and 2 threads identical in tree and merged mode", "[score]") {
   const Model m = load_model(model_path("memory2.json"));
   const Policy p = load_policy(model_path("memory2-logits.json"), m);
-  EngineOptions o = run_options<IntervalRun>(4, Mode::Auto, 1, true);
-  o.derivatives = Derivatives::Score;
-  const EngineResult one = evaluate(m, p, o);
-  o.threads = 2;
-  const EngineResult two = evaluate(m, p, o);
-  CHECK(one.mode == "tree");
-  CHECK(one.entropy.lower == two.entropy.lower);
-  CHECK(one.entropy.upper == two.entropy.upper);
-  for (std::size_t i = 0; i < one.hessian.size(); ++i) CHECK(one.hessian[i].lower == two.hessian[i].lower);
-  o.mode = Mode::Merged;
-  CHECK_THROWS_AS(evaluate(m, p, o), InputError);
+  for (Mode mode : {Mode::Tree, Mode::Merged}) {
+    EngineOptions o = run_options<IntervalRun>(4, mode, 1, true);
+    o.derivatives = Derivatives::Score;
+    const EngineResult one = evaluate(m, p, o);
+    o.threads = 2;
+    const EngineResult two = evaluate(m, p, o);
+    CHECK(one.entropy.lower == two.entropy.lower);
+    CHECK(one.entropy.upper == two.entropy.upper);
+    for (std::size_t i = 0; i < one.hessian.size(); ++i) {
+      CHECK(one.hessian[i].lower == two.hessian[i].lower);
+      CHECK(one.hessian[i].upper == two.hessian[i].upper);
+    }
+  }
 }
 
 TEST_CASE("the score path's Hessian diagonal against a central difference of H", "[score]") {

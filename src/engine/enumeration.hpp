@@ -211,10 +211,9 @@ class RunContext {
     nO = m.n_obs();
     S = static_cast<int>(m.initial_support.size());
     dim = p.n_params();
-    // jets carry derivatives only when they are the method; the score path's weights are scalars
-    const bool jets = o.derivatives == Derivatives::Jets;
-    grad = jets && (o.gradient || o.hessian);
-    hess = jets && o.hessian;
+    grad = o.gradient || o.hessian;
+    hess = o.hessian;
+    score = o.derivatives == Derivatives::Score;
     // Without derivatives every weight is a nonnegative mass, so a class may hold the hull of
     // the vectors it merges: sum_h m_h f(alpha_h) lies in (sum_h m_h) f(hull) for any f
     // evaluated in interval arithmetic. Merging then needs no exact test (the fingerprint
@@ -228,7 +227,8 @@ class RunContext {
   const EngineOptions& o;
   int N, nA, nO, S, dim;
   int bits;  // MPFI precision of the logarithms (exact) and of MPFI intervals
-  bool grad, hess;  // the weights carry gradient / Hessian jets
+  bool grad, hess;  // the weights carry gradient / Hessian jets (or, with score, count masses)
+  bool score;       // Derivatives::Score: jets hold visit-count masses (merged mode; tree mode carries none)
   Operators<F> ops;
   std::vector<std::vector<Factor<P>>> factor;  // [q][a]
   std::vector<std::vector<bool>> allowed;      // pi(a|q) != 0
@@ -339,6 +339,82 @@ class RunContext {
     JetP u;
     u.v = P(1);
     return u;
+  }
+
+  // The score path's weight of a class of histories h, as a jet over the labels i = q * |A| + a:
+  // v = sum_h w_h, g_i = sum_h w_h N_i(h), h_ij = sum_h w_h N_i(h) N_j(h) (score_tree.hpp's
+  // sums, carried forward for merged mode). One more step with label j and factor pi:
+  //   h' = pi (h + e_j g^T + g e_j^T + v e_j e_j^T),  g' = pi (g + v e_j),  v' = pi v.
+  void mul_count(JetP& u, int q, int b) const {
+    const P& pi = factor[q][b].v;
+    if (grad) {
+      const int label = q * nA + b;
+      auto it = std::lower_bound(u.sup.begin(), u.sup.end(), label);
+      if (it == u.sup.end() || *it != label) {
+        std::vector<int> sup = u.sup;
+        sup.push_back(label);
+        std::sort(sup.begin(), sup.end());
+        jet_extend(u, sup, hess);
+        it = std::lower_bound(u.sup.begin(), u.sup.end(), label);
+      }
+      const std::size_t j = static_cast<std::size_t>(it - u.sup.begin()), n = u.sup.size();
+      if (hess) {
+        for (std::size_t i = 0; i < n; ++i) {
+          u.h[j * n + i] += u.g[i];
+          u.h[i * n + j] += u.g[i];
+        }
+        u.h[j * n + j] += u.v;
+        for (auto& x : u.h) x *= pi;
+      }
+      u.g[j] += u.v;
+      for (auto& x : u.g) x *= pi;
+    }
+    u.v *= pi;
+  }
+
+  // The score path's leaf: a class with count jet u and leaf vector fv adds Phi = u.v phi1 to H's
+  // sum, phi1 g_i to A_i (acc.hg) and phi1 h_ij to B_ij (acc.hh, full), phi1 = sum_k f_k log r_k.
+  void leaf_score(const JetP& u, const std::vector<F>& fv, Count sequences, Accumulator<A>& acc) const {
+    acc.sequences += sequences;
+    const R phi1 = leaf_value(P(1), fv);
+    A::add_mul(acc.hv, u.v, phi1);
+    if (!grad) return;
+    const std::vector<int>& L = u.sup;
+    const std::size_t n = L.size(), D = static_cast<std::size_t>(dim);
+    for (std::size_t i = 0; i < n; ++i)
+      if (!A::is_zero(u.g[i])) A::add_mul(acc.hg[L[i]], u.g[i], phi1);
+    if (hess)
+      for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t k = 0; k < n; ++k)
+          if (!A::is_zero(u.h[i * n + k])) A::add_mul(acc.hh[L[i] * D + L[k]], u.h[i * n + k], phi1);
+  }
+
+  // The gradient and the Hessian (upper triangle) of sum_y Phi from A_i = sum_y Phi N_i (in
+  // hg) and B_ij = sum_y Phi N_i N_j (full, in hh), in place (score_tree.hpp has the formulas).
+  void assemble_score(Accumulator<A>& acc) const {
+    if (!grad) return;
+    const std::size_t D = static_cast<std::size_t>(dim);
+    const int nQ = p.n_memory();
+    std::vector<R> pi(D);
+    for (int q = 0; q < nQ; ++q)
+      for (int a = 0; a < nA; ++a) pi[static_cast<std::size_t>(q) * nA + a] = A::to_r(factor[q][a].v);
+    std::vector<R> aq(nQ, R(0));  // A_q
+    for (std::size_t i = 0; i < D; ++i) aq[i / nA] += acc.hg[i];
+    for (std::size_t i = 0; i < D; ++i) acc.hg[i] = acc.hg[i] - pi[i] * aq[i / nA];
+    if (!hess) return;
+    const std::vector<R> b = acc.hh;
+    std::vector<R> b_iq(D * nQ, R(0)), b_qq(static_cast<std::size_t>(nQ) * nQ, R(0));  // B_{i,q'}, B_{q,q'}
+    for (std::size_t i = 0; i < D; ++i)
+      for (std::size_t j = 0; j < D; ++j) b_iq[i * nQ + j / nA] += b[i * D + j];
+    for (std::size_t i = 0; i < D; ++i)
+      for (int q2 = 0; q2 < nQ; ++q2) b_qq[(i / nA) * nQ + q2] += b_iq[i * nQ + q2];
+    for (std::size_t i = 0; i < D; ++i)
+      for (std::size_t j = i; j < D; ++j) {
+        const std::size_t q = i / nA, q2 = j / nA;
+        R h = b[i * D + j] - pi[j] * b_iq[i * nQ + q2] - pi[i] * b_iq[j * nQ + q] + pi[i] * pi[j] * b_qq[q * nQ + q2];
+        if (q == q2) h -= pi[i] * (R(i == j ? 1 : 0) - pi[j]) * aq[q];
+        acc.hh[i * D + j] = h;
+      }
   }
 
   // u <- u * pi(b | q), by the product rule (new values use the old gradient).

@@ -189,11 +189,6 @@ EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts
     throw InputError("", "{merge_bits}", "must be in [1, 52]", "use the default 40, or e.g. 16 for a faster, wider enclosure");
   if (opts.mode != Mode::Bounds && opts.merge_bits != EngineOptions{}.merge_bits)
     throw InputError("", "{merge_bits}", "only bounds mode merges beliefs on a grid", "add {mode bounds}, or drop {merge_bits}");
-  if (opts.derivatives == Derivatives::Score && opts.mode != Mode::Bounds) {
-    if (opts.mode == Mode::Merged || opts.prune_mass > 0)
-      throw InputError("", "{derivatives}", "the score identity's derivatives run in tree mode (merged mode carries jets)",
-                       "use {mode tree} or {mode bounds}, or {derivatives jets}");
-  }
   if (opts.mode == Mode::Bounds) return evaluate_bounds(m, p, opts);
   double tree_nodes = 0;
   EngineOptions run = opts;
@@ -203,9 +198,7 @@ EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts
     w = estimate_work(m, p, opts.horizon);
     tree_nodes = static_cast<double>(w.tree_nodes);
     if (opts.mode == Mode::Auto) {
-      EngineOptions planned = opts;
-      if (opts.derivatives == Derivatives::Score) planned.mode = Mode::Tree;  // the score path's one strategy
-      ModePlan plan = plan_with(m, p, planned, w);
+      ModePlan plan = plan_with(m, p, opts, w);
       if (!plan.fits)
         throw WorkRefused(plan_refusal(plan, opts.hessian ? "drop {hessian} and use {mode bounds} (H and the gradient)"
                                              : opts.arithmetic == Arithmetic::Exact

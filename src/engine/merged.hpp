@@ -39,6 +39,7 @@ class MergedRun {
 
   StrategyOutcome run(Accumulator<A>& acc) {
     run_merged(acc);
+    if (c_.score) c_.assemble_score(acc);
     StrategyOutcome how;
     how.mode = "merged";
     how.classes = classes_;
@@ -321,7 +322,10 @@ class MergedRun {
           for (int a = 0; a < c_.nA; ++a) {
             if (!c_.allowed[cl.q][a]) continue;
             JetP ua = cl.u;
-            c_.mul_factor(ua, cl.q, a);
+            if (c_.score)
+              c_.mul_count(ua, cl.q, a);
+            else
+              c_.mul_factor(ua, cl.q, a);
             bool used = false;
             for (int o = 0; o < c_.nO; ++o) {
               bool any = last ? c_.ops.leaf_vector(cl.alpha, a, o, child) : c_.ops.step(cl.alpha, a, o, child);
@@ -382,7 +386,10 @@ class MergedRun {
         parts[b] = Accumulator<A>();
         parts[b].init(c_.dim, c_.grad, c_.hess);
         for (std::size_t i = c * kLeafChunk; i < std::min(n, (c + 1) * kLeafChunk); ++i)
-          c_.leaf_contribution(leaves.classes[i].u, leaves.classes[i].alpha, leaves.classes[i].count, parts[b]);
+          if (c_.score)
+            c_.leaf_score(leaves.classes[i].u, leaves.classes[i].alpha, leaves.classes[i].count, parts[b]);
+          else
+            c_.leaf_contribution(leaves.classes[i].u, leaves.classes[i].alpha, leaves.classes[i].count, parts[b]);
       });
       for (std::size_t b = 0; b < count; ++b) acc.add(parts[b]);
     }

@@ -9,7 +9,8 @@
 //                              - [q = q'] pi_a ([a = c] - pi_c) A_q
 // for i = (q, a), j = (q', c), B_{i,q'} = sum_c B_{i,(q',c)} and so on: s(y) = N(y) - pi N_q(y)
 // is grad log P_theta(y), and -N_q pi_a ([a=c] - pi_c) its second derivative. Internal to
-// src/engine/; instantiated per arithmetic in run_*.cpp.
+// src/engine/; instantiated per arithmetic in run_*.cpp. Merged mode carries the same sums as
+// count-mass jets (RunContext::mul_count, leaf_score) and assembles them alike (assemble_score).
 #pragma once
 #include "enumeration.hpp"
 
@@ -151,35 +152,9 @@ class ScoreTreeRun {
     }
     acc.hv = total.acc.hv;
     acc.sequences = total.acc.sequences;
-    if (grad_) derivatives(total, acc);
-  }
-
-  // The gradient and the Hessian (upper triangle) of sum_y Phi from A and B, into acc's
-  // log-multiplied parts (result() scales them like H).
-  void derivatives(const Sums& s, Accumulator<A>& acc) const {
-    const int nA = c_.nA, nQ = c_.p.n_memory();
-    const std::size_t D = static_cast<std::size_t>(D_);
-    std::vector<R> pi(D);
-    for (int q = 0; q < nQ; ++q)
-      for (int a = 0; a < nA; ++a) pi[static_cast<std::size_t>(q) * nA + a] = A::to_r(c_.factor[q][a].v);
-    std::vector<R> aq(nQ, R(0));  // A_q
-    for (std::size_t i = 0; i < D; ++i) aq[i / nA] += s.a[i];
-    for (std::size_t i = 0; i < D; ++i) acc.hg[i] = s.a[i] - pi[i] * aq[i / nA];
-    if (!hess_) return;
-    // B_{i,q'} (row i summed over q''s actions) and B_{q,q'}
-    std::vector<R> b_iq(D * nQ, R(0)), b_qq(static_cast<std::size_t>(nQ) * nQ, R(0));
-    for (std::size_t i = 0; i < D; ++i)
-      for (std::size_t j = 0; j < D; ++j) b_iq[i * nQ + j / nA] += s.b[i * D + j];
-    for (std::size_t i = 0; i < D; ++i)
-      for (int q2 = 0; q2 < nQ; ++q2) b_qq[(i / nA) * nQ + q2] += b_iq[i * nQ + q2];
-    for (std::size_t i = 0; i < D; ++i)
-      for (std::size_t j = i; j < D; ++j) {
-        const std::size_t q = i / nA, q2 = j / nA;
-        // B_{q,j} = B_{j,q} by symmetry
-        R h = s.b[i * D + j] - pi[j] * b_iq[i * nQ + q2] - pi[i] * b_iq[j * nQ + q] + pi[i] * pi[j] * b_qq[q * nQ + q2];
-        if (q == q2) h -= pi[i] * (R(i == j ? 1 : 0) - pi[j]) * aq[q];
-        acc.hh[i * D + j] = h;
-      }
+    for (std::size_t k = 0; k < total.a.size(); ++k) acc.hg[k] = total.a[k];
+    for (std::size_t k = 0; k < total.b.size(); ++k) acc.hh[k] = total.b[k];
+    c_.assemble_score(acc);
   }
 };
 
