@@ -188,6 +188,8 @@ check "exact --mode bounds over --max-work is exit 3 naming exact's own option" 
 "$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 3 --hessian --mode tree --json >"$tmp/jets.json" 2>/dev/null
 "$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 3 --hessian --mode tree --derivatives score --json >"$tmp/score.json" 2>/dev/null
 check "exact --derivatives score: labelled, and every entry overlaps the jets' enclosure" "python3 -c 'import json; from fractions import Fraction as F; a=json.load(open(\"$tmp/jets.json\")); b=json.load(open(\"$tmp/score.json\")); assert b[\"derivatives\"] == \"score\" and \"derivatives\" not in a; ov=lambda x, y: F(x[\"lower\"]) <= F(y[\"upper\"]) and F(y[\"lower\"]) <= F(x[\"upper\"]); assert ov(a[\"entropy\"], b[\"entropy\"]); assert len(a[\"gradient\"]) == len(b[\"gradient\"]) and all(ov(x, y) for x, y in zip(a[\"gradient\"], b[\"gradient\"]))'"
+timeout 60 "$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 2 --precision 53 --json >"$tmp/p53.json" 2>"$tmp/err"
+check "exact --precision 53 with a width doubles cannot reach: ends (it looped forever), in double intervals, with a note" "[ $? -eq 0 ] && grep -q 'wider than --width' $tmp/err && python3 -c 'import json; assert json.load(open(\"$tmp/p53.json\"))[\"precision_bits\"] == 53'"
 "$apx" optimize "$m/memory2.json" --horizon 4 --max-beliefs 50 >/dev/null 2>"$tmp/err"
 check "optimize: too many beliefs is exit 3 with the horizon that fits" "[ $? -eq 3 ] && grep -q 'horizon 2 fits' $tmp/err"
 

@@ -106,7 +106,13 @@ int run_exact(const ExactArgs& a) {
                              (o.log2 ? std::log(2.0) : 1.0);
       const double arithmetic_share = r.entropy.width() - pruning;
       if (arithmetic_share <= std::max(a.width, 1e-3 * pruning) || o.precision_bits >= 4096) break;
-      o.precision_bits = o.precision_bits <= 53 ? a.precision : 2 * o.precision_bits;
+      const int next = o.precision_bits <= 53 ? a.precision : 2 * o.precision_bits;
+      if (next <= o.precision_bits) {  // --precision 53 or less: double intervals were asked for, and they are done
+        std::cerr << "apx: note: double intervals (--precision " << a.precision << ") give width " << r.entropy.width()
+                  << ", wider than --width " << a.width << "; a larger --precision narrows it\n";
+        break;
+      }
+      o.precision_bits = next;
     }
   } else {
     r = evaluate(m, p, o);
