@@ -561,6 +561,42 @@ class RunContext {
     if (o.progress) o.progress(fraction, stage);
   }
 
+  // Tree mode's fixed task list: prefixes expanded breadth first until there are at least 8
+  // (independent of the thread count, so that every thread count adds the same partial sums in
+  // the same order). make(task, a, o, alpha) is the child of `task` by action a and observation
+  // o, whose forward vector is alpha; Task has depth, q and alpha.
+  template <class Task, class Make>
+  std::vector<Task> prefix_tasks(Task root, Make make) const {
+    std::vector<Task> tasks;
+    tasks.push_back(std::move(root));
+    while (tasks.size() < 8 && tasks.front().depth < o.horizon) {
+      std::vector<Task> next;
+      std::vector<F> child;
+      for (const Task& n : tasks)
+        for (int a = 0; a < nA; ++a) {
+          if (!allowed[n.q][a]) continue;
+          for (int ob = 0; ob < nO; ++ob)
+            if (ops.step(n.alpha, a, ob, child)) next.push_back(make(n, a, ob, child));
+        }
+      tasks.swap(next);
+      if (tasks.empty()) break;
+    }
+    return tasks;
+  }
+
+  // fn(i) for every task i in [0, n) on the worker threads, with progress as tasks finish.
+  template <class Fn>
+  void run_tasks(std::size_t n, Fn fn) const {
+    std::atomic<std::size_t> finished{0};
+    const auto t0 = std::chrono::steady_clock::now();
+    parallel_for(n, [&](std::size_t i) {
+      fn(i);
+      const std::size_t done = ++finished;
+      if (o.progress && std::chrono::steady_clock::now() - t0 > std::chrono::milliseconds(200))
+        report(static_cast<double>(done) / n, "tree");
+    });
+  }
+
   // Runs fn(i) for i in [0, n) on the worker threads; exceptions are rethrown on the caller.
   template <class Fn>
   void parallel_for(std::size_t n, Fn fn) const {

@@ -106,54 +106,29 @@ class ScoreTreeRun {
   };
 
   void run_tree(Accumulator<A>& acc) {
-    // A fixed task list by prefix (independent of the thread count), as in TreeRun.
-    std::vector<Task> tasks;
-    tasks.push_back(Task{0, 0, c_.ops.initial, P(1), {}});
-    while (tasks.size() < 8 && tasks.front().depth < c_.o.horizon) {
-      std::vector<Task> next;
-      std::vector<F> child;
-      for (const Task& n : tasks)
-        for (int a = 0; a < c_.nA; ++a) {
-          if (!c_.allowed[n.q][a]) continue;
-          const P wa = n.w * c_.factor[n.q][a].v;
-          for (int o = 0; o < c_.nO; ++o)
-            if (c_.ops.step(n.alpha, a, o, child)) {
-              std::vector<int> labels = n.labels;
-              labels.push_back(n.q * c_.nA + a);
-              next.push_back(Task{n.depth + 1, c_.p.next[n.q][o], child, wa, std::move(labels)});
-            }
-        }
-      tasks.swap(next);
-      if (tasks.empty()) break;
-    }
+    const std::vector<Task> tasks =
+        c_.prefix_tasks(Task{0, 0, c_.ops.initial, P(1), {}}, [&](const Task& n, int a, int o, const std::vector<F>& alpha) {
+          std::vector<int> labels = n.labels;
+          labels.push_back(n.q * c_.nA + a);
+          return Task{n.depth + 1, c_.p.next[n.q][o], alpha, P(n.w * c_.factor[n.q][a].v), std::move(labels)};
+        });
     std::vector<Sums> parts(tasks.size());
     std::vector<R> phis(tasks.size(), R(0));
-    std::atomic<std::size_t> finished{0};
-    auto t0 = std::chrono::steady_clock::now();
-    c_.parallel_for(tasks.size(), [&](std::size_t i) {
+    c_.run_tasks(tasks.size(), [&](std::size_t i) {
       init(parts[i]);
       std::vector<int> labels(static_cast<std::size_t>(c_.o.horizon) + 1, 0);
       std::copy(tasks[i].labels.begin(), tasks[i].labels.end(), labels.begin());
       phis[i] = dfs(tasks[i].depth, tasks[i].q, tasks[i].alpha, tasks[i].w, labels.data(), parts[i]);
       // the prefix's own edges: each carries this task's Phi
       for (int t = 0; t < tasks[i].depth; ++t) add_edge(parts[i], labels.data(), t, labels[t], phis[i]);
-      std::size_t done = ++finished;
-      if (c_.o.progress && std::chrono::steady_clock::now() - t0 > std::chrono::milliseconds(200))
-        c_.report(static_cast<double>(done) / tasks.size(), "tree");
     });
     acc.init(D_, grad_, hess_);
-    Sums total;
-    init(total);
     for (std::size_t i = 0; i < parts.size(); ++i) {  // in task order: the same sums for every thread count
-      total.acc.hv += phis[i];
-      total.acc.sequences += parts[i].acc.sequences;
-      for (std::size_t k = 0; k < total.a.size(); ++k) total.a[k] += parts[i].a[k];
-      for (std::size_t k = 0; k < total.b.size(); ++k) total.b[k] += parts[i].b[k];
+      acc.hv += phis[i];
+      acc.sequences += parts[i].acc.sequences;
+      for (std::size_t k = 0; k < parts[i].a.size(); ++k) acc.hg[k] += parts[i].a[k];
+      for (std::size_t k = 0; k < parts[i].b.size(); ++k) acc.hh[k] += parts[i].b[k];
     }
-    acc.hv = total.acc.hv;
-    acc.sequences = total.acc.sequences;
-    for (std::size_t k = 0; k < total.a.size(); ++k) acc.hg[k] = total.a[k];
-    for (std::size_t k = 0; k < total.b.size(); ++k) acc.hh[k] = total.b[k];
     c_.assemble_score(acc);
   }
 };

@@ -65,37 +65,19 @@ class TreeRun {
   }
 
   void run_tree(Accumulator<A>& acc) {
-    // Split by prefix into a fixed task list (independent of the thread count, so that every
-    // thread count adds the same partial sums in the same order).
-    std::vector<Node> tasks;
-    tasks.push_back(Node{0, 0, c_.ops.initial, c_.unit_jet()});
-    while (tasks.size() < 8 && tasks.front().depth < c_.o.horizon) {
-      std::vector<Node> next;
-      std::vector<F> child;
-      for (const Node& n : tasks)
-        for (int a = 0; a < c_.nA; ++a) {
-          if (!c_.allowed[n.q][a]) continue;
+    const std::vector<Node> tasks =
+        c_.prefix_tasks(Node{0, 0, c_.ops.initial, c_.unit_jet()}, [&](const Node& n, int a, int o, const std::vector<F>& alpha) {
           JetP ua = n.u;
           c_.mul_factor(ua, n.q, a);
-          for (int o = 0; o < c_.nO; ++o)
-            if (c_.ops.step(n.alpha, a, o, child)) next.push_back(Node{n.depth + 1, c_.p.next[n.q][o], child, ua});
-        }
-      tasks.swap(next);
-      if (tasks.empty()) break;
-    }
+          return Node{n.depth + 1, c_.p.next[n.q][o], alpha, std::move(ua)};
+        });
     std::vector<Accumulator<A>> parts(tasks.size());
-    std::atomic<std::size_t> finished{0};
-    auto t0 = std::chrono::steady_clock::now();
-    c_.parallel_for(tasks.size(), [&](std::size_t i) {
+    c_.run_tasks(tasks.size(), [&](std::size_t i) {
       parts[i].init(c_.dim, c_.grad, c_.hess);
       dfs(tasks[i].depth, tasks[i].q, tasks[i].alpha, tasks[i].u, parts[i]);
-      std::size_t done = ++finished;
-      if (c_.o.progress && std::chrono::steady_clock::now() - t0 > std::chrono::milliseconds(200))
-        c_.report(static_cast<double>(done) / tasks.size(), "tree");
     });
     for (auto& part : parts) acc.add(part);
   }
-
 };
 
 }  // namespace apx::engine
