@@ -99,7 +99,8 @@ g=$src/models/gridworld.json; fin=$src/../shared/data/published-final-policy.jso
 timeout 120 "$apx" exact "$g" "$fin" -T 6 --max-seconds 30 >"$tmp/out" 2>"$tmp/err"
 check "auto mode: merged projected past --max-seconds runs bounds mode instead, saying so" \
   "[ $? -eq 0 ] && grep -q 'merged enumeration at horizon 6 is projected to take' $tmp/err && grep -q 'running bounds mode' $tmp/err && grep -q '^run        bounds mode' $tmp/out"
-timeout 120 "$apx" exact "$g" "$fin" -T 6 --max-seconds 30 --hessian >"$tmp/out" 2>"$tmp/err"
+# (a budget far below the projection: the plan's projection of this run varies 36-424 s between runs)
+timeout 120 "$apx" exact "$g" "$fin" -T 6 --max-seconds 5 --hessian >"$tmp/out" 2>"$tmp/err"
 check "auto mode with --hessian over the budget: refused before any output, naming the horizon that fits and --mode bounds" \
   "[ $? -eq 3 ] && [ ! -s $tmp/out ] && grep -q 'horizon [0-9] fits' $tmp/err && grep -q 'drop --hessian and use --mode bounds' $tmp/err"
 timeout 120 "$apx" exact "$g" "$fin" -T 6 --max-seconds 30 --mode merged >"$tmp/out" 2>"$tmp/err"
