@@ -50,6 +50,7 @@ ClaimResult check_lipschitz(const std::vector<CheckCase>& cases, const Lipschitz
       o.mode = Mode::Tree;
       o.hessian = true;
       o.log2 = false;
+      o.derivatives = Derivatives::Jets;  // the independent reference: no identity of the paper
       EngineResult e = evaluate(c.model, p, o);
       const MpfiPrecision precision(kClaimPrecisionBits);
       Mpfi g2 = 0, h2 = 0;

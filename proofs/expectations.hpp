@@ -71,8 +71,8 @@ inline std::vector<SequenceTerms> sequence_terms(const CheckCase& c) {
   return out;
 }
 
-// The engine's answer for the case, in nats, tree mode: exact arithmetic for rational
-// probabilities, certified intervals (MPFI, 128 bits) for logits.
+// The engine's answer for the case, in nats, tree mode, derivatives by jets: exact arithmetic
+// for rational probabilities, certified intervals (MPFI, 128 bits) for logits.
 inline EngineResult engine_result(const CheckCase& c, bool hessian) {
   EngineOptions o;
   o.horizon = c.horizon;
@@ -82,6 +82,7 @@ inline EngineResult engine_result(const CheckCase& c, bool hessian) {
   o.threads = 1;
   o.hessian = hessian;
   o.log2 = false;
+  o.derivatives = Derivatives::Jets;  // the independent reference: no identity of the paper
   EngineResult r = evaluate(c.model, c.policy, o);
   const MpfiPrecision precision(kClaimPrecisionBits);
   return r;

@@ -317,8 +317,8 @@ struct Checker {
   }
 };
 
-void compare(const Case& c, const apx::Model& m, const apx::Policy& p, const Reference& ref, apx::Mode mode,
-             apx::Arithmetic arith, const Big& slack, long long& total_checked) {
+void compare_one(const Case& c, const apx::Model& m, const apx::Policy& p, const Reference& ref, apx::Mode mode,
+                 apx::Arithmetic arith, apx::Derivatives derivatives, const Big& slack, long long& total_checked) {
   apx::EngineOptions opts;
   opts.horizon = c.T;
   opts.arithmetic = arith;
@@ -327,8 +327,10 @@ void compare(const Case& c, const apx::Model& m, const apx::Policy& p, const Ref
   opts.precision_bits = 128;
   opts.gradient = true;
   opts.hessian = true;
+  opts.derivatives = derivatives;
   std::string where = describe(c) + (mode == apx::Mode::Tree ? " mode=tree" : " mode=merged") + " arithmetic=" +
-                      apx::arithmetic_name(arith);
+                      apx::arithmetic_name(arith) +
+                      (derivatives == apx::Derivatives::Jets ? " derivatives=jets" : " derivatives=score");
   apx::EngineResult res;
   auto te = std::chrono::steady_clock::now();
   try {
@@ -376,6 +378,13 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 
 }  // namespace
+
+// Both ways of computing the derivatives (engine.hpp's Derivatives) against the reference.
+void compare(const Case& c, const apx::Model& m, const apx::Policy& p, const Reference& ref, apx::Mode mode,
+             apx::Arithmetic arith, const Big& slack, long long& total_checked) {
+  for (apx::Derivatives d : {apx::Derivatives::Jets, apx::Derivatives::Score})
+    compare_one(c, m, p, ref, mode, arith, d, slack, total_checked);
+}
 
 TEST_CASE("brute force: exact engine matches an independent enumeration (probability policies)", "[bruteforce]") {
   auto t0 = std::chrono::steady_clock::now();

@@ -45,6 +45,7 @@ TEMPLATE_TEST_CASE("score-identity derivatives agree with the jets on random mod
       const Policy p = random_policy(seed * 7 + logits, m, K, logits);
       const int T = static_cast<int>(seed % 5);
       EngineOptions o = run_options<TestType>(T, Mode::Tree, 1, true);
+      o.derivatives = Derivatives::Jets;
       const EngineResult jets = evaluate(m, p, o);
       o.derivatives = Derivatives::Score;
       for (Mode mode : {Mode::Tree, Mode::Merged}) {

@@ -4,9 +4,11 @@
 // The mathematics, for a policy pi_theta and horizon T (y = (o_{0:T}, a_{0:T})):
 //   P(s0, y) = mu0(s0) * prod_t pi(a_t | q_t) * 1^T A_{o_T|a_T} ... A_{o_0|a_0} 1_{s0}
 //   H        = - sum_{y, s0: P(s0,y) > 0} P(s0, y) log( P(s0, y) / P(y) )
-// Derivatives differentiate this definition directly: every P(s0, y) is carried as a jet
-// (value, gradient, Hessian) built by the product rule over the policy's factors, and the
-// quotient and the logarithm are differentiated as jets. No identity of the paper is used.
+// Derivatives (Derivatives, below): by default through the score identity (P(s0 | y) does not
+// depend on the logits, so only visit counts of the policy's factors travel); with Jets they
+// differentiate this definition directly: every P(s0, y) is carried as a jet (value, gradient,
+// Hessian) built by the product rule, and the quotient and the logarithm are differentiated as
+// jets. No identity of the paper is used by Jets: apx verify checks the claims against them.
 //
 // Where H is computed: evaluate() (src/engine/evaluate.cpp) -> src/engine/enumeration.hpp,
 // RunContext::leaf_contribution.
@@ -31,7 +33,7 @@ namespace apx {
 // doubles rounded down and up; far cheaper than merged at scale, no derivatives.
 enum class Mode { Auto, Tree, Merged, Bounds };
 
-// How the gradient and Hessian are computed (tree mode):
+// How the gradient and Hessian are computed (tree and merged modes; Score is the default):
 // Jets: every history's policy weight carries its derivatives (the product rule), and the leaf
 //   differentiates P(s0, y), P(y) and log P(s0 | y) as jets; no identity of the paper is used
 //   (the independent reference, and what apx verify compares the claims against).
@@ -58,7 +60,7 @@ struct EngineOptions {
   // Certified truncation (merged mode, interval or double arithmetic): drop the lightest
   // classes, of total probability at most this, and widen the enclosures by their bound.
   double prune_mass = 0;
-  Derivatives derivatives = Derivatives::Jets;
+  Derivatives derivatives = Derivatives::Score;  // apx verify and its claims ask for Jets
   int merge_bits = 40;       // bounds mode: the merge grid (BoundsOptions::merge_bits)
   ProgressFn progress;       // optional
 };
@@ -67,7 +69,7 @@ struct EngineResult {
   std::string arithmetic;    // "exact", "interval", "double"
   std::string log_base;      // "2" or "e"
   std::string mode;          // "tree", "merged" or "bounds": the mode that ran
-  std::string derivatives = "jets";  // "jets" or "score" (Derivatives); bounds mode: "score"
+  std::string derivatives = "score";  // "jets" or "score" (Derivatives); bounds mode: "score"
   int horizon = 0;
   int precision_bits = 0;
   std::string sequences;     // number of y with P_theta(y) > 0, decimal

@@ -11,7 +11,7 @@ namespace apx::cli {
 
 namespace {
 struct ExactArgs {
-  std::string model, policy, derivatives = "jets";
+  std::string model, policy, derivatives = "score";
   std::string horizon;
   bool json = false, hessian = false, no_gradient = false, normalize = false, posterior = false;
   std::string log_base = "2", arithmetic = "auto", mode = "auto", progress = "auto";
@@ -163,9 +163,9 @@ void add_exact(CLI::App& app) {
                   "first), bounds (H and the gradient, no Hessian; interval or double: two passes in doubles rounded down and up; fastest at scale)")
       ->check(CLI::IsMember({"auto", "tree", "merged", "bounds"}));
   cmd->add_option("--derivatives", args->derivatives,
-                  "jets (default: every weight carries its derivatives; no identity of the paper is used) or score (the "
-                  "score identity, as bounds mode: scalar weights and visit counts, far faster with the Hessian; tree "
-                  "mode)")
+                  "score (default: the score identity, as bounds mode: scalar weights and visit counts) or jets (every "
+                  "weight carries its derivatives and no identity of the paper is used: the independent reference apx "
+                  "verify uses; far slower with the Hessian)")
       ->check(CLI::IsMember({"jets", "score"}));
   add_threads_option(cmd, args->threads, "worker threads (default: every core)", 0);
   cmd->add_option("--precision", args->precision, "MPFI bits for logarithms and intervals (default 128; <= 53: double intervals)")

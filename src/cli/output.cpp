@@ -144,7 +144,7 @@ nlohmann::json result_json(const EngineResult& r, const Model& m, const Policy& 
   j["arithmetic"] = r.arithmetic;
   j["log_base"] = r.log_base;
   j["horizon"] = r.horizon;
-  if (r.derivatives == "score" && r.mode != "bounds" && !r.gradient.empty()) j["derivatives"] = "score";  // how the gradient was computed
+  if (!r.gradient.empty()) j["derivatives"] = r.derivatives;  // how the gradient was computed
   // A count beyond 64 bits stays exact as a decimal string.
   j["sequences"] = r.sequences.empty()         ? nlohmann::json(nullptr)  // not counted (bounds mode, too many to count)
                    : r.sequences.size() <= 19 ? nlohmann::json(std::stoull(r.sequences))
@@ -210,7 +210,7 @@ void print_summary(std::ostream& os, const EngineResult& r, const Model& m, cons
      << r.entropy.upper << "\n  width " << std::setprecision(3) << r.entropy.width() << "\n";
   if (!r.gradient.empty()) {
     os << "\ngradient dH/dtheta[q,a] (" << (r.arithmetic == "double" ? "uncertified" : "certified enclosures") << ", " << unit
-       << ")\n";
+       << "; " << (r.derivatives == "jets" ? "by jets" : "by the score identity") << ")\n";
     std::size_t col = 8;
     for (const auto& e : r.gradient) col = std::max(col, e.lower.size() + 2);
     const int w = static_cast<int>(col);
