@@ -78,7 +78,8 @@ int LevelProjection::levels_fitting(double budget, double within, double elapsed
   return k;
 }
 
-HorizonProbe probe_horizons(int horizon, const std::function<std::pair<double, double>(int)>& run) {
+HorizonProbe probe_horizons(int horizon, const std::function<std::pair<double, double>(int)>& run,
+                            const std::function<bool(const HorizonProbe&)>& enough) {
   HorizonProbe probe;
   probe.levels = LevelProjection(horizon + 1);
   double probing = 0;
@@ -89,7 +90,7 @@ HorizonProbe probe_horizons(int horizon, const std::function<std::pair<double, d
     probe.seconds = seconds;
     probe.size = size;
     probing += seconds;
-    if (seconds >= 0.25 || probing >= 1.0) break;
+    if (seconds >= 0.25 || probing >= 1.0 || (enough && enough(probe))) break;
   }
   return probe;
 }

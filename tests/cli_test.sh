@@ -135,6 +135,10 @@ python3 "$src/tools/readme_check.py" "$tmp/false.md" >"$tmp/out" 2>&1
 check "readme-check: a block whose number differs fails (exit 1)" "[ $? -eq 1 ] && grep -q '^FAIL' $tmp/out"
 python3 "$src/tools/readme_check.py" "$tmp/stored.md" >"$tmp/out" 2>&1
 check "readme-check: a block matching its stored output passes" "[ $? -eq 0 ] && grep -q 'matches' $tmp/out"
+printf '%s\n' 'before' '<!-- check: fast -->' '```console' '$ printf "value 42\nA\n"' 'value 43' '' '```' 'after' >"$tmp/update.md"
+python3 "$src/tools/readme_check.py" --update "$tmp/update.md" >/dev/null 2>&1
+python3 "$src/tools/readme_check.py" "$tmp/update.md" >"$tmp/out" 2>&1
+check "readme-check --update: a differing block is rewritten with the actual output, which then passes" "[ $? -eq 0 ] && grep -q '1 checked, 0 failed' $tmp/out && grep -qx 'value 42' $tmp/update.md && grep -qx A $tmp/update.md && grep -qx after $tmp/update.md && ! grep -q 'value 43' $tmp/update.md"
 # A long run shows a progress bar with an ETA, and Ctrl-C stops it cleanly.
 "$apx" exact "$m/memory2.json" "$m/memory2-policy.json" --horizon 9 --mode merged --hessian --progress always \
   --max-seconds 100000 --max-work 1e9 >/dev/null 2>"$tmp/err" &

@@ -17,6 +17,10 @@ with build/ first on PATH, so `apx` is the binary just built); the lines up to t
 are its expected output (stdout and stderr together). A line "..." in the expected text matches
 any number of lines. Timings (a number followed by "s" or "ms", JSON "seconds") and peak memory
 ("peak memory N KB") match any number: they are the only things that vary by machine.
+
+`--update` runs the fast blocks like `--fast` and writes each failing command's actual output
+into the text in place of the expected one (not where the expected text elides lines with
+"..."): for a change that alters printed numbers on purpose; review the diff before committing.
 """
 import os
 import re
@@ -81,12 +85,14 @@ def blocks(path):
         i = end + 1
 
 
-def commands(body):
-    """[(command, expected lines)]"""
+def commands(body, positions=None):
+    """[(command, expected lines)]; with a list `positions`, appends each command's body index"""
     out = []
-    for line in body:
+    for k, line in enumerate(body):
         if line.startswith("$ "):
             out.append((line[2:], []))
+            if positions is not None:
+                positions.append(k)
         elif out:
             out[-1][1].append(line)
         elif line.strip():
@@ -103,7 +109,7 @@ def run(cmd, root, env):
 def main():
     args = sys.argv[1:]
     mode = "--fast"
-    if args and args[0] in ("--fast", "--all", "--list"):
+    if args and args[0] in ("--fast", "--all", "--list", "--update"):
         mode = args.pop(0)
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     files = args or ["README.md"] + sorted(
@@ -111,6 +117,7 @@ def main():
     env = dict(os.environ)
     env["PATH"] = os.path.join(root, "build") + os.pathsep + env.get("PATH", "")
     failures = checked = skipped = 0
+    updates = {}  # file -> [(first line index, expected line count, new lines)]
     for f in files:
         for b in blocks(os.path.join(root, f)):
             where = f"{f}:{b['line']}"
@@ -143,8 +150,9 @@ def main():
                 print(f"{'ok  ' if ok else 'FAIL'} {where}: rerun reproduces {b['stored']}")
                 failures += not ok
                 continue
+            positions = []
             try:
-                cmds = commands(b["body"])
+                cmds = commands(b["body"], positions)
             except ValueError as e:
                 print(f"FAIL {where}: {e}")
                 failures += 1
@@ -156,12 +164,22 @@ def main():
             if b["kind"] == "slow" and mode != "--all":
                 skipped += 1
                 continue
-            for c, expected in cmds:
+            for (c, expected), pos in zip(cmds, positions):
                 rc, actual = run(c, root, env)
                 ok = matches(expected, actual)
                 checked += 1
                 if ok:
                     print(f"ok   {where}: {c}")
+                elif mode == "--update" and "..." not in expected:
+                    new = [x.rstrip() for x in actual]
+                    while new and not new[-1]:
+                        new.pop()
+                    n_expected = len(expected)
+                    while n_expected and not expected[n_expected - 1].strip():
+                        n_expected -= 1
+                    # the block's body starts at file line b["line"] (1-based)
+                    updates.setdefault(f, []).append((b["line"] - 1 + pos + 1, n_expected, new))
+                    print(f"UPDATED {where}: {c}")
                 else:
                     failures += 1
                     print(f"FAIL {where}: {c} (exit {rc})")
@@ -171,6 +189,12 @@ def main():
                     print("  actual:")
                     for x in actual:
                         print("    " + x)
+    for f, edits in updates.items():
+        path = os.path.join(root, f)
+        lines = open(path, encoding="utf-8").read().split("\n")
+        for first, count, new in sorted(edits, reverse=True):
+            lines[first:first + count] = new
+        open(path, "w", encoding="utf-8").write("\n".join(lines))
     if mode != "--list":
         print(f"{checked} checked, {failures} failed, {skipped} slow blocks skipped (--all runs them)")
     return 1 if failures else 0

@@ -57,7 +57,8 @@ class LevelProjection {
 
 // A run timed at short horizons before the full one (auto mode's plan, optimize's auto): the
 // run at horizons 0, 1, ... below `horizon`, until one takes a quarter second or the runs a
-// second in all. `run(h)` returns {seconds, size}; level k is what horizon k adds to k - 1.
+// second in all, or until `enough` (optional) says the probe so far suffices. `run(h)` returns
+// {seconds, size}; level k is what horizon k adds to k - 1.
 struct HorizonProbe {
   LevelProjection levels{1};
   int horizon = 0;     // the last horizon run
@@ -66,7 +67,8 @@ struct HorizonProbe {
   // Seconds projected for the full horizon T.
   double projected(int T) const { return seconds + levels.beyond(T - horizon); }
 };
-HorizonProbe probe_horizons(int horizon, const std::function<std::pair<double, double>(int)>& run);
+HorizonProbe probe_horizons(int horizon, const std::function<std::pair<double, double>(int)>& run,
+                            const std::function<bool(const HorizonProbe&)>& enough = {});
 
 // "1835 s", "5.2e+07 s (about 1.6 years)": a projected duration for a message.
 std::string seconds_text(double seconds);

@@ -605,6 +605,7 @@ class RunContext {
     std::exception_ptr error;
     std::mutex error_mutex;
     auto worker = [&] {
+      const typename A::ThreadScope scope;  // the arithmetic's per-thread state (rounding)
       for (;;) {
         std::size_t i = next.fetch_add(1);
         if (i >= n) return;

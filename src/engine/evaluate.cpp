@@ -50,12 +50,29 @@ ModePlan plan_with(const Model& m, const Policy& p, const EngineOptions& opts, c
   c.max_seconds = 1e9;  // the plan's own projection decides
   HorizonProbe probe;
   int tried = 0;
+  auto work = [&](int k) {  // tree mode: node expansions and leaves at horizon k
+    long double n = 0;
+    for (int d = 0; d <= k + 1 && d < static_cast<int>(w.sequences_per_depth.size()); ++d) n += w.sequences_per_depth[d];
+    return static_cast<double>(n);
+  };
+  auto projected = [&](const HorizonProbe& pr) {
+    return plan.mode == Mode::Tree ? pr.seconds / std::max(1.0, work(pr.horizon)) * work(T) : pr.projected(T);
+  };
+  // Short tree runs project from short probes: the probe itself would cost a fifth of such a run.
+  // A tree's projection (its exact node count times the rate so far) far below the budget (a
+  // thousandth of it, half a second at most) ends the probe: the short horizons' fixed costs make
+  // it err long, and even a hundredfold error would fit. Merged mode's level growth needs the
+  // levels themselves, so its probe runs on.
+  const double enough_below = plan.mode == Mode::Tree ? std::min(0.5, opts.max_seconds / 1000) : -1.0;
   try {
-    probe = probe_horizons(T, [&](int h) {
-      c.horizon = tried = h;
-      const EngineResult r = evaluate(m, p, c);
-      return std::make_pair(r.seconds, static_cast<double>(r.classes));
-    });
+    probe = probe_horizons(
+        T,
+        [&](int h) {
+          c.horizon = tried = h;
+          const EngineResult r = evaluate(m, p, c);
+          return std::make_pair(r.seconds, static_cast<double>(r.classes));
+        },
+        [&](const HorizonProbe& pr) { return projected(pr) <= enough_below; });
   } catch (const WorkRefused& e) {
     plan.fits = false;
     plan.fits_horizon = tried - 1;
@@ -65,17 +82,11 @@ ModePlan plan_with(const Model& m, const Policy& p, const EngineOptions& opts, c
   }
   const int h = probe.horizon;
   const LevelProjection& levels = probe.levels;
-  auto work = [&](int k) {  // tree mode: node expansions and leaves at horizon k
-    long double n = 0;
-    for (int d = 0; d <= k + 1 && d < static_cast<int>(w.sequences_per_depth.size()); ++d) n += w.sequences_per_depth[d];
-    return static_cast<double>(n);
-  };
+  plan.projected_seconds = projected(probe);
   if (plan.mode == Mode::Tree) {
     const double rate = probe.seconds / std::max(1.0, work(h));
-    plan.projected_seconds = rate * work(T);
     for (int k = 0; k <= T && rate * work(k) <= opts.max_seconds; ++k) plan.fits_horizon = k;
   } else {
-    plan.projected_seconds = probe.projected(T);
     plan.fits_horizon = levels.levels_fitting(opts.max_seconds, 0, 0) - 1;
   }
   // merged: the classes projected level by level with the last size ratio, against --max-work

@@ -59,9 +59,38 @@ Mpfi log_enclosure(const Rational& q, int bits) {
   mpfi_set_prec(x.backend().data(), static_cast<mpfr_prec_t>(working));
   mpfi_set_prec(v.backend().data(), static_cast<mpfr_prec_t>(working));
   mpfi_set_q(x.backend().data(), q.backend().data());
-  mpfi_log(v.backend().data(), x.backend().data());
+  v = log_narrow(x);
   cache.emplace(q, v);
   return v;
+}
+
+Mpfi log_narrow(const Mpfi& x) {
+  mpfi_srcptr xv = x.backend().data();
+  Mpfi r;
+  mpfi_ptr rv = r.backend().data();
+  const mpfr_prec_t prec = mpfi_get_prec(xv);
+  mpfi_set_prec(rv, prec);
+  mpfr_srcptr lo = &xv->left, hi = &xv->right;
+  if (!mpfr_regular_p(lo) || !mpfr_number_p(hi) || mpfr_sgn(lo) <= 0) {
+    mpfi_log(rv, xv);
+    return r;
+  }
+  const int inexact = mpfr_log(&rv->left, lo, MPFR_RNDD);
+  mpfr_set(&rv->right, &rv->left, MPFR_RNDU);  // same precision: exact
+  if (inexact != 0) mpfr_nextabove(&rv->right);  // log lo lies strictly between l and the next number up
+  if (mpfr_cmp(lo, hi) != 0) {
+    mpfr_t d;
+    mpfr_init2(d, prec);
+    mpfr_sub(d, hi, lo, MPFR_RNDU);
+    mpfr_div(d, d, lo, MPFR_RNDU);
+    // the bound's excess over log(hi / lo) is below d^2 / 2: within an ulp while d < 2^(-prec/2)
+    if (mpfr_get_exp(d) < -static_cast<mpfr_exp_t>(prec / 2))
+      mpfr_add(&rv->right, &rv->right, d, MPFR_RNDU);
+    else
+      mpfr_log(&rv->right, hi, MPFR_RNDU);
+    mpfr_clear(d);
+  }
+  return r;
 }
 
 }  // namespace apx

@@ -33,10 +33,15 @@ std::pair<Rational, Rational> bounds_of(const T& x) {
 }
 template <class T>
 constexpr bool kCertified = !std::is_same_v<T, double>;
+// DInterval's operations need the rounding mode upward (interval.hpp): its Protector.
+struct NoScope {};
+template <class T>
+using RoundingFor = std::conditional_t<std::is_same_v<T, DInterval>, DInterval::Protector, NoScope>;
 }  // namespace
 
 TEMPLATE_TEST_CASE("NumberTraits: conversion, zero test, upper bound, widening, bytes and hash", "[numbers]", Rational, Mpfi,
                    DInterval, double) {
+  const RoundingFor<TestType> rounding;
   using NT = NumberTraits<TestType>;
   const MpfiPrecision precision(128);
   const Rational third(1, 3);
@@ -73,6 +78,7 @@ TEMPLATE_TEST_CASE("NumberTraits: conversion, zero test, upper bound, widening, 
 
 TEMPLATE_TEST_CASE("NumberTraits: the log enclosure at an explicit precision, and the interval operations", "[numbers]",
                    Rational, Mpfi, DInterval, double) {
+  const RoundingFor<TestType> rounding;
   using NT = NumberTraits<TestType>;
   using Log = typename NT::Log;
   const MpfiPrecision precision(128);
@@ -114,6 +120,72 @@ TEMPLATE_TEST_CASE("NumberTraits: the log enclosure at an explicit precision, an
     CHECK(mlo > Rational(1, 3));
     CHECK(mlo < Rational(1, 2));
   }
+}
+
+TEST_CASE("log_narrow: one logarithm, an enclosure of log over the whole interval, as tight as mpfi_log's", "[numbers]") {
+  // Intervals [lo, hi] around rationals from 1e-30 to 1e3 (and lo = 1, whose logarithm MPFR
+  // gives exactly), at 128 bits; the references are 400-bit enclosures of log lo and log hi.
+  const MpfiPrecision precision(128);
+  auto log_at = [](const Rational& q) {
+    Mpfi r;
+    mpfi_set_prec(r.backend().data(), 400);
+    mpfi_set_q(r.backend().data(), q.backend().data());
+    mpfi_log(r.backend().data(), r.backend().data());
+    return bounds_of(r);
+  };
+  std::vector<std::pair<Rational, Rational>> cases = {{Rational(1), Rational(1)}, {Rational(1), Rational(10000001, 10000000)},
+                                                      {Rational(2, 7), Rational(2, 7)}};
+  std::uint64_t s = 12345;
+  for (int k = 0; k < 200; ++k) {
+    s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+    const Rational num(static_cast<long long>(s >> 40) + 1), scale = Rational(1) / Rational(boost::multiprecision::pow(
+                                                                            boost::multiprecision::mpz_int(10), static_cast<unsigned>(k % 34)));
+    const Rational lo = num * scale, width = k % 3 == 0 ? Rational(0) : lo * Rational(1, 1 + static_cast<long long>(s % 1000000007ULL));
+    cases.emplace_back(lo, lo + width);
+  }
+  for (const auto& [lo, hi] : cases) {
+    Mpfi x;
+    mpfi_interv_q(x.backend().data(), lo.backend().data(), hi.backend().data());
+    const auto [rlo, rhi] = bounds_of(log_narrow(x));
+    const auto ref_lo = log_at(lo), ref_hi = log_at(hi);
+    INFO("lo " << lo << " hi " << hi);
+    CHECK(rlo <= ref_lo.first);   // below log lo
+    CHECK(rhi >= ref_hi.second);  // above log hi
+    Mpfi two;
+    mpfi_log(two.backend().data(), x.backend().data());
+    const auto [tlo, thi] = bounds_of(two);
+    // at most a few units in the last place (2^-120 relative) wider than mpfi_log's two logarithms
+    const Rational slack = (abs(tlo) + abs(thi) + Rational(1, 1000000)) * Rational(1, boost::multiprecision::mpz_int(1) << 120);
+    CHECK(rhi - rlo <= thi - tlo + slack);
+    // the double intervals' logarithm, the same way at 53 bits
+    const DInterval dx(dinterval_of(lo).inf(), dinterval_of(hi).sup());
+    const DInterval dl = log_enclosure(dx);
+    const auto d_lo = log_at(Rational(dx.inf())), d_hi = log_at(Rational(dx.sup()));
+    CHECK(Rational(dl.inf()) <= d_lo.first);
+    CHECK(Rational(dl.sup()) >= d_hi.second);
+    const Rational ulps = (abs(d_lo.first) + abs(d_hi.second) + Rational(1, 1000000)) * Rational(1, 1LL << 50);
+    CHECK(Rational(dl.sup()) - Rational(dl.inf()) <= d_hi.second - d_lo.first + ulps);
+  }
+  // a non-positive lower end: mpfi_log's own answer (log of an interval reaching 0 is unbounded)
+  Mpfi z;
+  mpfi_interv_si(z.backend().data(), 0, 1);
+  CHECK(mpfr_inf_p(&log_narrow(z).backend().data()->left));
+}
+
+TEST_CASE("DInterval encloses only under its Protector (the rounding mode its operations assume)", "[numbers]") {
+  const double third = 1.0 / 3.0;  // round to nearest: not 1/3
+  {
+    const DInterval::Protector upward;
+    const DInterval x = DInterval(1) / DInterval(3);
+    CHECK(x.inf() < x.sup());  // a true enclosure of 1/3
+    CHECK(Rational(x.inf()) < Rational(1, 3));
+    CHECK(Rational(1, 3) < Rational(x.sup()));
+  }
+  // to nearest, without the Protector: both ends round to the same double, which is not 1/3
+  volatile double one = 1, three = 3;  // computed at run time, in the current rounding mode
+  const DInterval y = DInterval(one) / DInterval(three);
+  CHECK(y.inf() == third);
+  CHECK(y.sup() == third);
 }
 
 TEST_CASE("filtered_equal: fingerprints, then intervals, then the exact test only where they cannot decide", "[numbers]") {

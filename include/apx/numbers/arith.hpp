@@ -21,6 +21,9 @@ struct ArithOf {
   static R ln2(int bits) { return NumberTraits<R>::log(R(2), bits); }
   static Enclosure enclose(const R& r) { return NumberTraits<R>::enclose(r); }
   static void add_mul(R& acc, const P& p, const R& r) { acc += p * r; }  // acc += p * r
+  // What each thread running the arithmetic holds while it computes (IntervalArith: the
+  // rounding mode its operations assume); nothing for the others.
+  struct ThreadScope {};
 };
 
 // Rational probabilities and derivatives; logarithms enclosed by MPFI.

@@ -1,4 +1,8 @@
-// Double intervals (CGAL's Interval_nt, protected: it sets the rounding mode per operation).
+// Double intervals (CGAL's Interval_nt<false>): the operations assume the rounding mode is
+// upward and do not set it, so that it is set once per thread instead of twice per operation
+// (what Interval_nt<true> does). Every thread computing with DInterval holds a
+// DInterval::Protector (IntervalArith::ThreadScope) meanwhile; the engine's interval runs do so
+// on the calling thread and on each worker.
 // Heavy (CGAL): include only from the certified translation units (the apxcertified target,
 // compiled with -frounding-math).
 #pragma once
@@ -12,7 +16,7 @@
 
 namespace apx {
 
-using DInterval = CGAL::Interval_nt<true>;
+using DInterval = CGAL::Interval_nt<false>;
 
 Enclosure enclosure_of(const DInterval& x);
 
@@ -20,8 +24,8 @@ Enclosure enclosure_of(const DInterval& x);
 DInterval dinterval_of(const Rational& q);
 DInterval dinterval_of(const Mpfi& x);
 
-// An enclosure of log x, endpoints by MPFR with directed rounding (the whole line when x may be
-// <= 0), memoised per thread.
+// An enclosure of log x by MPFR with directed rounding (the whole line when x may be <= 0),
+// memoised per thread: one logarithm where x is narrow, as log_narrow (mpfi.hpp) does.
 DInterval log_enclosure(const DInterval& x);
 
 // The double intervals as numbers (traits.hpp lists the operations).
@@ -49,6 +53,7 @@ struct NumberTraits<DInterval> {
 // Certified double intervals as an arithmetic (arith.hpp has the others, without CGAL).
 struct IntervalArith : ArithOf<DInterval, Arithmetic::Interval> {
   static R to_r(const P& p) { return p; }
+  using ThreadScope = DInterval::Protector;  // rounding upward while it lives, then as before
 };
 
 }  // namespace apx

@@ -45,4 +45,13 @@ int mpfi_working_bits(int bits);
 // repeat across leaves, and an MPFI logarithm costs more than the rest of a leaf.
 Mpfi log_enclosure(const Rational& q, int bits);
 
+// An enclosure of log x at x's precision with one correctly rounded logarithm instead of
+// mpfi_log's two: for 0 < lo <= hi,
+//   log lo in [l, next_above(l)] with l = log(lo) rounded down (exact when MPFR says so), and
+//   log hi = log lo + log(hi / lo) <= log lo + (hi - lo) / lo, rounded up.
+// The bound exceeds log hi by less than ((hi - lo) / lo)^2 / 2, so it is used while
+// (hi - lo) / lo < 2^(-prec/2) (an ulp or so); wider intervals take a second logarithm for hi.
+// Where lo <= 0 (or x is not finite) it is mpfi_log's answer.
+Mpfi log_narrow(const Mpfi& x);
+
 }  // namespace apx

@@ -83,7 +83,7 @@ struct NumberTraits<Mpfi> {
     return r;
   }
   // at x's own precision (the run's), so `bits` is what x already carries
-  static Mpfi log(const Mpfi& x, int /*bits*/) { return boost::multiprecision::log(x); }
+  static Mpfi log(const Mpfi& x, int /*bits*/) { return log_narrow(x); }
   static void fma_into(Mpfi& acc, const Mpfi& a, const Mpfi& b) { acc += a * b; }
 };
 
