@@ -72,6 +72,7 @@ struct EngineResult {
   std::string derivatives = "score";  // "jets" or "score" (Derivatives); bounds mode: "score"
   int horizon = 0;
   int precision_bits = 0;
+  int working_bits = 0;      // the bits MPFI carries for precision_bits (a little more: mpfi.hpp)
   std::string sequences;     // number of y with P_theta(y) > 0, decimal
   std::uint64_t classes = 0; // forward states expanded (tree: nodes; merged: distinct classes)
   std::uint64_t exact_merge_checks = 0;  // interval merged mode: merges confirmed in exact rationals

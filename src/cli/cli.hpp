@@ -71,8 +71,9 @@ void finish_progress();
 void render_gnuplot(const std::string& prefix, const std::string& commands);
 
 nlohmann::json result_json(const EngineResult& r, const Model& m, const Policy& p);
+// `note`: lines printed after the run's description (before H), each ending in a newline.
 void print_summary(std::ostream& os, const EngineResult& r, const Model& m, const Policy& p, const std::string& mode,
-                   int threads);
+                   int threads, const std::string& note = "");
 std::string describe_arithmetic(const EngineResult& r);
 
 }  // namespace apx::cli

@@ -1,6 +1,7 @@
 // `apx exact MODEL POLICY --horizon T`: H(S0|Y), gradient and Hessian by enumeration.
 #include <cmath>
 #include <iostream>
+#include <sstream>
 #include <thread>
 
 #include "apx/error.hpp"
@@ -14,10 +15,27 @@ struct ExactArgs {
   std::string model, policy, derivatives = "score";
   std::string horizon;
   bool json = false, hessian = false, no_gradient = false, normalize = false, posterior = false;
+  bool precision_given = false;  // --precision on the command line: auto arithmetic starts there
   std::string log_base = "2", arithmetic = "auto", mode = "auto", progress = "auto";
   int threads = 0, precision = 128, merge_bits = 40;
   double max_work = 5e6, width = 1e-25, max_memory_gib = 0, max_seconds = 1800, prune_mass = 0;
   std::size_t max_rows = 10000;
+};
+
+// The precision that should bring an interval run of width `width` at `bits` bits down to
+// `target`: rounding widths scale as 2^-bits (measured: double intervals' 8.4e-15 predicted the
+// width at 101 bits within a bit), so log2(width / target) more bits, and 2 to spare. MPFI
+// carries a little more than asked (mpfi_working_bits), which only narrows the result.
+int bits_for(double width, double target, int bits) {
+  if (!(width < 1e300) || !(target > 0)) return 2 * std::max(bits, 64);  // no width to go by
+  return bits + std::max(4, static_cast<int>(std::ceil(std::log2(width / target))) + 2);
+}
+
+// How auto arithmetic chose the MPFI precision (printed with the result).
+struct PrecisionChoice {
+  bool chosen = false;
+  double first_width = 0;  // H's width in the first pass (double intervals, H alone)
+  int runs = 0;            // interval runs after the first pass
 };
 
 nlohmann::json posterior_json(const Model& m, const std::vector<PosteriorRow>& table) {
@@ -97,16 +115,31 @@ int run_exact(const ExactArgs& a) {
   if (o.mode == Mode::Bounds && o.arithmetic == Arithmetic::Exact && auto_arithmetic) {
     o.arithmetic = Arithmetic::Interval;  // bounds mode is certified by directed rounding, never exact
   }
+  PrecisionChoice choice;
   if (auto_arithmetic && o.mode != Mode::Bounds && o.arithmetic == Arithmetic::Interval) {
+    // Without --precision, a first pass in double intervals (H alone) measures the width doubles
+    // reach, and the precision follows from it (bits_for) instead of a guess.
+    if (!a.precision_given && a.width < 1e-12 && a.prune_mass == 0) {
+      EngineOptions first = o;  // the plan above was made at 128 bits, closer to the final run's cost
+      first.precision_bits = 53;
+      first.gradient = first.hessian = false;
+      first.progress = {};
+      const EngineResult f = evaluate(m, p, first);
+      choice.chosen = true;
+      choice.first_width = f.entropy.width();
+      o.precision_bits = choice.first_width <= a.width ? 53 : bits_for(choice.first_width, a.width, 53);
+    }
     for (;;) {
       r = evaluate(m, p, o);
+      ++choice.runs;
       // Pruning adds up to pruned mass x log|S0| that no precision removes: only the
       // arithmetic's share is chased, and only down to a thousandth of pruning's.
       const double pruning = r.pruned_mass * std::log(static_cast<double>(m.initial_support.size())) /
                              (o.log2 ? std::log(2.0) : 1.0);
       const double arithmetic_share = r.entropy.width() - pruning;
       if (arithmetic_share <= std::max(a.width, 1e-3 * pruning) || o.precision_bits >= 4096) break;
-      const int next = o.precision_bits <= 53 ? a.precision : 2 * o.precision_bits;
+      const int next = a.precision_given && o.precision_bits <= 53 ? a.precision
+                                                                   : bits_for(arithmetic_share, a.width, o.precision_bits);
       if (next <= o.precision_bits) {  // --precision 53 or less: double intervals were asked for, and they are done
         std::cerr << "apx: note: double intervals (--precision " << a.precision << ") give width " << r.entropy.width()
                   << ", wider than --width " << a.width << "; a larger --precision narrows it\n";
@@ -121,10 +154,22 @@ int run_exact(const ExactArgs& a) {
   if (a.json) {
     nlohmann::json j = result_json(r, m, p);
     j["mode"] = r.mode;
+    if (choice.chosen)
+      j["precision_choice"] = {{"first_pass_width", choice.first_width},
+                               {"target_width", a.width},
+                               {"runs", choice.runs},
+                               {"working_bits", r.working_bits}};
     if (a.posterior) j["posterior"] = posterior_json(m, table);
     std::cout << j.dump(1) << "\n";
   } else {
-    print_summary(std::cout, r, m, p, r.mode, o.threads);
+    std::ostringstream note;
+    if (choice.chosen)
+      note << "precision  " << r.precision_bits << " bits ("
+           << (r.working_bits)
+           << " carried), chosen from a first pass in double intervals (H's width "
+           << std::setprecision(3) << choice.first_width << " at 53 bits; --width " << a.width << ")"
+           << (choice.runs > 1 ? ", " + std::to_string(choice.runs) + " interval runs" : "") << "\n";
+    print_summary(std::cout, r, m, p, r.mode, o.threads, note.str());
     if (a.posterior) {
       std::cout << "\nposterior table (exact)\n";
       for (const auto& row : table) {
@@ -168,8 +213,11 @@ void add_exact(CLI::App& app) {
                   "verify uses; far slower with the Hessian)")
       ->check(CLI::IsMember({"jets", "score"}));
   add_threads_option(cmd, args->threads, "worker threads (default: every core)", 0);
-  cmd->add_option("--precision", args->precision, "MPFI bits for logarithms and intervals (default 128; <= 53: double intervals)")
-      ->check(CLI::Range(2, 1 << 16));
+  cmd->add_option("--precision", args->precision,
+                  "MPFI bits for logarithms and intervals (default: exact arithmetic 128; auto arithmetic chooses it from a "
+                  "first pass in double intervals; <= 53: double intervals)")
+      ->check(CLI::Range(2, 1 << 16))
+      ->each([args](const std::string&) { args->precision_given = true; });
   cmd->add_option("--width", args->width, "target width of the entropy enclosure for --arithmetic auto (default 1e-25)")
       ->check(positive_finite());
   cmd->add_option("--max-work", args->max_work, "refuse runs over this many node expansions or classes (default 5e6)")

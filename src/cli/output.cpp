@@ -186,7 +186,7 @@ nlohmann::json result_json(const EngineResult& r, const Model& m, const Policy& 
 }
 
 void print_summary(std::ostream& os, const EngineResult& r, const Model& m, const Policy& p, const std::string& mode,
-                   int threads) {
+                   int threads, const std::string& note) {
   os << "model      " << (m.name.empty() ? m.file : m.name + " (" + m.file + ")") << ": " << m.n_states() << " states, "
      << m.n_obs() << " observations, " << m.n_actions() << " actions, |S0| = " << m.initial_support.size() << "\n";
   os << "policy     " << p.file << ": memory K=" << p.memory << ", " << p.n_memory() << " memory states, "
@@ -204,7 +204,7 @@ void print_summary(std::ostream& os, const EngineResult& r, const Model& m, cons
   if (r.pruned_mass > 0)
     os << "pruning    histories of total probability <= " << std::setprecision(3) << r.pruned_mass
        << " left out; the enclosures include their largest possible contribution\n";
-  os << "\n";
+  os << note << "\n";
   std::string unit = r.log_base == "2" ? "bits" : "nats";
   os << "H(S0 | Y_{0:" << r.horizon << "}) in " << unit << "\n  lower " << r.entropy.lower << "\n  upper "
      << r.entropy.upper << "\n  width " << std::setprecision(3) << r.entropy.width() << "\n";

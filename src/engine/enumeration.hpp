@@ -245,6 +245,7 @@ class RunContext {
     res.derivatives = o.derivatives == Derivatives::Score ? "score" : "jets";
     res.horizon = o.horizon;
     res.precision_bits = NumberTraits<R>::fixed_bits ? NumberTraits<R>::fixed_bits : o.precision_bits;
+    res.working_bits = NumberTraits<R>::fixed_bits ? NumberTraits<R>::fixed_bits : mpfi_working_bits(o.precision_bits);
     res.sequences = count_str(acc.sequences);
     res.classes = how.classes;
     res.exact_merge_checks = how.exact_checks;

@@ -154,7 +154,7 @@ EngineResult evaluate_bounds(const Model& m, const Policy& p, const EngineOption
   res.mode = "bounds";
   res.derivatives = "score";  // bounds mode's gradient is the score identity's
   res.horizon = opts.horizon;
-  res.precision_bits = 53;
+  res.precision_bits = res.working_bits = 53;
   WorkEstimate w = estimate_work(m, p, opts.horizon);
   if (w.exact) res.sequences = engine::count_str(static_cast<engine::Count>(w.sequences_per_depth.back()));
   for (auto c : r.nodes_per_step) res.classes += c;
