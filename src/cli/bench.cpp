@@ -3,8 +3,12 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <thread>
 
 #include <algorithm>
+#include <cstdlib>
+
+#include <stdlib.h>
 
 #include "apx/error.hpp"
 #include "apx/training.hpp"
@@ -12,6 +16,170 @@
 #include "cli.hpp"
 
 namespace apx::cli {
+
+namespace {
+
+// A Python 3 that has mpmath (Debian's python3-mpmath), or "" when none does.
+std::string python_with_mpmath() {
+  for (const char* py : {"/usr/bin/python3", "python3"}) {
+    const std::string probe = std::string(py) + " -c 'import mpmath' >/dev/null 2>&1";
+    if (std::system(probe.c_str()) == 0) return py;
+  }
+  return "";
+}
+
+// The peer's value lies in apx's certified enclosure, up to its own 40-digit rounding.
+bool within(const Enclosure& e, const std::string& value) {
+  auto v = parse_rational(value);
+  auto lo = parse_rational(e.lower), hi = parse_rational(e.upper);
+  if (!v || !lo || !hi) return false;
+  static const Rational relative = *parse_rational("1e-30"), absolute = *parse_rational("1e-35");
+  const Rational slack = abs(*v) * relative + absolute;
+  return *lo - slack <= *v && *v <= *hi + slack;
+}
+
+struct PeerRun {
+  bool ran = false, agrees = false;
+  double seconds = 0;
+  std::string problem;
+};
+
+// Runs tools/peer_mpmath.py on the case and checks its H, gradient and Hessian against apx's.
+PeerRun run_peer(const std::string& python, const std::string& script, const std::string& model_file,
+                 const std::string& policy_file, int horizon, int digits, const EngineResult& r, const Model& m,
+                 const Policy& p) {
+  PeerRun out;
+  const std::string result_file = model_file + ".peer.json";
+  const std::string cmd = python + " '" + script + "' '" + model_file + "' '" + policy_file + "' --horizon " +
+                          std::to_string(horizon) + " --digits " + std::to_string(digits) + " > '" + result_file + "'";
+  if (std::system(cmd.c_str()) != 0) {
+    out.problem = "the peer failed: " + cmd;
+    return out;
+  }
+  std::ifstream in(result_file);
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const std::exception& e) {
+    out.problem = std::string("the peer's output is not JSON: ") + e.what();
+    return out;
+  }
+  out.ran = true;
+  out.seconds = j.at("seconds").get<double>();
+  auto index = [&](const nlohmann::json& key) {
+    std::vector<int> h;
+    for (const auto& o : key.at("history")) h.push_back(m.index_of_observation(o.get<std::string>()));
+    const auto it = std::find(p.histories.begin(), p.histories.end(), h);
+    if (it == p.histories.end()) return -1;
+    const int a = m.index_of_action(key.at("action").get<std::string>());
+    return a < 0 ? -1 : p.param_index(static_cast<int>(it - p.histories.begin()), a);
+  };
+  const std::size_t D = r.gradient.size();
+  int bad = 0;
+  if (j.at("sequences").get<std::int64_t>() != std::stoll(r.sequences)) out.problem = "sequence counts differ";
+  if (!within(r.entropy, j.at("entropy").get<std::string>())) ++bad;
+  for (const auto& g : j.at("gradient")) {
+    const int i = index(g);
+    if (i < 0 || !within(r.gradient[i], g.at("value").get<std::string>())) ++bad;
+  }
+  for (const auto& h : j.at("hessian")) {
+    const int i = index(h.at("row")), k = index(h.at("col"));
+    if (i < 0 || k < 0 || !within(r.hessian[i * D + k], h.at("value").get<std::string>())) ++bad;
+  }
+  if (bad > 0) out.problem = std::to_string(bad) + " of the peer's values lie outside apx's enclosures";
+  out.agrees = out.problem.empty();
+  return out;
+}
+
+// fn() on a new thread: each timed run starts with empty per-thread caches (the logarithms'
+// memo), as a separate command would, instead of reusing the previous run's.
+template <class Fn>
+auto on_fresh_thread(Fn fn) {
+  decltype(fn()) out;
+  std::exception_ptr error;
+  std::thread t([&] {
+    try {
+      out = fn();
+    } catch (...) {
+      error = std::current_exception();
+    }
+  });
+  t.join();
+  if (error) std::rethrow_exception(error);
+  return out;
+}
+
+// `apx bench --derivatives`: the everyday case (a small hidden model, a K=2 logits
+// policy, the Hessian) as a series in T, against the jets and the mpmath brute-force peer.
+void bench_derivatives(int threads, int horizon_max, int jets_max, int peer_max, int digits, const std::string& peer,
+                       const Model& m, const Policy& p) {
+  std::error_code ec;
+  char dir_template[] = "/tmp/apx-bench-XXXXXX";
+  const char* dir = mkdtemp(dir_template);
+  if (!dir) throw InputError("/tmp", "", "cannot create a temporary folder for the peer", "check /tmp");
+  const std::string model_file = std::string(dir) + "/model.json", policy_file = std::string(dir) + "/policy.json";
+  std::ofstream(model_file) << model_to_json(m).dump(1) << "\n";
+  std::ofstream(policy_file) << policy_to_json(p, m).dump(1) << "\n";
+  const std::string python = peer.empty() ? "" : python_with_mpmath();
+  const bool have_peer = !python.empty() && std::filesystem::exists(peer);
+  std::cout << "apx bench --derivatives: " << threads << " thread(s); seconds are timings on this machine\n"
+            << "case: apx bench's first model (" << m.n_states() << " states, " << m.n_actions() << " actions, " << m.n_obs()
+            << " observations), a K=2 logits policy (" << p.n_params() << " parameters), tree mode\n"
+            << "Hessian certified to width 1e-25 (auto arithmetic: a first pass in double intervals, then MPFI at the bits "
+               "shown; both passes timed); jets: the same bits with --derivatives jets; gradient alone: MPFI at those bits, "
+               "and double intervals\n";
+  if (have_peer)
+    std::cout << "peer: " << peer << " (mpmath " << digits << " digits, " << python
+              << "; uncertified), its values checked against apx's enclosures\n";
+  else
+    std::cout << "peer: skipped (" << (peer.empty() ? "--peer \"\"" : !std::filesystem::exists(peer) ? peer + " not found" : "no python3 with mpmath: apt-get install python3-mpmath") << ")\n";
+  std::cout << std::right << std::setw(3) << "T" << std::setw(11) << "sequences" << std::setw(6) << "bits" << std::setw(10)
+            << "H width" << std::setw(12) << "Hessian s" << std::setw(9) << "us/seq" << std::setw(10) << "jets s"
+            << std::setw(12) << "grad MPFI" << std::setw(12) << "grad d-iv" << std::setw(10) << "peer s" << std::setw(10)
+            << "peer/apx" << "  peer check\n";
+  bool all_agree = true;
+  for (int T = 2; T <= horizon_max; ++T) {
+    EngineOptions o;
+    o.horizon = T;
+    o.arithmetic = Arithmetic::Interval;
+    o.mode = Mode::Tree;
+    o.threads = threads;
+    o.hessian = true;
+    PrecisionChoice choice;
+    const EngineResult r = on_fresh_thread([&] { return evaluate_to_width(m, p, o, 1e-25, 0, choice); });
+    const double apx_seconds = choice.first_seconds + r.seconds;
+    std::cout << std::setw(3) << T << std::setw(11) << r.sequences << std::setw(6) << r.precision_bits << std::setw(10)
+              << std::setprecision(2) << r.entropy.width() << std::fixed << std::setprecision(3) << std::setw(12)
+              << apx_seconds << std::setprecision(1) << std::setw(9) << 1e6 * apx_seconds / std::stod(r.sequences)
+              << std::setprecision(3);
+    std::cout.flush();
+    if (T <= jets_max) {
+      EngineOptions j = o;
+      j.derivatives = Derivatives::Jets;
+      std::cout << std::setw(10) << on_fresh_thread([&] { return evaluate(m, p, j); }).seconds;
+    } else {
+      std::cout << std::setw(10) << "-";
+    }
+    EngineOptions g = o;
+    g.hessian = false;
+    std::cout << std::setw(12) << on_fresh_thread([&] { return evaluate(m, p, g); }).seconds;
+    g.precision_bits = 53;
+    std::cout << std::setw(12) << on_fresh_thread([&] { return evaluate(m, p, g); }).seconds;
+    std::cout.flush();
+    if (have_peer && T <= peer_max) {
+      const PeerRun pr = run_peer(python, peer, model_file, policy_file, T, digits, r, m, p);
+      all_agree = all_agree && pr.agrees;
+      std::cout << std::setw(10) << std::setprecision(2) << pr.seconds << std::setw(9) << std::setprecision(0)
+                << pr.seconds / apx_seconds << "x  " << (pr.agrees ? "agrees" : "DISAGREES: " + pr.problem);
+    }
+    std::cout.unsetf(std::ios::floatfield);
+    std::cout << "\n";
+  }
+  std::filesystem::remove_all(dir, ec);
+  if (!all_agree) throw CLI::RuntimeError(1);
+}
+
+}  // namespace
 
 void add_bench(CLI::App& app) {
   struct Args {
@@ -22,6 +190,9 @@ void add_bench(CLI::App& app) {
     std::string only_arith;
     std::string train;
     int train_iterations = 2000;
+    bool derivatives = false;
+    int horizon_max = 6, jets_max = 5, peer_max = 4, peer_digits = 40;
+    std::string peer = "tools/peer_mpmath.py";
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand("bench", "benchmark the engine on fixed seeded models (figures for the README)");
@@ -35,7 +206,24 @@ void add_bench(CLI::App& app) {
                   "uniform [0,1) logits, seed 1)");
   cmd->add_option("--train-iterations", args->train_iterations, "iterations for --train (default 2000)")
       ->check(CLI::Range(1, 1000000));
+  cmd->add_flag("--derivatives", args->derivatives,
+                "instead: the certified gradient and Hessian on the first model with a K=2 logits policy, T=2..--horizon-max, "
+                "against the jets and the mpmath peer");
+  cmd->add_option("--horizon-max", args->horizon_max, "--derivatives: the largest T (default 6)")->check(CLI::Range(2, 12));
+  cmd->add_option("--jets-max", args->jets_max, "--derivatives: the largest T timed with the jets too (default 5)")
+      ->check(CLI::Range(0, 12));
+  cmd->add_option("--peer", args->peer,
+                  "--derivatives: the brute-force peer script (default tools/peer_mpmath.py, from the repository root; \"\" for none)");
+  cmd->add_option("--peer-max", args->peer_max, "--derivatives: the largest T run by the peer (default 4)")->check(CLI::Range(0, 12));
+  cmd->add_option("--peer-digits", args->peer_digits, "--derivatives: the peer's digits (default 40)")->check(CLI::Range(10, 1000));
   cmd->callback([args] {
+    if (args->derivatives) {
+      const Model m = random_model(7, RandomModelSpec{3, 2, 3, 0.2, 12});  // case 0's model
+      Policy p = random_policy(11, m, 2, true);
+      p.file = "(bench)";
+      bench_derivatives(args->threads, args->horizon_max, args->jets_max, args->peer_max, args->peer_digits, args->peer, m, p);
+      throw CLI::RuntimeError(0);
+    }
     if (!args->train.empty()) {
       Model m = load_model(args->train);
       Policy structure = zero_logits_policy(m, 2);

@@ -31,13 +31,6 @@ int bits_for(double width, double target, int bits) {
   return bits + std::max(4, static_cast<int>(std::ceil(std::log2(width / target))) + 2);
 }
 
-// How auto arithmetic chose the MPFI precision (printed with the result).
-struct PrecisionChoice {
-  bool chosen = false;
-  double first_width = 0;  // H's width in the first pass (double intervals, H alone)
-  int runs = 0;            // interval runs after the first pass
-};
-
 nlohmann::json posterior_json(const Model& m, const std::vector<PosteriorRow>& table) {
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& r : table) {
@@ -51,6 +44,46 @@ nlohmann::json posterior_json(const Model& m, const std::vector<PosteriorRow>& t
   return rows;
 }
 
+}  // namespace
+
+EngineResult evaluate_to_width(const Model& m, const Policy& p, EngineOptions& o, double width, int given_precision,
+                               PrecisionChoice& choice) {
+  EngineResult r;
+  // Without --precision, a first pass in double intervals (H alone) measures the width doubles
+  // reach, and the precision follows from it (bits_for) instead of a guess.
+  if (given_precision <= 0 && width < 1e-12 && o.prune_mass == 0) {
+    EngineOptions first = o;  // a plan made before this, at 128 bits, is closer to the final run's cost
+    first.precision_bits = 53;
+    first.gradient = first.hessian = false;
+    first.progress = {};
+    const EngineResult f = evaluate(m, p, first);
+    choice.chosen = true;
+    choice.first_seconds = f.seconds;
+    choice.first_width = f.entropy.width();
+    o.precision_bits = choice.first_width <= width ? 53 : bits_for(choice.first_width, width, 53);
+  }
+  for (;;) {
+    r = evaluate(m, p, o);
+    ++choice.runs;
+    // Pruning adds up to pruned mass x log|S0| that no precision removes: only the
+    // arithmetic's share is chased, and only down to a thousandth of pruning's.
+    const double pruning = r.pruned_mass * std::log(static_cast<double>(m.initial_support.size())) /
+                           (o.log2 ? std::log(2.0) : 1.0);
+    const double arithmetic_share = r.entropy.width() - pruning;
+    if (arithmetic_share <= std::max(width, 1e-3 * pruning) || o.precision_bits >= 4096) break;
+    const int next = given_precision > 0 && o.precision_bits <= 53 ? given_precision
+                                                                 : bits_for(arithmetic_share, width, o.precision_bits);
+    if (next <= o.precision_bits) {  // --precision 53 or less: double intervals were asked for, and they are done
+      std::cerr << "apx: note: double intervals (--precision " << given_precision << ") give width " << r.entropy.width()
+                << ", wider than --width " << width << "; a larger --precision narrows it\n";
+      break;
+    }
+    o.precision_bits = next;
+  }
+  return r;
+}
+
+namespace {
 int run_exact(const ExactArgs& a) {
   Model m = load_model(a.model, LoadOptions{a.normalize});
   Policy p = load_policy(a.policy, m, a.normalize);
@@ -117,36 +150,7 @@ int run_exact(const ExactArgs& a) {
   }
   PrecisionChoice choice;
   if (auto_arithmetic && o.mode != Mode::Bounds && o.arithmetic == Arithmetic::Interval) {
-    // Without --precision, a first pass in double intervals (H alone) measures the width doubles
-    // reach, and the precision follows from it (bits_for) instead of a guess.
-    if (!a.precision_given && a.width < 1e-12 && a.prune_mass == 0) {
-      EngineOptions first = o;  // the plan above was made at 128 bits, closer to the final run's cost
-      first.precision_bits = 53;
-      first.gradient = first.hessian = false;
-      first.progress = {};
-      const EngineResult f = evaluate(m, p, first);
-      choice.chosen = true;
-      choice.first_width = f.entropy.width();
-      o.precision_bits = choice.first_width <= a.width ? 53 : bits_for(choice.first_width, a.width, 53);
-    }
-    for (;;) {
-      r = evaluate(m, p, o);
-      ++choice.runs;
-      // Pruning adds up to pruned mass x log|S0| that no precision removes: only the
-      // arithmetic's share is chased, and only down to a thousandth of pruning's.
-      const double pruning = r.pruned_mass * std::log(static_cast<double>(m.initial_support.size())) /
-                             (o.log2 ? std::log(2.0) : 1.0);
-      const double arithmetic_share = r.entropy.width() - pruning;
-      if (arithmetic_share <= std::max(a.width, 1e-3 * pruning) || o.precision_bits >= 4096) break;
-      const int next = a.precision_given && o.precision_bits <= 53 ? a.precision
-                                                                   : bits_for(arithmetic_share, a.width, o.precision_bits);
-      if (next <= o.precision_bits) {  // --precision 53 or less: double intervals were asked for, and they are done
-        std::cerr << "apx: note: double intervals (--precision " << a.precision << ") give width " << r.entropy.width()
-                  << ", wider than --width " << a.width << "; a larger --precision narrows it\n";
-        break;
-      }
-      o.precision_bits = next;
-    }
+    r = evaluate_to_width(m, p, o, a.width, a.precision_given ? a.precision : 0, choice);
   } else {
     r = evaluate(m, p, o);
   }
