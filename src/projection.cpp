@@ -86,6 +86,7 @@ HorizonProbe probe_horizons(int horizon, const std::function<std::pair<double, d
   for (int h = 0; h < horizon; ++h) {
     const auto [seconds, size] = run(h);
     probe.levels.level_done(seconds - probe.seconds, size - probe.size);
+    probe.previous_seconds = h > 0 ? probe.seconds : -1;
     probe.horizon = h;
     probe.seconds = seconds;
     probe.size = size;

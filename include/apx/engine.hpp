@@ -27,8 +27,9 @@
 namespace apx {
 
 // Auto: merged when a short probe (the first kAutoProbeDepth levels, merged in doubles without
-// derivatives) finds at most a fifth as many classes as tree nodes and leaves, or when the tree would exceed
-// max_work; tree otherwise, since merging costs more than it saves when little merges.
+// derivatives) finds at most a fifth as many classes as tree nodes and leaves, or when the tree
+// would exceed max_work; tree otherwise, since merging costs more than it saves when little
+// merges.
 // Bounds: H only, interval or double: bounds_policy_entropy (bounds.hpp), two inductions in
 // doubles rounded down and up; far cheaper than merged at scale, no derivatives.
 enum class Mode { Auto, Tree, Merged, Bounds };

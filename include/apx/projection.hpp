@@ -64,6 +64,7 @@ struct HorizonProbe {
   int horizon = 0;     // the last horizon run
   double seconds = 0;  // its seconds
   double size = 0;     // its size
+  double previous_seconds = -1;  // the horizon before it (-1: none)
   // Seconds projected for the full horizon T.
   double projected(int T) const { return seconds + levels.beyond(T - horizon); }
 };

@@ -55,8 +55,16 @@ ModePlan plan_with(const Model& m, const Policy& p, const EngineOptions& opts, c
     for (int d = 0; d <= k + 1 && d < static_cast<int>(w.sequences_per_depth.size()); ++d) n += w.sequences_per_depth[d];
     return static_cast<double>(n);
   };
+  // A tree's time is a fixed cost (the run's set-up; with the Hessian, D^2 sums per task) plus a
+  // rate per node: the rate is the last level's (seconds over nodes added), which the fixed cost
+  // does not inflate; the average rate where there is no level before (or it came out <= 0).
+  auto tree_rate = [&](const HorizonProbe& pr) {
+    const double average = pr.seconds / std::max(1.0, work(pr.horizon));
+    if (pr.previous_seconds < 0 || pr.seconds <= pr.previous_seconds) return average;
+    return (pr.seconds - pr.previous_seconds) / std::max(1.0, work(pr.horizon) - work(pr.horizon - 1));
+  };
   auto projected = [&](const HorizonProbe& pr) {
-    return plan.mode == Mode::Tree ? pr.seconds / std::max(1.0, work(pr.horizon)) * work(T) : pr.projected(T);
+    return plan.mode == Mode::Tree ? pr.seconds + tree_rate(pr) * (work(T) - work(pr.horizon)) : pr.projected(T);
   };
   // Short tree runs project from short probes: the probe itself would cost a fifth of such a run.
   // A tree's projection (its exact node count times the rate so far) far below the budget (a
@@ -84,8 +92,8 @@ ModePlan plan_with(const Model& m, const Policy& p, const EngineOptions& opts, c
   const LevelProjection& levels = probe.levels;
   plan.projected_seconds = projected(probe);
   if (plan.mode == Mode::Tree) {
-    const double rate = probe.seconds / std::max(1.0, work(h));
-    for (int k = 0; k <= T && rate * work(k) <= opts.max_seconds; ++k) plan.fits_horizon = k;
+    const double rate = tree_rate(probe);
+    for (int k = 0; k <= T && probe.seconds + rate * (work(k) - work(h)) <= opts.max_seconds; ++k) plan.fits_horizon = k;
   } else {
     plan.fits_horizon = levels.levels_fitting(opts.max_seconds, 0, 0) - 1;
   }
