@@ -96,14 +96,15 @@ awk -F, 'NR==1{print; next}{printf "%s,%s,%.17g,%s\n",$1,$2,$3+0.02,$4}' "$tmp/e
 check "crosscheck: estimates biased by 0.02 are inconsistent (exit 1)" "[ $? -eq 1 ] && grep -q INCONSISTENT $tmp/out"
 # Auto mode plans before the run: bounds mode when merged would exceed the budget.
 g=$src/models/gridworld.json; fin=$src/../shared/data/published-final-policy.json
-timeout 120 "$apx" exact "$g" "$fin" -T 6 --max-seconds 30 >"$tmp/out" 2>"$tmp/err"
+# (budgets far below the projections, which vary between runs: T=8 merged with the gradient is
+# projected at about 75 s)
+timeout 120 "$apx" exact "$g" "$fin" -T 8 --max-seconds 5 >"$tmp/out" 2>"$tmp/err"
 check "auto mode: merged projected past --max-seconds runs bounds mode instead, saying so" \
-  "[ $? -eq 0 ] && grep -q 'merged enumeration at horizon 6 is projected to take' $tmp/err && grep -q 'running bounds mode' $tmp/err && grep -q '^run        bounds mode' $tmp/out"
-# (a budget far below the projection: the plan's projection of this run varies 36-424 s between runs)
-timeout 120 "$apx" exact "$g" "$fin" -T 6 --max-seconds 5 --hessian >"$tmp/out" 2>"$tmp/err"
+  "[ $? -eq 0 ] && grep -q 'merged enumeration at horizon 8 is projected to take' $tmp/err && grep -q 'running bounds mode' $tmp/err && grep -q '^run        bounds mode' $tmp/out"
+timeout 120 "$apx" exact "$g" "$fin" -T 8 --max-seconds 5 --hessian >"$tmp/out" 2>"$tmp/err"
 check "auto mode with --hessian over the budget: refused before any output, naming the horizon that fits and --mode bounds" \
   "[ $? -eq 3 ] && [ ! -s $tmp/out ] && grep -q 'horizon [0-9] fits' $tmp/err && grep -q 'drop --hessian and use --mode bounds' $tmp/err"
-timeout 120 "$apx" exact "$g" "$fin" -T 6 --max-seconds 30 --mode merged >"$tmp/out" 2>"$tmp/err"
+timeout 120 "$apx" exact "$g" "$fin" -T 8 --max-seconds 5 --mode merged >"$tmp/out" 2>"$tmp/err"
 check "--mode merged over the budget: refused by the probe, naming --mode bounds" \
   "[ $? -eq 3 ] && [ ! -s $tmp/out ] && grep -q -- '--mode bounds' $tmp/err"
 timeout 120 "$apx" exact "$g" "$fin" -T 5 --prune-mass 1e-2 --no-gradient --json >"$tmp/out.json" 2>"$tmp/err"

@@ -112,14 +112,17 @@ TEST_CASE("logit policies: exact arithmetic refuses, interval certifies", "[arit
 }
 
 TEST_CASE("interval forward vectors merge exactly the classes that exact rationals merge", "[modes]") {
-  // The filter (fingerprint mod p, overlapping intervals) proposes; exact rationals decide.
+  // With derivative jets (mixed signs) the filter (fingerprint mod p, overlapping intervals)
+  // proposes and exact rationals decide.
   for (const char* name : {"erasure", "memory2", "reset-erasure", "two-sensors"}) {
     Model m = load_model(model_path(std::string(name) + ".json"));
     Policy p = load_policy(model_path(std::string(name) + "-policy.json"), m);
     for (int T : {2, 4}) {
       EngineResult ex = evaluate(m, p, options(T, Arithmetic::Exact, Mode::Merged));
-      EngineResult iv = evaluate(m, p, options(T, Arithmetic::Interval, Mode::Merged));
-      EngineOptions mo = options(T, Arithmetic::Interval, Mode::Merged);
+      EngineOptions io = options(T, Arithmetic::Interval, Mode::Merged);
+      io.derivatives = Derivatives::Jets;
+      EngineResult iv = evaluate(m, p, io);
+      EngineOptions mo = io;
       mo.precision_bits = 128;
       EngineResult mp = evaluate(m, p, mo);
       INFO(name << " T=" << T);
@@ -130,6 +133,32 @@ TEST_CASE("interval forward vectors merge exactly the classes that exact rationa
       CHECK(overlaps(ex.entropy, iv.entropy));
       CHECK(overlaps(ex.entropy, mp.entropy));
       for (std::size_t i = 0; i < ex.gradient.size(); ++i) CHECK(overlaps(ex.gradient[i], iv.gradient[i]));
+    }
+  }
+}
+
+TEST_CASE("with the score path's count masses, interval merged mode merges by hull, the same classes as exact", "[modes]") {
+  // Count masses are nonnegative, so a class may hold the hull of its vectors (no exact test);
+  // the classes are the fingerprints', which are the exact ones on these models.
+  for (const char* name : {"erasure", "memory2", "reset-erasure", "two-sensors"}) {
+    Model m = load_model(model_path(std::string(name) + ".json"));
+    Policy p = load_policy(model_path(std::string(name) + "-policy.json"), m);
+    for (int T : {2, 4}) {
+      EngineOptions eo = options(T, Arithmetic::Exact, Mode::Merged, 1, true);
+      const EngineResult ex = evaluate(m, p, eo);
+      for (int bits : {53, 128}) {
+        EngineOptions io = options(T, Arithmetic::Interval, Mode::Merged, 1, true);
+        io.precision_bits = bits;
+        const EngineResult iv = evaluate(m, p, io);
+        INFO(name << " T=" << T << " bits " << bits);
+        CHECK(iv.derivatives == "score");
+        CHECK(iv.classes == ex.classes);
+        CHECK(iv.exact_merge_checks == 0);
+        CHECK(iv.hull_merges > 0);
+        CHECK(overlaps(ex.entropy, iv.entropy));
+        for (std::size_t i = 0; i < ex.gradient.size(); ++i) CHECK(overlaps(ex.gradient[i], iv.gradient[i]));
+        for (std::size_t i = 0; i < ex.hessian.size(); ++i) CHECK(overlaps(ex.hessian[i], iv.hessian[i]));
+      }
     }
   }
 }

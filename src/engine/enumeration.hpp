@@ -217,7 +217,10 @@ class RunContext {
     // Without derivatives every weight is a nonnegative mass, so a class may hold the hull of
     // the vectors it merges: sum_h m_h f(alpha_h) lies in (sum_h m_h) f(hull) for any f
     // evaluated in interval arithmetic. Merging then needs no exact test (the fingerprint
-    // only chooses what to merge). Derivative jets have mixed signs: those runs test exactly.
+    // only chooses what to merge). The score path's count masses (P N_i, P N_i N_j) are
+    // nonnegative too, and each contribution is linear in them with coefficients that are
+    // functions of the vector: the same argument holds entry by entry. Derivative jets have
+    // mixed signs: those runs test exactly.
     bits = o.precision_bits;
     build_factors();
   }

@@ -33,7 +33,7 @@ class MergedRun {
     // the vectors it merges: sum_h m_h f(alpha_h) lies in (sum_h m_h) f(hull) for any f
     // evaluated in interval arithmetic. Merging then needs no exact test (the fingerprint
     // only chooses what to merge). Derivative jets have mixed signs: those runs test exactly.
-    hull_merge_ = kFiltered && !c_.grad;
+    hull_merge_ = kFiltered && (!c_.grad || c_.score);  // nonnegative masses only (enumeration.hpp)
     build_operators();
   }
 
