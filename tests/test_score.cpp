@@ -100,3 +100,27 @@ TEST_CASE("the score path's Hessian diagonal against a central difference of H",
   CHECK(std::fabs(score.hessian[0].lo - fd) < 1e-3 * (1 + std::fabs(fd)));
   CHECK(D * D == score.hessian.size());
 }
+
+TEST_CASE("a run's results do not depend on the precision of an earlier run on the same thread", "[score]") {
+  // Scratch buffers are reused per thread: one left at 160 bits must not carry them into a
+  // 96-bit run, whose one-thread result would then differ from its two-thread result.
+  const Model m = load_model(model_path("memory2.json"));
+  const Policy p = load_policy(model_path("memory2-logits.json"), m);
+  for (Derivatives d : {Derivatives::Score, Derivatives::Jets})
+    for (Mode mode : {Mode::Tree, Mode::Merged}) {
+      EngineOptions o = run_options<MpfiRun>(3, mode, 1, true);
+      o.derivatives = d;
+      o.precision_bits = 160;
+      (void)evaluate(m, p, o);
+      o.precision_bits = 96;
+      const EngineResult after = evaluate(m, p, o);
+      o.threads = 2;
+      const EngineResult fresh = evaluate(m, p, o);
+      INFO((d == Derivatives::Score ? "score " : "jets ") << after.mode);
+      CHECK(after.entropy.lower == fresh.entropy.lower);
+      for (std::size_t i = 0; i < after.hessian.size(); ++i) {
+        CHECK(after.hessian[i].lower == fresh.hessian[i].lower);
+        CHECK(after.hessian[i].upper == fresh.hessian[i].upper);
+      }
+    }
+}

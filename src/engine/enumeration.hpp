@@ -40,6 +40,19 @@ void jet_scale(Jet<P>& u, const P& s) {
   for (auto& x : u.h) x *= s;
 }
 
+// x = 0 at the precision numbers are created with now (MpfiPrecision), keeping x's limbs when
+// its precision is that already.
+template <class P>
+void zero_at_working_precision(P& x) {
+  if constexpr (std::is_same_v<P, Mpfi>) {
+    const auto want = static_cast<mpfr_prec_t>(boost::multiprecision::detail::digits10_2_2(Mpfi::default_precision()));
+    if (mpfi_get_prec(x.backend().data()) != want) mpfi_set_prec(x.backend().data(), want);
+    mpfi_set_si(x.backend().data(), 0);
+  } else {
+    x = 0;
+  }
+}
+
 // Re-lays u over a superset of its support, with zeros at the new parameters.
 template <class P>
 void jet_extend(Jet<P>& u, const std::vector<int>& sup, bool hess) {
@@ -49,12 +62,14 @@ void jet_extend(Jet<P>& u, const std::vector<int>& sup, bool hess) {
     while (sup[k] != u.sup[i]) ++k;
     pos[i] = k;
   }
-  // Spare buffers keep their numbers' limbs between calls: zeroing reuses them.
+  // Spare buffers keep their numbers' limbs between calls: zeroing reuses them (at the run's
+  // precision: a buffer left by an earlier run at other bits must not carry those into this one,
+  // or the result would depend on which thread ran what before).
   thread_local std::vector<P> g, h;
   g.resize(m);
-  for (auto& x : g) x = 0;
+  for (auto& x : g) zero_at_working_precision(x);
   h.resize(hess ? m * m : 0);
-  for (auto& x : h) x = 0;
+  for (auto& x : h) zero_at_working_precision(x);
   for (std::size_t i = 0; i < n; ++i) {
     std::swap(g[pos[i]], u.g[i]);
     if (hess)
