@@ -39,7 +39,7 @@ bool within(const Enclosure& e, const std::string& value) {
 }
 
 struct PeerRun {
-  bool ran = false, agrees = false;
+  bool agrees = false;
   double seconds = 0;
   std::string problem;
 };
@@ -64,7 +64,6 @@ PeerRun run_peer(const std::string& python, const std::string& script, const std
     out.problem = std::string("the peer's output is not JSON: ") + e.what();
     return out;
   }
-  out.ran = true;
   out.seconds = j.at("seconds").get<double>();
   auto index = [&](const nlohmann::json& key) {
     std::vector<int> h;
@@ -217,8 +216,10 @@ void add_bench(CLI::App& app) {
   cmd->add_option("--peer-max", args->peer_max, "--derivatives: the largest T run by the peer (default 4)")->check(CLI::Range(0, 12));
   cmd->add_option("--peer-digits", args->peer_digits, "--derivatives: the peer's digits (default 40)")->check(CLI::Range(10, 1000));
   cmd->callback([args] {
+    // The first two cases' model (random_model seed 7), --derivatives' too.
+    const RandomModelSpec small_hidden{3, 2, 3, 0.2, 12};
     if (args->derivatives) {
-      const Model m = random_model(7, RandomModelSpec{3, 2, 3, 0.2, 12});  // case 0's model
+      const Model m = random_model(7, small_hidden);
       Policy p = random_policy(11, m, 2, true);
       p.file = "(bench)";
       bench_derivatives(args->threads, args->horizon_max, args->jets_max, args->peer_max, args->peer_digits, args->peer, m, p);
@@ -261,8 +262,8 @@ void add_bench(CLI::App& app) {
       bool logits, hessian;
     };
     std::vector<Case> cases = {
-        {"3 states, 3 actions, 2 obs, K=2, T=3, Hessian", {3, 2, 3, 0.2, 12}, 2, 3, false, true},
-        {"3 states, 3 actions, 2 obs, K=2, T=6, gradient", {3, 2, 3, 0.2, 12}, 2, args->quick ? 4 : 6, false, false},
+        {"3 states, 3 actions, 2 obs, K=2, T=3, Hessian", small_hidden, 2, 3, false, true},
+        {"3 states, 3 actions, 2 obs, K=2, T=6, gradient", small_hidden, 2, args->quick ? 4 : 6, false, false},
         {"4 states, 2 actions, 3 obs, K=1, T=6, H only", {4, 3, 2, 0.3, 12}, 1, args->quick ? 4 : 6, false, false},
     };
     if (!args->dump.empty()) {  // create the folder, as verify --write-counterexamples does

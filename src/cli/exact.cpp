@@ -168,8 +168,7 @@ int run_exact(const ExactArgs& a) {
   } else {
     std::ostringstream note;
     if (choice.chosen)
-      note << "precision  " << r.precision_bits << " bits ("
-           << (r.working_bits)
+      note << "precision  " << r.precision_bits << " bits (" << r.working_bits
            << " carried), chosen from a first pass in double intervals (H's width "
            << std::setprecision(3) << choice.first_width << " at 53 bits; --width " << a.width << ")"
            << (choice.runs > 1 ? ", " + std::to_string(choice.runs) + " interval runs" : "") << "\n";

@@ -45,7 +45,7 @@ void jet_scale(Jet<P>& u, const P& s) {
 template <class P>
 void zero_at_working_precision(P& x) {
   if constexpr (std::is_same_v<P, Mpfi>) {
-    const auto want = static_cast<mpfr_prec_t>(boost::multiprecision::detail::digits10_2_2(Mpfi::default_precision()));
+    const auto want = static_cast<mpfr_prec_t>(mpfi_default_bits());
     if (mpfi_get_prec(x.backend().data()) != want) mpfi_set_prec(x.backend().data(), want);
     mpfi_set_si(x.backend().data(), 0);
   } else {

@@ -33,28 +33,15 @@ DInterval log_by_mpfr(const DInterval& x) {
   mpfr_t t;
   mpfr_init2(t, 53);
   double lo = -inf, hi;
-  if (x.inf() > 0 && x.sup() < inf) {
-    // one logarithm, as log_narrow (mpfi.hpp): log inf rounded down, then the upper end from it
-    mpfr_t d;
-    mpfr_init2(d, 53);
+  if (x.inf() > 0 && x.sup() < inf) {  // one logarithm where x is narrow (log_bounds_narrow)
+    mpfr_t u;
+    mpfr_init2(u, 53);
     mpfr_set_d(t, x.inf(), MPFR_RNDN);  // exact: 53 bits hold a double
-    mpfr_set_d(d, x.sup(), MPFR_RNDN);
-    mpfr_sub_d(d, d, x.inf(), MPFR_RNDU);
-    mpfr_div_d(d, d, x.inf(), MPFR_RNDU);  // (sup - inf) / inf, rounded up
-    const int inexact = mpfr_log(t, t, MPFR_RNDD);
-    lo = mpfr_get_d(t, MPFR_RNDN);  // exact
-    if (inexact != 0) mpfr_nextabove(t);
-    if (mpfr_zero_p(d)) {
-      hi = mpfr_get_d(t, MPFR_RNDN);
-    } else if (mpfr_get_exp(d) < -26) {  // the bound's excess, below d^2 / 2, within an ulp
-      mpfr_add(t, t, d, MPFR_RNDU);
-      hi = mpfr_get_d(t, MPFR_RNDU);
-    } else {
-      mpfr_set_d(t, x.sup(), MPFR_RNDN);
-      mpfr_log(t, t, MPFR_RNDU);
-      hi = mpfr_get_d(t, MPFR_RNDU);
-    }
-    mpfr_clear(d);
+    mpfr_set_d(u, x.sup(), MPFR_RNDN);
+    log_bounds_narrow(t, u, t, u);
+    lo = mpfr_get_d(t, MPFR_RNDD);  // exact at 53 bits
+    hi = mpfr_get_d(u, MPFR_RNDU);
+    mpfr_clear(u);
     mpfr_clear(t);
     return DInterval(lo, hi);
   }

@@ -75,22 +75,30 @@ Mpfi log_narrow(const Mpfi& x) {
     mpfi_log(rv, xv);
     return r;
   }
-  const int inexact = mpfr_log(&rv->left, lo, MPFR_RNDD);
-  mpfr_set(&rv->right, &rv->left, MPFR_RNDU);  // same precision: exact
-  if (inexact != 0) mpfr_nextabove(&rv->right);  // log lo lies strictly between l and the next number up
-  if (mpfr_cmp(lo, hi) != 0) {
-    mpfr_t d;
-    mpfr_init2(d, prec);
-    mpfr_sub(d, hi, lo, MPFR_RNDU);
-    mpfr_div(d, d, lo, MPFR_RNDU);
-    // the bound's excess over log(hi / lo) is below d^2 / 2: within an ulp while d < 2^(-prec/2)
-    if (mpfr_get_exp(d) < -static_cast<mpfr_exp_t>(prec / 2))
-      mpfr_add(&rv->right, &rv->right, d, MPFR_RNDU);
-    else
-      mpfr_log(&rv->right, hi, MPFR_RNDU);
-    mpfr_clear(d);
-  }
+  log_bounds_narrow(&rv->left, &rv->right, lo, hi);
   return r;
+}
+
+void log_bounds_narrow(mpfr_ptr out_lo, mpfr_ptr out_hi, mpfr_srcptr lo, mpfr_srcptr hi) {
+  const mpfr_prec_t prec = mpfr_get_prec(out_lo);
+  mpfr_t d;  // (hi - lo) / lo, rounded up (before out_lo is written: lo may be out_lo)
+  mpfr_init2(d, prec);
+  mpfr_sub(d, hi, lo, MPFR_RNDU);
+  mpfr_div(d, d, lo, MPFR_RNDU);
+  const bool wide = !mpfr_zero_p(d) && mpfr_get_exp(d) >= -static_cast<mpfr_exp_t>(prec / 2);
+  if (wide) mpfr_log(out_hi, hi, MPFR_RNDU);  // before out_lo is written: hi may be out_hi
+  const int inexact = mpfr_log(out_lo, lo, MPFR_RNDD);
+  if (!wide) {
+    mpfr_set(out_hi, out_lo, MPFR_RNDU);       // same precision: exact
+    if (inexact != 0) mpfr_nextabove(out_hi);  // log lo lies strictly between l and the next number up
+    // the bound's excess over log(hi / lo) is below d^2 / 2: within an ulp while d < 2^(-prec/2)
+    if (!mpfr_zero_p(d)) mpfr_add(out_hi, out_hi, d, MPFR_RNDU);
+  }
+  mpfr_clear(d);
+}
+
+int mpfi_default_bits() {
+  return static_cast<int>(boost::multiprecision::detail::digits10_2_2(Mpfi::default_precision()));
 }
 
 }  // namespace apx

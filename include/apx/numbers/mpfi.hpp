@@ -53,5 +53,11 @@ Mpfi log_enclosure(const Rational& q, int bits);
 // (hi - lo) / lo < 2^(-prec/2) (an ulp or so); wider intervals take a second logarithm for hi.
 // Where lo <= 0 (or x is not finite) it is mpfi_log's answer.
 Mpfi log_narrow(const Mpfi& x);
+// The same bound on MPFR endpoints (0 < lo <= hi, hi finite), at out_lo's and out_hi's
+// precision (equal): what log_narrow and the double intervals' logarithm (interval.cpp) share.
+void log_bounds_narrow(mpfr_ptr out_lo, mpfr_ptr out_hi, mpfr_srcptr lo, mpfr_srcptr hi);
+
+// The bits MPFI numbers created now carry (the current MpfiPrecision's mpfi_working_bits).
+int mpfi_default_bits();
 
 }  // namespace apx
