@@ -7,7 +7,9 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <exception>
+#include <memory>
 #include <mutex>
 #include <sstream>
 #include <string>
@@ -130,6 +132,15 @@ struct Accumulator {
       hh.assign(static_cast<std::size_t>(D) * D, R(0));
       ph.assign(static_cast<std::size_t>(D) * D, P(0));
     }
+  }
+  // Every sum back to 0 in place (its numbers keep their limbs and this run's precision).
+  void zero() {
+    hv = 0;
+    for (auto& x : hg) x = 0;
+    for (auto& x : pg) x = 0;
+    for (auto& x : hh) x = 0;
+    for (auto& x : ph) x = 0;
+    sequences = 0;
   }
   void add(const Accumulator& o) {
     hv += o.hv;
@@ -613,6 +624,47 @@ class RunContext {
       const std::size_t done = ++finished;
       if (o.progress && std::chrono::steady_clock::now() - t0 > std::chrono::milliseconds(200))
         report(static_cast<double>(done) / n, "tree");
+    });
+  }
+
+  // work(i, buffer) for every task i in [0, n) on the worker threads, each into a buffer from a
+  // small pool (make() creates one when none is free), then fold(buffer) in task order, which
+  // adds the buffer to the totals and zeroes it for reuse: the same sums for every thread count,
+  // without one buffer per task (a buffer holds D^2 sums with the Hessian). Workers take tasks
+  // in increasing order, so the one waiting for its turn has every earlier task taken by a
+  // running worker; a task that throws releases the waiting ones.
+  template <class Buffer, class Make, class Work, class Fold>
+  void run_tasks_in_order(std::size_t n, Make make, Work work, Fold fold) const {
+    std::mutex mutex;
+    std::condition_variable folded_cv;
+    std::size_t folded = 0;  // tasks [0, folded) are in the totals
+    bool failed = false;
+    std::vector<std::unique_ptr<Buffer>> pool;
+    run_tasks(n, [&](std::size_t i) {
+      std::unique_ptr<Buffer> b;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!pool.empty()) {
+          b = std::move(pool.back());
+          pool.pop_back();
+        }
+      }
+      if (!b) b = make();
+      try {
+        work(i, *b);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex);
+        failed = true;
+        folded_cv.notify_all();
+        throw;  // parallel_for rethrows it on the caller
+      }
+      std::unique_lock<std::mutex> lock(mutex);
+      folded_cv.wait(lock, [&] { return folded == i || failed; });
+      if (failed) return;
+      fold(*b);
+      pool.push_back(std::move(b));
+      ++folded;
+      folded_cv.notify_all();
     });
   }
 

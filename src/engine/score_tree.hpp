@@ -12,10 +12,6 @@
 // src/engine/; instantiated per arithmetic in run_*.cpp. Merged mode carries the same sums as
 // count-mass jets (RunContext::mul_count, leaf_score) and assembles them alike (assemble_score).
 #pragma once
-#include <condition_variable>
-#include <memory>
-#include <mutex>
-
 #include "enumeration.hpp"
 
 namespace apx::engine {
@@ -43,7 +39,7 @@ class ScoreTreeRun {
   const bool grad_, hess_;
   std::atomic<std::uint64_t> work_done_{0};
 
-  // One task's sums: H's (in acc.hv), A and B.
+  // One task's sums: its Phi (in acc.hv), its sequences, A and B.
   struct Sums {
     Accumulator<A> acc;
     std::vector<R> a, b;  // A_i; B_ij row-major (full: both orders added)
@@ -116,55 +112,28 @@ class ScoreTreeRun {
           labels.push_back(n.q * c_.nA + a);
           return Task{n.depth + 1, c_.p.next[n.q][o], alpha, P(n.w * c_.factor[n.q][a].v), std::move(labels)};
         });
-    // Each task sums into a buffer from a small pool (a buffer holds D^2 sums with the Hessian:
-    // one per task would cost more than the run when D is large), and the buffers are added to
-    // acc in task order, as each task's predecessors are in: the same sums for every thread
-    // count. Workers take tasks in increasing order, so the one waiting has all earlier tasks
-    // taken by running workers.
     acc.init(D_, grad_, hess_);
-    std::mutex mutex;
-    std::condition_variable merged_cv;
-    std::size_t merged = 0;  // tasks [0, merged) are in acc
-    bool failed = false;     // a task threw (interrupt, time guard): no one waits for it
-    std::vector<std::unique_ptr<Sums>> pool;
-    c_.run_tasks(tasks.size(), [&](std::size_t i) {
-      std::unique_ptr<Sums> s;
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!pool.empty()) {
-          s = std::move(pool.back());
-          pool.pop_back();
-        }
-      }
-      if (!s) {
-        s = std::make_unique<Sums>();
-        init(*s);
-      }
-      std::vector<int> labels(static_cast<std::size_t>(c_.o.horizon) + 1, 0);
-      std::copy(tasks[i].labels.begin(), tasks[i].labels.end(), labels.begin());
-      R phi(0);
-      try {
-        phi = dfs(tasks[i].depth, tasks[i].q, tasks[i].alpha, tasks[i].w, labels.data(), *s);
-        // the prefix's own edges: each carries this task's Phi
-        for (int t = 0; t < tasks[i].depth; ++t) add_edge(*s, labels.data(), t, labels[t], phi);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex);
-        failed = true;
-        merged_cv.notify_all();
-        throw;  // parallel_for rethrows it on the caller
-      }
-      std::unique_lock<std::mutex> lock(mutex);
-      merged_cv.wait(lock, [&] { return merged == i || failed; });
-      if (failed) return;
-      acc.hv += phi;
-      acc.sequences += s->acc.sequences;
-      s->acc.sequences = 0;
-      for (std::size_t k = 0; k < s->a.size(); ++k) acc.hg[k] += s->a[k], s->a[k] = R(0);
-      for (std::size_t k = 0; k < s->b.size(); ++k) acc.hh[k] += s->b[k], s->b[k] = R(0);
-      pool.push_back(std::move(s));
-      ++merged;
-      merged_cv.notify_all();
-    });
+    c_.template run_tasks_in_order<Sums>(
+        tasks.size(),
+        [&] {
+          auto s = std::make_unique<Sums>();
+          init(*s);
+          return s;
+        },
+        [&](std::size_t i, Sums& s) {
+          std::vector<int> labels(static_cast<std::size_t>(c_.o.horizon) + 1, 0);
+          std::copy(tasks[i].labels.begin(), tasks[i].labels.end(), labels.begin());
+          s.acc.hv = dfs(tasks[i].depth, tasks[i].q, tasks[i].alpha, tasks[i].w, labels.data(), s);
+          // the prefix's own edges: each carries this task's Phi
+          for (int t = 0; t < tasks[i].depth; ++t) add_edge(s, labels.data(), t, labels[t], s.acc.hv);
+        },
+        [&](Sums& s) {
+          acc.hv += s.acc.hv;
+          acc.sequences += s.acc.sequences;
+          s.acc.sequences = 0;
+          for (std::size_t k = 0; k < s.a.size(); ++k) acc.hg[k] += s.a[k], s.a[k] = 0;  // in place: limbs kept
+          for (std::size_t k = 0; k < s.b.size(); ++k) acc.hh[k] += s.b[k], s.b[k] = 0;
+        });
     c_.assemble_score(acc);
   }
 };

@@ -71,12 +71,17 @@ class TreeRun {
           c_.mul_factor(ua, n.q, a);
           return Node{n.depth + 1, c_.p.next[n.q][o], alpha, std::move(ua)};
         });
-    std::vector<Accumulator<A>> parts(tasks.size());
-    c_.run_tasks(tasks.size(), [&](std::size_t i) {
-      parts[i].init(c_.dim, c_.grad, c_.hess);
-      dfs(tasks[i].depth, tasks[i].q, tasks[i].alpha, tasks[i].u, parts[i]);
-    });
-    for (auto& part : parts) acc.add(part);
+    auto fresh = [&] {
+      auto part = std::make_unique<Accumulator<A>>();
+      part->init(c_.dim, c_.grad, c_.hess);
+      return part;
+    };
+    c_.template run_tasks_in_order<Accumulator<A>>(
+        tasks.size(), fresh, [&](std::size_t i, Accumulator<A>& part) { dfs(tasks[i].depth, tasks[i].q, tasks[i].alpha, tasks[i].u, part); },
+        [&](Accumulator<A>& part) {
+          acc.add(part);
+          part.zero();
+        });
   }
 };
 
