@@ -11,7 +11,7 @@
 #include "apx/bounds.hpp"
 #include "apx/engine.hpp"
 #include "apx/error.hpp"
-#include "apx/numbers/mpfi.hpp"
+#include "apx/numbers/log.hpp"
 #include "apx/numbers/traits.hpp"
 #include "apx/projection.hpp"
 

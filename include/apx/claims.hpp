@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "apx/model.hpp"
-#include "apx/numbers/mpfi.hpp"
+#include "apx/numbers/log.hpp"
 #include "apx/policy.hpp"
 
 namespace apx {

@@ -6,9 +6,7 @@
 #include <thread>
 
 #include <algorithm>
-#include <cstdlib>
-
-#include <stdlib.h>
+#include <cstdlib>  // std::system; mkdtemp (POSIX) comes with it on glibc
 
 #include "apx/error.hpp"
 #include "apx/training.hpp"
@@ -110,15 +108,48 @@ auto on_fresh_thread(Fn fn) {
 
 // `apx bench --derivatives`: the everyday case (a small hidden model, a K=2 logits
 // policy, the Hessian) as a series in T, against the jets and the mpmath brute-force peer.
+// The folder the peer reads the case from: --dump's (kept), or a temporary one removed on the
+// way out, a throw included.
+class CaseFolder {
+ public:
+  explicit CaseFolder(const std::string& dump) : keep_(!dump.empty()) {
+    if (keep_) {
+      std::error_code ec;
+      std::filesystem::create_directories(dump, ec);
+      if (ec || !std::filesystem::is_directory(dump))
+        throw InputError(dump, "", "cannot create the folder for --dump", "check the path and permissions");
+      path_ = dump;
+      return;
+    }
+    char dir_template[] = "/tmp/apx-bench-XXXXXX";
+    const char* dir = mkdtemp(dir_template);
+    if (!dir) throw InputError("/tmp", "", "cannot create a temporary folder for the peer", "check /tmp");
+    path_ = dir;
+  }
+  ~CaseFolder() {
+    std::error_code ec;
+    if (!keep_) std::filesystem::remove_all(path_, ec);
+  }
+  CaseFolder(const CaseFolder&) = delete;
+  CaseFolder& operator=(const CaseFolder&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  bool keep_;
+  std::string path_;
+};
+
 void bench_derivatives(int threads, int horizon_max, int jets_max, int peer_max, int digits, const std::string& peer,
-                       const Model& m, const Policy& p) {
-  std::error_code ec;
-  char dir_template[] = "/tmp/apx-bench-XXXXXX";
-  const char* dir = mkdtemp(dir_template);
-  if (!dir) throw InputError("/tmp", "", "cannot create a temporary folder for the peer", "check /tmp");
-  const std::string model_file = std::string(dir) + "/model.json", policy_file = std::string(dir) + "/policy.json";
-  std::ofstream(model_file) << model_to_json(m).dump(1) << "\n";
-  std::ofstream(policy_file) << policy_to_json(p, m).dump(1) << "\n";
+                       const std::string& dump, const Model& m, const Policy& p) {
+  const CaseFolder folder(dump);
+  const std::string model_file = folder.path() + "/derivatives-model.json",
+                    policy_file = folder.path() + "/derivatives-policy.json";
+  for (const auto& [file, text] : {std::pair{model_file, model_to_json(m).dump(1)},
+                                   std::pair{policy_file, policy_to_json(p, m).dump(1)}}) {
+    std::ofstream out(file);
+    out << text << "\n";
+    if (!out) throw InputError(file, "", "cannot write the file", "check the folder and permissions");
+  }
   const std::string python = peer.empty() ? "" : python_with_mpmath();
   const bool have_peer = !python.empty() && std::filesystem::exists(peer);
   std::cout << "apx bench --derivatives: " << threads << " thread(s); seconds are timings on this machine\n"
@@ -174,7 +205,6 @@ void bench_derivatives(int threads, int horizon_max, int jets_max, int peer_max,
     std::cout.unsetf(std::ios::floatfield);
     std::cout << "\n";
   }
-  std::filesystem::remove_all(dir, ec);
   if (!all_agree) throw CLI::RuntimeError(1);
 }
 
@@ -198,7 +228,7 @@ void add_bench(CLI::App& app) {
   add_threads_option(cmd, args->threads, "worker threads (default 1)");
   cmd->add_flag("--quick", args->quick, "smaller cases");
   cmd->add_option("--case", args->only_case, "run only this case (0, 1, 2)");
-  cmd->add_option("--dump", args->dump, "write each case's model and policy as JSON into this folder, then run");
+  cmd->add_option("--dump", args->dump, "write each case's model and policy as JSON into this folder, then run (--derivatives: its case, as derivatives-model.json and derivatives-policy.json)");
   cmd->add_option("--arithmetic", args->only_arith, "run only this arithmetic")->check(CLI::IsMember({"exact", "interval", "double"}));
   cmd->add_option("--train", args->train,
                   "instead: time the paper's sampled policy gradient on this model (K=2, T=10, M=2000, step 0.5, "
@@ -222,7 +252,8 @@ void add_bench(CLI::App& app) {
       const Model m = random_model(7, small_hidden);
       Policy p = random_policy(11, m, 2, true);
       p.file = "(bench)";
-      bench_derivatives(args->threads, args->horizon_max, args->jets_max, args->peer_max, args->peer_digits, args->peer, m, p);
+      bench_derivatives(args->threads, args->horizon_max, args->jets_max, args->peer_max, args->peer_digits, args->peer,
+                        args->dump, m, p);
       throw CLI::RuntimeError(0);
     }
     if (!args->train.empty()) {

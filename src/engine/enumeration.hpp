@@ -160,6 +160,7 @@ struct Operators {
   std::vector<std::vector<std::vector<std::pair<int, T>>>> op;  // [a*nO+o][j]
   std::vector<std::vector<T>> emit;                              // [a*nO+o][j]
   std::vector<T> initial;                                        // [k*N+s]: mu0(s) at s = S0_k
+  T zero = TT::from_rational(Rational(0));                       // at the run's precision
 
   explicit Operators(const Model& m) : N(m.n_states()), S(static_cast<int>(m.initial_support.size())), nO(m.n_obs()) {
     const int nA = m.n_actions();
@@ -180,7 +181,7 @@ struct Operators {
 
   // alpha' = A_{o|a} alpha for each s0 block; returns false when it is all zero.
   bool step(const std::vector<T>& alpha, int a, int o, std::vector<T>& out) const {
-    out.assign(alpha.size(), TT::from_rational(Rational(0)));
+    out.assign(alpha.size(), zero);
     bool any = false;
     const auto& cols = op[a * nO + o];
     for (int k = 0; k < S; ++k)
@@ -188,7 +189,7 @@ struct Operators {
         const T& x = alpha[k * N + j];
         if (TT::is_zero(x)) continue;
         for (const auto& [i, c] : cols[j]) {
-          out[k * N + i] += c * x;
+          TT::fma_into(out[k * N + i], c, x);
           any = true;
         }
       }
@@ -197,14 +198,14 @@ struct Operators {
 
   // f_k = P(s0_k, o_{0:T} | a_{0:T}) up to the history's scale: the last emission, no transition.
   bool leaf_vector(const std::vector<T>& alpha, int a, int o, std::vector<T>& f) const {
-    f.assign(S, TT::from_rational(Rational(0)));
+    f.assign(S, zero);
     bool any = false;
     const auto& e = emit[a * nO + o];
     for (int k = 0; k < S; ++k)
       for (int j = 0; j < N; ++j) {
         const T& x = alpha[k * N + j];
         if (TT::is_zero(x) || TT::is_zero(e[j])) continue;
-        f[k] += e[j] * x;
+        TT::fma_into(f[k], e[j], x);
         any = true;
       }
     return any;
@@ -406,7 +407,8 @@ class RunContext {
   // sum, phi1 g_i to A_i (acc.hg) and phi1 h_ij to B_ij (acc.hh, full), phi1 = sum_k f_k log r_k.
   void leaf_score(const JetP& u, const std::vector<F>& fv, Count sequences, Accumulator<A>& acc) const {
     acc.sequences += sequences;
-    const R phi1 = leaf_value(P(1), fv);
+    R phi1(0);
+    add_leaf_value(phi1, P(1), fv);
     A::add_mul(acc.hv, u.v, phi1);
     if (!grad) return;
     const std::vector<int>& L = u.sup;
@@ -557,17 +559,24 @@ class RunContext {
       add_log_terms(u, flogr, acc);
   }
 
-  // sum_k P(s0_k, y) log P(s0_k | y) for the scalar weight w of the history (the score path's
-  // Phi(y)); fv as in leaf_contribution.
-  R leaf_value(const P& w, const std::vector<F>& fv) const {
-    P fy(0);
-    for (int k = 0; k < S; ++k) fy += fv[k];
-    R phi(0);
+  // phi += sum_k P(s0_k, y) log P(s0_k | y) for the scalar weight w of the history (the score
+  // path's Phi(y)); fv as in leaf_contribution.
+  void add_leaf_value(R& phi, const P& w, const std::vector<F>& fv) const {
+    // per-thread scratch (an MPFI or rational temporary costs allocations per term), each
+    // assigned from this run's values first, so that it carries this run's precision
+    thread_local P fy, q, wk;
+    thread_local R l;
+    fy = fv[0];
+    for (int k = 1; k < S; ++k) fy += fv[k];
     for (int k = 0; k < S; ++k) {
       if (FT::is_zero(fv[k])) continue;
-      A::add_mul(phi, P(w * fv[k]), A::log(P(fv[k] / fy), bits));
+      q = fv[k];
+      q /= fy;
+      wk = w;
+      wk *= fv[k];
+      A::log_into(l, q, bits);
+      A::add_mul(phi, wk, l);
     }
-    return phi;
   }
 
   // acc += u' * flogr and u'' * flogr (upper triangle): the pk' log r and pk'' log r terms.
@@ -676,7 +685,7 @@ class RunContext {
     std::exception_ptr error;
     std::mutex error_mutex;
     auto worker = [&] {
-      const typename A::ThreadScope scope;  // the arithmetic's per-thread state (rounding)
+      [[maybe_unused]] const typename A::ThreadScope scope;  // the arithmetic's per-thread state (rounding)
       for (;;) {
         std::size_t i = next.fetch_add(1);
         if (i >= n) return;

@@ -84,7 +84,7 @@ class ScoreTreeRun {
       if (depth == c_.o.horizon) {
         for (int o = 0; o < c_.nO; ++o)
           if (c_.ops.leaf_vector(alpha, a, o, child)) {
-            phi += c_.leaf_value(wa, child);
+            c_.add_leaf_value(phi, wa, child);
             ++s.acc.sequences;
           }
       } else {

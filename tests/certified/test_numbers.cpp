@@ -122,56 +122,6 @@ TEMPLATE_TEST_CASE("NumberTraits: the log enclosure at an explicit precision, an
   }
 }
 
-TEST_CASE("log_narrow: one logarithm, an enclosure of log over the whole interval, as tight as mpfi_log's", "[numbers]") {
-  // Intervals [lo, hi] around rationals from 1e-30 to 1e3 (and lo = 1, whose logarithm MPFR
-  // gives exactly), at 128 bits; the references are 400-bit enclosures of log lo and log hi.
-  const MpfiPrecision precision(128);
-  auto log_at = [](const Rational& q) {
-    Mpfi r;
-    mpfi_set_prec(r.backend().data(), 400);
-    mpfi_set_q(r.backend().data(), q.backend().data());
-    mpfi_log(r.backend().data(), r.backend().data());
-    return bounds_of(r);
-  };
-  std::vector<std::pair<Rational, Rational>> cases = {{Rational(1), Rational(1)}, {Rational(1), Rational(10000001, 10000000)},
-                                                      {Rational(2, 7), Rational(2, 7)}};
-  std::uint64_t s = 12345;
-  for (int k = 0; k < 200; ++k) {
-    s = s * 6364136223846793005ULL + 1442695040888963407ULL;
-    const Rational num(static_cast<long long>(s >> 40) + 1), scale = Rational(1) / Rational(boost::multiprecision::pow(
-                                                                            boost::multiprecision::mpz_int(10), static_cast<unsigned>(k % 34)));
-    const Rational lo = num * scale, width = k % 3 == 0 ? Rational(0) : lo * Rational(1, 1 + static_cast<long long>(s % 1000000007ULL));
-    cases.emplace_back(lo, lo + width);
-  }
-  for (const auto& [lo, hi] : cases) {
-    Mpfi x;
-    mpfi_interv_q(x.backend().data(), lo.backend().data(), hi.backend().data());
-    const auto [rlo, rhi] = bounds_of(log_narrow(x));
-    const auto ref_lo = log_at(lo), ref_hi = log_at(hi);
-    INFO("lo " << lo << " hi " << hi);
-    CHECK(rlo <= ref_lo.first);   // below log lo
-    CHECK(rhi >= ref_hi.second);  // above log hi
-    Mpfi two;
-    mpfi_log(two.backend().data(), x.backend().data());
-    const auto [tlo, thi] = bounds_of(two);
-    // at most a few units in the last place (2^-120 relative) wider than mpfi_log's two logarithms
-    const Rational slack = (abs(tlo) + abs(thi) + Rational(1, 1000000)) * Rational(1, boost::multiprecision::mpz_int(1) << 120);
-    CHECK(rhi - rlo <= thi - tlo + slack);
-    // the double intervals' logarithm, the same way at 53 bits
-    const DInterval dx(dinterval_of(lo).inf(), dinterval_of(hi).sup());
-    const DInterval dl = log_enclosure(dx);
-    const auto d_lo = log_at(Rational(dx.inf())), d_hi = log_at(Rational(dx.sup()));
-    CHECK(Rational(dl.inf()) <= d_lo.first);
-    CHECK(Rational(dl.sup()) >= d_hi.second);
-    const Rational ulps = (abs(d_lo.first) + abs(d_hi.second) + Rational(1, 1000000)) * Rational(1, 1LL << 50);
-    CHECK(Rational(dl.sup()) - Rational(dl.inf()) <= d_hi.second - d_lo.first + ulps);
-  }
-  // a non-positive lower end: mpfi_log's own answer (log of an interval reaching 0 is unbounded)
-  Mpfi z;
-  mpfi_interv_si(z.backend().data(), 0, 1);
-  CHECK(mpfr_inf_p(&log_narrow(z).backend().data()->left));
-}
-
 TEST_CASE("DInterval encloses only under its Protector (the rounding mode its operations assume)", "[numbers]") {
   const double third = 1.0 / 3.0;  // round to nearest: not 1/3
   {

@@ -18,6 +18,7 @@ struct ArithOf {
   static P from_q(const Rational& q) { return PT::from_rational(q); }
   static bool is_zero(const P& p) { return PT::is_zero(p); }
   static R log(const P& p, int bits) { return PT::log(p, bits); }
+  static void log_into(R& out, const P& p, int bits) { out = PT::log(p, bits); }  // out = log(p, bits)
   static R ln2(int bits) { return NumberTraits<R>::log(R(2), bits); }
   static Enclosure enclose(const R& r) { return NumberTraits<R>::enclose(r); }
   static void add_mul(R& acc, const P& p, const R& r) { acc += p * r; }  // acc += p * r
@@ -42,6 +43,8 @@ struct ExactArith : ArithOf<Rational, Arithmetic::Exact> {
 // Certified intervals above 53 bits.
 struct MpfiArith : ArithOf<Mpfi, Arithmetic::Interval> {
   static R to_r(const P& p) { return p; }
+  static void log_into(R& out, const P& p, int /*bits: p's own*/) { apx::log_into(out, p); }  // no allocation
+  static void add_mul(R& acc, const P& p, const R& r) { NumberTraits<Mpfi>::fma_into(acc, p, r); }
 };
 // Plain doubles: fast, uncertified.
 struct DoubleArith : ArithOf<double, Arithmetic::Double> {

@@ -10,7 +10,7 @@
 
 #include <algorithm>
 
-#include "apx/numbers/mpfi.hpp"
+#include "apx/numbers/log.hpp"
 #include "apx/numbers/arith.hpp"
 #include "apx/numbers/traits.hpp"
 
@@ -24,8 +24,9 @@ Enclosure enclosure_of(const DInterval& x);
 DInterval dinterval_of(const Rational& q);
 DInterval dinterval_of(const Mpfi& x);
 
-// An enclosure of log x by MPFR with directed rounding (the whole line when x may be <= 0),
-// memoised per thread: one logarithm where x is narrow, as log_narrow (mpfi.hpp) does.
+// An enclosure of log x (the whole line when x may be <= 0): log.hpp's table and series in
+// DInterval arithmetic (53 bits, three terms), src/numbers/log.cpp. Called without the
+// rounding mode set upward (outside the engine's threads), it sets it for the call.
 DInterval log_enclosure(const DInterval& x);
 
 // The double intervals as numbers (traits.hpp lists the operations).

@@ -23,7 +23,7 @@
 
 #include "apx/hash.hpp"
 #include "apx/numbers/modp.hpp"
-#include "apx/numbers/mpfi.hpp"
+#include "apx/numbers/log.hpp"
 
 namespace apx {
 
@@ -83,8 +83,15 @@ struct NumberTraits<Mpfi> {
     return r;
   }
   // at x's own precision (the run's), so `bits` is what x already carries
-  static Mpfi log(const Mpfi& x, int /*bits*/) { return log_narrow(x); }
-  static void fma_into(Mpfi& acc, const Mpfi& a, const Mpfi& b) { acc += a * b; }
+  static Mpfi log(const Mpfi& x, int /*bits*/) { return log_enclosure(x); }
+  // through a per-thread scratch at acc's precision: a temporary costs two allocations
+  static void fma_into(Mpfi& acc, const Mpfi& a, const Mpfi& b) {
+    thread_local Mpfi tmp;
+    mpfi_ptr t = tmp.backend().data(), s = acc.backend().data();
+    if (mpfi_get_prec(t) != mpfi_get_prec(s)) mpfi_set_prec(t, mpfi_get_prec(s));
+    mpfi_mul(t, a.backend().data(), b.backend().data());
+    mpfi_add(s, s, t);
+  }
 };
 
 template <>
@@ -109,12 +116,13 @@ struct NumberTraits<double> {
   static void fma_into(double& acc, double a, double b) { acc += a * b; }
 };
 
-// Fingerprints need only these two (merged mode's filter keys).
+// Fingerprints need only these three (merged mode's filter keys).
 template <>
 struct NumberTraits<Zp> {
   static constexpr bool is_interval = false;
   static Zp from_rational(const Rational& q) { return Zp::of(q).value_or(Zp{0}); }
   static bool is_zero(const Zp& x) { return x.v == 0; }
+  static void fma_into(Zp& acc, const Zp& a, const Zp& b) { acc += a * b; }
 };
 
 }  // namespace apx
