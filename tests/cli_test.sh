@@ -102,8 +102,11 @@ timeout 120 "$apx" exact "$g" "$fin" -T 8 --max-seconds 5 >"$tmp/out" 2>"$tmp/er
 check "auto mode: merged projected past --max-seconds runs bounds mode instead, saying so" \
   "[ $? -eq 0 ] && grep -q 'merged enumeration at horizon 8 is projected to take' $tmp/err && grep -q 'running bounds mode' $tmp/err && grep -q '^run        bounds mode' $tmp/out"
 timeout 120 "$apx" exact "$g" "$fin" -T 8 --max-seconds 5 --hessian >"$tmp/out" 2>"$tmp/err"
-check "auto mode with --hessian over the budget: refused before any output, naming the horizon that fits and --mode bounds" \
-  "[ $? -eq 3 ] && [ ! -s $tmp/out ] && grep -q 'horizon [0-9] fits' $tmp/err && grep -q 'drop --hessian and use --mode bounds' $tmp/err"
+check "auto mode with --hessian over the budget runs bounds mode too, with the Hessian" \
+  "[ $? -eq 0 ] && grep -q 'running bounds mode instead (H, the gradient and the Hessian' $tmp/err && grep -q '^run        bounds mode' $tmp/out && grep -q '^Hessian' $tmp/out"
+timeout 120 "$apx" exact "$g" "$fin" -T 8 --max-seconds 5 --prune-mass 1e-12 >"$tmp/out" 2>"$tmp/err"
+check "auto mode with --prune-mass over the budget: refused before any output, naming the horizon that fits and --mode bounds" \
+  "[ $? -eq 3 ] && [ ! -s $tmp/out ] && grep -q 'horizon [0-9] fits' $tmp/err && grep -q 'drop --prune-mass and use --mode bounds' $tmp/err"
 timeout 120 "$apx" exact "$g" "$fin" -T 8 --max-seconds 5 --mode merged >"$tmp/out" 2>"$tmp/err"
 check "--mode merged over the budget: refused by the probe, naming --mode bounds" \
   "[ $? -eq 3 ] && [ ! -s $tmp/out ] && grep -q -- '--mode bounds' $tmp/err"
@@ -198,8 +201,9 @@ check "gap: a --policy without LABEL= is exit 2 naming the fix" "[ $? -eq 2 ] &&
 "$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 4 --mode bounds --json >"$tmp/b.json" 2>"$tmp/err"
 "$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 4 --arithmetic interval --json >"$tmp/bi.json" 2>/dev/null
 check "exact --mode bounds: certified H and gradient overlapping the interval engine's" "[ $? -eq 0 ] && python3 -c 'import json; b=json.load(open(\"$tmp/b.json\")); r=json.load(open(\"$tmp/bi.json\")); assert b[\"arithmetic\"]==\"interval\"; ov=lambda x,y: float(x[\"lower\"]) <= float(y[\"upper\"]) and float(y[\"lower\"]) <= float(x[\"upper\"]); assert ov(b[\"entropy\"], r[\"entropy\"]); assert len(b[\"gradient\"])==len(r[\"gradient\"]) and all(ov(x,y) for x,y in zip(b[\"gradient\"], r[\"gradient\"]))'"
-"$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 2 --mode bounds --hessian >/dev/null 2>"$tmp/err"
-check "exact --mode bounds --hessian is exit 2 naming the fix" "[ $? -eq 2 ] && grep -q 'drop --hessian' $tmp/err"
+"$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 3 --mode bounds --hessian --json >"$tmp/b.json" 2>"$tmp/err"
+"$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 3 --arithmetic interval --hessian --json >"$tmp/bi.json" 2>/dev/null
+check "exact --mode bounds --hessian: a certified Hessian overlapping the interval engine's, narrower than 1e-12" "[ $? -eq 0 ] && python3 -c 'import json; b=json.load(open(\"$tmp/b.json\")); r=json.load(open(\"$tmp/bi.json\")); ov=lambda x,y: float(x[\"lower\"]) <= float(y[\"upper\"]) and float(y[\"lower\"]) <= float(x[\"upper\"]); assert b[\"mode\"]==\"bounds\" and len(b[\"hessian\"])==len(r[\"hessian\"])>0; assert all(ov(x,y) for x,y in zip(b[\"hessian\"], r[\"hessian\"])); assert all(float(x[\"upper\"])-float(x[\"lower\"]) < 1e-12 for x in b[\"hessian\"])'"
 "$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 4 --mode bounds --merge-bits 6 --json >"$tmp/b6.json" 2>"$tmp/err"
 check "exact --mode bounds --merge-bits 6: a wider enclosure overlapping the fine one" "[ $? -eq 0 ] && python3 -c 'import json; b=json.load(open(\"$tmp/b6.json\")); r=json.load(open(\"$tmp/b.json\")); w=lambda x: float(x[\"upper\"])-float(x[\"lower\"]); assert float(b[\"entropy\"][\"lower\"]) <= float(r[\"entropy\"][\"upper\"]) and float(r[\"entropy\"][\"lower\"]) <= float(b[\"entropy\"][\"upper\"]); assert w(b[\"entropy\"]) >= w(r[\"entropy\"])'"
 "$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 2 --mode merged --merge-bits 6 >/dev/null 2>"$tmp/err"

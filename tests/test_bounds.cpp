@@ -1,5 +1,6 @@
-// Bounds mode (two inductions in doubles rounded down and up): H and the gradient must enclose
-// the exact engine's values, on random models and policies of every memory, rational and logit.
+// Bounds mode (two inductions in doubles rounded down and up): H, the gradient and the Hessian
+// must enclose the exact engine's values, on random models and policies of every memory,
+// rational and logit.
 #include <catch2/catch.hpp>
 
 #include "apx/bounds.hpp"
@@ -20,8 +21,8 @@ bool consistent(const Enclosure& a, const Enclosure& b) {
 }
 }  // namespace
 
-TEST_CASE("bounds mode encloses the exact H and gradient; one thread or two give the same bounds", "[bounds]") {
-  int compared = 0, logit_cases = 0;
+TEST_CASE("bounds mode encloses the exact H, gradient and Hessian; one thread or two give the same bounds", "[bounds]") {
+  int compared = 0, logit_cases = 0, hessian_cases = 0;
   for (std::uint64_t seed = 1; seed <= 24; ++seed) {
     RandomModelSpec spec{2 + static_cast<int>(seed % 3), 2 + static_cast<int>(seed % 2), 2, 0.3, 6};
     Model m = random_model(seed, spec);
@@ -29,11 +30,14 @@ TEST_CASE("bounds mode encloses the exact H and gradient; one thread or two give
     Policy p = random_policy(seed, m, static_cast<int>(seed % 3), logits);
     logit_cases += logits;
     for (int T : {0, 1, 2, 3}) {
-      // the reference: exact for rational policies, 128-bit MPFI (exact merge tests) for logits
-      EngineOptions ro = options(T, logits ? Arithmetic::Interval : Arithmetic::Exact, Mode::Tree);
+      // the reference: exact for rational policies, 128-bit MPFI (exact merge tests) for logits;
+      // the Hessian at every other seed (the jets: the reference that uses no identity)
+      const bool hessian = seed % 2 == 1 || seed % 4 == 0;
+      EngineOptions ro = options(T, logits ? Arithmetic::Interval : Arithmetic::Exact, Mode::Tree, 1, hessian);
       ro.precision_bits = 128;
+      ro.derivatives = Derivatives::Jets;
       EngineResult ref = evaluate(m, p, ro);
-      EngineOptions bo = options(T, Arithmetic::Interval, Mode::Bounds, 2);
+      EngineOptions bo = options(T, Arithmetic::Interval, Mode::Bounds, 2, hessian);
       EngineResult b = evaluate(m, p, bo);
       INFO("seed " << seed << " T=" << T << " K=" << p.memory << (logits ? " logits" : "") << ": reference ["
                    << ref.entropy.lower << ", " << ref.entropy.upper << "], bounds [" << b.entropy.lower << ", "
@@ -48,19 +52,30 @@ TEST_CASE("bounds mode encloses the exact H and gradient; one thread or two give
         CHECK(consistent(ref.gradient[i], b.gradient[i]));
         CHECK(b.gradient[i].width() < 1e-11);
       }
+      REQUIRE(b.hessian.size() == ref.hessian.size());
+      hessian_cases += hessian && T > 0;
+      for (std::size_t i = 0; i < b.hessian.size(); ++i) {
+        INFO("Hessian " << i << ": reference [" << ref.hessian[i].lower << ", " << ref.hessian[i].upper << "], bounds ["
+                        << b.hessian[i].lower << ", " << b.hessian[i].upper << "]");
+        CHECK(consistent(ref.hessian[i], b.hessian[i]));
+        CHECK(b.hessian[i].width() < 1e-10);
+      }
       bo.threads = 1;
       EngineResult one = evaluate(m, p, bo);
       CHECK(one.entropy.lower == b.entropy.lower);
       CHECK(one.entropy.upper == b.entropy.upper);
+      for (std::size_t i = 0; i < b.hessian.size(); ++i) CHECK(one.hessian[i].lower == b.hessian[i].lower);
       // double: one pass to nearest, close to the certified value
-      EngineResult db = evaluate(m, p, options(T, Arithmetic::Double, Mode::Bounds));
+      EngineResult db = evaluate(m, p, options(T, Arithmetic::Double, Mode::Bounds, 1, hessian));
       CHECK(db.arithmetic == "double");
       CHECK(std::abs(db.entropy.lo - b.entropy.lo) < 1e-12);
+      for (std::size_t i = 0; i < b.hessian.size(); ++i) CHECK(std::abs(db.hessian[i].lo - b.hessian[i].lo) < 1e-10);
       ++compared;
     }
   }
   CHECK(compared == 96);
   CHECK(logit_cases == 12);
+  CHECK(hessian_cases == 54);
 }
 
 TEST_CASE("bounds mode on the embedded models, deeper: encloses the exact merged value", "[bounds]") {
@@ -77,6 +92,30 @@ TEST_CASE("bounds mode on the embedded models, deeper: encloses the exact merged
       for (std::size_t i = 0; i < b.gradient.size(); ++i) CHECK(consistent(ex.gradient[i], b.gradient[i]));
     }
   }
+}
+
+TEST_CASE("bounds mode's Hessian on the embedded models, deeper, against the exact merged jets", "[bounds]") {
+  // merged beliefs carry the pair masses of many histories: T=5 merges far more than T <= 3
+  int merged_more = 0;
+  for (const char* name : {"erasure", "memory2", "two-sensors"}) {
+    Model m = load_model(model_path(std::string(name) + ".json"));
+    Policy p = load_policy(model_path(std::string(name) + "-policy.json"), m);
+    const int T = 5;
+    EngineOptions eo = options(T, Arithmetic::Exact, Mode::Merged, 1, true);
+    eo.derivatives = Derivatives::Jets;
+    EngineResult ex = evaluate(m, p, eo);
+    EngineResult b = evaluate(m, p, options(T, Arithmetic::Interval, Mode::Bounds, 2, true));
+    INFO(name << " T=" << T);
+    REQUIRE(b.hessian.size() == ex.hessian.size());
+    for (std::size_t i = 0; i < b.hessian.size(); ++i) {
+      INFO("Hessian " << i << ": exact [" << ex.hessian[i].lower << ", " << ex.hessian[i].upper << "], bounds ["
+                      << b.hessian[i].lower << ", " << b.hessian[i].upper << "]");
+      CHECK(consistent(ex.hessian[i], b.hessian[i]));
+      CHECK(b.hessian[i].width() < 1e-10);
+    }
+    merged_more += b.classes * 4 < std::stod(b.sequences);
+  }
+  CHECK(merged_more >= 2);
 }
 
 TEST_CASE("bounds mode on a coarse merge grid: still encloses the exact value, only wider", "[bounds]") {
@@ -114,8 +153,11 @@ TEST_CASE("bounds mode refuses what it cannot do, with the fix", "[bounds]") {
   Policy p = load_policy(model_path("memory2-policy.json"), m);
   EngineOptions o = options(2, Arithmetic::Exact, Mode::Bounds);
   CHECK_THROWS_WITH(evaluate(m, p, o), Catch::Contains("arithmetic = interval"));
-  o = options(2, Arithmetic::Interval, Mode::Bounds, 1, true);
-  CHECK_THROWS_WITH(evaluate(m, p, o), Catch::Contains("drop hessian"));
+  // the Hessian's pair masses over the memory budget (just above what the Hessian's own
+  // accumulators are checked for, so that the pairs are what refuses)
+  o = options(9, Arithmetic::Interval, Mode::Bounds, 2, true);
+  o.max_memory = 2000.0 * p.n_params() * p.n_params() * 1.01;
+  CHECK_THROWS_WITH(evaluate(m, p, o), Catch::Contains("parameter-pair masses") && Catch::Contains("max_memory"));
   o = options(6, Arithmetic::Interval, Mode::Bounds);
   o.max_work = 3;
   CHECK_THROWS_WITH(evaluate(m, p, o), Catch::Contains("fits"));

@@ -9,7 +9,8 @@
 // The logarithm is bounded by numbers/directed.hpp's table and series; no libm call is trusted.
 //
 // Beliefs whose entries agree on a 2^-40 grid (and, for a policy, whose memory states agree) share
-// one node; the last step's beliefs are evaluated as they arise, unmerged. H only: no gradient.
+// one node; the last step's beliefs are evaluated as they arise, unmerged. A policy's gradient and
+// Hessian come from count masses by the score identity (BoundsResult::gradient_*, hessian_*).
 #pragma once
 #include <cstdint>
 #include <string>
@@ -40,6 +41,8 @@ struct BoundsOptions {
   bool extract_policy = true;  // optimum: the optimal policy (as a Policy when it fits, else its table rows)
   double max_policy_histories = static_cast<double>(kMaxMemoryStates);  // larger: table rows only
   bool gradient = false;       // policy: also the gradient in the logits (see BoundsResult::gradient_*)
+  bool hessian = false;        // policy: also the Hessian (BoundsResult::hessian_*); implies the gradient
+  double max_memory = 0;       // the Hessian's pair masses: refuse past these bytes (0: default_max_memory())
   bool posterior = false;      // policy: also the expected posterior of the true type per step
   ProgressFn progress;
 };
@@ -56,6 +59,12 @@ struct BoundsResult {
   // P(s0 | y) does not depend on theta; each A is nonnegative and nondecreasing in the belief, so
   // the two passes bound it like H.
   std::vector<double> gradient_lower, gradient_upper;
+  // Policy with Hessian: d2 H / d theta_i d theta_j in [hessian_lower, hessian_upper], D x D
+  // row-major (symmetric), from A and B_ij = sum_y P(y) h(y) N_i(y) N_j(y) (score_identity.hpp).
+  // B is nonnegative and nondecreasing in the belief like A: each node carries the pair masses
+  // sum_h kappa_h N_i(h) N_j(h) of its histories beside their count masses, so the two passes
+  // bound B too; the combination is enclosed in double intervals.
+  std::vector<double> hessian_lower, hessian_upper;
   // Policy with posterior: E[P(S0 = k | Y_{0:t}) | S0 = k] in [posterior_lower, posterior_upper]
   // at t * |S0| + k (k in the order of Model::initial_support), t = 0..T, through
   // 1 - sum_y R_k(P(., y)) / P(S0 = k) with R_k(u) = u_k v / (u_k + v), v = sum_{j != k} u_j,

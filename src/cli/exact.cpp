@@ -118,30 +118,27 @@ int run_exact(const ExactArgs& a) {
     o.arithmetic = a.arithmetic == "exact" ? Arithmetic::Exact : a.arithmetic == "interval" ? Arithmetic::Interval : Arithmetic::Double;
   }
   // Tree and merged runs are planned before they start (plan_mode): when projected past the
-  // budget, auto mode runs bounds mode if nothing needs the others (the Hessian, the posterior
-  // table, pruning, exact arithmetic asked for), and otherwise the probe refuses, naming what fits.
+  // budget, auto mode runs bounds mode if nothing needs the others (the posterior table, pruning,
+  // exact arithmetic asked for), and otherwise the probe refuses, naming what fits.
   if (o.mode != Mode::Bounds) {
     ModePlan plan = plan_mode(m, p, o);
-    const bool bounds_ok =
-        o.mode == Mode::Auto && !a.hessian && !a.posterior && a.arithmetic != "exact" && a.prune_mass == 0;
+    const bool bounds_ok = o.mode == Mode::Auto && !a.posterior && a.arithmetic != "exact" && a.prune_mass == 0;
+    const std::string bounds_gives = a.hessian ? "H, the gradient and the Hessian" : "H and the gradient";
     if (!plan.fits && bounds_ok) {
-      std::cerr << "apx: note: " << with_flags(plan.over) << "; running bounds mode instead (H and the gradient, "
+      std::cerr << "apx: note: " << with_flags(plan.over) << "; running bounds mode instead (" << bounds_gives << ", "
                 << (a.arithmetic == "double" ? "uncertified" : "certified, enclosures of about 1e-12") << ")\n";
       o.mode = Mode::Bounds;
     } else if (!plan.fits) {
-      throw WorkRefused(plan_refusal(plan, a.hessian            ? "drop --hessian and use --mode bounds (H and the gradient)"
-                                           : a.posterior        ? "drop --posterior and use --mode bounds (H and the gradient)"
-                                           : a.prune_mass > 0   ? "drop --prune-mass and use --mode bounds (H and the gradient)"
-                                           : a.arithmetic == "double" ? "use --mode bounds (H and the gradient)"
-                                                                      : "use --mode bounds --arithmetic interval (H and the gradient, certified)"));
+      throw WorkRefused(plan_refusal(plan, a.posterior        ? "drop --posterior and use --mode bounds (" + bounds_gives + ")"
+                                           : a.prune_mass > 0 ? "drop --prune-mass and use --mode bounds (" + bounds_gives + ")"
+                                           : a.arithmetic == "double" ? "use --mode bounds (" + bounds_gives + ")"
+                                                                      : "use --mode bounds --arithmetic interval (" + bounds_gives + ", certified)"));
     } else {
       o.mode = plan.mode;
       if (plan.projected_seconds > 60)
         std::cerr << "apx: note: " << (plan.mode == Mode::Tree ? "tree" : "merged") << " mode is projected to take about "
-                  << seconds_text(plan.projected_seconds)
-                  << (a.hessian ? "\n"
-                                : "; --mode bounds computes H and the gradient far faster (certified, enclosures of about "
-                                  "1e-12)\n");
+                  << seconds_text(plan.projected_seconds) << "; --mode bounds computes " << bounds_gives
+                  << " far faster (certified, enclosures of about 1e-12)\n";
     }
   }
   EngineResult r;
@@ -207,8 +204,8 @@ void add_exact(CLI::App& app) {
                   "auto (default: exact for rational policies, else interval), exact, interval (certified), double (uncertified)")
       ->check(CLI::IsMember({"auto", "exact", "interval", "double"}));
   cmd->add_option("--mode", args->mode,
-                  "auto (default: tree for small runs, else merged, timed by short runs first; bounds when those are projected past --max-seconds and no Hessian, posterior or exact arithmetic is asked), merged (histories with proportional futures merge), tree (depth "
-                  "first), bounds (H and the gradient, no Hessian; interval or double: two passes in doubles rounded down and up; fastest at scale)")
+                  "auto (default: tree for small runs, else merged, timed by short runs first; bounds when those are projected past --max-seconds and no posterior table or exact arithmetic is asked), merged (histories with proportional futures merge), tree (depth "
+                  "first), bounds (H, the gradient and the Hessian; interval or double: two passes in doubles rounded down and up, enclosures of about 1e-12; fastest at scale)")
       ->check(CLI::IsMember({"auto", "tree", "merged", "bounds"}));
   cmd->add_option("--derivatives", args->derivatives,
                   "score (default: the score identity, as bounds mode: scalar weights and visit counts) or jets (every "

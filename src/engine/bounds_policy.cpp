@@ -7,8 +7,13 @@
 #include <algorithm>
 #include <chrono>
 
+#include <cmath>
+#include <stdexcept>
+
 #include "apx/bounds.hpp"
+#include "apx/numbers/interval.hpp"
 #include "bounds_pass.hpp"
+#include "score_identity.hpp"
 
 namespace apx {
 
@@ -31,6 +36,7 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
   struct Result {
     double value = 0;              // W_0(F_root), nats
     std::vector<double> score;     // gradient: A_{q,a} = sum_y P(y) h(y) N_{q,a}(y), nats, [q * |A| + a]
+    std::vector<double> pairs;     // Hessian: B_ij = sum_y P(y) h(y) N_i(y) N_j(y), nats, D x D full
     std::vector<double> residual;  // posterior: sum_{y_{0:t}} R_k(P(., y_{0:t})), [t * |S0| + k]
     std::vector<std::uint64_t> nodes_per_step;
     std::uint64_t leaves = 0;
@@ -38,24 +44,39 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
 
   PolicyExpectation(const Model& m, const Policy& policy, const BoundsOptions& o, bool report)
       : Base(m, o, report), policy_(policy), pi_(policy_probability_bounds(policy, D == Dir::Down ? -1 : D == Dir::Up ? 1 : 0)),
-        grad_(o.gradient), post_(o.posterior), mass_(grad_ || post_) {
+        grad_(o.gradient || o.hessian), hess_(o.hessian), post_(o.posterior), mass_(grad_ || post_),
+        dim_(static_cast<std::size_t>(policy.n_memory()) * nA_) {
     if (post_) resid_.resize(static_cast<std::size_t>(o.horizon + 1) * S_);
     if (grad_) {
-      score_.resize(static_cast<std::size_t>(policy.n_memory()) * nA_);
-      cacc_.assign(score_.size(), 0.0);
-      cmark_.assign(score_.size(), 0);
+      score_.resize(dim_);
+      cacc_.assign(dim_, 0.0);
+      cmark_.assign(dim_, 0);
+    }
+    if (hess_) {
+      if (dim_ > 65535) throw WorkRefused("bounds mode's Hessian keys parameter pairs in 32 bits: over 65535 parameters");
+      pair_sums_.resize(dim_ * dim_);
+      pacc_.assign(dim_ * dim_, 0.0);
+      pmark_.assign(dim_ * dim_, 0);
+      gacc_.assign(dim_, 0.0);
+      gmark_.assign(dim_, 0);
+      const double budget = o.max_memory > 0 ? o.max_memory : default_max_memory();
+      pair_budget_bytes_ = budget / 2;  // the two passes run side by side
     }
     const std::size_t levels = static_cast<std::size_t>(std::max(o.horizon, 1));
     mass_of_.resize(levels);
     cstart_.resize(levels);
     ckey_.resize(levels);
     cval_.resize(levels);
+    pstart_.resize(levels);
+    pkey_.resize(levels);
+    pval_.resize(levels);
   }
 
   Result run() {
     Result res;
     res.value = this->induce(res.nodes_per_step, res.leaves);
     res.score = score_.sums();
+    res.pairs = pair_sums_.sums();
     res.residual = resid_.sums();
     return res;
   }
@@ -63,8 +84,10 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
  private:
   const Policy& policy_;
   std::vector<double> pi_;  // [q * nA + a]: pi(a | q) rounded with D
-  bool grad_, post_, mass_;
+  bool grad_, hess_, post_, mass_;
+  std::size_t dim_;  // parameters: |Q| |A|
   BlockSums score_;  // gradient: A_{q,a}
+  BlockSums pair_sums_;  // Hessian: B_ij, [i * dim + j]
   BlockSums resid_;  // posterior: R sums per (step, type)
   // Per level t and node n: the mass K = sum over the node's histories h of kappa_h
   // (F_h ~ kappa_h g), and the count masses C_{q,a} = sum_h kappa_h N_{q,a}(h) as sparse
@@ -80,6 +103,23 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
   std::vector<double> cacc_;  // a node's count masses being merged
   std::vector<char> cmark_;
   std::vector<std::uint32_t> ctouched_;
+  // Hessian: per level and node the pair masses D_ij = sum_h kappa_h N_i(h) N_j(h) for i <= j
+  // (key i * dim + j), laid out like the count masses; the node being built (dense, touched
+  // listed) and, at step T-1, its finished pairs; the node's leaf sums g (no kappa): the counts
+  // of the last two steps weighted by the completions' values.
+  std::vector<std::vector<std::uint64_t>> pstart_;
+  std::vector<std::vector<std::uint32_t>> pkey_;
+  std::vector<std::vector<double>> pval_;
+  std::vector<double> pacc_;
+  std::vector<char> pmark_;
+  std::vector<std::uint32_t> ptouched_;
+  std::vector<std::uint32_t> node_pkeys_;
+  std::vector<double> node_pvals_;
+  std::vector<double> gacc_;
+  std::vector<char> gmark_;
+  std::vector<std::uint32_t> gtouched_;
+  double pair_budget_bytes_ = 0;
+  double pair_bytes_[2] = {0, 0};  // stored pair masses of the levels alive (t - 1 and t)
 
   double prob(std::uint32_t q, int a) const { return pi_[static_cast<std::size_t>(q) * nA_ + a]; }
 
@@ -134,10 +174,34 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
     cacc_[key] += v;
   }
 
+  void pair_add(std::size_t i, std::size_t j, double v) {  // the pair {i, j}, either order
+    const std::size_t key = i <= j ? i * dim_ + j : j * dim_ + i;
+    if (!pmark_[key]) {
+      pmark_[key] = 1;
+      ptouched_.push_back(static_cast<std::uint32_t>(key));
+    }
+    pacc_[key] += v;
+  }
+  void g_add(std::size_t i, double v) {
+    if (!gmark_[i]) {
+      gmark_[i] = 1;
+      gtouched_.push_back(static_cast<std::uint32_t>(i));
+    }
+    gacc_[i] += v;
+  }
+  // B_ij += v and B_ji += v for i != j; B_ii += v
+  void b_add(std::size_t i, std::size_t j, double v) {
+    pair_sums_.add(i * dim_ + j, v);
+    if (i != j) pair_sums_.add(j * dim_ + i, v);
+  }
+
   // the hooks
   void start(const BeliefLevel& root) {
     mass_of_[0].assign(1, 1.0);
     cstart_[0].assign(2, 0);
+    pstart_[0].assign(2, 0);
+    node_pkeys_.clear();
+    node_pvals_.clear();
     node_mass_ = 0;         // level 1's first node starts from 0
     last_node_mass_ = 1.0;  // horizon 1: the root's leaves
     node_keys_.clear();
@@ -148,6 +212,8 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
     if (post_) add_residual(0, 1.0, 0);  // u_ as the leaf filled it
     if (grad_)
       for (int a = 0; a < nA_; ++a) score_.add(a, pi_[a] * this->leaf_action_[a]);
+    if (hess_)  // one visit of (0, a): N N^T = e_a e_a^T
+      for (int a = 0; a < nA_; ++a) b_add(a, a, pi_[a] * this->leaf_action_[a]);
   }
   // The child's histories: the parent's, times pi(a | q_parent) c, one more visit of (q_parent, a).
   void member(int t, const BeliefLevel& cur, std::size_t parent, int ao, double c) {
@@ -159,6 +225,21 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
     if (grad_)
       for (std::uint64_t e = cstart_[t][parent]; e < cstart_[t][parent + 1]; ++e) count_add(ckey_[t][e], cval_[t][e] * step);
     if (grad_) count_add(key, kp);
+    if (hess_) {  // D' = step (D + e_k C^T + C e_k^T + K e_k e_k^T), k = key, from the parent's D, C, K
+      for (std::uint64_t e = pstart_[t][parent]; e < pstart_[t][parent + 1]; ++e) {
+        const std::uint32_t pk = pkey_[t][e];
+        if (!pmark_[pk]) {
+          pmark_[pk] = 1;
+          ptouched_.push_back(pk);
+        }
+        pacc_[pk] += pval_[t][e] * step;
+      }
+      for (std::uint64_t e = cstart_[t][parent]; e < cstart_[t][parent + 1]; ++e) {
+        const double v = cval_[t][e] * step;
+        pair_add(ckey_[t][e], key, ckey_[t][e] == key ? 2 * v : v);
+      }
+      pair_add(key, key, kp);
+    }
   }
   // Node `first` of level t (the merged members' sums done): its count masses collected, its
   // mass and counts stored for its children (not for the last level's, whose children are
@@ -183,6 +264,7 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
         cstart_[t].push_back(ckey_[t].size());
       }
     }
+    if (hess_) pairs_done(t, last);
     if (mass_ && !last) mass_of_[t].push_back(mass);
     if (post_) node_residual(into, first, t, mass, q);
     node_mass_ = 0;  // the next node's members start from 0
@@ -204,11 +286,44 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
       for (int a2 = 0; a2 < nA_; ++a2)
         score_.add(static_cast<std::size_t>(q2) * nA_ + a2, k * prob(q2, a2) * this->leaf_action_[a2]);
     }
+    if (hess_) {
+      // completions (a, o, a2) with weight pi(a|q) pi(a2|q2) S_a2 and counts e = e_1 + e_2,
+      // e_1 = (q, a), e_2 = (q2, a2): K e e^T into B, and e into the node's g (for C g^T)
+      const std::size_t e1 = static_cast<std::size_t>(q) * nA_ + a;
+      const double pa = prob(q, a), k = mass * pa;
+      b_add(e1, e1, k * w);
+      g_add(e1, pa * w);
+      for (int a2 = 0; a2 < nA_; ++a2) {
+        const double s = prob(q2, a2) * this->leaf_action_[a2];
+        if (s == 0) continue;
+        const std::size_t e2 = static_cast<std::size_t>(q2) * nA_ + a2;
+        const double x = k * s;
+        b_add(e1, e2, e1 == e2 ? 2 * x : x);  // e_1 e_2^T + e_2 e_1^T
+        b_add(e2, e2, x);
+        g_add(e2, pa * s);
+      }
+    }
   }
   void node_value(std::uint32_t, int, double v, const std::vector<int>&) {
     if (!grad_) return;
     for (std::size_t e = 0; e < node_keys_.size(); ++e) score_.add(node_keys_[e], node_vals_[e] * v);
     score_.end_node();
+    if (!hess_) return;
+    // B += D v + C g^T + g C^T: the histories' pairs times the completions' value, and their
+    // counts times the completions' last two counts
+    for (std::size_t e = 0; e < node_pkeys_.size(); ++e)
+      b_add(node_pkeys_[e] / dim_, node_pkeys_[e] % dim_, node_pvals_[e] * v);
+    for (std::uint32_t g : gtouched_) {
+      for (std::size_t e = 0; e < node_keys_.size(); ++e) {
+        const double x = node_vals_[e] * gacc_[g];
+        pair_sums_.add(static_cast<std::size_t>(node_keys_[e]) * dim_ + g, x);
+        pair_sums_.add(static_cast<std::size_t>(g) * dim_ + node_keys_[e], x);
+      }
+      gacc_[g] = 0;
+      gmark_[g] = 0;
+    }
+    gtouched_.clear();
+    pair_sums_.end_node();
   }
   // level t's children are built: its masses are no longer needed
   void release(int t) {
@@ -216,44 +331,81 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
     std::vector<std::uint64_t>().swap(cstart_[t]);
     std::vector<std::uint32_t>().swap(ckey_[t]);
     std::vector<double>().swap(cval_[t]);
+    std::vector<std::uint64_t>().swap(pstart_[t]);
+    std::vector<std::uint32_t>().swap(pkey_[t]);
+    std::vector<double>().swap(pval_[t]);
+    pair_bytes_[t % 2] = 0;
+  }
+
+  // The node's pair masses collected (sorted), kept for its children or, at step T-1, for
+  // node_value; the levels' stored pairs held to the memory budget.
+  void pairs_done(int t, bool last) {
+    std::sort(ptouched_.begin(), ptouched_.end());
+    node_pkeys_.clear();
+    node_pvals_.clear();
+    for (std::uint32_t key : ptouched_) {
+      node_pkeys_.push_back(key);
+      node_pvals_.push_back(pacc_[key]);
+      pacc_[key] = 0;
+      pmark_[key] = 0;
+    }
+    ptouched_.clear();
+    if (last) return;
+    if (pstart_[t].empty()) pstart_[t].assign(1, 0);
+    pkey_[t].insert(pkey_[t].end(), node_pkeys_.begin(), node_pkeys_.end());
+    pval_[t].insert(pval_[t].end(), node_pvals_.begin(), node_pvals_.end());
+    pstart_[t].push_back(pkey_[t].size());
+    pair_bytes_[t % 2] = static_cast<double>(pkey_[t].size()) * (sizeof(std::uint32_t) + sizeof(double));
+    if (pair_bytes_[0] + pair_bytes_[1] > pair_budget_bytes_) {
+      std::ostringstream msg;
+      msg << "bounds mode's Hessian at horizon " << o_.horizon << " needs more than "
+          << static_cast<long long>(pair_budget_bytes_ / 1048576) << " MiB of parameter-pair masses per pass by step " << t
+          << " (" << pkey_[t].size() << " pairs so far), over {max_memory}; drop {hessian}, lower the horizon, use a "
+          << "smaller memory K, or raise {max_memory}";
+      throw WorkRefused(msg.str());
+    }
   }
   void forward_done(std::vector<std::uint64_t>&) {}
 };
 
-// dH/dtheta_{q,a} = A_{q,a} - pi(a|q) sum_b A_{q,b}: lower from (A_lo, pi_hi, sum A_hi), upper from
-// (A_hi, pi_lo, sum A_lo), each end rounded toward itself; then to bits.
-void gradient_enclosure(const Policy& p, const std::vector<double>& a_lo, const std::vector<double>& a_hi, bool log2,
-                        BoundsResult& res) {
-  const LogTable& t = log_table();
+// The gradient and the Hessian from the passes' A and B (score_identity.hpp), in double intervals
+// [lower pass, upper pass] with pi(a|q) in [rounded down, rounded up]; then to bits.
+void derivative_enclosures(const Policy& p, const BoundsOptions& o, const std::vector<double>& a_lo,
+                           const std::vector<double>& a_hi, const std::vector<double>& b_lo, const std::vector<double>& b_hi,
+                           BoundsResult& res) {
+  const DInterval::Protector upward;
+  auto hull = [](double lo, double hi) {
+    if (!(lo <= hi)) throw std::logic_error("bounds mode: a lower pass above its upper pass");
+    return DInterval(lo, hi);
+  };
   const std::vector<double> pi_lo = policy_probability_bounds(p, -1), pi_hi = policy_probability_bounds(p, 1);
-  const std::size_t nA = static_cast<std::size_t>(p.n_actions);
-  res.gradient_lower.assign(a_lo.size(), 0.0);
-  res.gradient_upper.assign(a_lo.size(), 0.0);
-  for (std::size_t i = 0; i < a_lo.size(); ++i) {
-    const std::size_t row = i / nA * nA;
-    double sub_hi, sub_lo, lo, hi;
-    {
-      RoundingScope up(Dir::Up);
-      double sum_hi = 0;
-      for (std::size_t b = 0; b < nA; ++b) sum_hi += a_hi[row + b];
-      sub_hi = pi_hi[i] * sum_hi;
-    }
-    {
-      RoundingScope down(Dir::Down);
-      double sum_lo = 0;
-      for (std::size_t b = 0; b < nA; ++b) sum_lo += a_lo[row + b];
-      sub_lo = pi_lo[i] * sum_lo;
-      lo = a_lo[i] - sub_hi;
-      if (log2) lo *= lo >= 0 ? t.inv_ln2_lo : t.inv_ln2_hi;
-    }
-    {
-      RoundingScope up(Dir::Up);
-      hi = a_hi[i] - sub_lo;
-      if (log2) hi *= hi >= 0 ? t.inv_ln2_hi : t.inv_ln2_lo;
-    }
-    res.gradient_lower[i] = lo;
-    res.gradient_upper[i] = hi;
+  const std::size_t D = a_lo.size();
+  std::vector<DInterval> pi(D), a(D), b;
+  for (std::size_t i = 0; i < D; ++i) {
+    pi[i] = hull(pi_lo[i], pi_hi[i]);
+    a[i] = hull(a_lo[i], a_hi[i]);
   }
+  if (o.hessian) {
+    b.resize(D * D);
+    for (std::size_t k = 0; k < D * D; ++k) b[k] = hull(b_lo[k], b_hi[k]);
+  }
+  engine::score_derivatives(pi, p.n_actions, a, o.hessian ? &b : nullptr);
+  const LogTable& t = log_table();
+  const DInterval scale = o.log2 ? DInterval(t.inv_ln2_lo, t.inv_ln2_hi) : DInterval(1);
+  for (std::size_t i = 0; i < D; ++i) {
+    const DInterval g = a[i] * scale;
+    res.gradient_lower.push_back(g.inf());
+    res.gradient_upper.push_back(g.sup());
+  }
+  if (!o.hessian) return;
+  res.hessian_lower.assign(D * D, 0.0);
+  res.hessian_upper.assign(D * D, 0.0);
+  for (std::size_t i = 0; i < D; ++i)
+    for (std::size_t j = i; j < D; ++j) {
+      const DInterval h = b[i * D + j] * scale;
+      res.hessian_lower[i * D + j] = res.hessian_lower[j * D + i] = h.inf();
+      res.hessian_upper[i * D + j] = res.hessian_upper[j * D + i] = h.sup();
+    }
 }
 
 // E[P(S0 = k | Y_{0:t}) | S0 = k] = 1 - residual / P(S0 = k): the lower end from the largest
@@ -293,15 +445,21 @@ void nearest_extras(const Model& m, const Policy& p, const BoundsOptions& o,
       res.posterior_upper.push_back(e);
     }
   }
-  if (o.gradient) {
+  if (o.gradient || o.hessian) {
     const std::vector<double> pi = policy_probability_bounds(p, 0);
-    const std::size_t nA = static_cast<std::size_t>(p.n_actions);
-    for (std::size_t i = 0; i < r.score.size(); ++i) {
-      double total = 0;
-      for (std::size_t b = 0; b < nA; ++b) total += r.score[i / nA * nA + b];
-      const double g = (r.score[i] - pi[i] * total) / (o.log2 ? std::log(2.0) : 1.0);
-      res.gradient_lower.push_back(g);
-      res.gradient_upper.push_back(g);
+    std::vector<double> a = r.score, b = r.pairs;
+    engine::score_derivatives(pi, p.n_actions, a, o.hessian ? &b : nullptr);
+    const double scale = o.log2 ? 1 / std::log(2.0) : 1.0;
+    for (double g : a) {
+      res.gradient_lower.push_back(g * scale);
+      res.gradient_upper.push_back(g * scale);
+    }
+    if (o.hessian) {
+      const std::size_t D = a.size();
+      res.hessian_lower.assign(D * D, 0.0);
+      for (std::size_t i = 0; i < D; ++i)
+        for (std::size_t j = i; j < D; ++j) res.hessian_lower[i * D + j] = res.hessian_lower[j * D + i] = b[i * D + j] * scale;
+      res.hessian_upper = res.hessian_lower;
     }
   }
 }
@@ -331,7 +489,7 @@ BoundsResult bounds_policy_entropy(const Model& m, const Policy& p, const Bounds
         o.threads, [&](bool report) { lower = PolicyExpectation<Dir::Down>(m, p, o, report).run(); },
         [&](bool report) { upper = PolicyExpectation<Dir::Up>(m, p, o, report).run(); });
     engine::entropy_enclosure(lower.value, upper.value, o.log2, res);
-    if (o.gradient) gradient_enclosure(p, lower.score, upper.score, o.log2, res);
+    if (o.gradient || o.hessian) derivative_enclosures(p, o, lower.score, upper.score, lower.pairs, upper.pairs, res);
     if (o.posterior) posterior_enclosure(m, lower.residual, upper.residual, res);
     finish(upper);
   }

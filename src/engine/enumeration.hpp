@@ -21,6 +21,7 @@
 #include "apx/numbers/arith.hpp"
 #include "apx/projection.hpp"
 #include "enumeration_count.hpp"
+#include "score_identity.hpp"
 
 namespace apx::engine {
 
@@ -318,7 +319,8 @@ class RunContext {
     std::ostringstream msg;
     msg << what << " at horizon " << o.horizon << " is projected to take " << seconds_text(projected) << " ("
         << static_cast<long long>(so_far) << " s so far), over {max_seconds} " << o.max_seconds << "; "
-        << (hess ? "" : "{mode bounds} computes H and the gradient far faster (certified, wider enclosures), ")
+        << "{mode bounds} computes " << (hess ? "H, the gradient and the Hessian" : "H and the gradient")
+        << " far faster (certified, wider enclosures), "
         << "or raise {max_seconds}";
     throw WorkRefused(msg.str());
   }
@@ -422,31 +424,13 @@ class RunContext {
   }
 
   // The gradient and the Hessian (upper triangle) of sum_y Phi from A_i = sum_y Phi N_i (in
-  // hg) and B_ij = sum_y Phi N_i N_j (full, in hh), in place (score_tree.hpp has the formulas).
+  // hg) and B_ij = sum_y Phi N_i N_j (full, in hh), in place (score_identity.hpp).
   void assemble_score(Accumulator<A>& acc) const {
     if (!grad) return;
-    const std::size_t D = static_cast<std::size_t>(dim);
-    const int nQ = p.n_memory();
-    std::vector<R> pi(D);
-    for (int q = 0; q < nQ; ++q)
+    std::vector<R> pi(static_cast<std::size_t>(dim));
+    for (int q = 0; q < p.n_memory(); ++q)
       for (int a = 0; a < nA; ++a) pi[static_cast<std::size_t>(q) * nA + a] = A::to_r(factor[q][a].v);
-    std::vector<R> aq(nQ, R(0));  // A_q
-    for (std::size_t i = 0; i < D; ++i) aq[i / nA] += acc.hg[i];
-    for (std::size_t i = 0; i < D; ++i) acc.hg[i] = acc.hg[i] - pi[i] * aq[i / nA];
-    if (!hess) return;
-    const std::vector<R> b = acc.hh;
-    std::vector<R> b_iq(D * nQ, R(0)), b_qq(static_cast<std::size_t>(nQ) * nQ, R(0));  // B_{i,q'}, B_{q,q'}
-    for (std::size_t i = 0; i < D; ++i)
-      for (std::size_t j = 0; j < D; ++j) b_iq[i * nQ + j / nA] += b[i * D + j];
-    for (std::size_t i = 0; i < D; ++i)
-      for (int q2 = 0; q2 < nQ; ++q2) b_qq[(i / nA) * nQ + q2] += b_iq[i * nQ + q2];
-    for (std::size_t i = 0; i < D; ++i)
-      for (std::size_t j = i; j < D; ++j) {
-        const std::size_t q = i / nA, q2 = j / nA;
-        R h = b[i * D + j] - pi[j] * b_iq[i * nQ + q2] - pi[i] * b_iq[j * nQ + q] + pi[i] * pi[j] * b_qq[q * nQ + q2];
-        if (q == q2) h -= pi[i] * (R(i == j ? 1 : 0) - pi[j]) * aq[q];
-        acc.hh[i * D + j] = h;
-      }
+    score_derivatives(pi, nA, acc.hg, hess ? &acc.hh : nullptr);
   }
 
   // u <- u * pi(b | q), by the product rule (new values use the old gradient).

@@ -137,9 +137,8 @@ std::string plan_refusal(const ModePlan& plan, const std::string& alternative) {
 }
 
 namespace {
-// Mode::Bounds: H by the directed-rounding inductions of bounds.hpp.
+// Mode::Bounds: H, the gradient and the Hessian by the directed-rounding inductions of bounds.hpp.
 EngineResult evaluate_bounds(const Model& m, const Policy& p, const EngineOptions& opts) {
-  if (opts.hessian) throw InputError("", "{mode}", "bounds mode has no Hessian", "drop {hessian}, or use {mode merged}");
   if (opts.arithmetic == Arithmetic::Exact)
     throw InputError("", "{mode}", "bounds mode rounds doubles, so it is not exact", "use {arithmetic interval} (certified) or double");
   if (opts.prune_mass > 0) throw InputError("", "{prune_mass}", "bounds mode does not prune", "drop {prune_mass}");
@@ -155,12 +154,14 @@ EngineResult evaluate_bounds(const Model& m, const Policy& p, const EngineOption
   b.merge_bits = opts.merge_bits;
   b.progress = opts.progress;
   b.gradient = opts.gradient;
+  b.hessian = opts.hessian;
+  b.max_memory = opts.max_memory;
   const BoundsResult r = bounds_policy_entropy(m, p, b);
   EngineResult res;
   res.arithmetic = arithmetic_name(opts.arithmetic);
   res.log_base = opts.log2 ? "2" : "e";
   res.mode = "bounds";
-  res.derivatives = "score";  // bounds mode's gradient is the score identity's
+  res.derivatives = "score";  // bounds mode's derivatives are the score identity's
   res.horizon = opts.horizon;
   res.precision_bits = res.working_bits = 53;
   WorkEstimate w = estimate_work(m, p, opts.horizon);
@@ -170,6 +171,9 @@ EngineResult evaluate_bounds(const Model& m, const Policy& p, const EngineOption
   for (std::size_t i = 0; i < r.gradient_lower.size(); ++i)
     res.gradient.push_back(b.certified ? enclosure_of_bounds(r.gradient_lower[i], r.gradient_upper[i])
                                        : enclosure_of(r.gradient_lower[i]));
+  for (std::size_t i = 0; i < r.hessian_lower.size(); ++i)
+    res.hessian.push_back(b.certified ? enclosure_of_bounds(r.hessian_lower[i], r.hessian_upper[i])
+                                      : enclosure_of(r.hessian_lower[i]));
   res.seconds = r.seconds;
   return res;
 }
@@ -219,10 +223,9 @@ EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts
     if (opts.mode == Mode::Auto) {
       ModePlan plan = plan_with(m, p, opts, w);
       if (!plan.fits)
-        throw WorkRefused(plan_refusal(plan, opts.hessian ? "drop {hessian} and use {mode bounds} (H and the gradient)"
-                                             : opts.arithmetic == Arithmetic::Exact
-                                                 ? "{mode bounds} {arithmetic interval} computes H and the gradient (certified)"
-                                                 : "{mode bounds} computes H and the gradient"));
+        throw WorkRefused(plan_refusal(plan, opts.arithmetic == Arithmetic::Exact
+                                                 ? "{mode bounds} {arithmetic interval} computes H and its derivatives (certified)"
+                                                 : "{mode bounds} computes H and its derivatives"));
       run.mode = plan.mode;
     }
   }

@@ -4,13 +4,9 @@
 //   A_i    = sum_y Phi N_i      (each edge labelled i adds the Phi of its subtree)
 //   B_ij   = sum_y Phi N_i N_j  (each edge labelled j adds its subtree's Phi once to B_jj and
 //                                once to B_ij and B_ji for every edge i above it)
-//   d(-H)/dtheta_i       = A_i - pi_i A_{q(i)},   A_q = sum_a A_{q,a}
-//   d2(-H)/dtheta_i dtheta_j = B_ij - pi_j B_{i,q'} - pi_i B_{q,j} + pi_i pi_j B_{q,q'}
-//                              - [q = q'] pi_a ([a = c] - pi_c) A_q
-// for i = (q, a), j = (q', c), B_{i,q'} = sum_c B_{i,(q',c)} and so on: s(y) = N(y) - pi N_q(y)
-// is grad log P_theta(y), and -N_q pi_a ([a=c] - pi_c) its second derivative. Internal to
-// src/engine/; instantiated per arithmetic in run_*.cpp. Merged mode carries the same sums as
-// count-mass jets (RunContext::mul_count, leaf_score) and assembles them alike (assemble_score).
+// from which score_identity.hpp makes the gradient and Hessian of -H. Internal to src/engine/;
+// instantiated per arithmetic in run_*.cpp. Merged mode carries the same sums as count-mass
+// jets (RunContext::mul_count, leaf_score) and assembles them alike (assemble_score).
 #pragma once
 #include "enumeration.hpp"
 
