@@ -1,6 +1,8 @@
 // The certified logarithm: every leaf of a certified run takes a few, and MPFR's own logarithm
 // (AGM, about 1.8 us at 92 bits) cost more than the rest of the leaf. Below 257 bits the bounds
-// come from a table and a short series instead (the mathematics is in log.hpp).
+// come from a table and a short series instead (the mathematics is in log.hpp): per precision
+// here for MPFR; for double intervals bounds mode's table and series (directed.hpp), evaluated
+// in interval arithmetic under the one upward rounding mode instead of one pass per direction.
 #include "apx/numbers/log.hpp"
 
 #include <algorithm>
@@ -12,6 +14,7 @@
 #include <vector>
 
 #include "apx/hash.hpp"
+#include "apx/numbers/directed.hpp"
 #include "apx/numbers/interval.hpp"
 
 namespace apx {
@@ -182,59 +185,15 @@ Mpfi log_enclosure(const Rational& q, int bits) {
   return v;
 }
 
-// ---- double intervals: the same table and series in CGAL's interval arithmetic ----
+// ---- double intervals: directed.hpp's table and three-term series, in CGAL's interval arithmetic ----
 
 namespace {
 
-constexpr int kDoubleTerms = 3;  // series_terms(53)
-
-DInterval dinterval_from_mpfr(void (*f)(mpfr_ptr, mpfr_rnd_t)) {
-  mpfr_t t;
-  mpfr_init2(t, 53);
-  f(t, MPFR_RNDD);
-  const double lo = mpfr_get_d(t, MPFR_RNDD);  // exact at 53 bits
-  f(t, MPFR_RNDU);
-  const double hi = mpfr_get_d(t, MPFR_RNDU);
-  mpfr_clear(t);
-  return DInterval(lo, hi);
-}
-
-struct DoubleTables {
-  DInterval ln2;
-  std::array<DInterval, kDoubleTerms> coef;  // 1/(2j+1)
-  std::array<DInterval, kCells> log_cell;
-  DoubleTables() {
-    ln2 = dinterval_from_mpfr([](mpfr_ptr t, mpfr_rnd_t r) { mpfr_const_log2(t, r); });
-    mpfr_t t, c;
-    mpfr_init2(t, 53);
-    mpfr_init2(c, 53);
-    for (int j = 0; j < kDoubleTerms; ++j) {
-      mpfr_set_ui(c, 1, MPFR_RNDN);
-      mpfr_div_ui(t, c, static_cast<unsigned long>(2 * j + 1), MPFR_RNDD);
-      const double lo = mpfr_get_d(t, MPFR_RNDD);
-      mpfr_div_ui(t, c, static_cast<unsigned long>(2 * j + 1), MPFR_RNDU);
-      coef[j] = DInterval(lo, mpfr_get_d(t, MPFR_RNDU));
-    }
-    for (int k = 0; k < kCells; ++k) {
-      mpfr_set_d(c, cell_start(k), MPFR_RNDN);
-      mpfr_log(t, c, MPFR_RNDD);
-      const double lo = mpfr_get_d(t, MPFR_RNDD);
-      mpfr_log(t, c, MPFR_RNDU);
-      log_cell[k] = DInterval(lo, mpfr_get_d(t, MPFR_RNDU));
-    }
-    mpfr_clear(c);
-    mpfr_clear(t);
-  }
-};
-
-const DoubleTables& double_tables() {
-  static const DoubleTables tables;  // thread-safe initialisation
-  return tables;
-}
-
 // log [lo, hi] for 0 < lo <= hi < inf, under upward rounding; E and the cell from lo.
 DInterval log_positive(double lo, double hi) {
-  const DoubleTables& T = double_tables();
+  const LogTable& T = log_table();
+  // 1/(2j+1) for the series' three terms (directed.hpp), first enclosed under upward rounding
+  static const std::array<DInterval, 3> coef = {DInterval(1), DInterval(1) / 3, DInterval(1) / 5};
   int e = 0;
   (void)std::frexp(lo, &e);  // lo = f 2^e, f in [1/2, 1): subnormals included
   const int E = e - 1;
@@ -248,13 +207,14 @@ DInterval log_positive(double lo, double hi) {
     return DInterval(log_positive(lo, lo).inf(), log_positive(hi, hi).sup());
   }
   const DInterval u2 = CGAL::square(u);
-  DInterval q = T.coef[kDoubleTerms - 1];
-  for (int j = kDoubleTerms - 2; j >= 0; --j) q = q * u2 + T.coef[j];
+  const int n = static_cast<int>(coef.size());
+  DInterval q = coef[n - 1];
+  for (int j = n - 2; j >= 0; --j) q = q * u2 + coef[j];
   DInterval u_pow = u;  // u^(2n+1), for the tail
-  for (int j = 0; j < kDoubleTerms; ++j) u_pow *= u2;
+  for (int j = 0; j < n; ++j) u_pow *= u2;
   const double tail = u_pow.sup();
   const DInterval tail_range = u.inf() >= 0 ? DInterval(0, tail) : DInterval(-tail, tail);
-  return 2.0 * u * q + tail_range + T.log_cell[k] + static_cast<double>(E) * T.ln2;
+  return 2.0 * u * q + tail_range + DInterval(T.lo[k], T.hi[k]) + static_cast<double>(E) * DInterval(T.ln2_lo, T.ln2_hi);
 }
 
 }  // namespace

@@ -24,8 +24,8 @@ Enclosure enclosure_of(const DInterval& x);
 DInterval dinterval_of(const Rational& q);
 DInterval dinterval_of(const Mpfi& x);
 
-// An enclosure of log x (the whole line when x may be <= 0): log.hpp's table and series in
-// DInterval arithmetic (53 bits, three terms), src/numbers/log.cpp. Called without the
+// An enclosure of log x (the whole line when x may be <= 0): directed.hpp's table and
+// three-term series (log.hpp has the mathematics) in DInterval arithmetic, src/numbers/log.cpp. Called without the
 // rounding mode set upward (outside the engine's threads), it sets it for the call.
 DInterval log_enclosure(const DInterval& x);
 

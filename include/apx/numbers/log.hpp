@@ -1,5 +1,6 @@
 // The certified natural logarithm (src/numbers/log.cpp), for MPFI and exact runs; the double
-// intervals' one is declared beside DInterval (interval.hpp) and computed the same way.
+// intervals' one is declared beside DInterval (interval.hpp) and is bounds mode's 53-bit table
+// and series (directed.hpp), the same mathematics, in interval arithmetic.
 //
 // Up to kLogSeriesMaxBits, a bound at precision p takes a table and a short series instead of
 // MPFR's logarithm (AGM; ten times the cost at 92 bits). For x > 0,
