@@ -22,6 +22,52 @@ using engine::BeliefInduction;
 using engine::BeliefLevel;
 using engine::BlockSums;
 
+// One node's sums over sparse keys: dense storage, the touched keys listed.
+struct SparseSums {
+  std::vector<double> acc;
+  std::vector<char> mark;
+  std::vector<std::uint32_t> touched;
+  void resize(std::size_t n) {
+    acc.assign(n, 0.0);
+    mark.assign(n, 0);
+  }
+  void add(std::uint32_t key, double v) {
+    if (!mark[key]) {
+      mark[key] = 1;
+      touched.push_back(key);
+    }
+    acc[key] += v;
+  }
+  // The sums in key order into (keys, vals); then empty.
+  void take_sorted(std::vector<std::uint32_t>& keys, std::vector<double>& vals) {
+    std::sort(touched.begin(), touched.end());
+    keys.clear();
+    vals.clear();
+    for (std::uint32_t key : touched) {
+      keys.push_back(key);
+      vals.push_back(acc[key]);
+      acc[key] = 0;
+      mark[key] = 0;
+    }
+    touched.clear();
+  }
+};
+
+// A level's nodes' sparse entries: node n's in [start[n], start[n + 1]).
+struct SparseLevel {
+  std::vector<std::uint64_t> start;
+  std::vector<std::uint32_t> key;
+  std::vector<double> val;
+  void append(const std::vector<std::uint32_t>& keys, const std::vector<double>& vals) {
+    if (start.empty()) start.assign(1, 0);
+    key.insert(key.end(), keys.begin(), keys.end());
+    val.insert(val.end(), vals.begin(), vals.end());
+    start.push_back(key.size());
+  }
+  double bytes() const { return static_cast<double>(key.size()) * (sizeof(std::uint32_t) + sizeof(double)); }
+  void release() { *this = SparseLevel(); }
+};
+
 template <Dir D>
 class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
   using Base = BeliefInduction<D, PolicyExpectation<D>>;
@@ -49,27 +95,20 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
     if (post_) resid_.resize(static_cast<std::size_t>(o.horizon + 1) * S_);
     if (grad_) {
       score_.resize(dim_);
-      cacc_.assign(dim_, 0.0);
-      cmark_.assign(dim_, 0);
+      count_acc_.resize(dim_);
     }
     if (hess_) {
       if (dim_ > 65535) throw WorkRefused("bounds mode's Hessian keys parameter pairs in 32 bits: over 65535 parameters");
       pair_sums_.resize(dim_ * dim_);
-      pacc_.assign(dim_ * dim_, 0.0);
-      pmark_.assign(dim_ * dim_, 0);
-      gacc_.assign(dim_, 0.0);
-      gmark_.assign(dim_, 0);
+      pair_acc_.resize(dim_ * dim_);
+      g_acc_.resize(dim_);
       const double budget = o.max_memory > 0 ? o.max_memory : default_max_memory();
       pair_budget_bytes_ = budget / 2;  // the two passes run side by side
     }
     const std::size_t levels = static_cast<std::size_t>(std::max(o.horizon, 1));
     mass_of_.resize(levels);
-    cstart_.resize(levels);
-    ckey_.resize(levels);
-    cval_.resize(levels);
-    pstart_.resize(levels);
-    pkey_.resize(levels);
-    pval_.resize(levels);
+    counts_.resize(levels);
+    pairs_.resize(levels);
   }
 
   Result run() {
@@ -90,36 +129,23 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
   BlockSums pair_sums_;  // Hessian: B_ij, [i * dim + j]
   BlockSums resid_;  // posterior: R sums per (step, type)
   // Per level t and node n: the mass K = sum over the node's histories h of kappa_h
-  // (F_h ~ kappa_h g), and the count masses C_{q,a} = sum_h kappa_h N_{q,a}(h) as sparse
-  // [cstart[n], cstart[n + 1]) entries (key q * |A| + a).
+  // (F_h ~ kappa_h g), the count masses C_{q,a} = sum_h kappa_h N_{q,a}(h) (key q * |A| + a)
+  // and, for the Hessian, the pair masses D_ij = sum_h kappa_h N_i(h) N_j(h) for i <= j (key
+  // i * dim + j).
   std::vector<std::vector<double>> mass_of_;
-  std::vector<std::vector<std::uint64_t>> cstart_;
-  std::vector<std::vector<std::uint32_t>> ckey_;
-  std::vector<std::vector<double>> cval_;
-  // the node being built: its mass and count masses
+  std::vector<SparseLevel> counts_, pairs_;
+  // the node being built: its mass, count and pair masses (merged from its members), then
+  // finished (node_keys_ ...; node_pkeys_ ...: at step T-1 kept for node_value)
   double node_mass_ = 0;
-  std::vector<std::uint32_t> node_keys_;
-  std::vector<double> node_vals_;
-  std::vector<double> cacc_;  // a node's count masses being merged
-  std::vector<char> cmark_;
-  std::vector<std::uint32_t> ctouched_;
-  // Hessian: per level and node the pair masses D_ij = sum_h kappa_h N_i(h) N_j(h) for i <= j
-  // (key i * dim + j), laid out like the count masses; the node being built (dense, touched
-  // listed) and, at step T-1, its finished pairs; the node's leaf sums g (no kappa): the counts
-  // of the last two steps weighted by the completions' values.
-  std::vector<std::vector<std::uint64_t>> pstart_;
-  std::vector<std::vector<std::uint32_t>> pkey_;
-  std::vector<std::vector<double>> pval_;
-  std::vector<double> pacc_;
-  std::vector<char> pmark_;
-  std::vector<std::uint32_t> ptouched_;
-  std::vector<std::uint32_t> node_pkeys_;
-  std::vector<double> node_pvals_;
-  std::vector<double> gacc_;
-  std::vector<char> gmark_;
-  std::vector<std::uint32_t> gtouched_;
+  SparseSums count_acc_, pair_acc_;
+  std::vector<std::uint32_t> node_keys_, node_pkeys_;
+  std::vector<double> node_vals_, node_pvals_;
+  // a node of step T-1: its leaves' sums g (no kappa), the counts of the last two steps
+  // weighted by the completions' values
+  SparseSums g_acc_;
+  std::vector<std::uint32_t> g_keys_;
+  std::vector<double> g_vals_;
   double pair_budget_bytes_ = 0;
-  double pair_bytes_[2] = {0, 0};  // stored pair masses of the levels alive (t - 1 and t)
 
   double prob(std::uint32_t q, int a) const { return pi_[static_cast<std::size_t>(q) * nA_ + a]; }
 
@@ -166,28 +192,8 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
     this->clear_f();
   }
 
-  void count_add(std::uint32_t key, double v) {
-    if (!cmark_[key]) {
-      cmark_[key] = 1;
-      ctouched_.push_back(key);
-    }
-    cacc_[key] += v;
-  }
-
   void pair_add(std::size_t i, std::size_t j, double v) {  // the pair {i, j}, either order
-    const std::size_t key = i <= j ? i * dim_ + j : j * dim_ + i;
-    if (!pmark_[key]) {
-      pmark_[key] = 1;
-      ptouched_.push_back(static_cast<std::uint32_t>(key));
-    }
-    pacc_[key] += v;
-  }
-  void g_add(std::size_t i, double v) {
-    if (!gmark_[i]) {
-      gmark_[i] = 1;
-      gtouched_.push_back(static_cast<std::uint32_t>(i));
-    }
-    gacc_[i] += v;
+    pair_acc_.add(static_cast<std::uint32_t>(i <= j ? i * dim_ + j : j * dim_ + i), v);
   }
   // B_ij += v and B_ji += v for i != j; B_ii += v
   void b_add(std::size_t i, std::size_t j, double v) {
@@ -198,8 +204,8 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
   // the hooks
   void start(const BeliefLevel& root) {
     mass_of_[0].assign(1, 1.0);
-    cstart_[0].assign(2, 0);
-    pstart_[0].assign(2, 0);
+    counts_[0].start.assign(2, 0);  // the root: no counts, no pairs
+    pairs_[0].start.assign(2, 0);
     node_pkeys_.clear();
     node_pvals_.clear();
     node_mass_ = 0;         // level 1's first node starts from 0
@@ -222,21 +228,17 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
     const double step = pi_[key] * c;
     const double kp = mass_of_[t][parent] * step;
     node_mass_ += kp;
-    if (grad_)
-      for (std::uint64_t e = cstart_[t][parent]; e < cstart_[t][parent + 1]; ++e) count_add(ckey_[t][e], cval_[t][e] * step);
-    if (grad_) count_add(key, kp);
+    const SparseLevel& C = counts_[t];
+    if (grad_) {
+      for (std::uint64_t e = C.start[parent]; e < C.start[parent + 1]; ++e) count_acc_.add(C.key[e], C.val[e] * step);
+      count_acc_.add(key, kp);
+    }
     if (hess_) {  // D' = step (D + e_k C^T + C e_k^T + K e_k e_k^T), k = key, from the parent's D, C, K
-      for (std::uint64_t e = pstart_[t][parent]; e < pstart_[t][parent + 1]; ++e) {
-        const std::uint32_t pk = pkey_[t][e];
-        if (!pmark_[pk]) {
-          pmark_[pk] = 1;
-          ptouched_.push_back(pk);
-        }
-        pacc_[pk] += pval_[t][e] * step;
-      }
-      for (std::uint64_t e = cstart_[t][parent]; e < cstart_[t][parent + 1]; ++e) {
-        const double v = cval_[t][e] * step;
-        pair_add(ckey_[t][e], key, ckey_[t][e] == key ? 2 * v : v);
+      const SparseLevel& P = pairs_[t];
+      for (std::uint64_t e = P.start[parent]; e < P.start[parent + 1]; ++e) pair_acc_.add(P.key[e], P.val[e] * step);
+      for (std::uint64_t e = C.start[parent]; e < C.start[parent + 1]; ++e) {
+        const double v = C.val[e] * step;
+        pair_add(C.key[e], key, C.key[e] == key ? 2 * v : v);
       }
       pair_add(key, key, kp);
     }
@@ -247,24 +249,16 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
   void node_done(int t, const BeliefLevel& into, std::size_t first, std::uint32_t q, bool last) {
     const double mass = node_mass_;
     if (grad_) {
-      std::sort(ctouched_.begin(), ctouched_.end());
-      node_keys_.clear();
-      node_vals_.clear();
-      for (std::uint32_t key : ctouched_) {
-        node_keys_.push_back(key);
-        node_vals_.push_back(cacc_[key]);
-        cacc_[key] = 0;
-        cmark_[key] = 0;
-      }
-      ctouched_.clear();
+      count_acc_.take_sorted(node_keys_, node_vals_);
+      if (!last) counts_[t].append(node_keys_, node_vals_);
+    }
+    if (hess_) {
+      pair_acc_.take_sorted(node_pkeys_, node_pvals_);
       if (!last) {
-        if (cstart_[t].empty()) cstart_[t].assign(1, 0);
-        ckey_[t].insert(ckey_[t].end(), node_keys_.begin(), node_keys_.end());
-        cval_[t].insert(cval_[t].end(), node_vals_.begin(), node_vals_.end());
-        cstart_[t].push_back(ckey_[t].size());
+        pairs_[t].append(node_pkeys_, node_pvals_);
+        check_pair_memory(t);
       }
     }
-    if (hess_) pairs_done(t, last);
     if (mass_ && !last) mass_of_[t].push_back(mass);
     if (post_) node_residual(into, first, t, mass, q);
     node_mass_ = 0;  // the next node's members start from 0
@@ -292,7 +286,7 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
       const std::size_t e1 = static_cast<std::size_t>(q) * nA_ + a;
       const double pa = prob(q, a), k = mass * pa;
       b_add(e1, e1, k * w);
-      g_add(e1, pa * w);
+      g_acc_.add(static_cast<std::uint32_t>(e1), pa * w);
       for (int a2 = 0; a2 < nA_; ++a2) {
         const double s = prob(q2, a2) * this->leaf_action_[a2];
         if (s == 0) continue;
@@ -300,7 +294,7 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
         const double x = k * s;
         b_add(e1, e2, e1 == e2 ? 2 * x : x);  // e_1 e_2^T + e_2 e_1^T
         b_add(e2, e2, x);
-        g_add(e2, pa * s);
+        g_acc_.add(static_cast<std::uint32_t>(e2), pa * s);
       }
     }
   }
@@ -313,57 +307,33 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
     // counts times the completions' last two counts
     for (std::size_t e = 0; e < node_pkeys_.size(); ++e)
       b_add(node_pkeys_[e] / dim_, node_pkeys_[e] % dim_, node_pvals_[e] * v);
-    for (std::uint32_t g : gtouched_) {
+    g_acc_.take_sorted(g_keys_, g_vals_);
+    for (std::size_t f = 0; f < g_keys_.size(); ++f)
       for (std::size_t e = 0; e < node_keys_.size(); ++e) {
-        const double x = node_vals_[e] * gacc_[g];
-        pair_sums_.add(static_cast<std::size_t>(node_keys_[e]) * dim_ + g, x);
-        pair_sums_.add(static_cast<std::size_t>(g) * dim_ + node_keys_[e], x);
+        const double x = node_vals_[e] * g_vals_[f];
+        pair_sums_.add(static_cast<std::size_t>(node_keys_[e]) * dim_ + g_keys_[f], x);
+        pair_sums_.add(static_cast<std::size_t>(g_keys_[f]) * dim_ + node_keys_[e], x);
       }
-      gacc_[g] = 0;
-      gmark_[g] = 0;
-    }
-    gtouched_.clear();
     pair_sums_.end_node();
   }
   // level t's children are built: its masses are no longer needed
   void release(int t) {
     std::vector<double>().swap(mass_of_[t]);
-    std::vector<std::uint64_t>().swap(cstart_[t]);
-    std::vector<std::uint32_t>().swap(ckey_[t]);
-    std::vector<double>().swap(cval_[t]);
-    std::vector<std::uint64_t>().swap(pstart_[t]);
-    std::vector<std::uint32_t>().swap(pkey_[t]);
-    std::vector<double>().swap(pval_[t]);
-    pair_bytes_[t % 2] = 0;
+    counts_[t].release();
+    pairs_[t].release();
   }
 
-  // The node's pair masses collected (sorted), kept for its children or, at step T-1, for
-  // node_value; the levels' stored pairs held to the memory budget.
-  void pairs_done(int t, bool last) {
-    std::sort(ptouched_.begin(), ptouched_.end());
-    node_pkeys_.clear();
-    node_pvals_.clear();
-    for (std::uint32_t key : ptouched_) {
-      node_pkeys_.push_back(key);
-      node_pvals_.push_back(pacc_[key]);
-      pacc_[key] = 0;
-      pmark_[key] = 0;
-    }
-    ptouched_.clear();
-    if (last) return;
-    if (pstart_[t].empty()) pstart_[t].assign(1, 0);
-    pkey_[t].insert(pkey_[t].end(), node_pkeys_.begin(), node_pkeys_.end());
-    pval_[t].insert(pval_[t].end(), node_pvals_.begin(), node_pvals_.end());
-    pstart_[t].push_back(pkey_[t].size());
-    pair_bytes_[t % 2] = static_cast<double>(pkey_[t].size()) * (sizeof(std::uint32_t) + sizeof(double));
-    if (pair_bytes_[0] + pair_bytes_[1] > pair_budget_bytes_) {
-      std::ostringstream msg;
-      msg << "bounds mode's Hessian at horizon " << o_.horizon << " needs more than "
-          << static_cast<long long>(pair_budget_bytes_ / 1048576) << " MiB of parameter-pair masses per pass by step " << t
-          << " (" << pkey_[t].size() << " pairs so far), over {max_memory}; drop {hessian}, lower the horizon, use a "
-          << "smaller memory K, or raise {max_memory}";
-      throw WorkRefused(msg.str());
-    }
+  // The pair masses stored (level t and its parents' level t - 1, the two alive) held to the
+  // memory budget.
+  void check_pair_memory(int t) const {
+    const double held = pairs_[t].bytes() + (t > 0 ? pairs_[t - 1].bytes() : 0.0);
+    if (held <= pair_budget_bytes_) return;
+    std::ostringstream msg;
+    msg << "bounds mode's Hessian at horizon " << o_.horizon << " needs more than "
+        << static_cast<long long>(pair_budget_bytes_ / 1048576) << " MiB of parameter-pair masses per pass by step " << t
+        << " (" << pairs_[t].key.size() << " pairs so far), over {max_memory}; drop {hessian}, lower the horizon, use a "
+        << "smaller memory K, or raise {max_memory}";
+    throw WorkRefused(msg.str());
   }
   void forward_done(std::vector<std::uint64_t>&) {}
 };
