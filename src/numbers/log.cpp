@@ -9,7 +9,9 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <memory>
+#include <mutex>
 #include <unordered_map>
 #include <vector>
 
@@ -30,104 +32,112 @@ int series_terms(long p) { return std::max<int>(1, static_cast<int>((p - 5 + 17)
 int cell_of(double m_down) { return std::clamp(static_cast<int>((m_down - 1.0) * kCells), 0, kCells - 1); }
 double cell_start(int k) { return 1.0 + static_cast<double>(k) / kCells; }  // exact
 
-// One precision's constants, rounded down ([0]) and up ([1]): log 2, 1/(2j+1), and log c_k
-// (computed when first needed: a run touches few cells early and most later).
-class SeriesTables {
- public:
-  explicit SeriesTables(mpfr_prec_t p) : prec_(p), terms_(series_terms(p)) {
-    for (int d = 0; d < 2; ++d) {
-      const mpfr_rnd_t r = d ? MPFR_RNDU : MPFR_RNDD;
-      mpfr_init2(ln2_[d], p);
-      mpfr_const_log2(ln2_[d], r);
-      coef_[d].resize(terms_);
-      for (int j = 0; j < terms_; ++j) {
-        mpfr_init2(&coef_[d][j], p);
-        mpfr_set_ui(&coef_[d][j], 1, MPFR_RNDN);
-        mpfr_div_ui(&coef_[d][j], &coef_[d][j], static_cast<unsigned long>(2 * j + 1), r);
-      }
-      table_[d].resize(kCells);
-      for (auto& t : table_[d]) mpfr_init2(&t, p);
-    }
-    for (auto* s : {m_, t_, s_, u_, u2_, q_, tail_}) mpfr_init2(s, p);
-    have_.fill(false);
-  }
-  ~SeriesTables() {
-    for (int d = 0; d < 2; ++d) {
-      mpfr_clear(ln2_[d]);
-      for (auto& c : coef_[d]) mpfr_clear(&c);
-      for (auto& t : table_[d]) mpfr_clear(&t);
-    }
-    for (auto* s : {m_, t_, s_, u_, u2_, q_, tail_}) mpfr_clear(s);
-  }
-  SeriesTables(const SeriesTables&) = delete;
-  SeriesTables& operator=(const SeriesTables&) = delete;
-
-  mpfr_prec_t prec() const { return prec_; }
-
-  // A bound of log x (x > 0 finite, precision prec()): below it when !upper, above it when upper.
-  void bound(mpfr_ptr out, mpfr_srcptr x, bool upper) {
-    const int d = upper ? 1 : 0;
-    const mpfr_rnd_t r = upper ? MPFR_RNDU : MPFR_RNDD, against = upper ? MPFR_RNDD : MPFR_RNDU;
-    const long E = static_cast<long>(mpfr_get_exp(x)) - 1;  // x = 2^E m, m in [1, 2)
-    mpfr_mul_2si(m_, x, -E, MPFR_RNDN);                      // exact
-    const int k = cell_of(mpfr_get_d(m_, MPFR_RNDD));
-    const double c = cell_start(k);
-    // u = (m - c) / (m + c), rounded in the bound's direction (m - c is exact: a multiple of m's
-    // ulp below 2^-7; rounding it anyway costs nothing and needs no argument)
-    mpfr_sub_d(t_, m_, c, r);
-    mpfr_add_d(s_, m_, c, against);
-    mpfr_div(u_, t_, s_, r);
-    mpfr_sqr(u2_, u_, r);
-    // q = sum_{j<n} u^(2j) / (2j+1) by Horner: nonnegative terms, each step rounded in r
-    mpfr_set(q_, &coef_[d][terms_ - 1], r);
-    for (int j = terms_ - 2; j >= 0; --j) {
-      mpfr_mul(q_, q_, u2_, r);
-      mpfr_add(q_, q_, &coef_[d][j], r);
-    }
-    mpfr_mul(q_, q_, u_, r);
-    mpfr_mul_2ui(q_, q_, 1, r);  // 2 u q: the series' first n terms
-    if (upper) {                  // the tail, below u^(2n+1) (log.hpp)
-      mpfr_pow_ui(tail_, u2_, static_cast<unsigned long>(terms_), MPFR_RNDU);
-      mpfr_mul(tail_, tail_, u_, MPFR_RNDU);
-      mpfr_add(q_, q_, tail_, MPFR_RNDU);
-    }
-    mpfr_add(q_, q_, table(k, d), r);
-    // E log 2: the bound of log 2 that moves E log 2 in r's direction
-    mpfr_mul_si(tail_, ln2_[(E >= 0) == upper ? 1 : 0], E, r);
-    mpfr_add(out, q_, tail_, r);
-  }
-
- private:
-  mpfr_srcptr table(int k, int d) {
-    if (!have_[k]) {
-      mpfr_t c;
-      mpfr_init2(c, 16);
-      mpfr_set_d(c, cell_start(k), MPFR_RNDN);  // exact: 9 bits
-      mpfr_log(&table_[0][k], c, MPFR_RNDD);
-      mpfr_log(&table_[1][k], c, MPFR_RNDU);
-      mpfr_clear(c);
-      have_[k] = true;
-    }
-    return &table_[d][k];
-  }
-
-  mpfr_prec_t prec_;
-  int terms_;
-  mpfr_t ln2_[2];
-  std::vector<__mpfr_struct> coef_[2], table_[2];
-  std::array<bool, kCells> have_;
-  mpfr_t m_, t_, s_, u_, u2_, q_, tail_;
+// mpfr_t with a destructor (the tables' entries).
+struct Fr {
+  mpfr_t v;
+  Fr() { mpfr_init2(v, MPFR_PREC_MIN); }
+  ~Fr() { mpfr_clear(v); }
+  Fr(const Fr&) = delete;
+  Fr& operator=(const Fr&) = delete;
 };
 
-// This thread's tables at precision p (a few precisions kept: exact runs' logarithms and an MPFI
-// run's may alternate on one thread).
-SeriesTables& tables_at(mpfr_prec_t p) {
-  thread_local std::vector<std::unique_ptr<SeriesTables>> kept;
-  for (auto& t : kept)
-    if (t->prec() == p) return *t;
-  if (kept.size() >= 4) kept.erase(kept.begin());
-  kept.push_back(std::make_unique<SeriesTables>(p));
-  return *kept.back();
+// One precision's constants, rounded down ([0]) and up ([1]): log 2, 1/(2j+1), log c_k; and
+// c_k itself (exact). Built once per process and precision (about 1.3 ms at 98 bits), then
+// shared read-only by every thread.
+struct SeriesTables {
+  mpfr_prec_t prec;
+  int terms;
+  Fr ln2[2];
+  std::vector<Fr> coef[2];
+  Fr log_cell[2][kCells], cell[kCells];
+
+  explicit SeriesTables(mpfr_prec_t p) : prec(p), terms(series_terms(p)) {
+    for (int d = 0; d < 2; ++d) {
+      const mpfr_rnd_t r = d ? MPFR_RNDU : MPFR_RNDD;
+      mpfr_set_prec(ln2[d].v, p);
+      mpfr_const_log2(ln2[d].v, r);
+      coef[d] = std::vector<Fr>(static_cast<std::size_t>(terms));
+      for (int j = 0; j < terms; ++j) {
+        mpfr_set_prec(coef[d][j].v, p);
+        mpfr_set_ui(coef[d][j].v, 1, MPFR_RNDN);
+        mpfr_div_ui(coef[d][j].v, coef[d][j].v, static_cast<unsigned long>(2 * j + 1), r);
+      }
+    }
+    for (int k = 0; k < kCells; ++k) {
+      mpfr_set_prec(cell[k].v, p);
+      mpfr_set_d(cell[k].v, cell_start(k), MPFR_RNDN);  // exact: 9 bits
+      for (int d = 0; d < 2; ++d) {
+        mpfr_set_prec(log_cell[d][k].v, p);
+        mpfr_log(log_cell[d][k].v, cell[k].v, d ? MPFR_RNDU : MPFR_RNDD);
+      }
+    }
+  }
+};
+
+const SeriesTables& tables_at(mpfr_prec_t p) {
+  // this thread's last lookups first (a run uses one or two precisions), then the shared map
+  thread_local std::vector<const SeriesTables*> seen;
+  for (const SeriesTables* t : seen)
+    if (t->prec == p) return *t;
+  static std::mutex mutex;
+  static std::map<mpfr_prec_t, std::unique_ptr<const SeriesTables>> built;
+  const std::lock_guard<std::mutex> lock(mutex);
+  auto& slot = built[p];
+  if (!slot) slot = std::make_unique<const SeriesTables>(p);
+  if (seen.size() >= 4) seen.erase(seen.begin());
+  seen.push_back(slot.get());
+  return *slot;
+}
+
+// A bound of log x (x > 0 finite, precision p = tables' and out's): below it when !upper, above
+// it when upper. Scratch per thread.
+void series_bound(mpfr_ptr out, mpfr_srcptr x, bool upper, const SeriesTables& T) {
+  struct Scratch {
+    mpfr_t m, t, s, u, u2, q, e;
+    mpfr_prec_t prec = 0;
+    Scratch() { mpfr_inits2(MPFR_PREC_MIN, m, t, s, u, u2, q, e, static_cast<mpfr_ptr>(nullptr)); }
+    ~Scratch() { mpfr_clears(m, t, s, u, u2, q, e, static_cast<mpfr_ptr>(nullptr)); }
+  };
+  thread_local Scratch w;
+  if (w.prec != T.prec) {
+    for (auto* v : {w.m, w.t, w.s, w.u, w.u2, w.q, w.e}) mpfr_set_prec(v, T.prec);
+    w.prec = T.prec;
+  }
+  const int d = upper ? 1 : 0, n = T.terms;
+  const mpfr_rnd_t r = upper ? MPFR_RNDU : MPFR_RNDD, against = upper ? MPFR_RNDD : MPFR_RNDU;
+  const long E = static_cast<long>(mpfr_get_exp(x)) - 1;  // x = 2^E m, m in [1, 2)
+  mpfr_mul_2si(w.m, x, -E, MPFR_RNDN);                     // exact
+  const int k = cell_of(mpfr_get_d(w.m, MPFR_RNDD));
+  // u = (m - c) / (m + c), rounded in the bound's direction (m - c is exact: a multiple of m's
+  // ulp below 2^-7; rounding it anyway costs nothing and needs no argument)
+  mpfr_sub(w.t, w.m, T.cell[k].v, r);
+  mpfr_add(w.s, w.m, T.cell[k].v, against);
+  mpfr_div(w.u, w.t, w.s, r);
+  mpfr_sqr(w.u2, w.u, r);
+  // q = sum_{j<n} u^(2j) / (2j+1) by Horner: nonnegative terms, each step rounded in r
+  mpfr_set(w.q, T.coef[d][n - 1].v, r);
+  for (int j = n - 2; j >= 0; --j) {
+    mpfr_mul(w.q, w.q, w.u2, r);
+    mpfr_add(w.q, w.q, T.coef[d][j].v, r);
+  }
+  mpfr_mul(w.q, w.q, w.u, r);
+  mpfr_mul_2ui(w.q, w.q, 1, r);  // 2 u q: the series' first n terms
+  if (upper) {
+    // the tail, below u^(2n+1) (log.hpp), bounded in doubles: u rounded up, 2n+1 products of
+    // relative error 2^-53 each (2n+1 < 2^6), so a factor 1 + 2^-40 covers them; below the
+    // doubles' normal range (computed below 2^-1000) it is below 2^-999, far below an ulp of the result
+    const double ud = mpfr_get_d(w.u, MPFR_RNDU);
+    if (ud > 0) {  // u = 0: m = c, the series is exactly 0
+      double tail = ud;
+      for (int j = 0; j < n; ++j) tail *= ud * ud;
+      tail = tail < 0x1p-1000 ? 0x1p-999 : tail * (1 + 0x1p-40);
+      mpfr_add_d(w.q, w.q, tail, MPFR_RNDU);
+    }
+  }
+  mpfr_add(w.q, w.q, T.log_cell[d][k].v, r);
+  // E log 2: the bound of log 2 that moves E log 2 in r's direction
+  mpfr_mul_si(w.e, T.ln2[(E >= 0) == upper ? 1 : 0].v, E, r);
+  mpfr_add(out, w.q, w.e, r);
 }
 
 }  // namespace
@@ -138,7 +148,7 @@ void log_bound(mpfr_ptr out, mpfr_srcptr x, bool upper) {
     mpfr_log(out, x, upper ? MPFR_RNDU : MPFR_RNDD);
     return;
   }
-  tables_at(p).bound(out, x, upper);
+  series_bound(out, x, upper, tables_at(p));
 }
 
 void log_into(Mpfi& out, const Mpfi& x) {
