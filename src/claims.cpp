@@ -271,6 +271,9 @@ std::vector<CheckCase> standard_cases(const std::string& models_dir, std::uint64
   std::sort(names.begin(), names.end());
   for (const auto& n : names) {
     Model m = load_model(models_dir + "/" + n + ".json");
+    // the paper's claims are stated for its class (one transition matrix): a general POMDP in
+    // the folder (models/tiger-reset.json) is not one of their cases
+    if (m.action_dependent()) continue;
     Policy p = load_policy(models_dir + "/" + n + "-policy.json", m);
     for (int t = 0; t <= std::min(max_horizon, 2); ++t) out.push_back(CheckCase{n + ".json", m, p, t});
   }
@@ -309,7 +312,7 @@ std::vector<Sequence> all_sequences(const Model& m, int horizon) {
 }
 
 namespace {
-// Sum over s_{i..t} given s_i = s of prod_j [f_j E(o_j | s_j, a_j)] prod_j P(s_{j+1} | s_j), where
+// Sum over s_{i..t} given s_i = s of prod_j [f_j E(o_j | s_j, a_j)] prod_j P(s_{j+1} | s_j, a_j), where
 // f_j is the policy's factor pi(a_j | o_{0:j-1}) (or 1 open loop): the process step by step.
 Rational paths_from(const Model& m, const Sequence& y, const std::vector<Rational>* f, std::size_t i, int s) {
   Rational e = m.emission[s][y.actions[i]][y.observations[i]];
@@ -317,7 +320,7 @@ Rational paths_from(const Model& m, const Sequence& y, const std::vector<Rationa
   if (e == 0 || i + 1 == y.actions.size()) return e;
   Rational sum = 0;
   for (int n = 0; n < m.n_states(); ++n)
-    if (m.transition[s][n] != 0) sum += m.transition[s][n] * paths_from(m, y, f, i + 1, n);
+    if (m.transition_of(y.actions[i])[s][n] != 0) sum += m.transition_of(y.actions[i])[s][n] * paths_from(m, y, f, i + 1, n);
   return e * sum;
 }
 Rational paths(const Model& m, const Sequence& y, const std::vector<Rational>* f, int s0) {

@@ -70,7 +70,30 @@ std::vector<Rational> read_row(const nlohmann::json& row, const std::vector<std:
   return out;
 }
 
+// {state: row} for every state (path names the matrix).
+std::vector<std::vector<Rational>> read_matrix(const nlohmann::json& tr, const std::vector<std::string>& states,
+                                               const std::string& file, const std::string& path, const LoadOptions& opts) {
+  if (!tr.is_object()) throw InputError(file, path, "must be an object with one row per state");
+  for (auto it = tr.begin(); it != tr.end(); ++it)
+    if (find(states, it.key()) < 0) throw InputError(file, json_child(path, it.key()), "unknown state \"" + excerpt(it.key()) + "\"");
+  std::vector<std::vector<Rational>> rows;
+  for (const auto& s : states) {
+    const std::string p = json_child(path, s);
+    if (!tr.contains(s)) throw InputError(file, p, "state \"" + s + "\" has no transition row", "every state needs a row summing to 1");
+    rows.push_back(read_row(tr.at(s), states, "state", file, p, opts));
+  }
+  return rows;
+}
+
 }  // namespace
+
+void require_paper_class(const Model& m, const std::string& what) {
+  if (!m.action_dependent()) return;
+  throw InputError(m.file, "/transition_by_action",
+                   "the transitions depend on the action (a general POMDP); " + what +
+                       " handles only the paper's class (one transition matrix) so far",
+                   "use apx exact for H and its derivatives, or a model with one \"transition\" matrix");
+}
 
 Model model_from_json(const nlohmann::json& j, const std::string& file, const LoadOptions& opts) {
   if (!j.is_object()) throw InputError(file, "", "a model must be a JSON object");
@@ -82,21 +105,38 @@ Model model_from_json(const nlohmann::json& j, const std::string& file, const Lo
   m.states = name_list(j, "states", file);
   m.observations = name_list(j, "observations", file);
   m.actions = name_list(j, "actions", file);
-  for (const char* key : {"initial", "transition", "emission"})
+  for (const char* key : {"initial", "emission"})
     if (!j.contains(key)) throw InputError(file, json_child("", key), std::string("missing \"") + key + "\"");
+  if (j.contains("transition") == j.contains("transition_by_action"))
+    throw InputError(file, j.contains("transition") ? "/transition_by_action" : "/transition",
+                     j.contains("transition") ? "both \"transition\" and \"transition_by_action\" are given"
+                                              : "missing \"transition\" (or \"transition_by_action\")",
+                     "give one: \"transition\" (P(s' | s)) or \"transition_by_action\" (P(s' | s, a) per action)");
   m.initial = read_row(j.at("initial"), m.states, "state", file, "/initial", opts);
   for (int s = 0; s < m.n_states(); ++s)
     if (m.initial[s] > 0) m.initial_support.push_back(s);
 
-  const auto& tr = j.at("transition");
-  if (!tr.is_object()) throw InputError(file, "/transition", "must be an object with one row per state");
-  for (auto it = tr.begin(); it != tr.end(); ++it)
-    if (find(m.states, it.key()) < 0)
-      throw InputError(file, json_child("/transition", it.key()), "unknown state \"" + excerpt(it.key()) + "\"");
-  for (const auto& s : m.states) {
-    std::string p = json_child("/transition", s);
-    if (!tr.contains(s)) throw InputError(file, p, "state \"" + s + "\" has no transition row", "every state needs a row summing to 1");
-    m.transition.push_back(read_row(tr.at(s), m.states, "state", file, p, opts));
+  if (j.contains("transition")) {
+    m.transition = read_matrix(j.at("transition"), m.states, file, "/transition", opts);
+  } else {
+    const auto& ta = j.at("transition_by_action");
+    if (!ta.is_object()) throw InputError(file, "/transition_by_action", "must be an object with one matrix per action");
+    for (auto it = ta.begin(); it != ta.end(); ++it)
+      if (find(m.actions, it.key()) < 0)
+        throw InputError(file, json_child("/transition_by_action", it.key()), "unknown action \"" + excerpt(it.key()) + "\"",
+                         "use one of the actions declared in the model");
+    for (const auto& a : m.actions) {
+      const std::string p = json_child("/transition_by_action", a);
+      if (!ta.contains(a)) throw InputError(file, p, "action \"" + a + "\" has no transition matrix", "every action needs a row for every state");
+      m.transition_by_action.push_back(read_matrix(ta.at(a), m.states, file, p, opts));
+    }
+    // every action the same: the paper's class, and its fast path
+    bool same = true;
+    for (const auto& t : m.transition_by_action) same = same && t == m.transition_by_action[0];
+    if (same) {
+      m.transition = m.transition_by_action[0];
+      m.transition_by_action.clear();
+    }
   }
 
   const auto& em = j.at("emission");
@@ -133,10 +173,21 @@ nlohmann::json model_to_json(const Model& m) {
   j["initial"] = nlohmann::json::object();
   for (int s = 0; s < m.n_states(); ++s)
     if (m.initial[s] != 0) j["initial"][m.states[s]] = m.initial[s].str();
+  auto matrix = [&](const std::vector<std::vector<Rational>>& t) {
+    nlohmann::json out = nlohmann::json::object();
+    for (int s = 0; s < m.n_states(); ++s) {
+      out[m.states[s]] = nlohmann::json::object();
+      for (int u = 0; u < m.n_states(); ++u)
+        if (t[s][u] != 0) out[m.states[s]][m.states[u]] = t[s][u].str();
+    }
+    return out;
+  };
+  if (m.action_dependent()) {
+    for (int a = 0; a < m.n_actions(); ++a) j["transition_by_action"][m.actions[a]] = matrix(m.transition_by_action[a]);
+  } else {
+    j["transition"] = matrix(m.transition);
+  }
   for (int s = 0; s < m.n_states(); ++s) {
-    j["transition"][m.states[s]] = nlohmann::json::object();
-    for (int t = 0; t < m.n_states(); ++t)
-      if (m.transition[s][t] != 0) j["transition"][m.states[s]][m.states[t]] = m.transition[s][t].str();
     for (int a = 0; a < m.n_actions(); ++a) {
       auto& row = j["emission"][m.states[s]][m.actions[a]];
       row = nlohmann::json::object();

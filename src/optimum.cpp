@@ -37,11 +37,16 @@ class Induction {
   static double mid(const V& v) { return 0.5 * (VT::lower(v) + VT::upper(v)); }
   Induction(const Model& m, const OptimumOptions& o)
       : m_(m), o_(o), N_(m.n_states()), S_(static_cast<int>(m.initial_support.size())), nA_(m.n_actions()), nO_(m.n_obs()) {
+    // one matrix in the paper's class, one per action in a general model (the belief update uses T_a)
+    trans_.assign(m.action_dependent() ? nA_ : 1, {});
+    for (std::size_t a = 0; a < trans_.size(); ++a)
+      for (int x = 0; x < N_; ++x) {
+        std::vector<std::pair<int, B>> row;
+        for (int y = 0; y < N_; ++y)
+          if (m.transition_of(static_cast<int>(a))[x][y] != 0) row.emplace_back(y, B(m.transition_of(static_cast<int>(a))[x][y]));
+        trans_[a].push_back(row);
+      }
     for (int x = 0; x < N_; ++x) {
-      std::vector<std::pair<int, B>> row;
-      for (int y = 0; y < N_; ++y)
-        if (m.transition[x][y] != 0) row.emplace_back(y, B(m.transition[x][y]));
-      trans_.push_back(row);
       for (int a = 0; a < nA_; ++a)
         for (int ob = 0; ob < nO_; ++ob) emit_.push_back(B(m.emission[x][a][ob]));
     }
@@ -96,7 +101,7 @@ class Induction {
                 if (last) {
                   u[j * N_ + x] += v;
                 } else {
-                  for (const auto& [y, p] : trans_[x]) u[j * N_ + y] += v * p;
+                  for (const auto& [y, p] : trans_[trans_.size() == 1 ? 0 : a][x]) u[j * N_ + y] += v * p;
                 }
               }
             if (w == 0) continue;  // o cannot follow a at this belief
@@ -231,7 +236,7 @@ class Induction {
   const Model& m_;
   const OptimumOptions& o_;
   int N_, S_, nA_, nO_;
-  std::vector<std::vector<std::pair<int, B>>> trans_;
+  std::vector<std::vector<std::vector<std::pair<int, B>>>> trans_;  // [a or 0][x]: (y, P(y | x, a))
   std::vector<B> emit_;
   std::vector<Level> levels_;
 };

@@ -43,6 +43,20 @@ Model random_model(std::uint64_t seed, const RandomModelSpec& spec) {
   }
   for (int s = 0; s < spec.states; ++s)
     if (m.initial[s] > 0) m.initial_support.push_back(s);
+  if (spec.action_dependent && spec.actions > 1) {
+    m.transition_by_action.push_back(m.transition);
+    for (int a = 1; a < spec.actions; ++a) {
+      std::vector<std::vector<Rational>> t;
+      for (int s = 0; s < spec.states; ++s) t.push_back(random_row(rng, spec.states, spec.zero_fraction, spec.denominator));
+      m.transition_by_action.push_back(t);
+    }
+    bool same = true;
+    for (const auto& t : m.transition_by_action) same = same && t == m.transition_by_action[0];
+    if (same)
+      m.transition_by_action.clear();
+    else
+      m.transition.clear();
+  }
   return m;
 }
 

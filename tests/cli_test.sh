@@ -204,6 +204,15 @@ check "exact --mode bounds: certified H and gradient overlapping the interval en
 "$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 3 --mode bounds --hessian --json >"$tmp/bh.json" 2>"$tmp/err"
 "$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 3 --arithmetic interval --hessian --json >"$tmp/bhi.json" 2>/dev/null
 check "exact --mode bounds --hessian: a certified Hessian overlapping the interval engine's, narrower than 1e-12" "[ $? -eq 0 ] && python3 -c 'import json; b=json.load(open(\"$tmp/bh.json\")); r=json.load(open(\"$tmp/bhi.json\")); ov=lambda x,y: float(x[\"lower\"]) <= float(y[\"upper\"]) and float(y[\"lower\"]) <= float(x[\"upper\"]); assert b[\"mode\"]==\"bounds\" and len(b[\"hessian\"])==len(r[\"hessian\"])>0; assert all(ov(x,y) for x,y in zip(b[\"hessian\"], r[\"hessian\"])); assert all(float(x[\"upper\"])-float(x[\"lower\"]) < 1e-12 for x in b[\"hessian\"])'"
+# A general POMDP (transition_by_action): every mode agrees, the optimum lies below, the sampler refuses.
+for mode in tree merged bounds; do
+  "$apx" exact "$m/tiger-reset.json" "$m/tiger-reset-policy.json" --horizon 4 --hessian --mode $mode --arithmetic interval --json >"$tmp/tr-$mode.json" 2>"$tmp/err"
+done
+check "a general POMDP: tree, merged and bounds mode give overlapping H, gradient and Hessian" "python3 -c 'import json; r=[json.load(open(\"$tmp/tr-%s.json\" % k)) for k in (\"tree\",\"merged\",\"bounds\")]; ov=lambda x,y: float(x[\"lower\"]) <= float(y[\"upper\"]) and float(y[\"lower\"]) <= float(x[\"upper\"]); assert all(ov(a[\"entropy\"], b[\"entropy\"]) for a in r for b in r); assert all(all(ov(x,y) for x,y in zip(a[k], b[k])) for k in (\"gradient\",\"hessian\") for a in r for b in r); assert 0 < float(r[0][\"entropy\"][\"lower\"]) < 1'"
+"$apx" optimize "$m/tiger-reset.json" --horizon 4 --json --table "" >"$tmp/tr-opt.json" 2>"$tmp/err"
+check "a general POMDP: the exact optimum lies below the policy's H" "[ $? -eq 0 ] && python3 -c 'import json; o=json.load(open(\"$tmp/tr-opt.json\"))[\"optimum\"]; h=json.load(open(\"$tmp/tr-tree.json\"))[\"entropy\"]; assert float(o[\"lower\"]) <= float(h[\"upper\"])'"
+"$apx" sample "$m/tiger-reset.json" "$m/tiger-reset-policy.json" --horizon 3 >/dev/null 2>"$tmp/err"
+check "a general POMDP: the sampler refuses it (exit 2), naming apx exact" "[ $? -eq 2 ] && grep -q 'transitions depend on the action' $tmp/err && grep -q 'apx exact' $tmp/err"
 "$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 4 --mode bounds --merge-bits 6 --json >"$tmp/b6.json" 2>"$tmp/err"
 check "exact --mode bounds --merge-bits 6: a wider enclosure overlapping the fine one" "[ $? -eq 0 ] && python3 -c 'import json; b=json.load(open(\"$tmp/b6.json\")); r=json.load(open(\"$tmp/b.json\")); w=lambda x: float(x[\"upper\"])-float(x[\"lower\"]); assert float(b[\"entropy\"][\"lower\"]) <= float(r[\"entropy\"][\"upper\"]) and float(r[\"entropy\"][\"lower\"]) <= float(b[\"entropy\"][\"upper\"]); assert w(b[\"entropy\"]) >= w(r[\"entropy\"])'"
 "$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 2 --mode merged --merge-bits 6 >/dev/null 2>"$tmp/err"

@@ -88,26 +88,28 @@ struct BruteForce {
   int T;
   int S, O, A;
   std::vector<Num> mu0;
-  std::vector<std::vector<Num>> trans;
+  std::vector<std::vector<std::vector<Num>>> trans;  // [a][s][s']: P(s' | s, a) (the same for every a in the paper's class)
   std::vector<std::vector<std::vector<Num>>> emis;
   std::vector<Num> joint;  // [y * S + s0] = P(s0, y)
 
   BruteForce(const apx::Model& m_, const apx::Policy& p_, const std::vector<std::vector<Num>>& pi_, int T_)
       : m(m_), p(p_), pi(pi_), T(T_), S(m_.n_states()), O(m_.n_obs()), A(m_.n_actions()) {
     for (int s = 0; s < S; ++s) mu0.push_back(from_rational<Num>(m.initial[s]));
-    trans.assign(S, std::vector<Num>(S));
+    trans.assign(A, std::vector<std::vector<Num>>(S, std::vector<Num>(S)));
     emis.assign(S, std::vector<std::vector<Num>>(A, std::vector<Num>(O)));
-    for (int s = 0; s < S; ++s)
-      for (int s2 = 0; s2 < S; ++s2) trans[s][s2] = from_rational<Num>(m.transition[s][s2]);
+    for (int a = 0; a < A; ++a)
+      for (int s = 0; s < S; ++s)
+        for (int s2 = 0; s2 < S; ++s2) trans[a][s][s2] = from_rational<Num>(m.transition_of(a)[s][s2]);
     for (int s = 0; s < S; ++s)
       for (int a = 0; a < A; ++a)
         for (int o = 0; o < O; ++o) emis[s][a][o] = from_rational<Num>(m.emission[s][a][o]);
   }
 
   // Every (s_t, a_t, o_t) for t = 0..T; y is encoded in mixed radix, digit t = o_t * A + a_t.
-  void rec(int t, int s_prev, int s0, int q, const Num& prod, long long y, long long stride) {
+  // s_t ~ P(. | s_{t-1}, a_{t-1}): the previous step's action moves the state.
+  void rec(int t, int s_prev, int a_prev, int s0, int q, const Num& prod, long long y, long long stride) {
     for (int s = 0; s < S; ++s) {
-      const Num& f = t == 0 ? mu0[s] : trans[s_prev][s];
+      const Num& f = t == 0 ? mu0[s] : trans[a_prev][s_prev][s];
       if (f == 0) continue;
       Num p1 = prod * f;
       int first = t == 0 ? s : s0;
@@ -121,7 +123,7 @@ struct BruteForce {
           if (t == T)
             joint[y2 * S + first] += p3;
           else
-            rec(t + 1, s, first, p.next[q][o], p3, y2, stride * O * A);
+            rec(t + 1, s, a, first, p.next[q][o], p3, y2, stride * O * A);
         }
       }
     }
@@ -131,7 +133,7 @@ struct BruteForce {
     long long Y = 1;
     for (int t = 0; t <= T; ++t) Y *= O * A;
     joint.assign(static_cast<std::size_t>(Y * S), Num(0));
-    rec(0, -1, -1, 0, Num(1), 0, 1);
+    rec(0, -1, -1, -1, 0, Num(1), 0, 1);
 
     const int M = p.n_memory();
     const int D = M * A;
@@ -364,8 +366,9 @@ void compare_one(const Case& c, const apx::Model& m, const apx::Policy& p, const
   total_checked += ck.checked;
 }
 
-apx::RandomModelSpec spec_of(const Case& c) {
+apx::RandomModelSpec spec_of(const Case& c, bool action_dependent = false) {
   apx::RandomModelSpec spec;
+  spec.action_dependent = action_dependent;
   spec.states = c.S;
   spec.observations = c.O;
   spec.actions = c.A;
@@ -422,6 +425,45 @@ TEST_CASE("brute force: interval engine matches an independent enumeration (logi
   WARN("bruteforce interval: " << cs.size() << " models, " << checked << " enclosures checked in "
                                << seconds_since(t0) << " s (engine " << g_engine_seconds << " s), widest enclosure " << show(g_max_width));
   CHECK(checked > 0);
+}
+
+TEST_CASE("brute force: general POMDPs (transitions that depend on the action), every mode and arithmetic", "[bruteforce]") {
+  // The same enumeration over state paths, with s_{t+1} ~ P(. | s_t, a_t): exact (probability
+  // policies) and 128-bit MPFI (logits) in tree and merged mode, both derivative paths; bounds
+  // mode (certified, wider) and double intervals must contain the reference too.
+  auto t0 = std::chrono::steady_clock::now();
+  long long checked = 0;
+  int general = 0;
+  for (const Case& c : cases(300001, 1, 2e7)) {
+    if (c.A < 2) continue;
+    apx::Model m = apx::random_model(c.seed, spec_of(c, true));
+    general += m.action_dependent();
+    const bool logits = c.seed % 2 == 0;
+    apx::Policy p = apx::random_policy(c.seed, m, c.K, logits);
+    Reference ref = logits ? reference_big(m, p, softmax(logits_of(p)), c.T) : reference_rational(m, p, c.T);
+    const apx::Arithmetic ar = logits ? apx::Arithmetic::Interval : apx::Arithmetic::Exact;
+    compare(c, m, p, ref, apx::Mode::Tree, ar, kReferenceError, checked);
+    compare(c, m, p, ref, apx::Mode::Merged, ar, kReferenceError, checked);
+    // bounds mode and double intervals: certified in doubles, compared at their own widths
+    // (with the reference's own error as the only slack); the Hessian too
+    for (apx::Mode mode : {apx::Mode::Bounds, apx::Mode::Tree}) {
+      apx::EngineOptions o;
+      o.horizon = c.T;
+      o.arithmetic = apx::Arithmetic::Interval;
+      o.mode = mode;
+      o.precision_bits = 53;
+      o.hessian = true;
+      const apx::EngineResult r = apx::evaluate(m, p, o);
+      Checker ck{describe(c) + (mode == apx::Mode::Bounds ? " mode=bounds" : " mode=tree double intervals"), kReferenceError};
+      ck.check("entropy", ref.entropy, r.entropy);
+      for (std::size_t i = 0; i < r.gradient.size(); ++i) ck.check("gradient " + std::to_string(i), ref.gradient[i], r.gradient[i]);
+      for (std::size_t i = 0; i < r.hessian.size(); ++i) ck.check("hessian " + std::to_string(i), ref.hessian[i], r.hessian[i]);
+      checked += ck.checked;
+    }
+  }
+  WARN("bruteforce general POMDPs: " << general << " action-dependent models, " << checked << " enclosures checked in "
+                                     << seconds_since(t0) << " s");
+  CHECK(general >= 40);
 }
 
 TEST_CASE("brute force: the reference's derivatives match high-precision finite differences", "[bruteforce]") {

@@ -99,6 +99,57 @@ TEST_CASE("malformed models: each error names the file and the JSON path", "[inp
   CHECK_THAT(model_error(j), Catch::Contains("at /transition/a"));
 }
 
+TEST_CASE("transition_by_action: a general POMDP, read exactly; its errors name the path", "[inputs]") {
+  auto general = [] {
+    auto j = base();
+    j.erase("transition");
+    j["transition_by_action"] = {{"x", {{"a", {{"a", "1"}}}, {"b", {{"b", "1"}}}}},
+                                 {"y", {{"a", {{"b", "1"}}}, {"b", {{"a", "1/3"}, {"b", "2/3"}}}}}};
+    return j;
+  };
+  Model g = model_from_json(general(), "m.json");
+  REQUIRE(g.action_dependent());
+  CHECK(g.transition.empty());
+  CHECK(g.transition_of(1)[1][0] == Rational(1, 3));
+  CHECK(g.transition_of(0)[0][0] == Rational(1));
+  // written and read back the same
+  const Model back = model_from_json(model_to_json(g), "m.json");
+  CHECK(back.transition_by_action == g.transition_by_action);
+  // every action the same: the paper's class (one matrix, the fast path)
+  auto same = general();
+  same["transition_by_action"]["y"] = same["transition_by_action"]["x"];
+  const Model p = model_from_json(same, "m.json");
+  CHECK_FALSE(p.action_dependent());
+  CHECK(p.transition[1][1] == Rational(1));
+  CHECK(&p.transition_of(1) == &p.transition);
+  auto j = general();
+  j["transition"] = base()["transition"];
+  CHECK_THAT(model_error(j), Catch::Contains("both \"transition\" and \"transition_by_action\""));
+  j = base();
+  j.erase("transition");
+  CHECK_THAT(model_error(j), Catch::Contains("at /transition: missing \"transition\" (or \"transition_by_action\")"));
+  j = general();
+  j["transition_by_action"].erase("y");
+  CHECK_THAT(model_error(j), Catch::Contains("at /transition_by_action/y: action \"y\" has no transition matrix"));
+  j = general();
+  j["transition_by_action"]["z"] = j["transition_by_action"]["x"];
+  CHECK_THAT(model_error(j), Catch::Contains("at /transition_by_action/z: unknown action \"z\""));
+  j = general();
+  j["transition_by_action"]["y"]["b"]["b"] = "1/3";
+  CHECK_THAT(model_error(j), Catch::Contains("at /transition_by_action/y/b: row sums to 2/3, not exactly 1"));
+  j = general();
+  j["transition_by_action"]["y"].erase("a");
+  CHECK_THAT(model_error(j), Catch::Contains("at /transition_by_action/y/a: state \"a\" has no transition row"));
+  j = general();
+  j["transition_by_action"] = "x";
+  CHECK_THAT(model_error(j), Catch::Contains("at /transition_by_action: must be an object"));
+  // what handles only the paper's class says so, naming the fix
+  CHECK_THROWS_WITH(require_paper_class(g, "the sampler"),
+                    Catch::Contains("transitions depend on the action") && Catch::Contains("the sampler") &&
+                        Catch::Contains("at /transition_by_action"));
+  CHECK_NOTHROW(require_paper_class(p, "the sampler"));
+}
+
 TEST_CASE("duplicate keys, numbers as names, syntax errors and huge values name their JSON path", "[inputs]") {
   CHECK_THROWS_WITH(parse_json_text(R"({"a": {"b": 1, "b": 2}})", "d.json"),
                     Catch::StartsWith("d.json: at /a/b: duplicate key \"b\""));

@@ -27,10 +27,15 @@ EngineResult value_of(const Model& m, const Policy& p, int T) {
 }  // namespace
 
 TEST_CASE("the induction's optimum equals the best of all deterministic policies (brute force)", "[optimum]") {
-  int compared = 0;
-  for (std::uint64_t seed = 1; seed <= 14; ++seed) {
+  // the paper's class, and general POMDPs (transitions that depend on the action: the belief
+  // update uses T_a; the engine that values each policy is checked by brute force over state
+  // paths in test_bruteforce.cpp)
+  int compared = 0, general = 0;
+  for (std::uint64_t seed = 1; seed <= 28; ++seed) {
     RandomModelSpec spec{2 + static_cast<int>(seed % 2), 2, 2, 0.3, 6};
+    spec.action_dependent = seed > 14;
     Model m = random_model(seed, spec);
+    general += m.action_dependent();
     for (int T : {1, 2}) {
       OptimumOptions oo;
       oo.horizon = T;
@@ -63,7 +68,8 @@ TEST_CASE("the induction's optimum equals the best of all deterministic policies
       ++compared;
     }
   }
-  CHECK(compared == 28);
+  CHECK(compared == 56);
+  CHECK(general >= 12);
 }
 
 TEST_CASE("optimum: double agrees with exact, is below every embedded policy, and counts beliefs", "[optimum]") {
@@ -122,10 +128,12 @@ TEST_CASE("memory-K search: K = T reaches the global optimum, smaller K never be
 }
 
 TEST_CASE("optimum, interval: encloses the exact optimum, and its policy's exact value lies in the enclosure", "[optimum]") {
-  int compared = 0;
-  for (std::uint64_t seed = 31; seed <= 42; ++seed) {
+  int compared = 0, general = 0;
+  for (std::uint64_t seed = 31; seed <= 54; ++seed) {
     RandomModelSpec spec{2 + static_cast<int>(seed % 3), 2 + static_cast<int>(seed % 2), 2, 0.3, 6};
+    spec.action_dependent = seed > 42;  // general POMDPs too
     Model m = random_model(seed, spec);
+    general += m.action_dependent();
     for (int T : {0, 1, 2, 3}) {
       OptimumOptions oo;
       oo.horizon = T;
@@ -153,7 +161,8 @@ TEST_CASE("optimum, interval: encloses the exact optimum, and its policy's exact
       ++compared;
     }
   }
-  CHECK(compared == 48);
+  CHECK(compared == 96);
+  CHECK(general >= 10);
 }
 
 TEST_CASE("optimum, interval: the grid world at T=4 encloses the exact optimum, and double lies inside", "[optimum]") {

@@ -1,4 +1,5 @@
-// The HMM with controllable emissions (Definition 1 of the paper), read exactly.
+// The HMM with controllable emissions (Definition 1 of the paper), read exactly; and the general
+// POMDP, whose transitions depend on the action too (`transition_by_action` in the file).
 #pragma once
 #include <string>
 #include <vector>
@@ -14,13 +15,22 @@ struct Model {
   std::string file;
   std::vector<std::string> states, observations, actions;
   std::vector<Rational> initial;                         // mu_0[s]
-  std::vector<std::vector<Rational>> transition;         // [s][s'] = P(s' | s)
+  // The paper's class: one matrix, [s][s'] = P(s' | s). Empty in a general model.
+  std::vector<std::vector<Rational>> transition;
+  // A general POMDP: [a][s][s'] = P(s' | s, a). Empty in the paper's class (a file whose actions
+  // all have the same rows is read into `transition`, so it pays nothing for the general form).
+  std::vector<std::vector<std::vector<Rational>>> transition_by_action;
   std::vector<std::vector<std::vector<Rational>>> emission;  // [s][a][o] = E(o | s, a)
   std::vector<int> initial_support;                      // S_0: states with mu_0 > 0
 
   int n_states() const { return static_cast<int>(states.size()); }
   int n_obs() const { return static_cast<int>(observations.size()); }
   int n_actions() const { return static_cast<int>(actions.size()); }
+  bool action_dependent() const { return !transition_by_action.empty(); }
+  // P(. | ., a): the one matrix in the paper's class
+  const std::vector<std::vector<Rational>>& transition_of(int a) const {
+    return transition_by_action.empty() ? transition : transition_by_action[static_cast<std::size_t>(a)];
+  }
   int index_of_observation(const std::string& name) const;  // -1 when unknown
   int index_of_action(const std::string& name) const;
 };
@@ -28,6 +38,10 @@ struct Model {
 struct LoadOptions {
   bool normalize = false;  // renormalise rows that do not sum to 1, with a warning
 };
+
+// Refuses a general model (action-dependent transitions) where `what` handles only the
+// paper's class, naming the fix.
+void require_paper_class(const Model& m, const std::string& what);
 
 // Reads an `apx-model/1` file. Throws InputError naming the file and JSON path.
 Model load_model(const std::string& file, const LoadOptions& opts = {});

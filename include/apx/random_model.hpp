@@ -12,6 +12,9 @@ struct RandomModelSpec {
   int states = 3, observations = 2, actions = 2;
   double zero_fraction = 0.3;  // chance that an entry is forced to 0 (each row keeps one positive)
   int denominator = 12;        // entries are multiples of 1/denominator before normalisation
+  // a general POMDP: one transition matrix per action (the first is the paper-class model's,
+  // so a seed's other entries do not change); the paper's class when they all come out equal
+  bool action_dependent = false;
 };
 
 Model random_model(std::uint64_t seed, const RandomModelSpec& spec);

@@ -115,7 +115,8 @@ void add_optimize(CLI::App& app) {
       std::cout << j.dump(1) << "\n";
     } else {
       std::cout << "model      " << m.file << ": " << m.n_states() << " states, " << m.n_obs() << " observations, "
-                << m.n_actions() << " actions, |S0| = " << m.initial_support.size() << "\n"
+                << m.n_actions() << " actions, |S0| = " << m.initial_support.size()
+                << (m.action_dependent() ? "; transitions depend on the action (a general POMDP)" : "") << "\n"
                 << "horizon    T=" << o.horizon << "\n"
                 << "arithmetic "
                 << (r.arithmetic == "exact"      ? "exact beliefs, certified logarithms (MPFI)"

@@ -188,7 +188,8 @@ nlohmann::json result_json(const EngineResult& r, const Model& m, const Policy& 
 void print_summary(std::ostream& os, const EngineResult& r, const Model& m, const Policy& p, const std::string& mode,
                    int threads, const std::string& note) {
   os << "model      " << (m.name.empty() ? m.file : m.name + " (" + m.file + ")") << ": " << m.n_states() << " states, "
-     << m.n_obs() << " observations, " << m.n_actions() << " actions, |S0| = " << m.initial_support.size() << "\n";
+     << m.n_obs() << " observations, " << m.n_actions() << " actions, |S0| = " << m.initial_support.size()
+     << (m.action_dependent() ? "; transitions depend on the action (a general POMDP)" : "") << "\n";
   os << "policy     " << p.file << ": memory K=" << p.memory << ", " << p.n_memory() << " memory states, "
      << (p.param == Parameterization::Logits ? "logits" : "probabilities") << "\n";
   os << "horizon    T=" << r.horizon << " (observations o_0..o_" << r.horizon << ")\n";

@@ -95,12 +95,17 @@ class BeliefInduction {
   BeliefInduction(const Model& m, const BoundsOptions& o, bool report)
       : m_(m), o_(o), report_(report), N_(m.n_states()), S_(static_cast<int>(m.initial_support.size())),
         nA_(m.n_actions()), nO_(m.n_obs()), nAO_(nA_ * nO_) {
-    trans_.resize(N_);
+    // one matrix in the paper's class, one per action in a general model
+    trans_.assign(m.action_dependent() ? nA_ : 1, std::vector<std::vector<std::pair<int, double>>>(N_));
+    for (std::size_t a = 0; a < trans_.size(); ++a)
+      for (int x = 0; x < N_; ++x)
+        for (int y = 0; y < N_; ++y) {
+          const Rational& p = m.transition_of(static_cast<int>(a))[x][y];
+          if (p != 0) trans_[a][x].emplace_back(y, round_rational(p, D));
+        }
     emit_.assign(static_cast<std::size_t>(N_) * nAO_, 0.0);
     emit_nz_.resize(N_);
     for (int x = 0; x < N_; ++x) {
-      for (int y = 0; y < N_; ++y)
-        if (m.transition[x][y] != 0) trans_[x].emplace_back(y, round_rational(m.transition[x][y], D));
       for (int a = 0; a < nA_; ++a)
         for (int ob = 0; ob < nO_; ++ob)
           if (m.emission[x][a][ob] != 0) {
@@ -227,13 +232,14 @@ class BeliefInduction {
   // f = T^T diag(e_{a,o}) g for node n of level L, over touched_ (sorted); returns sum f (rounded
   // with D), 0 when no mass is left.
   double child(const Level& L, std::size_t n, int ao) {
+    const auto& trans = trans_[trans_.size() == 1 ? 0 : static_cast<std::size_t>(ao / nO_)];
     for (std::uint64_t k = L.start[n]; k < L.start[n + 1]; ++k) {
       const int i = L.idx[k];
       const int j = i / N_, x = i % N_;
       const double ex = emit_[x * nAO_ + ao];
       if (ex == 0) continue;
       const double v = L.val[k] * ex;
-      for (const auto& [y, p] : trans_[x]) touch(j * N_ + y, v * p);
+      for (const auto& [y, p] : trans[x]) touch(j * N_ + y, v * p);
     }
     std::sort(touched_.begin(), touched_.end());
     double c = 0;
@@ -460,7 +466,7 @@ class BeliefInduction {
   const BoundsOptions& o_;
   bool report_;
   int N_, S_, nA_, nO_, nAO_;
-  std::vector<std::vector<std::pair<int, double>>> trans_;
+  std::vector<std::vector<std::vector<std::pair<int, double>>>> trans_;  // [a or 0][x]: (y, P(y | x, a))
   std::vector<double> emit_;
   std::vector<std::vector<std::pair<int, double>>> emit_nz_;
   std::vector<double> f_, acc_, u_;

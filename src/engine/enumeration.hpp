@@ -174,7 +174,8 @@ struct Operators {
           emit[a * nO + o][j] = TT::from_rational(e);
           if (e == 0) continue;
           for (int i = 0; i < N; ++i)
-            if (m.transition[j][i] != 0) op[a * nO + o][j].emplace_back(i, TT::from_rational(Rational(e * m.transition[j][i])));
+            if (m.transition_of(a)[j][i] != 0)
+              op[a * nO + o][j].emplace_back(i, TT::from_rational(Rational(e * m.transition_of(a)[j][i])));
         }
     initial.assign(static_cast<std::size_t>(S) * N, TT::from_rational(Rational(0)));
     for (int k = 0; k < S; ++k) initial[k * N + m.initial_support[k]] = TT::from_rational(m.initial[m.initial_support[k]]);

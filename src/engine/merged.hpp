@@ -66,8 +66,9 @@ class MergedRun {
     if constexpr (kFiltered) {
       exact_ops_.emplace(c_.m);
       modp_ops_.emplace(c_.m);
-      for (const auto& row : c_.m.transition)
-        for (const auto& x : row) modp_ok_ = modp_ok_ && Zp::of(x).has_value();
+      for (int a = 0; a < c_.m.n_actions(); ++a)
+        for (const auto& row : c_.m.transition_of(a))
+          for (const auto& x : row) modp_ok_ = modp_ok_ && Zp::of(x).has_value();
       for (const auto& rows : c_.m.emission)
         for (const auto& row : rows)
           for (const auto& x : row) modp_ok_ = modp_ok_ && Zp::of(x).has_value();

@@ -53,7 +53,7 @@ WorkEstimate estimate_work(const Model& m, const Policy& p, int horizon, double 
                 continue;
               }
               for (int i = 0; i < N; ++i)
-                if (m.transition[j][i] != 0) s2[k * N + i] = true, any = true;
+                if (m.transition_of(a)[j][i] != 0) s2[k * N + i] = true, any = true;
             }
           if (!any) continue;
           total += count;
@@ -93,7 +93,7 @@ Rational sequence_probability(const Model& m, const std::vector<int>& actions, c
       if (alpha[j] == 0) continue;
       Rational w = alpha[j] * m.emission[j][actions[t]][observations[t]];
       if (w == 0) continue;
-      for (int i = 0; i < N; ++i) next[i] += w * m.transition[j][i];
+      for (int i = 0; i < N; ++i) next[i] += w * m.transition_of(actions[t])[j][i];
     }
     alpha.swap(next);
   }
@@ -124,7 +124,7 @@ std::vector<PosteriorRow> posterior_table(const Model& m, const Policy& p, int h
                 if (x == 0) continue;
                 any = true;
                 f[k] += x;
-                for (int i = 0; i < N; ++i) next[k * N + i] += x * m.transition[j][i];
+                for (int i = 0; i < N; ++i) next[k * N + i] += x * m.transition_of(a)[j][i];
               }
             if (!any) continue;
             path.actions.push_back(a);

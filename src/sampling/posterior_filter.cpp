@@ -8,6 +8,7 @@ namespace apx::sampling {
 PosteriorFilter::PosteriorFilter(const Model& m)
     : N(m.n_states()), nO(m.n_obs()), nA(m.n_actions()), S(static_cast<int>(m.initial_support.size())),
       observations(m.observations), actions(m.actions), support(m.initial_support) {
+  require_paper_class(m, "the sampler's posterior filter (apx sample, train, crosscheck)");
     for (const auto& x : m.initial) mu.push_back(x.convert_to<double>());
     emit_code.assign(static_cast<std::size_t>(nA) * nO * N, 0.0);
     trans_begin.push_back(0);

@@ -82,6 +82,7 @@ class TrajectorySource {
   };
   Generator gen;
   void build_generator(const Model& g) {
+    require_paper_class(g, "the sampler (apx sample, train, crosscheck)");
     gen = Generator();
     gen.N = g.n_states();
     double c = 0;
