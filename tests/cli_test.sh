@@ -211,6 +211,8 @@ done
 check "a general POMDP: tree, merged and bounds mode give overlapping H, gradient and Hessian" "python3 -c 'import json; r=[json.load(open(\"$tmp/tr-%s.json\" % k)) for k in (\"tree\",\"merged\",\"bounds\")]; ov=lambda x,y: float(x[\"lower\"]) <= float(y[\"upper\"]) and float(y[\"lower\"]) <= float(x[\"upper\"]); assert all(ov(a[\"entropy\"], b[\"entropy\"]) for a in r for b in r); assert all(all(ov(x,y) for x,y in zip(a[k], b[k])) for k in (\"gradient\",\"hessian\") for a in r for b in r); assert 0 < float(r[0][\"entropy\"][\"lower\"]) < 1'"
 "$apx" optimize "$m/tiger-reset.json" --horizon 4 --json --table "" >"$tmp/tr-opt.json" 2>"$tmp/err"
 check "a general POMDP: the exact optimum lies below the policy's H" "[ $? -eq 0 ] && python3 -c 'import json; o=json.load(open(\"$tmp/tr-opt.json\"))[\"optimum\"]; h=json.load(open(\"$tmp/tr-tree.json\"))[\"entropy\"]; assert float(o[\"lower\"]) <= float(h[\"upper\"])'"
+"$apx" prob "$m/tiger-reset.json" --actions listen,open-left,listen --observations hear-left,hear-left,hear-right >"$tmp/out" 2>&1
+check "a general POMDP: apx prob moves the state by the action (listen, open, listen: 1/2 x 1/2 x 1/2 by hand)" "[ $? -eq 0 ] && grep -q 'P(o | a) = 1/8 (exact)' $tmp/out"
 "$apx" sample "$m/tiger-reset.json" "$m/tiger-reset-policy.json" --horizon 3 >/dev/null 2>"$tmp/err"
 check "a general POMDP: the sampler refuses it (exit 2), naming apx exact" "[ $? -eq 2 ] && grep -q 'transitions depend on the action' $tmp/err && grep -q 'apx exact' $tmp/err"
 "$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 4 --mode bounds --merge-bits 6 --json >"$tmp/b6.json" 2>"$tmp/err"
