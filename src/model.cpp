@@ -87,14 +87,6 @@ std::vector<std::vector<Rational>> read_matrix(const nlohmann::json& tr, const s
 
 }  // namespace
 
-void require_paper_class(const Model& m, const std::string& what) {
-  if (!m.action_dependent()) return;
-  throw InputError(m.file, "/transition_by_action",
-                   "the transitions depend on the action (a general POMDP); " + what +
-                       " handles only the paper's class (one transition matrix) so far",
-                   "use apx exact for H and its derivatives, or a model with one \"transition\" matrix");
-}
-
 Model model_from_json(const nlohmann::json& j, const std::string& file, const LoadOptions& opts) {
   if (!j.is_object()) throw InputError(file, "", "a model must be a JSON object");
   if (!j.contains("format") || j.at("format") != "apx-model/1")

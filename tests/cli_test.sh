@@ -213,8 +213,9 @@ check "a general POMDP: tree, merged and bounds mode give overlapping H, gradien
 check "a general POMDP: the exact optimum lies below the policy's H" "[ $? -eq 0 ] && python3 -c 'import json; o=json.load(open(\"$tmp/tr-opt.json\"))[\"optimum\"]; h=json.load(open(\"$tmp/tr-tree.json\"))[\"entropy\"]; assert float(o[\"lower\"]) <= float(h[\"upper\"])'"
 "$apx" prob "$m/tiger-reset.json" --actions listen,open-left,listen --observations hear-left,hear-left,hear-right >"$tmp/out" 2>&1
 check "a general POMDP: apx prob moves the state by the action (listen, open, listen: 1/2 x 1/2 x 1/2 by hand)" "[ $? -eq 0 ] && grep -q 'P(o | a) = 1/8 (exact)' $tmp/out"
-"$apx" sample "$m/tiger-reset.json" "$m/tiger-reset-policy.json" --horizon 3 >/dev/null 2>"$tmp/err"
-check "a general POMDP: the sampler refuses it (exit 2), naming apx exact" "[ $? -eq 2 ] && grep -q 'transitions depend on the action' $tmp/err && grep -q 'apx exact' $tmp/err"
+"$apx" sample "$m/tiger-reset.json" "$m/tiger-reset-policy.json" --horizon 4 -M 500 --batches 40 >"$tmp/tr-est.csv" 2>"$tmp/err"
+"$apx" crosscheck "$m/tiger-reset.json" "$m/tiger-reset-policy.json" --horizon 4 --estimates "$tmp/tr-est.csv" >"$tmp/out" 2>&1
+check "a general POMDP: the sampler's estimates are consistent with the exact H (crosscheck exit 0)" "[ $? -eq 0 ] && grep -q '^CONSISTENT' $tmp/out"
 "$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 4 --mode bounds --merge-bits 6 --json >"$tmp/b6.json" 2>"$tmp/err"
 check "exact --mode bounds --merge-bits 6: a wider enclosure overlapping the fine one" "[ $? -eq 0 ] && python3 -c 'import json; b=json.load(open(\"$tmp/b6.json\")); r=json.load(open(\"$tmp/b.json\")); w=lambda x: float(x[\"upper\"])-float(x[\"lower\"]); assert float(b[\"entropy\"][\"lower\"]) <= float(r[\"entropy\"][\"upper\"]) and float(r[\"entropy\"][\"lower\"]) <= float(b[\"entropy\"][\"upper\"]); assert w(b[\"entropy\"]) >= w(r[\"entropy\"])'"
 "$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 2 --mode merged --merge-bits 6 >/dev/null 2>"$tmp/err"

@@ -143,11 +143,6 @@ TEST_CASE("transition_by_action: a general POMDP, read exactly; its errors name 
   j = general();
   j["transition_by_action"] = "x";
   CHECK_THAT(model_error(j), Catch::Contains("at /transition_by_action: must be an object"));
-  // what handles only the paper's class says so, naming the fix
-  CHECK_THROWS_WITH(require_paper_class(g, "the sampler"),
-                    Catch::Contains("transitions depend on the action") && Catch::Contains("the sampler") &&
-                        Catch::Contains("at /transition_by_action"));
-  CHECK_NOTHROW(require_paper_class(p, "the sampler"));
 }
 
 TEST_CASE("duplicate keys, numbers as names, syntax errors and huge values name their JSON path", "[inputs]") {

@@ -154,14 +154,23 @@ TEST_CASE("the sampler's two filters (N <= 64 pulls, larger models push) give th
 TEST_CASE("the sampler agrees with the exact H and gradient on random models (every lane width, short horizons)", "[training]") {
   // Random models of 2..12 states, so that the initial support takes every lane width (1, 2,
   // 4, 8 and the general one); horizons from 0 (only the suffix table) to 3.
+  // Seeds 21..40: general POMDPs (transitions that depend on the action), the same checks.
   std::set<std::size_t> supports;
-  int checks = 0;
-  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+  int checks = 0, general = 0, deep_checks = 0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
     RandomModelSpec spec{2 + static_cast<int>(seed % 11), 2 + static_cast<int>(seed % 3), 2, 0.2, 7};
+    spec.action_dependent = seed > 20;
     Model m = random_model(seed, spec);
+    general += m.action_dependent();
     Policy p = random_policy(seed, m, static_cast<int>(seed % 3), true);
     supports.insert(m.initial_support.size());
-    for (int T : {0, 1, 3}) {
+    // small general models also at T=8, past the suffix table's depth, so that the filter's
+    // steps (one transition matrix per action) run; bounds mode is the reference there
+    std::vector<int> horizons{0, 1, 3};
+    const bool deep = m.action_dependent() && m.n_states() <= 4 && m.n_obs() <= 3;
+    deep_checks += deep;
+    if (deep) horizons.push_back(8);
+    for (int T : horizons) {
       SamplerOptions so;
       so.horizon = T;
       so.samples = 20000;
@@ -170,6 +179,7 @@ TEST_CASE("the sampler agrees with the exact H and gradient on random models (ev
       EngineOptions o;
       o.horizon = T;
       o.arithmetic = Arithmetic::Interval;
+      if (T == 8) o.mode = Mode::Bounds;
       EngineResult r = evaluate(m, p, o);
       INFO("seed " << seed << " T=" << T << " |S0|=" << m.initial_support.size() << ": sampled " << e.entropy
                    << " +- " << e.entropy_se << ", exact " << r.entropy.lo);
@@ -181,7 +191,9 @@ TEST_CASE("the sampler agrees with the exact H and gradient on random models (ev
       ++checks;
     }
   }
-  CHECK(checks == 60);
+  CHECK(checks == 120 + deep_checks);
+  CHECK(deep_checks >= 3);
+  CHECK(general >= 18);
   CHECK(*supports.rbegin() > 8);  // the general lane path was taken
   CHECK(supports.count(1) + supports.count(2) > 0);
 }
@@ -207,7 +219,7 @@ double cross_entropy_brute_force(const Model& M, const Model& G, const std::vect
         if (t == T) break;
         std::vector<double> w(X.n_states(), 0.0);
         for (int s = 0; s < X.n_states(); ++s)
-          for (int u = 0; u < X.n_states(); ++u) w[u] += v[s] * d(X.transition[s][u]);
+          for (int u = 0; u < X.n_states(); ++u) w[u] += v[s] * d(X.transition_of(a)[s][u]);
         v = w;
       }
       double sum = 0;

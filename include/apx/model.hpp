@@ -18,7 +18,7 @@ struct Model {
   // The paper's class: one matrix, [s][s'] = P(s' | s). Empty in a general model.
   std::vector<std::vector<Rational>> transition;
   // A general POMDP: [a][s][s'] = P(s' | s, a). Empty in the paper's class (a file whose actions
-  // all have the same rows is read into `transition`, so it pays nothing for the general form).
+  // all have the same rows is read into `transition` and takes the one-matrix paths).
   std::vector<std::vector<std::vector<Rational>>> transition_by_action;
   std::vector<std::vector<std::vector<Rational>>> emission;  // [s][a][o] = E(o | s, a)
   std::vector<int> initial_support;                      // S_0: states with mu_0 > 0
@@ -38,10 +38,6 @@ struct Model {
 struct LoadOptions {
   bool normalize = false;  // renormalise rows that do not sum to 1, with a warning
 };
-
-// Refuses a general model (action-dependent transitions) where `what` handles only the
-// paper's class, naming the fix.
-void require_paper_class(const Model& m, const std::string& what);
 
 // Reads an `apx-model/1` file. Throws InputError naming the file and JSON path.
 Model load_model(const std::string& file, const LoadOptions& opts = {});

@@ -8,41 +8,45 @@ namespace apx::sampling {
 PosteriorFilter::PosteriorFilter(const Model& m)
     : N(m.n_states()), nO(m.n_obs()), nA(m.n_actions()), S(static_cast<int>(m.initial_support.size())),
       observations(m.observations), actions(m.actions), support(m.initial_support) {
-  require_paper_class(m, "the sampler's posterior filter (apx sample, train, crosscheck)");
-    for (const auto& x : m.initial) mu.push_back(x.convert_to<double>());
-    emit_code.assign(static_cast<std::size_t>(nA) * nO * N, 0.0);
-    trans_begin.push_back(0);
+  for (const auto& x : m.initial) mu.push_back(x.convert_to<double>());
+  emit_code.assign(static_cast<std::size_t>(nA) * nO * N, 0.0);
+  for (int s = 0; s < N; ++s)
+    for (int a = 0; a < nA; ++a)
+      for (int o = 0; o < nO; ++o) emit_code[static_cast<std::size_t>(a * nO + o) * N + s] = m.emission[s][a][o].convert_to<double>();
+  chains.resize(m.action_dependent() ? nA : 1);
+  for (std::size_t a = 0; a < chains.size(); ++a) {
+    Chain& ch = chains[a];
+    const auto& P = m.transition_of(static_cast<int>(a));
+    ch.trans_begin.push_back(0);
     for (int s = 0; s < N; ++s) {
       for (int t = 0; t < N; ++t)
-        if (m.transition[s][t] != 0) {
-          trans_to.push_back(t);
-          trans_p.push_back(m.transition[s][t].convert_to<double>());
+        if (P[s][t] != 0) {
+          ch.trans_to.push_back(t);
+          ch.trans_p.push_back(P[s][t].convert_to<double>());
         }
-      trans_begin.push_back(static_cast<int>(trans_to.size()));
-      for (int a = 0; a < nA; ++a)
-        for (int o = 0; o < nO; ++o)
-          emit_code[static_cast<std::size_t>(a * nO + o) * N + s] = m.emission[s][a][o].convert_to<double>();
+      ch.trans_begin.push_back(static_cast<int>(ch.trans_to.size()));
     }
-  build_suffix_table();
     if (N <= 64) {
       for (int x = 0; x < N; ++x) {
         std::uint64_t r = 0;
-        for (int e = trans_begin[x]; e < trans_begin[x + 1]; ++e) r |= 1ull << trans_to[e];
-        reach.push_back(r);
+        for (int e = ch.trans_begin[x]; e < ch.trans_begin[x + 1]; ++e) r |= 1ull << ch.trans_to[e];
+        ch.reach.push_back(r);
       }
-      in_begin.assign(N + 1, 0);
-      for (int t : trans_to) ++in_begin[t + 1];
-      for (int y = 0; y < N; ++y) in_begin[y + 1] += in_begin[y];
-      in_from.resize(trans_to.size());
-      in_p.resize(trans_to.size());
-      std::vector<int> fill(in_begin.begin(), in_begin.end() - 1);
+      ch.in_begin.assign(N + 1, 0);
+      for (int t : ch.trans_to) ++ch.in_begin[t + 1];
+      for (int y = 0; y < N; ++y) ch.in_begin[y + 1] += ch.in_begin[y];
+      ch.in_from.resize(ch.trans_to.size());
+      ch.in_p.resize(ch.trans_to.size());
+      std::vector<int> fill(ch.in_begin.begin(), ch.in_begin.end() - 1);
       for (int x = 0; x < N; ++x)  // sources in increasing order within each column
-        for (int e = trans_begin[x]; e < trans_begin[x + 1]; ++e) {
-          const int k = fill[trans_to[e]]++;
-          in_from[k] = x;
-          in_p[k] = trans_p[e];
+        for (int e = ch.trans_begin[x]; e < ch.trans_begin[x + 1]; ++e) {
+          const int k = fill[ch.trans_to[e]]++;
+          ch.in_from[k] = x;
+          ch.in_p[k] = ch.trans_p[e];
         }
     }
+  }
+  build_suffix_table();
 }
 
 void PosteriorFilter::entropies(const std::vector<int>& order, std::size_t first, std::size_t last, const std::uint16_t* codes,
@@ -64,6 +68,7 @@ template <int W>
 void PosteriorFilter::step_pull(const Level& from, int code, Level& to, Scratch& w) const {
   constexpr int L = W;
   const double* ec = &emit_code[static_cast<std::size_t>(code) * N];
+  const Chain& ch = chain(code);
   double* v = w.weighted.data();
   // Branch-free: whether the emission is zero is hard to predict, and a zero weight writes
   // the zeros the scratch holds anyway.
@@ -76,7 +81,7 @@ void PosteriorFilter::step_pull(const Level& from, int code, Level& to, Scratch&
     for (int l = 0; l < L; ++l) lane_total[l] += vx[l] = al[l] * e;
     const std::uint64_t on = 0 - static_cast<std::uint64_t>(e != 0);
     live |= (1ull << x) & on;
-    mask |= reach[x] & on;
+    mask |= ch.reach[x] & on;
   }
   double total = 0;
   for (int l = 0; l < L; ++l) total += lane_total[l];
@@ -84,9 +89,9 @@ void PosteriorFilter::step_pull(const Level& from, int code, Level& to, Scratch&
   for (std::uint64_t m = mask; m; m &= m - 1) {
     const int y = __builtin_ctzll(m);
     double acc[L] = {};
-    for (int k = in_begin[y]; k < in_begin[y + 1]; ++k) {
-      const double p = in_p[k];
-      const double* vx = &v[in_from[k] * L];
+    for (int k = ch.in_begin[y]; k < ch.in_begin[y + 1]; ++k) {
+      const double p = ch.in_p[k];
+      const double* vx = &v[ch.in_from[k] * L];
       for (int l = 0; l < L; ++l) acc[l] += vx[l] * p;
     }
     for (int l = 0; l < L; ++l) to.alpha[y * L + l] = acc[l];
@@ -104,6 +109,7 @@ template <int W>
 void PosteriorFilter::step(const Level& from, int code, Level& to, Scratch& w) const {
   const int L = W ? W : S;
   const double* ec = &emit_code[static_cast<std::size_t>(code) * N];
+  const Chain& ch = chain(code);
   const bool small = N <= 64;
   std::uint64_t mask = 0;
   for (int x : to.sup)
@@ -120,17 +126,17 @@ void PosteriorFilter::step(const Level& from, int code, Level& to, Scratch& w) c
     for (int l = 0; l < L; ++l) sum += v[l] = al[l] * e;
     if (sum == 0) continue;
     total += sum;
-    const int e0 = trans_begin[x], e1 = trans_begin[x + 1];
+    const int e0 = ch.trans_begin[x], e1 = ch.trans_begin[x + 1];
     for (int e2 = e0; e2 < e1; ++e2) {
-      const double p = trans_p[e2];
-      double* fr = &to.alpha[trans_to[e2] * L];
+      const double p = ch.trans_p[e2];
+      double* fr = &to.alpha[ch.trans_to[e2] * L];
       for (int l = 0; l < L; ++l) fr[l] += v[l] * p;
     }
     if (small) {
-      mask |= reach[x];
+      mask |= ch.reach[x];
     } else {
       for (int e2 = e0; e2 < e1; ++e2)
-        if (!w.marked[trans_to[e2]]) w.marked[trans_to[e2]] = 1, to.sup.push_back(trans_to[e2]);
+        if (!w.marked[ch.trans_to[e2]]) w.marked[ch.trans_to[e2]] = 1, to.sup.push_back(ch.trans_to[e2]);
     }
   }
   if (small)
@@ -157,7 +163,8 @@ void PosteriorFilter::build_suffix_table() {
   std::vector<double> table(static_cast<std::size_t>(n_emittable) * N);
   for (int i = 0; i < n_emittable; ++i)
     std::copy_n(&emit_code[static_cast<std::size_t>(code_of[i]) * N], N, &table[static_cast<std::size_t>(i) * N]);
-  std::vector<double> pushed(N);
+  // pushed[m][x] = sum_y P(y | x, a) b[y] for each chain m (the action of the code prepended)
+  std::vector<std::vector<double>> pushed(chains.size(), std::vector<double>(N));
   suffix_tables.clear();
   suffix_tables.push_back(table);
   for (int depth = 1; depth < suffix_depth; ++depth) {
@@ -165,15 +172,18 @@ void PosteriorFilter::build_suffix_table() {
     std::vector<double> longer(rows * n_emittable * N);
     for (std::size_t r = 0; r < rows; ++r) {
       const double* b = &table[r * N];
-      for (int x = 0; x < N; ++x) {
-        double sum = 0;
-        for (int e = trans_begin[x]; e < trans_begin[x + 1]; ++e) sum += trans_p[e] * b[trans_to[e]];
-        pushed[x] = sum;
-      }
+      for (std::size_t m = 0; m < chains.size(); ++m)
+        for (int x = 0; x < N; ++x) {
+          const Chain& ch = chains[m];
+          double sum = 0;
+          for (int e = ch.trans_begin[x]; e < ch.trans_begin[x + 1]; ++e) sum += ch.trans_p[e] * b[ch.trans_to[e]];
+          pushed[m][x] = sum;
+        }
       for (int i = 0; i < n_emittable; ++i) {
         const double* ec = &emit_code[static_cast<std::size_t>(code_of[i]) * N];
+        const std::vector<double>& pu = pushed[chains.size() == 1 ? 0 : static_cast<std::size_t>(code_of[i] / nO)];
         double* out = &longer[(i * rows + r) * N];
-        for (int x = 0; x < N; ++x) out[x] = ec[x] * pushed[x];
+        for (int x = 0; x < N; ++x) out[x] = ec[x] * pu[x];
       }
     }
     table.swap(longer);

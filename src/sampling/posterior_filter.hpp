@@ -27,16 +27,21 @@ class PosteriorFilter {
 
  private:
   std::vector<double> mu;                // over states
-  std::vector<int> trans_begin;          // CSR rows of P(s'|s)
-  std::vector<int> trans_to;
-  std::vector<double> trans_p;
+  // One transition matrix in the paper's class, one per action in a general POMDP (chain(code)).
+  struct Chain {
+    std::vector<int> trans_begin;        // CSR rows of P(s'|s)
+    std::vector<int> trans_to;
+    std::vector<double> trans_p;
+    std::vector<int> in_begin, in_from;  // CSR columns of P(s'|s) (N <= 64 only)
+    std::vector<double> in_p;
+    std::vector<std::uint64_t> reach;    // [x]: bit mask of P(.|x)'s support (N <= 64)
+  };
+  std::vector<Chain> chains;
+  const Chain& chain(int code) const { return chains[chains.size() == 1 ? 0 : static_cast<std::size_t>(code / nO)]; }
   std::vector<double> emit_code;         // [(a*nO+o)*N+s]: one code's column, contiguous
-  std::vector<int> in_begin, in_from;    // CSR columns of P(s'|s) (N <= 64 only)
-  std::vector<double> in_p;
-  std::vector<std::uint64_t> reach;      // [x]: bit mask of P(.|x)'s support (N <= 64)
   // The last `suffix_depth` steps of every trajectory end in one dot product with a table built
   // once per model: for the codes c_1..c_d (indices among the codes some state can emit),
-  //   beta(c_1..c_d)[x] = E(c_1|x) sum_y P(y|x) beta(c_2..c_d)[y],  beta(c)[x] = E(c|x),
+  //   beta(c_1..c_d)[x] = E(c_1|x) sum_y P(y|x, a_1) beta(c_2..c_d)[y],  beta(c)[x] = E(c|x),
   // so that P(s0, y) is proportional to sum_x alpha_{T+1-d}(s0, x) beta(c_{T+1-d..T})[x]. The
   // table does not depend on the policy, and it removes the widest levels of the prefix tree.
   int suffix_depth = 1, n_emittable = 0;

@@ -77,25 +77,29 @@ class TrajectorySource {
   // The process that generates the trajectories: this model, or another one (set_generator).
   struct Generator {
     int N = 0;
+    bool by_action = false;  // a general POMDP: one transition row per (a, s), row a * N + s
     std::vector<double> initial_cdf, trans_cdf, emit_cdf;
     std::vector<int> trans_begin, trans_to;
   };
   Generator gen;
   void build_generator(const Model& g) {
-    require_paper_class(g, "the sampler (apx sample, train, crosscheck)");
     gen = Generator();
     gen.N = g.n_states();
+    gen.by_action = g.action_dependent();
     double c = 0;
     for (const auto& x : g.initial) gen.initial_cdf.push_back(c += x.convert_to<double>());
     gen.trans_begin.push_back(0);
+    for (int a = 0; a < (gen.by_action ? nA : 1); ++a)
+      for (int s = 0; s < gen.N; ++s) {
+        double cum = 0;
+        for (int t = 0; t < gen.N; ++t)
+          if (g.transition_of(a)[s][t] != 0) {
+            gen.trans_to.push_back(t);
+            gen.trans_cdf.push_back(cum += g.transition_of(a)[s][t].convert_to<double>());
+          }
+        gen.trans_begin.push_back(static_cast<int>(gen.trans_to.size()));
+      }
     for (int s = 0; s < gen.N; ++s) {
-      double cum = 0;
-      for (int t = 0; t < gen.N; ++t)
-        if (g.transition[s][t] != 0) {
-          gen.trans_to.push_back(t);
-          gen.trans_cdf.push_back(cum += g.transition[s][t].convert_to<double>());
-        }
-      gen.trans_begin.push_back(static_cast<int>(gen.trans_to.size()));
       for (int a = 0; a < nA; ++a) {
         double ce = 0;
         for (int o = 0; o < nO; ++o) gen.emit_cdf.push_back(ce += g.emission[s][a][o].convert_to<double>());
@@ -113,8 +117,9 @@ class TrajectorySource {
       codes[t] = static_cast<std::uint16_t>(a * nO + obs);
       visits[t] = q * nA + a;
       if (t < T) {
-        const int b = G.trans_begin[s];
-        s = G.trans_to[b + draw(&G.trans_cdf[b], G.trans_begin[s + 1] - b, rng.uniform())];
+        const int row = G.by_action ? a * G.N + s : s;  // s_{t+1} ~ P(. | s_t, a_t)
+        const int b = G.trans_begin[row];
+        s = G.trans_to[b + draw(&G.trans_cdf[b], G.trans_begin[row + 1] - b, rng.uniform())];
         q = next[q * nO + obs];
       }
     }
