@@ -14,6 +14,13 @@ int Model::index_of_observation(const std::string& n) const {
     if (observations[i] == n) return i;
   return -1;
 }
+void Model::merge_equal_transitions() {
+  if (!action_dependent()) return;
+  for (const auto& t : transition_by_action)
+    if (t != transition_by_action[0]) return;
+  transition = transition_by_action[0];
+  transition_by_action.clear();
+}
 int Model::index_of_action(const std::string& n) const {
   for (int i = 0; i < n_actions(); ++i)
     if (actions[i] == n) return i;
@@ -122,13 +129,7 @@ Model model_from_json(const nlohmann::json& j, const std::string& file, const Lo
       if (!ta.contains(a)) throw InputError(file, p, "action \"" + a + "\" has no transition matrix", "every action needs a row for every state");
       m.transition_by_action.push_back(read_matrix(ta.at(a), m.states, file, p, opts));
     }
-    // every action the same: the paper's class, and its fast path
-    bool same = true;
-    for (const auto& t : m.transition_by_action) same = same && t == m.transition_by_action[0];
-    if (same) {
-      m.transition = m.transition_by_action[0];
-      m.transition_by_action.clear();
-    }
+    m.merge_equal_transitions();
   }
 
   const auto& em = j.at("emission");

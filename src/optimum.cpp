@@ -38,12 +38,12 @@ class Induction {
   Induction(const Model& m, const OptimumOptions& o)
       : m_(m), o_(o), N_(m.n_states()), S_(static_cast<int>(m.initial_support.size())), nA_(m.n_actions()), nO_(m.n_obs()) {
     // one matrix in the paper's class, one per action in a general model (the belief update uses T_a)
-    trans_.assign(m.action_dependent() ? nA_ : 1, {});
-    for (std::size_t a = 0; a < trans_.size(); ++a)
+    trans_.assign(m.n_transition_matrices(), {});
+    for (int a = 0; a < m.n_transition_matrices(); ++a)
       for (int x = 0; x < N_; ++x) {
         std::vector<std::pair<int, B>> row;
         for (int y = 0; y < N_; ++y)
-          if (m.transition_of(static_cast<int>(a))[x][y] != 0) row.emplace_back(y, B(m.transition_of(static_cast<int>(a))[x][y]));
+          if (m.transition_of(a)[x][y] != 0) row.emplace_back(y, B(m.transition_of(a)[x][y]));
         trans_[a].push_back(row);
       }
     for (int x = 0; x < N_; ++x) {
@@ -101,7 +101,7 @@ class Induction {
                 if (last) {
                   u[j * N_ + x] += v;
                 } else {
-                  for (const auto& [y, p] : trans_[trans_.size() == 1 ? 0 : a][x]) u[j * N_ + y] += v * p;
+                  for (const auto& [y, p] : trans_[m_.transition_index(a)][x]) u[j * N_ + y] += v * p;
                 }
               }
             if (w == 0) continue;  // o cannot follow a at this belief

@@ -50,12 +50,8 @@ Model random_model(std::uint64_t seed, const RandomModelSpec& spec) {
       for (int s = 0; s < spec.states; ++s) t.push_back(random_row(rng, spec.states, spec.zero_fraction, spec.denominator));
       m.transition_by_action.push_back(t);
     }
-    bool same = true;
-    for (const auto& t : m.transition_by_action) same = same && t == m.transition_by_action[0];
-    if (same)
-      m.transition_by_action.clear();
-    else
-      m.transition.clear();
+    m.transition.clear();
+    m.merge_equal_transitions();
   }
   return m;
 }

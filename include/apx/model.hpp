@@ -27,10 +27,17 @@ struct Model {
   int n_obs() const { return static_cast<int>(observations.size()); }
   int n_actions() const { return static_cast<int>(actions.size()); }
   bool action_dependent() const { return !transition_by_action.empty(); }
+  // The transition matrices (1 in the paper's class, |A| in a general model) and the one that
+  // action a uses: what a per-matrix table is sized and indexed by.
+  int n_transition_matrices() const { return action_dependent() ? n_actions() : 1; }
+  int transition_index(int a) const { return action_dependent() ? a : 0; }
   // P(. | ., a): the one matrix in the paper's class
   const std::vector<std::vector<Rational>>& transition_of(int a) const {
-    return transition_by_action.empty() ? transition : transition_by_action[static_cast<std::size_t>(a)];
+    return action_dependent() ? transition_by_action[static_cast<std::size_t>(a)] : transition;
   }
+  // Where every action's matrix is the same, the one `transition` instead (the paper's class,
+  // as formats.md says such a file means).
+  void merge_equal_transitions();
   int index_of_observation(const std::string& name) const;  // -1 when unknown
   int index_of_action(const std::string& name) const;
 };

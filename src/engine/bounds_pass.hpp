@@ -96,11 +96,11 @@ class BeliefInduction {
       : m_(m), o_(o), report_(report), N_(m.n_states()), S_(static_cast<int>(m.initial_support.size())),
         nA_(m.n_actions()), nO_(m.n_obs()), nAO_(nA_ * nO_) {
     // one matrix in the paper's class, one per action in a general model
-    trans_.assign(m.action_dependent() ? nA_ : 1, std::vector<std::vector<std::pair<int, double>>>(N_));
-    for (std::size_t a = 0; a < trans_.size(); ++a)
+    trans_.assign(m.n_transition_matrices(), std::vector<std::vector<std::pair<int, double>>>(N_));
+    for (int a = 0; a < m.n_transition_matrices(); ++a)
       for (int x = 0; x < N_; ++x)
         for (int y = 0; y < N_; ++y) {
-          const Rational& p = m.transition_of(static_cast<int>(a))[x][y];
+          const Rational& p = m.transition_of(a)[x][y];
           if (p != 0) trans_[a][x].emplace_back(y, round_rational(p, D));
         }
     emit_.assign(static_cast<std::size_t>(N_) * nAO_, 0.0);
@@ -232,7 +232,7 @@ class BeliefInduction {
   // f = T^T diag(e_{a,o}) g for node n of level L, over touched_ (sorted); returns sum f (rounded
   // with D), 0 when no mass is left.
   double child(const Level& L, std::size_t n, int ao) {
-    const auto& trans = trans_[trans_.size() == 1 ? 0 : static_cast<std::size_t>(ao / nO_)];
+    const auto& trans = trans_[m_.transition_index(ao / nO_)];
     for (std::uint64_t k = L.start[n]; k < L.start[n + 1]; ++k) {
       const int i = L.idx[k];
       const int j = i / N_, x = i % N_;

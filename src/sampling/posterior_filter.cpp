@@ -13,10 +13,11 @@ PosteriorFilter::PosteriorFilter(const Model& m)
   for (int s = 0; s < N; ++s)
     for (int a = 0; a < nA; ++a)
       for (int o = 0; o < nO; ++o) emit_code[static_cast<std::size_t>(a * nO + o) * N + s] = m.emission[s][a][o].convert_to<double>();
-  chains.resize(m.action_dependent() ? nA : 1);
-  for (std::size_t a = 0; a < chains.size(); ++a) {
-    Chain& ch = chains[a];
-    const auto& P = m.transition_of(static_cast<int>(a));
+  chains.resize(static_cast<std::size_t>(m.n_transition_matrices()));
+  for (int c = 0; c < nA * nO; ++c) chain_of.push_back(m.transition_index(c / nO));
+  for (int a = 0; a < m.n_transition_matrices(); ++a) {
+    Chain& ch = chains[static_cast<std::size_t>(a)];
+    const auto& P = m.transition_of(a);
     ch.trans_begin.push_back(0);
     for (int s = 0; s < N; ++s) {
       for (int t = 0; t < N; ++t)
@@ -181,7 +182,7 @@ void PosteriorFilter::build_suffix_table() {
         }
       for (int i = 0; i < n_emittable; ++i) {
         const double* ec = &emit_code[static_cast<std::size_t>(code_of[i]) * N];
-        const std::vector<double>& pu = pushed[chains.size() == 1 ? 0 : static_cast<std::size_t>(code_of[i] / nO)];
+        const std::vector<double>& pu = pushed[static_cast<std::size_t>(chain_of[static_cast<std::size_t>(code_of[i])])];
         double* out = &longer[(i * rows + r) * N];
         for (int x = 0; x < N; ++x) out[x] = ec[x] * pu[x];
       }

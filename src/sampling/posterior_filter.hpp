@@ -36,8 +36,9 @@ class PosteriorFilter {
     std::vector<double> in_p;
     std::vector<std::uint64_t> reach;    // [x]: bit mask of P(.|x)'s support (N <= 64)
   };
-  std::vector<Chain> chains;
-  const Chain& chain(int code) const { return chains[chains.size() == 1 ? 0 : static_cast<std::size_t>(code / nO)]; }
+  std::vector<Chain> chains;   // [Model::transition_index(a)]
+  std::vector<int> chain_of;   // [code]: its action's chain
+  const Chain& chain(int code) const { return chains[static_cast<std::size_t>(chain_of[static_cast<std::size_t>(code)])]; }
   std::vector<double> emit_code;         // [(a*nO+o)*N+s]: one code's column, contiguous
   // The last `suffix_depth` steps of every trajectory end in one dot product with a table built
   // once per model: for the codes c_1..c_d (indices among the codes some state can emit),

@@ -77,7 +77,7 @@ class TrajectorySource {
   // The process that generates the trajectories: this model, or another one (set_generator).
   struct Generator {
     int N = 0;
-    bool by_action = false;  // a general POMDP: one transition row per (a, s), row a * N + s
+    std::vector<int> row_base;  // [a]: the transition rows action a uses start at row_base[a] + s
     std::vector<double> initial_cdf, trans_cdf, emit_cdf;
     std::vector<int> trans_begin, trans_to;
   };
@@ -85,11 +85,11 @@ class TrajectorySource {
   void build_generator(const Model& g) {
     gen = Generator();
     gen.N = g.n_states();
-    gen.by_action = g.action_dependent();
+    for (int a = 0; a < nA; ++a) gen.row_base.push_back(g.transition_index(a) * gen.N);
     double c = 0;
     for (const auto& x : g.initial) gen.initial_cdf.push_back(c += x.convert_to<double>());
     gen.trans_begin.push_back(0);
-    for (int a = 0; a < (gen.by_action ? nA : 1); ++a)
+    for (int a = 0; a < g.n_transition_matrices(); ++a)
       for (int s = 0; s < gen.N; ++s) {
         double cum = 0;
         for (int t = 0; t < gen.N; ++t)
@@ -117,7 +117,7 @@ class TrajectorySource {
       codes[t] = static_cast<std::uint16_t>(a * nO + obs);
       visits[t] = q * nA + a;
       if (t < T) {
-        const int row = G.by_action ? a * G.N + s : s;  // s_{t+1} ~ P(. | s_t, a_t)
+        const int row = G.row_base[a] + s;  // s_{t+1} ~ P(. | s_t, a_t)
         const int b = G.trans_begin[row];
         s = G.trans_to[b + draw(&G.trans_cdf[b], G.trans_begin[row + 1] - b, rng.uniform())];
         q = next[q * nO + obs];
