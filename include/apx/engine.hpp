@@ -116,6 +116,8 @@ ModePlan plan_mode(const Model& m, const Policy& p, const EngineOptions& opts);
 // The refusal of a plan that does not fit: why, the horizon that fits, `alternative` (what
 // the caller can offer instead), and the budget to raise.
 std::string plan_refusal(const ModePlan& plan, const std::string& alternative);
+// What bounds mode computes for a request, as refusals and notes name it.
+inline const char* bounds_mode_computes(bool hessian) { return hessian ? "H, the gradient and the Hessian" : "H and the gradient"; }
 
 // P(o_{0:t} | a_{0:t}) (Proposition 2's quantity) or, with s0 >= 0, P(o_{0:t} | a_{0:t}, s0), exactly.
 Rational sequence_probability(const Model& m, const std::vector<int>& actions, const std::vector<int>& observations,

@@ -108,16 +108,30 @@ auto on_fresh_thread(Fn fn) {
 
 // `apx bench --derivatives`: the everyday case (a small hidden model, a K=2 logits
 // policy, the Hessian) as a series in T, against the jets and the mpmath brute-force peer.
+// --dump's folder, created if missing.
+void make_dump_folder(const std::string& dump) {
+  std::error_code ec;
+  std::filesystem::create_directories(dump, ec);
+  if (ec || !std::filesystem::is_directory(dump))
+    throw InputError(dump, "", "cannot create the folder for --dump", "check the path and permissions");
+}
+
+// A case's model and policy as JSON files.
+void write_case(const std::string& model_file, const std::string& policy_file, const Model& m, const Policy& p) {
+  for (const auto& [file, text] : {std::pair{model_file, model_to_json(m).dump(1)}, std::pair{policy_file, policy_to_json(p, m).dump(1)}}) {
+    std::ofstream out(file);
+    out << text << "\n";
+    if (!out) throw InputError(file, "", "cannot write the file", "check the folder and permissions");
+  }
+}
+
 // The folder the peer reads the case from: --dump's (kept), or a temporary one removed on the
 // way out, a throw included.
 class CaseFolder {
  public:
   explicit CaseFolder(const std::string& dump) : keep_(!dump.empty()) {
     if (keep_) {
-      std::error_code ec;
-      std::filesystem::create_directories(dump, ec);
-      if (ec || !std::filesystem::is_directory(dump))
-        throw InputError(dump, "", "cannot create the folder for --dump", "check the path and permissions");
+      make_dump_folder(dump);
       path_ = dump;
       return;
     }
@@ -144,12 +158,7 @@ void bench_derivatives(int threads, int horizon_max, int jets_max, int peer_max,
   const CaseFolder folder(dump);
   const std::string model_file = folder.path() + "/derivatives-model.json",
                     policy_file = folder.path() + "/derivatives-policy.json";
-  for (const auto& [file, text] : {std::pair{model_file, model_to_json(m).dump(1)},
-                                   std::pair{policy_file, policy_to_json(p, m).dump(1)}}) {
-    std::ofstream out(file);
-    out << text << "\n";
-    if (!out) throw InputError(file, "", "cannot write the file", "check the folder and permissions");
-  }
+  write_case(model_file, policy_file, m, p);
   const std::string python = peer.empty() ? "" : python_with_mpmath();
   const bool have_peer = !python.empty() && std::filesystem::exists(peer);
   std::cout << "apx bench --derivatives: " << threads << " thread(s); seconds are timings on this machine\n"
@@ -297,12 +306,7 @@ void add_bench(CLI::App& app) {
         {"3 states, 3 actions, 2 obs, K=2, T=6, gradient", small_hidden, 2, args->quick ? 4 : 6, false, false},
         {"4 states, 2 actions, 3 obs, K=1, T=6, H only", {4, 3, 2, 0.3, 12}, 1, args->quick ? 4 : 6, false, false},
     };
-    if (!args->dump.empty()) {  // create the folder, as verify --write-counterexamples does
-      std::error_code ec;
-      std::filesystem::create_directories(args->dump, ec);
-      if (ec || !std::filesystem::is_directory(args->dump))
-        throw InputError(args->dump, "", "cannot create the folder for --dump", "check the path and permissions");
-    }
+    if (!args->dump.empty()) make_dump_folder(args->dump);  // as verify --write-counterexamples does
     std::cout << "apx bench: " << args->threads << " thread(s); seconds and rates are timings on this machine\n";
     std::cout << std::left << std::setw(48) << "case" << std::setw(10) << "arith" << std::setw(8) << "mode"
               << std::right << std::setw(12) << "sequences" << std::setw(10) << "classes" << std::setw(11) << "seconds"
@@ -315,12 +319,7 @@ void add_bench(CLI::App& app) {
       p.file = "(bench)";
       if (!args->dump.empty()) {
         std::string stem = args->dump + "/bench-case" + std::to_string(ci);
-        for (const auto& [file, text] : {std::pair{stem + "-model.json", model_to_json(m).dump(1)},
-                                         std::pair{stem + "-policy.json", policy_to_json(p, m).dump(1)}}) {
-          std::ofstream out(file);
-          out << text << "\n";
-          if (!out) throw InputError(file, "", "cannot write the file", "check the folder and permissions");
-        }
+        write_case(stem + "-model.json", stem + "-policy.json", m, p);
       }
       for (Arithmetic ar : {Arithmetic::Exact, Arithmetic::Interval, Arithmetic::Double})
         for (Mode mode : {Mode::Tree, Mode::Merged}) {

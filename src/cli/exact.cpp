@@ -123,7 +123,7 @@ int run_exact(const ExactArgs& a) {
   if (o.mode != Mode::Bounds) {
     ModePlan plan = plan_mode(m, p, o);
     const bool bounds_ok = o.mode == Mode::Auto && !a.posterior && a.arithmetic != "exact" && a.prune_mass == 0;
-    const std::string bounds_gives = a.hessian ? "H, the gradient and the Hessian" : "H and the gradient";
+    const std::string bounds_gives = bounds_mode_computes(a.hessian);
     if (!plan.fits && bounds_ok) {
       std::cerr << "apx: note: " << with_flags(plan.over) << "; running bounds mode instead (" << bounds_gives << ", "
                 << (a.arithmetic == "double" ? "uncertified" : "certified, enclosures of about 1e-12") << ")\n";

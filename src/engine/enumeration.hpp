@@ -320,8 +320,7 @@ class RunContext {
     std::ostringstream msg;
     msg << what << " at horizon " << o.horizon << " is projected to take " << seconds_text(projected) << " ("
         << static_cast<long long>(so_far) << " s so far), over {max_seconds} " << o.max_seconds << "; "
-        << "{mode bounds} computes " << (hess ? "H, the gradient and the Hessian" : "H and the gradient")
-        << " far faster (certified, wider enclosures), "
+        << "{mode bounds} computes " << bounds_mode_computes(hess) << " far faster (certified, wider enclosures), "
         << "or raise {max_seconds}";
     throw WorkRefused(msg.str());
   }

@@ -220,16 +220,14 @@ class MergedRun {
     if (projected > c_.o.max_work) {
       msg << "merged enumeration at horizon " << c_.o.horizon << " is projected to need " << projected << " classes ("
           << in_level << " at depth " << depth << "), over {max_work} " << c_.o.max_work << "; a horizon below " << depth
-          << " fits, or {mode bounds} (" << (c_.hess ? "H, the gradient and the Hessian" : "H and the gradient")
-          << "), or raise {max_work}";
+          << " fits, or {mode bounds} (" << bounds_mode_computes(c_.hess) << "), or raise {max_work}";
       throw WorkRefused(msg.str());
     }
     if (static_cast<double>(held_bytes) > max_memory_) {
       msg << "merged enumeration at horizon " << c_.o.horizon << " holds " << held_bytes / 1048576 << " MiB at depth "
           << depth << " (" << in_level << " classes), over the memory budget of "
           << static_cast<long long>(max_memory_ / 1048576) << " MiB; a horizon below " << depth
-          << " fits, or {mode bounds} (" << (c_.hess ? "H, the gradient and the Hessian" : "H and the gradient")
-          << ", little memory), or raise {max_memory}";
+          << " fits, or {mode bounds} (" << bounds_mode_computes(c_.hess) << ", little memory), or raise {max_memory}";
       throw WorkRefused(msg.str());
     }
     // time: the levels done, this one at its rate so far, the rest growing (projection.hpp)
