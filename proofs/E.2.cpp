@@ -1,6 +1,7 @@
 // E.2 (Section IV): the entropy estimate (1/M) sum_k H(S0 | Y = y_k) is unbiased for H(S0|Y; theta).
 // Estimates: apx::sample_estimate (the paper's estimator). Exact value: the engine's certified
 // enclosure (its midpoint; the enclosure is narrower than 1e-30). See estimator.hpp.
+// Scope: also checked on general POMDPs (P(s'|s, a)): the statement does not name the transition matrix.
 #include "estimator.hpp"
 
 namespace apx::proofs {
@@ -17,6 +18,6 @@ const RegisterCustomClaim kE2(CustomClaim{
             EngineResult r = engine_result(c, false);
             return std::vector<double>{0.5 * (r.entropy.lo + r.entropy.hi)};
           });
-    }});
+    }}, ClaimScope::AlsoGeneral);
 }  // namespace
 }  // namespace apx::proofs

@@ -3,6 +3,7 @@
 // Left: the engine's certified gradient. Right: the printed sum over every y in Y_theta and s0
 // with P(s0, y) > 0 (the other terms vanish), from path sums, product and quotient rules, MPFI
 // logarithms (nats).
+// Scope: also checked on general POMDPs (P(s'|s, a)): the statement does not name the transition matrix.
 #include "expectations.hpp"
 
 namespace apx::proofs {
@@ -15,6 +16,6 @@ const RegisterIntervalClaim kG1(IntervalClaim{
       compare_gradient_sum(c, emit, [](const PosteriorTerm& p, std::size_t k) {
         return Mpfi(p.djoint[k] * log_enclosure(p.post, kClaimPrecisionBits) + p.joint * p.dpost[k] / mpfi_of(p.post));
       });
-    }});
+    }}, ClaimScope::AlsoGeneral);
 }  // namespace
 }  // namespace apx::proofs

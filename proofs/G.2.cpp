@@ -2,6 +2,7 @@
 //   grad H = - sum_y sum_s0 [ P(y) grad P(s0|y) log P(s0|y) + P(s0|y) grad P(y) log P(s0|y) + P(y) grad P(s0|y) ].
 // Left: the engine's certified gradient. Right: the printed sum over y in Y_theta and s0 with
 // P(s0, y) > 0, from path sums, product and quotient rules, MPFI logarithms (nats).
+// Scope: also checked on general POMDPs (P(s'|s, a)): the statement does not name the transition matrix.
 #include "expectations.hpp"
 
 namespace apx::proofs {
@@ -16,6 +17,6 @@ const RegisterIntervalClaim kG2(IntervalClaim{
         Mpfi logp = log_enclosure(p.post, kClaimPrecisionBits);
         return Mpfi(py * p.dpost[k] * logp + mpfi_of(p.post) * p.dpy[k] * logp + py * p.dpost[k]);
       });
-    }});
+    }}, ClaimScope::AlsoGeneral);
 }  // namespace
 }  // namespace apx::proofs

@@ -2,6 +2,7 @@
 //   grad H = - sum_y P(y) sum_s0 [ log P(s0|y) grad P(s0|y) + P(s0|y) log P(s0|y) grad log P(y) + grad P(s0|y) ].
 // Left: the engine's certified gradient. Right: the printed sum over y in Y_theta and s0 with
 // P(s0, y) > 0, from path sums, product and quotient rules, MPFI logarithms (nats).
+// Scope: also checked on general POMDPs (P(s'|s, a)): the statement does not name the transition matrix.
 #include "expectations.hpp"
 
 namespace apx::proofs {
@@ -17,6 +18,6 @@ const RegisterIntervalClaim kG3(IntervalClaim{
         Mpfi glogpy = p.dpy[k] / py;
         return Mpfi(py * (logp * p.dpost[k] + mpfi_of(p.post) * glogpy * logp + p.dpost[k]));
       });
-    }});
+    }}, ClaimScope::AlsoGeneral);
 }  // namespace
 }  // namespace apx::proofs

@@ -9,6 +9,7 @@
 // eps* of this LP is at most the true one: eps* > 0 certifies that no such R exists.
 // The claim is that such an R does not exist in general; one certified case proves it. The
 // evidence lists on how many cases no R exists, and the proof's HMM (prop1.json) at T = 2.
+// Scope: also checked on general POMDPs (P(s'|s, a)): the statement does not name the transition matrix.
 #include <CGAL/Gmpq.h>
 #include <CGAL/QP_functions.h>
 #include <CGAL/QP_models.h>
@@ -132,6 +133,6 @@ ClaimResult check_p1(const std::vector<CheckCase>& cases) {
   return r;
 }
 
-const RegisterCustomClaim kP1(CustomClaim{"P1", "no belief-based reward reproduces -H(S0|y_{0:t})", check_p1});
+const RegisterCustomClaim kP1(CustomClaim{"P1", "no belief-based reward reproduces -H(S0|y_{0:t})", check_p1}, ClaimScope::AlsoGeneral);
 }  // namespace
 }  // namespace apx::proofs

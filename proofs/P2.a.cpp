@@ -4,6 +4,7 @@
 // Right side: the printed matrix product, in exact rational Eigen matrices, with the paper's
 // column-stochastic T[i, j] = P(X_{t+1} = i | X_t = j).
 // Cases: the embedded models and the random family, every (a_{0:t}, o_{0:t}) up to the horizon.
+// Scope: also checked on general POMDPs (P(s'|s, a)): T read as the action's T_a, so A_{o|a} = T_a diag(O^a[o, .]).
 #include "observable_operators.hpp"
 
 namespace apx::proofs {
@@ -19,6 +20,6 @@ const RegisterRationalClaim kP2a(RationalClaim{
                          operator_product(c.model, y, initial_vector(c.model))};
           if (!emit(std::move(cmp))) return;
         }
-    }});
+    }}, ClaimScope::AlsoGeneral);
 }  // namespace
 }  // namespace apx::proofs

@@ -2,6 +2,7 @@
 //   P(o_{0:t} | a_{0:t}, s0) = 1_N^T A_{o_t|a_t} ... A_{o_0|a_0} 1_{s0}.
 // Left side: the sum over state paths started at s0; right side: the matrix product on the
 // one-hot vector. Cases: every s0 in S_0, every sequence up to the horizon.
+// Scope: also checked on general POMDPs (P(s'|s, a)): T read as the action's T_a, so A_{o|a} = T_a diag(O^a[o, .]).
 #include "observable_operators.hpp"
 
 namespace apx::proofs {
@@ -21,6 +22,6 @@ const RegisterRationalClaim kP2b(RationalClaim{
             Comparison cmp{where, open_loop_by_paths(c.model, y, s0), operator_product(c.model, y, one)};
             if (!emit(std::move(cmp))) return;
           }
-    }});
+    }}, ClaimScope::AlsoGeneral);
 }  // namespace
 }  // namespace apx::proofs

@@ -3,6 +3,7 @@
 // Left: the sum over state paths of the whole process. Right: the printed product of
 // conditionals, each the ratio of two such sums. Cases: every y in Y_theta up to the horizon.
 // As printed the product starts at i = 1, so it leaves out P_theta(o_0, a_0).
+// Scope: also checked on general POMDPs (P(s'|s, a)): the statement does not name the transition matrix.
 #include "process.hpp"
 
 namespace apx::proofs {
@@ -20,6 +21,6 @@ const RegisterRationalClaim kP3a(RationalClaim{
           for (std::size_t i = 1; i < y.actions.size(); ++i) rhs *= joint_prefix(c, y, i + 1) / joint_prefix(c, y, i);
           if (!emit(Comparison{sequence_json(c.model, y), lhs, rhs})) return;
         }
-    }});
+    }}, ClaimScope::AlsoGeneral);
 }  // namespace
 }  // namespace apx::proofs

@@ -2,6 +2,7 @@
 //   P_theta(o_i, a_i | o_{0:i-1}, a_{0:i-1}) = P(o_i | a_{0:i}, o_{0:i-1}) pi_theta(a_i | o_{0:i-1}).
 // Left: the ratio of the process's prefix probabilities. Right: the filter
 // sum_s E(o_i | s, a_i) P(s_i = s | past), from sums over state paths, times the policy's factor.
+// Scope: also checked on general POMDPs (P(s'|s, a)): the statement does not name the transition matrix.
 #include "process.hpp"
 
 namespace apx::proofs {
@@ -22,6 +23,6 @@ const RegisterRationalClaim kP3b(RationalClaim{
             Comparison cmp{where, joint_prefix(c, y, i + 1) / before, *filt * policy_factors(c.policy, y)[i]};
             if (!emit(std::move(cmp))) return;
           }
-    }});
+    }}, ClaimScope::AlsoGeneral);
 }  // namespace
 }  // namespace apx::proofs

@@ -2,6 +2,7 @@
 //   P(o_i | a_{0:i}, o_{0:i-1}) = P(o_{0:i} | a_{0:i}) / P(o_{0:i-1} | a_{0:i-1}).
 // Left: the state filter sum_s E(o_i | s, a_i) P(s_i = s | past). Right: the ratio of the
 // open-loop probabilities, each a sum over state paths.
+// Scope: also checked on general POMDPs (P(s'|s, a)): the statement does not name the transition matrix.
 #include "process.hpp"
 
 namespace apx::proofs {
@@ -21,6 +22,6 @@ const RegisterRationalClaim kP3c(RationalClaim{
             Comparison cmp{where, *filt, open_prefix(c, y, i + 1) / open_prefix(c, y, i)};
             if (!emit(std::move(cmp))) return;
           }
-    }});
+    }}, ClaimScope::AlsoGeneral);
 }  // namespace
 }  // namespace apx::proofs

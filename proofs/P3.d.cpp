@@ -2,6 +2,7 @@
 //   P_theta(o_{0:t}, a_{0:t}) = P(o_{0:t} | a_{0:t}) / P(o_0 | a_0) * prod_{i=0}^{t} pi_theta(a_i | o_{0:i-1}).
 // Left: the sum over state paths of the whole process. Right: the printed formula, with the
 // open-loop probabilities as sums over state paths. Cases: every y in Y_theta.
+// Scope: also checked on general POMDPs (P(s'|s, a)): the statement does not name the transition matrix.
 #include "process.hpp"
 
 namespace apx::proofs {
@@ -18,6 +19,6 @@ const RegisterRationalClaim kP3d(RationalClaim{
           Rational rhs = open_prefix(c, y, y.actions.size()) / first * product(policy_factors(c.policy, y));
           if (!emit(Comparison{sequence_json(c.model, y), lhs, rhs})) return;
         }
-    }});
+    }}, ClaimScope::AlsoGeneral);
 }  // namespace
 }  // namespace apx::proofs

@@ -1,6 +1,7 @@
 // P3.e (after Proposition 3, eq. joint_calcu), for s0 in S_0:
 //   P_theta(y | s0) = P(o_{0:t} | a_{0:t}, s0) / P(o_0 | a_0, s0) * prod_{i=0}^{t} pi_theta(a_i | o_{0:i-1}).
 // Left: the sum over state paths of the process started at s0. Right: the printed formula.
+// Scope: also checked on general POMDPs (P(s'|s, a)): the statement does not name the transition matrix.
 #include "process.hpp"
 
 namespace apx::proofs {
@@ -20,6 +21,6 @@ const RegisterRationalClaim kP3e(RationalClaim{
             where["s0"] = c.model.states[s0];
             if (!emit(Comparison{where, lhs, rhs})) return;
           }
-    }});
+    }}, ClaimScope::AlsoGeneral);
 }  // namespace
 }  // namespace apx::proofs

@@ -5,6 +5,7 @@
 // softmax's definition), gradient over value. Right: the sum of the softmax's closed-form
 // grad log pi, [a=b] - pi_a. Compared exactly, coordinate by coordinate, for every s0 with
 // P_theta(s0, y) > 0 (where the logarithm exists) and for P_theta(y).
+// Scope: also checked on general POMDPs (P(s'|s, a)): the statement does not name the transition matrix.
 #include "path_jets.hpp"
 
 namespace apx::proofs {
@@ -36,6 +37,6 @@ const RegisterRationalClaim kP4(RationalClaim{
     "grad log P_theta(y | s0) = grad log P_theta(y) = sum_{t=0}^{T} grad log pi_theta(a_t | o_{0:t-1})",
     "left: jets of the path sums P(s0, y) and P(y) (product rule over every factor of every path), gradient over "
     "value; right: sum of the closed-form ([a=b] - pi_a)",
-    true, [](const CheckCase& c, const Emit& emit) { p4_comparisons(c, paper_factor_maker(c.policy), emit); }});
+    true, [](const CheckCase& c, const Emit& emit) { p4_comparisons(c, paper_factor_maker(c.policy), emit); }}, ClaimScope::AlsoGeneral);
 }  // namespace
 }  // namespace apx::proofs

@@ -4,6 +4,7 @@
 // factorisation P(s0, y) = mu W F is assumed). Right: 0. Checked for every s0 with
 // P_theta(s0 | y) > 0: where it is 0 the logarithm does not exist, and the printed claim does
 // not say what it means there.
+// Scope: also checked on general POMDPs (P(s'|s, a)): the statement does not name the transition matrix.
 #include "path_jets.hpp"
 
 namespace apx::proofs {
@@ -38,6 +39,6 @@ namespace {
 const RegisterRationalClaim kP5a(RationalClaim{
     "P5.a", "for every y in Y_theta, grad log P_theta(s0 | y) = 0", "grad_theta log P_theta(s0 | y) = 0",
     "left: grad P(s0,y)/P(s0,y) - grad P(y)/P(y) from jets of the path sums; right: 0", true,
-    [](const CheckCase& c, const Emit& emit) { p5a_comparisons(c, paper_factor_maker(c.policy), emit); }});
+    [](const CheckCase& c, const Emit& emit) { p5a_comparisons(c, paper_factor_maker(c.policy), emit); }}, ClaimScope::AlsoGeneral);
 }  // namespace
 }  // namespace apx::proofs

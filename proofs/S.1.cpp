@@ -5,6 +5,7 @@
 //   ||.||_F <= trace = sum_b pi_b (1 - pi_b) <= 1.
 // Checked as inequalities with MPFI, on softmax rows of random logits (uniform in [-s, s] for
 // s = 1, 10, 100: near-deterministic rows included), sized like each case's policy rows.
+// Scope: also checked on general POMDPs (P(s'|s, a)): the statement does not name the transition matrix.
 #include <random>
 
 #include "expectations.hpp"
@@ -56,6 +57,6 @@ const RegisterIntervalClaim kS1(IntervalClaim{
           if (!emit(IntervalComparison{where, sqrt(frob2), one})) return;
         }
     },
-    true});
+    true}, ClaimScope::AlsoGeneral);
 }  // namespace
 }  // namespace apx::proofs

@@ -4,6 +4,7 @@
 // certified enclosure. Right: the sum over every y in Y_theta of P_theta(y) H(S0|Y=y)
 // (W'/W)(y), with P_theta from sums over state paths, W' by the product rule, and MPFI
 // logarithms. Compared for every logit theta_{q,a}, in nats.
+// Scope: also checked on general POMDPs (P(s'|s, a)): the statement does not name the transition matrix.
 #include "expectations.hpp"
 
 namespace apx::proofs {
@@ -24,6 +25,6 @@ const RegisterIntervalClaim kT1(IntervalClaim{
         nlohmann::json where = {{"theta", param_json(c.model, c.policy, i)}};
         if (!emit(IntervalComparison{where, mpfi_of(r.gradient[i]), rhs})) return;
       }
-    }});
+    }}, ClaimScope::AlsoGeneral);
 }  // namespace
 }  // namespace apx::proofs

@@ -2,6 +2,7 @@
 // Left: -sum_s0 P(s0|y) log P(s0|y) with the posterior from path sums and MPFI logarithms.
 // Right: log |S_0|. An inequality: refuted only when the left side certainly exceeds the right;
 // equality (a uniform posterior) is certified to the catalogue's width.
+// Scope: also checked on general POMDPs (P(s'|s, a)): the statement does not name the transition matrix.
 #include "expectations.hpp"
 
 namespace apx::proofs {
@@ -15,6 +16,6 @@ const RegisterIntervalClaim kT2a(IntervalClaim{
       for (const auto& t : sequence_terms(c))
         if (!emit(IntervalComparison{sequence_json(c.model, t.y), t.entropy, bound})) return;
     },
-    true});
+    true}, ClaimScope::AlsoGeneral);
 }  // namespace
 }  // namespace apx::proofs

@@ -2,6 +2,7 @@
 //   grad log P_theta(y) = sum_{t=0}^{T} grad log pi_theta(a_t | o_{0:t-1}).
 // Left: the jet of the path sum P_theta(y) (path_jets.hpp), gradient over value. Right: the sum
 // of the softmax's closed-form ([a=b] - pi_a). Every y in Y_theta.
+// Scope: also checked on general POMDPs (P(s'|s, a)): the statement does not name the transition matrix.
 #include "path_jets.hpp"
 
 namespace apx::proofs {
@@ -26,6 +27,6 @@ const RegisterRationalClaim kT2b(RationalClaim{
     "T2.b", "grad log P_theta(y) = sum_t grad log pi_theta(a_t | o_{0:t-1})",
     "grad log P_theta(y) = sum_{t=0}^{T} grad log pi_theta(a_t | o_{0:t-1})",
     "left: jet of the path sum P(y), gradient over value; right: sum of the closed-form ([a=b] - pi_a)", true,
-    [](const CheckCase& c, const Emit& emit) { t2b_comparisons(c, paper_factor_maker(c.policy), emit); }});
+    [](const CheckCase& c, const Emit& emit) { t2b_comparisons(c, paper_factor_maker(c.policy), emit); }}, ClaimScope::AlsoGeneral);
 }  // namespace
 }  // namespace apx::proofs

@@ -2,6 +2,7 @@
 // The norm of grad H is not named; the proof bounds the expectation coordinate by coordinate,
 // so the check reads it as the max norm. Left: max_i |dH/dtheta_i| from the engine's certified
 // gradient. Right: beta over every y, with grad log P = W'/W by the product rule, MPFI (nats).
+// Scope: also checked on general POMDPs (P(s'|s, a)): the statement does not name the transition matrix.
 #include "expectations.hpp"
 
 namespace apx::proofs {
@@ -20,6 +21,6 @@ const RegisterIntervalClaim kT2c(IntervalClaim{
           beta = interval_max(beta, abs(Mpfi(t.entropy * t.d.dw[k] / t.d.w)));
       emit(IntervalComparison{nlohmann::json::object(), lhs, beta});
     },
-    true});
+    true}, ClaimScope::AlsoGeneral);
 }  // namespace
 }  // namespace apx::proofs

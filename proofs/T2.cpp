@@ -12,6 +12,7 @@
 // random logits of magnitude up to 1 and up to 10 (near-deterministic rows), on the cases'
 // models; ||grad H||_2 and the Frobenius norm (>= the spectral norm) against L0 and L1.
 // Tightness: the largest observed norm over the bound.
+// Scope: also checked on general POMDPs (P(s'|s, a)): the statement does not name the transition matrix.
 #include <random>
 #include <sstream>
 
@@ -93,6 +94,6 @@ namespace {
 const RegisterCustomClaim kT2(CustomClaim{"T2", "Lipschitz constants L0, L1 for the softmax class",
                                           [](const std::vector<CheckCase>& cases) {
                                             return check_lipschitz(cases, lipschitz_l0, lipschitz_l1);
-                                          }});
+                                          }}, ClaimScope::AlsoGeneral);
 }  // namespace
 }  // namespace apx::proofs

@@ -5,6 +5,7 @@
 //   grad^2 H = E_y[ H(S0|Y=y) ( grad^2 log P_theta(y) + grad log P_theta(y) grad log P_theta(y)^T ) ].
 // T2.d as printed drops the outer-product term: differentiating E_y[.] also differentiates P_theta(y).
 // Left: the engine's certified Hessian. Right: this expectation over every y, MPFI, in nats.
+// Scope: also checked on general POMDPs (P(s'|s, a)): the statement does not name the transition matrix.
 #include "expectations.hpp"
 
 namespace apx::proofs {
@@ -30,6 +31,6 @@ const RegisterIntervalClaim kT2dCorrected(IntervalClaim{
           nlohmann::json where = {{"row", param_json(c.model, c.policy, i)}, {"col", param_json(c.model, c.policy, l)}};
           if (!emit(IntervalComparison{where, mpfi_of(r.hessian[static_cast<std::size_t>(i) * D + l]), rhs})) return;
         }
-    }});
+    }}, ClaimScope::AlsoGeneral);
 }  // namespace
 }  // namespace apx::proofs

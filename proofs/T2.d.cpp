@@ -5,6 +5,7 @@
 // summed over every y in Y_theta: grad H(S0|Y=y) = -sum_s0 grad P(s0|y) (log P(s0|y) + 1) by the
 // quotient rule on the path sums; grad^2 log P = W''/W - W'W'^T/W^2. Both equalities are
 // compared, for every pair of logits, in nats.
+// Scope: also checked on general POMDPs (P(s'|s, a)): the statement does not name the transition matrix.
 #include "expectations.hpp"
 
 namespace apx::proofs {
@@ -57,6 +58,6 @@ const RegisterIntervalClaim kT2d(IntervalClaim{
           where["equality"] = "second";
           if (!emit(IntervalComparison{where, first, second})) return;
         }
-    }});
+    }}, ClaimScope::AlsoGeneral);
 }  // namespace
 }  // namespace apx::proofs

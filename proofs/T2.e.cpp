@@ -3,6 +3,7 @@
 // Left: grad^2 log P = P'' / P - P' P'^T / P^2, with P'' and P' from the second-order jet of the
 // path sum P_theta(y) (path_jets.hpp). Right: the sum of the softmax's closed-form
 // -pi_a ([a=c] - pi_c) blocks.
+// Scope: also checked on general POMDPs (P(s'|s, a)): the statement does not name the transition matrix.
 #include "path_jets.hpp"
 
 namespace apx::proofs {
@@ -31,6 +32,6 @@ const RegisterRationalClaim kT2e(RationalClaim{
     "T2.e", "grad^2 log P_theta(y) = sum_t grad^2 log pi_theta(a_t | o_{0:t-1})",
     "grad^2 log P_theta(y) = sum_{t=0}^{T} grad^2 log pi_theta(a_t | o_{0:t-1})",
     "left: P''/P - P'P'^T/P^2 from the second-order jet of the path sum P(y); right: sum of closed-form softmax blocks",
-    true, [](const CheckCase& c, const Emit& emit) { t2e_comparisons(c, paper_factor_maker(c.policy), emit); }});
+    true, [](const CheckCase& c, const Emit& emit) { t2e_comparisons(c, paper_factor_maker(c.policy), emit); }}, ClaimScope::AlsoGeneral);
 }  // namespace
 }  // namespace apx::proofs

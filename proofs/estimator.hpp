@@ -16,6 +16,9 @@
 namespace apx::proofs {
 
 constexpr int kBatches = 200;
+// Below this, a root mean square error is the doubles' rounding, not sampling (the bias check's
+// allowance for a zero-variance estimate).
+constexpr double kRoundingLevel = 1e-12;
 
 
 // The cases the statistical checks run on: the embedded models at T = 2, a few random ones.
@@ -43,6 +46,7 @@ inline ClaimResult check_estimator(const std::string& id, const std::string& sta
   }
   const double zcrit = two_sided_normal_quantile(0.001 / std::max<std::size_t>(1, tests));
   double worst_z = 0, worst_bias = 0, slope_min = 0, slope_max = -1e9;
+  int no_variance = 0;  // cases whose estimate is exact at every M
   nlohmann::json failure;
   for (std::size_t ci = 0; ci < cases.size(); ++ci) {
     const auto& c = cases[ci];
@@ -65,7 +69,7 @@ inline ClaimResult check_estimator(const std::string& id, const std::string& sta
         worst_bias = std::max(worst_bias, std::abs(bias));
         rmse += sq[i] / kBatches;
         if (se == 0) {
-          if (std::abs(bias) > 1e-12 && failure.is_null())
+          if (std::abs(bias) > kRoundingLevel && failure.is_null())
             failure = {{"case", c.label}, {"samples", M}, {"index", i}, {"exact", ex[i]}, {"mean", mean}, {"se", 0}};
           continue;
         }
@@ -76,12 +80,15 @@ inline ClaimResult check_estimator(const std::string& id, const std::string& sta
                      {"exact", ex[i]}, {"mean", mean}, {"se", se}, {"z", z}};
       }
       rmse = std::sqrt(rmse / std::max<std::size_t>(1, ex.size()));
-      if (rmse > 0) {
+      // An error at rounding level is no sampling error: the estimate has no variance on this case
+      // (one observation: H(S0|Y=y) is the same for every y), and there is nothing to shrink.
+      if (rmse > kRoundingLevel) {
         log_m.push_back(std::log(static_cast<double>(M)));
         log_rmse.push_back(std::log(rmse));
       }
       ++r.comparisons;
     }
+    if (log_m.empty()) ++no_variance;
     if (log_m.size() >= 2) {  // least-squares slope of log rmse against log M
       double mx = 0, my = 0;
       for (std::size_t i = 0; i < log_m.size(); ++i) mx += log_m[i], my += log_rmse[i];
@@ -101,7 +108,9 @@ inline ClaimResult check_estimator(const std::string& id, const std::string& sta
   ev.precision(3);
   ev << kBatches << " batches per M in {25,100,400} on " << r.cases << " cases: largest |z| " << worst_z
      << " (threshold " << zcrit << ", 99.9% Bonferroni over " << tests << "), largest |bias| " << worst_bias
-     << ", error exponent of M in [" << slope_min << ", " << slope_max << "] (sampled doubles)";
+     << ", error exponent of M in [" << slope_min << ", " << slope_max << "]"
+     << (no_variance ? " (" + std::to_string(no_variance) + " with no sampling error: the estimate is exact)" : std::string())
+     << " (sampled doubles)";
   r.evidence = ev.str();
   std::ostringstream dev;
   dev << worst_bias;

@@ -1,4 +1,5 @@
 // The paper's observable operators A_{o|a} = T diag(O^a[o, .]) as exact rational Eigen matrices
+// (on a general POMDP T is the action's own T_a: A_{o|a} = T_a diag(O^a[o, .]))
 // (Eigen's NumTraits for Boost.Multiprecision come from boost/multiprecision/eigen.hpp).
 #pragma once
 #include <Eigen/Dense>
@@ -15,7 +16,7 @@ inline RationalMatrix operator_matrix(const Model& m, int a, int o) {
   const int N = m.n_states();
   RationalMatrix T(N, N), O = RationalMatrix::Zero(N, N);
   for (int i = 0; i < N; ++i)
-    for (int j = 0; j < N; ++j) T(i, j) = m.transition[j][i];  // T[i,j] = P(X_{t+1} = i | X_t = j)
+    for (int j = 0; j < N; ++j) T(i, j) = m.transition_of(a)[j][i];  // T[i,j] = P(X_{t+1} = i | X_t = j)
   for (int j = 0; j < N; ++j) O(j, j) = m.emission[j][a][o];
   RationalMatrix A = T * O;
   return A;

@@ -130,7 +130,7 @@ inline Jet joint_jet(const Model& m, const Policy& p, const Sequence& y, int s0,
       for (int s = 0; s < N; ++s) {
         if (alpha[s].v == 0) continue;  // a zero value has zero derivatives: every factor is >= 0
         for (int u = 0; u < N; ++u)
-          if (m.transition[s][u] != 0) next[u] = next[u] + scaled(alpha[s], m.transition[s][u]);
+          if (m.transition_of(a)[s][u] != 0) next[u] = next[u] + scaled(alpha[s], m.transition_of(a)[s][u]);
       }
       alpha.swap(next);
     }

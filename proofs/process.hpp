@@ -17,10 +17,11 @@ inline Rational open_prefix(const CheckCase& c, const Sequence& y, std::size_t l
 inline Rational state_and_past(const Model& m, const Sequence& y, std::size_t i, int s) {
   if (i == 0) return m.initial[s];
   Rational sum = 0;
+  const auto& P = m.transition_of(y.actions[i - 1]);  // s_i ~ P(.|s_{i-1}, a_{i-1})
   for (int r = 0; r < m.n_states(); ++r) {
-    if (m.transition[r][s] == 0) continue;
+    if (P[r][s] == 0) continue;
     Rational e = m.emission[r][y.actions[i - 1]][y.observations[i - 1]];
-    if (e != 0) sum += state_and_past(m, y, i - 1, r) * e * m.transition[r][s];
+    if (e != 0) sum += state_and_past(m, y, i - 1, r) * e * P[r][s];
   }
   return sum;
 }

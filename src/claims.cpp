@@ -18,6 +18,8 @@ const char* verdict_name(Verdict v) {
   return "?";
 }
 
+const char* class_name(bool general) { return general ? "general" : "paper"; }
+
 std::vector<int> CheckCase::size() const {
   return {model.n_states(), model.n_obs(), model.n_actions(), policy.memory, horizon};
 }
@@ -38,7 +40,11 @@ std::vector<const RationalClaim*>& rational_claims() {
   static std::vector<const RationalClaim*> all;
   return all;
 }
-RegisterRationalClaim::RegisterRationalClaim(const RationalClaim& c) { insert_in_file_order(rational_claims(), new RationalClaim(c)); }
+RegisterRationalClaim::RegisterRationalClaim(const RationalClaim& c, ClaimScope scope) {
+  auto* held = new RationalClaim(c);
+  held->scope = scope;
+  insert_in_file_order(rational_claims(), held);
+}
 
 namespace {
 // Shrinks a failing case's horizon while `run` still finds a failure (`failed(outcome)`); leaves
@@ -142,8 +148,9 @@ std::vector<const CustomClaim*>& custom_claims() {
   static std::vector<const CustomClaim*> all;
   return all;
 }
-RegisterCustomClaim::RegisterCustomClaim(const CustomClaim& c) {
+RegisterCustomClaim::RegisterCustomClaim(const CustomClaim& c, ClaimScope scope) {
   auto* held = new CustomClaim(c);
+  held->scope = scope;
   held->run = [run = c.run](const std::vector<CheckCase>& cases) {
     const MpfiPrecision precision(kClaimPrecisionBits);
     return run(cases);
@@ -155,7 +162,11 @@ std::vector<const IntervalClaim*>& interval_claims() {
   static std::vector<const IntervalClaim*> all;
   return all;
 }
-RegisterIntervalClaim::RegisterIntervalClaim(const IntervalClaim& c) { insert_in_file_order(interval_claims(), new IntervalClaim(c)); }
+RegisterIntervalClaim::RegisterIntervalClaim(const IntervalClaim& c, ClaimScope scope) {
+  auto* held = new IntervalClaim(c);
+  held->scope = scope;
+  insert_in_file_order(interval_claims(), held);
+}
 
 namespace {
 struct IntervalOutcome {
@@ -258,9 +269,9 @@ ClaimResult check_interval_claim(const IntervalClaim& claim, std::vector<CheckCa
   return r;
 }
 
-std::vector<CheckCase> standard_cases(const std::string& models_dir, std::uint64_t seed, int random_cases,
-                                      int max_horizon) {
-  std::vector<CheckCase> out;
+namespace {
+// The embedded models with a -policy.json beside them, of one class, at horizons 0..min(T, 2).
+void embedded_cases(const std::string& models_dir, bool general, int max_horizon, std::vector<CheckCase>& out) {
   namespace fs = std::filesystem;
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(models_dir)) {
@@ -271,25 +282,51 @@ std::vector<CheckCase> standard_cases(const std::string& models_dir, std::uint64
   std::sort(names.begin(), names.end());
   for (const auto& n : names) {
     Model m = load_model(models_dir + "/" + n + ".json");
-    // the paper's claims are stated for its class (one transition matrix): a general POMDP in
-    // the folder (models/tiger-reset.json) is not one of their cases
-    if (m.action_dependent()) continue;
+    if (m.action_dependent() != general) continue;
     Policy p = load_policy(models_dir + "/" + n + "-policy.json", m);
     for (int t = 0; t <= std::min(max_horizon, 2); ++t) out.push_back(CheckCase{n + ".json", m, p, t});
   }
+}
+
+CheckCase random_case(std::uint64_t s, const RandomModelSpec& spec, const Model& m, int memory, int horizon) {
+  // About half the cases get logit policies: the top bit of a hash of the seed, so that the
+  // choice is independent of the sizes and horizons (which cycle with the case's index).
+  const bool logits = hash::seed_coin(s);
+  Policy p = random_policy(s, m, memory, logits);
+  return CheckCase{"random seed " + std::to_string(s) + " (" + std::to_string(spec.states) + " states, " +
+                       std::to_string(spec.observations) + " observations, " + std::to_string(spec.actions) +
+                       " actions" + (spec.action_dependent ? " with their own transitions" : "") +
+                       ", K=" + std::to_string(p.memory) + (logits ? ", logits" : "") + ")",
+                   m, p, horizon};
+}
+}  // namespace
+
+std::vector<CheckCase> standard_cases(const std::string& models_dir, std::uint64_t seed, int random_cases,
+                                      int max_horizon) {
+  std::vector<CheckCase> out;
+  embedded_cases(models_dir, false, max_horizon, out);
   for (int i = 0; i < random_cases; ++i) {
     const std::uint64_t s = hash::seed_step(seed, static_cast<std::uint64_t>(i));
     RandomModelSpec spec{1 + i % 3, 1 + (i / 3) % 3, 1 + (i / 9) % 3, 0.3, 6};
+    out.push_back(random_case(s, spec, random_model(s, spec), i % 3, i % (max_horizon + 1)));
+  }
+  return out;
+}
+
+std::vector<CheckCase> general_cases(const std::string& models_dir, std::uint64_t seed, int random_cases,
+                                     int max_horizon) {
+  std::vector<CheckCase> out;
+  embedded_cases(models_dir, true, max_horizon, out);
+  // a separate stream of seeds from standard_cases' (the same seed would repeat its first matrix)
+  const std::uint64_t stream = hash::seed_step(seed, 0x9e3779b97f4a7c15ULL);
+  for (int i = 0, drawn = 0; drawn < random_cases && i < 20 * random_cases + 20; ++i) {
+    const std::uint64_t s = hash::seed_step(stream, static_cast<std::uint64_t>(i));
+    RandomModelSpec spec{2 + drawn % 2, 1 + (drawn / 2) % 3, 2 + (drawn / 6) % 2, 0.3, 6};  // one state would be one matrix
+    spec.action_dependent = true;
     Model m = random_model(s, spec);
-    // About half the cases get logit policies: the top bit of a hash of the seed, so that the
-    // choice is independent of the sizes and horizons (which cycle with i).
-    const bool logits = hash::seed_coin(s);
-    Policy p = random_policy(s, m, i % 3, logits);
-    int t = i % (max_horizon + 1);
-    out.push_back(CheckCase{"random seed " + std::to_string(s) + " (" + std::to_string(spec.states) + " states, " +
-                                std::to_string(spec.observations) + " observations, " + std::to_string(spec.actions) +
-                                " actions, K=" + std::to_string(p.memory) + (logits ? ", logits" : "") + ")",
-                            m, p, t});
+    if (!m.action_dependent()) continue;  // the draws agreed: a paper-class model
+    out.push_back(random_case(s, spec, m, drawn % 3, drawn % (max_horizon + 1)));
+    ++drawn;
   }
   return out;
 }

@@ -51,15 +51,17 @@ check "a directory as the model: exit 2" "[ $? -eq 2 ] && grep -q 'is a director
 printf '{"format": "apx-policy/1", "memory": 8}' >"$tmp/k8.json"
 timeout 60 "$apx" exact "$m/memory2.json" "$tmp/k8.json" --horizon 1 --hessian >/dev/null 2>"$tmp/err"
 check "a Hessian too large for memory: refused with exit 3" "[ $? -eq 3 ] && grep -q 'drop --hessian' $tmp/err"
-(cd "$src" && "$apx" verify --json --cases 10 --max-horizon 2 --report "$tmp/report.md") >"$tmp/v.json" 2>"$tmp/err"
+(cd "$src" && "$apx" verify --json --cases 10 --general-cases 8 --max-horizon 2 --report "$tmp/report.md") >"$tmp/v.json" 2>"$tmp/err"
 check "this test needs ../shared/paper/claims.md beside the repository (the project's shared folder)" "[ -f $src/../shared/paper/claims.md ]"
 check "verify --json lists every claim id of claims.md" \
   "python3 -c 'import json,re; ids=set(re.findall(r\"\\*\\*([A-Z][A-Za-z0-9.]*)\\*\\*\", open(\"$src/../shared/paper/claims.md\").read()))-{\"HOLDS\",\"REFUTED\",\"INCONCLUSIVE\"}|{\"G.1\",\"G.2\",\"G.3\"}; got={c[\"id\"] for c in json.load(open(\"$tmp/v.json\"))[\"claims\"]}; missing=ids-got; assert not missing, missing'"
 check "verify writes a Markdown report with the refuted claims' counterexamples" "grep -q '## P3.d: counterexample' $tmp/report.md"
 check "verify --json: the statistical and experiment verdicts (E.1, E.2 hold; X.1 refuted; X.2, X.3 inconclusive)" \
-  "python3 -c 'import json; d={c[\"id\"]: c[\"verdict\"] for c in json.load(open(\"$tmp/v.json\"))[\"claims\"]}; assert (d[\"E.1\"], d[\"E.2\"], d[\"X.1\"], d[\"X.2\"], d[\"X.3\"]) == (\"HOLDS\", \"HOLDS\", \"REFUTED\", \"INCONCLUSIVE\", \"INCONCLUSIVE\"), d'"
+  "python3 -c 'import json; d={c[\"id\"]: c[\"verdict\"] for c in json.load(open(\"$tmp/v.json\"))[\"claims\"] if c[\"class\"]==\"paper\"}; assert (d[\"E.1\"], d[\"E.2\"], d[\"X.1\"], d[\"X.2\"], d[\"X.3\"]) == (\"HOLDS\", \"HOLDS\", \"REFUTED\", \"INCONCLUSIVE\", \"INCONCLUSIVE\"), d'"
+check "verify --json: general POMDPs checked separately for the claims that carry over (P2.a, T1, E.1 hold there; X.1 and P1.example are the paper class's only)" \
+  "python3 -c 'import json; d={(c[\"id\"], c[\"class\"]): c[\"verdict\"] for c in json.load(open(\"$tmp/v.json\"))[\"claims\"]}; assert all(d[(i, \"general\")]==\"HOLDS\" for i in (\"P2.a\", \"T1\", \"E.1\")) and (\"X.1\", \"general\") not in d and (\"P1.example\", \"general\") not in d and d[(\"P3.d\", \"general\")]==\"REFUTED\", d'"
 check "verify --json: exit 0, P3.d refuted, P2.a holds" \
-  "python3 -c 'import json; d={c[\"id\"]: c[\"verdict\"] for c in json.load(open(\"$tmp/v.json\"))[\"claims\"]}; assert d[\"P3.d\"]==\"REFUTED\" and d[\"P2.a\"]==\"HOLDS\"'"
+  "python3 -c 'import json; d={c[\"id\"]: c[\"verdict\"] for c in json.load(open(\"$tmp/v.json\"))[\"claims\"] if c[\"class\"]==\"paper\"}; assert d[\"P3.d\"]==\"REFUTED\" and d[\"P2.a\"]==\"HOLDS\"'"
 cat >"$tmp/vals.json" <<'VALS'
 {"entropy": 0.1654957511492530,
  "gradient": [{"history": [], "action": "look-a", "value": -0.19798703032111537},

@@ -10,6 +10,7 @@
 #include "../proofs/T2.hpp"
 #include "../proofs/estimator.hpp"
 #include "../proofs/X.hpp"
+#include "../proofs/observable_operators.hpp"
 #include "../proofs/path_jets.hpp"
 #include "helpers.hpp"
 
@@ -430,4 +431,57 @@ TEST_CASE("X.3's decision: printed posteriors that no trajectory attains are ref
   const ClaimResult open = check_x3_run(m, p, "memory2-policy", T, attained, 500);
   CHECK(open.verdict == Verdict::Inconclusive);
   CHECK(open.evidence.find("expected posterior") != std::string::npos);
+}
+
+TEST_CASE("general POMDPs: the claims that carry over get the paper class's verdicts, and T_a matters", "[claims]") {
+  auto cases = general_cases(std::string(APX_SOURCE_DIR) + "/models", 7, 16, 2);
+  REQUIRE(cases.size() >= 16);
+  // every case is outside the paper's class, and on some of them one matrix for every action
+  // changes P(o|a): a check that ignored T_a would see a different process
+  int sensitive = 0;
+  for (const auto& c : cases) {
+    REQUIRE(c.model.action_dependent());
+    Model first = c.model;
+    for (auto& t : first.transition_by_action) t = first.transition_by_action[0];
+    for (const Sequence& y : all_sequences(c.model, std::min(c.horizon, 1)))
+      if (open_loop_by_paths(c.model, y) != open_loop_by_paths(first, y)) {
+        ++sensitive;
+        break;
+      }
+  }
+  CHECK(sensitive >= 4);
+  // the scope each claim declares: the experiment's and the proof's own HMM stay in the paper's class
+  for (const auto* c : interval_claims())
+    CHECK((c->scope == ClaimScope::PaperClass) == (c->id == "P1.example"));
+  for (const auto* c : custom_claims())
+    CHECK((c->scope == ClaimScope::PaperClass) == (c->id == "X.1" || c->id == "X.3"));
+  for (const auto* c : rational_claims()) CHECK(c->scope == ClaimScope::AlsoGeneral);
+  for (const char* id : {"P2.a", "P2.b", "P3.b", "P3.c", "P4", "P5.a", "P5.b", "T2.b", "T2.e"}) {
+    ClaimResult r = check_rational_claim(*find_claim(id), cases);
+    INFO(id << ": " << r.evidence);
+    CHECK(r.verdict == Verdict::Holds);
+    CHECK(r.comparisons > 100);
+  }
+  for (const char* id : {"P3.a", "P3.d", "P3.e"})
+    CHECK(check_rational_claim(*find_claim(id), cases).verdict == Verdict::Refuted);
+  for (const char* id : {"T1", "G.1", "T2.d-corrected", "T2.c"}) {
+    ClaimResult r = check_interval_claim(*find_interval_claim(id), cases);
+    INFO(id << ": " << r.evidence);
+    CHECK(r.verdict == Verdict::Holds);
+  }
+  CHECK(check_interval_claim(*find_interval_claim("T2.d"), cases).verdict == Verdict::Refuted);
+  // P2.a's operators built from the first action's matrix alone: a false identity on this class
+  RationalClaim one_matrix = *find_claim("P2.a");
+  one_matrix.compare = [](const CheckCase& c, const std::function<bool(Comparison&&)>& emit) {
+    Model first = c.model;
+    for (auto& t : first.transition_by_action) t = first.transition_by_action[0];
+    for (int t = 0; t <= c.horizon; ++t)
+      for (const Sequence& y : all_sequences(c.model, t))
+        if (!emit(Comparison{sequence_json(c.model, y), open_loop_by_paths(c.model, y),
+                             proofs::operator_product(first, y, proofs::initial_vector(first))}))
+          return;
+  };
+  ClaimResult wrong = check_rational_claim(one_matrix, cases);
+  CHECK(wrong.verdict == Verdict::Refuted);
+  CHECK(wrong.counterexample.at("horizon").get<int>() == 1);
 }

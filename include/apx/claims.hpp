@@ -16,6 +16,15 @@ namespace apx {
 enum class Verdict { Holds, Refuted, Inconclusive };
 const char* verdict_name(Verdict v);
 
+// The models a claim is checked on. The paper states every claim for its class, one transition
+// matrix P(s'|s). AlsoGeneral: the statement reads unchanged when P(s'|s, a) depends on the
+// action (T read as the action's T_a where it appears), so apx verify checks it on the paper's
+// class and again, separately, on general POMDPs (general_cases); a claim that holds on the first
+// and is refuted on the second is a finding about the general class.
+enum class ClaimScope { PaperClass, AlsoGeneral };
+// "paper" or "general": the class of the cases a ClaimResult was checked on.
+const char* class_name(bool general);
+
 // One model, policy and horizon that a claim is checked on.
 // The MPFI precision of the catalogue's certified sides: every interval and custom claim runs
 // under MpfiPrecision(kClaimPrecisionBits) (check_interval_claim; custom claims as registered).
@@ -45,6 +54,7 @@ struct RationalClaim {
   bool needs_policy = true;
   // Calls emit for every comparison on the case; emit returns false to stop early.
   std::function<void(const CheckCase&, const std::function<bool(Comparison&&)>& emit)> compare;
+  ClaimScope scope = ClaimScope::PaperClass;  // set by the registration
 };
 
 // An identity involving logarithms, checked with certified enclosures (MPFI): HOLDS when every
@@ -62,10 +72,11 @@ struct IntervalClaim {
   // enclosure of lhs - rhs that straddles 0 counts as equality (HOLDS when narrower than
   // kHoldsWidth, INCONCLUSIVE otherwise).
   bool inequality = false;
+  ClaimScope scope = ClaimScope::PaperClass;  // set by the registration
 };
 std::vector<const IntervalClaim*>& interval_claims();
 struct RegisterIntervalClaim {
-  explicit RegisterIntervalClaim(const IntervalClaim& c);
+  explicit RegisterIntervalClaim(const IntervalClaim& c, ClaimScope scope = ClaimScope::PaperClass);
 };
 
 struct ClaimResult;
@@ -73,13 +84,14 @@ struct ClaimResult;
 struct CustomClaim {
   std::string id, statement;
   std::function<ClaimResult(const std::vector<CheckCase>& cases)> run;
+  ClaimScope scope = ClaimScope::PaperClass;  // set by the registration
 };
 std::vector<const CustomClaim*>& custom_claims();
 // The folder of the embedded models (set by apx verify): the experiment's claims read the grid
 // world from it.
 std::string& claims_models_dir();
 struct RegisterCustomClaim {
-  explicit RegisterCustomClaim(const CustomClaim& c);
+  explicit RegisterCustomClaim(const CustomClaim& c, ClaimScope scope = ClaimScope::PaperClass);
 };
 
 struct ClaimResult {
@@ -88,6 +100,7 @@ struct ClaimResult {
   int cases = 0;
   std::uint64_t comparisons = 0;
   std::string deviation_lower = "0", deviation_upper = "0";  // largest |lhs - rhs| found (enclosed)
+  bool general = false;               // checked on general POMDPs (general_cases), not the paper's class
   std::string arithmetic = "exact";  // "exact", "interval" (certified), or "sampled" (double, statistical)
   nlohmann::json counterexample;                             // null unless refuted
   std::string evidence;                                      // one line
@@ -102,7 +115,7 @@ ClaimResult check_interval_claim(const IntervalClaim& claim, std::vector<CheckCa
 // The catalogue: every claim registered by a file in proofs/.
 std::vector<const RationalClaim*>& rational_claims();
 struct RegisterRationalClaim {
-  explicit RegisterRationalClaim(const RationalClaim& c);
+  explicit RegisterRationalClaim(const RationalClaim& c, ClaimScope scope = ClaimScope::PaperClass);
 };
 
 // The cases of the catalogue: the embedded models with their policies, and a seeded random
@@ -111,6 +124,12 @@ struct RegisterRationalClaim {
 // [-2, 2] (irrational softmax probabilities).
 std::vector<CheckCase> standard_cases(const std::string& models_dir, std::uint64_t seed, int random_cases,
                                       int max_horizon);
+// The cases of the general class: the embedded general POMDPs (models whose transitions depend on
+// the action) at horizons 0..2, and a seeded random family of general POMDPs (2 or 3 actions,
+// each with its own transition matrix; a draw whose matrices come out equal is skipped), with
+// policies drawn as in standard_cases.
+std::vector<CheckCase> general_cases(const std::string& models_dir, std::uint64_t seed, int random_cases,
+                                     int max_horizon);
 
 // ---- independent reference quantities, by summing over state paths (no observable operators) ----
 struct Sequence {

@@ -16,8 +16,8 @@ void add_verify(CLI::App& app) {
   struct Args {
     bool json = false;
     std::uint64_t seed = 1;
-    int cases = 60, max_horizon = 3;
-    std::string claims, models = "models", write, report = "apx-verify-report.md", fail_on;
+    int cases = 60, general_cases = 30, max_horizon = 3;
+    std::string classes = "both", claims, models = "models", write, report = "apx-verify-report.md", fail_on;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -26,6 +26,14 @@ void add_verify(CLI::App& app) {
   add_json_flag(cmd, args->json, "print {\"claims\": [...]} only");
   add_seed_option(cmd, args->seed, "seed of the random case family (default 1)");
   cmd->add_option("--cases", args->cases, "random cases (default 60)")->check(CLI::Range(0, 100000));
+  cmd->add_option("--general-cases", args->general_cases,
+                  "random general POMDPs (transitions that depend on the action) for the claims whose statement carries "
+                  "over to them (default 30)")
+      ->check(CLI::Range(0, 100000));
+  cmd->add_option("--class", args->classes,
+                  "which model class to check on: paper (one transition matrix, as the paper states its claims), "
+                  "general (general POMDPs, for the claims that carry over), or both (default)")
+      ->check(CLI::IsMember({"paper", "general", "both"}));
   cmd->add_option("--max-horizon", args->max_horizon, "largest horizon of the random cases (default 3)")->check(CLI::Range(0, 6));
   cmd->add_option("--claims", args->claims, "comma-separated claim ids (default: all)");
   cmd->add_option("--models", args->models, "folder of embedded models with their -policy.json files (default models)");
@@ -50,26 +58,31 @@ void add_verify(CLI::App& app) {
     for (const auto& id : wanted)
       if (std::find(ids.begin(), ids.end(), id) == ids.end())
         throw InputError("", "--claims", "unknown claim id \"" + id + "\"", "the ids are " + CLI::detail::join(ids, ", "));
-    auto cases = standard_cases(args->models, args->seed, args->cases, args->max_horizon);
+    const bool paper_class = args->classes != "general", general_class = args->classes != "paper";
+    std::vector<CheckCase> cases, general;
+    if (paper_class) cases = standard_cases(args->models, args->seed, args->cases, args->max_horizon);
+    if (general_class) general = general_cases(args->models, args->seed, args->general_cases, args->max_horizon);
     claims_models_dir() = args->models;
     nlohmann::json out = {{"claims", nlohmann::json::array()}};
     std::vector<ClaimResult> results;
     struct Entry {
       std::string id, equation;
-      std::function<ClaimResult()> run;
+      ClaimScope scope;
+      std::function<ClaimResult(const std::vector<CheckCase>&)> run;
     };
     std::vector<Entry> entries;
     for (const auto* c : rational_claims())
-      entries.push_back({c->id, c->equation, [c, &cases] { return check_rational_claim(*c, cases); }});
+      entries.push_back({c->id, c->equation, c->scope, [c](const auto& k) { return check_rational_claim(*c, k); }});
     for (const auto* c : interval_claims())
-      entries.push_back({c->id, c->equation, [c, &cases] { return check_interval_claim(*c, cases); }});
-    for (const auto* c : custom_claims()) entries.push_back({c->id, c->statement, [c, &cases] { return c->run(cases); }});
+      entries.push_back({c->id, c->equation, c->scope, [c](const auto& k) { return check_interval_claim(*c, k); }});
+    for (const auto* c : custom_claims())
+      entries.push_back({c->id, c->statement, c->scope, [c](const auto& k) { return c->run(k); }});
     // Every id of claims.md appears; these have no check in proofs/ yet, and say so.
     const std::vector<std::pair<std::string, std::string>> pending = {
         {"X.2", "a timing on the paper's machine (Intel i7-12700), which cannot be checked here; apx's own run takes "
                 "1.05-1.54 ms per iteration on this machine's one core, depending on its load (apx bench --train models/gridworld.json)"}};
     for (const auto& [id, why] : pending)
-      entries.push_back({id, "", [id = id, why = why] {
+      entries.push_back({id, "", ClaimScope::PaperClass, [id = id, why = why](const auto&) {
                            ClaimResult r;
                            r.id = id;
                            r.statement = "(see ../shared/paper/claims.md)";
@@ -77,11 +90,19 @@ void add_verify(CLI::App& app) {
                            r.evidence = why;
                            return r;  // INCONCLUSIVE: nothing was checked
                          }});
+    // Each claim on the paper's class; those whose statement carries over, again on general POMDPs.
+    std::vector<std::pair<const Entry*, bool>> runs;
     for (const auto& entry : entries) {
       if (!wanted.empty() && std::find(wanted.begin(), wanted.end(), entry.id) == wanted.end()) continue;
-      if (!args->json) std::cerr << "checking " << entry.id << " ...\n";
-      ClaimResult r = entry.run();
+      if (paper_class) runs.emplace_back(&entry, false);
+      if (general_class && entry.scope == ClaimScope::AlsoGeneral) runs.emplace_back(&entry, true);
+    }
+    for (const auto& [entry, on_general] : runs) {
+      if (!args->json) std::cerr << "checking " << entry->id << (on_general ? " on general POMDPs" : "") << " ...\n";
+      ClaimResult r = entry->run(on_general ? general : cases);
+      r.general = on_general;
       nlohmann::json j = {{"id", r.id},
+                          {"class", class_name(r.general)},
                           {"statement", r.statement},
                           {"verdict", verdict_name(r.verdict)},
                           {"arithmetic", r.arithmetic},
@@ -96,8 +117,9 @@ void add_verify(CLI::App& app) {
         std::filesystem::create_directories(args->write);
         nlohmann::json ce = r.counterexample;
         ce["claim"] = r.id;
-        ce["equation"] = entry.equation;
-        std::ofstream(args->write + "/" + r.id + ".json") << ce.dump(1) << "\n";
+        ce["class"] = class_name(r.general);
+        ce["equation"] = entry->equation;
+        std::ofstream(args->write + "/" + r.id + (r.general ? ".general" : "") + ".json") << ce.dump(1) << "\n";
       }
       results.push_back(r);
     }
@@ -105,14 +127,17 @@ void add_verify(CLI::App& app) {
       std::ofstream md(args->report);
       if (!md) throw InputError(args->report, "", "cannot write the report", "check the folder");
       md << "# apx verify: the paper's claims, checked as printed\n\n"
-         << "Cases: the models in `" << args->models << "` and " << args->cases << " random cases (seed " << args->seed
-         << ", horizons up to " << args->max_horizon << ").\n\n| id | statement | verdict | evidence |\n|---|---|---|---|\n";
+         << "Cases of the paper's class (class `paper`, one transition matrix): the models in `" << args->models << "` and "
+         << (paper_class ? args->cases : 0) << " random cases. Cases of general POMDPs (class `general`, transitions that depend "
+         << "on the action), for the claims whose statement carries over: the general models in `" << args->models << "` and "
+         << (general_class ? args->general_cases : 0) << " random cases. Seed " << args->seed << ", horizons up to "
+         << args->max_horizon << ".\n\n| id | class | statement | verdict | evidence |\n|---|---|---|---|---|\n";
       auto cell = [](std::string t) {  // a '|' inside a cell would end it
         for (std::size_t i = t.find('|'); i != std::string::npos; i = t.find('|', i + 2)) t.replace(i, 1, "\\|");
         return t;
       };
       for (const auto& r : results)
-        md << "| " << r.id << " | " << cell(r.statement) << " | " << verdict_name(r.verdict) << " | " << cell(r.evidence)
+        md << "| " << r.id << " | " << class_name(r.general) << " | " << cell(r.statement) << " | " << verdict_name(r.verdict) << " | " << cell(r.evidence)
            << " |\n";
       for (const auto& r : results) {
         if (r.verdict != Verdict::Refuted || !r.counterexample.is_object()) continue;
@@ -121,15 +146,17 @@ void add_verify(CLI::App& app) {
         for (const char* key : {"case", "horizon", "where", "lhs", "rhs"})
           if (r.counterexample.contains(key)) shown[key] = r.counterexample.at(key);
         if (!shown.contains("case")) shown = r.counterexample;
-        md << "\n## " << r.id << ": counterexample\n\n```json\n" << shown.dump(1) << "\n```\n";
+        md << "\n## " << r.id << (r.general ? " (general POMDPs)" : "") << ": counterexample\n\n```json\n" << shown.dump(1)
+           << "\n```\n";
       }
     }
     if (args->json) {
       std::cout << out.dump(1) << "\n";
     } else {
-      std::cout << std::left << std::setw(16) << "id" << std::setw(13) << "verdict" << "evidence\n";
+      std::cout << std::left << std::setw(16) << "id" << std::setw(9) << "class" << std::setw(13) << "verdict" << "evidence\n";
       for (const auto& r : results)
-        std::cout << std::setw(16) << r.id << std::setw(13) << verdict_name(r.verdict) << r.evidence << "\n";
+        std::cout << std::setw(16) << r.id << std::setw(9) << class_name(r.general) << std::setw(13)
+                  << verdict_name(r.verdict) << r.evidence << "\n";
     }
     bool fails = false;
     for (const auto& r : results)
