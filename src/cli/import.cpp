@@ -1,0 +1,111 @@
+// `apx import pomdp|drn FILE [-o model.json]`: other tools' POMDP files as apx-model/1.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "apx/error.hpp"
+#include "apx/importers.hpp"
+#include "cli.hpp"
+
+namespace apx::cli {
+
+namespace {
+struct ImportArgs {
+  std::string file, out, rationalize, missing_actions = "stay";
+  bool normalize = false, json = false;
+};
+
+void run_import(const ImportArgs& a, bool drn) {
+  ImportOptions options;
+  if (!a.rationalize.empty()) {
+    auto tol = parse_rational(a.rationalize);
+    if (!tol || *tol < 0 || *tol >= 1)
+      throw InputError("", "{rationalize}", "'" + excerpt(a.rationalize) + "' is not a tolerance in [0, 1)",
+                       "give a decimal such as 1e-9");
+    options.rationalize = *tol;
+  }
+  options.normalize = a.normalize;
+  options.missing_actions = a.missing_actions;
+  ImportReport report;
+  Model m = drn ? import_drn(a.file, options, report) : import_cassandra(a.file, options, report);
+  nlohmann::json j = model_to_json(m);
+  j["name"] = std::filesystem::path(a.file).stem().string();
+  const std::string horizon = report.first_observe_step == 0 ? "2T" : "2T-1";
+  j["description"] = "imported by apx import " + std::string(drn ? "drn" : "pomdp") + " from " +
+                     std::filesystem::path(a.file).filename().string() + ": each step of the file is two apx steps (" +
+                     (drn ? "observe the state, then act" : "act, then observe the new state") +
+                     "), so the file's horizon T is apx's --horizon " + horizon + "; the observation '" +
+                     m.observations.back() + "' marks the act steps";
+  j["metadata"] = {{"imported_from", std::filesystem::path(a.file).filename().string()},
+                   {"format", drn ? "storm-drn" : "cassandra-pomdp"},
+                   {"file_states", report.file_states},
+                   {"file_actions", report.file_actions},
+                   {"file_observations", report.file_observations},
+                   {"apx_steps_per_file_step", 2},
+                   {"file_horizon_T_is_apx_horizon", horizon},
+                   {"notes", report.notes},
+                   {"largest_change", report.largest_change.str()}};
+  const std::string text = j.dump(1) + "\n";
+  std::ostream& log = a.out.empty() ? std::cerr : std::cout;
+  if (!a.out.empty()) {
+    // whole or nothing: a partial model file must never be left behind
+    const std::string part = a.out + ".part";
+    {
+      std::ofstream f(part, std::ios::binary);
+      f << text;
+      if (!f) {
+        std::remove(part.c_str());
+        throw InputError(a.out, "", "cannot write the model", "check the folder and permissions");
+      }
+    }
+    if (std::rename(part.c_str(), a.out.c_str()) != 0) {
+      std::remove(part.c_str());
+      throw InputError(a.out, "", "cannot write the model", "check the folder and permissions");
+    }
+  }
+  if (a.json && a.out.empty()) {
+    std::cout << text;
+    return;
+  }
+  if (a.out.empty()) std::cout << text;
+  log << "imported " << a.file << ": " << report.file_states << " states, " << report.file_actions << " actions, "
+      << report.file_observations << " observations -> " << m.n_states() << " apx states ("
+      << (m.action_dependent() ? "transitions depend on the action" : "one transition matrix") << "), " << m.n_obs()
+      << " observations with '" << m.observations.back() << "'\n";
+  for (const auto& n : report.notes) log << "note: " << with_flags(n) << "\n";
+  log << "largest change to a number (exact): " << report.largest_change.str()
+      << (report.largest_change_at.empty() ? "" : " (at " + report.largest_change_at + ")")
+      << (options.rationalize || options.normalize ? "" : " (every decimal read exactly)") << "\n";
+  if (!a.out.empty()) log << "wrote " << a.out << "\n";
+}
+
+void add_format(CLI::App* import, const std::string& name, const std::string& help, bool drn) {
+  auto args = std::make_shared<ImportArgs>();
+  auto* cmd = import->add_subcommand(name, help);
+  cmd->add_option("file", args->file, drn ? "the DRN file (Storm's explicit format, @type: POMDP)" : "the .pomdp file (Cassandra's format)")
+      ->required();
+  cmd->add_option("-o,--output", args->out, "write the apx-model/1 file here (whole or not at all); without it the model goes to stdout");
+  cmd->add_option("--rationalize", args->rationalize,
+                  "replace each number by the simplest fraction within TOL (0.15000000000000002 -> 3/20 for 1e-9); "
+                  "by default every decimal is read exactly");
+  cmd->add_flag("--normalize", args->normalize, "divide each row (start, T, O) by its exact sum, saying how much changed");
+  if (drn)
+    cmd->add_option("--missing-actions", args->missing_actions,
+                    "an action some states offer and this one does not: stay (a self-loop there, with a note; default) "
+                    "or refuse (an error)")
+        ->check(CLI::IsMember({"stay", "refuse"}));
+  add_json_flag(cmd, args->json, "print only the model JSON (no summary), when there is no -o");
+  cmd->callback([args, drn] { run_import(*args, drn); });
+}
+}  // namespace
+
+void add_import(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "import", "read a POMDP from another tool's file (Cassandra .pomdp, Storm DRN) into apx-model/1, mapped exactly");
+  cmd->require_subcommand(1);
+  add_format(cmd, "pomdp", "import a Cassandra .pomdp file (pomdp-solve's format: tiger, 1d, concert, ...)", false);
+  add_format(cmd, "drn", "import a Storm DRN file of a POMDP (one observation per state)", true);
+}
+
+}  // namespace apx::cli

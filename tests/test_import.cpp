@@ -1,0 +1,475 @@
+// The importers: random Cassandra and DRN files, written in every form of their grammars,
+// against a direct implementation of each file's own semantics (act, move, observe the new
+// state); the real published files; rationalize and normalize; malformed files.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <random>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "apx/error.hpp"
+#include "apx/importers.hpp"
+#include "helpers.hpp"
+
+using namespace apx;
+using namespace apx::test;
+
+namespace {
+// A POMDP in the files' timing, with probabilities that are exact decimals (multiples of 1/8
+// or 1/5), as the generator and the direct semantics see it.
+struct FilePomdp {
+  int N = 0, A = 0, Z = 0;
+  std::vector<Rational> start;
+  std::vector<std::vector<std::vector<Rational>>> t, o;  // t[a][s][s'], o[a][s'][z]
+  std::vector<int> drn_obs;                            // DRN: the observation of each state
+};
+
+std::string dec(const Rational& q) {  // exact decimal of a multiple of 1/8 or 1/5 (denominator 2^a 5^b)
+  std::ostringstream s;
+  s.precision(6);
+  s << std::fixed << q.convert_to<double>();
+  return s.str();
+}
+
+std::vector<Rational> random_row(std::mt19937_64& rng, int n) {
+  const int den = rng() % 2 ? 8 : 5;
+  std::vector<int> k(static_cast<std::size_t>(n), 0);
+  for (int i = 0; i < den; ++i) ++k[rng() % static_cast<unsigned>(n)];
+  std::vector<Rational> row;
+  for (int x : k) row.push_back(Rational(x, den));
+  return row;
+}
+
+FilePomdp random_pomdp(std::mt19937_64& rng, bool drn) {
+  FilePomdp f;
+  f.N = 1 + static_cast<int>(rng() % 3);
+  f.A = 1 + static_cast<int>(rng() % 3);
+  f.Z = 1 + static_cast<int>(rng() % 3);
+  f.start = random_row(rng, f.N);
+  f.t.resize(f.A);
+  f.o.resize(f.A);
+  for (int a = 0; a < f.A; ++a)
+    for (int s = 0; s < f.N; ++s) f.t[a].push_back(random_row(rng, f.N));
+  if (drn) {
+    for (int s = 0; s < f.N; ++s) f.drn_obs.push_back(static_cast<int>(rng() % static_cast<unsigned>(f.Z)));
+    for (int a = 0; a < f.A; ++a) {
+      f.o[a].assign(f.N, std::vector<Rational>(f.Z, Rational(0)));
+      for (int s = 0; s < f.N; ++s) f.o[a][s][f.drn_obs[s]] = 1;
+    }
+  } else {
+    for (int a = 0; a < f.A; ++a)
+      for (int s = 0; s < f.N; ++s) f.o[a].push_back(random_row(rng, f.Z));
+  }
+  return f;
+}
+
+// The file in a random mix of the grammar's forms: names or numbers; start as a vector,
+// uniform or include/exclude lists where they say the same; T and O per action in matrix, row or
+// entry form, entries over a `*` wildcard background that later lines override.
+std::string cassandra_text(const FilePomdp& f, std::mt19937_64& rng) {
+  const bool named = rng() % 2;
+  auto state = [&](int s) { return named ? "s" + std::to_string(s) : std::to_string(s); };
+  auto action = [&](int a) { return named ? "act" + std::to_string(a) : std::to_string(a); };
+  auto obs = [&](int z) { return named ? "z" + std::to_string(z) : std::to_string(z); };
+  std::ostringstream out;
+  out << "# a random file\ndiscount: 0.95\nvalues: reward\n";
+  auto list = [&](const char* kw, int n, const std::function<std::string(int)>& name) {
+    out << kw << ":";
+    if (named) {
+      for (int k = 0; k < n; ++k) out << " " << name(k);
+    } else {
+      out << " " << n;
+    }
+    out << "\n";
+  };
+  list("states", f.N, state);
+  list("actions", f.A, action);
+  list("observations", f.Z, obs);
+  bool uniform = true;
+  for (const auto& v : f.start) uniform = uniform && v == f.start[0];
+  if (uniform && rng() % 2) {
+    out << "start: uniform\n";
+  } else {
+    out << "start:";
+    for (const auto& v : f.start) out << " " << dec(v);
+    out << "\n";
+  }
+  auto section = [&](const char* kw, const std::vector<std::vector<std::vector<Rational>>>& m, int cols,
+                     const std::function<std::string(int)>& col) {
+    for (int a = 0; a < f.A; ++a) {
+      switch (rng() % 3) {
+        case 0:  // matrix
+          out << kw << ": " << action(a) << "\n";
+          for (int s = 0; s < f.N; ++s) {
+            for (int c = 0; c < cols; ++c) out << dec(m[a][s][c]) << " ";
+            out << "\n";
+          }
+          break;
+        case 1:  // rows
+          for (int s = 0; s < f.N; ++s) {
+            out << kw << ": " << action(a) << " : " << state(s) << "\n";
+            for (int c = 0; c < cols; ++c) out << dec(m[a][s][c]) << " ";
+            out << "\n";
+          }
+          break;
+        default:  // entries over a wildcard background written first, and a wrong value overridden
+          out << kw << ": " << action(a) << " : * : * 0.0\n";
+          for (int s = 0; s < f.N; ++s)
+            for (int c = 0; c < cols; ++c)
+              if (m[a][s][c] != 0 || rng() % 3 == 0) {
+                if (rng() % 2) out << kw << ": " << action(a) << " : " << state(s) << " : " << col(c) << " 0.5\n";
+                out << kw << ": " << action(a) << " : " << state(s) << " : " << col(c) << (rng() % 2 ? " : " : " ")
+                    << dec(m[a][s][c]) << "\n";
+              }
+      }
+    }
+  };
+  out << "\n";
+  section("T", f.t, f.N, state);
+  section("O", f.o, f.Z, obs);
+  out << "R: * : * : * : * 1.0\n";
+  return out.str();
+}
+
+std::string drn_text(const FilePomdp& f, std::mt19937_64& rng, bool spread) {
+  std::ostringstream out;
+  out << "// random\n@type: POMDP\n@value_type: double\n@parameters\n\n@reward_models\n\n@nr_states\n"
+      << f.N + (spread ? 1 : 0) << "\n@nr_choices\n" << f.N * f.A + (spread ? 1 : 0) << "\n@model\n";
+  const int shift = spread ? 1 : 0;
+  std::vector<std::string> names;
+  for (int a = 0; a < f.A; ++a) names.push_back(rng() % 2 ? "go" + std::to_string(a) : std::to_string(a));
+  if (names.size() > 1 && names[0] == names[1]) names[1] += "x";
+  if (spread) {
+    out << "state 0 {" << f.Z << "} [0] init\n\taction init [0]\n";
+    for (int s = 0; s < f.N; ++s)
+      if (f.start[s] != 0) out << "\t\t" << s + 1 << " : " << dec(f.start[s]) << "\n";
+  }
+  for (int s = 0; s < f.N; ++s) {
+    out << "state " << s + shift << " {" << f.drn_obs[s] << "} [0]" << (!spread && s == 0 ? " init" : "") << "\n";
+    for (int a = 0; a < f.A; ++a) {
+      out << "\taction " << names[a] << " [1.5]\n";
+      for (int u = 0; u < f.N; ++u)
+        if (f.t[a][s][u] != 0) out << "\t\t" << u + shift << " : " << dec(f.t[a][s][u]) << "\n";
+    }
+  }
+  return out.str();
+}
+
+// The files' own semantics, directly: P(s0, a_0, z_1, ..., a_{T-1}, z_T) (Cassandra: z_{t+1} ~
+// O(.|a_t, s_{t+1})), or with z_0 = obs(s_0) first (DRN), under mu(a | last K observations).
+using Joint = std::map<std::vector<int>, std::vector<Rational>>;  // (a, z interleaved) -> by s0
+void direct(const FilePomdp& f, bool drn, int K, const std::function<Rational(const std::vector<int>&, int)>& mu, int T,
+            Joint& out) {
+  struct Node {
+    int s0, s;
+    Rational p;
+    std::vector<int> y, z;
+  };
+  std::vector<Node> level;
+  for (int s = 0; s < f.N; ++s) {
+    if (f.start[s] == 0) continue;
+    Node n{s, s, f.start[s], {}, {}};
+    if (drn) n.y.push_back(f.drn_obs[s]), n.z.push_back(f.drn_obs[s]);
+    level.push_back(n);
+  }
+  for (int t = 0; t < T; ++t) {
+    std::vector<Node> next;
+    for (const auto& n : level)
+      for (int a = 0; a < f.A; ++a) {
+        std::vector<int> mem(n.z.end() - std::min<long>(K, static_cast<long>(n.z.size())), n.z.end());
+        const Rational pa = mu(mem, a);
+        if (pa == 0) continue;
+        for (int u = 0; u < f.N; ++u)
+          for (int z = 0; z < f.Z; ++z) {
+            const Rational p = n.p * pa * f.t[a][n.s][u] * f.o[a][u][z];
+            if (p == 0) continue;
+            Node m{n.s0, u, p, n.y, n.z};
+            m.y.push_back(a);
+            m.y.push_back(z);
+            m.z.push_back(z);
+            next.push_back(m);
+          }
+      }
+    level.swap(next);
+  }
+  for (const auto& n : level) {
+    auto& v = out[n.y];
+    v.resize(static_cast<std::size_t>(f.N), Rational(0));
+    v[static_cast<std::size_t>(n.s0)] += n.p;
+  }
+}
+
+double entropy_bits(const Joint& j) {
+  double h = 0;
+  for (const auto& [y, v] : j) {
+    Rational py = 0;
+    for (const auto& x : v) py += x;
+    for (const auto& x : v)
+      if (x != 0) h -= x.convert_to<double>() * std::log2((x / py).convert_to<double>());
+  }
+  return h;
+}
+
+// A rational-probability policy over the last K file observations, and apx's policy for the
+// imported model: memory 2K, the file's rows at act steps, arbitrary rows at observe steps.
+struct Policies {
+  std::map<std::vector<int>, std::vector<Rational>> rows;  // file history -> mu(.|history)
+  Policy apx;
+};
+Policies random_policies(std::mt19937_64& rng, const FilePomdp& f, const Model& m, int K, bool drn) {
+  Policies p;
+  p.apx = empty_policy(m, 2 * K);
+  p.apx.param = Parameterization::Probabilities;
+  const int dummy = m.n_obs() - 1;
+  for (int q = 0; q < p.apx.n_memory(); ++q) {
+    const auto& h = p.apx.histories[q];
+    // K = 0: the one row serves both steps
+    const bool act = K == 0 || (drn ? (!h.empty() && h.back() != dummy) : (h.empty() || h.back() != dummy));
+    std::vector<int> zs;
+    for (int o : h)
+      if (o != dummy) zs.push_back(o);
+    if (static_cast<int>(zs.size()) > K) zs.erase(zs.begin(), zs.end() - K);
+    // the apx history's own observations name the file's (the imported names are the file's)
+    std::vector<int> file_h;  // DRN names observations by the file's numbers, and keeps only those used
+    for (int o : zs) file_h.push_back(drn ? std::stoi(m.observations[o]) : o);
+    if (act) {
+      if (!p.rows.count(file_h)) {
+        auto r = random_row(rng, f.A);
+        if (rng() % 4 == 0) std::fill(r.begin(), r.end(), Rational(0)), r[rng() % static_cast<unsigned>(f.A)] = 1;
+        p.rows[file_h] = r;
+      }
+      p.apx.values.push_back(p.rows[file_h]);
+    } else {
+      p.apx.values.push_back(random_row(rng, f.A));  // changes nothing: the observe step ignores the action
+    }
+  }
+  return p;
+}
+
+Model write_and_import(const std::string& text, bool drn, const ImportOptions& options = {}) {
+  ImportReport report;
+  return drn ? import_drn_text(text, "random", options, report) : import_cassandra_text(text, "random", options, report);
+}
+
+// The imported observation index of the file's observation z: the importer keeps the file's order.
+void check_against_direct(bool drn, std::uint64_t seed, int* naive_differs = nullptr) {
+  std::mt19937_64 rng(seed);
+  FilePomdp f = random_pomdp(rng, drn);
+  const bool spread = drn && rng() % 2;
+  if (drn && !spread) {  // one init state: the start is a point mass
+    std::fill(f.start.begin(), f.start.end(), Rational(0));
+    f.start[0] = 1;
+  }
+  const std::string text = drn ? drn_text(f, rng, spread) : cassandra_text(f, rng);
+  INFO("seed " << seed << "\n" << text);
+  Model m = write_and_import(text, drn);
+  if (!drn) REQUIRE(m.n_obs() == f.Z + 1);
+  auto apx_obs = [&](int z) { return drn ? m.index_of_observation(std::to_string(z)) : z; };
+  const bool control = !drn && naive_differs != nullptr;
+  for (int K : {0, 1}) {
+    Policies pol = random_policies(rng, f, m, K, drn);
+    for (int T = 0; T <= 2; ++T) {
+      if (!drn && T == 0) continue;  // Cassandra's first observation comes after the first move
+      Joint j;
+      direct(f, drn, K, [&](const std::vector<int>& h, int a) { return pol.rows.at(h)[static_cast<std::size_t>(a)]; }, T, j);
+      const int apx_horizon = drn ? 2 * T : 2 * T - 1;
+      EngineResult r = evaluate(m, pol.apx, options(apx_horizon, Arithmetic::Exact, Mode::Tree));
+      const double h = entropy_bits(j);
+      INFO("K=" << K << " T=" << T << " direct H=" << h << " apx [" << r.entropy.lower << ", " << r.entropy.upper << "]");
+      CHECK(std::abs(h - 0.5 * (lower_q(r.entropy) + upper_q(r.entropy)).convert_to<double>()) < 1e-9);
+      if (control && T >= 1) {
+        // the control: the file read in apx's own timing, one apx step per file step
+        // (o_t ~ O(.|a_t, s_t), then s_{t+1} ~ T(.|s_t, a_t)), horizon T - 1
+        Model naive;
+        for (int s = 0; s < f.N; ++s) naive.states.push_back("s" + std::to_string(s));
+        for (int z = 0; z < f.Z; ++z) naive.observations.push_back(m.observations[z]);
+        naive.actions = m.actions;
+        naive.initial = f.start;
+        naive.transition_by_action = f.t;
+        naive.emission.assign(f.N, std::vector<std::vector<Rational>>(f.A));
+        for (int s = 0; s < f.N; ++s)
+          for (int a = 0; a < f.A; ++a) naive.emission[s][a] = f.o[a][s];
+        naive = model_from_json(model_to_json(naive), "naive");
+        Policy np = empty_policy(naive, K);
+        np.param = Parameterization::Probabilities;
+        for (const auto& hist : np.histories) np.values.push_back(pol.rows.at(hist));
+        EngineResult rn = evaluate(naive, np, options(T - 1, Arithmetic::Exact, Mode::Tree));
+        if (std::abs(h - lower_q(rn.entropy).convert_to<double>()) > 1e-6) ++*naive_differs;
+      }
+    }
+  }
+  // open loop, exactly: P(file observations | file actions) is apx's P(o | a) with the dummy at
+  // act steps and any action at observe steps
+  for (int T = 1; T <= 2; ++T) {
+    Joint uniform;
+    direct(f, drn, 0, [&](const std::vector<int>&, int) { return Rational(1); }, T, uniform);
+    for (const auto& [y, by_s0] : uniform) {
+      Rational file_p = 0;
+      for (const auto& x : by_s0) file_p += x;
+      std::vector<int> as, os;
+      std::size_t k = 0;
+      const int dummy = m.n_obs() - 1;
+      if (drn) as.push_back(static_cast<int>(rng() % static_cast<unsigned>(f.A))), os.push_back(apx_obs(y[k++]));
+      for (; k < y.size(); k += 2) {
+        as.push_back(y[k]), os.push_back(dummy);                                                        // act step
+        as.push_back(static_cast<int>(rng() % static_cast<unsigned>(f.A))), os.push_back(apx_obs(y[k + 1]));  // observe step
+      }
+      CHECK(sequence_probability(m, as, os) == file_p);
+    }
+  }
+}
+}  // namespace
+
+TEST_CASE("Cassandra files: the imported model is the file's process (random files in every form)", "[import]") {
+  int naive_differs = 0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) check_against_direct(false, seed, &naive_differs);
+  // the same check fails the mapping that keeps apx's timing: the comparison can tell them apart
+  CHECK(naive_differs >= 10);
+}
+
+TEST_CASE("DRN files: the imported model is the file's process (random files, spread and point starts)", "[import]") {
+  for (std::uint64_t seed = 101; seed <= 130; ++seed) check_against_direct(true, seed);
+}
+
+TEST_CASE("simplest rationals within a tolerance", "[import]") {
+  CHECK(simplest_rational_within(*parse_rational("0.15000000000000002"), Rational(1, 1000000000)) == Rational(3, 20));
+  CHECK(simplest_rational_within(*parse_rational("0.333333"), Rational(1, 100000)) == Rational(1, 3));
+  CHECK(simplest_rational_within(*parse_rational("0.07692307692"), Rational(1, 1000000000)) == Rational(1, 13));
+  CHECK(simplest_rational_within(*parse_rational("0.333333"), Rational(0)) == Rational(333333, 1000000));
+  CHECK(simplest_rational_within(*parse_rational("0.5"), Rational(1, 10)) == Rational(1, 2));
+  CHECK(simplest_rational_within(*parse_rational("2.5"), Rational(1, 10)) == Rational(5, 2));
+  CHECK(simplest_rational_within(*parse_rational("0.0000001"), Rational(1, 1000000)) == Rational(0));
+  // against a search over denominators: the smallest q with a p/q in [x - tol, x + tol]
+  std::mt19937_64 rng(5);
+  for (int i = 0; i < 300; ++i) {
+    const Rational x(static_cast<long>(rng() % 100000), 100000), tol(1, static_cast<long>(1 + rng() % 5000));
+    const Rational r = simplest_rational_within(x, tol);
+    CHECK(abs(r - x) <= tol);
+    const long q = boost::multiprecision::denominator(r).convert_to<long>();
+    for (long d = 1; d < q; ++d) {
+      // no fraction with a smaller denominator in the interval
+      const Rational lo = (x - tol) * d, hi = (x + tol) * d;
+      const boost::multiprecision::mpz_int c = boost::multiprecision::numerator(lo) / boost::multiprecision::denominator(lo);
+      bool found = false;
+      for (boost::multiprecision::mpz_int k = c - 1; k <= c + 2; ++k)
+        if (Rational(k) >= lo && Rational(k) <= hi && k >= 0) found = true;
+      CHECK_FALSE(found);
+    }
+  }
+}
+
+TEST_CASE("the published files: import exactly, with --rationalize, with --normalize, or a clear error", "[import]") {
+  auto import = [](const std::string& name, const ImportOptions& o, bool drn = false) {
+    ImportReport r;
+    Model m = drn ? import_drn(shared_path("data/pomdp/" + name), o, r) : import_cassandra(shared_path("data/pomdp/" + name), o, r);
+    return std::make_pair(m, r);
+  };
+  auto fails = [](const std::function<void()>& f, const std::string& needle) {
+    try {
+      f();
+    } catch (const InputError& e) {
+      INFO(e.what());
+      CHECK(std::string(e.what()).find(needle) != std::string::npos);
+      return;
+    }
+    FAIL("no error; expected one with " << needle);
+  };
+  const ImportOptions exact{}, rational{Rational(1, 1000000000), false}, normal{std::nullopt, true};
+  // concert's decimals are the intended fractions: exact, nothing changed
+  auto [concert, rc] = import("concert.POMDP", exact);
+  CHECK(rc.largest_change == 0);
+  CHECK(concert.n_states() == 2 + 2 * 3);  // act states, and observe states per distinct O row
+  CHECK(concert.action_dependent());
+  // tiger: 0.15000000000000002 is not 3/20, so the O row sums above 1
+  fails([&] { import("tiger.symbolic.pomdp", exact); }, "line 25");
+  auto [tiger, rt] = import("tiger.symbolic.pomdp", rational);
+  CHECK(rt.largest_change == Rational(1, 50000000000000000));
+  const int heard = [&] {
+    for (int k = 0; k < tiger.n_states(); ++k)
+      if (tiger.states[k] == "tiger-left@listen") return k;
+    return -1;
+  }();
+  REQUIRE(heard >= 0);
+  CHECK(tiger.emission[heard][0][tiger.index_of_observation("tiger-right")] == Rational(3, 20));
+  auto [tiger_n, rtn] = import("tiger.symbolic.pomdp", normal);
+  CHECK(rtn.largest_change > 0);
+  CHECK(rtn.largest_change < Rational(1, 10000000000000000));
+  // 1d: 0.333333 three times (line 14 of the file)
+  fails([&] { import("1d.pomdp", exact); }, "line 14");
+  fails([&] { import("1d.pomdp", exact); }, "999999/1000000");
+  auto [oned, r1] = import("1d.pomdp", ImportOptions{Rational(1, 100000), false});
+  CHECK(r1.largest_change == Rational(1, 3000000));
+  // mini-hall2's T: * : 12 has no row
+  fails([&] { import("mini-hall2.pomdp", exact); }, "line 54");
+  fails([&] { import("mini-hall2.pomdp", normal); }, "expects 13 probabilities");
+  // maze2: 1/13 as 0.07692307692; state 0 spreads the start; 'done' only at the goal
+  fails([&] { import("maze2_sl0.drn", exact, true); }, "start distribution");
+  auto [maze, rm] = import("maze2_sl0.drn", rational, true);
+  CHECK(rm.file_states == 14);
+  int initial = 0;
+  for (const auto& v : maze.initial) initial += v == Rational(1, 13) ? 1 : 0;
+  CHECK(initial == 13);
+  fails([&] { import("maze2_sl0.drn", ImportOptions{Rational(1, 1000000000), false, "refuse"}, true); }, "does not offer action");
+}
+
+TEST_CASE("malformed files: truncated, corrupted, unknown names, negative numbers, bad counts, binary junk", "[import]") {
+  const std::string tiger = [] {
+    std::ifstream in(shared_path("data/pomdp/tiger.symbolic.pomdp"));
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }();
+  const std::string maze = [] {
+    std::ifstream in(shared_path("data/pomdp/maze2_sl0.drn"));
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }();
+  const ImportOptions opts{Rational(1, 1000000000), false};
+  auto error_of = [&](const std::string& text, bool drn) -> std::string {
+    try {
+      write_and_import(text, drn, opts);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  auto replace = [](std::string s, const std::string& from, const std::string& to) {
+    auto k = s.find(from);
+    REQUIRE(k != std::string::npos);
+    return s.replace(k, from.size(), to);
+  };
+  // every truncation of both files is an error naming a place, or (cut after a whole spec) a
+  // model; never a crash
+  for (std::size_t cut = 0; cut < tiger.size(); cut += 7) {
+    const std::string e = error_of(tiger.substr(0, cut), false);
+    if (!e.empty())
+      CHECK((e.find("line") != std::string::npos || e.find("never given") != std::string::npos ||
+             e.find("no states") != std::string::npos || e.find("no actions") != std::string::npos ||
+             e.find("no observations") != std::string::npos));
+  }
+  for (std::size_t cut = 0; cut < maze.size(); cut += 5) {
+    const std::string e = error_of(maze.substr(0, cut), true);
+    if (cut + 40 < maze.size()) CHECK(!e.empty());
+  }
+  CHECK(error_of(replace(tiger, "T: listen : tiger-left : tiger-left : 1.0", "T: listen : tiger-middle : tiger-left : 1.0"), false)
+            .find("unknown state 'tiger-middle'") != std::string::npos);
+  CHECK(error_of(replace(tiger, "O: listen : tiger-left : tiger-left 0.85", "O: listen : tiger-left : tiger-left -0.85"), false)
+            .find("negative") != std::string::npos);
+  CHECK(error_of(replace(tiger, "states: tiger-left tiger-right", "states: 3"), false).find("unknown state") != std::string::npos);
+  CHECK(error_of(replace(tiger, "actions: listen open-left open-right", "actions: listen open-left"), false)
+            .find("unknown action 'open-right'") != std::string::npos);
+  CHECK(error_of(replace(tiger, "T: * : * : * 0.0", "T: * : * : * zero"), false).find("line 9") != std::string::npos);
+  CHECK(error_of(std::string("\x7f" "ELF\x02\x01\x01", 7), false).find("control character") != std::string::npos);
+  CHECK(error_of(std::string("\x89PNG\r\n\x1a\n", 8), true).find("control character") != std::string::npos);
+  CHECK(error_of(replace(maze, "@nr_states\n15", "@nr_states\n16"), true).find("@nr_states says 16") != std::string::npos);
+  CHECK(error_of(replace(maze, "\t\t2 : 1\n", "\t\t99 : 1\n"), true).find("state 99") != std::string::npos);
+  CHECK(error_of(replace(maze, "@type: POMDP", "@type: CTMC"), true).find("POMDPs only") != std::string::npos);
+  CHECK(error_of(replace(maze, "state 1 {1} [0]", "state 1 [0]"), true).find("no observation") != std::string::npos);
+  CHECK(error_of(replace(maze, "\t\t2 : 1\n", "\t\t2 : -1\n"), true).find("negative") != std::string::npos);
+  CHECK(error_of(replace(tiger, "observations: tiger-left tiger-right", "observations: tiger-left tiger-left"), false)
+            .find("appears twice") != std::string::npos);
+}
