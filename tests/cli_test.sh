@@ -316,4 +316,27 @@ check "bench --dump creates a missing folder and writes the case" "[ $? -eq 0 ] 
 "$apx" train "$m/two-sensors.json" --horizon 2 --iterations 1 --init uniform -o "$tmp/u.json" --log "$tmp/u.csv" >/dev/null 2>"$tmp/err"
 check "train --init uniform (not a choice) is exit 2 listing the choices" "[ $? -eq 2 ] && grep -q 'choices are uniform01' $tmp/err && [ ! -e $tmp/u.json ]"
 
+# apx import: the published files, the numbers, and bad input (exit 2, no partial file)
+d=$src/../shared/data/pomdp
+"$apx" import pomdp "$d/concert.POMDP" -o "$tmp/concert.json" >"$tmp/sum" 2>&1
+check "import pomdp concert: exit 0, exact (largest change 0), and the model runs" "[ $? -eq 0 ] && grep -q 'largest change to a number (exact): 0' $tmp/sum && '$apx' exact $tmp/concert.json $m/concert-policy.json --horizon 3 >/dev/null 2>&1"
+check "import pomdp concert: the file equals the embedded models/concert.json but for its description" "python3 -c 'import json; a=json.load(open(\"$tmp/concert.json\")); b=json.load(open(\"$m/concert.json\")); [x.pop(k, None) for x in (a, b) for k in (\"description\", \"metadata\")]; assert a == b'"
+"$apx" import pomdp "$d/tiger.symbolic.pomdp" -o "$tmp/tiger.json" >/dev/null 2>"$tmp/err"
+check "import pomdp tiger as published: exit 2 naming line 25, its exact sum and --rationalize, no file" "[ $? -eq 2 ] && grep -q 'line 25' $tmp/err && grep -q '50000000000000001/50000000000000000' $tmp/err && grep -q -- '--rationalize' $tmp/err && [ ! -e $tmp/tiger.json ] && [ ! -e $tmp/tiger.json.part ]"
+"$apx" import pomdp "$d/tiger.symbolic.pomdp" --rationalize 1e-9 --json >"$tmp/tiger.json" 2>"$tmp/err"
+check "import pomdp tiger --rationalize 1e-9 --json: the model on stdout, 0.15000000000000002 read as 3/20" "[ $? -eq 0 ] && python3 -c 'import json; d=json.load(open(\"$tmp/tiger.json\")); assert d[\"emission\"][\"tiger-left@listen\"][\"listen\"][\"tiger-right\"]==\"3/20\", d'"
+"$apx" import pomdp "$d/1d.pomdp" --normalize -o "$tmp/1d.json" >"$tmp/sum" 2>&1
+check "import pomdp 1d --normalize: prints the largest change" "[ $? -eq 0 ] && grep -q 'largest change to a number (exact): 1/3000000 (at line 14' $tmp/sum"
+"$apx" import pomdp "$d/mini-hall2.pomdp" -o "$tmp/mh.json" >/dev/null 2>"$tmp/err"
+check "import pomdp mini-hall2 (T: * : 12 without a row): exit 2 naming line 54" "[ $? -eq 2 ] && grep -q 'line 54' $tmp/err && [ \$(wc -l <$tmp/err) -eq 1 ] && [ ! -e $tmp/mh.json ]"
+"$apx" import drn "$d/maze2_sl0.drn" --rationalize 1e-9 -o "$tmp/maze.json" >"$tmp/sum" 2>&1
+check "import drn maze2 --rationalize 1e-9: exit 0, the init state spreads the start, missing actions noted" "[ $? -eq 0 ] && grep -q 'spreads the start' $tmp/sum && grep -q 'do not offer action .done.' $tmp/sum"
+head -c 300 /dev/urandom >"$tmp/junk.pomdp"
+"$apx" import pomdp "$tmp/junk.pomdp" -o "$tmp/junk.json" >/dev/null 2>"$tmp/err"
+check "import pomdp of binary junk: exit 2, one line, no file" "[ $? -eq 2 ] && [ \$(wc -l <$tmp/err) -eq 1 ] && [ ! -e $tmp/junk.json ]"
+"$apx" import drn "$tmp/junk.pomdp" >/dev/null 2>"$tmp/err"
+check "import drn of binary junk: exit 2" "[ $? -eq 2 ] && grep -q 'apx: error' $tmp/err"
+"$apx" import pomdp "$d/concert.POMDP" --rationalize abc >/dev/null 2>"$tmp/err"
+check "import --rationalize abc: exit 2 naming the option" "[ $? -eq 2 ] && grep -q -- '--rationalize' $tmp/err"
+
 exit $fail

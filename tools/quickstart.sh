@@ -12,6 +12,9 @@ for pair in prop1:prop1-policy binary-symmetric:binary-symmetric-policy erasure:
   ./build/apx exact "models/$model.json" "models/$policy.json" --horizon 3
   echo
 done
+echo "== a published POMDP: tiger.symbolic.pomdp imported (apx import), 20 file steps"
+./build/apx exact models/tiger.json models/tiger-policy.json --horizon 39 --no-gradient
+echo
 if [ -f ../shared/data/published-final-policy.json ]; then
   echo "== the paper's grid world: certified H at T=6 for the published final policy"
   ./build/apx exact models/gridworld.json ../shared/data/published-final-policy.json --horizon 6 \
