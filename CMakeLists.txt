@@ -46,7 +46,7 @@ add_library(apxcore STATIC
   src/error.cpp src/rational.cpp src/json_input.cpp src/model.cpp src/policy.cpp src/random_model.cpp
   src/claims.cpp src/sampler.cpp src/sampling/posterior_filter.cpp src/gridworld.cpp src/training.cpp src/optimum.cpp src/projection.cpp src/run_control.cpp
   src/engine/evaluate.cpp src/engine/work.cpp src/engine/run_double.cpp
-  src/importers/observe_act.cpp src/importers/cassandra.cpp src/importers/drn.cpp
+  src/importers/observe_act.cpp src/importers/cassandra.cpp src/importers/drn.cpp src/export/drn_chain.cpp
   $<TARGET_OBJECTS:apxcertified>)
 target_include_directories(apxcore PUBLIC include)
 target_link_libraries(apxcore PUBLIC nlohmann_json::nlohmann_json ${MPFI_LIB} ${MPFR_LIB} ${GMP_LIB} Threads::Threads)
@@ -64,7 +64,7 @@ add_library(apxproofs OBJECT ${APX_PROOFS})
 target_link_libraries(apxproofs PUBLIC apxcore Eigen3::Eigen)
 target_compile_options(apxproofs PRIVATE -Wall -Wextra)
 
-add_executable(apx src/cli/main.cpp src/cli/exact.cpp src/cli/prob.cpp src/cli/bench.cpp src/cli/output.cpp src/cli/verify.cpp src/cli/check_values.cpp src/cli/crosscheck.cpp src/cli/sample.cpp src/cli/gridworld.cpp src/cli/train.cpp src/cli/optimize.cpp src/cli/gap.cpp src/cli/crosscheck_run.cpp src/cli/beliefs.cpp src/cli/import.cpp)
+add_executable(apx src/cli/main.cpp src/cli/exact.cpp src/cli/prob.cpp src/cli/bench.cpp src/cli/output.cpp src/cli/verify.cpp src/cli/check_values.cpp src/cli/crosscheck.cpp src/cli/sample.cpp src/cli/gridworld.cpp src/cli/train.cpp src/cli/optimize.cpp src/cli/gap.cpp src/cli/crosscheck_run.cpp src/cli/beliefs.cpp src/cli/import.cpp src/cli/export.cpp)
 target_link_libraries(apx PRIVATE apxcore apxproofs apxproofs_lp CLI11::CLI11 Eigen3::Eigen)
 target_compile_options(apx PRIVATE -Wall -Wextra)
 

@@ -10,7 +10,7 @@ add_executable(apx_tests ${APX_TEST_SOURCES} $<TARGET_OBJECTS:apx_tests_certifie
 target_link_libraries(apx_tests PRIVATE apxcore apxproofs apxproofs_lp Catch2::Catch2 Eigen3::Eigen)
 target_compile_definitions(apx_tests PRIVATE APX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-foreach(tag closed-form bruteforce modes arithmetic finite-difference inputs estimate claims gridworld training optimum bounds numbers score import)
+foreach(tag closed-form bruteforce modes arithmetic finite-difference inputs estimate claims gridworld training optimum bounds numbers score import export)
   add_test(NAME unit-${tag} COMMAND apx_tests "[${tag}]")
 endforeach()
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:apx> ${PROJECT_SOURCE_DIR})

@@ -470,6 +470,10 @@ TEST_CASE("malformed files: truncated, corrupted, unknown names, negative number
   CHECK(error_of(replace(maze, "@type: POMDP", "@type: CTMC"), true).find("POMDPs only") != std::string::npos);
   CHECK(error_of(replace(maze, "state 1 {1} [0]", "state 1 [0]"), true).find("no observation") != std::string::npos);
   CHECK(error_of(replace(maze, "\t\t2 : 1\n", "\t\t2 : -1\n"), true).find("negative") != std::string::npos);
+  // placeholders stand for numbers
+  const std::string placed = replace(replace(maze, "@model", "@placeholders\n$p : 1\n@model"), "\t\t2 : 1\n", "\t\t2 : $p\n");
+  CHECK(error_of(placed, true).empty());
+  CHECK(error_of(replace(placed, "$p : 1", "$q : 1"), true).find("unknown placeholder $p") != std::string::npos);
   CHECK(error_of(replace(tiger, "observations: tiger-left tiger-right", "observations: tiger-left tiger-left"), false)
             .find("appears twice") != std::string::npos);
 }

@@ -62,6 +62,7 @@ void add_optimize(CLI::App& app);
 void add_gap(CLI::App& app);
 void add_beliefs(CLI::App& app);
 void add_import(CLI::App& app);
+void add_export(CLI::App& app);
 
 // A progress bar with ETA on stderr, shown once a run passes one second (thread-safe).
 ProgressFn progress_bar(const std::string& when);  // "auto" (when stderr is a terminal), "always", "never"

@@ -66,6 +66,7 @@ int main(int argc, char** argv) {
   apx::cli::add_gap(app);
   apx::cli::add_beliefs(app);
   apx::cli::add_import(app);
+  apx::cli::add_export(app);
   std::signal(SIGINT, on_sigint);
   apx::set_warning_sink([](const std::string& raw) { std::cerr << "warning: " << apx::cli::with_flags(raw) << "\n"; });
   try {

@@ -113,6 +113,19 @@ class DrnParser {
         }
         continue;
       }
+      if (section == "@placeholders") {  // $name : value, used in place of a number below
+        const auto colon = line.find(':');
+        std::string name = line.substr(0, colon == std::string::npos ? 0 : colon);
+        name.erase(name.find_last_not_of(" \t") + 1);
+        name.erase(0, name.find_first_not_of(" \t"));
+        if (colon == std::string::npos || name.size() < 2 || name[0] != '$')
+          fail(line_no_, "expected '$name : value' in @placeholders, found '" + excerpt(line) + "'", "write $p : 0.5");
+        std::string value = line.substr(colon + 1);
+        value.erase(0, value.find_first_not_of(" \t"));
+        value.erase(value.find_last_not_of(" \t") + 1);
+        placeholders_[name] = value;
+        continue;
+      }
       if (section == "@parameters") fail(line_no_, "a parametric model (@parameters lists " + w[0] + ")", "instantiate the parameters first");
       if (section == "@nr_states") {
         if (!is_count(w[0])) fail(line_no_, "@nr_states is not a count: '" + excerpt(w[0]) + "'", "give the number of states");
@@ -170,7 +183,13 @@ class DrnParser {
           fail(line_no_, "a transition before any action", "transitions follow their action line");
         const std::string target = joined.substr(0, colon);
         if (!is_count(target)) fail(line_no_, "the target '" + excerpt(target) + "' is not a state number", "write TARGET : PROBABILITY");
-        Rational v = numbers_.probability(joined.substr(colon + 1), Where{line_no_, 0}, "the transition probability");
+        std::string value = joined.substr(colon + 1);
+        if (!value.empty() && value[0] == '$') {
+          auto it = placeholders_.find(value);
+          if (it == placeholders_.end()) fail(line_no_, "unknown placeholder " + excerpt(value), "define it under @placeholders");
+          value = it->second;
+        }
+        Rational v = numbers_.probability(value, Where{line_no_, 0}, "the transition probability");
         auto& targets = states_.back().choices.back().targets;
         const long id = std::stol(target);
         for (const auto& [u, x] : targets)
@@ -283,6 +302,7 @@ class DrnParser {
   long declared_states_ = -1, declared_choices_ = -1;
   std::vector<State> states_;
   std::map<long, std::size_t> index_;
+  std::map<std::string, std::string> placeholders_;
 };
 }  // namespace
 
