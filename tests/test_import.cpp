@@ -477,3 +477,53 @@ TEST_CASE("malformed files: truncated, corrupted, unknown names, negative number
   CHECK(error_of(replace(tiger, "observations: tiger-left tiger-right", "observations: tiger-left tiger-left"), false)
             .find("appears twice") != std::string::npos);
 }
+
+TEST_CASE("Cassandra's start forms, identity and uniform, numbered references, comments", "[import]") {
+  const std::string head =
+      "# comment\nvalues: cost\nstates: a b c\nactions: 2\nobservations: x y\n";
+  const std::string body = "T: * identity\nT: 1 : 2 uniform\nO: * uniform\nO: 0 : a 1.0 0.0  # trailing comment\n";
+  auto start_of = [&](const std::string& start) {
+    ImportReport r;
+    Model m = import_cassandra_text(head + start + body, "f", ImportOptions{}, r);
+    std::vector<Rational> act(m.initial.begin(), m.initial.begin() + 3);
+    return std::make_pair(act, m);
+  };
+  CHECK(start_of("start: b\n").first == std::vector<Rational>{0, 1, 0});
+  CHECK(start_of("start: 2\n").first == std::vector<Rational>{0, 0, 1});
+  CHECK(start_of("start: uniform\n").first == std::vector<Rational>(3, Rational(1, 3)));
+  CHECK(start_of("").first == std::vector<Rational>(3, Rational(1, 3)));
+  CHECK(start_of("start: 0.5 0.25 0.25\n").first == std::vector<Rational>{Rational(1, 2), Rational(1, 4), Rational(1, 4)});
+  CHECK(start_of("start include: a c\n").first == std::vector<Rational>{Rational(1, 2), 0, Rational(1, 2)});
+  CHECK(start_of("start exclude: a\n").first == std::vector<Rational>{0, Rational(1, 2), Rational(1, 2)});
+  auto [start, m] = start_of("start: a\n");
+  // T: * identity, then action 1 at c uniform: the act state c moves to each observe state with 1/3
+  const int c = 2, act1 = 1;
+  Rational to_observe = 0;
+  for (int k = 3; k < m.n_states(); ++k) to_observe += m.transition_by_action[act1][c][k];
+  CHECK(to_observe == 1);
+  int targets = 0;
+  for (int k = 3; k < m.n_states(); ++k) targets += m.transition_by_action[act1][c][k] == Rational(1, 3) ? 1 : 0;
+  CHECK(targets == 3);
+  // action 0 at a observes x surely; elsewhere x and y are uniform: observe states split by row
+  CHECK(m.index_of_observation("x") == 0);
+  bool split = false;
+  for (const auto& name : m.states) split = split || name == "a@0";
+  CHECK(split);
+  // errors: a start vector of the wrong length, identity in O:, a count as a name
+  auto error = [&](const std::string& text) {
+    try {
+      ImportReport r;
+      import_cassandra_text(text, "f", ImportOptions{}, r);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  CHECK(error(head + "start: 0.5 0.5\n" + body).find("2 probabilities for 3 states") != std::string::npos);
+  CHECK(error(head + "T: * identity\nO: * identity\n").find("identity' is for T: matrices only") != std::string::npos);
+  CHECK(error(head + "start exclude: a b c\n" + body).find("excludes every state") != std::string::npos);
+  CHECK(error("states: 1a b\nactions: 1\nobservations: 1\n").find("begins with a digit") != std::string::npos);
+  CHECK(error(head + body + "T: 5 : a : a 1.0\n").find("action number 5 is out of range") != std::string::npos);
+  CHECK(error(head + body + "states: a\n").find("after the T:/O:/R: specifications") != std::string::npos);
+  CHECK(error(head + body + "T: 0 : a : a 1.0 0.5\n").find("line 10, column 18") != std::string::npos);
+}

@@ -61,8 +61,12 @@ TEST_CASE("merging collapses a static, noiseless model to few classes", "[modes]
 
 TEMPLATE_TEST_CASE("1 and 2 threads give identical results in every arithmetic and mode", "[modes]", ExactRun, IntervalRun,
                    MpfiRun, DoubleRun) {
-  Model m = load_model(model_path("memory2.json"));
-  for (const char* pf : {"memory2-policy.json", "memory2-logits.json"}) {
+  // the paper's class and general POMDPs (transitions that depend on the action: tiger, imported)
+  const std::vector<std::pair<const char*, const char*>> cases = {
+      {"memory2.json", "memory2-policy.json"}, {"memory2.json", "memory2-logits.json"},
+      {"tiger.json", "tiger-policy.json"}, {"tiger-reset.json", "tiger-reset-policy.json"}};
+  for (const auto& [mf, pf] : cases) {
+    Model m = load_model(model_path(mf));
     Policy p = load_policy(model_path(pf), m);
     if (TestType::kind == Arithmetic::Exact && !p.has_rational_probabilities()) continue;
     for (Mode mode : {Mode::Tree, Mode::Merged}) {

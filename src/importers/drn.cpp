@@ -67,8 +67,10 @@ class DrnParser {
   }
 
  private:
-  [[noreturn]] void fail(int line, const std::string& what, const std::string& fix) const {
-    throw InputError(file_, Where{line, 0}.text(), what, fix);
+  // At the line's first word unless a column is given.
+  [[noreturn]] void fail(int line, const std::string& what, const std::string& fix, int column = 0) const {
+    if (column == 0) column = line >= 1 && line < static_cast<int>(first_column_.size()) ? first_column_[line] : 1;
+    throw InputError(file_, Where{line, column}.text(), what, fix);
   }
   bool next_line(std::string& line) {
     while (pos_ < text_.size()) {
@@ -78,6 +80,9 @@ class DrnParser {
       pos_ = end + 1;
       ++line_no_;
       if (!line.empty() && line.back() == '\r') line.pop_back();
+      const auto first = line.find_first_not_of(" \t");
+      first_column_.resize(static_cast<std::size_t>(line_no_) + 1, 1);
+      first_column_[line_no_] = first == std::string::npos ? 1 : static_cast<int>(first) + 1;
       for (unsigned char c : line)
         if ((c < 0x20 && c != '\t') || c == 0x7f)
           fail(line_no_, "a control character (byte " + std::to_string(c) + ")", "this does not look like a text DRN file");
@@ -148,7 +153,7 @@ class DrnParser {
         if (w.size() < 2 || !is_count(w[1])) fail(line_no_, "expected 'state ID {OBSERVATION}', found '" + excerpt(line) + "'", "give the state's number");
         State s;
         s.id = std::stol(w[1]);
-        s.at = {line_no_, 0};
+        s.at = {line_no_, first_column_[line_no_]};
         if (index_.count(s.id)) fail(line_no_, "state " + w[1] + " is given twice (first at line " + std::to_string(states_[index_[s.id]].at.line) + ")", "number states once each");
         bool observed = false;
         for (std::size_t k = 2; k < w.size(); ++k) {
@@ -171,7 +176,7 @@ class DrnParser {
         if (w.size() < 2) fail(line_no_, "an action without a name", "write 'action NAME'");
         for (const auto& c : states_.back().choices)
           if (c.action == w[1]) fail(line_no_, "state " + std::to_string(states_.back().id) + " offers action '" + excerpt(w[1]) + "' twice", "give each action once per state");
-        states_.back().choices.push_back(Choice{w[1], {line_no_, 0}, {}});
+        states_.back().choices.push_back(Choice{w[1], {line_no_, first_column_[line_no_]}, {}});
       } else {
         // TARGET : PROB
         std::string joined;
@@ -189,7 +194,10 @@ class DrnParser {
           if (it == placeholders_.end()) fail(line_no_, "unknown placeholder " + excerpt(value), "define it under @placeholders");
           value = it->second;
         }
-        Rational v = numbers_.probability(value, Where{line_no_, 0}, "the transition probability");
+        const auto line_colon = line.find(':');
+        const auto at = line_colon == std::string::npos ? std::string::npos : line.find_first_not_of(" \t", line_colon + 1);
+        Rational v = numbers_.probability(value, Where{line_no_, at == std::string::npos ? 1 : static_cast<int>(at) + 1},
+                                          "the transition probability");
         auto& targets = states_.back().choices.back().targets;
         const long id = std::stol(target);
         for (const auto& [u, x] : targets)
@@ -303,6 +311,7 @@ class DrnParser {
   std::vector<State> states_;
   std::map<long, std::size_t> index_;
   std::map<std::string, std::string> placeholders_;
+  std::vector<int> first_column_;  // [line]: the column of its first word
 };
 }  // namespace
 
