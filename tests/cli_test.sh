@@ -343,6 +343,6 @@ check "import --rationalize abc: exit 2 naming the option" "[ $? -eq 2 ] && grep
 check "export drn: a DTMC in exact fractions, written whole" "[ $? -eq 0 ] && grep -q '^@type: DTMC' $tmp/tiger.drn && grep -q '^@value_type: rational' $tmp/tiger.drn && grep -q ' : 17/20' $tmp/tiger.drn && grep -q 'exact fractions' $tmp/sum"
 "$apx" export drn "$m/tiger.json" "$m/tiger-policy.json" --horizon 300 --max-states 500 -o "$tmp/big.drn" >/dev/null 2>"$tmp/err"
 check "export drn past --max-states: refused (exit 3) naming the horizon that fits, no file" "[ $? -eq 3 ] && grep -q 'fits' $tmp/err && [ ! -e $tmp/big.drn ] && [ ! -e $tmp/big.drn.part ]"
-"$apx" beliefs "$m/tiger.json" "$m/tiger-policy.json" --horizon 5 --type 1 --expected --table "$tmp/b.csv" >"$tmp/sum" 2>&1
+"$apx" beliefs "$m/tiger.json" "$m/tiger-policy.json" --horizon 5 --type 1 --expected --csv "$tmp/b.csv" >"$tmp/sum" 2>&1
 check "beliefs --expected on a general POMDP (tiger): exit 0 with a table" "[ $? -eq 0 ] && [ -s $tmp/b.csv ]"
 exit $fail
