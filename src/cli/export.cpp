@@ -1,7 +1,5 @@
 // `apx export drn MODEL POLICY --horizon T [-o chain.drn]`: the process apx enumerates, for
 // another model checker.
-#include <cstdio>
-#include <fstream>
 #include <iostream>
 
 #include "apx/error.hpp"
@@ -40,19 +38,7 @@ void add_export(CLI::App& app) {
     if (args->out.empty()) {
       std::cout << text;
     } else {
-      const std::string part = args->out + ".part";
-      {
-        std::ofstream f(part, std::ios::binary);
-        f << text;
-        if (!f) {
-          std::remove(part.c_str());
-          throw InputError(args->out, "", "cannot write the chain", "check the folder and permissions");
-        }
-      }
-      if (std::rename(part.c_str(), args->out.c_str()) != 0) {
-        std::remove(part.c_str());
-        throw InputError(args->out, "", "cannot write the chain", "check the folder and permissions");
-      }
+      write_file_whole(args->out, text, "the chain");
     }
     std::ostream& log = args->out.empty() ? std::cerr : std::cout;
     log << "DTMC with " << summary.states << " states and " << summary.transitions << " transitions, horizon " << T

@@ -1,7 +1,5 @@
 // `apx import pomdp|drn FILE [-o model.json]`: other tools' POMDP files as apx-model/1.
-#include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 
 #include "apx/error.hpp"
@@ -48,22 +46,7 @@ void run_import(const ImportArgs& a, bool drn) {
                    {"largest_change", report.largest_change.str()}};
   const std::string text = j.dump(1) + "\n";
   std::ostream& log = a.out.empty() ? std::cerr : std::cout;
-  if (!a.out.empty()) {
-    // whole or nothing: a partial model file must never be left behind
-    const std::string part = a.out + ".part";
-    {
-      std::ofstream f(part, std::ios::binary);
-      f << text;
-      if (!f) {
-        std::remove(part.c_str());
-        throw InputError(a.out, "", "cannot write the model", "check the folder and permissions");
-      }
-    }
-    if (std::rename(part.c_str(), a.out.c_str()) != 0) {
-      std::remove(part.c_str());
-      throw InputError(a.out, "", "cannot write the model", "check the folder and permissions");
-    }
-  }
+  if (!a.out.empty()) write_file_whole(a.out, text, "the model");
   if (a.json && a.out.empty()) {
     std::cout << text;
     return;

@@ -62,6 +62,22 @@ std::string with_flags(const std::string& raw) {
   });
 }
 
+void write_file_whole(const std::string& path, const std::string& text, const std::string& what) {
+  const std::string part = path + ".part";
+  {
+    std::ofstream f(part, std::ios::binary);
+    f << text;
+    if (!f) {
+      std::remove(part.c_str());
+      throw InputError(path, "", "cannot write " + what, "check the folder and permissions");
+    }
+  }
+  if (std::rename(part.c_str(), path.c_str()) != 0) {
+    std::remove(part.c_str());
+    throw InputError(path, "", "cannot write " + what, "check the folder and permissions");
+  }
+}
+
 void finish_progress() {
   std::lock_guard<std::mutex> lock(g_progress_mutex);
   if (g_progress_drawn) std::fprintf(stderr, "\n");

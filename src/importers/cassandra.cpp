@@ -98,7 +98,7 @@ class Parser {
       const Token& t = tokens_[i_];
       if ((t.text == "T" || t.text == "O") && next_is_colon()) {
         i_ += 2;
-        t.text == "T" ? transition(t.at) : observation(t.at);
+        probabilities(t.at, t.text == "T");
       } else if (t.text == "R" && next_is_colon()) {
         rewards = true;
         skip_reward();
@@ -293,69 +293,42 @@ class Parser {
     p_.start = row_values(N, N, false, "start:", kw.at);
   }
 
-  void transition(const Where& spec) {
-    const std::size_t N = p_.states.size();
+  // T: and O: share their forms: [a][row][column] with rows over states and columns over states
+  // (T, where `identity` is allowed) or observations (O).
+  void probabilities(const Where& spec, bool transitions) {
+    auto& table = transitions ? p_.t : p_.o;
+    auto& places = transitions ? p_.t_at : p_.o_at;
+    const std::vector<std::string>& columns = transitions ? p_.states : p_.observations;
+    const std::string kw = transitions ? "T:" : "O:";
+    const std::size_t N = p_.states.size(), C = columns.size();
     auto actions = reference(p_.actions, "action");
     if (peek_is(":")) {
       ++i_;
-      auto from = reference(p_.states, "state");
+      auto rows = reference(p_.states, "state");
       if (peek_is(":")) {
         ++i_;
-        auto to = reference(p_.states, "state");
+        auto cols = reference(columns, transitions ? "state" : "observation");
         if (peek_is(":")) ++i_;  // "T: a : s : s' : p", as many published files write it
-        Rational v = probability("T: entry");
+        Rational v = probability(kw + " entry");
         for (int a : actions)
-          for (int s : from) {
-            for (int u : to) p_.t[a][s][u] = v;
-            p_.t_at[a][s] = spec;
+          for (int r : rows) {
+            for (int c : cols) table[a][r][c] = v;
+            places[a][r] = spec;
           }
         return;
       }
       std::vector<Where> at;
-      auto row = row_values(N, N, false, "the T: row", spec, &at);
+      auto row = row_values(C, C, false, "the " + kw + " row", spec, &at);
       for (int a : actions)
-        for (int s : from) p_.t[a][s] = row, p_.t_at[a][s] = at[0];
+        for (int r : rows) table[a][r] = row, places[a][r] = at[0];
       return;
     }
     std::vector<Where> at;
-    auto matrix = row_values(N * N, N, true, "the T: matrix", spec, &at);
+    auto matrix = row_values(N * C, C, transitions, "the " + kw + " matrix", spec, &at);
     for (int a : actions)
-      for (std::size_t s = 0; s < N; ++s) {
-        p_.t[a][s].assign(matrix.begin() + static_cast<long>(s * N), matrix.begin() + static_cast<long>((s + 1) * N));
-        p_.t_at[a][s] = at[s * N];  // the row's own line
-      }
-  }
-
-  void observation(const Where& spec) {
-    const std::size_t N = p_.states.size(), Z = p_.observations.size();
-    auto actions = reference(p_.actions, "action");
-    if (peek_is(":")) {
-      ++i_;
-      auto to = reference(p_.states, "state");
-      if (peek_is(":")) {
-        ++i_;
-        auto zs = reference(p_.observations, "observation");
-        if (peek_is(":")) ++i_;
-        Rational v = probability("O: entry");
-        for (int a : actions)
-          for (int u : to) {
-            for (int z : zs) p_.o[a][u][z] = v;
-            p_.o_at[a][u] = spec;
-          }
-        return;
-      }
-      std::vector<Where> at;
-      auto row = row_values(Z, Z, false, "the O: row", spec, &at);
-      for (int a : actions)
-        for (int u : to) p_.o[a][u] = row, p_.o_at[a][u] = at[0];
-      return;
-    }
-    std::vector<Where> at;
-    auto matrix = row_values(N * Z, Z, false, "the O: matrix", spec, &at);
-    for (int a : actions)
-      for (std::size_t u = 0; u < N; ++u) {
-        p_.o[a][u].assign(matrix.begin() + static_cast<long>(u * Z), matrix.begin() + static_cast<long>((u + 1) * Z));
-        p_.o_at[a][u] = at[u * Z];
+      for (std::size_t r = 0; r < N; ++r) {
+        table[a][r].assign(matrix.begin() + static_cast<long>(r * C), matrix.begin() + static_cast<long>((r + 1) * C));
+        places[a][r] = at[r * C];  // the row's own line
       }
   }
 
@@ -378,10 +351,7 @@ class Parser {
 Model import_cassandra_text(const std::string& text, const std::string& file, const ImportOptions& options,
                             ImportReport& report) {
   ObserveActPomdp p = Parser(text, file, options, report).parse();
-  importers::check_rows(p, options, report);
-  report.notes.push_back("timing: each file step is two apx steps (act, then observe the new state); the file's "
-                         "horizon T (observations z_1..z_T) is apx's --horizon 2T-1");
-  return importers::two_step_model(p, report);
+  return importers::finish(p, options, report);
 }
 
 Model import_cassandra(const std::string& file, const ImportOptions& options, ImportReport& report) {

@@ -317,10 +317,7 @@ class DrnParser {
 
 Model import_drn_text(const std::string& text, const std::string& file, const ImportOptions& options, ImportReport& report) {
   ObserveActPomdp p = DrnParser(text, file, options, report).parse();
-  importers::check_rows(p, options, report);
-  report.notes.push_back("timing: each file step is two apx steps (observe the state, then act); the file's horizon T "
-                         "(observations of s_0..s_T) is apx's --horizon 2T");
-  return importers::two_step_model(p, report);
+  return importers::finish(p, options, report);
 }
 
 Model import_drn(const std::string& file, const ImportOptions& options, ImportReport& report) {

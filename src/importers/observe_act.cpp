@@ -217,5 +217,15 @@ Model two_step_model(const ObserveActPomdp& p, ImportReport& report) {
   return model_from_json(model_to_json(m), p.file);
 }
 
+Model finish(ObserveActPomdp& p, const ImportOptions& options, ImportReport& report) {
+  check_rows(p, options, report);
+  report.notes.push_back(p.observe_first
+                             ? "timing: each file step is two apx steps (observe the state, then act); the file's horizon T "
+                               "(observations of s_0..s_T) is apx's --horizon 2T"
+                             : "timing: each file step is two apx steps (act, then observe the new state); the file's "
+                               "horizon T (observations z_1..z_T) is apx's --horizon 2T-1");
+  return two_step_model(p, report);
+}
+
 }  // namespace importers
 }  // namespace apx

@@ -57,4 +57,7 @@ std::string read_text_file(const std::string& file, const char* kind);
 // The two-step apx model (include/apx/importers.hpp), validated by apx's own loader.
 Model two_step_model(const ObserveActPomdp& p, ImportReport& report);
 
+// What every importer ends with: check_rows, a note on the timing, two_step_model.
+Model finish(ObserveActPomdp& p, const ImportOptions& options, ImportReport& report);
+
 }  // namespace apx::importers
