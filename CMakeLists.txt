@@ -51,6 +51,8 @@ add_library(apxcore STATIC
 target_include_directories(apxcore PUBLIC include)
 target_link_libraries(apxcore PUBLIC nlohmann_json::nlohmann_json ${MPFI_LIB} ${MPFR_LIB} ${GMP_LIB} Threads::Threads)
 target_compile_options(apxcore PRIVATE -Wall -Wextra)
+# position-independent, so that the Python module (a shared object) can link it
+set_target_properties(apxcore PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The claim catalogue: one file per claim id, registered by static objects, so OBJECT libraries
 # (a static archive would drop them). P1's linear program is solved by CGAL: that file alone
@@ -67,6 +69,20 @@ target_compile_options(apxproofs PRIVATE -Wall -Wextra)
 add_executable(apx src/cli/main.cpp src/cli/exact.cpp src/cli/prob.cpp src/cli/bench.cpp src/cli/output.cpp src/cli/verify.cpp src/cli/check_values.cpp src/cli/crosscheck.cpp src/cli/sample.cpp src/cli/gridworld.cpp src/cli/train.cpp src/cli/optimize.cpp src/cli/gap.cpp src/cli/crosscheck_run.cpp src/cli/beliefs.cpp src/cli/import.cpp src/cli/export.cpp)
 target_link_libraries(apx PRIVATE apxcore apxproofs apxproofs_lp CLI11::CLI11 Eigen3::Eigen)
 target_compile_options(apx PRIVATE -Wall -Wextra)
+
+# The Python module apx._apx (pybind11-dev, python3-dev), built into python/apx/ beside the
+# package that wraps it; tools/build.sh puts python/ on Python's path (`import apx`).
+# Debian's interpreter (the one python3-numpy and python3-pytest belong to), even where another
+# python3 comes first on PATH.
+if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 CONFIG REQUIRED)
+pybind11_add_module(_apx python/module.cpp)
+target_link_libraries(_apx PRIVATE apxcore)
+target_compile_options(_apx PRIVATE -Wall -Wextra)
+set_target_properties(_apx PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_SOURCE_DIR}/python/apx)
 
 include(CTest)
 if(BUILD_TESTING)

@@ -1,0 +1,170 @@
+// The `apx._apx` extension (pybind11): the library's models, policies and engine for Python.
+// The Python package (python/apx/) builds the user-facing objects on top: exact inputs as
+// strings, enclosures with Fraction endpoints, NumPy arrays.
+#include <pybind11/functional.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <csignal>
+#include <nlohmann/json.hpp>
+
+#include "apx/engine.hpp"
+#include "apx/error.hpp"
+#include "apx/importers.hpp"
+#include "apx/json_input.hpp"
+#include "apx/run_control.hpp"
+
+namespace py = pybind11;
+using namespace apx;
+
+namespace {
+// Ctrl-C while the engine runs without the GIL: the engine polls the interrupt flag; Python's
+// own handler is back in place (and KeyboardInterrupt raised) once the call returns.
+void on_sigint(int) { request_interrupt(); }
+
+struct SigintGuard {
+  using Handler = void (*)(int);
+  Handler previous = SIG_ERR;
+  SigintGuard() {
+    clear_interrupt();
+    previous = std::signal(SIGINT, on_sigint);  // only the main thread gets signals in CPython
+  }
+  ~SigintGuard() {
+    if (previous != SIG_ERR) std::signal(SIGINT, previous);
+  }
+};
+
+py::dict enclosure_dict(const Enclosure& e) {
+  py::dict d;
+  d["lower"] = e.lower;
+  d["upper"] = e.upper;
+  return d;
+}
+
+Arithmetic arithmetic_of(const std::string& name) {
+  if (name == "exact") return Arithmetic::Exact;
+  if (name == "interval") return Arithmetic::Interval;
+  if (name == "double") return Arithmetic::Double;
+  throw InputError("", "{arithmetic}", "unknown arithmetic \"" + name + "\"", "use auto, exact, interval or double");
+}
+Mode mode_of(const std::string& name) {
+  if (name == "auto") return Mode::Auto;
+  if (name == "tree") return Mode::Tree;
+  if (name == "merged") return Mode::Merged;
+  if (name == "bounds") return Mode::Bounds;
+  throw InputError("", "{mode}", "unknown mode \"" + name + "\"", "use auto, tree, merged or bounds");
+}
+}  // namespace
+
+PYBIND11_MODULE(_apx, mod) {
+  mod.doc() = "apx's engine: certified H(S0|Y), its gradient and Hessian (use the apx package, not this module)";
+  // exceptions: the package maps them to its own classes
+  static py::exception<InputError> input_error(mod, "InputError", PyExc_ValueError);
+  static py::exception<WorkRefused> work_refused(mod, "WorkRefused", PyExc_RuntimeError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const InputError& e) {
+      input_error(library_terms(e.raw()).c_str());
+    } catch (const WorkRefused& e) {
+      work_refused(library_terms(e.raw()).c_str());
+    } catch (const Interrupted&) {
+      PyErr_SetNone(PyExc_KeyboardInterrupt);
+    }
+  });
+
+  py::class_<Model>(mod, "Model")
+      .def_property_readonly("states", [](const Model& m) { return m.states; })
+      .def_property_readonly("observations", [](const Model& m) { return m.observations; })
+      .def_property_readonly("actions", [](const Model& m) { return m.actions; })
+      .def_property_readonly("action_dependent", &Model::action_dependent)
+      .def("to_json", [](const Model& m) { return model_to_json(m).dump(); });
+  mod.def("load_model", [](const std::string& file) { return load_model(file); });
+  // JSON text whose numbers are strings (the package writes every number exactly)
+  mod.def("model_from_json_text", [](const std::string& text, const std::string& where) {
+    return model_from_json(parse_json_text(text, where), where);
+  });
+
+  py::class_<Policy>(mod, "Policy")
+      .def_readonly("memory", &Policy::memory)
+      .def_property_readonly("n_memory", &Policy::n_memory)
+      .def_property_readonly("n_actions", [](const Policy& p) { return p.n_actions; })
+      .def_property_readonly("logits", [](const Policy& p) { return p.param == Parameterization::Logits; })
+      .def("history", [](const Policy& p, int q) { return p.histories.at(static_cast<std::size_t>(q)); })
+      .def("has_rational_probabilities", &Policy::has_rational_probabilities);
+  mod.def("load_policy", [](const std::string& file, const Model& m) { return load_policy(file, m); });
+  mod.def("policy_from_json_text", [](const std::string& text, const std::string& where, const Model& m) {
+    return policy_from_json(parse_json_text(text, where), where, m);
+  });
+  // the memory states of memory K, in apx's order: each as its list of observation indices
+  mod.def("memory_states", [](const Model& m, int memory) { return empty_policy(m, memory).histories; });
+
+  mod.def("simplest_rational_within", [](const std::string& x, const std::string& tol) {
+    auto a = parse_rational(x), b = parse_rational(tol);
+    if (!a || !b || *b < 0) throw InputError("", "{rationalize}", "not a number or a negative tolerance", "give tol >= 0");
+    return simplest_rational_within(*a, *b).str();
+  });
+
+  mod.def(
+      "exact",
+      [](const Model& m, const Policy& p, int horizon, const std::string& arithmetic, const std::string& mode,
+         bool gradient, bool hessian, int threads, int precision, const std::string& log_base, double max_work,
+         double max_seconds) {
+        EngineOptions o;
+        o.horizon = horizon;
+        o.arithmetic = arithmetic == "auto" ? (p.has_rational_probabilities() ? Arithmetic::Exact : Arithmetic::Interval)
+                                            : arithmetic_of(arithmetic);
+        o.mode = mode_of(mode);
+        o.gradient = gradient;
+        o.hessian = hessian;
+        o.threads = threads;
+        o.precision_bits = precision;
+        if (log_base != "2" && log_base != "e")
+          throw InputError("", "{log_base}", "unknown log base \"" + log_base + "\"", "use 2 or e");
+        o.log2 = log_base == "2";
+        o.max_work = max_work;
+        o.max_seconds = max_seconds;
+        if (horizon < 0) throw InputError("", "{horizon}", "must be >= 0", "give a horizon T >= 0");
+        EngineResult r;
+        {
+          py::gil_scoped_release release;
+          SigintGuard guard;
+          r = evaluate(m, p, o);
+        }
+        py::dict d;
+        d["arithmetic"] = r.arithmetic;
+        d["mode"] = r.mode;
+        d["log_base"] = r.log_base;
+        d["horizon"] = r.horizon;
+        d["precision_bits"] = r.precision_bits;
+        d["sequences"] = r.sequences;
+        d["seconds"] = r.seconds;
+        d["entropy"] = enclosure_dict(r.entropy);
+        py::list g, h;
+        for (const auto& e : r.gradient) g.append(enclosure_dict(e));
+        for (const auto& e : r.hessian) h.append(enclosure_dict(e));
+        d["gradient"] = g;
+        d["hessian"] = h;
+        return d;
+      },
+      py::arg("model"), py::arg("policy"), py::arg("horizon"), py::arg("arithmetic") = "auto", py::arg("mode") = "auto",
+      py::arg("gradient") = true, py::arg("hessian") = false, py::arg("threads") = 1, py::arg("precision") = 128,
+      py::arg("log_base") = "2", py::arg("max_work") = 5e6, py::arg("max_seconds") = 1800.0);
+
+  // the importers, with apx import's options
+  auto import_with = [](Model (*read)(const std::string&, const ImportOptions&, ImportReport&)) {
+    return [read](const std::string& file, const std::string& rationalize, bool normalize) {
+      ImportOptions o;
+      if (!rationalize.empty()) {
+        auto t = parse_rational(rationalize);
+        if (!t || *t < 0) throw InputError("", "{rationalize}", "not a tolerance >= 0", "give a decimal such as 1e-9");
+        o.rationalize = *t;
+      }
+      o.normalize = normalize;
+      ImportReport r;
+      return read(file, o, r);
+    };
+  };
+  mod.def("import_pomdp", import_with(&import_cassandra));
+  mod.def("import_drn", import_with(&import_drn));
+}

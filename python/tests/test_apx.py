@@ -1,0 +1,158 @@
+"""The Python package against the CLI (the same numbers to the last digit), its exact input
+paths, its exceptions, the GIL and Ctrl-C."""
+from fractions import Fraction
+import json
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import apx
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+MODELS = ROOT / "models"
+CLI = ROOT / "build" / "apx"
+
+
+def cli_json(model, policy, horizon, *extra):
+    # the arithmetic and precision the package's auto takes (the CLI's auto may raise the precision)
+    rational = apx.Policy.load(policy, apx.Model.load(model))._p.has_rational_probabilities()
+    out = subprocess.run([str(CLI), "exact", str(model), str(policy), "--horizon", str(horizon), "--json",
+                          "--threads", "1", "--arithmetic", "exact" if rational else "interval", "--precision", "128",
+                          *extra], check=True, capture_output=True, text=True).stdout
+    return json.loads(out)
+
+
+def test_exact_matches_the_cli_to_the_last_digit():
+    for model, policy, extra in [("memory2.json", "memory2-policy.json", ["--hessian"]),
+                                 ("memory2.json", "memory2-logits.json", []),
+                                 ("tiger.json", "tiger-policy.json", [])]:
+        m = apx.Model.load(MODELS / model)
+        p = apx.Policy.load(MODELS / policy, m)
+        r = apx.exact(m, p, horizon=3, hessian="--hessian" in extra, mode="tree")
+        c = cli_json(MODELS / model, MODELS / policy, 3, "--mode", "tree", *extra)
+        assert r.arithmetic == c["arithmetic"]
+        assert (r.entropy.lower_text, r.entropy.upper_text) == (c["entropy"]["lower"], c["entropy"]["upper"])
+        assert [(e.lower_text, e.upper_text) for e in r.gradient.items] == \
+            [(g["lower"], g["upper"]) for g in c["gradient"]]
+        if r.hessian is not None:  # the CLI leaves exact zeros out
+            index = {(tuple(h), a): i * len(m.actions) + j for i, h in enumerate(p.memory_states)
+                     for j, a in enumerate(m.actions)}
+            D = len(index)
+            given = {index[(tuple(e["row"]["history"]), e["row"]["action"])] * D +
+                     index[(tuple(e["col"]["history"]), e["col"]["action"])]: (e["lower"], e["upper"])
+                     for e in c["hessian"]}
+            for k, e in enumerate(r.hessian.items):
+                assert (e.lower_text, e.upper_text) == given.get(k, ("0", "0"))
+        assert r.entropy.certified and (r.entropy.lower + r.entropy.upper) / 2 in r.entropy
+        assert r.entropy.upper + Fraction(1, 10**50) not in r.entropy  # `in` is exact, not approximate
+        assert r.gradient.mid.shape == (p._p.n_memory, len(m.actions))
+
+
+def test_arrays_and_dicts_give_the_model_of_the_file(tmp_path):
+    rng = np.random.default_rng(7)
+    S, A, O = 3, 2, 2
+    def rows(shape):
+        k = rng.integers(0, 4, size=shape)
+        k[..., 0] += 1  # every row keeps a positive entry
+        return np.vectorize(Fraction, otypes=[object])(k) / k.sum(axis=-1, keepdims=True)
+    init, trans, emis = rows((S,)), rows((A, S, S)), rows((S, A, O))
+    m = apx.Model.from_arrays(init, trans, emis, actions=["l", "r"])
+    assert m.action_dependent
+    path = tmp_path / "m.json"
+    path.write_text(json.dumps(m.to_dict()))
+    logits = np.array([[Fraction(1, 2), -1], [0, Fraction(3, 4)], [2, 0]], dtype=object)
+    p = apx.Policy.from_logits(m, 1, logits)
+    assert p.memory_states == [(), ("0",), ("1",)]
+    ppath = tmp_path / "p.json"
+    ppath.write_text(json.dumps({"format": "apx-policy/1", "memory": 1, "parameterization": "logits",
+                                 "rows": [{"history": list(h), "values": {a: str(logits[i, j]) for j, a in
+                                                                          enumerate(["l", "r"])}}
+                                          for i, h in enumerate(p.memory_states)]}))
+    r = apx.exact(m, p, horizon=3, mode="tree")
+    c = cli_json(path, ppath, 3, "--mode", "tree")
+    assert (r.entropy.lower_text, r.entropy.upper_text) == (c["entropy"]["lower"], c["entropy"]["upper"])
+    assert [e.lower_text for e in r.gradient.items] == [g["lower"] for g in c["gradient"]]
+    # a dict in the apx-model/1 shape, numbers as Fractions, gives the same model
+    m2 = apx.Model.from_dict(m.to_dict())
+    assert m2.to_dict() == m.to_dict()
+
+
+def test_floats_are_exact_doubles_unless_rationalized():
+    base = {"states": ["a", "b"], "observations": ["x"], "actions": ["go"],
+            "transition": {"a": {"a": 1}, "b": {"b": 1}},
+            "emission": {"a": {"go": {"x": 1}}, "b": {"go": {"x": 1}}}}
+    # 0.1 and 0.9 as doubles do not sum to exactly 1
+    assert Fraction(0.1) + Fraction(0.9) != 1
+    with pytest.raises(apx.InputError, match="initial"):
+        apx.Model.from_dict(dict(base, initial={"a": 0.1, "b": 0.9}))
+    m = apx.Model.from_dict(dict(base, initial={"a": 0.1, "b": 0.9}), rationalize=1e-12)
+    assert m.to_dict()["initial"] == {"a": "1/10", "b": "9/10"}
+    m = apx.Model.from_dict(dict(base, initial={"a": Fraction(1, 10), "b": "0.9"}))
+    assert m.to_dict()["initial"] == {"a": "1/10", "b": "9/10"}
+    assert apx.exact_text(0.5) == "1/2" and apx.exact_text(0.1) == "%d/%d" % Fraction(0.1).as_integer_ratio()
+
+
+def test_exceptions():
+    m = apx.Model.load(MODELS / "memory2.json")
+    p = apx.Policy.load(MODELS / "memory2-policy.json", m)
+    with pytest.raises(apx.InputError, match="cannot open"):
+        apx.Model.load(MODELS / "missing.json")
+    assert issubclass(apx.InputError, ValueError)
+    with pytest.raises(apx.InputError, match="transition/a"):
+        apx.Model.from_dict({"states": ["a"], "observations": ["x"], "actions": ["go"], "initial": {"a": 1},
+                             "transition": {"a": {"a": "9/10"}}, "emission": {"a": {"go": {"x": 1}}}})
+    with pytest.raises(apx.InputError, match="shape"):
+        apx.Policy.from_logits(m, 1, np.zeros((2, 2)))
+    with pytest.raises(apx.TooLarge, match="max_work"):
+        apx.exact(m, p, horizon=8, mode="tree", max_work=100)
+    with pytest.raises(apx.InputError, match="arithmetic"):
+        apx.exact(m, p, horizon=1, arithmetic="fast")
+    with pytest.raises(apx.InputError, match="line 25"):
+        apx.Model.import_pomdp(ROOT.parent / "shared" / "data" / "pomdp" / "tiger.symbolic.pomdp")
+    tiger = apx.Model.import_pomdp(ROOT.parent / "shared" / "data" / "pomdp" / "tiger.symbolic.pomdp", rationalize=1e-9)
+    embedded = apx.Model.load(MODELS / "tiger.json").to_dict()
+    for key in ("states", "observations", "actions", "initial", "transition_by_action", "emission"):
+        assert tiger.to_dict()[key] == embedded[key]
+
+
+def test_the_gil_is_released_while_the_engine_runs():
+    m = apx.Model.load(MODELS / "memory2.json")
+    p = apx.Policy.load(MODELS / "memory2-policy.json", m)
+    took = []
+    def work():
+        start = time.perf_counter()
+        apx.exact(m, p, horizon=6, mode="tree")  # about a second
+        took.append(time.perf_counter() - start)
+    t = threading.Thread(target=work)
+    last, gap = time.perf_counter(), 0.0
+    t.start()
+    while t.is_alive():  # the main thread runs Python only while the worker lets go of the GIL
+        now = time.perf_counter()
+        gap, last = max(gap, now - last), now
+    t.join()
+    # held through the call, the GIL would stop this loop for the whole run: one gap of about `took`
+    assert gap < took[0] / 2, (gap, took)
+
+
+def test_ctrl_c_raises_keyboard_interrupt():
+    code = ("import apx, sys; m = apx.Model.load(sys.argv[1]); p = apx.Policy.load(sys.argv[2], m); "
+            "print('running', flush=True); apx.exact(m, p, horizon=19, mode='tree', max_work=1e15, max_seconds=1e9)")
+    proc = subprocess.Popen([sys.executable, "-c", code, str(MODELS / "memory2.json"),
+                             str(MODELS / "memory2-policy.json")], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    try:
+        assert proc.stdout.readline().strip() == "running"
+        time.sleep(0.5)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=30)  # without the engine's interrupt flag: hours
+    finally:
+        proc.kill()
+    assert proc.returncode != 0
+    assert "KeyboardInterrupt" in err
