@@ -91,7 +91,8 @@ PYBIND11_MODULE(_apx, mod) {
       .def_property_readonly("n_actions", [](const Policy& p) { return p.n_actions; })
       .def_property_readonly("logits", [](const Policy& p) { return p.param == Parameterization::Logits; })
       .def("history", [](const Policy& p, int q) { return p.histories.at(static_cast<std::size_t>(q)); })
-      .def("has_rational_probabilities", &Policy::has_rational_probabilities);
+      .def("has_rational_probabilities", &Policy::has_rational_probabilities)
+      .def("to_json", [](const Policy& p, const Model& m) { return policy_to_json(p, m).dump(); });
   mod.def("load_policy", [](const std::string& file, const Model& m) { return load_policy(file, m); });
   mod.def("policy_from_json_text", [](const std::string& text, const std::string& where, const Model& m) {
     return policy_from_json(parse_json_text(text, where), where, m);
