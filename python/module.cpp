@@ -9,6 +9,8 @@
 #include <nlohmann/json.hpp>
 
 #include "apx/engine.hpp"
+#include "apx/gridworld.hpp"
+#include "apx/optimum.hpp"
 #include "apx/error.hpp"
 #include "apx/importers.hpp"
 #include "apx/json_input.hpp"
@@ -151,6 +153,42 @@ PYBIND11_MODULE(_apx, mod) {
       py::arg("model"), py::arg("policy"), py::arg("horizon"), py::arg("arithmetic") = "auto", py::arg("mode") = "auto",
       py::arg("gradient") = true, py::arg("hessian") = false, py::arg("threads") = 1, py::arg("precision") = 128,
       py::arg("log_base") = "2", py::arg("max_work") = 5e6, py::arg("max_seconds") = 1800.0);
+
+  mod.def(
+      "optimize",
+      [](const Model& m, int horizon, const std::string& arithmetic, int precision, double max_beliefs, int threads,
+         const std::string& log_base) {
+        OptimumOptions o;
+        o.horizon = horizon;
+        o.precision_bits = precision;
+        o.max_beliefs = max_beliefs;
+        o.threads = threads;
+        if (log_base != "2" && log_base != "e")
+          throw InputError("", "{log_base}", "unknown log base \"" + log_base + "\"", "use 2 or e");
+        o.log2 = log_base == "2";
+        if (horizon < 0) throw InputError("", "{horizon}", "must be >= 0", "give a horizon T >= 0");
+        OptimumResult r;
+        {
+          py::gil_scoped_release release;
+          SigintGuard guard;
+          // auto, as the CLI: exact beliefs when projected within a minute, else the interval induction
+          o.arithmetic = arithmetic == "auto" ? (project_exact_seconds(m, o) <= 60 ? Arithmetic::Exact : Arithmetic::Interval)
+                                              : arithmetic_of(arithmetic);
+          r = o.arithmetic == Arithmetic::Exact ? optimize(m, o) : optimize_directed(m, o);
+        }
+        py::dict d;
+        d["arithmetic"] = r.arithmetic;
+        d["optimum"] = enclosure_dict(r.optimum);
+        d["beliefs_per_step"] = r.beliefs_per_step;
+        d["seconds"] = r.seconds;
+        d["ties"] = r.ties;
+        d["table"] = optimal_policy_table(r, m).dump();
+        return d;
+      },
+      py::arg("model"), py::arg("horizon"), py::arg("arithmetic") = "auto", py::arg("precision") = 128,
+      py::arg("max_beliefs") = 5e6, py::arg("threads") = 2, py::arg("log_base") = "2");
+
+  mod.def("gridworld", [] { return build_gridworld(GridWorldSpec{}).model; });
 
   // the importers, with apx import's options
   auto import_with = [](Model (*read)(const std::string&, const ImportOptions&, ImportReport&)) {

@@ -18,7 +18,7 @@ import numbers
 from . import _apx
 
 __all__ = ["Model", "Policy", "Enclosure", "EnclosureArray", "Result", "exact", "memory_states",
-           "InputError", "TooLarge", "exact_text"]
+           "optimize", "Optimum", "gridworld", "InputError", "TooLarge", "exact_text"]
 
 
 class InputError(ValueError):
@@ -277,3 +277,34 @@ def exact(model, policy, horizon, arithmetic="auto", mode="auto", gradient=True,
     d = _translate(_apx.exact, model._m, policy._p, int(horizon), arithmetic, mode, bool(gradient), bool(hessian),
                    int(threads), int(precision), str(log_base), float(max_work), float(max_seconds))
     return Result(d, policy)
+
+
+class Optimum:
+    """What apx.optimize returns: .optimum (the Enclosure of min over all observation-based
+    policies of H(S0 | Y_{0:T})), .arithmetic, .beliefs_per_step, .seconds, .ties, and .table,
+    an optimal deterministic policy as {history (tuple of observation names): action name} over
+    the histories it reaches."""
+
+    def __init__(self, d):
+        self.arithmetic = d["arithmetic"]
+        self.optimum = Enclosure(d["optimum"], self.arithmetic)
+        self.beliefs_per_step = list(d["beliefs_per_step"])
+        self.seconds = d["seconds"]
+        self.ties = d["ties"]
+        self.table = {tuple(r["history"]): r["action"] for r in json.loads(d["table"]).get("rows", [])}
+
+    def __repr__(self):
+        return "apx.Optimum(%r)" % (self.optimum,)
+
+
+def optimize(model, horizon, arithmetic="auto", precision=128, max_beliefs=5e6, threads=2, log_base="2"):
+    """The best policy of all, as `apx optimize`: backward induction over exact beliefs
+    (arithmetic exact) or certified interval bounds (interval); auto takes exact when it is
+    projected to finish within a minute. Releases the GIL; Ctrl-C raises KeyboardInterrupt."""
+    return Optimum(_translate(_apx.optimize, model._m, int(horizon), arithmetic, int(precision), float(max_beliefs),
+                              int(threads), str(log_base)))
+
+
+def gridworld():
+    """The paper's grid world as apx builds it by default (`apx gridworld`, docs/experiment.md)."""
+    return Model(_translate(_apx.gridworld))

@@ -156,3 +156,22 @@ def test_ctrl_c_raises_keyboard_interrupt():
         proc.kill()
     assert proc.returncode != 0
     assert "KeyboardInterrupt" in err
+
+
+def test_optimize_and_gridworld_match_the_cli():
+    for model, T, arithmetic in [("memory2.json", 3, "exact"), ("tiger.json", 5, "exact"), ("memory2.json", 4, "interval")]:
+        m = apx.Model.load(MODELS / model)
+        r = apx.optimize(m, T, arithmetic=arithmetic)
+        out = subprocess.run([str(CLI), "optimize", str(MODELS / model), "--horizon", str(T), "--json", "--arithmetic",
+                              arithmetic, "--table", ""], check=True, capture_output=True, text=True).stdout
+        c = json.loads(out)
+        assert r.arithmetic == c["arithmetic"]
+        assert (r.optimum.lower_text, r.optimum.upper_text) == (c["optimum"]["lower"], c["optimum"]["upper"])
+        if arithmetic == "exact":  # the table's policy attains the optimum
+            p = apx.Policy.from_dict({"memory": T, "parameterization": "probabilities",
+                                      "rows": [{"history": list(h), "values": {a: 1}} for h, a in r.table.items()]}, m)
+            h = apx.exact(m, p, T, gradient=False).entropy
+            assert h.lower <= r.optimum.upper and r.optimum.lower <= h.upper
+    g = apx.gridworld()
+    cli = json.loads(subprocess.run([str(CLI), "gridworld"], check=True, capture_output=True, text=True).stdout)
+    assert g.to_dict()["transition"] == cli["transition"]
