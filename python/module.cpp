@@ -15,6 +15,8 @@
 #include "apx/importers.hpp"
 #include "apx/json_input.hpp"
 #include "apx/run_control.hpp"
+#include "apx/sampler.hpp"
+#include "apx/training.hpp"
 
 namespace py = pybind11;
 using namespace apx;
@@ -40,6 +42,16 @@ py::dict enclosure_dict(const Enclosure& e) {
   py::dict d;
   d["lower"] = e.lower;
   d["upper"] = e.upper;
+  return d;
+}
+
+py::dict record_dict(const TrainRecord& r) {
+  py::dict d;
+  d["iteration"] = r.iteration;
+  d["entropy"] = r.entropy;
+  d["entropy_se"] = r.entropy_se;
+  d["gradient_norm"] = r.gradient_norm;
+  d["seconds"] = r.seconds;
   return d;
 }
 
@@ -187,6 +199,75 @@ PYBIND11_MODULE(_apx, mod) {
       },
       py::arg("model"), py::arg("horizon"), py::arg("arithmetic") = "auto", py::arg("precision") = 128,
       py::arg("max_beliefs") = 5e6, py::arg("threads") = 2, py::arg("log_base") = "2");
+
+  mod.def(
+      "sample",
+      [](const Model& m, const Policy& p, int horizon, int samples, std::uint64_t seed, int threads, bool gradient,
+         const std::string& log_base) {
+        SamplerOptions o;
+        o.horizon = horizon;
+        o.samples = samples;
+        o.seed = seed;
+        o.threads = threads;
+        o.gradient = gradient;
+        o.log2 = log_base == "2";
+        if (samples < 1) throw InputError("", "{samples}", "must be >= 1", "give M >= 1");
+        SampledEstimate e;
+        {
+          py::gil_scoped_release release;
+          SigintGuard guard;
+          e = sample_estimate(m, p, o);
+        }
+        py::dict d;
+        d["samples"] = e.samples;
+        d["entropy"] = e.entropy;
+        d["entropy_se"] = e.entropy_se;
+        d["gradient"] = e.gradient;
+        d["gradient_se"] = e.gradient_se;
+        return d;
+      },
+      py::arg("model"), py::arg("policy"), py::arg("horizon"), py::arg("samples") = 2000, py::arg("seed") = 1,
+      py::arg("threads") = 1, py::arg("gradient") = true, py::arg("log_base") = "2");
+
+  // train: theta in and out as lists of doubles; on_iteration(record dict) with the GIL held
+  mod.def(
+      "train",
+      [](const Model& m, const Policy& structure, std::vector<double> theta, int horizon, int samples, int iterations,
+         double step, std::uint64_t seed, int threads, const std::string& gradient, const std::string& log_base,
+         const std::function<void(py::dict)>& on_iteration) {
+        TrainOptions o;
+        o.horizon = horizon;
+        o.samples = samples;
+        o.iterations = iterations;
+        o.step = step;
+        o.seed = seed;
+        o.threads = threads;
+        o.log2 = log_base == "2";
+        if (gradient != "sampled" && gradient != "exact")
+          throw InputError("", "{gradient}", "unknown gradient \"" + gradient + "\"", "use sampled or exact");
+        o.gradient = gradient == "exact" ? GradientSource::Exact : GradientSource::Sampled;
+        if (static_cast<int>(theta.size()) != structure.n_params())
+          throw InputError("", "{init}", "the initial logits have " + std::to_string(theta.size()) + " entries, the policy " +
+                                             std::to_string(structure.n_params()), "give memory states x actions logits");
+        std::vector<TrainRecord> records;
+        {
+          py::gil_scoped_release release;
+          SigintGuard guard;
+          records = train_policy(m, structure, theta, o, [&](const TrainRecord& r) {
+            if (!on_iteration) return;
+            py::gil_scoped_acquire acquire;
+            on_iteration(record_dict(r));  // a Python exception here propagates (error_already_set)
+          });
+        }
+        py::list log;
+        for (const auto& r : records) log.append(record_dict(r));
+        return py::make_tuple(theta, log, logits_policy(structure, theta));
+      },
+      py::arg("model"), py::arg("structure"), py::arg("theta"), py::arg("horizon"), py::arg("samples") = 2000,
+      py::arg("iterations") = 2000, py::arg("step") = 0.5, py::arg("seed") = 1, py::arg("threads") = 1,
+      py::arg("gradient") = "sampled", py::arg("log_base") = "2", py::arg("on_iteration") = nullptr);
+  mod.def("initial_logits_uniform01", &initial_logits_uniform01);
+  mod.def("zero_logits_policy", [](const Model& m, int memory) { return zero_logits_policy(m, memory); });
 
   mod.def("gridworld", [] { return build_gridworld(GridWorldSpec{}).model; });
 

@@ -175,3 +175,32 @@ def test_optimize_and_gridworld_match_the_cli():
     g = apx.gridworld()
     cli = json.loads(subprocess.run([str(CLI), "gridworld"], check=True, capture_output=True, text=True).stdout)
     assert g.to_dict()["transition"] == cli["transition"]
+
+
+def test_sample_and_train_match_the_cli(tmp_path):
+    m = apx.Model.load(MODELS / "memory2.json")
+    p = apx.Policy.load(MODELS / "memory2-logits.json", m)
+    s = apx.sample(m, p, 3, samples=500, seed=4)
+    assert "not certified" in s.arithmetic and s.gradient.shape == (p._p.n_memory, len(m.actions))
+    out = subprocess.run([str(CLI), "sample", str(MODELS / "memory2.json"), str(MODELS / "memory2-logits.json"), "-T", "3",
+                          "-M", "500", "--batches", "1", "--seed", "4"], check=True, capture_output=True,
+                         text=True).stdout.splitlines()
+    header, row = out[0].split(","), out[1].split(",")
+    assert float(row[header.index("entropy")]) == s.entropy
+    # training: the same records as apx train, and the progress callback sees each of them
+    seen = []
+    policy, log = apx.train(m, 3, memory=1, samples=200, iterations=5, seed=2, progress=seen.append)
+    assert [r["iteration"] for r in seen] == [1, 2, 3, 4, 5] and seen == log
+    csv = tmp_path / "log.csv"
+    subprocess.run([str(CLI), "train", str(MODELS / "memory2.json"), "-T", "3", "-K", "1", "-M", "200", "-N", "5",
+                    "--seed", "2", "-o", str(tmp_path / "p.json"), "--log", str(csv), "--progress", "never"],
+                   check=True, capture_output=True)
+    rows = csv.read_text().splitlines()
+    assert [float(r.split(",")[1]) for r in rows[1:]] == [r["entropy"] for r in log]
+    # the final policy is the CLI's, logit for logit
+    final = apx.Policy.load(tmp_path / "p.json", m)
+    assert apx.exact(m, final, 2).entropy.lower == apx.exact(m, policy, 2).entropy.lower
+    def stop(record):
+        raise RuntimeError("stop at %d" % record["iteration"])
+    with pytest.raises(RuntimeError, match="stop at 1"):
+        apx.train(m, 3, memory=1, samples=50, iterations=100, progress=stop)
