@@ -65,6 +65,7 @@ target_compile_options(apxproofs_lp PRIVATE -Wall -Wextra)
 add_library(apxproofs OBJECT ${APX_PROOFS})
 target_link_libraries(apxproofs PUBLIC apxcore Eigen3::Eigen)
 target_compile_options(apxproofs PRIVATE -Wall -Wextra)
+set_target_properties(apxproofs apxproofs_lp PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_executable(apx src/cli/main.cpp src/cli/exact.cpp src/cli/prob.cpp src/cli/bench.cpp src/cli/output.cpp src/cli/verify.cpp src/cli/check_values.cpp src/cli/crosscheck.cpp src/cli/sample.cpp src/cli/gridworld.cpp src/cli/train.cpp src/cli/optimize.cpp src/cli/gap.cpp src/cli/crosscheck_run.cpp src/cli/beliefs.cpp src/cli/import.cpp src/cli/export.cpp)
 target_link_libraries(apx PRIVATE apxcore apxproofs apxproofs_lp CLI11::CLI11 Eigen3::Eigen)
@@ -80,7 +81,7 @@ endif()
 find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 CONFIG REQUIRED)
 pybind11_add_module(_apx python/module.cpp)
-target_link_libraries(_apx PRIVATE apxcore)
+target_link_libraries(_apx PRIVATE apxcore apxproofs apxproofs_lp)  # the claim catalogue for apx.verify
 target_compile_options(_apx PRIVATE -Wall -Wextra)
 set_target_properties(_apx PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_SOURCE_DIR}/python/apx)
 

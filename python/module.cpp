@@ -8,6 +8,7 @@
 #include <csignal>
 #include <nlohmann/json.hpp>
 
+#include "apx/claims.hpp"
 #include "apx/engine.hpp"
 #include "apx/gridworld.hpp"
 #include "apx/optimum.hpp"
@@ -268,6 +269,47 @@ PYBIND11_MODULE(_apx, mod) {
       py::arg("gradient") = "sampled", py::arg("log_base") = "2", py::arg("on_iteration") = nullptr);
   mod.def("initial_logits_uniform01", &initial_logits_uniform01);
   mod.def("zero_logits_policy", [](const Model& m, int memory) { return zero_logits_policy(m, memory); });
+
+  mod.def(
+      "verify",
+      [](const std::vector<std::string>& ids, const std::string& models, std::uint64_t seed, int cases, int general_cases,
+         int max_horizon, bool paper, bool general) {
+        CatalogueOptions o;
+        o.ids = ids;
+        o.models_dir = models;
+        o.seed = seed;
+        o.cases = cases;
+        o.general_cases = general_cases;
+        o.max_horizon = max_horizon;
+        o.paper = paper;
+        o.general = general;
+        std::vector<CatalogueEntry> entries;
+        {
+          py::gil_scoped_release release;
+          SigintGuard guard;
+          entries = run_catalogue(o);
+        }
+        py::list out;
+        for (const auto& e : entries) {
+          const ClaimResult& r = e.result;
+          py::dict d;
+          d["id"] = r.id;
+          d["class"] = class_name(r.general);
+          d["statement"] = r.statement;
+          d["equation"] = e.equation;
+          d["verdict"] = verdict_name(r.verdict);
+          d["arithmetic"] = r.arithmetic;
+          d["cases"] = r.cases;
+          d["comparisons"] = r.comparisons;
+          d["deviation"] = py::make_tuple(r.deviation_lower, r.deviation_upper);
+          d["counterexample"] = r.counterexample.dump();
+          d["evidence"] = r.evidence;
+          out.append(d);
+        }
+        return out;
+      },
+      py::arg("ids"), py::arg("models"), py::arg("seed"), py::arg("cases"), py::arg("general_cases"),
+      py::arg("max_horizon"), py::arg("paper"), py::arg("general"));
 
   mod.def("gridworld", [] { return build_gridworld(GridWorldSpec{}).model; });
 

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "apx/error.hpp"
 #include "apx/random_model.hpp"
 
 namespace apx {
@@ -327,6 +328,69 @@ std::vector<CheckCase> general_cases(const std::string& models_dir, std::uint64_
     if (!m.action_dependent()) continue;  // the draws agreed: a paper-class model
     out.push_back(random_case(s, spec, m, drawn % 3, drawn % (max_horizon + 1)));
     ++drawn;
+  }
+  return out;
+}
+
+std::vector<std::string> claim_ids() {
+  std::vector<std::string> ids;
+  for (const auto* c : rational_claims()) ids.push_back(c->id);
+  for (const auto* c : interval_claims()) ids.push_back(c->id);
+  for (const auto* c : custom_claims()) ids.push_back(c->id);
+  ids.push_back("X.2");
+  return ids;
+}
+
+std::vector<CatalogueEntry> run_catalogue(const CatalogueOptions& o) {
+  if (!std::filesystem::is_directory(o.models_dir))
+    throw InputError(o.models_dir, "", "is not a folder of models", "run from the repository root or pass {models}");
+  const auto ids = claim_ids();
+  for (const auto& id : o.ids)
+    if (std::find(ids.begin(), ids.end(), id) == ids.end()) {
+      std::string all;
+      for (const auto& x : ids) all += (all.empty() ? "" : ", ") + x;
+      throw InputError("", "{claims}", "unknown claim id \"" + id + "\"", "the ids are " + all);
+    }
+  std::vector<CheckCase> cases, general;
+  if (o.paper) cases = standard_cases(o.models_dir, o.seed, o.cases, o.max_horizon);
+  if (o.general) general = general_cases(o.models_dir, o.seed, o.general_cases, o.max_horizon);
+  claims_models_dir() = o.models_dir;
+  struct Entry {
+    std::string id, equation;
+    ClaimScope scope;
+    std::function<ClaimResult(const std::vector<CheckCase>&)> run;
+  };
+  std::vector<Entry> entries;
+  for (const auto* c : rational_claims())
+    entries.push_back({c->id, c->equation, c->scope, [c](const auto& k) { return check_rational_claim(*c, k); }});
+  for (const auto* c : interval_claims())
+    entries.push_back({c->id, c->equation, c->scope, [c](const auto& k) { return check_interval_claim(*c, k); }});
+  for (const auto* c : custom_claims())
+    entries.push_back({c->id, c->statement, c->scope, [c](const auto& k) { return c->run(k); }});
+  // Every id of claims.md appears; these have no check in proofs/, and say why.
+  const std::vector<std::pair<std::string, std::string>> pending = {
+      {"X.2", "a timing on the paper's machine (Intel i7-12700), which cannot be checked here; apx's own run takes "
+              "1.05-1.54 ms per iteration on this machine's one core, depending on its load (apx bench --train "
+              "models/gridworld.json)"}};
+  for (const auto& [id, why] : pending)
+    entries.push_back({id, "", ClaimScope::PaperClass, [id = id, why = why](const auto&) {
+                         ClaimResult r;
+                         r.id = id;
+                         r.statement = "(see ../shared/paper/claims.md)";
+                         r.arithmetic = "none";
+                         r.evidence = why;
+                         return r;  // INCONCLUSIVE: nothing was checked
+                       }});
+  std::vector<CatalogueEntry> out;
+  for (const auto& entry : entries) {
+    if (!o.ids.empty() && std::find(o.ids.begin(), o.ids.end(), entry.id) == o.ids.end()) continue;
+    for (bool on_general : {false, true}) {
+      if (on_general ? !(o.general && entry.scope == ClaimScope::AlsoGeneral) : !o.paper) continue;
+      if (o.on_claim) o.on_claim(entry.id, on_general);
+      CatalogueEntry e{entry.run(on_general ? general : cases), entry.equation};
+      e.result.general = on_general;
+      out.push_back(std::move(e));
+    }
   }
   return out;
 }

@@ -131,6 +131,24 @@ std::vector<CheckCase> standard_cases(const std::string& models_dir, std::uint64
 std::vector<CheckCase> general_cases(const std::string& models_dir, std::uint64_t seed, int random_cases,
                                      int max_horizon);
 
+// The whole catalogue as apx verify runs it: every claim on the paper's class, and the claims
+// that carry over again on general POMDPs; X.2 (a timing on the paper's machine) as
+// INCONCLUSIVE with its reason. Throws InputError for an unknown id or models folder.
+struct CatalogueOptions {
+  std::string models_dir = "models";
+  std::uint64_t seed = 1;
+  int cases = 60, general_cases = 30, max_horizon = 3;
+  bool paper = true, general = true;  // which classes
+  std::vector<std::string> ids;       // empty: all
+  std::function<void(const std::string& id, bool general)> on_claim;  // before each check
+};
+struct CatalogueEntry {
+  ClaimResult result;
+  std::string equation;  // as printed (the statement for custom claims)
+};
+std::vector<std::string> claim_ids();
+std::vector<CatalogueEntry> run_catalogue(const CatalogueOptions& options);
+
 // ---- independent reference quantities, by summing over state paths (no observable operators) ----
 struct Sequence {
   std::vector<int> actions, observations;  // a_{0:t}, o_{0:t}

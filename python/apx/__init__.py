@@ -18,7 +18,7 @@ import numbers
 from . import _apx
 
 __all__ = ["Model", "Policy", "Enclosure", "EnclosureArray", "Result", "exact", "memory_states",
-           "optimize", "Optimum", "gridworld", "sample", "Sampled", "train", "InputError", "TooLarge", "exact_text"]
+           "optimize", "Optimum", "gridworld", "sample", "Sampled", "train", "verify", "Claim", "InputError", "TooLarge", "exact_text"]
 
 
 class InputError(ValueError):
@@ -358,3 +358,33 @@ def train(model, horizon, memory=2, samples=2000, iterations=2000, step=0.5, see
     _, log, final = _translate(_apx.train, model._m, structure, theta, int(horizon), int(samples), int(iterations),
                                float(step), int(seed), int(threads), str(gradient), str(log_base), progress)
     return Policy(final, model), log
+
+
+class Claim:
+    """One row of apx.verify: .id, .model_class ("paper" or "general"), .verdict ("HOLDS",
+    "REFUTED" or "INCONCLUSIVE"), .statement, .equation, .arithmetic, .cases, .comparisons,
+    .deviation (lower, upper as exact Fractions), .counterexample (a dict, or None) and .evidence."""
+
+    def __init__(self, d):
+        self.id, self.model_class, self.verdict = d["id"], d["class"], d["verdict"]
+        self.statement, self.equation, self.arithmetic = d["statement"], d["equation"], d["arithmetic"]
+        self.cases, self.comparisons, self.evidence = d["cases"], d["comparisons"], d["evidence"]
+        try:
+            self.deviation = tuple(Fraction(x) for x in d["deviation"])
+        except ValueError:  # a statistical claim's deviation is a double's text
+            self.deviation = tuple(float(x) for x in d["deviation"])
+        self.counterexample = json.loads(d["counterexample"])
+
+    def __repr__(self):
+        return "apx.Claim(%s, %s, %s)" % (self.id, self.model_class, self.verdict)
+
+
+def verify(claims=None, models="models", seed=1, cases=60, general_cases=30, max_horizon=3, model_class="both"):
+    """`apx verify`: the paper's claims checked as printed, on the paper's class and (for the
+    claims that carry over) on general POMDPs. claims: a list of ids (default all);
+    model_class: "paper", "general" or "both". Returns a list of Claim."""
+    if model_class not in ("paper", "general", "both"):
+        raise InputError('model_class must be "paper", "general" or "both", not %r' % (model_class,))
+    rows = _translate(_apx.verify, list(claims or []), str(models), int(seed), int(cases), int(general_cases),
+                      int(max_horizon), model_class != "general", model_class != "paper")
+    return [Claim(d) for d in rows]

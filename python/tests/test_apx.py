@@ -204,3 +204,19 @@ def test_sample_and_train_match_the_cli(tmp_path):
         raise RuntimeError("stop at %d" % record["iteration"])
     with pytest.raises(RuntimeError, match="stop at 1"):
         apx.train(m, 3, memory=1, samples=50, iterations=100, progress=stop)
+
+
+def test_verify_matches_the_cli():
+    rows = apx.verify(claims=["P2.a", "P3.d", "T1"], models=MODELS, cases=6, general_cases=4, max_horizon=2)
+    got = {(c.id, c.model_class): c for c in rows}
+    assert set(got) == {(i, k) for i in ("P2.a", "P3.d", "T1") for k in ("paper", "general")}
+    assert got[("P2.a", "paper")].verdict == "HOLDS" and got[("P3.d", "general")].verdict == "REFUTED"
+    assert got[("P3.d", "paper")].counterexample["horizon"] == 0
+    out = subprocess.run([str(CLI), "verify", "--claims", "P2.a,P3.d,T1", "--models", str(MODELS), "--cases", "6",
+                          "--general-cases", "4", "--max-horizon", "2", "--json", "--report", ""],
+                         check=True, capture_output=True, text=True).stdout
+    cli = {(c["id"], c["class"]): c for c in json.loads(out)["claims"]}
+    for key, c in got.items():
+        assert (c.verdict, c.evidence) == (cli[key]["verdict"], cli[key]["evidence"])
+    with pytest.raises(apx.InputError, match="unknown claim id"):
+        apx.verify(claims=["P9"], models=MODELS)

@@ -45,62 +45,25 @@ void add_verify(CLI::App& app) {
       ->check(CLI::IsMember({"refuted", "inconclusive"}));
   cmd->add_option("--report", args->report, "Markdown report to write (default apx-verify-report.md; \"\" for none)");
   cmd->callback([args] {
-    if (!std::filesystem::is_directory(args->models))
-      throw InputError(args->models, "", "is not a folder of models", "run from the repository root or pass --models");
-    std::vector<std::string> wanted;
+    CatalogueOptions o;
+    o.models_dir = args->models;
+    o.seed = args->seed;
+    o.cases = args->cases;
+    o.general_cases = args->general_cases;
+    o.max_horizon = args->max_horizon;
+    o.paper = args->classes != "general";
+    o.general = args->classes != "paper";
     std::stringstream ss(args->claims);
-    for (std::string id; std::getline(ss, id, ',');) wanted.push_back(id);
-    std::vector<std::string> ids;
-    for (const auto* c : rational_claims()) ids.push_back(c->id);
-    for (const auto* c : interval_claims()) ids.push_back(c->id);
-    for (const auto* c : custom_claims()) ids.push_back(c->id);
-    ids.push_back("X.2");
-    for (const auto& id : wanted)
-      if (std::find(ids.begin(), ids.end(), id) == ids.end())
-        throw InputError("", "--claims", "unknown claim id \"" + id + "\"", "the ids are " + CLI::detail::join(ids, ", "));
-    const bool paper_class = args->classes != "general", general_class = args->classes != "paper";
-    std::vector<CheckCase> cases, general;
-    if (paper_class) cases = standard_cases(args->models, args->seed, args->cases, args->max_horizon);
-    if (general_class) general = general_cases(args->models, args->seed, args->general_cases, args->max_horizon);
-    claims_models_dir() = args->models;
+    for (std::string id; std::getline(ss, id, ',');) o.ids.push_back(id);
+    if (!args->json)
+      o.on_claim = [](const std::string& id, bool general) {
+        std::cerr << "checking " << id << (general ? " on general POMDPs" : "") << " ...\n";
+      };
+    const bool paper_class = o.paper, general_class = o.general;
     nlohmann::json out = {{"claims", nlohmann::json::array()}};
     std::vector<ClaimResult> results;
-    struct Entry {
-      std::string id, equation;
-      ClaimScope scope;
-      std::function<ClaimResult(const std::vector<CheckCase>&)> run;
-    };
-    std::vector<Entry> entries;
-    for (const auto* c : rational_claims())
-      entries.push_back({c->id, c->equation, c->scope, [c](const auto& k) { return check_rational_claim(*c, k); }});
-    for (const auto* c : interval_claims())
-      entries.push_back({c->id, c->equation, c->scope, [c](const auto& k) { return check_interval_claim(*c, k); }});
-    for (const auto* c : custom_claims())
-      entries.push_back({c->id, c->statement, c->scope, [c](const auto& k) { return c->run(k); }});
-    // Every id of claims.md appears; these have no check in proofs/ yet, and say so.
-    const std::vector<std::pair<std::string, std::string>> pending = {
-        {"X.2", "a timing on the paper's machine (Intel i7-12700), which cannot be checked here; apx's own run takes "
-                "1.05-1.54 ms per iteration on this machine's one core, depending on its load (apx bench --train models/gridworld.json)"}};
-    for (const auto& [id, why] : pending)
-      entries.push_back({id, "", ClaimScope::PaperClass, [id = id, why = why](const auto&) {
-                           ClaimResult r;
-                           r.id = id;
-                           r.statement = "(see ../shared/paper/claims.md)";
-                           r.arithmetic = "none";
-                           r.evidence = why;
-                           return r;  // INCONCLUSIVE: nothing was checked
-                         }});
-    // Each claim on the paper's class; those whose statement carries over, again on general POMDPs.
-    std::vector<std::pair<const Entry*, bool>> runs;
-    for (const auto& entry : entries) {
-      if (!wanted.empty() && std::find(wanted.begin(), wanted.end(), entry.id) == wanted.end()) continue;
-      if (paper_class) runs.emplace_back(&entry, false);
-      if (general_class && entry.scope == ClaimScope::AlsoGeneral) runs.emplace_back(&entry, true);
-    }
-    for (const auto& [entry, on_general] : runs) {
-      if (!args->json) std::cerr << "checking " << entry->id << (on_general ? " on general POMDPs" : "") << " ...\n";
-      ClaimResult r = entry->run(on_general ? general : cases);
-      r.general = on_general;
+    for (const auto& entry : run_catalogue(o)) {
+      const ClaimResult& r = entry.result;
       nlohmann::json j = {{"id", r.id},
                           {"class", class_name(r.general)},
                           {"statement", r.statement},
@@ -118,7 +81,7 @@ void add_verify(CLI::App& app) {
         nlohmann::json ce = r.counterexample;
         ce["claim"] = r.id;
         ce["class"] = class_name(r.general);
-        ce["equation"] = entry->equation;
+        ce["equation"] = entry.equation;
         std::ofstream(args->write + "/" + r.id + (r.general ? ".general" : "") + ".json") << ce.dump(1) << "\n";
       }
       results.push_back(r);
