@@ -39,6 +39,20 @@ struct SigintGuard {
   }
 };
 
+// A long call without the GIL (other Python threads run) and with Ctrl-C reaching the engine.
+template <class F>
+auto without_gil(F&& f) {
+  py::gil_scoped_release release;
+  SigintGuard guard;
+  return f();
+}
+
+bool log2_of(const std::string& log_base) {
+  if (log_base != "2" && log_base != "e")
+    throw InputError("", "{log_base}", "unknown log base \"" + log_base + "\"", "use 2 or e");
+  return log_base == "2";
+}
+
 py::dict enclosure_dict(const Enclosure& e) {
   py::dict d;
   d["lower"] = e.lower;
@@ -135,18 +149,11 @@ PYBIND11_MODULE(_apx, mod) {
         o.hessian = hessian;
         o.threads = threads;
         o.precision_bits = precision;
-        if (log_base != "2" && log_base != "e")
-          throw InputError("", "{log_base}", "unknown log base \"" + log_base + "\"", "use 2 or e");
-        o.log2 = log_base == "2";
+        o.log2 = log2_of(log_base);
         o.max_work = max_work;
         o.max_seconds = max_seconds;
         if (horizon < 0) throw InputError("", "{horizon}", "must be >= 0", "give a horizon T >= 0");
-        EngineResult r;
-        {
-          py::gil_scoped_release release;
-          SigintGuard guard;
-          r = evaluate(m, p, o);
-        }
+        EngineResult r = without_gil([&] { return evaluate(m, p, o); });
         py::dict d;
         d["arithmetic"] = r.arithmetic;
         d["mode"] = r.mode;
@@ -176,19 +183,14 @@ PYBIND11_MODULE(_apx, mod) {
         o.precision_bits = precision;
         o.max_beliefs = max_beliefs;
         o.threads = threads;
-        if (log_base != "2" && log_base != "e")
-          throw InputError("", "{log_base}", "unknown log base \"" + log_base + "\"", "use 2 or e");
-        o.log2 = log_base == "2";
+        o.log2 = log2_of(log_base);
         if (horizon < 0) throw InputError("", "{horizon}", "must be >= 0", "give a horizon T >= 0");
-        OptimumResult r;
-        {
-          py::gil_scoped_release release;
-          SigintGuard guard;
+        OptimumResult r = without_gil([&] {
           // auto, as the CLI: exact beliefs when projected within a minute, else the interval induction
           o.arithmetic = arithmetic == "auto" ? (project_exact_seconds(m, o) <= 60 ? Arithmetic::Exact : Arithmetic::Interval)
                                               : arithmetic_of(arithmetic);
-          r = o.arithmetic == Arithmetic::Exact ? optimize(m, o) : optimize_directed(m, o);
-        }
+          return o.arithmetic == Arithmetic::Exact ? optimize(m, o) : optimize_directed(m, o);
+        });
         py::dict d;
         d["arithmetic"] = r.arithmetic;
         d["optimum"] = enclosure_dict(r.optimum);
@@ -211,14 +213,9 @@ PYBIND11_MODULE(_apx, mod) {
         o.seed = seed;
         o.threads = threads;
         o.gradient = gradient;
-        o.log2 = log_base == "2";
+        o.log2 = log2_of(log_base);
         if (samples < 1) throw InputError("", "{samples}", "must be >= 1", "give M >= 1");
-        SampledEstimate e;
-        {
-          py::gil_scoped_release release;
-          SigintGuard guard;
-          e = sample_estimate(m, p, o);
-        }
+        SampledEstimate e = without_gil([&] { return sample_estimate(m, p, o); });
         py::dict d;
         d["samples"] = e.samples;
         d["entropy"] = e.entropy;
@@ -243,23 +240,20 @@ PYBIND11_MODULE(_apx, mod) {
         o.step = step;
         o.seed = seed;
         o.threads = threads;
-        o.log2 = log_base == "2";
+        o.log2 = log2_of(log_base);
         if (gradient != "sampled" && gradient != "exact")
           throw InputError("", "{gradient}", "unknown gradient \"" + gradient + "\"", "use sampled or exact");
         o.gradient = gradient == "exact" ? GradientSource::Exact : GradientSource::Sampled;
         if (static_cast<int>(theta.size()) != structure.n_params())
           throw InputError("", "{init}", "the initial logits have " + std::to_string(theta.size()) + " entries, the policy " +
                                              std::to_string(structure.n_params()), "give memory states x actions logits");
-        std::vector<TrainRecord> records;
-        {
-          py::gil_scoped_release release;
-          SigintGuard guard;
-          records = train_policy(m, structure, theta, o, [&](const TrainRecord& r) {
+        std::vector<TrainRecord> records = without_gil([&] {
+          return train_policy(m, structure, theta, o, [&](const TrainRecord& r) {
             if (!on_iteration) return;
             py::gil_scoped_acquire acquire;
             on_iteration(record_dict(r));  // a Python exception here propagates (error_already_set)
           });
-        }
+        });
         py::list log;
         for (const auto& r : records) log.append(record_dict(r));
         return py::make_tuple(theta, log, logits_policy(structure, theta));
@@ -283,12 +277,7 @@ PYBIND11_MODULE(_apx, mod) {
         o.max_horizon = max_horizon;
         o.paper = paper;
         o.general = general;
-        std::vector<CatalogueEntry> entries;
-        {
-          py::gil_scoped_release release;
-          SigintGuard guard;
-          entries = run_catalogue(o);
-        }
+        std::vector<CatalogueEntry> entries = without_gil([&] { return run_catalogue(o); });
         py::list out;
         for (const auto& e : entries) {
           const ClaimResult& r = e.result;
