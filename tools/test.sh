@@ -6,8 +6,9 @@ cd "$(dirname "$0")/.."
 bash tools/deps.sh
 bash tools/build.sh
 ctest --test-dir build --output-on-failure -j"$(nproc)"
-# The Python package's tests (pytest, from Debian's python3-pytest).
+# The Python package's tests (pytest, from Debian's python3-pytest); any non-zero exit fails the
+# suite, pytest's 5 (no tests collected) included. PYTHONPATH too, should the .pth be unwritable.
 py=python3; [ -x /usr/bin/python3 ] && py=/usr/bin/python3  # Debian's, with python3-pytest
-$py -m pytest -q python/tests
+PYTHONPATH="$PWD/python${PYTHONPATH:+:$PYTHONPATH}" $py -m pytest -q python/tests
 # The README's and docs/'s fast command blocks, against what the binary prints.
 bash tools/readme-check.sh --fast

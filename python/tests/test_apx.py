@@ -220,3 +220,22 @@ def test_verify_matches_the_cli():
         assert (c.verdict, c.evidence) == (cli[key]["verdict"], cli[key]["evidence"])
     with pytest.raises(apx.InputError, match="unknown claim id"):
         apx.verify(claims=["P9"], models=MODELS)
+
+
+def test_results_outlive_their_model_and_policy():
+    import gc
+    m = apx.Model.load(MODELS / "memory2.json")
+    p = apx.Policy.load(MODELS / "memory2-policy.json", m)
+    r = apx.exact(m, p, 2, hessian=True)
+    o = apx.optimize(m, 2)
+    expected = (r.entropy.lower, r.gradient.mid.copy(), o.optimum.upper)
+    del m, p
+    gc.collect()
+    assert (r.entropy.lower, o.optimum.upper) == (expected[0], expected[2])
+    assert (r.gradient.mid == expected[1]).all() and r.hessian[0, 0].upper >= r.hessian[0, 0].lower
+    # a policy keeps its model alive; the model's native object is a copy, not a view
+    m = apx.Model.load(MODELS / "memory2.json")
+    p = apx.Policy.load(MODELS / "memory2-policy.json", m)
+    del m
+    gc.collect()
+    assert p.memory_states[0] == () and apx.exact(p._model, p, 1).entropy.lower > 0
