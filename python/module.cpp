@@ -6,6 +6,8 @@
 #include <pybind11/stl.h>
 
 #include <csignal>
+#include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 
 #include "apx/claims.hpp"
@@ -46,6 +48,40 @@ auto without_gil(F&& f) {
   SigintGuard guard;
   return f();
 }
+
+// A Python progress callback for the engine: called with the GIL (from whichever thread reports);
+// an exception in it stops the run (the interrupt flag) and is raised once the run returns.
+struct PythonProgress {
+  std::function<void(double, std::string)> callback;
+  std::shared_ptr<py::error_already_set> failure = nullptr;
+  std::shared_ptr<std::mutex> lock = std::make_shared<std::mutex>();
+  ProgressFn fn() {
+    if (!callback) return nullptr;
+    return [this](double fraction, const std::string& stage) {
+      std::lock_guard<std::mutex> hold(*lock);
+      if (failure) return;
+      py::gil_scoped_acquire acquire;
+      try {
+        callback(fraction, stage);
+      } catch (py::error_already_set& e) {
+        failure = std::make_shared<py::error_already_set>(std::move(e));
+        request_interrupt();
+      }
+    };
+  }
+  // after the run: the callback's own exception rather than the interruption it caused
+  template <class F>
+  auto run(F&& f) {
+    try {
+      auto result = without_gil(std::forward<F>(f));
+      if (failure) throw *failure;  // a run that finished before it saw the flag
+      return result;
+    } catch (const Interrupted&) {
+      if (failure) throw *failure;
+      throw;
+    }
+  }
+};
 
 bool log2_of(const std::string& log_base) {
   if (log_base != "2" && log_base != "e")
@@ -139,8 +175,10 @@ PYBIND11_MODULE(_apx, mod) {
       "exact",
       [](const Model& m, const Policy& p, int horizon, const std::string& arithmetic, const std::string& mode,
          bool gradient, bool hessian, int threads, int precision, const std::string& log_base, double max_work,
-         double max_seconds) {
+         double max_seconds, const std::function<void(double, std::string)>& progress) {
+        PythonProgress reporter{progress};
         EngineOptions o;
+        o.progress = reporter.fn();
         o.horizon = horizon;
         o.arithmetic = arithmetic == "auto" ? (p.has_rational_probabilities() ? Arithmetic::Exact : Arithmetic::Interval)
                                             : arithmetic_of(arithmetic);
@@ -153,7 +191,7 @@ PYBIND11_MODULE(_apx, mod) {
         o.max_work = max_work;
         o.max_seconds = max_seconds;
         if (horizon < 0) throw InputError("", "{horizon}", "must be >= 0", "give a horizon T >= 0");
-        EngineResult r = without_gil([&] { return evaluate(m, p, o); });
+        EngineResult r = reporter.run([&] { return evaluate(m, p, o); });
         py::dict d;
         d["arithmetic"] = r.arithmetic;
         d["mode"] = r.mode;
@@ -172,7 +210,8 @@ PYBIND11_MODULE(_apx, mod) {
       },
       py::arg("model"), py::arg("policy"), py::arg("horizon"), py::arg("arithmetic") = "auto", py::arg("mode") = "auto",
       py::arg("gradient") = true, py::arg("hessian") = false, py::arg("threads") = 1, py::arg("precision") = 128,
-      py::arg("log_base") = "2", py::arg("max_work") = 5e6, py::arg("max_seconds") = 1800.0);
+      py::arg("log_base") = "2", py::arg("max_work") = 5e6, py::arg("max_seconds") = 1800.0,
+      py::arg("progress") = nullptr);
 
   mod.def(
       "optimize",

@@ -269,13 +269,15 @@ class Result:
 
 
 def exact(model, policy, horizon, arithmetic="auto", mode="auto", gradient=True, hessian=False, threads=1,
-          precision=128, log_base="2", max_work=5e6, max_seconds=1800):
+          precision=128, log_base="2", max_work=5e6, max_seconds=1800, progress=None):
     """H(S0 | Y_{0:horizon}) with its gradient (and Hessian) in the policy's logits, as the CLI's
     `apx exact` computes them. arithmetic: auto (exact for rational-probability policies,
     certified MPFI intervals for logits), exact, interval or double (uncertified); mode: auto,
-    tree, merged or bounds. Releases the GIL while it runs; Ctrl-C raises KeyboardInterrupt."""
+    tree, merged or bounds. Releases the GIL while it runs; Ctrl-C raises KeyboardInterrupt.
+    progress(fraction, stage), if given, is called as the run advances (with the GIL; from the
+    engine's threads); an exception raised in it stops the run and propagates."""
     d = _translate(_apx.exact, model._m, policy._p, int(horizon), arithmetic, mode, bool(gradient), bool(hessian),
-                   int(threads), int(precision), str(log_base), float(max_work), float(max_seconds))
+                   int(threads), int(precision), str(log_base), float(max_work), float(max_seconds), progress)
     return Result(d, policy)
 
 

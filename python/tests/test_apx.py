@@ -239,3 +239,18 @@ def test_results_outlive_their_model_and_policy():
     del m
     gc.collect()
     assert p.memory_states[0] == () and apx.exact(p._model, p, 1).entropy.lower > 0
+
+
+def test_exact_reports_progress_and_a_raising_callback_stops_it():
+    m = apx.Model.load(MODELS / "memory2.json")
+    p = apx.Policy.load(MODELS / "memory2-policy.json", m)
+    seen = []
+    r = apx.exact(m, p, 6, mode="tree", threads=2, progress=lambda f, stage: seen.append(f))
+    assert seen and all(0 <= f <= 1 for f in seen) and r.entropy.lower > 0
+    calls = []
+    def stop(fraction, stage):
+        calls.append(fraction)
+        raise RuntimeError("enough at %.2f" % fraction)
+    with pytest.raises(RuntimeError, match="enough"):
+        apx.exact(m, p, 6, mode="tree", threads=2, progress=stop)
+    assert len(calls) == 1  # not called again once it raised
