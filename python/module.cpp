@@ -154,6 +154,7 @@ PYBIND11_MODULE(_apx, mod) {
       .def_readonly("memory", &Policy::memory)
       .def_property_readonly("n_memory", &Policy::n_memory)
       .def_property_readonly("n_actions", [](const Policy& p) { return p.n_actions; })
+      .def_property_readonly("n_obs", [](const Policy& p) { return p.n_obs; })
       .def_property_readonly("logits", [](const Policy& p) { return p.param == Parameterization::Logits; })
       .def("history", [](const Policy& p, int q) { return p.histories.at(static_cast<std::size_t>(q)); })
       .def("has_rational_probabilities", &Policy::has_rational_probabilities)
@@ -338,6 +339,20 @@ PYBIND11_MODULE(_apx, mod) {
       },
       py::arg("ids"), py::arg("models"), py::arg("seed"), py::arg("cases"), py::arg("general_cases"),
       py::arg("max_horizon"), py::arg("paper"), py::arg("general"));
+
+  // P(y) and P(s0 | y) for every y with P(y) > 0, exactly (rational-probability policies)
+  mod.def("posterior_table", [](const Model& m, const Policy& p, int horizon, double max_rows) {
+    if (horizon < 0) throw InputError("", "{horizon}", "must be >= 0", "give a horizon T >= 0");
+    auto rows = without_gil([&] { return posterior_table(m, p, horizon, static_cast<std::size_t>(max_rows)); });
+    py::list out;
+    for (const auto& r : rows) {
+      py::list post;
+      for (const auto& x : r.posterior) post.append(x.str());
+      out.append(py::make_tuple(r.actions, r.observations, r.probability.str(), post));
+    }
+    return out;
+  });
+  mod.def("initial_support", [](const Model& m) { return m.initial_support; });
 
   mod.def("gridworld", [] { return build_gridworld(GridWorldSpec{}).model; });
 

@@ -18,7 +18,7 @@ import numbers
 from . import _apx
 
 __all__ = ["Model", "Policy", "Enclosure", "EnclosureArray", "Result", "exact", "memory_states",
-           "optimize", "Optimum", "gridworld", "sample", "Sampled", "train", "verify", "Claim", "InputError", "TooLarge", "exact_text"]
+           "optimize", "Optimum", "gridworld", "sample", "Sampled", "train", "verify", "Claim", "posterior", "InputError", "TooLarge", "exact_text"]
 
 
 class InputError(ValueError):
@@ -268,6 +268,17 @@ class Result:
         return "apx.Result(H=%r, mode=%s, sequences=%d)" % (self.entropy, self.mode, self.sequences)
 
 
+def _pair(model, policy):
+    """The policy must have been made for a model with these observations and actions."""
+    if not isinstance(model, Model) or not isinstance(policy, Policy):
+        raise InputError("give an apx.Model and an apx.Policy")
+    if policy._p.n_obs != len(model.observations) or policy._p.n_actions != len(model.actions) or \
+            (policy._model is not model and (policy._model.observations != model.observations or
+                                             policy._model.actions != model.actions)):
+        raise InputError("the policy was made for a model with other observations or actions (%s; %s): load it "
+                         "with this model" % (policy._model.observations, policy._model.actions))
+
+
 def exact(model, policy, horizon, arithmetic="auto", mode="auto", gradient=True, hessian=False, threads=1,
           precision=128, log_base="2", max_work=5e6, max_seconds=1800, progress=None):
     """H(S0 | Y_{0:horizon}) with its gradient (and Hessian) in the policy's logits, as the CLI's
@@ -276,6 +287,7 @@ def exact(model, policy, horizon, arithmetic="auto", mode="auto", gradient=True,
     tree, merged or bounds. Releases the GIL while it runs; Ctrl-C raises KeyboardInterrupt.
     progress(fraction, stage), if given, is called as the run advances (with the GIL; from the
     engine's threads); an exception raised in it stops the run and propagates."""
+    _pair(model, policy)
     d = _translate(_apx.exact, model._m, policy._p, int(horizon), arithmetic, mode, bool(gradient), bool(hessian),
                    int(threads), int(precision), str(log_base), float(max_work), float(max_seconds), progress)
     return Result(d, policy)
@@ -334,6 +346,7 @@ class Sampled:
 def sample(model, policy, horizon, samples=2000, seed=1, threads=1, gradient=True, log_base="2"):
     """One batch of `apx sample`: the paper's estimate of H(S0|Y) and its gradient from M
     sampled trajectories (the seed's stream; identical for every thread count)."""
+    _pair(model, policy)
     return Sampled(_translate(_apx.sample, model._m, policy._p, int(horizon), int(samples), int(seed), int(threads),
                               bool(gradient), str(log_base)), policy)
 
@@ -390,3 +403,18 @@ def verify(claims=None, models="models", seed=1, cases=60, general_cases=30, max
     rows = _translate(_apx.verify, list(claims or []), str(models), int(seed), int(cases), int(general_cases),
                       int(max_horizon), model_class != "general", model_class != "paper")
     return [Claim(d) for d in rows]
+
+
+def posterior(model, policy, horizon, max_rows=1e5):
+    """`apx exact --posterior`: every sequence y = (a_{0:T}, o_{0:T}) with P(y) > 0, exactly, as
+    a list of dicts {"actions": [...], "observations": [...], "probability": Fraction,
+    "posterior": {initial state: Fraction}} (P(s0 | y) over the initial states). Needs a
+    rational-probability policy (a logits policy's probabilities are irrational); refused
+    (TooLarge) beyond max_rows sequences."""
+    _pair(model, policy)
+    rows = _translate(_apx.posterior_table, model._m, policy._p, int(horizon), float(max_rows))
+    states = model.states
+    support = [states[s] for s in _apx.initial_support(model._m)]
+    return [{"actions": [model.actions[a] for a in acts], "observations": [model.observations[o] for o in obs],
+             "probability": Fraction(p), "posterior": dict(zip(support, (Fraction(x) for x in post)))}
+            for acts, obs, p, post in rows]

@@ -254,3 +254,22 @@ def test_exact_reports_progress_and_a_raising_callback_stops_it():
     with pytest.raises(RuntimeError, match="enough"):
         apx.exact(m, p, 6, mode="tree", threads=2, progress=stop)
     assert len(calls) == 1  # not called again once it raised
+
+
+def test_posterior_table_is_exact_and_consistent_with_the_entropy():
+    import math
+    m = apx.Model.load(MODELS / "prop1.json")
+    p = apx.Policy.load(MODELS / "prop1-policy.json", m)
+    rows = apx.posterior(m, p, 2)
+    assert sum(r["probability"] for r in rows) == 1
+    assert all(sum(r["posterior"].values()) == 1 for r in rows)
+    h = -sum(float(r["probability"]) * sum(float(x) * math.log2(x) for x in r["posterior"].values() if x > 0)
+             for r in rows)
+    e = apx.exact(m, p, 2, gradient=False).entropy
+    assert abs(h - e.mid) < 1e-12
+    m2 = apx.Model.load(MODELS / "memory2.json")
+    with pytest.raises(apx.InputError, match="rational policy probabilities"):
+        apx.posterior(m2, apx.Policy.load(MODELS / "memory2-logits.json", m2), 1)
+    # a policy made for another model is refused, not read out of bounds
+    with pytest.raises(apx.InputError, match="other observations or actions"):
+        apx.exact(m, apx.Policy.load(MODELS / "memory2-policy.json", m2), 1)
