@@ -176,23 +176,28 @@ PYBIND11_MODULE(_apx, mod) {
       "exact",
       [](const Model& m, const Policy& p, int horizon, const std::string& arithmetic, const std::string& mode,
          bool gradient, bool hessian, int threads, int precision, const std::string& log_base, double max_work,
-         double max_seconds, const std::function<void(double, std::string)>& progress) {
+         double max_seconds, double width, const std::function<void(double, std::string)>& progress) {
         PythonProgress reporter{progress};
         EngineOptions o;
         o.progress = reporter.fn();
         o.horizon = horizon;
-        o.arithmetic = arithmetic == "auto" ? (p.has_rational_probabilities() ? Arithmetic::Exact : Arithmetic::Interval)
-                                            : arithmetic_of(arithmetic);
         o.mode = mode_of(mode);
         o.gradient = gradient;
         o.hessian = hessian;
         o.threads = threads;
-        o.precision_bits = precision;
+        o.precision_bits = precision > 0 ? precision : 128;
         o.log2 = log2_of(log_base);
         o.max_work = max_work;
         o.max_seconds = max_seconds;
         if (horizon < 0) throw InputError("", "{horizon}", "must be >= 0", "give a horizon T >= 0");
-        EngineResult r = reporter.run([&] { return evaluate(m, p, o); });
+        // apx exact's own choices (engine.hpp: evaluate_auto), so that the numbers are the CLI's
+        AutoRequest request;
+        request.auto_arithmetic = arithmetic == "auto";
+        if (!request.auto_arithmetic) o.arithmetic = arithmetic_of(arithmetic);
+        request.width = width;
+        request.given_precision = precision > 0 ? precision : 0;
+        AutoRun run = reporter.run([&] { return evaluate_auto(m, p, o, request); });
+        const EngineResult& r = run.result;
         py::dict d;
         d["arithmetic"] = r.arithmetic;
         d["mode"] = r.mode;
@@ -207,11 +212,21 @@ PYBIND11_MODULE(_apx, mod) {
         for (const auto& e : r.hessian) h.append(enclosure_dict(e));
         d["gradient"] = g;
         d["hessian"] = h;
+        py::list notes;
+        for (const auto& n : run.notes) notes.append(library_terms(n));
+        d["notes"] = notes;
+        if (run.choice.chosen) {
+          py::dict c;
+          c["first_pass_width"] = run.choice.first_width;
+          c["runs"] = run.choice.runs;
+          c["working_bits"] = r.working_bits;
+          d["precision_choice"] = c;
+        }
         return d;
       },
       py::arg("model"), py::arg("policy"), py::arg("horizon"), py::arg("arithmetic") = "auto", py::arg("mode") = "auto",
-      py::arg("gradient") = true, py::arg("hessian") = false, py::arg("threads") = 1, py::arg("precision") = 128,
-      py::arg("log_base") = "2", py::arg("max_work") = 5e6, py::arg("max_seconds") = 1800.0,
+      py::arg("gradient") = true, py::arg("hessian") = false, py::arg("threads") = 1, py::arg("precision") = 0,
+      py::arg("log_base") = "2", py::arg("max_work") = 5e6, py::arg("max_seconds") = 1800.0, py::arg("width") = 1e-25,
       py::arg("progress") = nullptr);
 
   mod.def(

@@ -119,6 +119,41 @@ std::string plan_refusal(const ModePlan& plan, const std::string& alternative);
 // What bounds mode computes for a request, as refusals and notes name it.
 inline const char* bounds_mode_computes(bool hessian) { return hessian ? "H, the gradient and the Hessian" : "H and the gradient"; }
 
+// ---- `apx exact`'s auto: the arithmetic, the mode and the precision chosen for the caller ----
+// How auto arithmetic chose the MPFI precision (printed with the result).
+struct PrecisionChoice {
+  bool chosen = false;
+  double first_width = 0;  // H's width in the first pass (double intervals, H alone)
+  double first_seconds = 0;
+  int runs = 0;            // interval runs after the first pass
+};
+// Interval runs to a target width: without a given precision (given_precision <= 0) and for a
+// width doubles cannot reach, a first pass in double intervals measures their width and the
+// precision follows from it; a run still wider than `width` is repeated with the bits its width
+// asks for (up to 4096). o.precision_bits ends as the precision of the result. A note (option
+// references as in error.hpp) is added when double intervals were asked and stay too wide.
+EngineResult evaluate_to_width(const Model& m, const Policy& p, EngineOptions& o, double width, int given_precision,
+                               PrecisionChoice& choice, std::vector<std::string>* notes = nullptr);
+
+struct AutoRequest {
+  bool auto_arithmetic = true;  // choose it; otherwise o.arithmetic is the caller's
+  double width = 1e-25;         // the enclosure width auto arithmetic aims at
+  int given_precision = 0;      // > 0: the caller fixed the precision (auto starts there)
+  bool posterior = false;       // a posterior table goes with the run: tree or merged only
+  std::function<void(const std::string&)> on_note;  // each note as it is made (before the run)
+};
+struct AutoRun {
+  EngineResult result;
+  PrecisionChoice choice;
+  std::vector<std::string> notes;  // what was decided, one line each (option references)
+};
+// The request as `apx exact` runs it. Auto arithmetic: exact for rational probabilities (and no
+// pruning), else double intervals when the width allows them, else MPFI at rising precision
+// (evaluate_to_width). Tree and merged runs are planned first (plan_mode): past the budget, auto
+// mode runs bounds mode when nothing needs the others (a posterior table, pruning, exact asked),
+// and otherwise the plan is refused (WorkRefused) naming what fits.
+AutoRun evaluate_auto(const Model& m, const Policy& p, EngineOptions o, const AutoRequest& request);
+
 // P(o_{0:t} | a_{0:t}) (Proposition 2's quantity) or, with s0 >= 0, P(o_{0:t} | a_{0:t}, s0), exactly.
 Rational sequence_probability(const Model& m, const std::vector<int>& actions, const std::vector<int>& observations,
                               int s0 = -1);

@@ -259,6 +259,8 @@ class Result:
         self.precision_bits = d["precision_bits"]
         self.sequences = int(d["sequences"])
         self.seconds = d["seconds"]
+        self.notes = list(d.get("notes", []))  # what auto decided (mode, precision), one line each
+        self.precision_choice = d.get("precision_choice")  # auto's first pass, when it made one
         self.entropy = Enclosure(d["entropy"], self.arithmetic)
         q, a = policy._p.n_memory, policy._p.n_actions
         self.gradient = EnclosureArray(d["gradient"], (q, a), self.arithmetic) if d["gradient"] else None
@@ -279,18 +281,29 @@ def _pair(model, policy):
                          "with this model" % (policy._model.observations, policy._model.actions))
 
 
+def _exact_dict(model, policy, horizon, arithmetic="auto", mode="auto", gradient=True, hessian=False, threads=1,
+                precision=None, log_base="2", max_work=5e6, max_seconds=1800, width=1e-25, progress=None):
+    """apx.exact's raw result (a dict of texts), for apx.exact and the cached fixture."""
+    _pair(model, policy)
+    return _translate(_apx.exact, model._m, policy._p, int(horizon), arithmetic, mode, bool(gradient), bool(hessian),
+                      int(threads), 0 if precision is None else int(precision), str(log_base), float(max_work),
+                      float(max_seconds), float(width), progress)
+
+
 def exact(model, policy, horizon, arithmetic="auto", mode="auto", gradient=True, hessian=False, threads=1,
-          precision=128, log_base="2", max_work=5e6, max_seconds=1800, progress=None):
-    """H(S0 | Y_{0:horizon}) with its gradient (and Hessian) in the policy's logits, as the CLI's
-    `apx exact` computes them. arithmetic: auto (exact for rational-probability policies,
-    certified MPFI intervals for logits), exact, interval or double (uncertified); mode: auto,
-    tree, merged or bounds. Releases the GIL while it runs; Ctrl-C raises KeyboardInterrupt.
+          precision=None, log_base="2", max_work=5e6, max_seconds=1800, width=1e-25, progress=None):
+    """H(S0 | Y_{0:horizon}) with its gradient (and Hessian) in the policy's logits, as `apx
+    exact` computes them, with its choices (the same library function): arithmetic auto is exact
+    for rational-probability policies and otherwise certified intervals at the precision that
+    reaches `width` (double intervals when the width allows, else MPFI, its bits chosen from a
+    first pass); exact, interval or double (uncertified) as asked. precision: MPFI bits (None:
+    128, or auto's choice). mode: auto (tree or merged by a plan, bounds mode when those would
+    not fit the budget), tree, merged or bounds. What was decided is in Result.notes.
+    Releases the GIL while it runs; Ctrl-C raises KeyboardInterrupt.
     progress(fraction, stage), if given, is called as the run advances (with the GIL; from the
     engine's threads); an exception raised in it stops the run and propagates."""
-    _pair(model, policy)
-    d = _translate(_apx.exact, model._m, policy._p, int(horizon), arithmetic, mode, bool(gradient), bool(hessian),
-                   int(threads), int(precision), str(log_base), float(max_work), float(max_seconds), progress)
-    return Result(d, policy)
+    return Result(_exact_dict(model, policy, horizon, arithmetic, mode, gradient, hessian, threads, precision, log_base,
+                              max_work, max_seconds, width, progress), policy)
 
 
 class Optimum:

@@ -1,5 +1,5 @@
 """The pytest fixture `apx_certified`: apx.exact, cached on disk (pytest's cache folder) by a
-hash of the model, the policy, the horizon and the options, so that a suite of many checks
+hash of the compiled module, the model, the policy, the horizon and the options, so that a suite of many checks
 computes each certified value once. Enable it with `pytest -p apx.pytest_plugin`, or
 `pytest_plugins = ["apx.pytest_plugin"]` in a conftest.py."""
 import hashlib
@@ -10,29 +10,30 @@ import pytest
 import apx
 
 
+def _build_identity():
+    """A hash of the compiled module: values cached by another build of apx are not reused."""
+    with open(apx._apx.__file__, "rb") as f:
+        return hashlib.sha256(f.read()).hexdigest()
+
+
 class CertifiedCache:
     def __init__(self, cache):
         self._cache = cache
+        self._build = _build_identity()
         self.hits = self.misses = 0
 
     def __call__(self, model, policy, horizon, **options):
-        key = json.dumps([model._m.to_json(), policy._p.to_json(model._m), int(horizon),
+        key = json.dumps([self._build, model._m.to_json(), policy._p.to_json(model._m), int(horizon),
                           sorted(options.items())], sort_keys=True)
         name = "apx/" + hashlib.sha256(key.encode()).hexdigest()
         stored = self._cache.get(name, None)
         if stored is None:
             self.misses += 1
-            stored = apx._translate(apx._apx.exact, model._m, policy._p, int(horizon), *_positional(options))
+            stored = apx._exact_dict(model, policy, horizon, **options)
             self._cache.set(name, stored)
         else:
             self.hits += 1
         return apx.Result(stored, policy)
-
-
-def _positional(o):
-    return (o.get("arithmetic", "auto"), o.get("mode", "auto"), bool(o.get("gradient", True)),
-            bool(o.get("hessian", False)), int(o.get("threads", 1)), int(o.get("precision", 128)),
-            str(o.get("log_base", "2")), float(o.get("max_work", 5e6)), float(o.get("max_seconds", 1800)))
 
 
 @pytest.fixture(scope="session")

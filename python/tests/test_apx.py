@@ -21,11 +21,8 @@ CLI = ROOT / "build" / "apx"
 
 
 def cli_json(model, policy, horizon, *extra):
-    # the arithmetic and precision the package's auto takes (the CLI's auto may raise the precision)
-    rational = apx.Policy.load(policy, apx.Model.load(model))._p.has_rational_probabilities()
     out = subprocess.run([str(CLI), "exact", str(model), str(policy), "--horizon", str(horizon), "--json",
-                          "--threads", "1", "--arithmetic", "exact" if rational else "interval", "--precision", "128",
-                          *extra], check=True, capture_output=True, text=True).stdout
+                          "--threads", "1", *extra], check=True, capture_output=True, text=True).stdout
     return json.loads(out)
 
 
@@ -37,7 +34,8 @@ def test_exact_matches_the_cli_to_the_last_digit():
         p = apx.Policy.load(MODELS / policy, m)
         r = apx.exact(m, p, horizon=3, hessian="--hessian" in extra, mode="tree")
         c = cli_json(MODELS / model, MODELS / policy, 3, "--mode", "tree", *extra)
-        assert r.arithmetic == c["arithmetic"]
+        assert (r.arithmetic, r.precision_bits) == (c["arithmetic"], c["precision_bits"])  # auto chose alike
+        assert (r.precision_choice is None) == ("precision_choice" not in c)
         assert (r.entropy.lower_text, r.entropy.upper_text) == (c["entropy"]["lower"], c["entropy"]["upper"])
         assert [(e.lower_text, e.upper_text) for e in r.gradient.items] == \
             [(g["lower"], g["upper"]) for g in c["gradient"]]

@@ -76,21 +76,6 @@ void finish_progress();
 void render_gnuplot(const std::string& prefix, const std::string& commands);
 
 nlohmann::json result_json(const EngineResult& r, const Model& m, const Policy& p);
-// How auto arithmetic chose the MPFI precision (printed with the result).
-struct PrecisionChoice {
-  bool chosen = false;
-  double first_width = 0;  // H's width in the first pass (double intervals, H alone)
-  double first_seconds = 0;
-  int runs = 0;            // interval runs after the first pass
-};
-// Auto arithmetic's interval runs (`apx exact`, `apx bench --derivatives`): without a given
-// precision (given_precision <= 0) and for a width doubles cannot reach, a first pass in double
-// intervals measures their width and the precision follows from it; a run still wider than
-// `width` is repeated with the bits its width asks for (up to 4096). o.precision_bits ends as
-// the precision of the result.
-EngineResult evaluate_to_width(const Model& m, const Policy& p, EngineOptions& o, double width, int given_precision,
-                               PrecisionChoice& choice);
-
 // `note`: lines printed after the run's description (before H), each ending in a newline.
 void print_summary(std::ostream& os, const EngineResult& r, const Model& m, const Policy& p, const std::string& mode,
                    int threads, const std::string& note = "");

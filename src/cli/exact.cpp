@@ -22,15 +22,6 @@ struct ExactArgs {
   std::size_t max_rows = 10000;
 };
 
-// The precision that should bring an interval run of width `width` at `bits` bits down to
-// `target`: rounding widths scale as 2^-bits (measured: double intervals' 8.4e-15 predicted the
-// width at 101 bits within a bit), so log2(width / target) more bits, and 2 to spare. MPFI
-// carries a little more than asked (mpfi_working_bits), which only narrows the result.
-int bits_for(double width, double target, int bits) {
-  if (!(width < 1e300) || !(target > 0)) return 2 * std::max(bits, 64);  // no width to go by
-  return bits + std::max(4, static_cast<int>(std::ceil(std::log2(width / target))) + 2);
-}
-
 nlohmann::json posterior_json(const Model& m, const std::vector<PosteriorRow>& table) {
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& r : table) {
@@ -45,43 +36,6 @@ nlohmann::json posterior_json(const Model& m, const std::vector<PosteriorRow>& t
 }
 
 }  // namespace
-
-EngineResult evaluate_to_width(const Model& m, const Policy& p, EngineOptions& o, double width, int given_precision,
-                               PrecisionChoice& choice) {
-  EngineResult r;
-  // Without --precision, a first pass in double intervals (H alone) measures the width doubles
-  // reach, and the precision follows from it (bits_for) instead of a guess.
-  if (given_precision <= 0 && width < 1e-12 && o.prune_mass == 0) {
-    EngineOptions first = o;  // a plan made before this, at 128 bits, is closer to the final run's cost
-    first.precision_bits = 53;
-    first.gradient = first.hessian = false;
-    first.progress = {};
-    const EngineResult f = evaluate(m, p, first);
-    choice.chosen = true;
-    choice.first_seconds = f.seconds;
-    choice.first_width = f.entropy.width();
-    o.precision_bits = choice.first_width <= width ? 53 : bits_for(choice.first_width, width, 53);
-  }
-  for (;;) {
-    r = evaluate(m, p, o);
-    ++choice.runs;
-    // Pruning adds up to pruned mass x log|S0| that no precision removes: only the
-    // arithmetic's share is chased, and only down to a thousandth of pruning's.
-    const double pruning = r.pruned_mass * std::log(static_cast<double>(m.initial_support.size())) /
-                           (o.log2 ? std::log(2.0) : 1.0);
-    const double arithmetic_share = r.entropy.width() - pruning;
-    if (arithmetic_share <= std::max(width, 1e-3 * pruning) || o.precision_bits >= 4096) break;
-    const int next = given_precision > 0 && o.precision_bits <= 53 ? given_precision
-                                                                 : bits_for(arithmetic_share, width, o.precision_bits);
-    if (next <= o.precision_bits) {  // --precision 53 or less: double intervals were asked for, and they are done
-      std::cerr << "apx: note: double intervals (--precision " << given_precision << ") give width " << r.entropy.width()
-                << ", wider than --width " << width << "; a larger --precision narrows it\n";
-      break;
-    }
-    o.precision_bits = next;
-  }
-  return r;
-}
 
 namespace {
 int run_exact(const ExactArgs& a) {
@@ -106,51 +60,17 @@ int run_exact(const ExactArgs& a) {
   // anything is printed, not after the whole run.
   std::vector<PosteriorRow> table;
   if (a.posterior) table = posterior_table(m, p, o.horizon, a.max_rows);
-  // The arithmetic the run starts in. Auto: the cheapest certified one that meets --width,
-  // exact when the policy's probabilities are rational (and nothing is pruned), otherwise
-  // double intervals when --width allows, then MPFI at rising precision (below).
-  const bool auto_arithmetic = a.arithmetic == "auto";
-  if (auto_arithmetic) {
-    const bool exact = p.has_rational_probabilities() && a.prune_mass == 0;
-    o.arithmetic = exact ? Arithmetic::Exact : Arithmetic::Interval;
-    if (!exact && (a.width >= 1e-12 || a.prune_mass > 0)) o.precision_bits = 53;
-  } else {
+  AutoRequest request;
+  request.auto_arithmetic = a.arithmetic == "auto";
+  if (!request.auto_arithmetic)
     o.arithmetic = a.arithmetic == "exact" ? Arithmetic::Exact : a.arithmetic == "interval" ? Arithmetic::Interval : Arithmetic::Double;
-  }
-  // Tree and merged runs are planned before they start (plan_mode): when projected past the
-  // budget, auto mode runs bounds mode if nothing needs the others (the posterior table, pruning,
-  // exact arithmetic asked for), and otherwise the probe refuses, naming what fits.
-  if (o.mode != Mode::Bounds) {
-    ModePlan plan = plan_mode(m, p, o);
-    const bool bounds_ok = o.mode == Mode::Auto && !a.posterior && a.arithmetic != "exact" && a.prune_mass == 0;
-    const std::string bounds_gives = bounds_mode_computes(a.hessian);
-    if (!plan.fits && bounds_ok) {
-      std::cerr << "apx: note: " << with_flags(plan.over) << "; running bounds mode instead (" << bounds_gives << ", "
-                << (a.arithmetic == "double" ? "uncertified" : "certified, enclosures of about 1e-12") << ")\n";
-      o.mode = Mode::Bounds;
-    } else if (!plan.fits) {
-      throw WorkRefused(plan_refusal(plan, a.posterior        ? "drop --posterior and use --mode bounds (" + bounds_gives + ")"
-                                           : a.prune_mass > 0 ? "drop --prune-mass and use --mode bounds (" + bounds_gives + ")"
-                                           : a.arithmetic == "double" ? "use --mode bounds (" + bounds_gives + ")"
-                                                                      : "use --mode bounds --arithmetic interval (" + bounds_gives + ", certified)"));
-    } else {
-      o.mode = plan.mode;
-      if (plan.projected_seconds > 60)
-        std::cerr << "apx: note: " << (plan.mode == Mode::Tree ? "tree" : "merged") << " mode is projected to take about "
-                  << seconds_text(plan.projected_seconds) << "; --mode bounds computes " << bounds_gives
-                  << " far faster (certified, enclosures of about 1e-12)\n";
-    }
-  }
-  EngineResult r;
-  if (o.mode == Mode::Bounds && o.arithmetic == Arithmetic::Exact && auto_arithmetic) {
-    o.arithmetic = Arithmetic::Interval;  // bounds mode is certified by directed rounding, never exact
-  }
-  PrecisionChoice choice;
-  if (auto_arithmetic && o.mode != Mode::Bounds && o.arithmetic == Arithmetic::Interval) {
-    r = evaluate_to_width(m, p, o, a.width, a.precision_given ? a.precision : 0, choice);
-  } else {
-    r = evaluate(m, p, o);
-  }
+  request.width = a.width;
+  request.given_precision = a.precision_given ? a.precision : 0;
+  request.posterior = a.posterior;
+  request.on_note = [](const std::string& n) { std::cerr << "apx: note: " << with_flags(n) << "\n"; };
+  AutoRun run = evaluate_auto(m, p, o, request);
+  const EngineResult& r = run.result;
+  const PrecisionChoice& choice = run.choice;
   finish_progress();
   if (a.json) {
     nlohmann::json j = result_json(r, m, p);
