@@ -232,7 +232,7 @@ PYBIND11_MODULE(_apx, mod) {
   mod.def(
       "optimize",
       [](const Model& m, int horizon, const std::string& arithmetic, int precision, double max_beliefs, int threads,
-         const std::string& log_base) {
+         const std::string& log_base, double max_seconds) {
         OptimumOptions o;
         o.horizon = horizon;
         o.precision_bits = precision;
@@ -240,12 +240,14 @@ PYBIND11_MODULE(_apx, mod) {
         o.threads = threads;
         o.log2 = log2_of(log_base);
         if (horizon < 0) throw InputError("", "{horizon}", "must be >= 0", "give a horizon T >= 0");
-        OptimumResult r = without_gil([&] {
-          // auto, as the CLI: exact beliefs when projected within a minute, else the interval induction
-          o.arithmetic = arithmetic == "auto" ? (project_exact_seconds(m, o) <= 60 ? Arithmetic::Exact : Arithmetic::Interval)
-                                              : arithmetic_of(arithmetic);
-          return o.arithmetic == Arithmetic::Exact ? optimize(m, o) : optimize_directed(m, o);
-        });
+        // apx optimize's own choice (optimize_auto), so that the numbers are the CLI's
+        OptimumRequest request;
+        request.auto_arithmetic = arithmetic == "auto";
+        if (!request.auto_arithmetic) o.arithmetic = arithmetic_of(arithmetic);
+        request.max_seconds = max_seconds;
+        std::vector<std::string> notes;
+        request.on_note = [&](const std::string& n) { notes.push_back(library_terms(n)); };
+        OptimumResult r = without_gil([&] { return optimize_auto(m, o, request); });
         py::dict d;
         d["arithmetic"] = r.arithmetic;
         d["optimum"] = enclosure_dict(r.optimum);
@@ -253,10 +255,11 @@ PYBIND11_MODULE(_apx, mod) {
         d["seconds"] = r.seconds;
         d["ties"] = r.ties;
         d["table"] = optimal_policy_table(r, m).dump();
+        d["notes"] = notes;
         return d;
       },
       py::arg("model"), py::arg("horizon"), py::arg("arithmetic") = "auto", py::arg("precision") = 128,
-      py::arg("max_beliefs") = 5e6, py::arg("threads") = 2, py::arg("log_base") = "2");
+      py::arg("max_beliefs") = 5e6, py::arg("threads") = 2, py::arg("log_base") = "2", py::arg("max_seconds") = 1800.0);
 
   mod.def(
       "sample",

@@ -272,6 +272,32 @@ OptimumResult optimize(const Model& m, const OptimumOptions& o) {
   return Induction(m, o).run();
 }
 
+OptimumResult optimize_auto(const Model& m, OptimumOptions o, const OptimumRequest& request) {
+  if (request.auto_arithmetic) o.arithmetic = Arithmetic::Exact;
+  if (o.arithmetic == Arithmetic::Exact) {
+    // Rational beliefs grow in size as well as number: exact runs at short horizons project
+    // the full one before it starts.
+    const double projected = project_exact_seconds(m, o);
+    auto note = [&](const std::string& text) {
+      if (request.on_note) request.on_note(text);
+    };
+    if (request.auto_arithmetic && projected > 60) {
+      note("exact beliefs are projected to take about " + seconds_text(projected) +
+           "; running the interval induction instead (certified; {arithmetic exact} to insist)");
+      o.arithmetic = Arithmetic::Interval;
+    } else if (projected > request.max_seconds) {
+      throw WorkRefused("the exact induction at horizon " + std::to_string(o.horizon) + " is projected to take " +
+                        seconds_text(projected) + ", over {max_seconds " +
+                        std::to_string(static_cast<long long>(request.max_seconds)) +
+                        "}; {arithmetic interval} is certified and far faster, or raise {max_seconds}");
+    } else if (projected > 60) {
+      note("exact beliefs are projected to take about " + seconds_text(projected) +
+           " ({arithmetic interval} is certified and far faster)");
+    }
+  }
+  return optimize(m, o);
+}
+
 double project_exact_seconds(const Model& m, const OptimumOptions& o) {
   if (o.horizon <= 0) return 0;
   OptimumOptions c = o;

@@ -8,6 +8,7 @@
 // Histories that reach the same belief share their value; beliefs are merged exactly (rational
 // vectors) or, in the interval and double modes, on a 2^-40 grid (see optimize_directed).
 #pragma once
+#include <functional>
 #include <cstdint>
 #include <nlohmann/json_fwd.hpp>
 #include <vector>
@@ -50,6 +51,17 @@ OptimumResult optimize(const Model& m, const OptimumOptions& o);
 // ... (until one takes a quarter second, or a second in all), projected by their growth
 // (projection.hpp). The CLI's auto arithmetic takes exact only when this is within a minute.
 double project_exact_seconds(const Model& m, const OptimumOptions& o);
+
+// apx optimize's choice of arithmetic (and Python's apx.optimize): with auto_arithmetic, exact
+// beliefs when short exact runs project the induction within a minute, else the interval
+// induction (a note says so); an exact induction projected past max_seconds is refused
+// (WorkRefused), and one past a minute gets a note. Notes use error.hpp's option references.
+struct OptimumRequest {
+  bool auto_arithmetic = true;  // otherwise o.arithmetic is the caller's
+  double max_seconds = 1800;
+  std::function<void(const std::string&)> on_note;
+};
+OptimumResult optimize_auto(const Model& m, OptimumOptions o, const OptimumRequest& request);
 
 // The interval and double modes: bounds_optimum (bounds.hpp), two inductions rounded down and
 // up in doubles (one to nearest for double).

@@ -318,18 +318,22 @@ class Optimum:
         self.beliefs_per_step = list(d["beliefs_per_step"])
         self.seconds = d["seconds"]
         self.ties = d["ties"]
+        self.notes = list(d.get("notes", []))  # what auto decided, one line each
         self.table = {tuple(r["history"]): r["action"] for r in json.loads(d["table"]).get("rows", [])}
 
     def __repr__(self):
         return "apx.Optimum(%r)" % (self.optimum,)
 
 
-def optimize(model, horizon, arithmetic="auto", precision=128, max_beliefs=5e6, threads=2, log_base="2"):
+def optimize(model, horizon, arithmetic="auto", precision=128, max_beliefs=5e6, threads=2, log_base="2",
+             max_seconds=1800):
     """The best policy of all, as `apx optimize`: backward induction over exact beliefs
     (arithmetic exact) or certified interval bounds (interval); auto takes exact when it is
-    projected to finish within a minute. Releases the GIL; Ctrl-C raises KeyboardInterrupt."""
+    projected to finish within a minute (the same library function as the CLI: optimize_auto; an
+    exact induction projected past max_seconds is refused with TooLarge). Releases the GIL;
+    Ctrl-C raises KeyboardInterrupt."""
     return Optimum(_translate(_apx.optimize, model._m, int(horizon), arithmetic, int(precision), float(max_beliefs),
-                              int(threads), str(log_base)))
+                              int(threads), str(log_base), float(max_seconds)))
 
 
 def gridworld():

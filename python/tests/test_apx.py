@@ -112,6 +112,9 @@ def test_exceptions():
         apx.exact(m, p, horizon=8, mode="tree", max_work=100)
     with pytest.raises(apx.InputError, match="arithmetic"):
         apx.exact(m, p, horizon=1, arithmetic="fast")
+    # the CLI's refusal of an exact induction projected past the budget (optimize_auto)
+    with pytest.raises(apx.TooLarge, match="exact induction"):
+        apx.optimize(apx.Model.load(MODELS / "concert.json"), 19, arithmetic="exact", max_seconds=1)
     with pytest.raises(apx.InputError, match="line 25"):
         apx.Model.import_pomdp(ROOT.parent / "shared" / "data" / "pomdp" / "tiger.symbolic.pomdp")
     tiger = apx.Model.import_pomdp(ROOT.parent / "shared" / "data" / "pomdp" / "tiger.symbolic.pomdp", rationalize=1e-9)

@@ -6,7 +6,6 @@
 
 #include "apx/error.hpp"
 #include "apx/optimum.hpp"
-#include "apx/projection.hpp"
 #include "cli.hpp"
 
 namespace apx::cli {
@@ -58,25 +57,12 @@ void add_optimize(CLI::App& app) {
     o.log2 = args->log_base == "2";
     o.max_beliefs = args->max_beliefs;
     o.threads = args->threads;
-    if (args->arithmetic == "auto" || args->arithmetic == "exact") {
-      // Rational beliefs grow in size as well as number: exact runs at short horizons project
-      // the full one before it starts.
-      const double projected = project_exact_seconds(m, o);
-      if (args->arithmetic == "auto" && projected > 60) {
-        std::cerr << "apx: note: exact beliefs are projected to take about " << seconds_text(projected)
-                  << "; running the interval induction instead (certified; --arithmetic exact to insist)\n";
-        o.arithmetic = Arithmetic::Interval;
-      } else if (projected > args->max_seconds) {
-        throw WorkRefused("the exact induction at horizon " + std::to_string(o.horizon) + " is projected to take " +
-                          seconds_text(projected) + ", over --max-seconds " + std::to_string(static_cast<long long>(args->max_seconds)) +
-                          "; --arithmetic interval is certified and far faster, or raise --max-seconds");
-      } else if (projected > 60) {
-        std::cerr << "apx: note: exact beliefs are projected to take about " << seconds_text(projected)
-                  << " (--arithmetic interval is certified and far faster)\n";
-      }
-    }
     o.progress = progress_bar(args->progress);
-    OptimumResult r = optimize(m, o);
+    OptimumRequest request;
+    request.auto_arithmetic = args->arithmetic == "auto";
+    request.max_seconds = args->max_seconds;
+    request.on_note = [](const std::string& n) { std::cerr << "apx: note: " << with_flags(n) << "\n"; };
+    OptimumResult r = optimize_auto(m, o, request);
     finish_progress();
     const bool has_table = r.policy.n_memory() > 0 || !r.table_rows.empty();
     if (has_table && !args->table.empty()) {
