@@ -18,7 +18,7 @@ import numbers
 from . import _apx
 
 __all__ = ["Model", "Policy", "Enclosure", "EnclosureArray", "Result", "exact", "memory_states",
-           "optimize", "Optimum", "gridworld", "sample", "Sampled", "train", "verify", "Claim", "posterior", "InputError", "TooLarge", "exact_text"]
+           "optimize", "Optimum", "gridworld", "sample", "Sampled", "train", "verify", "Claim", "posterior", "check_values", "ValuesCheck", "CheckedValue", "InputError", "TooLarge", "exact_text"]
 
 
 class InputError(ValueError):
@@ -435,3 +435,105 @@ def posterior(model, policy, horizon, max_rows=1e5):
     return [{"actions": [model.actions[a] for a in acts], "observations": [model.observations[o] for o in obs],
              "probability": Fraction(p), "posterior": dict(zip(support, (Fraction(x) for x in post)))}
             for acts, obs, p, post in rows]
+
+
+class CheckedValue:
+    """One number of apx.check_values: .name ("H", "dH/dtheta [h] a", "d2H/dtheta [h] a dtheta
+    [h'] b"), .value (the exact Fraction apx read), .text (as given), .enclosure (apx's
+    Enclosure), .error (the distance from the value to the enclosure, a Fraction; 0 inside it),
+    .ulps (that distance in ulps of the value as a double) and .outside (error > tolerance)."""
+
+    __slots__ = ("name", "text", "value", "enclosure", "error", "ulps", "outside")
+
+    def __init__(self, d, arithmetic):
+        self.name, self.text, self.value = d["name"], d["text"], Fraction(d["value"])
+        self.enclosure = Enclosure(d["enclosure"], arithmetic)
+        self.error, self.ulps, self.outside = Fraction(d["error"]), d["ulps"], d["outside"]
+
+    def shown(self):
+        """The value as a float's repr when it is one (exactly), else the text it was given as."""
+        f = float(self.value)
+        return repr(f) if Fraction(f) == self.value else self.text
+
+    def __repr__(self):
+        return "CheckedValue(%s = %s, error %.3g ulps%s)" % (self.name, self.shown(), self.ulps,
+                                                            ", OUTSIDE" if self.outside else "")
+
+
+class ValuesCheck:
+    """What apx.check_values returns: .passed (every error within the tolerance; also bool()),
+    .values (CheckedValue, worst first), .arithmetic of apx's enclosures, .tolerance; .table()
+    is the table `apx check-values` prints."""
+
+    def __init__(self, d, tolerance):
+        self.arithmetic, self.precision_bits, self.passed = d["arithmetic"], d["precision_bits"], d["pass"]
+        self.tolerance = tolerance
+        self.values = [CheckedValue(r, self.arithmetic) for r in d["values"]]
+
+    def __bool__(self):
+        return self.passed
+
+    def table(self):
+        rows = [(c.name, c.shown(), "%.6g" % float(c.error), "%.6g" % c.ulps, "   OUTSIDE" if c.outside else "")
+                for c in self.values]
+        head = ("quantity", "value", "abs error", "ulps", "")
+        widths = [max(len(r[i]) for r in rows + [head]) for i in range(3)]
+        lines = ["apx enclosures: %s (%s)" % (self.arithmetic, "certified" if self.arithmetic != "double" else
+                                               "NOT certified"),
+                 "errors are distances to the certified enclosure, worst first; tolerance %g" % self.tolerance, ""]
+        for r in [head] + rows:
+            lines.append("  ".join(r[i].ljust(widths[i]) for i in range(3)) + "  " + r[3] + r[4])
+        lines += ["", "%s: %d numbers checked" % ("PASS" if self.passed else "FAIL", len(self.values))]
+        return "\n".join(lines)
+
+    def __repr__(self):
+        return "apx.ValuesCheck(%s, %d numbers, worst %.3g ulps)" % (
+            "PASS" if self.passed else "FAIL", len(self.values), max((c.ulps for c in self.values), default=0))
+
+
+def _values_document(model, policy, values):
+    """A values dict in the check-values file's shape; "gradient" may also be an array shaped like
+    the logits (memory states x actions, apx's order) and "hessian" a (D, D) array."""
+    import numpy as np
+    doc = dict(values)
+    states, actions = policy.memory_states, model.actions
+    param = [{"history": list(h), "action": a} for h in states for a in actions]
+
+    def is_array(x):
+        return isinstance(x, np.ndarray) or (isinstance(x, (list, tuple)) and x and not isinstance(x[0], dict))
+
+    if "gradient" in doc and is_array(doc["gradient"]):
+        g = np.asarray(doc["gradient"], dtype=object).reshape(-1)
+        if g.size != len(param):
+            raise InputError("the gradient array has %d entries; the policy has %d logits (%d memory states x %d "
+                             "actions)" % (g.size, len(param), len(states), len(actions)))
+        doc["gradient"] = [dict(param[k], value=g[k]) for k in range(g.size)]
+    if "hessian" in doc and is_array(doc["hessian"]):
+        h = np.asarray(doc["hessian"], dtype=object)
+        if h.shape != (len(param), len(param)):
+            raise InputError("the Hessian array must have shape (%d, %d), not %s" % (len(param), len(param), h.shape))
+        doc["hessian"] = [{"row": param[i], "col": param[j], "value": h[i, j]}
+                          for i in range(len(param)) for j in range(len(param))]
+    return _exact_tree(doc, None)
+
+
+def check_values(model, policy, horizon, values, tolerance=1e-12, require=None, log_base="2", threads=2):
+    """`apx check-values`: another implementation's H, gradient and Hessian against apx's
+    certified enclosures (exact for rational-probability policies, else MPFI at 128 bits).
+    values: the path of a values file (docs/formats.md), or a dict of that shape, where
+    "gradient" may also be an array shaped like the logits and "hessian" a (D, D) array; a float
+    is its exact double. A value passes when its distance to the enclosure is at most
+    `tolerance`. require: parts that must be present ("gradient", "hessian"). An unknown key, a
+    duplicate, or a memory state or action the policy lacks is an InputError. Returns a
+    ValuesCheck (falsy when a value is outside); apx.testing raises instead."""
+    import os
+    _pair(model, policy)
+    if isinstance(values, (str, os.PathLike)):
+        text, where, is_file = "", str(values), True
+    elif isinstance(values, dict):
+        text, where, is_file = json.dumps(_values_document(model, policy, values)), "<values>", False
+    else:
+        raise InputError("values must be a path or a dict, not %s" % type(values).__name__)
+    require = [require] if isinstance(require, str) else list(require or [])
+    return ValuesCheck(_translate(_apx.check_values, model._m, policy._p, int(horizon), text, where, is_file,
+                                  float(tolerance), require, str(log_base), int(threads)), float(tolerance))

@@ -274,3 +274,44 @@ def test_posterior_table_is_exact_and_consistent_with_the_entropy():
     # a policy made for another model is refused, not read out of bounds
     with pytest.raises(apx.InputError, match="other observations or actions"):
         apx.exact(m, apx.Policy.load(MODELS / "memory2-policy.json", m2), 1)
+
+
+def test_check_values_matches_the_cli_and_refuses_typos(tmp_path):
+    m = apx.Model.load(MODELS / "memory2.json")
+    p = apx.Policy.load(MODELS / "memory2-policy.json", m)
+    r = apx.exact(m, p, 3, hessian=True)
+    D = len(r.gradient)
+    param = [{"history": list(h), "action": a} for h in p.memory_states for a in m.actions]
+    # apx's own midpoints, one gradient entry pushed 1e-9 off: that one is outside, the rest inside
+    grad = [float(e.mid) for e in r.gradient.items]
+    grad[1] += 1e-9
+    doc = {"entropy": repr(r.entropy.mid), "gradient": [dict(param[k], value=repr(grad[k])) for k in range(D)],
+           "hessian": [{"row": param[i], "col": param[j], "value": repr(r.hessian[i * D + j].mid)}
+                       for i in range(D) for j in range(D)]}
+    path = tmp_path / "values.json"
+    path.write_text(json.dumps(doc))
+    cli = subprocess.run([str(CLI), "check-values", str(MODELS / "memory2.json"), str(MODELS / "memory2-policy.json"),
+                          "--horizon", "3", "--values", str(path), "--json"], capture_output=True, text=True)
+    assert cli.returncode == 1
+    c = json.loads(cli.stdout)
+    py = apx.check_values(m, p, 3, path)
+    assert not py and c["pass"] is False
+    assert [v.name for v in py.values] == [v["name"] for v in c["values"]]
+    assert [(v.enclosure.lower_text, v.enclosure.upper_text) for v in py.values] == \
+        [(v["lower"], v["upper"]) for v in c["values"]]
+    assert [v.outside for v in py.values] == [True] + [False] * (len(py.values) - 1)
+    assert py.values[0].name.startswith("dH/dtheta") and "OUTSIDE" in py.table()
+    # the same numbers as a dict with arrays, floats taken as exact doubles
+    arr = apx.check_values(m, p, 3, {"entropy": r.entropy.mid, "gradient": np.array(grad).reshape(r.gradient.shape),
+                                     "hessian": r.hessian.mid}, tolerance=1e-12)
+    assert [v.name for v in arr.values][:1] == [py.values[0].name] and not arr
+    assert apx.check_values(m, p, 3, {"entropy": r.entropy.mid, "gradient": grad}, tolerance=1e-8)
+    for bad, where in [({"entropy": 0.1, "gradients": []}, "/gradients"),
+                       ({"entropy": 0.1, "gradient": [dict(param[0], value=0.0), dict(param[0], value=0.0)]}, "/gradient/1"),
+                       ({"entropy": 0.1, "gradient": [{"history": ["nowhere"], "action": m.actions[0], "value": 0}]},
+                        "/gradient/0"),
+                       ({"entropy": 0.1, "gradient": [0.0]}, "logits")]:
+        with pytest.raises(apx.InputError, match=where):
+            apx.check_values(m, p, 3, bad)
+    with pytest.raises(apx.InputError, match="require"):
+        apx.check_values(m, p, 3, {"entropy": 0.1}, require="gradient")
