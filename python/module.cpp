@@ -8,6 +8,7 @@
 #include <csignal>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "apx/check_values.hpp"
@@ -233,8 +234,10 @@ PYBIND11_MODULE(_apx, mod) {
   mod.def(
       "optimize",
       [](const Model& m, int horizon, const std::string& arithmetic, int precision, double max_beliefs, int threads,
-         const std::string& log_base, double max_seconds) {
+         const std::string& log_base, double max_seconds, const std::function<void(double, std::string)>& progress) {
+        PythonProgress reporter{progress};
         OptimumOptions o;
+        o.progress = reporter.fn();
         o.horizon = horizon;
         o.precision_bits = precision;
         o.max_beliefs = max_beliefs;
@@ -248,7 +251,7 @@ PYBIND11_MODULE(_apx, mod) {
         request.max_seconds = max_seconds;
         std::vector<std::string> notes;
         request.on_note = [&](const std::string& n) { notes.push_back(library_terms(n)); };
-        OptimumResult r = without_gil([&] { return optimize_auto(m, o, request); });
+        OptimumResult r = reporter.run([&] { return optimize_auto(m, o, request); });
         py::dict d;
         d["arithmetic"] = r.arithmetic;
         d["optimum"] = enclosure_dict(r.optimum);
@@ -260,7 +263,8 @@ PYBIND11_MODULE(_apx, mod) {
         return d;
       },
       py::arg("model"), py::arg("horizon"), py::arg("arithmetic") = "auto", py::arg("precision") = 128,
-      py::arg("max_beliefs") = 5e6, py::arg("threads") = 2, py::arg("log_base") = "2", py::arg("max_seconds") = 1800.0);
+      py::arg("max_beliefs") = 5e6, py::arg("threads") = 2, py::arg("log_base") = "2", py::arg("max_seconds") = 1800.0,
+      py::arg("progress") = nullptr);
 
   mod.def(
       "sample",
@@ -409,7 +413,56 @@ PYBIND11_MODULE(_apx, mod) {
   });
   mod.def("initial_support", [](const Model& m) { return m.initial_support; });
 
-  mod.def("gridworld", [] { return build_gridworld(GridWorldSpec{}).model; });
+  // the grid world of a spec: every option not given (None) keeps GridWorldSpec's default (the paper's)
+  using CellPair = std::pair<int, int>;
+  mod.def(
+      "gridworld",
+      [](std::optional<int> rows, std::optional<int> cols, std::optional<std::vector<CellPair>> obstacles,
+         std::optional<std::vector<std::pair<CellPair, std::string>>> starts, std::optional<std::vector<CellPair>> goals,
+         std::optional<std::vector<std::vector<CellPair>>> sensors, std::optional<std::string> slip,
+         std::optional<std::string> detection, std::optional<double> temperature, std::optional<double> discount,
+         std::optional<double> stop, std::optional<std::vector<CellPair>> sweep_order, const std::string& softmax_q,
+         bool uniform_start, bool robot_lag) {
+        auto cells = [](const std::vector<CellPair>& v) {
+          std::vector<Cell> out;
+          for (const auto& [i, j] : v) out.push_back(Cell{i, j});
+          return out;
+        };
+        auto exact = [](const std::string& text, const std::string& option) {
+          auto q = parse_rational(text);
+          if (!q) throw InputError("", "{" + option + "}", "\"" + text + "\" is not an exact rational", "write e.g. 1/10");
+          return *q;
+        };
+        GridWorldSpec s;
+        if (rows) s.rows = *rows;
+        if (cols) s.cols = *cols;
+        if (obstacles) s.obstacles = cells(*obstacles);
+        if (starts) {
+          s.starts.clear();
+          for (const auto& [c, prior] : *starts) s.starts.emplace_back(Cell{c.first, c.second}, exact(prior, "starts"));
+        }
+        if (goals) s.goals = cells(*goals);
+        if (sensors) {
+          s.sensors.clear();
+          for (const auto& k : *sensors) s.sensors.push_back(cells(k));
+        }
+        if (slip) s.slip = exact(*slip, "slip");
+        if (detection) s.detection = exact(*detection, "detection");
+        if (temperature) s.temperature = *temperature;
+        if (discount) s.discount = *discount;
+        if (stop) s.stop = *stop;
+        if (sweep_order) s.sweep_order = cells(*sweep_order);
+        if (softmax_q != "final-v" && softmax_q != "last-sweep")
+          throw InputError("", "{softmax_q}", "unknown \"" + softmax_q + "\"", "use final-v (the published code) or last-sweep");
+        s.softmax_q = softmax_q == "last-sweep" ? GridWorldSpec::SoftmaxQ::kLastSweep : GridWorldSpec::SoftmaxQ::kFinalV;
+        s.uniform_start = uniform_start;
+        s.robot_lag = robot_lag;
+        GridWorld g = build_gridworld(s);
+        return py::make_tuple(g.model, g.sweeps);
+      },
+      py::arg("rows"), py::arg("cols"), py::arg("obstacles"), py::arg("starts"), py::arg("goals"), py::arg("sensors"),
+      py::arg("slip"), py::arg("detection"), py::arg("temperature"), py::arg("discount"), py::arg("stop"),
+      py::arg("sweep_order"), py::arg("softmax_q"), py::arg("uniform_start"), py::arg("robot_lag"));
 
   // the importers, with apx import's options
   auto import_with = [](Model (*read)(const std::string&, const ImportOptions&, ImportReport&)) {

@@ -204,12 +204,25 @@ class Enclosure:
     """[lower, upper] around the true value: certified unless arithmetic == "double".
     The endpoints are exact Fractions of the printed decimals (rounded outward)."""
 
-    __slots__ = ("lower", "upper", "arithmetic", "lower_text", "upper_text")
+    __slots__ = ("lower", "upper", "arithmetic", "lower_text", "upper_text", "precision")
 
-    def __init__(self, d, arithmetic):
+    def __init__(self, d, arithmetic, precision=None):
         self.lower_text, self.upper_text = d["lower"], d["upper"]
         self.lower, self.upper = Fraction(d["lower"]), Fraction(d["upper"])
         self.arithmetic = arithmetic
+        self.precision = precision  # the run's working bits, when known
+
+    def mpf(self, prec=None):
+        """(lower, upper) as mpmath.mpf at `prec` bits (default: the run's precision), rounded
+        outward, so the pair still encloses the true value. Needs mpmath (python3-mpmath)."""
+        import mpmath
+        from mpmath import libmp
+        bits = int(prec or self.precision or 128)
+        if bits < 2:
+            raise InputError("prec must be at least 2 bits, not %d" % bits)
+        down = libmp.from_rational(self.lower.numerator, self.lower.denominator, bits, libmp.round_floor)
+        up = libmp.from_rational(self.upper.numerator, self.upper.denominator, bits, libmp.round_ceiling)
+        return mpmath.mp.make_mpf(down), mpmath.mp.make_mpf(up)  # make_mpf: no second rounding
 
     certified = property(lambda self: self.arithmetic != "double")
     mid = property(lambda self: float((self.lower + self.upper) / 2))
@@ -230,9 +243,9 @@ class EnclosureArray:
     """Enclosures indexed like the policy's logits: .lower, .upper, .mid as NumPy arrays (lower
     and upper as object arrays of Fractions), and [i] the Enclosure at a flat or (q, a) index."""
 
-    def __init__(self, items, shape, arithmetic):
+    def __init__(self, items, shape, arithmetic, precision=None):
         import numpy as np
-        self.items = [Enclosure(d, arithmetic) for d in items]
+        self.items = [Enclosure(d, arithmetic, precision) for d in items]
         self.shape = shape
         self.lower = np.array([e.lower for e in self.items], dtype=object).reshape(shape)
         self.upper = np.array([e.upper for e in self.items], dtype=object).reshape(shape)
@@ -261,10 +274,11 @@ class Result:
         self.seconds = d["seconds"]
         self.notes = list(d.get("notes", []))  # what auto decided (mode, precision), one line each
         self.precision_choice = d.get("precision_choice")  # auto's first pass, when it made one
-        self.entropy = Enclosure(d["entropy"], self.arithmetic)
+        bits = self.precision_bits
+        self.entropy = Enclosure(d["entropy"], self.arithmetic, bits)
         q, a = policy._p.n_memory, policy._p.n_actions
-        self.gradient = EnclosureArray(d["gradient"], (q, a), self.arithmetic) if d["gradient"] else None
-        self.hessian = EnclosureArray(d["hessian"], (q * a, q * a), self.arithmetic) if d["hessian"] else None
+        self.gradient = EnclosureArray(d["gradient"], (q, a), self.arithmetic, bits) if d["gradient"] else None
+        self.hessian = EnclosureArray(d["hessian"], (q * a, q * a), self.arithmetic, bits) if d["hessian"] else None
 
     def __repr__(self):
         return "apx.Result(H=%r, mode=%s, sequences=%d)" % (self.entropy, self.mode, self.sequences)
@@ -326,19 +340,52 @@ class Optimum:
 
 
 def optimize(model, horizon, arithmetic="auto", precision=128, max_beliefs=5e6, threads=2, log_base="2",
-             max_seconds=1800):
+             max_seconds=1800, progress=None):
     """The best policy of all, as `apx optimize`: backward induction over exact beliefs
     (arithmetic exact) or certified interval bounds (interval); auto takes exact when it is
     projected to finish within a minute (the same library function as the CLI: optimize_auto; an
     exact induction projected past max_seconds is refused with TooLarge). Releases the GIL;
-    Ctrl-C raises KeyboardInterrupt."""
+    Ctrl-C raises KeyboardInterrupt. progress(fraction, stage), if given, is called as the
+    levels advance (with the GIL): fraction is the share of the run's projected time, so it may
+    step back when a level grows more than the last; an exception raised in it stops the run."""
     return Optimum(_translate(_apx.optimize, model._m, int(horizon), arithmetic, int(precision), float(max_beliefs),
-                              int(threads), str(log_base), float(max_seconds)))
+                              int(threads), str(log_base), float(max_seconds), progress))
 
 
-def gridworld():
-    """The paper's grid world as apx builds it by default (`apx gridworld`, docs/experiment.md)."""
-    return Model(_translate(_apx.gridworld))
+def gridworld(rows=None, cols=None, obstacles=None, starts=None, goals=None, sensors=None, slip=None, detection=None,
+              temperature=None, discount=None, stop=None, sweep_order=None, softmax_q="final-v", uniform_start=False,
+              robot_lag=False):
+    """The paper's grid world as `apx gridworld` builds it (docs/experiment.md), or a variant:
+    every option left None is the paper's. Cells are (i, j) pairs. rows, cols: the grid (6 x 6);
+    obstacles, goals: lists of cells; starts: [(cell, prior), ...], type 1 first, priors exact
+    (Fraction, int, string; a float is its exact double) summing to 1; sensors: one list of cells
+    per sensor; slip, detection: exact probabilities (1/10, 9/10); temperature, discount, stop:
+    the robot's softmax temperature and value iteration's discount and stopping threshold
+    (doubles: 0.01, 0.8, 0.01); sweep_order: the in-place sweep's cells (default the published
+    code's). NOT the paper's model: softmax_q="last-sweep", uniform_start=True, robot_lag=True
+    (the hypotheses of docs/experiment.md). Returns the Model."""
+    def cells(v, what):
+        if v is None:
+            return None
+        try:
+            return [(int(i), int(j)) for i, j in v]
+        except (TypeError, ValueError):
+            raise InputError("%s: give a list of (i, j) cells, not %r" % (what, v)) from None
+
+    if starts is not None:
+        try:
+            starts = [((int(c[0]), int(c[1])), exact_text(prior)) for c, prior in starts]
+        except (TypeError, ValueError):
+            raise InputError("starts: give [((i, j), prior), ...], not %r" % (starts,)) from None
+    if sensors is not None:
+        sensors = [cells(k, "sensors") for k in sensors]
+    text = lambda x: None if x is None else exact_text(x)
+    real = lambda x: None if x is None else float(x)
+    model, _sweeps = _translate(_apx.gridworld, None if rows is None else int(rows), None if cols is None else int(cols),
+                                cells(obstacles, "obstacles"), starts, cells(goals, "goals"), sensors, text(slip),
+                                text(detection), real(temperature), real(discount), real(stop),
+                                cells(sweep_order, "sweep_order"), str(softmax_q), bool(uniform_start), bool(robot_lag))
+    return Model(model)
 
 
 class Sampled:

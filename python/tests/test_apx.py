@@ -315,3 +315,52 @@ def test_check_values_matches_the_cli_and_refuses_typos(tmp_path):
             apx.check_values(m, p, 3, bad)
     with pytest.raises(apx.InputError, match="require"):
         apx.check_values(m, p, 3, {"entropy": 0.1}, require="gradient")
+
+
+def test_gridworld_variants_match_the_cli_and_bad_specs_are_input_errors():
+    g = apx.gridworld(rows=4, cols=4, obstacles=[], starts=[((0, 0), "1/2"), ((3, 0), 0.5)], goals=[(3, 3)],
+                      sensors=[[(1, 1), (1, 2)], [(2, 2)]], slip=Fraction(1, 20), temperature=0.05, robot_lag=True)
+    cli = json.loads(subprocess.run([str(CLI), "gridworld", "--rows", "4", "--cols", "4", "--obstacles", "", "--starts",
+                                     "0,0:1/2 3,0:1/2", "--goals", "3,3", "--sensor", "1,1 1,2", "--sensor", "2,2",
+                                     "--slip", "1/20", "--temperature", "0.05", "--robot-lag"],
+                                    check=True, capture_output=True, text=True).stdout)
+    d = g.to_dict()
+    for key in ("states", "initial", "transition", "emission"):
+        assert d[key] == cli[key], key
+    for spec, message in [(dict(starts=[((3, 0), "1/3")]), "sum to 1/3"), (dict(obstacles=[(9, 9)]), "outside"),
+                          (dict(softmax_q="final"), "softmax_q"), (dict(slip="one tenth"), "slip"),
+                          (dict(goals=[1, 2]), "goals")]:
+        with pytest.raises(apx.InputError, match=message):
+            apx.gridworld(**spec)
+
+
+def test_optimize_reports_progress_and_a_raising_callback_stops_it():
+    m = apx.Model.load(MODELS / "tiger.json")
+    seen = []
+    r = apx.optimize(m, 6, arithmetic="exact", progress=lambda f, stage: seen.append((f, stage)))
+    # the fraction is the share of the projected run time (it steps back when the projection grows)
+    assert seen and all(0 <= f <= 1 for f, _ in seen)
+    assert seen[0][1] == "depth 0" and seen[-1][1] == "depth 6"
+    assert r.optimum.lower_text == apx.optimize(m, 6, arithmetic="exact").optimum.lower_text
+
+    def stop(fraction, stage):
+        raise RuntimeError("stopped by the callback")
+
+    with pytest.raises(RuntimeError, match="stopped by the callback"):
+        apx.optimize(m, 8, arithmetic="exact", progress=stop)
+
+
+def test_mpmath_endpoints_round_outward_at_the_runs_precision():
+    mpmath = pytest.importorskip("mpmath")
+    m = apx.Model.load(MODELS / "memory2.json")
+    p = apx.Policy.load(MODELS / "memory2-policy.json", m)
+    h = apx.exact(m, p, 3).entropy
+    exact = lambda x: Fraction(int(x.man_exp[0])) * Fraction(2) ** int(x.man_exp[1])
+    for prec in (None, 24, 53, 200):
+        lo, hi = h.mpf(prec)
+        assert isinstance(lo, mpmath.mpf) and lo.context is mpmath.mp
+        assert exact(lo) <= h.lower <= h.upper <= exact(hi)
+        bits = prec or h.precision
+        assert max(int(lo.man_exp[0]).bit_length(), int(hi.man_exp[0]).bit_length()) <= bits
+        if prec == 24:  # 24 bits cannot hold a 1e-25-wide enclosure: the rounding is visible and outward
+            assert exact(lo) < h.lower and exact(hi) > h.upper
