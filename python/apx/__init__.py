@@ -76,6 +76,7 @@ class Model:
 
     @classmethod
     def load(cls, path):
+        """An apx-model/1 file (JSON); an error names the file, the JSON path and the fix."""
         return cls(_translate(_apx.load_model, str(path)))
 
     @classmethod
@@ -162,10 +163,12 @@ class Policy:
 
     @classmethod
     def load(cls, path, model):
+        """An apx-policy/1 file for `model`; an error names the file, the JSON path and the fix."""
         return cls(_translate(_apx.load_policy, str(path), model._m), model)
 
     @classmethod
     def from_dict(cls, d, model, rationalize=None, name="<dict>"):
+        """A dict in the apx-policy/1 shape for `model`; numbers as Fractions, ints, floats or strings."""
         tree = dict(d)
         tree.setdefault("format", "apx-policy/1")
         if "rows" in tree:
@@ -521,6 +524,7 @@ class ValuesCheck:
         return self.passed
 
     def table(self):
+        """The table `apx check-values` prints: quantity, value, distance to the enclosure, ulps."""
         rows = [(c.name, c.shown(), "%.6g" % float(c.error), "%.6g" % c.ulps, "   OUTSIDE" if c.outside else "")
                 for c in self.values]
         head = ("quantity", "value", "abs error", "ulps", "")

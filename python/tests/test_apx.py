@@ -364,3 +364,22 @@ def test_mpmath_endpoints_round_outward_at_the_runs_precision():
         assert max(int(lo.man_exp[0]).bit_length(), int(hi.man_exp[0]).bit_length()) <= bits
         if prec == 24:  # 24 bits cannot hold a 1e-25-wide enclosure: the rounding is visible and outward
             assert exact(lo) < h.lower and exact(hi) > h.upper
+
+
+def test_every_public_function_and_method_has_a_docstring():
+    import inspect
+    import apx.testing
+    missing = []
+    for name in apx.__all__:
+        obj = getattr(apx, name)
+        if not (inspect.getdoc(obj) or "").strip():
+            missing.append(name)
+        if inspect.isclass(obj):
+            for key, value in vars(obj).items():
+                f = value.__func__ if isinstance(value, (classmethod, staticmethod)) else value
+                if not key.startswith("_") and inspect.isfunction(f) and not (inspect.getdoc(f) or "").strip():
+                    missing.append(name + "." + key)
+    for name in ("assert_entropy", "assert_gradient"):
+        if not inspect.getdoc(getattr(apx.testing, name)):
+            missing.append("testing." + name)
+    assert not missing
