@@ -9,6 +9,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <thread>
 #include <nlohmann/json.hpp>
 
 #include "apx/check_values.hpp"
@@ -186,7 +187,8 @@ PYBIND11_MODULE(_apx, mod) {
         o.mode = mode_of(mode);
         o.gradient = gradient;
         o.hessian = hessian;
-        o.threads = threads;
+        if (threads < 0) throw InputError("", "{threads}", "must be >= 0", "give 0 (every core) or a thread count");
+        o.threads = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
         o.precision_bits = precision > 0 ? precision : 128;
         o.log2 = log2_of(log_base);
         o.max_work = max_work;

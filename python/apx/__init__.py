@@ -298,7 +298,7 @@ def _pair(model, policy):
                          "with this model" % (policy._model.observations, policy._model.actions))
 
 
-def _exact_dict(model, policy, horizon, arithmetic="auto", mode="auto", gradient=True, hessian=False, threads=1,
+def _exact_dict(model, policy, horizon, arithmetic="auto", mode="auto", gradient=True, hessian=False, threads=0,
                 precision=None, log_base="2", max_work=5e6, max_seconds=1800, width=1e-25, progress=None):
     """apx.exact's raw result (a dict of texts), for apx.exact and the cached fixture."""
     _pair(model, policy)
@@ -307,7 +307,7 @@ def _exact_dict(model, policy, horizon, arithmetic="auto", mode="auto", gradient
                       float(max_seconds), float(width), progress)
 
 
-def exact(model, policy, horizon, arithmetic="auto", mode="auto", gradient=True, hessian=False, threads=1,
+def exact(model, policy, horizon, arithmetic="auto", mode="auto", gradient=True, hessian=False, threads=0,
           precision=None, log_base="2", max_work=5e6, max_seconds=1800, width=1e-25, progress=None):
     """H(S0 | Y_{0:horizon}) with its gradient (and Hessian) in the policy's logits, as `apx
     exact` computes them, with its choices (the same library function): arithmetic auto is exact
@@ -315,7 +315,8 @@ def exact(model, policy, horizon, arithmetic="auto", mode="auto", gradient=True,
     reaches `width` (double intervals when the width allows, else MPFI, its bits chosen from a
     first pass); exact, interval or double (uncertified) as asked. precision: MPFI bits (None:
     128, or auto's choice). mode: auto (tree or merged by a plan, bounds mode when those would
-    not fit the budget), tree, merged or bounds. What was decided is in Result.notes.
+    not fit the budget), tree, merged or bounds. threads: 0 (every core, the CLI's default) or
+    a count; the numbers do not depend on it. What was decided is in Result.notes.
     Releases the GIL while it runs; Ctrl-C raises KeyboardInterrupt.
     progress(fraction, stage), if given, is called as the run advances (with the GIL; from the
     engine's threads); an exception raised in it stops the run and propagates."""

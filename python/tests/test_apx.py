@@ -129,7 +129,7 @@ def test_the_gil_is_released_while_the_engine_runs():
     took = []
     def work():
         start = time.perf_counter()
-        apx.exact(m, p, horizon=6, mode="tree")  # about a second
+        apx.exact(m, p, horizon=6, mode="tree", threads=1)  # about a second, on one core
         took.append(time.perf_counter() - start)
     t = threading.Thread(target=work)
     last, gap = time.perf_counter(), 0.0
