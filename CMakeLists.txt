@@ -10,6 +10,34 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 # The tests build by default; CGAL's CMake files declare this option OFF, so it is declared here
 # first (`-DBUILD_TESTING=OFF` skips them).
 option(BUILD_TESTING "Build the tests (tests/)" ON)
+# Sanitizer builds (tools/sanitize.sh): "address" is AddressSanitizer with UndefinedBehaviorSanitizer
+# (and LeakSanitizer), "thread" ThreadSanitizer; every report is fatal. Their own build folders,
+# without the Python module (it would replace the one python/apx/ imports, and a sanitized
+# shared object needs a sanitized interpreter).
+set(APX_SANITIZE "" CACHE STRING "address (ASan+UBSan) or thread (TSan); empty: none")
+option(APX_PYTHON "Build the Python module apx._apx into python/apx/" ON)
+if(APX_SANITIZE STREQUAL "address")
+  set(APX_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+elseif(APX_SANITIZE STREQUAL "thread")
+  set(APX_SANITIZER_FLAGS -fsanitize=thread -fno-omit-frame-pointer)
+elseif(NOT APX_SANITIZE STREQUAL "")
+  message(FATAL_ERROR "APX_SANITIZE must be address, thread or empty, not '${APX_SANITIZE}'")
+endif()
+# libFuzzer harnesses (tests/fuzz/, clang only): every file gets the fuzzer's coverage
+# instrumentation; the same build runs the unit and CLI tests under the sanitizers.
+option(APX_FUZZ "Build the libFuzzer harnesses (clang, with APX_SANITIZE=address)" OFF)
+set(APX_FUZZ_CI_SECONDS 30 CACHE STRING "ctest's fixed-seed run of each harness, seconds")
+if(APX_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "APX_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  list(APPEND APX_SANITIZER_FLAGS -fsanitize=fuzzer-no-link)
+endif()
+if(APX_SANITIZER_FLAGS)
+  add_compile_options(${APX_SANITIZER_FLAGS} -g)
+  add_link_options(${APX_SANITIZER_FLAGS})
+  set(APX_PYTHON OFF)
+endif()
 
 find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)
@@ -43,10 +71,10 @@ target_compile_options(apxcertified PRIVATE -Wall -Wextra -frounding-math)
 set_target_properties(apxcertified PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(apxcore STATIC
-  src/error.cpp src/rational.cpp src/json_input.cpp src/model.cpp src/policy.cpp src/random_model.cpp
+  src/error.cpp src/files.cpp src/rational.cpp src/json_input.cpp src/model.cpp src/policy.cpp src/random_model.cpp
   src/claims.cpp src/check_values.cpp src/sampler.cpp src/sampling/posterior_filter.cpp src/gridworld.cpp src/training.cpp src/optimum.cpp src/projection.cpp src/run_control.cpp
   src/engine/evaluate.cpp src/engine/auto_run.cpp src/engine/work.cpp src/engine/run_double.cpp
-  src/importers/observe_act.cpp src/importers/cassandra.cpp src/importers/drn.cpp src/export/drn_chain.cpp
+  src/trajectory.cpp src/importers/observe_act.cpp src/importers/cassandra.cpp src/importers/drn.cpp src/export/drn_chain.cpp
   $<TARGET_OBJECTS:apxcertified>)
 target_include_directories(apxcore PUBLIC include)
 target_link_libraries(apxcore PUBLIC nlohmann_json::nlohmann_json ${MPFI_LIB} ${MPFR_LIB} ${GMP_LIB} Threads::Threads)
@@ -75,19 +103,24 @@ target_compile_options(apx PRIVATE -Wall -Wextra)
 # package that wraps it; tools/build.sh puts python/ on Python's path (`import apx`).
 # Debian's interpreter (the one python3-numpy and python3-pytest belong to), even where another
 # python3 comes first on PATH.
-if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
-  set(Python3_EXECUTABLE /usr/bin/python3)
+if(APX_PYTHON)
+  if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  pybind11_add_module(_apx python/module.cpp)
+  target_link_libraries(_apx PRIVATE apxcore apxproofs apxproofs_lp)  # the claim catalogue for apx.verify
+  target_compile_options(_apx PRIVATE -Wall -Wextra)
+  set_target_properties(_apx PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_SOURCE_DIR}/python/apx)
 endif()
-find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
-find_package(pybind11 CONFIG REQUIRED)
-pybind11_add_module(_apx python/module.cpp)
-target_link_libraries(_apx PRIVATE apxcore apxproofs apxproofs_lp)  # the claim catalogue for apx.verify
-target_compile_options(_apx PRIVATE -Wall -Wextra)
-set_target_properties(_apx PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_SOURCE_DIR}/python/apx)
 
 include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
+endif()
+if(APX_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # `cmake --build build --target bench`: the README's speed figures, on one and on two threads.

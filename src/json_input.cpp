@@ -132,23 +132,7 @@ nlohmann::json parse_json_text(const std::string& text, const std::string& file)
   return root;
 }
 
-nlohmann::json read_json_file(const std::string& file) {
-  std::error_code ec;
-  auto st = std::filesystem::status(file, ec);
-  if (ec || !std::filesystem::exists(st)) throw InputError(file, "", "cannot open the file: it does not exist", "check the path");
-  if (std::filesystem::is_directory(st)) throw InputError(file, "", "is a directory, not a JSON file", "give the path of a file");
-  if (!std::filesystem::is_regular_file(st))
-    throw InputError(file, "", "is not a regular file (a device, pipe or socket)", "save the JSON to a file and pass its path");
-  auto size = std::filesystem::file_size(file, ec);
-  if (!ec && size > kMaxJsonBytes)
-    throw InputError(file, "", "is " + std::to_string(size) + " bytes, over the limit of " + std::to_string(kMaxJsonBytes),
-                     "model and policy files are small; is this the right file?");
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file, "", "cannot open the file", "check the path and its permissions");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_json_text(ss.str(), file);
-}
+nlohmann::json read_json_file(const std::string& file) { return parse_json_text(read_text_file(file, "JSON"), file); }
 
 Rational rational_at(const nlohmann::json& v, const std::string& file, const std::string& path) {
   if (!v.is_string())

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <string>
 
+#include "apx/files.hpp"
 #include "apx/rational.hpp"
 
 namespace apx {
@@ -11,6 +12,7 @@ namespace apx {
 // Parses a JSON file; every JSON number is stored as the string of its literal text,
 // so that "0.1" and 0.1 both mean exactly 1/10. Throws InputError on I/O or syntax errors.
 nlohmann::json read_json_file(const std::string& file);
+
 nlohmann::json parse_json_text(const std::string& text, const std::string& file);
 
 // A rational at a JSON path: a string or number spelling an exact rational.
@@ -22,8 +24,6 @@ std::string name_at(const nlohmann::json& v, const std::string& file, const std:
 bool is_json_number(const nlohmann::json& v);
 std::string literal_text(const nlohmann::json& v);
 
-// Largest JSON file read (model and policy files are small; this stops /dev/zero and the like).
-constexpr std::uintmax_t kMaxJsonBytes = 256u << 20;
 
 // Path helpers: "/transition/a" + "b" -> "/transition/a/b" (RFC 6901 escaping).
 std::string json_child(const std::string& path, const std::string& key);

@@ -20,6 +20,7 @@ namespace {
 // E[P(S0 = k | Y_{0:t}) | S0 = k] for every step and type, certified, per policy.
 void expected_posteriors(const Model& m, const std::vector<Policy>& policies, const std::vector<std::string>& labels,
                          int horizon, const std::string& csv_path, const std::string& plot) {
+  check_writable(csv_path, "the table");  // before the runs, not after
   const std::size_t S = m.initial_support.size();
   std::vector<BoundsResult> results;
   for (const Policy& p : policies) {
@@ -29,7 +30,7 @@ void expected_posteriors(const Model& m, const std::vector<Policy>& policies, co
     o.max_beliefs = 5e7;
     results.push_back(bounds_policy_entropy(m, p, o));
   }
-  std::ofstream csv(csv_path);
+  std::ostringstream csv;
   csv << "step";
   for (std::size_t pi = 0; pi < results.size(); ++pi)
     for (std::size_t k = 0; k < S; ++k) csv << "," << (pi ? "compare_" : "") << "type" << k + 1 << "_lower," << (pi ? "compare_" : "") << "type" << k + 1 << "_upper";
@@ -40,8 +41,7 @@ void expected_posteriors(const Model& m, const std::vector<Policy>& policies, co
       for (std::size_t k = 0; k < S; ++k) csv << "," << r.posterior_lower[t * S + k] << "," << r.posterior_upper[t * S + k];
     csv << "\n";
   }
-  if (!csv) throw InputError(csv_path, "", "cannot write the table", "check the directory and permissions");
-  csv.close();
+  write_file_whole(csv_path, csv.str(), "the table");
   std::cout << "expected posterior of the true type, E[P(S0=k | Y_{0:t}) | S0=k]: certified (two passes in doubles rounded "
                "down and up), shown as the lower end to 4 decimals; widest enclosure ";
   double widest = 0;
@@ -144,7 +144,7 @@ void add_beliefs(CLI::App& app) {
       means.push_back(std::move(mean));
     }
     const auto& mean = means[0];
-    std::ofstream csv(args->csv);
+    std::ostringstream csv;
     csv << "step";
     for (std::size_t pi = 0; pi < means.size(); ++pi)
       for (int j = 0; j < S; ++j) csv << "," << (pi ? "compare_" : "") << "type" << j + 1;
@@ -155,8 +155,7 @@ void add_beliefs(CLI::App& app) {
         for (int j = 0; j < S; ++j) csv << "," << mn[t][j];
       csv << "\n";
     }
-    if (!csv) throw InputError(args->csv, "", "cannot write the table", "check the directory and permissions");
-    csv.close();
+    write_file_whole(args->csv, csv.str(), "the table");
     std::cout << (o.samples == 1 ? "one sampled trajectory" : "mean over " + std::to_string(o.samples) + " sampled trajectories")
               << " from type " << args->type << " (" << m.states[m.initial_support[args->type - 1]]
               << "); posteriors exact per trajectory, printed as doubles\n"

@@ -3,6 +3,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <sstream>
 #include <thread>
 
 #include <algorithm>
@@ -119,9 +120,7 @@ void make_dump_folder(const std::string& dump) {
 // A case's model and policy as JSON files.
 void write_case(const std::string& model_file, const std::string& policy_file, const Model& m, const Policy& p) {
   for (const auto& [file, text] : {std::pair{model_file, model_to_json(m).dump(1)}, std::pair{policy_file, policy_to_json(p, m).dump(1)}}) {
-    std::ofstream out(file);
-    out << text << "\n";
-    if (!out) throw InputError(file, "", "cannot write the file", "check the folder and permissions");
+    write_file_whole(file, text + "\n", "the case");
   }
 }
 

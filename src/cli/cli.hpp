@@ -5,6 +5,7 @@
 #include <string>
 
 #include "apx/engine.hpp"
+#include "apx/files.hpp"
 
 namespace apx::cli {
 
@@ -37,9 +38,6 @@ CLI::Validator positive_finite();
 // The engine's certified options for checking numbers from elsewhere: exact for rational
 // policies, MPFI intervals otherwise, 128 bits, both cores.
 EngineOptions certified_options(const Policy& p, const std::string& horizon, const std::string& log_base);
-// Writes `text` to `path` whole or not at all (a .part file renamed over it); `what` names it in
-// the error ("the model").
-void write_file_whole(const std::string& path, const std::string& text, const std::string& what);
 void add_prob(CLI::App& app);
 void add_bench(CLI::App& app);
 void add_verify(CLI::App& app);

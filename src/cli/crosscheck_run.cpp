@@ -17,6 +17,7 @@
 #include "apx/error.hpp"
 #include "apx/json_input.hpp"
 #include "apx/sampler.hpp"
+#include "apx/trajectory.hpp"
 #include "cli.hpp"
 
 namespace apx::cli {
@@ -47,32 +48,10 @@ void add_trajectory_options(CLI::App* cmd, TrajectoryArgs& a) {
   cmd->add_option("--plot", a.plot, "with --trajectory: write PREFIX.png and PREFIX.svg with gnuplot");
 }
 
-namespace {
-std::map<int, double> read_curve(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw InputError(file, "", "cannot open the file", "check the path");
-  std::string line;
-  std::getline(in, line);
-  std::map<int, double> out;
-  for (int n = 2; std::getline(in, line); ++n) {
-    if (line.empty()) continue;
-    auto comma = line.find(',');
-    auto it = comma == std::string::npos ? std::nullopt : parse_rational(line.substr(0, comma));
-    auto v = comma == std::string::npos ? std::nullopt : parse_rational(line.substr(comma + 1));
-    if (!it || !v || it->convert_to<double>() != std::floor(it->convert_to<double>()))
-      throw InputError(file, "line " + std::to_string(n), "expected iteration,estimate", "give an integer and a number");
-    out[static_cast<int>(it->convert_to<double>())] = v->convert_to<double>();
-  }
-  return out;
-}
-}  // namespace
-
 int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, bool log2) {
   if (a.curve.empty()) throw InputError("", "--curve", "--trajectory needs --curve", "give the run's logged estimates");
-  const nlohmann::json j = read_json_file(a.file);
-  if (!j.contains("iterations") || !j["iterations"].is_array())
-    throw InputError(a.file, "/iterations", "missing or not an array", "give {\"iterations\": [{\"iteration\", \"rows\"}]}");
-  const auto curve = read_curve(a.curve);
+  const std::vector<TrajectoryEntry> policies = trajectory_from_json(read_json_file(a.file), a.file, m);
+  const auto curve = curve_from_text(read_text_file(a.curve, "CSV"), a.curve);
   std::optional<Model> generator;
   if (!a.generator.empty()) {
     if (a.certify_every > 0)
@@ -84,9 +63,7 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
   }
   // The table is written whole at the end (through a temporary file and a rename), so an
   // error or Ctrl-C part way leaves no partial file; whether it can be written is checked now.
-  const std::string part = a.csv + ".part";
-  if (!std::ofstream(part)) throw InputError(a.csv, "", "cannot write the table", "check the directory and permissions");
-  std::remove(part.c_str());
+  check_writable(a.csv, "the table");
   std::ostringstream csv;
   csv << "iteration,published,apx_sampled,apx_se,z,certified_lower,certified_upper,z_certified\n" << std::setprecision(10);
   int certified = 0, cert_pub = 0;
@@ -97,24 +74,10 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
   double zsum = 0, z2sum = 0, gap = 0;
   double z_first = std::nan("");  // z of the first compared policy (iteration 0 on a published run)
   int it_first = -1;
-  const std::size_t n_pol = j["iterations"].size();
+  const std::size_t n_pol = policies.size();
   for (std::size_t k = 0; k < n_pol; ++k) {
-    const auto& entry = j["iterations"][k];
-    const std::string path = "/iterations/" + std::to_string(k);
-    if (!entry.contains("iteration") || !entry.contains("rows"))
-      throw InputError(a.file, path, "needs \"iteration\" and \"rows\"", "give both");
-    auto integer = [&](const nlohmann::json& v, const std::string& where) {
-      auto q = is_json_number(v) ? parse_rational(literal_text(v)) : std::nullopt;
-      if (!q || *q < 0 || *q > 1000000000 || q->convert_to<double>() != std::floor(q->convert_to<double>()))
-        throw InputError(a.file, where, "is not a non-negative integer", "write it as a JSON integer");
-      return static_cast<int>(q->convert_to<double>());
-    };
-    nlohmann::json pj = {{"format", "apx-policy/1"},
-                         {"memory", j.contains("memory") ? j["memory"] : nlohmann::json(0)},
-                         {"parameterization", j.value("parameterization", std::string("logits"))},
-                         {"rows", entry["rows"]}};
-    Policy p = policy_from_json(pj, a.file + " (" + path + ")", m);
-    const int it = integer(entry["iteration"], path + "/iteration");
+    const Policy& p = policies[k].policy;
+    const int it = policies[k].iteration;
     SamplerOptions so;
     so.horizon = horizon;
     so.samples = a.samples;
@@ -170,15 +133,7 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
     if (std::abs(z) > zc) ++outside;
   }
   if (compared == 0) throw InputError(a.curve, "", "no iteration of the trajectory has a logged estimate", "check the files");
-  {
-    std::ofstream f(part);
-    f << csv.str();
-    f.close();
-    if (!f || std::rename(part.c_str(), a.csv.c_str()) != 0) {
-      std::remove(part.c_str());
-      throw InputError(a.csv, "", "cannot write the table", "check the directory and permissions");
-    }
-  }
+  write_file_whole(a.csv, csv.str(), "the table");
   const double expected = compared * (1 - a.confidence);
   const bool consistent = outside <= std::max(1.0, 3 * expected);
   std::cout << std::setprecision(4) << "policies compared " << compared << " (apx: " << a.samples

@@ -103,7 +103,7 @@ void add_gap(CLI::App& app) {
     }
     finish_progress();
     if (!a.csv.empty()) {
-      std::ofstream f(a.csv);
+      std::ostringstream f;
       f << "horizon,optimum_lower,optimum_upper";
       for (const auto& c : columns) f << ",\"" << c.label << " lower\",\"" << c.label << " upper\"";
       f << "\n";
@@ -112,7 +112,7 @@ void add_gap(CLI::App& app) {
         for (const auto& col : cells) f << "," << col[T - 1].value.lower << "," << col[T - 1].value.upper;
         f << "\n";
       }
-      if (!f) throw InputError(a.csv, "", "cannot write the CSV", "check the directory and permissions");
+      write_file_whole(a.csv, f.str(), "the CSV");
     }
     if (a.json) {
       nlohmann::json rows = nlohmann::json::array();

@@ -131,9 +131,7 @@ void add_gridworld(CLI::App& app) {
     if (args->output.empty()) {
       std::cout << text;
     } else {
-      std::ofstream f(args->output);
-      f << text;
-      if (!f) throw InputError(args->output, "", "cannot write the file", "check the directory and permissions");
+      write_file_whole(args->output, text, "the model");
     }
     std::cerr << "apx gridworld: " << g.model.n_states() << " states, " << g.model.n_actions() << " queries, "
               << g.model.n_obs() << " observations; value iteration stopped after " << g.sweeps << " sweeps\n";

@@ -2,6 +2,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "apx/error.hpp"
@@ -66,20 +67,16 @@ void add_optimize(CLI::App& app) {
     finish_progress();
     const bool has_table = r.policy.n_memory() > 0 || !r.table_rows.empty();
     if (has_table && !args->table.empty()) {
-      std::ofstream f(args->table);
-      f << optimal_policy_table(r, m).dump(1) << "\n";
-      if (!f) throw InputError(args->table, "", "cannot write the table", "check the directory and permissions");
+      write_file_whole(args->table, optimal_policy_table(r, m).dump(1) + "\n", "the table");
     }
     if (!args->policy_out.empty() && r.policy.n_memory() == 0)
       std::cerr << "apx: note: no --policy-out file: a memory K = " << o.horizon
                 << " policy has over 100000 memory states (the table lists the histories that occur)\n";
     if (r.policy.n_memory() > 0) {
       if (!args->policy_out.empty()) {
-        std::ofstream f(args->policy_out);
         nlohmann::json j = policy_to_json(r.policy, m);
         j["description"] = "an optimal deterministic policy from apx optimize, horizon " + std::to_string(o.horizon);
-        f << j.dump(1) << "\n";
-        if (!f) throw InputError(args->policy_out, "", "cannot write the policy", "check the directory and permissions");
+        write_file_whole(args->policy_out, j.dump(1) + "\n", "the policy");
       }
     }
     std::vector<MemoryOptimum> by_memory;

@@ -42,16 +42,24 @@ ProgressFn progress_bar(const std::string& when) {
 }
 
 void render_gnuplot(const std::string& prefix, const std::string& commands) {
-  const std::string gp = prefix + ".gp";
-  {
-    std::ofstream g(gp);
-    g << "set terminal pngcairo size 900,540\nset output '" << prefix << ".png'\n" << commands
-      << "set terminal svg size 900,540\nset output '" << prefix << ".svg'\nreplot\n";
-    if (!g) throw InputError(gp, "", "cannot write the gnuplot script", "check the directory and permissions");
-  }
+  // The names go into a gnuplot script and a shell command between single quotes.
+  if (prefix.find('\'') != std::string::npos)
+    throw InputError(prefix, "", "a --plot prefix cannot contain a single quote", "rename it");
+  // gnuplot writes temporaries, renamed into place once both figures are complete
+  const std::string png = temporary_name(prefix + ".png"), svg = temporary_name(prefix + ".svg");
+  const std::string gp = temporary_name(prefix) + ".gp";
+  write_file_whole(gp, "set terminal pngcairo size 900,540\nset output '" + png + "'\n" + commands +
+                           "set terminal svg size 900,540\nset output '" + svg + "'\nreplot\nunset output\n",
+                   "the gnuplot script");
   const int rc = std::system(("gnuplot '" + gp + "' 2>/dev/null").c_str());
   std::remove(gp.c_str());
-  if (rc != 0) throw InputError(gp, "", "gnuplot failed", "install gnuplot (Debian: gnuplot-nox) or drop --plot");
+  if (rc != 0) {
+    std::remove(png.c_str());
+    std::remove(svg.c_str());
+    throw InputError(prefix, "", "gnuplot failed", "install gnuplot (Debian: gnuplot-nox) or drop --plot");
+  }
+  publish_file(png, prefix + ".png", "the figure");
+  publish_file(svg, prefix + ".svg", "the figure");
 }
 
 std::string with_flags(const std::string& raw) {
@@ -60,22 +68,6 @@ std::string with_flags(const std::string& raw) {
     std::replace(flag.begin(), flag.end(), '_', '-');
     return value.empty() ? flag : flag + " " + value;
   });
-}
-
-void write_file_whole(const std::string& path, const std::string& text, const std::string& what) {
-  const std::string part = path + ".part";
-  {
-    std::ofstream f(part, std::ios::binary);
-    f << text;
-    if (!f) {
-      std::remove(part.c_str());
-      throw InputError(path, "", "cannot write " + what, "check the folder and permissions");
-    }
-  }
-  if (std::rename(part.c_str(), path.c_str()) != 0) {
-    std::remove(part.c_str());
-    throw InputError(path, "", "cannot write " + what, "check the folder and permissions");
-  }
 }
 
 void finish_progress() {

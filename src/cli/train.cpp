@@ -77,8 +77,10 @@ void add_train(CLI::App& app) {
       for (const auto& row : p.values)
         for (const auto& x : row) theta.push_back(x.convert_to<double>());
     }
-    std::ofstream log(args->log);
-    if (!log) throw InputError(args->log, "", "cannot write the log", "check the directory and permissions");
+    // both files are written whole at the end; whether they can be is checked now
+    check_writable(args->log, "the log");
+    check_writable(args->output, "the policy");
+    std::ostringstream log;
     log << "iteration,entropy,se,gradient_norm,seconds\n" << std::setprecision(17);
     auto progress = progress_bar(args->progress);
     double total = 0;
@@ -88,7 +90,7 @@ void add_train(CLI::App& app) {
       if (progress) progress(static_cast<double>(r.iteration) / o.iterations, "H " + std::to_string(r.entropy).substr(0, 6));
     });
     finish_progress();
-    std::ofstream out(args->output);
+    std::ostringstream out;
     const std::string source = o.gradient == GradientSource::Exact ? "the engine's gradient (double enumeration)"
                                                                    : "the sampled gradient, M = " + std::to_string(o.samples);
     out << logits_policy_json(structure, m, theta,
@@ -97,8 +99,8 @@ void add_train(CLI::App& app) {
                                   std::to_string(o.seed))
                .dump(1)
         << "\n";
-    if (!out) throw InputError(args->output, "", "cannot write the policy", "check the directory and permissions");
-    log.close();
+    write_file_whole(args->log, log.str(), "the log");
+    write_file_whole(args->output, out.str(), "the policy");
     if (!args->plot.empty()) {
       std::ostringstream g;
       const bool exact = o.gradient == GradientSource::Exact;

@@ -62,6 +62,7 @@ void add_verify(CLI::App& app) {
     const bool paper_class = o.paper, general_class = o.general;
     nlohmann::json out = {{"claims", nlohmann::json::array()}};
     std::vector<ClaimResult> results;
+    if (!args->report.empty()) check_writable(args->report, "the report");  // before the run, not after
     for (const auto& entry : run_catalogue(o)) {
       const ClaimResult& r = entry.result;
       nlohmann::json j = {{"id", r.id},
@@ -77,18 +78,20 @@ void add_verify(CLI::App& app) {
       out["claims"].push_back(j);
       // re-runnable cases only (a model, a policy, a horizon): the experiment's run is in the evidence
       if (!args->write.empty() && r.verdict == Verdict::Refuted && r.counterexample.contains("policy")) {
-        std::filesystem::create_directories(args->write);
+        std::error_code ec;
+        std::filesystem::create_directories(args->write, ec);
+        if (ec) throw InputError(args->write, "", "cannot create the folder for --write: " + ec.message(), "check the path");
         nlohmann::json ce = r.counterexample;
         ce["claim"] = r.id;
         ce["class"] = class_name(r.general);
         ce["equation"] = entry.equation;
-        std::ofstream(args->write + "/" + r.id + (r.general ? ".general" : "") + ".json") << ce.dump(1) << "\n";
+        write_file_whole(args->write + "/" + r.id + (r.general ? ".general" : "") + ".json", ce.dump(1) + "\n",
+                         "the counterexample");
       }
       results.push_back(r);
     }
     if (!args->report.empty()) {
-      std::ofstream md(args->report);
-      if (!md) throw InputError(args->report, "", "cannot write the report", "check the folder");
+      std::ostringstream md;
       md << "# apx verify: the paper's claims, checked as printed\n\n"
          << "Cases of the paper's class (class `paper`, one transition matrix): the models in `" << args->models << "` and "
          << (paper_class ? args->cases : 0) << " random cases. Cases of general POMDPs (class `general`, transitions that depend "
@@ -112,6 +115,7 @@ void add_verify(CLI::App& app) {
         md << "\n## " << r.id << (r.general ? " (general POMDPs)" : "") << ": counterexample\n\n```json\n" << shown.dump(1)
            << "\n```\n";
       }
+      write_file_whole(args->report, md.str(), "the report");
     }
     if (args->json) {
       std::cout << out.dump(1) << "\n";

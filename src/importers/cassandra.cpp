@@ -355,7 +355,7 @@ Model import_cassandra_text(const std::string& text, const std::string& file, co
 }
 
 Model import_cassandra(const std::string& file, const ImportOptions& options, ImportReport& report) {
-  return import_cassandra_text(importers::read_text_file(file, ".pomdp"), file, options, report);
+  return import_cassandra_text(read_text_file(file, ".pomdp"), file, options, report);
 }
 
 }  // namespace apx

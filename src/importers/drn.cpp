@@ -321,7 +321,7 @@ Model import_drn_text(const std::string& text, const std::string& file, const Im
 }
 
 Model import_drn(const std::string& file, const ImportOptions& options, ImportReport& report) {
-  return import_drn_text(importers::read_text_file(file, "DRN"), file, options, report);
+  return import_drn_text(read_text_file(file, "DRN"), file, options, report);
 }
 
 }  // namespace apx

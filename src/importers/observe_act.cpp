@@ -56,17 +56,6 @@ std::string dummy_observation_name(const std::vector<std::string>& file_observat
 
 namespace importers {
 
-std::string read_text_file(const std::string& file, const char* kind) {
-  if (std::filesystem::is_directory(file)) throw InputError(file, "", "is a directory", std::string("give a ") + kind + " file");
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file, "", "cannot open the file", "check the path");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  std::string text = ss.str();
-  if (text.find('\0') != std::string::npos)
-    throw InputError(file, "", std::string("holds NUL bytes: not a text ") + kind + " file", "check that this is the right file");
-  return text;
-}
 
 std::string Where::text() const {
   if (line == 0) return "";

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "apx/importers.hpp"
+#include "apx/json_input.hpp"
 
 namespace apx::importers {
 
@@ -51,8 +52,6 @@ struct ObserveActPomdp {
 // an InputError naming the row's line, the exact sum and the fixes.
 void check_rows(ObserveActPomdp& p, const ImportOptions& options, ImportReport& report);
 
-// The whole file as text; refuses a file that cannot be opened or holds NUL bytes.
-std::string read_text_file(const std::string& file, const char* kind);
 
 // The two-step apx model (include/apx/importers.hpp), validated by apx's own loader.
 Model two_step_model(const ObserveActPomdp& p, ImportReport& report);
