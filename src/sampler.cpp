@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <exception>
 #include <thread>
 
 #include "apx/error.hpp"
@@ -30,12 +31,20 @@ struct Sampler::Impl {
       for (int c = 0; c < kChunks; ++c) fn(c);
       return;
     }
+    // a worker's exception (std::bad_alloc included) is rethrown here, not std::terminate
+    std::vector<std::exception_ptr> errors(static_cast<std::size_t>(threads));
     std::vector<std::thread> pool;
     for (int t = 0; t < threads; ++t)
       pool.emplace_back([&, t] {
-        for (int c = t; c < kChunks; c += threads) fn(c);
+        try {
+          for (int c = t; c < kChunks; c += threads) fn(c);
+        } catch (...) {
+          errors[static_cast<std::size_t>(t)] = std::current_exception();
+        }
       });
     for (auto& th : pool) th.join();
+    for (const auto& e : errors)
+      if (e) std::rethrow_exception(e);
   }
   static std::pair<std::size_t, std::size_t> chunk(int M, int c) {
     return {static_cast<std::size_t>(M) * c / kChunks, static_cast<std::size_t>(M) * (c + 1) / kChunks};

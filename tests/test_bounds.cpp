@@ -21,7 +21,7 @@ bool consistent(const Enclosure& a, const Enclosure& b) {
 }
 }  // namespace
 
-TEST_CASE("bounds mode encloses the exact H, gradient and Hessian; one thread or two give the same bounds", "[bounds]") {
+TEST_CASE("bounds mode encloses the exact H, gradient and Hessian; one thread or two give the same bounds", "[bounds][threads]") {
   int compared = 0, logit_cases = 0, hessian_cases = 0;
   for (std::uint64_t seed = 1; seed <= 24; ++seed) {
     RandomModelSpec spec{2 + static_cast<int>(seed % 3), 2 + static_cast<int>(seed % 2), 2, 0.3, 6};

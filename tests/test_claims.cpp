@@ -188,7 +188,7 @@ TEST_CASE("every saved counterexample still refutes its claim", "[claims]") {
   CHECK(checked >= 4);
 }
 
-TEST_CASE("the sampler: identical for every thread count, close to the exact value", "[claims]") {
+TEST_CASE("the sampler: identical for every thread count, close to the exact value", "[claims][threads]") {
   Model m = load_model(model_path("memory2.json"));
   Policy p = load_policy(model_path("memory2-logits.json"), m);
   SamplerOptions o;

@@ -49,7 +49,8 @@ FloatGrid paper_value_iteration() {
   REQUIRE(order.size() == 32);
   for (double rise = 1; rise > 0.01;) {
     rise = -1e300;
-    for (auto [i, j] : order) {
+    for (const auto& cell : order) {
+      const int i = cell.first, j = cell.second;  // not a structured binding: the lambda below captures them
       double best = -1e300;
       for (int k = 0; k < 5; ++k) {
         double q = 0;

@@ -385,7 +385,9 @@ TEST_CASE("the published files: import exactly, with --rationalize, with --norma
   CHECK(concert.action_dependent());
   // tiger: 0.15000000000000002 is not 3/20, so the O row sums above 1
   fails([&] { import("tiger.symbolic.pomdp", exact); }, "line 25");
-  auto [tiger, rt] = import("tiger.symbolic.pomdp", rational);
+  auto imported = import("tiger.symbolic.pomdp", rational);
+  const Model& tiger = imported.first;  // not a structured binding: the lambda below captures it
+  const ImportReport& rt = imported.second;
   CHECK(rt.largest_change == Rational(1, 50000000000000000));
   const int heard = [&] {
     for (int k = 0; k < tiger.n_states(); ++k)

@@ -59,7 +59,7 @@ TEST_CASE("merging collapses a static, noiseless model to few classes", "[modes]
   CHECK(overlaps(tree.entropy, merged.entropy));
 }
 
-TEMPLATE_TEST_CASE("1 and 2 threads give identical results in every arithmetic and mode", "[modes]", ExactRun, IntervalRun,
+TEMPLATE_TEST_CASE("1 and 2 threads give identical results in every arithmetic and mode", "[modes][threads]", ExactRun, IntervalRun,
                    MpfiRun, DoubleRun) {
   // the paper's class and general POMDPs (transitions that depend on the action: tiger, imported)
   const std::vector<std::pair<const char*, const char*>> cases = {

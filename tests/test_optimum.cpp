@@ -127,7 +127,7 @@ TEST_CASE("memory-K search: K = T reaches the global optimum, smaller K never be
   CHECK_THROWS_WITH(best_deterministic_memory_policy(m, 2, 3), Catch::Contains("a smaller K or model fits"));
 }
 
-TEST_CASE("optimum, interval: encloses the exact optimum, and its policy's exact value lies in the enclosure", "[optimum]") {
+TEST_CASE("optimum, interval: encloses the exact optimum, and its policy's exact value lies in the enclosure", "[optimum][threads]") {
   int compared = 0, general = 0;
   for (std::uint64_t seed = 31; seed <= 54; ++seed) {
     RandomModelSpec spec{2 + static_cast<int>(seed % 3), 2 + static_cast<int>(seed % 2), 2, 0.3, 6};
@@ -236,7 +236,7 @@ TEST_CASE("optimum, interval: the walked table rows are the extracted policy's r
   }
 }
 
-TEST_CASE("optimum, interval: a refusal in either pass is reported as such, not as an interruption", "[optimum]") {
+TEST_CASE("optimum, interval: a refusal in either pass is reported as such, not as an interruption", "[optimum][threads]") {
   Model m = load_model(model_path("gridworld.json"));
   for (int threads : {1, 2}) {
     OptimumOptions oo;

@@ -62,7 +62,7 @@ TEMPLATE_TEST_CASE("score-identity derivatives agree with the jets on random mod
   CHECK(cases >= 24);
 }
 
-TEST_CASE("score-identity derivatives: 1 and 2 threads identical in tree and merged mode", "[score]") {
+TEST_CASE("score-identity derivatives: 1 and 2 threads identical in tree and merged mode", "[score][threads]") {
   const Model m = load_model(model_path("memory2.json"));
   const Policy p = load_policy(model_path("memory2-logits.json"), m);
   for (Mode mode : {Mode::Tree, Mode::Merged}) {

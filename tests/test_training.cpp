@@ -33,7 +33,7 @@ TEST_CASE("exact decimals of doubles read back as the same double's exact value"
     CHECK(*parse_rational(exact_decimal(x)) == Rational(x));
 }
 
-TEST_CASE("sampled policy gradient: reproducible, thread-independent, and it lowers H", "[training]") {
+TEST_CASE("sampled policy gradient: reproducible, thread-independent, and it lowers H", "[training][threads]") {
   Model m = load_model(test::model_path("two-sensors.json"));
   Policy structure = zero_logits_policy(m, 1);
   TrainOptions o;

@@ -56,7 +56,7 @@ struct EngineOptions {
   bool hessian = false;
   bool log2 = true;          // bits; false: nats
   double max_work = 5e6;     // node expansions allowed (tree) or merged classes allowed
-  double max_memory = 0;     // bytes for the merged levels; 0: 60% of physical memory
+  double max_memory = 0;     // bytes for the merged levels; 0: default_max_memory() (60% of what the process may use)
   double max_seconds = 1800; // refuse once the projected run time exceeds this
   // Certified truncation (merged mode, interval or double arithmetic): drop the lightest
   // classes, of total probability at most this, and widen the enclosures by their bound.

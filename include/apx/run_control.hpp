@@ -18,6 +18,14 @@ bool interrupt_requested();
 
 // Horizons beyond this are refused outright (WorkRefused).
 constexpr int kMaxHorizon = 100000;
-double default_max_memory();  // 60% of physical memory, in bytes
+// The bytes this process may use: physical memory, or less where a process limit (RLIMIT_AS,
+// RLIMIT_DATA: ulimit -v, prlimit) or the cgroup's memory limit (a container) is lower.
+double memory_available();
+double default_max_memory();  // 60% of memory_available(), in bytes
+// Makes an allocation failure inside GMP (and MPFR) throw std::bad_alloc instead of abort(),
+// so that it ends the run with the CLI's exit 3. Call once, before any GMP number exists (the
+// CLI's main, the tests' main); not in the Python module, where another extension (gmpy2) may
+// have installed allocators of its own that numbers alive now were made with.
+void throw_on_gmp_allocation_failure();
 
 }  // namespace apx

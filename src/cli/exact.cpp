@@ -142,7 +142,7 @@ void add_exact(CLI::App& app) {
       ->check(positive_finite());
   cmd->add_option("--max-work", args->max_work, "refuse runs over this many node expansions or classes (default 5e6)")
       ->check(positive_finite());
-  cmd->add_option("--max-memory", args->max_memory_gib, "memory budget in GiB for merged levels (default: 60% of RAM)")
+  cmd->add_option("--max-memory", args->max_memory_gib, "memory budget in GiB for merged levels (default: 60% of the memory this process may use: RAM, or a lower ulimit -v or container limit)")
       ->check(positive_finite());
   cmd->add_option("--prune-mass", args->prune_mass,
                   "certified truncation (merged mode, interval or double arithmetic; exact refuses it): leave out the lightest classes, of total "

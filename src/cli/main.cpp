@@ -5,8 +5,10 @@
 #include <string>
 #include <vector>
 #include <iostream>
+#include <new>
 
 #include "apx/error.hpp"
+#include "apx/run_control.hpp"
 #include "cli.hpp"
 
 namespace {
@@ -67,6 +69,7 @@ int main(int argc, char** argv) {
   apx::cli::add_beliefs(app);
   apx::cli::add_import(app);
   apx::cli::add_export(app);
+  apx::throw_on_gmp_allocation_failure();
   std::signal(SIGINT, on_sigint);
   apx::set_warning_sink([](const std::string& raw) { std::cerr << "warning: " << apx::cli::with_flags(raw) << "\n"; });
   try {
@@ -94,6 +97,12 @@ int main(int argc, char** argv) {
     apx::cli::finish_progress();
     std::cerr << "apx: interrupted\n";
     return 130;
+  } catch (const std::bad_alloc&) {
+    // an allocation past the memory guards' estimates (a worker's is rethrown on the main thread)
+    apx::cli::finish_progress();
+    std::cerr << "apx: refused: out of memory (" << static_cast<long long>(apx::memory_available() / 1048576)
+              << " MiB available to this process) (fix: lower the horizon or --max-memory, or raise the limit)\n";
+    return 3;
   } catch (const std::exception& e) {
     apx::cli::finish_progress();
     std::cerr << "apx: internal error: " << e.what() << "\n";

@@ -76,7 +76,8 @@ std::string export_drn(const Model& m, const Policy& p, const DrnExportOptions& 
   for (std::size_t i = 0; i < keys.size(); ++i) {
     const auto [t, q, s, last] = keys[i];
     if (t == T + 1) continue;  // absorbing, written below
-    const auto& P_of = [&](int a) -> const std::vector<Rational>& { return m.transition_of(a)[s]; };
+    const int state = s;  // a lambda cannot capture a structured binding before C++20 (clang)
+    const auto& P_of = [&](int a) -> const std::vector<Rational>& { return m.transition_of(a)[state]; };
     for (int a = 0; a < A; ++a) {
       const bool zero = summary.exact ? pi_q[q][a] == 0 : pi_d[q][a] == 0;
       if (zero) continue;

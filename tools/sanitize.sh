@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# The unit and CLI tests under the sanitizers, built with clang 14 in their own folders:
+#   address  build-fuzz/: AddressSanitizer + UndefinedBehaviorSanitizer (LeakSanitizer included),
+#            every report fatal; the same build has the libFuzzer harnesses (tools/fuzz.sh), whose
+#            corpus checks run here too (fuzz-* tests).
+#   thread   build-tsan/: ThreadSanitizer on the threaded tests (Catch2 tag [threads]) and the
+#            CLI's two-thread runs.
+# Usage: tools/sanitize.sh [address|thread|all] (default all). Suppressions: tools/sanitizers/.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+which="${1:-all}"
+jobs=$(nproc)
+supp="$PWD/tools/sanitizers"
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+export LSAN_OPTIONS="suppressions=$supp/lsan.supp"
+export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
+
+if [ "$which" = address ] || [ "$which" = all ]; then
+  cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAPX_SANITIZE=address \
+    -DAPX_FUZZ=ON -DBUILD_TESTING=ON >/dev/null
+  cmake --build build-fuzz -j"$jobs"
+  ctest --test-dir build-fuzz --output-on-failure -j"$jobs" -E '^build-flags$'
+fi
+if [ "$which" = thread ] || [ "$which" = all ]; then
+  cmake -S . -B build-tsan -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAPX_SANITIZE=thread \
+    -DBUILD_TESTING=ON >/dev/null
+  cmake --build build-tsan -j"$jobs" --target apx_tests apx
+  ctest --test-dir build-tsan --output-on-failure -j"$jobs" -R '^(unit-threads|cli-threads)$'
+fi
