@@ -143,8 +143,9 @@ Rational rational_at(const nlohmann::json& v, const std::string& file, const std
   auto q = parse_rational(text, &why);
   if (!q && why == RationalError::TooLarge)
     throw InputError(file, path, "\"" + excerpt(text) + "\" is too large to handle exactly",
-                     "use at most " + std::to_string(kMaxRationalChars) + " characters and a decimal exponent within +-" +
-                         std::to_string(kMaxDecimalExponent));
+                     "use at most " + std::to_string(kMaxRationalChars) + " characters, a decimal exponent within +-" +
+                         std::to_string(kMaxDecimalExponent) + ", and at most " + std::to_string(kMaxRationalBits) +
+                         " bits in numerator and denominator");
   if (!q)
     throw InputError(file, path, "\"" + excerpt(text) + "\" is not an exact rational",
                      "write an integer, a fraction like \"9/10\" or a decimal like \"0.125\"");

@@ -40,6 +40,13 @@ std::string excerpt(const std::string& text, std::size_t max) {
   return text.substr(0, max) + "...(" + std::to_string(text.size()) + " characters)";
 }
 
+namespace {
+bool within_size(const Rational& q) {
+  return mpz_sizeinbase(mpq_numref(q.backend().data()), 2) <= kMaxRationalBits &&
+         mpz_sizeinbase(mpq_denref(q.backend().data()), 2) <= kMaxRationalBits;
+}
+}  // namespace
+
 std::optional<Rational> parse_rational(const std::string& text, RationalError* why) {
   RationalError dummy;
   RationalError& err = why ? *why : dummy;
@@ -64,6 +71,10 @@ std::optional<Rational> parse_rational(const std::string& text, RationalError* w
     boost::multiprecision::mpz_int n = decimal_integer(num), d = decimal_integer(den);
     if (d == 0) return std::nullopt;
     Rational q(n, d);
+    if (!within_size(q)) {
+      err = RationalError::TooLarge;
+      return std::nullopt;
+    }
     err = RationalError::None;
     return negative ? Rational(-q) : q;
   }
@@ -114,6 +125,10 @@ std::optional<Rational> parse_rational(const std::string& text, RationalError* w
     q *= pow10(e);
   else
     q /= pow10(-e);
+  if (!within_size(q)) {
+    err = RationalError::TooLarge;
+    return std::nullopt;
+  }
   err = RationalError::None;
   return negative ? Rational(-q) : q;
 }

@@ -155,7 +155,7 @@ TEST_CASE("duplicate keys, numbers as names, syntax errors and huge values name 
   j["states"] = parse_json_text(R"(["a", 3])", "m.json");
   CHECK_THAT(model_error(j), Catch::Contains("at /states/1: a name must be a string, found a number"));
   j = base();
-  j["initial"]["a"] = std::string(200000, '1');
+  j["initial"]["a"] = std::string(300000, '1');  // about 997000 bits, over kMaxRationalBits
   std::string e = model_error(j);
   CHECK_THAT(e, Catch::Contains("at /initial/a") && Catch::Contains("too large to handle exactly"));
   CHECK(e.size() < 400);  // the value is excerpted, not echoed
@@ -171,6 +171,16 @@ TEST_CASE("duplicate keys, numbers as names, syntax errors and huge values name 
   parse_rational("1e-x", &why);
   CHECK(why == RationalError::Syntax);
   CHECK(*parse_rational("1e-3000") == Rational(1, boost::multiprecision::mpz_int("1" + std::string(3000, '0'))));
+  // every value accepted prints as a text accepted again (found by fuzzing: 1e100000 printed 100001
+  // digits, over the old 100000-character limit, so apx could not read back what it wrote)
+  const std::string big_fraction = std::string(240000, '7') + "/" + std::string(240000, '3') + "1";
+  for (const std::string& t : {std::string("1e100000"), std::string("1e-100000"), "0." + std::string(99000, '9') + "e-1000",
+                               big_fraction}) {
+    INFO(t.substr(0, 20));
+    auto q = parse_rational(t);
+    REQUIRE(q.has_value());
+    CHECK(parse_rational(q->str()) == q);
+  }
 }
 
 TEST_CASE("rows are never silently renormalised; --normalize rescales with a warning", "[inputs]") {

@@ -13,11 +13,14 @@ using Rational = boost::multiprecision::number<boost::multiprecision::gmp_ration
 enum class RationalError { None, Syntax, TooLarge };
 
 // Parses an integer ("3"), a fraction ("9/10") or a decimal ("0.125", "1e-3", "-0.54")
-// into the exact rational it spells. Returns nullopt for anything else ("1/0", "nan", ""),
-// and for texts over kMaxRationalChars characters or with a decimal exponent beyond
-// +-kMaxDecimalExponent (why = TooLarge).
+// into the exact rational it spells. Returns nullopt for anything else ("1/0", "nan", ""), and
+// (why = TooLarge) for texts over kMaxRationalChars characters, a decimal exponent beyond
+// +-kMaxDecimalExponent, or a value whose numerator or denominator (in lowest terms) has more
+// than kMaxRationalBits bits. The limits are consistent: every value accepted prints (str())
+// as a text that is accepted again, so apx reads back every number it writes.
 std::optional<Rational> parse_rational(const std::string& text, RationalError* why = nullptr);
-constexpr std::size_t kMaxRationalChars = 100000;
+constexpr std::size_t kMaxRationalBits = 800000;   // about 240000 decimal digits
+constexpr std::size_t kMaxRationalChars = 500000;  // > "n/d" at kMaxRationalBits each
 constexpr long kMaxDecimalExponent = 100000;
 
 // The first characters of a long text, for messages ("0.33333...(1000002 characters)").
