@@ -95,7 +95,7 @@ target_link_libraries(apxproofs PUBLIC apxcore Eigen3::Eigen)
 target_compile_options(apxproofs PRIVATE -Wall -Wextra)
 set_target_properties(apxproofs apxproofs_lp PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-add_executable(apx src/cli/main.cpp src/cli/exact.cpp src/cli/prob.cpp src/cli/bench.cpp src/cli/output.cpp src/cli/verify.cpp src/cli/check_values.cpp src/cli/crosscheck.cpp src/cli/sample.cpp src/cli/gridworld.cpp src/cli/train.cpp src/cli/optimize.cpp src/cli/gap.cpp src/cli/crosscheck_run.cpp src/cli/beliefs.cpp src/cli/import.cpp src/cli/export.cpp)
+add_executable(apx src/cli/main.cpp src/cli/exact.cpp src/cli/prob.cpp src/cli/bench.cpp src/cli/output.cpp src/cli/verify.cpp src/cli/check_values.cpp src/cli/crosscheck.cpp src/cli/sample.cpp src/cli/gridworld.cpp src/cli/train.cpp src/cli/optimize.cpp src/cli/gap.cpp src/cli/crosscheck_run.cpp src/cli/beliefs.cpp src/cli/import.cpp src/cli/export.cpp src/cli/checkpoint.cpp)
 target_link_libraries(apx PRIVATE apxcore apxproofs apxproofs_lp CLI11::CLI11 Eigen3::Eigen)
 target_compile_options(apx PRIVATE -Wall -Wextra)
 

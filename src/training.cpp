@@ -2,6 +2,7 @@
 #include "apx/training.hpp"
 #include "apx/hash.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <nlohmann/json.hpp>
@@ -46,7 +47,7 @@ std::vector<TrainRecord> train_policy(const Model& m, const Policy& structure, s
   so.log2 = o.log2;
   so.gradient = true;
   std::vector<TrainRecord> log;
-  for (int i = 1; i <= o.iterations; ++i) {
+  for (int i = std::max(1, o.first_iteration); i <= o.iterations; ++i) {
     throw_if_interrupted();
     auto t0 = std::chrono::steady_clock::now();
     TrainRecord r;

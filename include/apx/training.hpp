@@ -25,6 +25,9 @@ struct TrainOptions {
   int threads = 1;
   bool log2 = true;
   GradientSource gradient = GradientSource::Sampled;
+  // The first iteration to run (a resumed run: theta is then theta_{first - 1}); iteration i's
+  // samples depend only on the seed and i, so the rest of the run is the uninterrupted one.
+  int first_iteration = 1;
 };
 
 // One iteration: the estimate of H and its gradient at theta_{i-1}, then the step to theta_i.
