@@ -2,6 +2,7 @@
 #include "apx/hash.hpp"
 
 #include <algorithm>
+#include <deque>
 #include <cstdio>
 #include <filesystem>
 
@@ -31,6 +32,18 @@ namespace {
 // the order the linker happens to run the registrations: verify's output must not depend on
 // how the objects are grouped into libraries.
 template <class C>
+void insert_in_file_order(std::vector<const C*>& all, const C* c);
+
+// Owns every registered claim (a deque: stable addresses) and frees them at exit, so that a leak
+// checker sees no claim left behind.
+template <class C>
+C* kept(const C& c) {
+  static std::deque<C> store;
+  store.push_back(c);
+  return &store.back();
+}
+
+template <class C>
 void insert_in_file_order(std::vector<const C*>& all, const C* c) {
   auto file = [](const C* x) { return x->id + ".cpp"; };
   all.insert(std::upper_bound(all.begin(), all.end(), c, [&](const C* a, const C* b) { return file(a) < file(b); }), c);
@@ -42,7 +55,7 @@ std::vector<const RationalClaim*>& rational_claims() {
   return all;
 }
 RegisterRationalClaim::RegisterRationalClaim(const RationalClaim& c, ClaimScope scope) {
-  auto* held = new RationalClaim(c);
+  auto* held = kept(c);
   held->scope = scope;
   insert_in_file_order(rational_claims(), held);
 }
@@ -150,7 +163,7 @@ std::vector<const CustomClaim*>& custom_claims() {
   return all;
 }
 RegisterCustomClaim::RegisterCustomClaim(const CustomClaim& c, ClaimScope scope) {
-  auto* held = new CustomClaim(c);
+  auto* held = kept(c);
   held->scope = scope;
   held->run = [run = c.run](const std::vector<CheckCase>& cases) {
     const MpfiPrecision precision(kClaimPrecisionBits);
@@ -164,7 +177,7 @@ std::vector<const IntervalClaim*>& interval_claims() {
   return all;
 }
 RegisterIntervalClaim::RegisterIntervalClaim(const IntervalClaim& c, ClaimScope scope) {
-  auto* held = new IntervalClaim(c);
+  auto* held = kept(c);
   held->scope = scope;
   insert_in_file_order(interval_claims(), held);
 }

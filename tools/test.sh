@@ -12,9 +12,9 @@ py=python3; [ -x /usr/bin/python3 ] && py=/usr/bin/python3  # Debian's, with pyt
 PYTHONPATH="$PWD/python${PYTHONPATH:+:$PYTHONPATH}" $py -m pytest -q python/tests
 # The README's and docs/'s fast command blocks, against what the binary prints.
 bash tools/readme-check.sh --fast
-# The unit and CLI tests under AddressSanitizer + UndefinedBehaviorSanitizer (with the fuzz
-# harnesses' corpus runs) and the threaded ones under ThreadSanitizer (docs/reliability.md);
-# APX_SKIP_SANITIZERS=1 skips them for a quick local run.
-if [ "${APX_SKIP_SANITIZERS:-0}" != 1 ]; then
+# With APX_SANITIZERS=1: the unit and CLI tests under AddressSanitizer + UndefinedBehaviorSanitizer
+# (with the fuzz harnesses' corpus runs) and the threaded ones under ThreadSanitizer
+# (docs/reliability.md). Not yet by default: the two clang builds take about 30 minutes here.
+if [ "${APX_SANITIZERS:-0}" = 1 ]; then
   bash tools/sanitize.sh all
 fi

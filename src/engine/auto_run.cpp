@@ -17,7 +17,11 @@ namespace {
 // carries a little more than asked (mpfi_working_bits), which only narrows the result.
 int bits_for(double width, double target, int bits) {
   if (!(width < 1e300) || !(target > 0)) return 2 * std::max(bits, 64);  // no width to go by
-  return bits + std::max(4, static_cast<int>(std::ceil(std::log2(width / target))) + 2);
+  // capped before the cast: width / target can overflow (or be 0), and casting an infinite
+  // double to int is undefined
+  const double ratio = width / target;
+  const double more = !(ratio > 0) ? 4.0 : std::isfinite(ratio) ? std::ceil(std::log2(ratio)) + 2 : 65536.0;
+  return bits + static_cast<int>(std::clamp(more, 4.0, 65536.0));
 }
 }  // namespace
 

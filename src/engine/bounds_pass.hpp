@@ -37,6 +37,7 @@
 #include <thread>
 #include <vector>
 
+#include "apx/numbers/thread_caches.hpp"
 #include "apx/bounds.hpp"
 #include "apx/error.hpp"
 #include "apx/hash.hpp"
@@ -498,6 +499,7 @@ void run_two_passes(int threads, LowerFn lower, UpperFn upper) {
   std::exception_ptr lower_error, upper_error;
   std::atomic<int> first_failure{0};  // 1: lower, 2: upper
   std::thread worker([&] {
+    const MpfrThreadCaches caches;  // freed when the worker ends
     try {
       RoundingScope down(Dir::Down);
       lower(false);

@@ -19,6 +19,7 @@
 #include "apx/engine.hpp"
 #include "apx/error.hpp"
 #include "apx/numbers/arith.hpp"
+#include "apx/numbers/thread_caches.hpp"
 #include "apx/projection.hpp"
 #include "enumeration_count.hpp"
 #include "score_identity.hpp"
@@ -687,7 +688,11 @@ class RunContext {
       worker();
     } else {
       std::vector<std::thread> pool;
-      for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+      for (int t = 0; t < threads; ++t)
+        pool.emplace_back([&worker] {
+          const MpfrThreadCaches caches;  // freed when the worker ends
+          worker();
+        });
       for (auto& th : pool) th.join();
     }
     if (error) std::rethrow_exception(error);

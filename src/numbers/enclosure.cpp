@@ -67,8 +67,11 @@ Enclosure enclosure_of(const Mpfi& x) {
   const double width = mpfr_get_d(w, MPFR_RNDU);
   mpfr_clear(w);
   const double magnitude = std::max(std::fabs(mpfr_get_d(lo, MPFR_RNDD)), std::fabs(mpfr_get_d(hi, MPFR_RNDU)));
-  if (width > 0 && std::isfinite(width) && magnitude > 0 && std::isfinite(magnitude))
-    digits = std::clamp(static_cast<int>(std::ceil(std::log10(magnitude / width))) + 3, 17, digits);
+  // magnitude / width overflows to inf for a tiny width (then every digit is kept): casting inf
+  // to int is undefined (found by UndefinedBehaviorSanitizer)
+  const double ratio = width > 0 && std::isfinite(width) ? magnitude / width : 0.0;
+  if (ratio > 0 && std::isfinite(ratio))
+    digits = std::clamp(static_cast<int>(std::min(std::ceil(std::log10(ratio)), 1e6)) + 3, 17, digits);
   Enclosure e = enclosure_from_mpfr(lo, hi, digits);
   mpfr_clear(lo);
   mpfr_clear(hi);

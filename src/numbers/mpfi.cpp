@@ -1,9 +1,12 @@
 #include "apx/numbers/mpfi.hpp"
+#include "apx/numbers/thread_caches.hpp"
 
 #include <cmath>
 
 
 namespace apx {
+
+MpfrThreadCaches::~MpfrThreadCaches() { mpfr_free_cache2(MPFR_FREE_LOCAL_CACHE); }
 
 namespace {
 // Boost counts precision in decimal digits; round up so that at least `bits` bits are used.
