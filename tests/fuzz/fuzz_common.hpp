@@ -35,6 +35,13 @@ void expecting_refusals(F&& f) {
   }
 }
 
+// The model the policy and trajectory harnesses read for: models/memory2.json (two actions, two
+// observations), loaded once.
+inline const Model& fixed_model() {
+  static const Model m = load_model(APX_SOURCE_DIR "/models/memory2.json");
+  return m;
+}
+
 inline bool small(const Model& m) { return m.n_states() <= 8 && m.n_obs() <= 4 && m.n_actions() <= 3; }
 
 // The memory-0 policy of uniform probabilities (exact arithmetic).

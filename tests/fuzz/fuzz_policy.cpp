@@ -3,16 +3,9 @@
 #include "apx/json_input.hpp"
 #include "fuzz_common.hpp"
 
-namespace {
-const apx::Model& fixed_model() {
-  static const apx::Model m = apx::load_model(APX_SOURCE_DIR "/models/memory2.json");
-  return m;
-}
-}  // namespace
-
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace apx;
-  const Model& m = fixed_model();
+  const Model& m = fuzz::fixed_model();
   fuzz::expecting_refusals([&] {
     Policy p = policy_from_json(parse_json_text(fuzz::text_of(data, size), "<fuzz>"), "<fuzz>", m);
     if (p.n_memory() <= 64) fuzz::tiny_enumeration(m, p);
