@@ -334,6 +334,17 @@ check "import drn maze2 --rationalize 1e-9: exit 0, the init state spreads the s
 head -c 300 /dev/urandom >"$tmp/junk.pomdp"
 "$apx" import pomdp "$tmp/junk.pomdp" -o "$tmp/junk.json" >/dev/null 2>"$tmp/err"
 check "import pomdp of binary junk: exit 2, one line, no file" "[ $? -eq 2 ] && [ \$(wc -l <$tmp/err) -eq 1 ] && [ ! -e $tmp/junk.json ]"
+# a short file declaring thousands of states: refused from its sizes (found by fuzzing: 2.4 GB before)
+python3 -c "
+import sys
+print('states: 3579'); print('actions: 2'); print('observations: 9')" >"$tmp/wide.pomdp"
+python3 -c "
+print('@type: POMDP\n@parameters\n\n@reward_models\n\n@nr_states\n4000\n@nr_choices\n4000\n@model')
+for i in range(4000): print('state %d {%d}%s\n\taction 0\n\t\t%d : 1' % (i, i % 3, ' init' if i == 0 else '', i))" >"$tmp/wide.drn"
+for f in wide.pomdp wide.drn; do
+  "$apx" import "${f#wide.}" "$tmp/$f" >/dev/null 2>"$tmp/err"
+  check "import of $f with 1.6e7+ probabilities: refused (exit 2) before allocating" "[ $? -eq 2 ] && grep -q 'more than the importer holds' $tmp/err"
+done
 "$apx" import drn "$tmp/junk.pomdp" >/dev/null 2>"$tmp/err"
 check "import drn of binary junk: exit 2" "[ $? -eq 2 ] && grep -q 'apx: error' $tmp/err"
 "$apx" import pomdp "$d/concert.POMDP" --rationalize abc >/dev/null 2>"$tmp/err"

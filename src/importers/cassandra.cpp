@@ -22,7 +22,10 @@ struct Token {
 };
 
 constexpr std::size_t kMaxNames = 100000;
-constexpr double kMaxEntries = 5e7;  // |A| |S|^2 + |A| |S| |Z| rationals held while reading
+// |A| |S|^2 + |A| |S| |Z| rationals held while reading, densely (about 94 bytes each, measured):
+// 1e7 is about 1 GB. The preamble alone decides it, before the body is read: a 121-byte file
+// declaring 3579 states made the reader take 2.4 GB under the old 5e7 (found by fuzzing).
+constexpr double kMaxEntries = 1e7;
 
 // Whitespace-separated words, with ':' a token of its own; '#' starts a comment.
 std::vector<Token> tokenize(const std::string& text, const std::string& file) {
@@ -82,7 +85,7 @@ class Parser {
       fail(here(), "the preamble declares " + std::to_string(p_.states.size()) + " states, " +
                        std::to_string(p_.actions.size()) + " actions and " + std::to_string(p_.observations.size()) +
                        " observations: " + std::to_string(static_cast<long long>(a * n * (n + z))) +
-                       " probabilities, more than the importer holds (5e7)",
+                       " probabilities, more than the importer holds (1e7, about 1 GB)",
            "import a smaller model");
     p_.resize();
     p_.start.assign(p_.states.size(), Rational(1, static_cast<long>(p_.states.size())));

@@ -20,6 +20,7 @@ using importers::ObserveActPomdp;
 using importers::Where;
 
 constexpr long kMaxStates = 20000;
+constexpr double kMaxEntries = 1e7;  // |A| |S|^2 + |A| |S| |Z| rationals held densely (as the .pomdp reader)
 
 struct Choice {
   std::string action;
@@ -252,6 +253,16 @@ class DrnParser {
     for (long id : kept)
       for (const auto& c : states_[index_[id]].choices)
         if (std::find(p.actions.begin(), p.actions.end(), c.action) == p.actions.end()) p.actions.push_back(c.action);
+    // the dense tables the mapping holds (about 94 bytes a rational): refused past 1e7 entries, as
+    // the .pomdp reader, rather than allocating gigabytes for a file of 20000 sparse states
+    const double n = static_cast<double>(p.states.size()), a = static_cast<double>(p.actions.size()),
+                 z = static_cast<double>(p.observations.size());
+    if (a * n * (n + z) > kMaxEntries)
+      fail(line_no_, std::to_string(p.states.size()) + " states, " + std::to_string(p.actions.size()) + " actions and " +
+                         std::to_string(p.observations.size()) + " observations: " +
+                         std::to_string(static_cast<long long>(a * n * (n + z))) +
+                         " probabilities, more than the importer holds (1e7, about 1 GB)",
+           "import a smaller model");
     p.resize();
     p.start.assign(p.states.size(), Rational(0));
     if (spread) {
