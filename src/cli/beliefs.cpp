@@ -4,7 +4,6 @@
 // With --expected: no sampling; the certified expected posterior of the true type at every step,
 // for every type (bounds.hpp). --compare POLICY adds a second policy to either.
 #include <algorithm>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <sstream>

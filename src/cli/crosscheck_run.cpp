@@ -3,7 +3,6 @@
 // sampled estimate (many more trajectories) as the reference; a figure through gnuplot.
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <cstdio>
 #include <iomanip>
 #include <iostream>

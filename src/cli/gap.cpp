@@ -1,7 +1,6 @@
 // `apx gap MODEL`: the optimality gap. For T = 1..T_max, the certified global optimum (apx
 // optimize, interval) beside the certified H of given policies and of the best of several random
 // ones (engine, bounds mode); a Markdown table, a CSV and a gnuplot figure.
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>

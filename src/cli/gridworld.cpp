@@ -1,7 +1,6 @@
 // `apx gridworld [options] > model.json`: the paper's grid world, or a variant, as apx-model/1.
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <iostream>
 #include <sstream>
 

@@ -1,5 +1,4 @@
 // `apx optimize MODEL --horizon T`: the best observation-based policy, by backward induction.
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <sstream>

@@ -3,7 +3,6 @@
 #include <chrono>
 #include <filesystem>
 #include <cstdlib>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -117,7 +116,8 @@ void add_train(CLI::App& app) {
     }
     auto save = [&](int iteration) {
       if (args->checkpoint.empty()) return;
-      nlohmann::json state = {{"iteration", iteration}, {"log", log.str().substr(log.str().find('\n') + 1)}};
+      const std::string text = log.str();  // one copy of the log per save, not two
+      nlohmann::json state = {{"iteration", iteration}, {"log", text.substr(text.find('\n') + 1)}};
       for (double x : theta) state["theta"].push_back(exact_decimal(x));  // exact: the same doubles come back
       save_checkpoint(args->checkpoint, "train", inputs, state);
     };

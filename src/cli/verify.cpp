@@ -1,7 +1,6 @@
 // `apx verify`: the claim catalogue of proofs/, checked on the embedded and random cases.
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
