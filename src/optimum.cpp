@@ -266,7 +266,6 @@ OptimumResult optimize_directed(const Model& m, const OptimumOptions& o) {
 OptimumResult optimize(const Model& m, const OptimumOptions& o) {
   if (o.horizon < 0) throw InputError("", "{horizon}", "horizon must be >= 0");
   if (o.horizon > kMaxHorizon) throw WorkRefused("horizon over the limit of " + std::to_string(kMaxHorizon));
-  clear_interrupt();
   if (o.arithmetic != Arithmetic::Exact) return optimize_directed(m, o);
   const MpfiPrecision precision(o.precision_bits);
   return Induction(m, o).run();

@@ -16,11 +16,17 @@ namespace apx {
 
 namespace {
 std::atomic<bool> g_interrupt{false};
+thread_local const std::atomic<bool>* t_cancelled = nullptr;  // the innermost CancelScope's flag
 }  // namespace
 
 void request_interrupt() { g_interrupt.store(true); }
 void clear_interrupt() { g_interrupt.store(false); }
-bool interrupt_requested() { return g_interrupt.load(std::memory_order_relaxed); }
+bool interrupt_requested() {
+  return g_interrupt.load(std::memory_order_relaxed) || (t_cancelled && t_cancelled->load(std::memory_order_relaxed));
+}
+
+CancelScope::CancelScope(const std::atomic<bool>& cancelled) : previous_(t_cancelled) { t_cancelled = &cancelled; }
+CancelScope::~CancelScope() { t_cancelled = previous_; }
 void throw_if_interrupted() {
   if (interrupt_requested()) throw Interrupted();
 }

@@ -1,19 +1,20 @@
 #!/usr/bin/env bash
-# Resumable runs: apx train --checkpoint, stopped by SIGINT or SIGKILL at several points and
-# resumed with --resume, writes the final policy of the uninterrupted run byte for byte, and its
-# log (the wall-time column aside); a checkpoint of another run is refused naming the input.
+# Resumable runs: apx train, apx crosscheck --trajectory --certify-every and apx gap with
+# --checkpoint, stopped by SIGINT or SIGKILL at several points and resumed with --resume, write
+# the outputs of the uninterrupted run byte for byte (train's wall-time column aside); a
+# checkpoint of another run is refused naming the input.
 # Usage: resume_test.sh APX SOURCE_DIR
 set -u
 apx=$1; m=$2/models; fail=0
 check() { if ! eval "$2"; then echo "FAIL: $1"; fail=1; else echo "ok: $1"; fi; }
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-train=(train "$m/memory2.json" --horizon 3 --memory 2 --iterations 6000 --samples 400 --seed 7 --progress never)
+train=(train "$m/memory2.json" --horizon 6 --memory 2 --iterations 15000 --samples 1000 --seed 7 --progress never)
 "$apx" "${train[@]}" --log "$tmp/ref.csv" --output "$tmp/ref.json" >/dev/null 2>&1
 check "the uninterrupted run" "[ $? -eq 0 ] && [ -s $tmp/ref.json ]"
 cut -d, -f1-4 "$tmp/ref.csv" >"$tmp/ref4.csv"
 at() { python3 -c "import json; print(json.load(open('$tmp/ck.json'))['state']['iteration'])" 2>/dev/null || echo 0; }
 # stopped once the checkpoint has reached an iteration (it is saved about once a second)
-for stop in INT:1 KILL:500 INT:1000; do
+for stop in INT:1 KILL:5000 INT:10000; do
   sig=${stop%%:*}; reach=${stop#*:}
   rm -f "$tmp/ck.json" "$tmp/out.json" "$tmp/out.csv"
   "$apx" "${train[@]}" --threads 2 --checkpoint "$tmp/ck.json" --log "$tmp/out.csv" --output "$tmp/out.json" >/dev/null 2>&1 &
@@ -24,15 +25,65 @@ for stop in INT:1 KILL:500 INT:1000; do
   "$apx" "${train[@]}" --checkpoint "$tmp/ck.json" --resume --log "$tmp/out.csv" --output "$tmp/out.json" >/dev/null 2>"$tmp/err"
   rc=$?
   cut -d, -f1-4 "$tmp/out.csv" >"$tmp/out4.csv" 2>/dev/null
-  check "SIG$sig once the checkpoint reached $reach (it holds $done_before of 6000), resumed: the same policy and log" \
-    "[ $rc -eq 0 ] && [ $done_before -ge $reach ] && [ $done_before -lt 6000 ] && cmp -s $tmp/ref.json $tmp/out.json && cmp -s $tmp/ref4.csv $tmp/out4.csv"
+  check "SIG$sig once the checkpoint reached $reach (it holds $done_before of 15000), resumed: the same policy and log" \
+    "[ $rc -eq 0 ] && [ $done_before -ge $reach ] && [ $done_before -lt 15000 ] && cmp -s $tmp/ref.json $tmp/out.json && cmp -s $tmp/ref4.csv $tmp/out4.csv"
 done
 # a checkpoint of another run
 "$apx" "${train[@]}" --step 0.25 --checkpoint "$tmp/ck.json" --resume --log "$tmp/x.csv" --output "$tmp/x.json" >/dev/null 2>"$tmp/err"
 check "--resume with another --step: exit 2 naming the options" "[ $? -eq 2 ] && grep -q 'another options' $tmp/err && grep -q 'step 0.25' $tmp/err"
-"$apx" train "$m/two-sensors.json" --horizon 3 --memory 2 --iterations 6000 --samples 400 --seed 7 --checkpoint "$tmp/ck.json" --resume \
+"$apx" train "$m/two-sensors.json" --horizon 6 --memory 2 --iterations 15000 --samples 1000 --seed 7 --checkpoint "$tmp/ck.json" --resume \
   --log "$tmp/x.csv" --output "$tmp/x.json" >/dev/null 2>"$tmp/err"
 check "--resume with another model: exit 2 naming the model" "[ $? -eq 2 ] && grep -q 'another.*model' $tmp/err"
 "$apx" "${train[@]}" --resume --log "$tmp/x.csv" --output "$tmp/x.json" >/dev/null 2>"$tmp/err"
 check "--resume without --checkpoint: exit 2" "[ $? -eq 2 ] && grep -q -- '--checkpoint' $tmp/err"
+
+# stop_and_resume NAME TOTAL STOPS CMD...: runs CMD --checkpoint ck.json, stops it with each
+# SIG:N of STOPS once the checkpoint holds N units (rows), resumes it, and compares its stdout
+# and out.csv with ref.out and ref.csv (the uninterrupted run's).
+rows() { python3 -c "import json; print(len(json.load(open('$tmp/ck.json'))['state']['rows']))" 2>/dev/null || echo 0; }
+stop_and_resume() {
+  local name=$1 total=$2 stops=$3; shift 3
+  for stop in $stops; do
+    sig=${stop%%:*}; reach=${stop#*:}
+    rm -f "$tmp/ck.json" "$tmp/out.csv"
+    "$@" --csv "$tmp/out.csv" --checkpoint "$tmp/ck.json" >/dev/null 2>&1 &
+    pid=$!
+    while kill -0 "$pid" 2>/dev/null && [ "$(rows)" -lt "$reach" ]; do sleep 0.05; done
+    kill -"$sig" "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
+    done_before=$(rows)
+    "$@" --csv "$tmp/out.csv" --checkpoint "$tmp/ck.json" --resume >"$tmp/out.out" 2>"$tmp/err"
+    sed -i "s|$tmp/out.csv|$tmp/ref.csv|" "$tmp/out.out"
+    check "$name: SIG$sig once the checkpoint held $reach (it holds $done_before of $total), resumed: the same output and table" \
+      "[ $done_before -ge $reach ] && [ $done_before -lt $total ] && cmp -s $tmp/ref.out $tmp/out.out && cmp -s $tmp/ref.csv $tmp/out.csv"
+  done
+}
+
+# a published run's 40 policies, every third certified
+python3 - "$m/memory2-logits.json" "$tmp" <<'PY'
+import json, random, sys
+p = json.load(open(sys.argv[1]))
+random.seed(3)
+its = [{"iteration": 10 * i, "rows": [dict(r, values={a: str(round(random.random(), 3)) for a in r["values"]}) for r in p["rows"]]}
+       for i in range(40)]
+json.dump({"format": "apx-policy-trajectory/1", "memory": p["memory"], "parameterization": "logits", "iterations": its},
+          open(sys.argv[2] + "/traj.json", "w"))
+open(sys.argv[2] + "/curve.csv", "w").write("iteration,entropy\n" + "".join(f"{10 * i + 1},0.9\n" for i in range(40)))
+PY
+cross=("$apx" crosscheck "$m/memory2.json" --horizon 6 --trajectory "$tmp/traj.json" --curve "$tmp/curve.csv" --certify-every 3 --samples 200000)
+"${cross[@]}" --csv "$tmp/ref.csv" >"$tmp/ref.out" 2>/dev/null
+check "crosscheck: the uninterrupted run (exit 1: the made-up log is inconsistent)" "[ $? -eq 1 ] && grep -q 'certified H for 14 policies' $tmp/ref.out"
+stop_and_resume crosscheck 40 "INT:3 KILL:20" "${cross[@]}"
+cp "$tmp/curve.csv" "$tmp/curve.saved"; echo "401,0.8" >>"$tmp/curve.csv"  # the log, changed since
+"${cross[@]}" --csv "$tmp/x.csv" --checkpoint "$tmp/ck.json" --resume >/dev/null 2>"$tmp/err"
+check "crosscheck --resume with a changed --curve file: exit 2 naming the curve" "[ $? -eq 2 ] && grep -q 'another curve' $tmp/err"
+mv "$tmp/curve.saved" "$tmp/curve.csv"
+
+gap=("$apx" gap "$m/memory2.json" --horizon-max 7 --random 3 --random-memory 2 --policy "given=$m/memory2-logits.json" --json)
+"${gap[@]}" --csv "$tmp/ref.csv" >"$tmp/ref.out" 2>/dev/null
+check "gap: the uninterrupted run" "[ $? -eq 0 ] && [ \$(wc -l <$tmp/ref.csv) -eq 8 ]"
+stop_and_resume gap 7 "INT:2 KILL:5" "${gap[@]}"
+"${gap[@]}" --seed 2 --csv "$tmp/x.csv" --checkpoint "$tmp/ck.json" --resume >/dev/null 2>"$tmp/err"
+check "gap --resume with another --seed: exit 2 naming the options" "[ $? -eq 2 ] && grep -q 'another options' $tmp/err && grep -q 'seed 2' $tmp/err"
+"${gap[@]}" --csv "$tmp/x.csv" --checkpoint "$tmp/ref.csv" --resume >/dev/null 2>"$tmp/err"
+check "gap --resume from a file that is no checkpoint: exit 2" "[ $? -eq 2 ] && grep -q 'not an apx checkpoint' $tmp/err"
 exit $fail

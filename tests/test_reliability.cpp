@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "apx/engine.hpp"
+#include "apx/error.hpp"
 #include "apx/run_control.hpp"
 #include "helpers.hpp"
 
@@ -39,6 +40,34 @@ TEST_CASE("a std::bad_alloc on a worker thread reaches the caller", "[reliabilit
   o.progress = nullptr;
   o.horizon = 3;
   CHECK(evaluate(m, p, o).entropy.hi > 0);
+}
+
+TEST_CASE("a Ctrl-C between two engine calls stops the next one; a cancelled computation leaves no interrupt behind",
+          "[reliability]") {
+  Model m = load_model(model_path("memory2.json"));
+  Policy p = load_policy(model_path("memory2-policy.json"), m);
+  EngineOptions o;
+  o.horizon = 3;
+  o.gradient = false;
+  for (Mode mode : {Mode::Merged, Mode::Bounds}) {
+    o.mode = mode;
+    o.arithmetic = mode == Mode::Bounds ? Arithmetic::Interval : Arithmetic::Exact;
+    request_interrupt();  // as the signal handler does while the command does other work
+    CHECK_THROWS_AS(evaluate(m, p, o), Interrupted);
+    CHECK(interrupt_requested());  // the engine did not swallow it
+    clear_interrupt();
+    CHECK(evaluate(m, p, o).entropy.hi > 0);
+  }
+  // a cancellation is the computation's own: it stops this thread's checks only inside its scope
+  std::atomic<bool> cancelled{true};
+  {
+    const CancelScope scope(cancelled);
+    CHECK_THROWS_AS(throw_if_interrupted(), Interrupted);
+    std::thread other([] { CHECK_FALSE(interrupt_requested()); });
+    other.join();
+  }
+  CHECK_FALSE(interrupt_requested());
+  CHECK_NOTHROW(throw_if_interrupted());
 }
 
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)

@@ -1,6 +1,7 @@
 // What every long computation shares: progress reports, the interrupt flag, and the fixed
 // limits. Light; the projections behind refusals and ETAs are in projection.hpp.
 #pragma once
+#include <atomic>
 #include <functional>
 #include <string>
 
@@ -9,12 +10,29 @@ namespace apx {
 // Called with the fraction done (0..1) and a short stage name; may be empty.
 using ProgressFn = std::function<void(double fraction, const std::string& stage)>;
 
-// Set from a signal handler; the engine stops at its next check.
+// Set from a signal handler; the engine stops at its next check. The engine never clears it:
+// a Ctrl-C between two engine calls (a command that runs several) still stops the next one.
+// Whoever handles the interruption clears it (the Python module, before each call).
 void request_interrupt();
 void clear_interrupt();
-// Throws Interrupted when Ctrl-C was requested (for long loops outside the engine).
+// Throws Interrupted when Ctrl-C was requested or the calling thread's computation was
+// cancelled (CancelScope); for long loops outside the engine too.
 void throw_if_interrupted();
 bool interrupt_requested();
+
+// Within this scope, on this thread, interrupt_requested() is also true once `cancelled` is:
+// a computation stops its own workers (a failed pass stops its partner) without touching the
+// user's interrupt flag, so that the next computation starts clean.
+class CancelScope {
+ public:
+  explicit CancelScope(const std::atomic<bool>& cancelled);
+  ~CancelScope();
+  CancelScope(const CancelScope&) = delete;
+  CancelScope& operator=(const CancelScope&) = delete;
+
+ private:
+  const std::atomic<bool>* previous_;
+};
 
 // Horizons beyond this are refused outright (WorkRefused).
 constexpr int kMaxHorizon = 100000;

@@ -1,7 +1,9 @@
 // Checkpoints of long runs (checkpoint.hpp).
 #include "checkpoint.hpp"
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
 
 #include "apx/error.hpp"
 #include "apx/files.hpp"
@@ -16,6 +18,22 @@ std::string fingerprint(const std::string& text) {
   char hex[17];
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
   return hex;
+}
+
+std::string checkpoint_double(double x) {
+  char text[40];
+  std::snprintf(text, sizeof text, "%a", x);
+  return text;
+}
+
+double read_checkpoint_double(const nlohmann::json& value, const std::string& file, const std::string& where) {
+  if (value.is_string()) {
+    const std::string& text = value.get_ref<const std::string&>();
+    char* end = nullptr;
+    const double x = std::strtod(text.c_str(), &end);  // hexadecimal: exact; an exact decimal: correctly rounded
+    if (!text.empty() && end == text.c_str() + text.size()) return x;
+  }
+  throw InputError(file, where, "is not a number this checkpoint format writes", "start afresh without --resume");
 }
 
 void save_checkpoint(const std::string& file, const std::string& command, const nlohmann::json& inputs,
@@ -47,6 +65,23 @@ nlohmann::json load_checkpoint(const std::string& file, const std::string& comma
     throw InputError(file, "/inputs", "was written by a run with another " + names + " (" + details + ")",
                      "resume with the same inputs and options, or start afresh without --resume");
   return j["state"];
+}
+
+void add_checkpoint_options(CLI::App* cmd, CheckpointArgs& a, const std::string& unit, const std::string& note) {
+  cmd->add_option("--checkpoint", a.file,
+                  "record the completed " + unit + " in FILE (whole, at most once a second, and on Ctrl-C), so that "
+                  "--resume can continue the run");
+  cmd->add_flag("--resume", a.resume,
+                "continue from --checkpoint FILE, with the output of the uninterrupted run" + note +
+                    "; refused when the model, another input or an option differs");
+}
+
+Checkpoint::Checkpoint(const CheckpointArgs& a, std::string command, nlohmann::json inputs)
+    : file_(a.file), command_(std::move(command)), inputs_(std::move(inputs)) {
+  if (a.resume && file_.empty())
+    throw InputError("", "--resume", "needs --checkpoint FILE", "name the checkpoint the interrupted run wrote");
+  if (!file_.empty()) check_writable(file_, "the checkpoint");
+  if (a.resume) state_ = load_checkpoint(file_, command_, inputs_);
 }
 
 }  // namespace apx::cli

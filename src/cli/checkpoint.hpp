@@ -2,14 +2,24 @@
 // whole (write_file_whole) after each unit, with fingerprints of every input, so that a resumed
 // run continues the same computation and a checkpoint of another one is refused by name.
 #pragma once
+#include <chrono>
 #include <nlohmann/json.hpp>
 #include <string>
+
+namespace CLI {
+class App;
+}
 
 namespace apx::cli {
 
 // FNV-1a (64 bits) of a text, as 16 hex digits: an input's fingerprint (a check against
 // resuming with the wrong input, not a cryptographic hash).
 std::string fingerprint(const std::string& text);
+
+// A double as a checkpoint keeps it: C99 hexadecimal ("0x1.8p+1", "inf", "nan"), so that the
+// same double comes back, bit for bit (read_checkpoint_double also takes an exact decimal).
+std::string checkpoint_double(double x);
+double read_checkpoint_double(const nlohmann::json& value, const std::string& file, const std::string& where);
 
 // Writes {"format": "apx-checkpoint/1", "command", "inputs", "state"} to `file`, whole.
 void save_checkpoint(const std::string& file, const std::string& command, const nlohmann::json& inputs,
@@ -18,5 +28,39 @@ void save_checkpoint(const std::string& file, const std::string& command, const 
 // The state of the checkpoint in `file`, after checking that it is one of `command` with these
 // `inputs` (name -> fingerprint or value): any difference is an InputError naming the input.
 nlohmann::json load_checkpoint(const std::string& file, const std::string& command, const nlohmann::json& inputs);
+
+// The --checkpoint FILE and --resume options of `command`, declared once.
+struct CheckpointArgs {
+  std::string file;
+  bool resume = false;
+};
+// `unit`: what is recorded ("iterations", "policies", "horizons"); `note`: what of the output
+// may differ (" (the seconds column aside)").
+void add_checkpoint_options(CLI::App* cmd, CheckpointArgs& a, const std::string& unit, const std::string& note = "");
+
+// One run's checkpoint: checks the options (--resume needs --checkpoint; the file can be
+// written) at construction; state() is the saved state when resuming (null otherwise).
+class Checkpoint {
+ public:
+  Checkpoint(const CheckpointArgs& a, std::string command, nlohmann::json inputs);
+  bool enabled() const { return !file_.empty(); }
+  const nlohmann::json& state() const { return state_; }
+  const std::string& file() const { return file_; }
+  // Saves `state` when a second has passed since the last save (always with force); the
+  // state is made only then.
+  template <class MakeState>
+  void save(MakeState&& make_state, bool force = false) {
+    if (!enabled()) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (!force && now - last_save_ < std::chrono::seconds(1)) return;
+    save_checkpoint(file_, command_, inputs_, make_state());
+    last_save_ = now;
+  }
+
+ private:
+  std::string file_, command_;
+  nlohmann::json inputs_, state_;
+  std::chrono::steady_clock::time_point last_save_ = std::chrono::steady_clock::now();
+};
 
 }  // namespace apx::cli

@@ -6,6 +6,7 @@
 
 #include "apx/engine.hpp"
 #include "apx/files.hpp"
+#include "checkpoint.hpp"
 
 namespace apx::cli {
 
@@ -53,6 +54,7 @@ struct TrajectoryArgs {
   int certify_merge_bits = 40;  // the bounds mode's merge grid for those (BoundsOptions::merge_bits)
   std::uint64_t seed = 1;
   double confidence = 0.99;
+  CheckpointArgs checkpoint;  // the policies done
 };
 void add_trajectory_options(CLI::App* cmd, TrajectoryArgs& a);
 int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, bool log2);

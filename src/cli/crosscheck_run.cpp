@@ -45,7 +45,43 @@ void add_trajectory_options(CLI::App* cmd, TrajectoryArgs& a) {
                   "another does (e.g. apx gridworld --uniform-start --robot-lag); not with --certify-every");
   cmd->add_option("--csv", a.csv, "with --trajectory: the table to write (default apx-crosscheck-run.csv)");
   cmd->add_option("--plot", a.plot, "with --trajectory: write PREFIX.png and PREFIX.svg with gnuplot");
+  add_checkpoint_options(cmd, a.checkpoint, "policies (with --trajectory)");
 }
+
+namespace {
+// One policy of the run, as apx measured it: the unit a checkpoint records.
+struct PolicyRow {
+  int iteration = 0;
+  double entropy = 0, se = 0;               // apx's sampled estimate
+  bool certified = false;
+  double lower = 0, upper = 0;              // the certified enclosure, when certified
+};
+
+nlohmann::json row_json(const PolicyRow& r) {
+  nlohmann::json j = {{"iteration", r.iteration}, {"entropy", checkpoint_double(r.entropy)}, {"se", checkpoint_double(r.se)}};
+  if (r.certified) {
+    j["lower"] = checkpoint_double(r.lower);
+    j["upper"] = checkpoint_double(r.upper);
+  }
+  return j;
+}
+
+PolicyRow row_from_json(const nlohmann::json& j, const std::string& file) {
+  if (!j.is_object() || !j.contains("iteration") || !j["iteration"].is_number_integer() || !j.contains("entropy") ||
+      !j.contains("se"))
+    throw InputError(file, "/state/rows", "holds a row that is not one of a policy", "start afresh without --resume");
+  PolicyRow r;
+  r.iteration = j["iteration"].get<int>();
+  r.entropy = read_checkpoint_double(j["entropy"], file, "/state/rows");
+  r.se = read_checkpoint_double(j["se"], file, "/state/rows");
+  r.certified = j.contains("lower");
+  if (r.certified) {
+    r.lower = read_checkpoint_double(j["lower"], file, "/state/rows");
+    r.upper = read_checkpoint_double(j.value("upper", nlohmann::json()), file, "/state/rows");
+  }
+  return r;
+}
+}  // namespace
 
 int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, bool log2) {
   if (a.curve.empty()) throw InputError("", "--curve", "--trajectory needs --curve", "give the run's logged estimates");
@@ -63,6 +99,80 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
   // The table is written whole at the end (through a temporary file and a rename), so an
   // error or Ctrl-C part way leaves no partial file; whether it can be written is checked now.
   check_writable(a.csv, "the table");
+  // what the rows depend on (not --threads, --confidence or the outputs: the summary is made
+  // from the rows at the end)
+  std::string generator_print = "none";
+  if (generator) generator_print = fingerprint(model_to_json(*generator).dump());
+  Checkpoint checkpoint(a.checkpoint, "crosscheck",
+                        {{"model", fingerprint(model_to_json(m).dump())},
+                         {"trajectory", fingerprint(read_text_file(a.file, "trajectory"))},
+                         {"curve", fingerprint(read_text_file(a.curve, "CSV"))},
+                         {"generator", generator_print},
+                         {"options", "horizon " + std::to_string(horizon) + ", samples " + std::to_string(a.samples) +
+                                         ", seed " + std::to_string(a.seed) + ", certify every " +
+                                         std::to_string(a.certify_every) + ", certify merge bits " +
+                                         std::to_string(a.certify_merge_bits) + ", log base " + (log2 ? "2" : "e")}});
+  const std::size_t n_pol = policies.size();
+  std::vector<PolicyRow> rows;
+  if (const nlohmann::json& state = checkpoint.state(); !state.is_null()) {
+    if (!state.contains("rows") || !state["rows"].is_array() || state["rows"].size() > n_pol)
+      throw InputError(checkpoint.file(), "/state/rows", "does not hold this run's policies", "start afresh without --resume");
+    for (const auto& j : state["rows"]) {
+      rows.push_back(row_from_json(j, checkpoint.file()));
+      if (rows.back().iteration != policies[rows.size() - 1].iteration)
+        throw InputError(checkpoint.file(), "/state/rows", "does not follow the trajectory's iterations",
+                         "start afresh without --resume");
+    }
+  }
+  auto save = [&](bool force) {
+    checkpoint.save(
+        [&] {
+          nlohmann::json done = nlohmann::json::array();
+          for (const PolicyRow& r : rows) done.push_back(row_json(r));
+          return nlohmann::json{{"rows", done}};
+        },
+        force);
+  };
+  try {
+    for (std::size_t k = rows.size(); k < n_pol; ++k) {
+      const Policy& p = policies[k].policy;
+      PolicyRow row;
+      row.iteration = policies[k].iteration;
+      SamplerOptions so;
+      so.horizon = horizon;
+      so.samples = a.samples;
+      so.seed = a.seed + static_cast<std::uint64_t>(row.iteration);
+      so.threads = a.threads;
+      so.gradient = false;
+      so.log2 = log2;
+      Sampler sampler(m, p);
+      if (generator) sampler.set_generator(*generator);
+      const SampledEstimate e = sampler.estimate(so);
+      row.entropy = e.entropy;
+      row.se = e.entropy_se;
+      // the certified value, for every N-th policy and the last
+      if (a.certify_every > 0 && (k % static_cast<std::size_t>(a.certify_every) == 0 || k + 1 == n_pol)) {
+        BoundsOptions bo;
+        bo.horizon = horizon;
+        bo.log2 = log2;
+        bo.max_beliefs = 5e7;
+        bo.merge_bits = a.certify_merge_bits;
+        const BoundsResult b = bounds_policy_entropy(m, p, bo);
+        row.certified = true;
+        row.lower = b.lower;
+        row.upper = b.upper;
+      }
+      rows.push_back(row);
+      save(false);
+    }
+  } catch (const Interrupted&) {
+    save(true);  // Ctrl-C: keep the policies done
+    if (checkpoint.enabled())
+      std::cerr << "apx crosscheck: " << rows.size() << " of " << n_pol << " policies recorded in " << checkpoint.file()
+                << "; --resume continues\n";
+    throw;
+  }
+  save(true);
   std::ostringstream csv;
   csv << "iteration,published,apx_sampled,apx_se,z,certified_lower,certified_upper,z_certified\n" << std::setprecision(10);
   int certified = 0, cert_pub = 0;
@@ -73,48 +183,29 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
   double zsum = 0, z2sum = 0, gap = 0;
   double z_first = std::nan("");  // z of the first compared policy (iteration 0 on a published run)
   int it_first = -1;
-  const std::size_t n_pol = policies.size();
-  for (std::size_t k = 0; k < n_pol; ++k) {
-    const Policy& p = policies[k].policy;
-    const int it = policies[k].iteration;
-    SamplerOptions so;
-    so.horizon = horizon;
-    so.samples = a.samples;
-    so.seed = a.seed + static_cast<std::uint64_t>(it);
-    so.threads = a.threads;
-    so.gradient = false;
-    so.log2 = log2;
-    Sampler sampler(m, p);
-    if (generator) sampler.set_generator(*generator);
-    SampledEstimate e = sampler.estimate(so);
+  for (const PolicyRow& row : rows) {
+    const int it = row.iteration;
     auto pub = curve.find(it + 1);
-    // the certified value, for every N-th policy and the last
     std::string cert_cols = ",,";
     double cert_mid = std::nan("");
-    if (a.certify_every > 0 && (k % static_cast<std::size_t>(a.certify_every) == 0 || k + 1 == n_pol)) {
-      BoundsOptions bo;
-      bo.horizon = horizon;
-      bo.log2 = log2;
-      bo.max_beliefs = 5e7;
-      bo.merge_bits = a.certify_merge_bits;
-      BoundsResult b = bounds_policy_entropy(m, p, bo);
+    if (row.certified) {
       std::ostringstream c;
-      c << std::setprecision(17) << "," << b.lower << "," << b.upper;
+      c << std::setprecision(17) << "," << row.lower << "," << row.upper;
       cert_cols = c.str();
-      cert_mid = 0.5 * (b.lower + b.upper);
-      cert_width = std::max(cert_width, b.upper - b.lower);
-      cert_dev = std::max(cert_dev, std::abs(e.entropy - cert_mid) / e.entropy_se);
+      cert_mid = 0.5 * (row.lower + row.upper);
+      cert_width = std::max(cert_width, row.upper - row.lower);
+      cert_dev = std::max(cert_dev, std::abs(row.entropy - cert_mid) / row.se);
       ++certified;
     }
     csv << it << ",";
     if (pub == curve.end()) {
-      csv << "," << e.entropy << "," << e.entropy_se << "," << cert_cols << ",\n";
+      csv << "," << row.entropy << "," << row.se << "," << cert_cols << ",\n";
       continue;
     }
     // the published estimate's own standard error, from apx's spread at the run's M = 2000
-    const double se_pub = e.entropy_se * std::sqrt(static_cast<double>(a.samples) / 2000.0);
-    const double z = (pub->second - e.entropy) / std::sqrt(se_pub * se_pub + e.entropy_se * e.entropy_se);
-    csv << pub->second << "," << e.entropy << "," << e.entropy_se << "," << z << cert_cols << ",";
+    const double se_pub = row.se * std::sqrt(static_cast<double>(a.samples) / 2000.0);
+    const double z = (pub->second - row.entropy) / std::sqrt(se_pub * se_pub + row.se * row.se);
+    csv << pub->second << "," << row.entropy << "," << row.se << "," << z << cert_cols << ",";
     if (!std::isnan(cert_mid)) {
       csv << (pub->second - cert_mid) / se_pub;
       cert_gap += pub->second - cert_mid;
@@ -128,7 +219,7 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
     ++compared;
     zsum += z;
     z2sum += z * z;
-    gap += pub->second - e.entropy;
+    gap += pub->second - row.entropy;
     if (std::abs(z) > zc) ++outside;
   }
   if (compared == 0) throw InputError(a.curve, "", "no iteration of the trajectory has a logged estimate", "check the files");

@@ -13,6 +13,27 @@
 
 namespace apx::cli {
 
+namespace {
+// An enclosure as a checkpoint keeps it: its decimals, and its doubles bit for bit.
+nlohmann::json checkpoint_enclosure(const Enclosure& e) {
+  return {{"lower", e.lower}, {"upper", e.upper}, {"lo", checkpoint_double(e.lo)}, {"hi", checkpoint_double(e.hi)},
+          {"width_up", checkpoint_double(e.width_up)}};
+}
+
+Enclosure enclosure_from_checkpoint(const nlohmann::json& j, const std::string& file) {
+  if (!j.is_object() || !j.contains("lower") || !j["lower"].is_string() || !j.contains("upper") || !j["upper"].is_string() ||
+      !j.contains("lo") || !j.contains("hi") || !j.contains("width_up"))
+    throw InputError(file, "/state/rows", "holds a value that is not an enclosure", "start afresh without --resume");
+  Enclosure e;
+  e.lower = j["lower"].get<std::string>();
+  e.upper = j["upper"].get<std::string>();
+  e.lo = read_checkpoint_double(j["lo"], file, "/state/rows");
+  e.hi = read_checkpoint_double(j["hi"], file, "/state/rows");
+  e.width_up = read_checkpoint_double(j["width_up"], file, "/state/rows");
+  return e;
+}
+}  // namespace
+
 void add_gap(CLI::App& app) {
   struct Args {
     std::string model, csv, plot, progress = "auto";
@@ -20,6 +41,7 @@ void add_gap(CLI::App& app) {
     int horizon_max = 10, random = 5, random_memory = 2, threads = 2;
     std::uint64_t seed = 1;
     bool json = false;
+    CheckpointArgs checkpoint;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -38,20 +60,26 @@ void add_gap(CLI::App& app) {
   add_threads_option(cmd, args->threads, "2: each certification runs its lower and upper pass side by side (default 2)");
   add_json_flag(cmd, args->json, "print one JSON object instead of the table");
   add_progress_option(cmd, args->progress);
+  add_checkpoint_options(cmd, args->checkpoint, "horizons");
   cmd->callback([args] {
     const Args& a = *args;
     if (!a.plot.empty() && a.csv.empty()) throw InputError("", "--plot", "the figure is drawn from the CSV", "add --csv FILE");
     Model m = load_model(a.model);
+    // the outputs are written whole at the end; whether they can be is checked now
+    if (!a.csv.empty()) check_writable(a.csv, "the CSV");
     struct Column {
       std::string label;
       std::vector<Policy> policies;  // the best of these per T
     };
     std::vector<Column> columns;
+    std::string policy_prints;  // label=fingerprint of each --policy, for the checkpoint
     for (const std::string& spec : a.policies) {
       const auto eq = spec.rfind('=');  // labels may hold '=' ("K=2"), paths rarely do
       if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
         throw InputError("", "--policy", "\"" + spec + "\" is not LABEL=FILE", "pass e.g. --policy final=policy.json");
       columns.push_back({spec.substr(0, eq), {load_policy(spec.substr(eq + 1), m)}});
+      policy_prints += (policy_prints.empty() ? "" : ", ") + spec.substr(0, eq) + "=" +
+                       fingerprint(read_text_file(spec.substr(eq + 1), "policy"));
     }
     if (a.random > 0) {
       Column c{"best of " + std::to_string(a.random) + " random K=" + std::to_string(a.random_memory), {}};
@@ -76,30 +104,78 @@ void add_gap(CLI::App& app) {
     };
     std::vector<Enclosure> optimum;
     std::vector<std::vector<Cell>> cells(columns.size());
-    for (int T = 1; T <= a.horizon_max; ++T) {
-      tick("optimum T=" + std::to_string(T));
-      OptimumOptions oo;
-      oo.horizon = T;
-      oo.arithmetic = Arithmetic::Interval;
-      oo.threads = a.threads;
-      optimum.push_back(optimize(m, oo).optimum);
-      for (std::size_t c = 0; c < columns.size(); ++c) {
-        Cell best;
-        for (std::size_t i = 0; i < columns[c].policies.size(); ++i) {
-          tick(columns[c].label + " T=" + std::to_string(T));
-          EngineOptions eo;
-          eo.horizon = T;
-          eo.arithmetic = Arithmetic::Interval;
-          eo.mode = Mode::Bounds;
-          eo.gradient = false;
-          eo.threads = a.threads;
-          eo.max_work = 5e7;
-          Enclosure v = evaluate(m, columns[c].policies[i], eo).entropy;
-          if (i == 0 || v.hi < best.value.hi) best = {v, static_cast<int>(i)};
-        }
-        cells[c].push_back(best);
+    // what the rows depend on (not --threads: the values do not; not the outputs)
+    Checkpoint checkpoint(a.checkpoint, "gap",
+                          {{"model", fingerprint(model_to_json(m).dump())},
+                           {"policies", policy_prints.empty() ? "none" : policy_prints},
+                           {"options", "horizon max " + std::to_string(a.horizon_max) + ", random " +
+                                           std::to_string(a.random) + ", random memory " +
+                                           std::to_string(a.random_memory) + ", seed " + std::to_string(a.seed)}});
+    if (const nlohmann::json& state = checkpoint.state(); !state.is_null()) {
+      const std::string& file = checkpoint.file();
+      if (!state.contains("rows") || !state["rows"].is_array() || state["rows"].size() > static_cast<std::size_t>(a.horizon_max))
+        throw InputError(file, "/state/rows", "does not hold this run's horizons", "start afresh without --resume");
+      for (const auto& row : state["rows"]) {
+        if (!row.is_object() || !row.contains("columns") || !row["columns"].is_array() || row["columns"].size() != columns.size())
+          throw InputError(file, "/state/rows", "holds a row of another table", "start afresh without --resume");
+        optimum.push_back(enclosure_from_checkpoint(row.value("optimum", nlohmann::json()), file));
+        for (std::size_t c = 0; c < columns.size(); ++c)
+          cells[c].push_back({enclosure_from_checkpoint(row["columns"][c].value("value", nlohmann::json()), file),
+                              row["columns"][c].value("best", 0)});
       }
+      done = static_cast<int>(optimum.size()) * total_runs / a.horizon_max;
     }
+    auto save = [&](bool force) {
+      checkpoint.save(
+          [&] {
+            nlohmann::json rows = nlohmann::json::array();
+            for (std::size_t t = 0; t < optimum.size(); ++t) {
+              nlohmann::json row = {{"optimum", checkpoint_enclosure(optimum[t])}, {"columns", nlohmann::json::array()}};
+              for (const auto& col : cells) row["columns"].push_back({{"value", checkpoint_enclosure(col[t].value)}, {"best", col[t].best}});
+              rows.push_back(row);
+            }
+            return nlohmann::json{{"rows", rows}};
+          },
+          force);
+    };
+    try {
+      for (int T = static_cast<int>(optimum.size()) + 1; T <= a.horizon_max; ++T) {
+        tick("optimum T=" + std::to_string(T));
+        OptimumOptions oo;
+        oo.horizon = T;
+        oo.arithmetic = Arithmetic::Interval;
+        oo.threads = a.threads;
+        Enclosure opt = optimize(m, oo).optimum;
+        std::vector<Cell> row;
+        for (std::size_t c = 0; c < columns.size(); ++c) {
+          Cell best;
+          for (std::size_t i = 0; i < columns[c].policies.size(); ++i) {
+            tick(columns[c].label + " T=" + std::to_string(T));
+            EngineOptions eo;
+            eo.horizon = T;
+            eo.arithmetic = Arithmetic::Interval;
+            eo.mode = Mode::Bounds;
+            eo.gradient = false;
+            eo.threads = a.threads;
+            eo.max_work = 5e7;
+            Enclosure v = evaluate(m, columns[c].policies[i], eo).entropy;
+            if (i == 0 || v.hi < best.value.hi) best = {v, static_cast<int>(i)};
+          }
+          row.push_back(best);
+        }
+        // the horizon is recorded whole, or not at all
+        optimum.push_back(opt);
+        for (std::size_t c = 0; c < columns.size(); ++c) cells[c].push_back(row[c]);
+        save(true);  // a horizon takes long enough that each is worth recording
+      }
+    } catch (const Interrupted&) {
+      save(true);  // Ctrl-C: keep the horizons done
+      if (checkpoint.enabled())
+        std::cerr << "apx gap: " << optimum.size() << " of " << a.horizon_max << " horizons recorded in "
+                  << checkpoint.file() << "; --resume continues\n";
+      throw;
+    }
+    save(true);
     finish_progress();
     if (!a.csv.empty()) {
       std::ostringstream f;

@@ -1,6 +1,5 @@
 // `apx train MODEL --memory K --horizon T ...`: the paper's policy-gradient algorithm.
 #include <algorithm>
-#include <chrono>
 #include <filesystem>
 #include <cstdlib>
 #include <iomanip>
@@ -23,8 +22,7 @@ void add_train(CLI::App& app) {
     int memory = 2, samples = 2000, iterations = 2000, threads = 1;
     double step = 0.5;
     std::uint64_t seed = 1;
-    std::string checkpoint;
-    bool resume = false;
+    CheckpointArgs checkpoint;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -50,12 +48,7 @@ void add_train(CLI::App& app) {
   cmd->add_option("--plot", args->plot, "write the convergence curve as PREFIX.png and PREFIX.svg (gnuplot)");
   cmd->add_option("--compare", args->compare, "with --plot: another run's CSV (iteration,estimate) on the same axes");
   cmd->add_option("--compare-title", args->compare_title, "legend of the --compare curve (default \"compared run\")");
-  cmd->add_option("--checkpoint", args->checkpoint,
-                  "record the completed iterations in FILE (whole, at most once a second, and on Ctrl-C), so that "
-                  "--resume can continue the run");
-  cmd->add_flag("--resume", args->resume,
-                "continue from --checkpoint FILE: the same final policy and log as the uninterrupted run (the seconds "
-                "column aside); refused when the model, --init or an option differs");
+  add_checkpoint_options(cmd, args->checkpoint, "iterations", " (the log's seconds column aside)");
   cmd->callback([args] {
     Model m = load_model(args->model);
     Policy structure = zero_logits_policy(m, args->memory);
@@ -90,59 +83,54 @@ void add_train(CLI::App& app) {
     // both files are written whole at the end; whether they can be is checked now
     check_writable(args->log, "the log");
     check_writable(args->output, "the policy");
-    if (args->resume && args->checkpoint.empty())
-      throw InputError("", "--resume", "needs --checkpoint FILE", "name the checkpoint the interrupted run wrote");
-    if (!args->checkpoint.empty()) check_writable(args->checkpoint, "the checkpoint");
     // what the run depends on (not --threads: the results do not): a checkpoint of another run is refused
     std::ostringstream initial;
     for (double x : theta) initial << exact_decimal(x) << ",";
-    const nlohmann::json inputs = {
+    Checkpoint checkpoint(args->checkpoint, "train", {
         {"model", fingerprint(model_to_json(m).dump())},
         {"initial logits", fingerprint(initial.str())},
         {"options", "memory " + std::to_string(args->memory) + ", horizon " + std::to_string(o.horizon) + ", samples " +
                         std::to_string(o.samples) + ", iterations " + std::to_string(o.iterations) + ", step " +
                         exact_decimal(o.step) + ", seed " + std::to_string(o.seed) + ", gradient " + args->gradient +
-                        ", log base " + args->log_base}};
+                        ", log base " + args->log_base}});
     std::ostringstream log;
     log << "iteration,entropy,se,gradient_norm,seconds\n" << std::setprecision(17);
-    if (args->resume) {
-      const nlohmann::json state = load_checkpoint(args->checkpoint, "train", inputs);
+    if (const nlohmann::json& state = checkpoint.state(); !state.is_null()) {
       const auto& saved = state.at("theta");
       if (saved.size() != theta.size())
-        throw InputError(args->checkpoint, "/state/theta", "has the wrong number of logits", "start afresh without --resume");
-      for (std::size_t k = 0; k < theta.size(); ++k) theta[k] = parse_rational(saved[k].get<std::string>())->convert_to<double>();
+        throw InputError(checkpoint.file(), "/state/theta", "has the wrong number of logits", "start afresh without --resume");
+      for (std::size_t k = 0; k < theta.size(); ++k) theta[k] = read_checkpoint_double(saved[k], checkpoint.file(), "/state/theta");
       log << state.at("log").get<std::string>();
       o.first_iteration = state.at("iteration").get<int>() + 1;
     }
-    auto save = [&](int iteration) {
-      if (args->checkpoint.empty()) return;
-      const std::string text = log.str();  // one copy of the log per save, not two
-      nlohmann::json state = {{"iteration", iteration}, {"log", text.substr(text.find('\n') + 1)}};
-      for (double x : theta) state["theta"].push_back(exact_decimal(x));  // exact: the same doubles come back
-      save_checkpoint(args->checkpoint, "train", inputs, state);
+    int done = o.first_iteration - 1;
+    auto save = [&](bool force) {
+      checkpoint.save(
+          [&] {
+            const std::string text = log.str();  // one copy of the log per save, not two
+            nlohmann::json state = {{"iteration", done}, {"log", text.substr(text.find('\n') + 1)}};
+            for (double x : theta) state["theta"].push_back(checkpoint_double(x));
+            return state;
+          },
+          force);
     };
     auto progress = progress_bar(args->progress);
     double total = 0;
-    int done = o.first_iteration - 1;
-    auto last_save = std::chrono::steady_clock::now();
     try {
       train_policy(m, structure, theta, o, [&](const TrainRecord& r) {
         log << r.iteration << "," << r.entropy << "," << r.entropy_se << "," << r.gradient_norm << "," << r.seconds << "\n";
         total += r.seconds;
         done = r.iteration;
-        if (std::chrono::steady_clock::now() - last_save > std::chrono::seconds(1)) {
-          save(done);
-          last_save = std::chrono::steady_clock::now();
-        }
+        save(false);
         if (progress) progress(static_cast<double>(r.iteration) / o.iterations, "H " + std::to_string(r.entropy).substr(0, 6));
       });
     } catch (const Interrupted&) {
-      save(done);  // Ctrl-C: keep what was done
-      if (!args->checkpoint.empty())
-        std::cerr << "apx train: " << done << " iterations recorded in " << args->checkpoint << "; --resume continues\n";
+      save(true);  // Ctrl-C: keep what was done
+      if (checkpoint.enabled())
+        std::cerr << "apx train: " << done << " iterations recorded in " << checkpoint.file() << "; --resume continues\n";
       throw;
     }
-    save(done);
+    save(true);
     finish_progress();
     std::ostringstream out;
     const std::string source = o.gradient == GradientSource::Exact ? "the engine's gradient (double enumeration)"

@@ -188,7 +188,6 @@ class MinOverActions : public BeliefInduction<D, MinOverActions<D>> {
 BoundsResult bounds_optimum(const Model& m, const BoundsOptions& o) {
   engine::check_bounds_request(m, o);
   const auto t0 = std::chrono::steady_clock::now();
-  clear_interrupt();
   BoundsResult res;
   // keep every level for the policy table only when the table fits (memory K = T)
   double histories = 0, power = 1;

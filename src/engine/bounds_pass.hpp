@@ -498,8 +498,10 @@ void run_two_passes(int threads, LowerFn lower, UpperFn upper) {
   }
   std::exception_ptr lower_error, upper_error;
   std::atomic<int> first_failure{0};  // 1: lower, 2: upper
+  std::atomic<bool> cancelled{false};  // the first failure stops the other pass
   std::thread worker([&] {
     const MpfrThreadCaches caches;  // freed when the worker ends
+    const CancelScope scope(cancelled);
     try {
       RoundingScope down(Dir::Down);
       lower(false);
@@ -507,17 +509,18 @@ void run_two_passes(int threads, LowerFn lower, UpperFn upper) {
       lower_error = std::current_exception();
       int none = 0;
       first_failure.compare_exchange_strong(none, 1);
-      request_interrupt();
+      cancelled = true;
     }
   });
   try {
+    const CancelScope scope(cancelled);
     RoundingScope up(Dir::Up);
     upper(true);
   } catch (...) {
     upper_error = std::current_exception();
     int none = 0;
     first_failure.compare_exchange_strong(none, 2);
-    request_interrupt();
+    cancelled = true;
   }
   worker.join();
   if (first_failure == 1) std::rethrow_exception(lower_error);

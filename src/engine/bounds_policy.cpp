@@ -440,7 +440,6 @@ BoundsResult bounds_policy_entropy(const Model& m, const Policy& p, const Bounds
   engine::check_bounds_request(m, o);
   if (p.n_obs != m.n_obs() || p.n_actions != m.n_actions()) throw InputError("", "", "policy was read for a different model");
   const auto t0 = std::chrono::steady_clock::now();
-  clear_interrupt();
   BoundsResult res;
   auto finish = [&](auto& r) {
     res.nodes_per_step = r.nodes_per_step;

@@ -142,7 +142,6 @@ EngineResult evaluate_bounds(const Model& m, const Policy& p, const EngineOption
   if (opts.arithmetic == Arithmetic::Exact)
     throw InputError("", "{mode}", "bounds mode rounds doubles, so it is not exact", "use {arithmetic interval} (certified) or double");
   if (opts.prune_mass > 0) throw InputError("", "{prune_mass}", "bounds mode does not prune", "drop {prune_mass}");
-  clear_interrupt();
   BoundsOptions b;
   b.horizon = opts.horizon;
   b.certified = opts.arithmetic == Arithmetic::Interval;
@@ -253,7 +252,6 @@ EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts
       throw WorkRefused(msg.str());
     }
   }
-  clear_interrupt();
   switch (opts.arithmetic) {
     case Arithmetic::Exact: return engine::enumerate_exact(m, p, run, tree_nodes);
     case Arithmetic::Interval:
