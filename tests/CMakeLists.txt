@@ -18,9 +18,21 @@ add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_
 add_test(NAME build-flags COMMAND python3 ${PROJECT_SOURCE_DIR}/tools/check_build_flags.py ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 add_test(NAME cli-writes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/write_test.sh $<TARGET_FILE:apx> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli-threads COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_threads_test.sh $<TARGET_FILE:apx> ${PROJECT_SOURCE_DIR})
-# ThreadSanitizer's build (tools/sanitize.sh thread) runs the threaded unit tests as one test
+# ThreadSanitizer's build (tools/sanitize.sh thread) runs the threaded unit tests as one test,
+# from a binary of only the files that hold them (found by their tag), which builds in less time
 if(APX_SANITIZE STREQUAL "thread")
-  add_test(NAME unit-threads COMMAND apx_tests "[threads]")
+  set(APX_THREAD_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_main.cpp)
+  foreach(source ${APX_TEST_SOURCES})
+    file(STRINGS ${source} tagged REGEX "\\[threads\\]")
+    if(tagged)
+      list(APPEND APX_THREAD_TEST_SOURCES ${source})
+    endif()
+  endforeach()
+  list(REMOVE_DUPLICATES APX_THREAD_TEST_SOURCES)
+  add_executable(apx_thread_tests ${APX_THREAD_TEST_SOURCES})
+  target_link_libraries(apx_thread_tests PRIVATE apxcore apxproofs apxproofs_lp Catch2::Catch2 Eigen3::Eigen)
+  target_compile_definitions(apx_thread_tests PRIVATE APX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_test(NAME unit-threads COMMAND apx_thread_tests "[threads]")
 endif()
 # the memory guards under ulimit -v (not under a sanitizer: its shadow memory exceeds any limit)
 if(APX_SANITIZE STREQUAL "")

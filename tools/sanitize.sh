@@ -10,6 +10,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 which="${1:-all}"
 jobs=$(nproc)
+SECONDS=0
 supp="$PWD/tools/sanitizers"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
@@ -22,9 +23,10 @@ if [ "$which" = address ] || [ "$which" = all ]; then
   cmake --build build-fuzz -j"$jobs"
   ctest --test-dir build-fuzz --output-on-failure -j"$jobs" -E '^build-flags$'
 fi
+echo "tools/sanitize.sh: address part done at $SECONDS s"
 if [ "$which" = thread ] || [ "$which" = all ]; then
   cmake -S . -B build-tsan -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAPX_SANITIZE=thread \
     -DBUILD_TESTING=ON >/dev/null
-  cmake --build build-tsan -j"$jobs" --target apx_tests apx
+  cmake --build build-tsan -j"$jobs" --target apx_thread_tests apx
   ctest --test-dir build-tsan --output-on-failure -j"$jobs" -R '^(unit-threads|cli-threads)$'
 fi

@@ -3,6 +3,8 @@
 # check the fast command blocks of the README and docs/ (tools/readme-check.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+SECONDS=0
+trap 'echo "tools/test.sh: $SECONDS s"' EXIT
 bash tools/deps.sh
 bash tools/build.sh
 ctest --test-dir build --output-on-failure -j"$(nproc)"
@@ -12,9 +14,10 @@ py=python3; [ -x /usr/bin/python3 ] && py=/usr/bin/python3  # Debian's, with pyt
 PYTHONPATH="$PWD/python${PYTHONPATH:+:$PYTHONPATH}" $py -m pytest -q python/tests
 # The README's and docs/'s fast command blocks, against what the binary prints.
 bash tools/readme-check.sh --fast
-# With APX_SANITIZERS=1: the unit and CLI tests under AddressSanitizer + UndefinedBehaviorSanitizer
-# (with the fuzz harnesses' corpus runs) and the threaded ones under ThreadSanitizer
-# (docs/reliability.md). Not yet by default: the two clang builds take about 30 minutes here.
-if [ "${APX_SANITIZERS:-0}" = 1 ]; then
+# The unit and CLI tests under AddressSanitizer + UndefinedBehaviorSanitizer (with the fuzz
+# harnesses' corpus and fixed-seed runs) and the threaded ones under ThreadSanitizer
+# (docs/reliability.md): two more clang builds, most of the suite's time; APX_SANITIZERS=0
+# leaves them out.
+if [ "${APX_SANITIZERS:-1}" = 1 ]; then
   bash tools/sanitize.sh all
 fi
