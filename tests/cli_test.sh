@@ -98,20 +98,36 @@ awk -F, 'NR==1{print; next}{printf "%s,%s,%.17g,%s\n",$1,$2,$3+0.02,$4}' "$tmp/e
 check "crosscheck: estimates biased by 0.02 are inconsistent (exit 1)" "[ $? -eq 1 ] && grep -q INCONSISTENT $tmp/out"
 # Auto mode plans before the run: bounds mode when merged would exceed the budget.
 g=$src/models/gridworld.json; fin=$src/../shared/data/published-final-policy.json
-# (budgets far below the projections, which vary between runs: T=8 merged with the gradient is
-# projected at about 75 s)
-timeout 120 "$apx" exact "$g" "$fin" -T 8 --max-seconds 5 >"$tmp/out" 2>"$tmp/err"
-check "auto mode: merged projected past --max-seconds runs bounds mode instead, saying so" \
-  "[ $? -eq 0 ] && grep -q 'merged enumeration at horizon 8 is projected to take' $tmp/err && grep -q 'running bounds mode' $tmp/err && grep -q '^run        bounds mode' $tmp/out"
-timeout 120 "$apx" exact "$g" "$fin" -T 8 --max-seconds 5 --hessian >"$tmp/out" 2>"$tmp/err"
-check "auto mode with --hessian over the budget runs bounds mode too, with the Hessian" \
-  "[ $? -eq 0 ] && grep -q 'running bounds mode instead (H, the gradient and the Hessian' $tmp/err && grep -q '^run        bounds mode' $tmp/out && grep -q '^Hessian' $tmp/out"
-timeout 120 "$apx" exact "$g" "$fin" -T 8 --max-seconds 5 --prune-mass 1e-12 >"$tmp/out" 2>"$tmp/err"
-check "auto mode with --prune-mass over the budget: refused before any output, naming the horizon that fits and --mode bounds" \
-  "[ $? -eq 3 ] && [ ! -s $tmp/out ] && grep -q 'horizon [0-9] fits' $tmp/err && grep -q 'drop --prune-mass and use --mode bounds' $tmp/err"
-timeout 120 "$apx" exact "$g" "$fin" -T 8 --max-seconds 5 --mode merged >"$tmp/out" 2>"$tmp/err"
-check "--mode merged over the budget: refused by the probe, naming --mode bounds" \
-  "[ $? -eq 3 ] && [ ! -s $tmp/out ] && grep -q -- '--mode bounds' $tmp/err"
+# Two budgets: the time (10 s, far below the projections, which vary between runs: T=8 merged with
+# the gradient is projected at 30 to 180 s, bounds mode takes 2 to 3 s) and the work (merged at T=8
+# holds about 3e6 classes, bounds mode 1e5 beliefs in all). Under a sanitizer (tools/sanitize.sh
+# sets APX_TEST_SANITIZED=1) bounds mode is 8 times slower and merged mode, mostly GMP's
+# uninstrumented code, hardly slower, so the time budget's margins do not hold: the work
+# budget alone runs there.
+budgets="time work"; [ "${APX_TEST_SANITIZED:-0}" = 1 ] && budgets=work
+for budget in $budgets; do
+  if [ $budget = time ]; then
+    limits=(--max-seconds 10); over='merged enumeration at horizon 8 is projected to take'
+  else
+    limits=(--max-seconds 100000 --max-work 2e5); over='merged enumeration at horizon 8 is projected to need more than'
+  fi
+  timeout 300 "$apx" exact "$g" "$fin" -T 8 "${limits[@]}" >"$tmp/out" 2>"$tmp/err"
+  check "auto mode: merged projected past the $budget budget runs bounds mode instead, saying so" \
+    "[ $? -eq 0 ] && grep -q '$over' $tmp/err && grep -q 'running bounds mode' $tmp/err && grep -q '^run        bounds mode' $tmp/out"
+  # (with the Hessian, merged mode's projection from its short probes ranges from 16 to 180 s:
+  # the work budget alone decides reliably)
+  if [ $budget = work ]; then
+    timeout 300 "$apx" exact "$g" "$fin" -T 8 "${limits[@]}" --hessian >"$tmp/out" 2>"$tmp/err"
+    check "auto mode with --hessian over the $budget budget runs bounds mode too, with the Hessian" \
+      "[ $? -eq 0 ] && grep -q 'running bounds mode instead (H, the gradient and the Hessian' $tmp/err && grep -q '^run        bounds mode' $tmp/out && grep -q '^Hessian' $tmp/out"
+  fi
+  timeout 300 "$apx" exact "$g" "$fin" -T 8 "${limits[@]}" --prune-mass 1e-12 >"$tmp/out" 2>"$tmp/err"
+  check "auto mode with --prune-mass over the $budget budget: refused before any output, naming the horizon that fits and --mode bounds" \
+    "[ $? -eq 3 ] && [ ! -s $tmp/out ] && grep -q 'horizon [0-9] fits' $tmp/err && grep -q 'drop --prune-mass and use --mode bounds' $tmp/err"
+  timeout 300 "$apx" exact "$g" "$fin" -T 8 "${limits[@]}" --mode merged >"$tmp/out" 2>"$tmp/err"
+  check "--mode merged over the $budget budget: refused by the probe, naming --mode bounds" \
+    "[ $? -eq 3 ] && [ ! -s $tmp/out ] && grep -q -- '--mode bounds' $tmp/err"
+done
 timeout 120 "$apx" exact "$g" "$fin" -T 5 --prune-mass 1e-2 --no-gradient --json >"$tmp/out.json" 2>"$tmp/err"
 check "--prune-mass with auto arithmetic: double intervals (pruning's width is not chased), digits follow the width" \
   "python3 -c 'import json; d=json.load(open(\"$tmp/out.json\")); assert d[\"precision_bits\"]==53, d[\"precision_bits\"]; assert len(d[\"entropy\"][\"lower\"])<25'"

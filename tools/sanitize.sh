@@ -18,6 +18,8 @@ export LSAN_OPTIONS="suppressions=$supp/lsan.supp"
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
 
 if [ "$which" = address ] || [ "$which" = all ]; then
+  # the CLI tests whose premise is the plain build's speed say how they differ (tests/cli_test.sh)
+  export APX_TEST_SANITIZED=1
   cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAPX_SANITIZE=address \
     -DAPX_FUZZ=ON -DBUILD_TESTING=ON >/dev/null
   cmake --build build-fuzz -j"$jobs"

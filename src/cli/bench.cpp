@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cstdlib>  // std::system; mkdtemp (POSIX) comes with it on glibc
 
+#include "apx/numbers/thread_caches.hpp"
 #include "apx/error.hpp"
 #include "apx/training.hpp"
 #include "apx/random_model.hpp"
@@ -96,6 +97,7 @@ auto on_fresh_thread(Fn fn) {
   decltype(fn()) out;
   std::exception_ptr error;
   std::thread t([&] {
+    const MpfrThreadCaches caches;  // freed as the thread ends (MPFR's own are per thread)
     try {
       out = fn();
     } catch (...) {
