@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <cstdlib>
+#include <iostream>
 
 #include "apx/error.hpp"
 #include "apx/files.hpp"
@@ -82,6 +83,10 @@ Checkpoint::Checkpoint(const CheckpointArgs& a, std::string command, nlohmann::j
     throw InputError("", "--resume", "needs --checkpoint FILE", "name the checkpoint the interrupted run wrote");
   if (!file_.empty()) check_writable(file_, "the checkpoint");
   if (a.resume) state_ = load_checkpoint(file_, command_, inputs_);
+}
+
+void Checkpoint::tell_interrupted(const std::string& done) const {
+  if (enabled()) std::cerr << "apx " << command_ << ": " << done << " recorded in " << file_ << "; --resume continues\n";
 }
 
 }  // namespace apx::cli

@@ -56,8 +56,16 @@ class Checkpoint {
     save_checkpoint(file_, command_, inputs_, make_state());
     last_save_ = now;
   }
+  // On Ctrl-C: saves the state and says how far the run got (`done`: "12 of 40 policies").
+  template <class MakeState>
+  void save_interrupted(MakeState&& make_state, const std::string& done) {
+    save(std::forward<MakeState>(make_state), true);
+    tell_interrupted(done);
+  }
 
  private:
+  void tell_interrupted(const std::string& done) const;
+
   std::string file_, command_;
   nlohmann::json inputs_, state_;
   std::chrono::steady_clock::time_point last_save_ = std::chrono::steady_clock::now();

@@ -85,8 +85,11 @@ PolicyRow row_from_json(const nlohmann::json& j, const std::string& file) {
 
 int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, bool log2) {
   if (a.curve.empty()) throw InputError("", "--curve", "--trajectory needs --curve", "give the run's logged estimates");
-  const std::vector<TrajectoryEntry> policies = trajectory_from_json(read_json_file(a.file), a.file, m);
-  const auto curve = curve_from_text(read_text_file(a.curve, "CSV"), a.curve);
+  // each file read once: parsed, and fingerprinted for the checkpoint
+  const std::string trajectory_text = read_text_file(a.file, "JSON");
+  const std::vector<TrajectoryEntry> policies = trajectory_from_json(parse_json_text(trajectory_text, a.file), a.file, m);
+  const std::string curve_text = read_text_file(a.curve, "CSV");
+  const auto curve = curve_from_text(curve_text, a.curve);
   std::optional<Model> generator;
   if (!a.generator.empty()) {
     if (a.certify_every > 0)
@@ -105,8 +108,8 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
   if (generator) generator_print = fingerprint(model_to_json(*generator).dump());
   Checkpoint checkpoint(a.checkpoint, "crosscheck",
                         {{"model", fingerprint(model_to_json(m).dump())},
-                         {"trajectory", fingerprint(read_text_file(a.file, "trajectory"))},
-                         {"curve", fingerprint(read_text_file(a.curve, "CSV"))},
+                         {"trajectory", fingerprint(trajectory_text)},
+                         {"curve", fingerprint(curve_text)},
                          {"generator", generator_print},
                          {"options", "horizon " + std::to_string(horizon) + ", samples " + std::to_string(a.samples) +
                                          ", seed " + std::to_string(a.seed) + ", certify every " +
@@ -124,14 +127,10 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
                          "start afresh without --resume");
     }
   }
-  auto save = [&](bool force) {
-    checkpoint.save(
-        [&] {
-          nlohmann::json done = nlohmann::json::array();
-          for (const PolicyRow& r : rows) done.push_back(row_json(r));
-          return nlohmann::json{{"rows", done}};
-        },
-        force);
+  auto state = [&] {
+    nlohmann::json done = nlohmann::json::array();
+    for (const PolicyRow& r : rows) done.push_back(row_json(r));
+    return nlohmann::json{{"rows", done}};
   };
   try {
     for (std::size_t k = rows.size(); k < n_pol; ++k) {
@@ -163,16 +162,13 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
         row.upper = b.upper;
       }
       rows.push_back(row);
-      save(false);
+      checkpoint.save(state);
     }
   } catch (const Interrupted&) {
-    save(true);  // Ctrl-C: keep the policies done
-    if (checkpoint.enabled())
-      std::cerr << "apx crosscheck: " << rows.size() << " of " << n_pol << " policies recorded in " << checkpoint.file()
-                << "; --resume continues\n";
+    checkpoint.save_interrupted(state, std::to_string(rows.size()) + " of " + std::to_string(n_pol) + " policies");
     throw;
   }
-  save(true);
+  checkpoint.save(state, true);
   std::ostringstream csv;
   csv << "iteration,published,apx_sampled,apx_se,z,certified_lower,certified_upper,z_certified\n" << std::setprecision(10);
   int certified = 0, cert_pub = 0;

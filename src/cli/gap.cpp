@@ -78,8 +78,8 @@ void add_gap(CLI::App& app) {
       if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
         throw InputError("", "--policy", "\"" + spec + "\" is not LABEL=FILE", "pass e.g. --policy final=policy.json");
       columns.push_back({spec.substr(0, eq), {load_policy(spec.substr(eq + 1), m)}});
-      policy_prints += (policy_prints.empty() ? "" : ", ") + spec.substr(0, eq) + "=" +
-                       fingerprint(read_text_file(spec.substr(eq + 1), "policy"));
+      policy_prints += (policy_prints.empty() ? "" : ", ") + columns.back().label + "=" +
+                       fingerprint(policy_to_json(columns.back().policies[0], m).dump());
     }
     if (a.random > 0) {
       Column c{"best of " + std::to_string(a.random) + " random K=" + std::to_string(a.random_memory), {}};
@@ -125,18 +125,14 @@ void add_gap(CLI::App& app) {
       }
       done = static_cast<int>(optimum.size()) * total_runs / a.horizon_max;
     }
-    auto save = [&](bool force) {
-      checkpoint.save(
-          [&] {
-            nlohmann::json rows = nlohmann::json::array();
-            for (std::size_t t = 0; t < optimum.size(); ++t) {
-              nlohmann::json row = {{"optimum", checkpoint_enclosure(optimum[t])}, {"columns", nlohmann::json::array()}};
-              for (const auto& col : cells) row["columns"].push_back({{"value", checkpoint_enclosure(col[t].value)}, {"best", col[t].best}});
-              rows.push_back(row);
-            }
-            return nlohmann::json{{"rows", rows}};
-          },
-          force);
+    auto state = [&] {
+      nlohmann::json rows = nlohmann::json::array();
+      for (std::size_t t = 0; t < optimum.size(); ++t) {
+        nlohmann::json row = {{"optimum", checkpoint_enclosure(optimum[t])}, {"columns", nlohmann::json::array()}};
+        for (const auto& col : cells) row["columns"].push_back({{"value", checkpoint_enclosure(col[t].value)}, {"best", col[t].best}});
+        rows.push_back(row);
+      }
+      return nlohmann::json{{"rows", rows}};
     };
     try {
       for (int T = static_cast<int>(optimum.size()) + 1; T <= a.horizon_max; ++T) {
@@ -166,16 +162,12 @@ void add_gap(CLI::App& app) {
         // the horizon is recorded whole, or not at all
         optimum.push_back(opt);
         for (std::size_t c = 0; c < columns.size(); ++c) cells[c].push_back(row[c]);
-        save(true);  // a horizon takes long enough that each is worth recording
+        checkpoint.save(state, true);  // a horizon takes long enough that each is worth recording
       }
     } catch (const Interrupted&) {
-      save(true);  // Ctrl-C: keep the horizons done
-      if (checkpoint.enabled())
-        std::cerr << "apx gap: " << optimum.size() << " of " << a.horizon_max << " horizons recorded in "
-                  << checkpoint.file() << "; --resume continues\n";
+      checkpoint.save_interrupted(state, std::to_string(optimum.size()) + " of " + std::to_string(a.horizon_max) + " horizons");
       throw;
     }
-    save(true);
     finish_progress();
     if (!a.csv.empty()) {
       std::ostringstream f;

@@ -104,15 +104,11 @@ void add_train(CLI::App& app) {
       o.first_iteration = state.at("iteration").get<int>() + 1;
     }
     int done = o.first_iteration - 1;
-    auto save = [&](bool force) {
-      checkpoint.save(
-          [&] {
-            const std::string text = log.str();  // one copy of the log per save, not two
-            nlohmann::json state = {{"iteration", done}, {"log", text.substr(text.find('\n') + 1)}};
-            for (double x : theta) state["theta"].push_back(checkpoint_double(x));
-            return state;
-          },
-          force);
+    auto state = [&] {
+      const std::string text = log.str();  // one copy of the log per save, not two
+      nlohmann::json s = {{"iteration", done}, {"log", text.substr(text.find('\n') + 1)}};
+      for (double x : theta) s["theta"].push_back(checkpoint_double(x));
+      return s;
     };
     auto progress = progress_bar(args->progress);
     double total = 0;
@@ -121,16 +117,14 @@ void add_train(CLI::App& app) {
         log << r.iteration << "," << r.entropy << "," << r.entropy_se << "," << r.gradient_norm << "," << r.seconds << "\n";
         total += r.seconds;
         done = r.iteration;
-        save(false);
+        checkpoint.save(state);
         if (progress) progress(static_cast<double>(r.iteration) / o.iterations, "H " + std::to_string(r.entropy).substr(0, 6));
       });
     } catch (const Interrupted&) {
-      save(true);  // Ctrl-C: keep what was done
-      if (checkpoint.enabled())
-        std::cerr << "apx train: " << done << " iterations recorded in " << checkpoint.file() << "; --resume continues\n";
+      checkpoint.save_interrupted(state, std::to_string(done) + " iterations");  // Ctrl-C: keep what was done
       throw;
     }
-    save(true);
+    checkpoint.save(state, true);
     finish_progress();
     std::ostringstream out;
     const std::string source = o.gradient == GradientSource::Exact ? "the engine's gradient (double enumeration)"
