@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 #include "apx/error.hpp"
 
@@ -57,29 +58,52 @@ void refuse_directory(const std::string& path, const std::string& what) {
 
 std::string temporary_name(const std::string& path) { return path + ".part-" + std::to_string(::getpid()); }
 
-void write_file_whole(const std::string& path, const std::string& text, const std::string& what) {
-  refuse_directory(path, what);
-  const std::string part = temporary_name(path);
-  const int fd = ::open(part.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-  if (fd < 0) cannot_write(path, what, errno);
-  auto fail = [&](int err) {
-    ::close(fd);
-    std::remove(part.c_str());
-    cannot_write(path, what, err);
-  };
-  for (std::size_t done = 0; done < text.size();) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+WholeFileWriter::WholeFileWriter(std::string path, std::string what)
+    : path_(std::move(path)), what_(std::move(what)), part_(temporary_name(path_)) {
+  refuse_directory(path_, what_);
+  fd_ = ::open(part_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd_ < 0) cannot_write(path_, what_, errno);
+}
+
+WholeFileWriter::~WholeFileWriter() {
+  if (fd_ < 0) return;
+  ::close(fd_);
+  std::remove(part_.c_str());
+}
+
+void WholeFileWriter::fail(int err) {
+  ::close(fd_);
+  fd_ = -1;
+  std::remove(part_.c_str());
+  cannot_write(path_, what_, err);
+}
+
+void WholeFileWriter::write(const void* data, std::size_t bytes) {
+  const char* p = static_cast<const char*>(data);
+  for (std::size_t done = 0; done < bytes;) {
+    const ssize_t n = ::write(fd_, p + done, bytes - done);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) fail(n < 0 ? errno : ENOSPC);
     done += static_cast<std::size_t>(n);
   }
-  if (::fsync(fd) != 0 && errno != EINVAL) fail(errno);  // EINVAL: a file system without fsync (a pipe-like target)
+}
+
+void WholeFileWriter::commit() {
+  if (::fsync(fd_) != 0 && errno != EINVAL) fail(errno);  // EINVAL: a file system without fsync (a pipe-like target)
+  const int fd = fd_;
+  fd_ = -1;
   if (::close(fd) != 0) {
     const int err = errno;
-    std::remove(part.c_str());
-    cannot_write(path, what, err);
+    std::remove(part_.c_str());
+    cannot_write(path_, what_, err);
   }
-  publish_file(part, path, what);
+  publish_file(part_, path_, what_);
+}
+
+void write_file_whole(const std::string& path, const std::string& text, const std::string& what) {
+  WholeFileWriter out(path, what);
+  out.write(text.data(), text.size());
+  out.commit();
 }
 
 void publish_file(const std::string& temporary, const std::string& path, const std::string& what) {

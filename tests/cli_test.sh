@@ -116,8 +116,9 @@ for budget in $budgets; do
   check "auto mode: merged projected past the $budget budget runs bounds mode instead, saying so" \
     "[ $? -eq 0 ] && grep -q '$over' $tmp/err && grep -q 'running bounds mode' $tmp/err && grep -q '^run        bounds mode' $tmp/out"
   # (with the Hessian, merged mode's projection from its short probes ranges from 16 to 180 s:
-  # the work budget alone decides reliably, and only in the plain build: under ASan the probe
-  # stops at horizon 4 and projects merged mode within 9e4 classes, which the run then exceeds)
+  # the work budget alone decides, either in the plan or, when a loaded machine cuts the probes
+  # short, when the merged run meets it; not under a sanitizer, where the probe stops at
+  # horizon 4 and the merged run with its Hessian jets goes on for long before it does)
   if [ $budget = work ] && [ "${APX_TEST_SANITIZED:-0}" != 1 ]; then
     timeout 300 "$apx" exact "$g" "$fin" -T 8 "${limits[@]}" --hessian >"$tmp/out" 2>"$tmp/err"
     check "auto mode with --hessian over the $budget budget runs bounds mode too, with the Hessian" \
@@ -130,6 +131,13 @@ for budget in $budgets; do
   check "--mode merged over the $budget budget: refused by the probe, naming --mode bounds" \
     "[ $? -eq 3 ] && [ ! -s $tmp/out ] && grep -q -- '--mode bounds' $tmp/err"
 done
+# a merged run the plan let through (its probes are below the horizon) that meets a budget
+# goes on in bounds mode: at T=7 the merged levels pass 10 MiB at depth 6
+timeout 300 "$apx" exact "$g" "$fin" -T 7 --max-memory 0.01 >"$tmp/out" 2>"$tmp/err"
+check "auto mode: a merged run over the memory budget at its full horizon goes on in bounds mode, saying so" \
+  "[ $? -eq 0 ] && grep -q 'at horizon 7 holds .* over the memory budget.*running bounds mode instead' $tmp/err && grep -q -- '--mode bounds' $tmp/err && grep -q '^run        bounds mode' $tmp/out"
+timeout 300 "$apx" exact "$g" "$fin" -T 7 --max-memory 0.01 --mode merged >"$tmp/out" 2>"$tmp/err"
+check "--mode merged over the memory budget: exit 3, no output" "[ $? -eq 3 ] && [ ! -s $tmp/out ]"
 timeout 120 "$apx" exact "$g" "$fin" -T 5 --prune-mass 1e-2 --no-gradient --json >"$tmp/out.json" 2>"$tmp/err"
 check "--prune-mass with auto arithmetic: double intervals (pruning's width is not chased), digits follow the width" \
   "python3 -c 'import json; d=json.load(open(\"$tmp/out.json\")); assert d[\"precision_bits\"]==53, d[\"precision_bits\"]; assert len(d[\"entropy\"][\"lower\"])<25'"
@@ -145,7 +153,7 @@ check "optimize auto: exact beliefs projected past a minute at T=6, so the inter
   "[ $? -eq 0 ] && grep -q 'exact beliefs are projected to take' $tmp/err && grep -q 'certified interval' $tmp/out"
 "$apx" optimize "$m/memory2.json" -T 3 --table "$tmp/t.json" >"$tmp/out" 2>"$tmp/err"
 check "optimize auto on a small model: exact" "[ $? -eq 0 ] && grep -q 'exact beliefs' $tmp/out && [ ! -s $tmp/err ]"
-timeout 120 "$apx" optimize "$g" -T 6 --arithmetic exact --max-seconds 20 --table "$tmp/t.json" >"$tmp/out" 2>"$tmp/err"
+timeout 120 "$apx" optimize "$g" -T 6 --arithmetic exact --max-seconds 2 --table "$tmp/t.json" >"$tmp/out" 2>"$tmp/err"
 check "optimize --arithmetic exact projected past --max-seconds: refused naming --arithmetic interval" \
   "[ $? -eq 3 ] && grep -q -- '--arithmetic interval' $tmp/err"
 # apx bench --derivatives: the brute-force peer's values are checked against apx's enclosures.

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# Resumable runs: apx train, apx crosscheck --trajectory --certify-every and apx gap with
-# --checkpoint, stopped by SIGINT or SIGKILL at several points and resumed with --resume, write
-# the outputs of the uninterrupted run byte for byte (train's wall-time column aside); a
-# checkpoint of another run is refused naming the input.
+# Resumable runs: apx train, apx crosscheck --trajectory --certify-every, apx gap, and bounds
+# mode's and the optimum's levels (apx exact --mode bounds, apx optimize) with --checkpoint,
+# stopped by SIGINT or SIGKILL at several points and resumed with --resume, write the outputs of
+# the uninterrupted run byte for byte (wall times aside); a checkpoint of another run, or a
+# damaged one, is refused naming what differs.
 # Usage: resume_test.sh APX SOURCE_DIR
 set -u
 apx=$1; m=$2/models; fail=0
@@ -86,4 +87,64 @@ stop_and_resume gap 7 "INT:2 KILL:5" "${gap[@]}"
 check "gap --resume with another --seed: exit 2 naming the options" "[ $? -eq 2 ] && grep -q 'another options' $tmp/err && grep -q 'seed 2' $tmp/err"
 "${gap[@]}" --csv "$tmp/x.csv" --checkpoint "$tmp/ref.csv" --resume >/dev/null 2>"$tmp/err"
 check "gap --resume from a file that is no checkpoint: exit 2" "[ $? -eq 2 ] && grep -q 'not an apx checkpoint' $tmp/err"
+# Bounds mode's and the optimum's levels (--checkpoint FILE: the passes' states in FILE.lower,
+# FILE.upper or FILE.double). stop_at_level NAME PASS LEVELS STOPS OUT CMD...: runs CMD
+# --checkpoint ck.json, stops it with each SIG:N of STOPS once FILE records N levels of PASS,
+# resumes it, and compares its stdout (the seconds aside) with ref.out and, with OUT, the file
+# OUT with ref.file.
+built() { grep -o "\"$1\":[0-9]*" "$tmp/ck.json" 2>/dev/null | cut -d: -f2 | grep . || echo 0; }
+stop_at_level() {
+  local name=$1 pass=$2 levels=$3 stops=$4 out=$5; shift 5
+  for stop in $stops; do
+    sig=${stop%%:*}; reach=${stop#*:}
+    rm -f "$tmp"/ck.json* "$out"
+    "$@" --checkpoint "$tmp/ck.json" >/dev/null 2>&1 &
+    pid=$!
+    while kill -0 "$pid" 2>/dev/null && [ "$(built "$pass")" -lt "$reach" ]; do sleep 0.02; done
+    kill -"$sig" "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
+    done_before=$(built "$pass")
+    "$@" --checkpoint "$tmp/ck.json" --resume 2>"$tmp/err" | grep -v '"seconds"' >"$tmp/out.out"
+    same_file=true
+    [ -n "$out" ] && { cmp -s "$tmp/ref.file" "$out" || same_file=false; }
+    check "$name: SIG$sig once the $pass pass had built $reach levels (it had $done_before of $levels), resumed: the same output" \
+      "[ $done_before -ge $reach ] && [ $done_before -lt $levels ] && cmp -s $tmp/ref.out $tmp/out.out && $same_file"
+  done
+}
+grid=$m/gridworld.json
+bounds=("$apx" exact "$grid" "$m/gridworld-apx-trained.json" --horizon 8 --mode bounds --arithmetic interval --json --progress never)
+"${bounds[@]}" | grep -v '"seconds"' >"$tmp/ref.out"
+check "exact --mode bounds: the uninterrupted run" "[ \${PIPESTATUS[0]} -eq 0 ] && grep -q '\"mode\": \"bounds\"' $tmp/ref.out"
+stop_at_level "exact --mode bounds" upper 7 "INT:3 KILL:6" "" "${bounds[@]}"
+check "the passes' states beside the checkpoint" "[ -s $tmp/ck.json.lower ] && [ -s $tmp/ck.json.upper ]"
+"${bounds[@]}" --threads 1 --checkpoint "$tmp/ck.json" --resume | grep -v '"seconds"' >"$tmp/out.out"
+check "exact --mode bounds: resumed with another --threads, the same output" "cmp -s $tmp/ref.out $tmp/out.out"
+"${bounds[@]}" --merge-bits 30 --checkpoint "$tmp/ck.json" --resume >/dev/null 2>"$tmp/err"
+check "exact --resume with another --merge-bits: exit 2 naming the options" "[ \$? -eq 2 ] && grep -q 'another options' $tmp/err && grep -q 'merge bits 30' $tmp/err"
+"$apx" exact "$grid" "$m/gridworld-apx-trained.json" --horizon 8 --mode merged --checkpoint "$tmp/x.json" >/dev/null 2>"$tmp/err"
+check "exact --checkpoint with --mode merged: exit 2" "[ \$? -eq 2 ] && grep -q 'levels of bounds mode' $tmp/err"
+# a pass's file damaged, or from another run, is refused before anything is read from it
+cp "$tmp/ck.json.upper" "$tmp/upper.saved"
+python3 -c "import sys; f = open(sys.argv[1], 'r+b'); f.seek(4000); b = f.read(1); f.seek(4000); f.write(bytes([b[0] ^ 1]))" "$tmp/ck.json.upper"
+"${bounds[@]}" --checkpoint "$tmp/ck.json" --resume >/dev/null 2>"$tmp/err"
+check "exact --resume with a flipped bit in FILE.upper: exit 2, damaged" "[ \$? -eq 2 ] && grep -q 'damaged checkpoint' $tmp/err"
+head -c 3000 "$tmp/upper.saved" >"$tmp/ck.json.upper"
+"${bounds[@]}" --checkpoint "$tmp/ck.json" --resume >/dev/null 2>"$tmp/err"
+check "exact --resume with FILE.upper cut short: exit 2, damaged" "[ \$? -eq 2 ] && grep -q 'damaged checkpoint' $tmp/err"
+
+memory2=("$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 8 --mode bounds --arithmetic double --hessian --json --progress never)
+"${memory2[@]}" | grep -v '"seconds"' >"$tmp/ref.out"
+check "exact --mode bounds --arithmetic double --hessian: the uninterrupted run" "grep -q hessian $tmp/ref.out"
+stop_at_level "exact --mode bounds --arithmetic double --hessian" double 7 "KILL:5" "" "${memory2[@]}"
+# the grid world's upper pass in place of this run's pass
+"${bounds[@]}" --checkpoint "$tmp/ck.json" >/dev/null 2>&1; cp "$tmp/ck.json.upper" "$tmp/grid.upper"
+"${memory2[@]}" --checkpoint "$tmp/ck.json" >/dev/null 2>&1; cp "$tmp/grid.upper" "$tmp/ck.json.double"
+"${memory2[@]}" --checkpoint "$tmp/ck.json" --resume >/dev/null 2>"$tmp/err"
+check "exact --resume with another run's pass file: exit 2, written by another run" "[ \$? -eq 2 ] && grep -q 'written by a run with other' $tmp/err"
+
+optimize=("$apx" optimize "$grid" --horizon 8 --arithmetic interval --table "$tmp/table.json" --json --progress never)
+"${optimize[@]}" | grep -v '"seconds"' >"$tmp/ref.out"; cp "$tmp/table.json" "$tmp/ref.file"
+check "optimize --arithmetic interval: the uninterrupted run" "[ -s $tmp/ref.file ] && grep -q certified $tmp/ref.out"
+stop_at_level "optimize --arithmetic interval" upper 7 "INT:4 KILL:6" "$tmp/table.json" "${optimize[@]}"
+"$apx" optimize "$grid" --horizon 3 --arithmetic exact --checkpoint "$tmp/x.json" >/dev/null 2>"$tmp/err"
+check "optimize --arithmetic exact --checkpoint: exit 2" "[ \$? -eq 2 ] && grep -q 'not the exact one' $tmp/err"
 exit $fail

@@ -41,6 +41,15 @@ if unshare -m true 2>/dev/null; then
     check "$name on a full file system: exit 2, the old file intact, no temporary" \
       "[ \"\$(cat $tmp/rc)\" = 2 ] && grep -q 'No space left' $tmp/err && [ \"\$(cat $tmp/after)\" = old ] && ! grep -q part- $tmp/listing"
   done
+  # bounds mode's level checkpoints: the passes' states (megabytes at T=8) outgrow a 64 KiB tmpfs
+  unshare -m bash -c "
+    mkdir -p $tmp/full && mount -t tmpfs -o size=64k tmpfs $tmp/full || exit 99
+    \"$apx\" exact $m/gridworld.json $m/gridworld-apx-trained.json --horizon 8 --mode bounds --arithmetic interval \
+      --progress never --checkpoint $tmp/full/ck.json >$tmp/out 2>$tmp/err; echo \$? > $tmp/rc; ls -a $tmp/full > $tmp/listing"
+  if [ "$(cat "$tmp/rc" 2>/dev/null)" != 99 ]; then
+    check "exact --mode bounds --checkpoint on a full file system: exit 2 once a level's state does not fit, no temporary" \
+      "[ \"\$(cat $tmp/rc)\" = 2 ] && grep -q 'cannot write the checkpoint: No space left' $tmp/err && ! grep -q part- $tmp/listing && [ ! -s $tmp/out ]"
+  fi
 else
   skip "full file system tests (unshare -m is not permitted here)"
 fi

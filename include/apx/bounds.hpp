@@ -45,6 +45,7 @@ struct BoundsOptions {
   double max_memory = 0;       // the Hessian's pair masses: refuse past these bytes (0: default_max_memory())
   bool posterior = false;      // policy: also the expected posterior of the true type per step
   ProgressFn progress;
+  LevelCheckpoint checkpoint;  // per-level checkpoints of the forward induction (run_control.hpp)
 };
 
 struct BoundsResult {

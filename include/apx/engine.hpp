@@ -64,6 +64,7 @@ struct EngineOptions {
   Derivatives derivatives = Derivatives::Score;  // apx verify and its claims ask for Jets
   int merge_bits = 40;       // bounds mode: the merge grid (BoundsOptions::merge_bits)
   ProgressFn progress;       // optional
+  LevelCheckpoint checkpoint;  // bounds mode: per-level checkpoints (run_control.hpp); ignored by the others
 };
 
 struct EngineResult {

@@ -1,6 +1,7 @@
 // Files in and out. Every file apx writes goes through write_file_whole, so that an interrupted
 // run (Ctrl-C, a kill, a full disk) leaves the old file or the complete new one, never a prefix.
 #pragma once
+#include <cstddef>
 #include <cstdint>
 #include <string>
 
@@ -19,6 +20,26 @@ std::string read_text_file(const std::string& file, const std::string& kind, std
 // failure (no space, a read-only folder, a path that is a directory) is an InputError naming the
 // path, `what` ("the model") and the system's reason, and leaves no temporary behind.
 void write_file_whole(const std::string& path, const std::string& text, const std::string& what);
+
+// A file written whole like write_file_whole, in pieces (a large binary file need not be held
+// in memory first): write() appends to the temporary, commit() flushes it to the disk and
+// renames it over the path. Failures are write_file_whole's InputErrors; destroyed before
+// commit() (an exception, an interrupted run), it removes the temporary and the path keeps its
+// old content.
+class WholeFileWriter {
+ public:
+  WholeFileWriter(std::string path, std::string what);
+  ~WholeFileWriter();
+  WholeFileWriter(const WholeFileWriter&) = delete;
+  WholeFileWriter& operator=(const WholeFileWriter&) = delete;
+  void write(const void* data, std::size_t bytes);
+  void commit();
+
+ private:
+  [[noreturn]] void fail(int err);
+  std::string path_, what_, part_;
+  int fd_ = -1;
+};
 
 // The temporary name write_file_whole would use, for files another program writes (gnuplot's
 // figures): write there, then publish_file(temporary, path) renames it into place.

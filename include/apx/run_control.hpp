@@ -34,6 +34,22 @@ class CancelScope {
   const std::atomic<bool>* previous_;
 };
 
+// Per-level checkpoints of bounds mode and the directed optimum (--checkpoint FILE): after each
+// level of its forward induction, each pass writes its whole state to `file` + ".lower",
+// ".upper" or ".double" (whole: a kill leaves the previous level's), headed by `tag` (a
+// fingerprint of the inputs the result depends on). With `resume`, a pass whose file carries
+// the tag continues after the level recorded there, to the bytes of an uninterrupted run;
+// without, a fresh run first removes the pass's old file.
+struct LevelCheckpoint {
+  std::string file;  // empty: none
+  std::string tag;
+  bool resume = false;
+  // after a level is recorded, on the pass's thread: the pass ("lower", "upper" or "double"), the
+  // levels it has built, of how many
+  std::function<void(const std::string& pass, int built, int levels)> on_saved;
+  bool enabled() const { return !file.empty(); }
+};
+
 // Horizons beyond this are refused outright (WorkRefused).
 constexpr int kMaxHorizon = 100000;
 // The bytes this process may use: physical memory, or less where a process limit (RLIMIT_AS,

@@ -68,10 +68,10 @@ nlohmann::json load_checkpoint(const std::string& file, const std::string& comma
   return j["state"];
 }
 
-void add_checkpoint_options(CLI::App* cmd, CheckpointArgs& a, const std::string& unit, const std::string& note) {
+void add_checkpoint_options(CLI::App* cmd, CheckpointArgs& a, const std::string& unit, const std::string& note,
+                            const std::string& when) {
   cmd->add_option("--checkpoint", a.file,
-                  "record the completed " + unit + " in FILE (whole, at most once a second, and on Ctrl-C), so that "
-                  "--resume can continue the run");
+                  "record the completed " + unit + " in FILE (whole, " + when + "), so that --resume can continue the run");
   cmd->add_flag("--resume", a.resume,
                 "continue from --checkpoint FILE, with the output of the uninterrupted run" + note +
                     "; refused when the model, another input or an option differs");
@@ -87,6 +87,46 @@ Checkpoint::Checkpoint(const CheckpointArgs& a, std::string command, nlohmann::j
 
 void Checkpoint::tell_interrupted(const std::string& done) const {
   if (enabled()) std::cerr << "apx " << command_ << ": " << done << " recorded in " << file_ << "; --resume continues\n";
+}
+
+LevelCheckpoints::LevelCheckpoints(const CheckpointArgs& a, std::string command, nlohmann::json inputs)
+    : checkpoint_(a, std::move(command), inputs), tag_(fingerprint(inputs.dump())), resume_(a.resume) {
+  if (!checkpoint_.enabled()) return;
+  for (const char* pass : {".lower", ".upper", ".double"}) check_writable(checkpoint_.file() + pass, "the checkpoint");
+  if (const nlohmann::json& saved = checkpoint_.state(); saved.is_object() && saved.contains("built") && saved["built"].is_object())
+    for (const auto& item : saved["built"].items())
+      if (item.value().is_number_integer()) built_[item.key()] = item.value().get<int>();
+  checkpoint_.save([&] { return state(); }, true);  // the inputs, before the first level
+}
+
+nlohmann::json LevelCheckpoints::state() const {
+  nlohmann::json built = nlohmann::json::object();
+  for (const auto& [pass, n] : built_) built[pass] = n;
+  return {{"built", built}, {"levels", levels_}};
+}
+
+LevelCheckpoint LevelCheckpoints::engine() {
+  LevelCheckpoint c;
+  if (!checkpoint_.enabled()) return c;
+  c.file = checkpoint_.file();
+  c.tag = tag_;
+  c.resume = resume_;
+  c.on_saved = [this](const std::string& pass, int built, int levels) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    built_[pass] = built;
+    levels_ = levels;
+    checkpoint_.save([&] { return state(); }, true);
+  };
+  return c;
+}
+
+void LevelCheckpoints::interrupted() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  std::string done;
+  for (const auto& [pass, n] : built_)
+    done += (done.empty() ? "" : ", ") + std::to_string(n) + (levels_ > 0 ? " of " + std::to_string(levels_) : "") +
+            " levels of the " + pass + " pass";
+  checkpoint_.save_interrupted([&] { return state(); }, done.empty() ? "no level yet" : done);
 }
 
 }  // namespace apx::cli

@@ -3,8 +3,12 @@
 // run continues the same computation and a checkpoint of another one is refused by name.
 #pragma once
 #include <chrono>
+#include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
+
+#include "apx/run_control.hpp"
 
 namespace CLI {
 class App;
@@ -35,8 +39,9 @@ struct CheckpointArgs {
   bool resume = false;
 };
 // `unit`: what is recorded ("iterations", "policies", "horizons"); `note`: what of the output
-// may differ (" (the seconds column aside)").
-void add_checkpoint_options(CLI::App* cmd, CheckpointArgs& a, const std::string& unit, const std::string& note = "");
+// may differ (" (the seconds column aside)"); `when`: how often.
+void add_checkpoint_options(CLI::App* cmd, CheckpointArgs& a, const std::string& unit, const std::string& note = "",
+                            const std::string& when = "at most once a second, and on Ctrl-C");
 
 // One run's checkpoint: checks the options (--resume needs --checkpoint; the file can be
 // written) at construction; state() is the saved state when resuming (null otherwise).
@@ -69,6 +74,28 @@ class Checkpoint {
   std::string file_, command_;
   nlohmann::json inputs_, state_;
   std::chrono::steady_clock::time_point last_save_ = std::chrono::steady_clock::now();
+};
+
+// Bounds mode's per-level checkpoints (apx exact --mode bounds, apx optimize): FILE holds the
+// inputs (refused by name when they differ) and the levels each pass has built; the passes'
+// states are beside it, in FILE.lower and FILE.upper (FILE.double uncertified), written by the
+// engine (LevelCheckpoint).
+class LevelCheckpoints {
+ public:
+  LevelCheckpoints(const CheckpointArgs& a, std::string command, nlohmann::json inputs);
+  // The engine's side: file, tag (the inputs' fingerprint), resume, and a record of each level.
+  LevelCheckpoint engine();
+  // On Ctrl-C: says how far each pass got.
+  void interrupted();
+
+ private:
+  nlohmann::json state() const;
+  Checkpoint checkpoint_;
+  std::string tag_;
+  bool resume_;
+  std::mutex mutex_;  // the passes record their levels from their own threads
+  std::map<std::string, int> built_;
+  int levels_ = 0;
 };
 
 }  // namespace apx::cli

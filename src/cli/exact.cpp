@@ -6,6 +6,7 @@
 
 #include "apx/error.hpp"
 #include "apx/projection.hpp"
+#include "checkpoint.hpp"
 #include "cli.hpp"
 
 namespace apx::cli {
@@ -20,6 +21,7 @@ struct ExactArgs {
   int threads = 0, precision = 128, merge_bits = 40;
   double max_work = 5e6, width = 1e-25, max_memory_gib = 0, max_seconds = 1800, prune_mass = 0;
   std::size_t max_rows = 10000;
+  CheckpointArgs checkpoint;
 };
 
 nlohmann::json posterior_json(const Model& m, const std::vector<PosteriorRow>& table) {
@@ -68,7 +70,25 @@ int run_exact(const ExactArgs& a) {
   request.given_precision = a.precision_given ? a.precision : 0;
   request.posterior = a.posterior;
   request.on_note = [](const std::string& n) { std::cerr << "apx: note: " << with_flags(n) << "\n"; };
-  AutoRun run = evaluate_auto(m, p, o, request);
+  // bounds mode's levels, checkpointed: what the result depends on (not --threads or the budgets)
+  if (!a.checkpoint.file.empty() && (o.mode == Mode::Tree || o.mode == Mode::Merged))
+    throw InputError("", "--checkpoint", "records the levels of bounds mode, not of " + a.mode + " mode",
+                     "use --mode bounds (or auto, which checkpoints when it runs bounds mode)");
+  LevelCheckpoints checkpoint(a.checkpoint, "exact",
+                              {{"model", fingerprint(model_to_json(m).dump())},
+                               {"policy", fingerprint(policy_to_json(p, m).dump())},
+                               {"options", "horizon " + std::to_string(o.horizon) + ", arithmetic " + a.arithmetic + ", mode " +
+                                               a.mode + ", merge bits " + std::to_string(a.merge_bits) + ", gradient " +
+                                               (a.no_gradient ? "no" : "yes") + ", hessian " + (a.hessian ? "yes" : "no") +
+                                               ", log base " + a.log_base}});
+  o.checkpoint = checkpoint.engine();
+  AutoRun run;
+  try {
+    run = evaluate_auto(m, p, o, request);
+  } catch (const Interrupted&) {
+    checkpoint.interrupted();
+    throw;
+  }
   const EngineResult& r = run.result;
   const PrecisionChoice& choice = run.choice;
   finish_progress();
@@ -158,6 +178,10 @@ void add_exact(CLI::App& app) {
   cmd->add_flag("--posterior", args->posterior, "print the exact posterior table P(s0 | y) of every sequence");
   cmd->add_option("--max-rows", args->max_rows, "largest posterior table printed (default 10000)")->check(CLI::Range(1, 100000000));
   add_progress_option(cmd, args->progress);
+  add_checkpoint_options(cmd, args->checkpoint,
+                         "levels of bounds mode (each pass's whole state, about the run's memory, beside FILE in FILE.lower and "
+                         "FILE.upper)",
+                         " (the seconds aside)", "after each level");
   cmd->callback([args] { throw CLI::RuntimeError(run_exact(*args)); });
 }
 

@@ -6,6 +6,7 @@
 
 #include "apx/error.hpp"
 #include "apx/optimum.hpp"
+#include "checkpoint.hpp"
 #include "cli.hpp"
 
 namespace apx::cli {
@@ -18,6 +19,7 @@ void add_optimize(CLI::App& app) {
     double max_beliefs = 5e6, max_policies = 2e4, max_seconds = 1800;
     int threads = 2;
     std::vector<int> memories;
+    CheckpointArgs checkpoint;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -47,6 +49,10 @@ void add_optimize(CLI::App& app) {
       ->check(positive_finite());
   add_threads_option(cmd, args->threads, "interval: 2 runs the lower and upper inductions side by side (default 2)");
   add_progress_option(cmd, args->progress);
+  add_checkpoint_options(cmd, args->checkpoint,
+                         "levels of the interval or double induction (each pass's whole state, about the run's memory, beside "
+                         "FILE in FILE.lower and FILE.upper)",
+                         " (the seconds aside)", "after each level");
   cmd->callback([args] {
     Model m = load_model(args->model);
     OptimumOptions o;
@@ -62,7 +68,22 @@ void add_optimize(CLI::App& app) {
     request.auto_arithmetic = args->arithmetic == "auto";
     request.max_seconds = args->max_seconds;
     request.on_note = [](const std::string& n) { std::cerr << "apx: note: " << with_flags(n) << "\n"; };
-    OptimumResult r = optimize_auto(m, o, request);
+    // what the result depends on (not --threads or the budgets)
+    if (!args->checkpoint.file.empty() && args->arithmetic == "exact")
+      throw InputError("", "--checkpoint", "records the levels of the interval and double inductions, not the exact one",
+                       "use --arithmetic interval (certified), or auto, which checkpoints when it runs the interval induction");
+    LevelCheckpoints checkpoint(args->checkpoint, "optimize",
+                                {{"model", fingerprint(model_to_json(m).dump())},
+                                 {"options", "horizon " + std::to_string(o.horizon) + ", arithmetic " + args->arithmetic +
+                                                 ", log base " + args->log_base}});
+    o.checkpoint = checkpoint.engine();
+    OptimumResult r;
+    try {
+      r = optimize_auto(m, o, request);
+    } catch (const Interrupted&) {
+      checkpoint.interrupted();
+      throw;
+    }
     finish_progress();
     const bool has_table = r.policy.n_memory() > 0 || !r.table_rows.empty();
     if (has_table && !args->table.empty()) {

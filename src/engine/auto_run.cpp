@@ -85,9 +85,9 @@ AutoRun evaluate_auto(const Model& m, const Policy& p, EngineOptions o, const Au
   // Tree and merged runs are planned before they start (plan_mode): when projected past the
   // budget, auto mode runs bounds mode if nothing needs the others (the posterior table, pruning,
   // exact arithmetic asked for), and otherwise the plan is refused, naming what fits.
+  const bool bounds_ok = o.mode == Mode::Auto && !request.posterior && !exact_asked && o.prune_mass == 0;
   if (o.mode != Mode::Bounds) {
     ModePlan plan = plan_mode(m, p, o);
-    const bool bounds_ok = o.mode == Mode::Auto && !request.posterior && !exact_asked && o.prune_mass == 0;
     const std::string bounds_gives = bounds_mode_computes(o.hessian);
     if (!plan.fits && bounds_ok) {
       note(plan.over + "; running bounds mode instead (" + bounds_gives + ", " +
@@ -107,13 +107,29 @@ AutoRun evaluate_auto(const Model& m, const Policy& p, EngineOptions o, const Au
              " far faster (certified, enclosures of about 1e-12)");
     }
   }
-  if (o.mode == Mode::Bounds && o.arithmetic == Arithmetic::Exact && request.auto_arithmetic)
-    o.arithmetic = Arithmetic::Interval;  // bounds mode is certified by directed rounding, never exact
-  if (request.auto_arithmetic && o.mode != Mode::Bounds && o.arithmetic == Arithmetic::Interval) {
-    std::vector<std::string> late;
-    run.result = evaluate_to_width(m, p, o, request.width, request.given_precision, run.choice, &late);
-    for (const auto& n : late) note(n);
-  } else {
+  auto to_bounds = [&] {
+    o.mode = Mode::Bounds;
+    if (o.arithmetic == Arithmetic::Exact && request.auto_arithmetic)
+      o.arithmetic = Arithmetic::Interval;  // bounds mode is certified by directed rounding, never exact
+  };
+  if (o.mode == Mode::Bounds) to_bounds();
+  try {
+    if (request.auto_arithmetic && o.mode != Mode::Bounds && o.arithmetic == Arithmetic::Interval) {
+      std::vector<std::string> late;
+      run.result = evaluate_to_width(m, p, o, request.width, request.given_precision, run.choice, &late);
+      for (const auto& n : late) note(n);
+    } else {
+      run.result = evaluate(m, p, o);
+    }
+  } catch (const WorkRefused& refused) {
+    // The plan projects from short probes, and a loaded machine can cut them short: a tree or
+    // merged run it let through that then meets a budget goes on in bounds mode, as the plan
+    // would have chosen.
+    if (!bounds_ok || o.mode == Mode::Bounds) throw;
+    note(refused.raw() + "; running bounds mode instead (" + bounds_mode_computes(o.hessian) + ", " +
+         (double_asked ? "uncertified" : "certified, enclosures of about 1e-12") + ")");
+    to_bounds();
+    run.choice = PrecisionChoice();
     run.result = evaluate(m, p, o);
   }
   return run;

@@ -96,6 +96,23 @@ class MinOverActions : public BeliefInduction<D, MinOverActions<D>> {
         leaf_choices_.push_back(static_cast<std::uint8_t>(last_choice[ch * nO_ + ob] < 0 ? 255 : last_choice[ch * nO_ + ob]));
   }
   void release(int) {}
+
+  // per-level checkpoints: the last step's keys and choices (made while its nodes are)
+  std::string signature() const { return extract_ ? "optimum, its policy kept" : walk_ ? "optimum, its table walked" : "optimum"; }
+  std::uint32_t memory_states() const { return 1; }
+  void save_rule(engine::LevelFileWriter& w) const { w.put(last_keys_), w.put(leaf_choices_); }
+  void load_rule(engine::LevelFileReader& r) {
+    r.get(last_keys_), r.get(leaf_choices_);
+    if (!count_last_) last_keys_.clear();  // a lower pass that ran beside its partner counts none
+  }
+  bool state_fits(int built) const {
+    const bool last = built == o_.horizon - 1;
+    const std::size_t choices = walk_ && last ? levels_[built].n() * static_cast<std::size_t>(nO_) : 0;
+    if (leaf_choices_.size() != choices) return false;
+    for (std::uint8_t c : leaf_choices_)
+      if (c >= nA_ && c != 255) return false;
+    return true;
+  }
   void forward_done(std::vector<std::uint64_t>& nodes_per_step) {
     if (!count_last_) return;  // the last step's distinct beliefs, by their merge keys' hashes
     std::sort(last_keys_.begin(), last_keys_.end());

@@ -6,7 +6,10 @@
 // posterior masses, the optimum's choices):
 //   start(root), root_leaf(choice), member(t, cur, parent, ao, c), node_done(t + 1, into, first, q, last),
 //   leaf_done(q, a, q2, c, w), node_value(q, choice, v, last_choice), release(t)
-//   keeps_vectors(), keeps_levels(), forward_done(nodes_per_step).
+//   keeps_vectors(), keeps_levels(), forward_done(nodes_per_step),
+// and, for per-level checkpoints (LevelCheckpoint), what its state is between two levels:
+//   signature() (what else the state depends on), memory_states(), save_rule(w), load_rule(r),
+//   state_fits(built) (a restored state is one it can go on from).
 //
 // Work on unnormalised beliefs F(s0, s_t) = P(s0, s_t, o_{<t} | a_{<t}) and the homogeneous
 // extension of the value, W_t(F) = |F| V_t(F / |F|):
@@ -29,6 +32,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <exception>
 #include <limits>
@@ -43,6 +47,7 @@
 #include "apx/hash.hpp"
 #include "apx/numbers/directed.hpp"
 #include "apx/projection.hpp"
+#include "level_file.hpp"
 
 namespace apx::engine {
 
@@ -65,6 +70,16 @@ struct BlockSums {
       total[i] += block[i];
       block[i] = 0;
     }
+  }
+  // a checkpoint's copy, bit for bit (the block's long doubles too); a restored one must have
+  // the size it was made with
+  void save(LevelFileWriter& w) const {
+    w.put(block), w.put(total), w.put(nodes);
+  }
+  void load(LevelFileReader& r) {
+    const std::size_t n = block.size();
+    r.get(block), r.get(total), r.get(nodes);
+    if (block.size() != n || total.size() != n) r.damaged("its sums have another size");
   }
   std::vector<double> sums() {  // each rounded with the FPU's direction
     flush();
@@ -159,9 +174,14 @@ class BeliefInduction {
       root.choice.assign(1, 0);
       root.value[0] = value_from_leaves(root, 0, 0, &root.choice[0], leaves);
     }
-    for (int t = 0; t + 1 < T; ++t) {
+    const bool checkpointed = T >= 2 && o_.checkpoint.enabled();
+    const int first = checkpointed ? resume_levels(nodes_per_step, leaves) : 0;
+    for (int t = first; t + 1 < T; ++t) {
+      const double began = seconds();
       build_next(t, t + 2 == T, leaves);
       nodes_per_step.push_back(levels_[t + 1].n());
+      level_seconds_.push_back(seconds() - began);
+      if (checkpointed) save_levels(t + 1, nodes_per_step, leaves);
     }
     rule().forward_done(nodes_per_step);
     backward();
@@ -170,6 +190,112 @@ class BeliefInduction {
 
  protected:
   Rule& rule() { return static_cast<Rule&>(*this); }
+
+  // Per-level checkpoints (LevelCheckpoint): the pass's file, and the header that must match.
+  static const char* pass_name() { return D == Dir::Down ? "lower" : D == Dir::Up ? "upper" : "double"; }
+  std::string pass_file() const { return o_.checkpoint.file + "." + pass_name(); }
+  std::string checkpoint_header() const {
+    std::ostringstream h;
+    h << "tag " << o_.checkpoint.tag << ", " << pass_name() << " pass, horizon " << o_.horizon << ", merge bits "
+      << o_.merge_bits << ", " << N_ << " states, " << S_ << " initial, " << nA_ << " actions, " << nO_
+      << " observations, " << rule().signature();
+    return h.str();
+  }
+
+  // After level `built`: every level so far (the parents' edges, the newest level's vectors),
+  // the counts, the levels' times (the projection's) and the rule's state.
+  void save_levels(int built, const std::vector<std::uint64_t>& nodes_per_step, std::uint64_t leaves) {
+    LevelFileWriter w(pass_file(), checkpoint_header());
+    w.put(built);
+    w.put(nodes_per_step);
+    w.put(leaves);
+    w.put(level_seconds_);
+    for (int t = 0; t <= built; ++t) {
+      const Level& L = levels_[t];
+      w.put(static_cast<std::uint64_t>(L.count));
+      w.put(L.start), w.put(L.idx), w.put(L.val), w.put(L.q);
+      w.put(L.edge_start), w.put(L.edge_ao), w.put(L.edge_child), w.put(L.edge_scale);
+      w.put(L.value), w.put(L.choice);
+    }
+    rule().save_rule(w);
+    w.commit();
+    if (o_.checkpoint.on_saved) o_.checkpoint.on_saved(pass_name(), built, o_.horizon - 1);
+  }
+
+  // The level to build next: 0 without --resume (the pass's old file removed) or without a
+  // file, else the one after the level its file records, with that state restored. A file
+  // whose arrays do not fit together (damaged past its checksum) is refused before use.
+  int resume_levels(std::vector<std::uint64_t>& nodes_per_step, std::uint64_t& leaves) {
+    if (!o_.checkpoint.resume) {
+      std::remove(pass_file().c_str());
+      return 0;
+    }
+    LevelFileReader r(pass_file());
+    if (!r.exists()) return 0;
+    r.expect(checkpoint_header(), "inputs or options");
+    int built = 0;
+    r.get(built);
+    if (built < 1 || built > o_.horizon - 1) r.damaged("its level is out of range");
+    r.get(nodes_per_step);
+    r.get(leaves);
+    r.get(level_seconds_);
+    if (nodes_per_step.size() != static_cast<std::size_t>(built) + 1 || level_seconds_.size() != static_cast<std::size_t>(built))
+      r.damaged("its counts do not match its level");
+    levels_.assign(levels_.size(), Level());
+    for (int t = 0; t <= built; ++t) {
+      Level& L = levels_[t];
+      std::uint64_t count = 0;
+      r.get(count);
+      L.count = static_cast<std::size_t>(count);
+      r.get(L.start), r.get(L.idx), r.get(L.val), r.get(L.q);
+      r.get(L.edge_start), r.get(L.edge_ao), r.get(L.edge_child), r.get(L.edge_scale);
+      r.get(L.value), r.get(L.choice);
+    }
+    rule().load_rule(r);
+    r.finish();
+    for (int t = 0; t <= built; ++t)
+      if (!level_fits(t, built)) r.damaged("level " + std::to_string(t) + "'s arrays do not fit together");
+    if (!rule().state_fits(built)) r.damaged("the rule's state does not fit its levels");
+    for (int t = 0; t < built; ++t) steps_.level_done(level_seconds_[t], static_cast<double>(levels_[t + 1].n()));
+    step_start_ = seconds();
+    return built;
+  }
+
+  // Whether level t of a restored state is one the induction can go on from: offsets in order
+  // and in range, indices within the belief pairs, actions, observations, memory states and the
+  // next level; the parents' edges, and the newest level's vectors (values, if it is the last).
+  bool level_fits(int t, int built) const {
+    const Level& L = levels_[t];
+    const std::size_t n = L.count;
+    auto offsets = [n](const std::vector<std::uint64_t>& start, std::size_t size) {
+      if (start.size() != n + 1 || start[0] != 0 || start[n] != size) return false;
+      for (std::size_t k = 0; k < n; ++k)
+        if (start[k] > start[k + 1]) return false;
+      return true;
+    };
+    if (L.q.size() != n) return false;
+    for (std::uint32_t q : L.q)
+      if (q >= rule().memory_states()) return false;
+    const bool last = built == o_.horizon - 1;
+    if (t == built ? !last || rule().keeps_vectors() : rule().keeps_vectors()) {  // else released (or streamed)
+      if (!offsets(L.start, L.idx.size()) || L.val.size() != L.idx.size()) return false;
+      for (std::uint16_t i : L.idx)
+        if (i >= S_ * N_) return false;
+    }
+    if (t < built) {
+      const std::size_t e = L.edge_ao.size();
+      if (!offsets(L.edge_start, e) || L.edge_child.size() != e || L.edge_scale.size() != e) return false;
+      for (std::size_t k = 0; k < e; ++k)
+        if (L.edge_ao[k] >= nAO_ || L.edge_child[k] >= levels_[t + 1].count) return false;
+    } else if (!L.edge_start.empty() || !L.edge_ao.empty()) {
+      return false;
+    }
+    const std::size_t values = t == built && last ? n : 0;
+    if (L.value.size() != values || L.choice.size() != values) return false;
+    for (std::uint8_t c : L.choice)
+      if (c >= nA_) return false;
+    return true;
+  }
   const Rule& rule() const { return static_cast<const Rule&>(*this); }
 
   // W_t = combine over a of sum_o c W_{t+1}(child), from level T - 2 down to 0.
@@ -480,6 +606,7 @@ class BeliefInduction {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   LevelProjection steps_{1};
   double step_start_ = 0;
+  std::vector<double> level_seconds_;  // each level's build time (a resumed run's projection)
 };
 
 // Two passes, rounding down and up, side by side on two threads (threads >= 2) or in turn: the

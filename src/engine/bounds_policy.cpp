@@ -336,6 +336,47 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
     throw WorkRefused(msg.str());
   }
   void forward_done(std::vector<std::uint64_t>&) {}
+
+  // per-level checkpoints: the sums so far and the masses of the newest level's nodes
+  std::string signature() const {
+    return std::string("policy with ") + std::to_string(policy_.n_memory()) + " memory states" + (grad_ ? ", gradient" : "") +
+           (hess_ ? ", Hessian" : "") + (post_ ? ", posterior" : "");
+  }
+  std::uint32_t memory_states() const { return static_cast<std::uint32_t>(policy_.n_memory()); }
+  void save_rule(engine::LevelFileWriter& w) const {
+    score_.save(w), pair_sums_.save(w), resid_.save(w);
+    for (std::size_t t = 0; t < mass_of_.size(); ++t) {
+      w.put(mass_of_[t]);
+      w.put(counts_[t].start), w.put(counts_[t].key), w.put(counts_[t].val);
+      w.put(pairs_[t].start), w.put(pairs_[t].key), w.put(pairs_[t].val);
+    }
+  }
+  void load_rule(engine::LevelFileReader& r) {
+    score_.load(r), pair_sums_.load(r), resid_.load(r);
+    for (std::size_t t = 0; t < mass_of_.size(); ++t) {
+      r.get(mass_of_[t]);
+      r.get(counts_[t].start), r.get(counts_[t].key), r.get(counts_[t].val);
+      r.get(pairs_[t].start), r.get(pairs_[t].key), r.get(pairs_[t].val);
+    }
+  }
+  // The newest level's masses, counts and pairs, one per node, keyed within the parameters,
+  // unless it is the last (whose nodes keep none).
+  bool state_fits(int built) const {
+    if (built == o_.horizon - 1) return true;
+    const std::size_t n = this->levels_[built].n();
+    auto fits = [n](const SparseLevel& L, std::size_t keys) {
+      if (L.start.size() != n + 1 || L.start[0] != 0 || L.start[n] != L.key.size() || L.val.size() != L.key.size()) return false;
+      for (std::size_t k = 0; k < n; ++k)
+        if (L.start[k] > L.start[k + 1]) return false;
+      for (std::uint32_t key : L.key)
+        if (key >= keys) return false;
+      return true;
+    };
+    if (mass_ && mass_of_[built].size() != n) return false;
+    if (grad_ && !fits(counts_[built], dim_)) return false;
+    if (hess_ && !fits(pairs_[built], dim_ * dim_)) return false;
+    return true;
+  }
 };
 
 // The gradient and the Hessian from the passes' A and B (score_identity.hpp), in double intervals

@@ -155,6 +155,7 @@ EngineResult evaluate_bounds(const Model& m, const Policy& p, const EngineOption
   b.gradient = opts.gradient;
   b.hessian = opts.hessian;
   b.max_memory = opts.max_memory;
+  b.checkpoint = opts.checkpoint;
   const BoundsResult r = bounds_policy_entropy(m, p, b);
   EngineResult res;
   res.arithmetic = arithmetic_name(opts.arithmetic);

@@ -1,0 +1,95 @@
+// The binary file one pass of bounds mode writes after each level (LevelCheckpoint): a header
+// (format, byte order, the run's tag, the pass and its shape), the pass's state as length-
+// prefixed arrays, and a checksum of it all. Written whole (files.hpp), so a kill leaves the
+// previous level's file; read back with every length checked against the bytes left and the
+// checksum verified before anything read is used, so a damaged or foreign file is an
+// InputError, never a crash. Native byte order and long double: a checkpoint resumes on the
+// machine kind that wrote it (the header refuses another).
+// Internal to src/engine/.
+#pragma once
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "apx/files.hpp"
+
+namespace apx::engine {
+
+// Every byte through 64-bit words (the last one zero-padded), chunking-independent.
+class StreamHash {
+ public:
+  void add(const void* data, std::size_t n);
+  std::uint64_t value() const;
+
+ private:
+  std::uint64_t h_ = 0xcbf29ce484222325ull;
+  unsigned char pending_[8] = {};
+  std::size_t npending_ = 0;
+  std::uint64_t bytes_ = 0;
+};
+
+class LevelFileWriter {
+ public:
+  // `header`: what must match on reading (LevelFileReader::expect).
+  LevelFileWriter(const std::string& path, const std::string& header);
+  template <class T>
+  void put(const T& x) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    raw(&x, sizeof x);
+  }
+  template <class T>
+  void put(const std::vector<T>& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    put(static_cast<std::uint64_t>(v.size()));
+    raw(v.data(), v.size() * sizeof(T));
+  }
+  void put(const std::string& s);
+  void commit();  // the checksum, then WholeFileWriter::commit
+
+ private:
+  void raw(const void* data, std::size_t n);
+  void flush();
+  WholeFileWriter out_;
+  StreamHash hash_;
+  std::vector<char> buffer_;
+};
+
+class LevelFileReader {
+ public:
+  // Opens `path` (exists() is false when there is none) and checks its format and machine kind:
+  // an InputError when it is no level file or from another kind of machine.
+  explicit LevelFileReader(const std::string& path);
+  bool exists() const { return in_ != nullptr; }
+  // An InputError unless the file's header is `header` (`what`: "the run's inputs").
+  void expect(const std::string& header, const std::string& what);
+  template <class T>
+  void get(T& x) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    raw(&x, sizeof x);
+  }
+  template <class T>
+  void get(std::vector<T>& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    const std::uint64_t n = length(sizeof(T));
+    v.resize(n);
+    raw(v.data(), n * sizeof(T));
+  }
+  void get(std::string& s);
+  // The checksum, and nothing after it: call once the state is read, before it is used.
+  void finish();
+  [[noreturn]] void damaged(const std::string& why) const;
+
+ private:
+  std::uint64_t length(std::size_t element);  // a count, no more elements than the bytes left
+  void raw(void* data, std::size_t n);
+  std::string path_;
+  std::unique_ptr<std::ifstream> in_;
+  std::uint64_t left_ = 0;
+  StreamHash hash_;
+};
+
+}  // namespace apx::engine
