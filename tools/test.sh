@@ -14,11 +14,10 @@ py=python3; [ -x /usr/bin/python3 ] && py=/usr/bin/python3  # Debian's, with pyt
 PYTHONPATH="$PWD/python${PYTHONPATH:+:$PYTHONPATH}" $py -m pytest -q python/tests
 # The README's and docs/'s fast command blocks, against what the binary prints.
 bash tools/readme-check.sh --fast
-# With APX_SANITIZERS=1: the unit and CLI tests under AddressSanitizer + UndefinedBehaviorSanitizer
-# (with the fuzz harnesses' corpus and fixed-seed runs) and the threaded ones under
-# ThreadSanitizer (docs/reliability.md): two more clang builds, about 40 minutes here. Not yet
-# by default: one CLI check under ASan (auto mode's switch with the Hessian) failed from a
-# fresh clone, and the default waits for a fresh-clone run that passes whole.
-if [ "${APX_SANITIZERS:-0}" = 1 ]; then
+# Then the unit and CLI tests under AddressSanitizer + UndefinedBehaviorSanitizer (with the fuzz
+# harnesses' corpus and fixed-seed runs) and the threaded ones under ThreadSanitizer
+# (docs/reliability.md): two more clang builds, about 35 minutes of CI's 90 here.
+# APX_SANITIZERS=0 leaves them out (a quick local run).
+if [ "${APX_SANITIZERS:-1}" = 1 ]; then
   bash tools/sanitize.sh all
 fi
