@@ -111,16 +111,20 @@ stop_at_level() {
   done
 }
 grid=$m/gridworld.json
-bounds=("$apx" exact "$grid" "$m/gridworld-apx-trained.json" --horizon 8 --mode bounds --arithmetic interval --json --progress never)
+# T=8 (7 levels; the last takes most of the 2 s), T=7 under a sanitizer (tools/sanitize.sh sets
+# APX_TEST_SANITIZED=1), where bounds mode is 8 times slower
+T=8; [ "${APX_TEST_SANITIZED:-0}" = 1 ] && T=7
+levels=$((T - 1)); late=$((levels - 1))
+bounds=("$apx" exact "$grid" "$m/gridworld-apx-trained.json" --horizon $T --mode bounds --arithmetic interval --json --progress never)
 "${bounds[@]}" | grep -v '"seconds"' >"$tmp/ref.out"
 check "exact --mode bounds: the uninterrupted run" "[ \${PIPESTATUS[0]} -eq 0 ] && grep -q '\"mode\": \"bounds\"' $tmp/ref.out"
-stop_at_level "exact --mode bounds" upper 7 "INT:3 KILL:6" "" "${bounds[@]}"
+stop_at_level "exact --mode bounds" upper $levels "INT:3 KILL:$late" "" "${bounds[@]}"
 check "the passes' states beside the checkpoint" "[ -s $tmp/ck.json.lower ] && [ -s $tmp/ck.json.upper ]"
 "${bounds[@]}" --threads 1 --checkpoint "$tmp/ck.json" --resume | grep -v '"seconds"' >"$tmp/out.out"
 check "exact --mode bounds: resumed with another --threads, the same output" "cmp -s $tmp/ref.out $tmp/out.out"
 "${bounds[@]}" --merge-bits 30 --checkpoint "$tmp/ck.json" --resume >/dev/null 2>"$tmp/err"
 check "exact --resume with another --merge-bits: exit 2 naming the options" "[ \$? -eq 2 ] && grep -q 'another options' $tmp/err && grep -q 'merge bits 30' $tmp/err"
-"$apx" exact "$grid" "$m/gridworld-apx-trained.json" --horizon 8 --mode merged --checkpoint "$tmp/x.json" >/dev/null 2>"$tmp/err"
+"$apx" exact "$grid" "$m/gridworld-apx-trained.json" --horizon $T --mode merged --checkpoint "$tmp/x.json" >/dev/null 2>"$tmp/err"
 check "exact --checkpoint with --mode merged: exit 2" "[ \$? -eq 2 ] && grep -q 'levels of bounds mode' $tmp/err"
 # a pass's file damaged, or from another run, is refused before anything is read from it
 cp "$tmp/ck.json.upper" "$tmp/upper.saved"
@@ -131,20 +135,20 @@ head -c 3000 "$tmp/upper.saved" >"$tmp/ck.json.upper"
 "${bounds[@]}" --checkpoint "$tmp/ck.json" --resume >/dev/null 2>"$tmp/err"
 check "exact --resume with FILE.upper cut short: exit 2, damaged" "[ \$? -eq 2 ] && grep -q 'damaged checkpoint' $tmp/err"
 
-memory2=("$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 8 --mode bounds --arithmetic double --hessian --json --progress never)
+memory2=("$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon $T --mode bounds --arithmetic double --hessian --json --progress never)
 "${memory2[@]}" | grep -v '"seconds"' >"$tmp/ref.out"
 check "exact --mode bounds --arithmetic double --hessian: the uninterrupted run" "grep -q hessian $tmp/ref.out"
-stop_at_level "exact --mode bounds --arithmetic double --hessian" double 7 "KILL:5" "" "${memory2[@]}"
+stop_at_level "exact --mode bounds --arithmetic double --hessian" double $levels "KILL:$late" "" "${memory2[@]}"
 # the grid world's upper pass in place of this run's pass
 "${bounds[@]}" --checkpoint "$tmp/ck.json" >/dev/null 2>&1; cp "$tmp/ck.json.upper" "$tmp/grid.upper"
 "${memory2[@]}" --checkpoint "$tmp/ck.json" >/dev/null 2>&1; cp "$tmp/grid.upper" "$tmp/ck.json.double"
 "${memory2[@]}" --checkpoint "$tmp/ck.json" --resume >/dev/null 2>"$tmp/err"
 check "exact --resume with another run's pass file: exit 2, written by another run" "[ \$? -eq 2 ] && grep -q 'written by a run with other' $tmp/err"
 
-optimize=("$apx" optimize "$grid" --horizon 8 --arithmetic interval --table "$tmp/table.json" --json --progress never)
+optimize=("$apx" optimize "$grid" --horizon $T --arithmetic interval --table "$tmp/table.json" --json --progress never)
 "${optimize[@]}" | grep -v '"seconds"' >"$tmp/ref.out"; cp "$tmp/table.json" "$tmp/ref.file"
 check "optimize --arithmetic interval: the uninterrupted run" "[ -s $tmp/ref.file ] && grep -q certified $tmp/ref.out"
-stop_at_level "optimize --arithmetic interval" upper 7 "INT:4 KILL:6" "$tmp/table.json" "${optimize[@]}"
+stop_at_level "optimize --arithmetic interval" upper $levels "INT:4 KILL:$late" "$tmp/table.json" "${optimize[@]}"
 "$apx" optimize "$grid" --horizon 3 --arithmetic exact --checkpoint "$tmp/x.json" >/dev/null 2>"$tmp/err"
 check "optimize --arithmetic exact --checkpoint: exit 2" "[ \$? -eq 2 ] && grep -q 'not the exact one' $tmp/err"
 exit $fail

@@ -15,13 +15,8 @@ merge=0
 if [ "${1:-}" = --merge ]; then merge=1; shift; fi
 seconds="${1:-60}"; shift || true
 names=("$@"); [ ${#names[@]} -gt 0 ] || names=(model policy trajectory numbers pomdp drn)
-export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
-export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-export LSAN_OPTIONS="suppressions=$PWD/tools/sanitizers/lsan.supp"
-if [ ! -x build-fuzz/tests/fuzz/fuzz_model ]; then
-  cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAPX_SANITIZE=address \
-    -DAPX_FUZZ=ON -DBUILD_TESTING=ON >/dev/null
-fi
+source tools/sanitizers/common.sh
+[ -x build-fuzz/tests/fuzz/fuzz_model ] || configure_address_build
 cmake --build build-fuzz -j"$(nproc)" --target $(printf 'fuzz_%s ' "${names[@]}") >/dev/null
 printf '%-11s %12s %10s %8s %9s %8s  %s\n' harness executions "exec/s" edges features corpus result
 status=0

@@ -11,17 +11,12 @@ cd "$(dirname "$0")/.."
 which="${1:-all}"
 jobs=$(nproc)
 SECONDS=0
-supp="$PWD/tools/sanitizers"
-export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
-export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-export LSAN_OPTIONS="suppressions=$supp/lsan.supp"
-export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
+source tools/sanitizers/common.sh
 
 if [ "$which" = address ] || [ "$which" = all ]; then
   # the CLI tests whose premise is the plain build's speed say how they differ (tests/cli_test.sh)
   export APX_TEST_SANITIZED=1
-  cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAPX_SANITIZE=address \
-    -DAPX_FUZZ=ON -DBUILD_TESTING=ON >/dev/null
+  configure_address_build
   cmake --build build-fuzz -j"$jobs"
   ctest --test-dir build-fuzz --output-on-failure -j"$jobs" -E '^build-flags$'
 fi

@@ -179,7 +179,7 @@ void add_exact(CLI::App& app) {
   cmd->add_option("--max-rows", args->max_rows, "largest posterior table printed (default 10000)")->check(CLI::Range(1, 100000000));
   add_progress_option(cmd, args->progress);
   add_checkpoint_options(cmd, args->checkpoint,
-                         "levels of bounds mode (each pass's whole state, about the run's memory, beside FILE in FILE.lower and "
+                         "levels of bounds mode (each pass's state, a fraction of the run's memory, beside FILE in FILE.lower and "
                          "FILE.upper)",
                          " (the seconds aside)", "after each level");
   cmd->callback([args] { throw CLI::RuntimeError(run_exact(*args)); });

@@ -50,7 +50,7 @@ void add_optimize(CLI::App& app) {
   add_threads_option(cmd, args->threads, "interval: 2 runs the lower and upper inductions side by side (default 2)");
   add_progress_option(cmd, args->progress);
   add_checkpoint_options(cmd, args->checkpoint,
-                         "levels of the interval or double induction (each pass's whole state, about the run's memory, beside "
+                         "levels of the interval or double induction (each pass's state, a fraction of the run's memory, beside "
                          "FILE in FILE.lower and FILE.upper)",
                          " (the seconds aside)", "after each level");
   cmd->callback([args] {
