@@ -268,17 +268,12 @@ OptimumResult optimize(const Model& m, const OptimumOptions& o) {
   if (o.horizon < 0) throw InputError("", "{horizon}", "horizon must be >= 0");
   if (o.horizon > kMaxHorizon) throw WorkRefused("horizon over the limit of " + std::to_string(kMaxHorizon));
   if (o.arithmetic != Arithmetic::Exact) return optimize_directed(m, o);
-  if (o.checkpoint.enabled())
-    throw InputError("", "{checkpoint}", "the exact induction is not checkpointed (its levels are rational beliefs)",
-                     "use {arithmetic interval} (certified), or drop {checkpoint}");
   const MpfiPrecision precision(o.precision_bits);
   return Induction(m, o).run();
 }
 
 OptimumResult optimize_auto(const Model& m, OptimumOptions o, const OptimumRequest& request) {
   if (request.auto_arithmetic) o.arithmetic = Arithmetic::Exact;
-  const LevelCheckpoint checkpoint = o.checkpoint;
-  if (request.auto_arithmetic) o.checkpoint = {};  // only the interval induction is checkpointed (below)
   if (o.arithmetic == Arithmetic::Exact) {
     // Rational beliefs grow in size as well as number: exact runs at short horizons project
     // the full one before it starts.
@@ -290,7 +285,6 @@ OptimumResult optimize_auto(const Model& m, OptimumOptions o, const OptimumReque
       note("exact beliefs are projected to take about " + seconds_text(projected) +
            "; running the interval induction instead (certified; {arithmetic exact} to insist)");
       o.arithmetic = Arithmetic::Interval;
-      o.checkpoint = checkpoint;
     } else if (projected > request.max_seconds) {
       throw WorkRefused("the exact induction at horizon " + std::to_string(o.horizon) + " is projected to take " +
                         seconds_text(projected) + ", over {max_seconds " +

@@ -28,7 +28,7 @@ struct OptimumOptions {
   double max_beliefs = 5e6;  // refuse once the beliefs held would exceed this
   int threads = 2;           // interval: the lower and upper inductions run side by side
   ProgressFn progress;
-  LevelCheckpoint checkpoint;  // interval, double: per-level checkpoints (run_control.hpp); exact refuses them
+  LevelCheckpoint checkpoint;  // interval, double: per-level checkpoints (run_control.hpp); ignored by the exact induction
 };
 
 struct OptimumResult {

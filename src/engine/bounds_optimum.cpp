@@ -100,10 +100,9 @@ class MinOverActions : public BeliefInduction<D, MinOverActions<D>> {
   // per-level checkpoints: the last step's keys and choices (made while its nodes are)
   std::string signature() const { return extract_ ? "optimum, its policy kept" : walk_ ? "optimum, its table walked" : "optimum"; }
   std::uint32_t memory_states() const { return 1; }
-  void save_rule(engine::LevelFileWriter& w) const { w.put(last_keys_), w.put(leaf_choices_); }
-  void load_rule(engine::LevelFileReader& r) {
-    r.get(last_keys_), r.get(leaf_choices_);
-    if (!count_last_) last_keys_.clear();  // a lower pass that ran beside its partner counts none
+  template <class Stream>
+  void fields(Stream& s) {
+    s.field(last_keys_), s.field(leaf_choices_);
   }
   bool state_fits(int built) const {
     const bool last = built == o_.horizon - 1;

@@ -8,8 +8,8 @@
 //   leaf_done(q, a, q2, c, w), node_value(q, choice, v, last_choice), release(t)
 //   keeps_vectors(), keeps_levels(), forward_done(nodes_per_step),
 // and, for per-level checkpoints (LevelCheckpoint), what its state is between two levels:
-//   signature() (what else the state depends on), memory_states(), save_rule(w), load_rule(r),
-//   state_fits(built) (a restored state is one it can go on from).
+//   signature() (what else the state depends on), memory_states(), fields(stream) (its state,
+//   written and read alike), state_fits(built) (a restored state is one it can go on from).
 //
 // Work on unnormalised beliefs F(s0, s_t) = P(s0, s_t, o_{<t} | a_{<t}) and the homogeneous
 // extension of the value, W_t(F) = |F| V_t(F / |F|):
@@ -71,16 +71,13 @@ struct BlockSums {
       block[i] = 0;
     }
   }
-  // a checkpoint's copy, bit for bit (the block's long doubles too); a restored one must have
-  // the size it was made with
-  void save(LevelFileWriter& w) const {
-    w.put(block), w.put(total), w.put(nodes);
+  // a checkpoint's copy, bit for bit (the block's long doubles too), through a LevelFileWriter
+  // or LevelFileReader; a restored one fits when it has the size it was made with
+  template <class Stream>
+  void fields(Stream& s) {
+    s.field(block), s.field(total), s.field(nodes);
   }
-  void load(LevelFileReader& r) {
-    const std::size_t n = block.size();
-    r.get(block), r.get(total), r.get(nodes);
-    if (block.size() != n || total.size() != n) r.damaged("its sums have another size");
-  }
+  bool fits(std::size_t n) const { return block.size() == n && total.size() == n; }
   std::vector<double> sums() {  // each rounded with the FPU's direction
     flush();
     return std::vector<double>(total.begin(), total.end());
@@ -101,7 +98,23 @@ struct BeliefLevel {
   std::vector<std::uint32_t> q;  // memory state (0 for the optimum)
   std::size_t count = 0;
   std::size_t n() const { return count; }
+  // a checkpoint's copy (LevelFileWriter or LevelFileReader)
+  template <class Stream>
+  void fields(Stream& s) {
+    s.field(count), s.field(start), s.field(idx), s.field(val), s.field(q);
+    s.field(edge_start), s.field(edge_ao), s.field(edge_child), s.field(edge_scale);
+    s.field(value), s.field(choice);
+  }
 };
+
+// Whether `start` holds the offsets of n nodes into an array of `size`: n + 1 of them, from 0 to
+// size, in order (a restored checkpoint's levels and masses).
+inline bool offsets_fit(const std::vector<std::uint64_t>& start, std::size_t n, std::size_t size) {
+  if (start.size() != n + 1 || start[0] != 0 || start[n] != size) return false;
+  for (std::size_t k = 0; k < n; ++k)
+    if (start[k] > start[k + 1]) return false;
+  return true;
+}
 
 template <Dir D, class Rule>
 class BeliefInduction {
@@ -206,18 +219,9 @@ class BeliefInduction {
   // the counts, the levels' times (the projection's) and the rule's state.
   void save_levels(int built, const std::vector<std::uint64_t>& nodes_per_step, std::uint64_t leaves) {
     LevelFileWriter w(pass_file(), checkpoint_header());
-    w.put(built);
-    w.put(nodes_per_step);
-    w.put(leaves);
-    w.put(level_seconds_);
-    for (int t = 0; t <= built; ++t) {
-      const Level& L = levels_[t];
-      w.put(static_cast<std::uint64_t>(L.count));
-      w.put(L.start), w.put(L.idx), w.put(L.val), w.put(L.q);
-      w.put(L.edge_start), w.put(L.edge_ao), w.put(L.edge_child), w.put(L.edge_scale);
-      w.put(L.value), w.put(L.choice);
-    }
-    rule().save_rule(w);
+    w.field(built), w.field(nodes_per_step), w.field(leaves), w.field(level_seconds_);
+    for (int t = 0; t <= built; ++t) levels_[t].fields(w);
+    rule().fields(w);
     w.commit();
     if (o_.checkpoint.on_saved) o_.checkpoint.on_saved(pass_name(), built, o_.horizon - 1);
   }
@@ -234,24 +238,14 @@ class BeliefInduction {
     if (!r.exists()) return 0;
     r.expect(checkpoint_header(), "inputs or options");
     int built = 0;
-    r.get(built);
+    r.field(built);
     if (built < 1 || built > o_.horizon - 1) r.damaged("its level is out of range");
-    r.get(nodes_per_step);
-    r.get(leaves);
-    r.get(level_seconds_);
+    r.field(nodes_per_step), r.field(leaves), r.field(level_seconds_);
     if (nodes_per_step.size() != static_cast<std::size_t>(built) + 1 || level_seconds_.size() != static_cast<std::size_t>(built))
       r.damaged("its counts do not match its level");
     levels_.assign(levels_.size(), Level());
-    for (int t = 0; t <= built; ++t) {
-      Level& L = levels_[t];
-      std::uint64_t count = 0;
-      r.get(count);
-      L.count = static_cast<std::size_t>(count);
-      r.get(L.start), r.get(L.idx), r.get(L.val), r.get(L.q);
-      r.get(L.edge_start), r.get(L.edge_ao), r.get(L.edge_child), r.get(L.edge_scale);
-      r.get(L.value), r.get(L.choice);
-    }
-    rule().load_rule(r);
+    for (int t = 0; t <= built; ++t) levels_[t].fields(r);
+    rule().fields(r);
     r.finish();
     for (int t = 0; t <= built; ++t)
       if (!level_fits(t, built)) r.damaged("level " + std::to_string(t) + "'s arrays do not fit together");
@@ -267,24 +261,18 @@ class BeliefInduction {
   bool level_fits(int t, int built) const {
     const Level& L = levels_[t];
     const std::size_t n = L.count;
-    auto offsets = [n](const std::vector<std::uint64_t>& start, std::size_t size) {
-      if (start.size() != n + 1 || start[0] != 0 || start[n] != size) return false;
-      for (std::size_t k = 0; k < n; ++k)
-        if (start[k] > start[k + 1]) return false;
-      return true;
-    };
     if (L.q.size() != n) return false;
     for (std::uint32_t q : L.q)
       if (q >= rule().memory_states()) return false;
     const bool last = built == o_.horizon - 1;
     if (t == built ? !last || rule().keeps_vectors() : rule().keeps_vectors()) {  // else released (or streamed)
-      if (!offsets(L.start, L.idx.size()) || L.val.size() != L.idx.size()) return false;
+      if (!offsets_fit(L.start, n, L.idx.size()) || L.val.size() != L.idx.size()) return false;
       for (std::uint16_t i : L.idx)
         if (i >= S_ * N_) return false;
     }
     if (t < built) {
       const std::size_t e = L.edge_ao.size();
-      if (!offsets(L.edge_start, e) || L.edge_child.size() != e || L.edge_scale.size() != e) return false;
+      if (!offsets_fit(L.edge_start, n, e) || L.edge_child.size() != e || L.edge_scale.size() != e) return false;
       for (std::size_t k = 0; k < e; ++k)
         if (L.edge_ao[k] >= nAO_ || L.edge_child[k] >= levels_[t + 1].count) return false;
     } else if (!L.edge_start.empty() || !L.edge_ao.empty()) {

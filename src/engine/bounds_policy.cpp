@@ -58,6 +58,10 @@ struct SparseLevel {
   std::vector<std::uint64_t> start;
   std::vector<std::uint32_t> key;
   std::vector<double> val;
+  template <class Stream>
+  void fields(Stream& s) {  // a checkpoint's copy
+    s.field(start), s.field(key), s.field(val);
+  }
   void append(const std::vector<std::uint32_t>& keys, const std::vector<double>& vals) {
     if (start.empty()) start.assign(1, 0);
     key.insert(key.end(), keys.begin(), keys.end());
@@ -343,31 +347,24 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
            (hess_ ? ", Hessian" : "") + (post_ ? ", posterior" : "");
   }
   std::uint32_t memory_states() const { return static_cast<std::uint32_t>(policy_.n_memory()); }
-  void save_rule(engine::LevelFileWriter& w) const {
-    score_.save(w), pair_sums_.save(w), resid_.save(w);
+  template <class Stream>
+  void fields(Stream& s) {
+    score_.fields(s), pair_sums_.fields(s), resid_.fields(s);
     for (std::size_t t = 0; t < mass_of_.size(); ++t) {
-      w.put(mass_of_[t]);
-      w.put(counts_[t].start), w.put(counts_[t].key), w.put(counts_[t].val);
-      w.put(pairs_[t].start), w.put(pairs_[t].key), w.put(pairs_[t].val);
+      s.field(mass_of_[t]);
+      counts_[t].fields(s), pairs_[t].fields(s);
     }
   }
-  void load_rule(engine::LevelFileReader& r) {
-    score_.load(r), pair_sums_.load(r), resid_.load(r);
-    for (std::size_t t = 0; t < mass_of_.size(); ++t) {
-      r.get(mass_of_[t]);
-      r.get(counts_[t].start), r.get(counts_[t].key), r.get(counts_[t].val);
-      r.get(pairs_[t].start), r.get(pairs_[t].key), r.get(pairs_[t].val);
-    }
-  }
-  // The newest level's masses, counts and pairs, one per node, keyed within the parameters,
-  // unless it is the last (whose nodes keep none).
+  // The sums of the sizes they were made with; the newest level's masses, counts and pairs, one
+  // per node, keyed within the parameters, unless it is the last (whose nodes keep none).
   bool state_fits(int built) const {
+    if (!score_.fits(grad_ ? dim_ : 0) || !pair_sums_.fits(hess_ ? dim_ * dim_ : 0) ||
+        !resid_.fits(post_ ? static_cast<std::size_t>(o_.horizon + 1) * S_ : 0))
+      return false;
     if (built == o_.horizon - 1) return true;
     const std::size_t n = this->levels_[built].n();
     auto fits = [n](const SparseLevel& L, std::size_t keys) {
-      if (L.start.size() != n + 1 || L.start[0] != 0 || L.start[n] != L.key.size() || L.val.size() != L.key.size()) return false;
-      for (std::size_t k = 0; k < n; ++k)
-        if (L.start[k] > L.start[k + 1]) return false;
+      if (!engine::offsets_fit(L.start, n, L.key.size()) || L.val.size() != L.key.size()) return false;
       for (std::uint32_t key : L.key)
         if (key >= keys) return false;
       return true;

@@ -53,13 +53,13 @@ std::uint64_t StreamHash::value() const {
 LevelFileWriter::LevelFileWriter(const std::string& path, const std::string& header) : out_(path, "the checkpoint") {
   buffer_.reserve(kBuffer);
   raw(kMagic, kMagicBytes);
-  put(kByteOrder);
-  put(kLongDouble);
-  put(header);
+  field(kByteOrder);
+  field(kLongDouble);
+  field(header);
 }
 
-void LevelFileWriter::put(const std::string& s) {
-  put(static_cast<std::uint64_t>(s.size()));
+void LevelFileWriter::field(const std::string& s) {
+  field(static_cast<std::uint64_t>(s.size()));
   raw(s.data(), s.size());
 }
 
@@ -102,8 +102,8 @@ LevelFileReader::LevelFileReader(const std::string& path) : path_(path) {
   if (std::memcmp(magic, kMagic, kMagicBytes) != 0)
     throw InputError(path, "", "is not a checkpoint of bounds mode (apx-levels/1)", "give the file a --checkpoint run wrote");
   std::uint32_t order = 0, long_double = 0;
-  get(order);
-  get(long_double);
+  field(order);
+  field(long_double);
   if (order != kByteOrder || long_double != kLongDouble)
     throw InputError(path, "", "was written on another kind of machine (byte order or long double)",
                      "resume on the machine kind that wrote it, or start afresh without --resume");
@@ -111,13 +111,13 @@ LevelFileReader::LevelFileReader(const std::string& path) : path_(path) {
 
 void LevelFileReader::expect(const std::string& header, const std::string& what) {
   std::string saved;
-  get(saved);
+  field(saved);
   if (saved != header)
     throw InputError(path_, "", "was written by a run with other " + what + " (" + saved + "; this run " + header + ")",
                      "resume with the same inputs and options, or start afresh without --resume");
 }
 
-void LevelFileReader::get(std::string& s) {
+void LevelFileReader::field(std::string& s) {
   const std::uint64_t n = length(1);
   s.resize(n);
   raw(s.data(), n);
@@ -125,7 +125,7 @@ void LevelFileReader::get(std::string& s) {
 
 std::uint64_t LevelFileReader::length(std::size_t element) {
   std::uint64_t n = 0;
-  get(n);
+  field(n);
   if (n > left_ / element) damaged("an array runs past the end of the file");
   return n;
 }

@@ -4,7 +4,9 @@
 // previous level's file; read back with every length checked against the bytes left and the
 // checksum verified before anything read is used, so a damaged or foreign file is an
 // InputError, never a crash. Native byte order and long double: a checkpoint resumes on the
-// machine kind that wrote it (the header refuses another).
+// machine kind that wrote it (the header refuses another). Writer and reader share one name,
+// field(x), so that each saved structure lists its fields once, for both (a template on the
+// stream).
 // Internal to src/engine/.
 #pragma once
 #include <cstdint>
@@ -37,17 +39,17 @@ class LevelFileWriter {
   // `header`: what must match on reading (LevelFileReader::expect).
   LevelFileWriter(const std::string& path, const std::string& header);
   template <class T>
-  void put(const T& x) {
+  void field(const T& x) {
     static_assert(std::is_trivially_copyable_v<T>);
     raw(&x, sizeof x);
   }
   template <class T>
-  void put(const std::vector<T>& v) {
+  void field(const std::vector<T>& v) {
     static_assert(std::is_trivially_copyable_v<T>);
-    put(static_cast<std::uint64_t>(v.size()));
+    field(static_cast<std::uint64_t>(v.size()));
     raw(v.data(), v.size() * sizeof(T));
   }
-  void put(const std::string& s);
+  void field(const std::string& s);
   void commit();  // the checksum, then WholeFileWriter::commit
 
  private:
@@ -67,18 +69,18 @@ class LevelFileReader {
   // An InputError unless the file's header is `header` (`what`: "the run's inputs").
   void expect(const std::string& header, const std::string& what);
   template <class T>
-  void get(T& x) {
+  void field(T& x) {
     static_assert(std::is_trivially_copyable_v<T>);
     raw(&x, sizeof x);
   }
   template <class T>
-  void get(std::vector<T>& v) {
+  void field(std::vector<T>& v) {
     static_assert(std::is_trivially_copyable_v<T>);
     const std::uint64_t n = length(sizeof(T));
     v.resize(n);
     raw(v.data(), n * sizeof(T));
   }
-  void get(std::string& s);
+  void field(std::string& s);
   // The checksum, and nothing after it: call once the state is read, before it is used.
   void finish();
   [[noreturn]] void damaged(const std::string& why) const;
