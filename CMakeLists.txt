@@ -49,6 +49,23 @@ find_package(CGAL REQUIRED)
 find_library(GMP_LIB gmp REQUIRED)
 find_library(MPFR_LIB mpfr REQUIRED)
 find_library(MPFI_LIB mpfi REQUIRED)
+# MPI (Open MPI: libopenmpi-dev) is optional: with it, bounds mode's inductions run over mpirun's
+# ranks (include/apx/ranks.hpp); without it, or with -DAPX_MPI=OFF, apx is one process. The
+# sanitizer builds leave it out (Open MPI's own allocations would be reported as leaks).
+if(APX_SANITIZER_FLAGS)
+  set(APX_MPI_DEFAULT OFF)
+else()
+  set(APX_MPI_DEFAULT ON)
+endif()
+option(APX_MPI "Distribute bounds mode over MPI ranks when MPI is found" ${APX_MPI_DEFAULT})
+if(APX_MPI)
+  find_package(MPI COMPONENTS CXX)
+endif()
+set(APX_HAVE_MPI OFF)
+if(APX_MPI AND MPI_CXX_FOUND)
+  set(APX_HAVE_MPI ON)
+endif()
+message(STATUS "apx: MPI ranks ${APX_HAVE_MPI}")
 
 # The library. Where things live: src/numbers/ (the arithmetic: enclosures, MPFI, double
 # intervals, directed rounding), src/engine/ (the enumeration's run context and strategies,
@@ -73,12 +90,16 @@ set_target_properties(apxcertified PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_library(apxcore STATIC
   src/error.cpp src/files.cpp src/rational.cpp src/json_input.cpp src/model.cpp src/policy.cpp src/random_model.cpp
   src/claims.cpp src/check_values.cpp src/sampler.cpp src/sampling/posterior_filter.cpp src/gridworld.cpp src/training.cpp src/optimum.cpp src/projection.cpp src/run_control.cpp
-  src/engine/evaluate.cpp src/engine/auto_run.cpp src/engine/work.cpp src/engine/run_double.cpp src/engine/level_file.cpp
+  src/ranks.cpp src/engine/evaluate.cpp src/engine/auto_run.cpp src/engine/work.cpp src/engine/run_double.cpp src/engine/level_file.cpp
   src/trajectory.cpp src/importers/observe_act.cpp src/importers/cassandra.cpp src/importers/drn.cpp src/export/drn_chain.cpp
   $<TARGET_OBJECTS:apxcertified>)
 target_include_directories(apxcore PUBLIC include)
 target_link_libraries(apxcore PUBLIC nlohmann_json::nlohmann_json ${MPFI_LIB} ${MPFR_LIB} ${GMP_LIB} Threads::Threads)
 target_compile_options(apxcore PRIVATE -Wall -Wextra)
+if(APX_HAVE_MPI)
+  set_source_files_properties(src/ranks.cpp PROPERTIES COMPILE_DEFINITIONS APX_HAVE_MPI)
+  target_link_libraries(apxcore PUBLIC MPI::MPI_CXX)
+endif()
 # position-independent, so that the Python module (a shared object) can link it
 set_target_properties(apxcore PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

@@ -1,5 +1,6 @@
 // Files in and out (files.hpp).
 #include "apx/files.hpp"
+#include "apx/ranks.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -60,6 +61,7 @@ std::string temporary_name(const std::string& path) { return path + ".part-" + s
 
 WholeFileWriter::WholeFileWriter(std::string path, std::string what)
     : path_(std::move(path)), what_(std::move(what)), part_(temporary_name(path_)) {
+  if (ranks::rank() != 0) return;  // rank 0 alone writes
   refuse_directory(path_, what_);
   fd_ = ::open(part_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
   if (fd_ < 0) cannot_write(path_, what_, errno);
@@ -79,6 +81,7 @@ void WholeFileWriter::fail(int err) {
 }
 
 void WholeFileWriter::write(const void* data, std::size_t bytes) {
+  if (ranks::rank() != 0) return;
   const char* p = static_cast<const char*>(data);
   for (std::size_t done = 0; done < bytes;) {
     const ssize_t n = ::write(fd_, p + done, bytes - done);
@@ -89,6 +92,7 @@ void WholeFileWriter::write(const void* data, std::size_t bytes) {
 }
 
 void WholeFileWriter::commit() {
+  if (ranks::rank() != 0) return;
   if (::fsync(fd_) != 0 && errno != EINVAL) fail(errno);  // EINVAL: a file system without fsync (a pipe-like target)
   const int fd = fd_;
   fd_ = -1;

@@ -260,6 +260,7 @@ OptimumResult optimize_directed(const Model& m, const OptimumOptions& o) {
   res.policy = std::move(r.policy);
   res.reachable = std::move(r.reachable);
   res.table_rows = std::move(r.table_rows);
+  res.exchanged_per_step = std::move(r.exchanged_per_step);
   res.seconds = r.seconds;
   return res;
 }

@@ -39,3 +39,7 @@ if(APX_SANITIZE STREQUAL "")
   add_test(NAME cli-memory COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/memory_test.sh $<TARGET_FILE:apx> ${PROJECT_SOURCE_DIR})
 endif()
 add_test(NAME cli-resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume_test.sh $<TARGET_FILE:apx> ${PROJECT_SOURCE_DIR})
+# bounds mode and the optimum over MPI ranks (mpirun -np 2 and 3) against one process, bit for bit
+if(APX_HAVE_MPI)
+  add_test(NAME mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_test.sh $<TARGET_FILE:apx> ${PROJECT_SOURCE_DIR})
+endif()

@@ -54,6 +54,9 @@ struct BoundsResult {
   // 64-bit hash of their merge keys: a count only, they are evaluated unmerged)
   std::vector<std::uint64_t> nodes_per_step;
   std::uint64_t leaves = 0;                    // beliefs of step T evaluated (unmerged)
+  // Over MPI ranks (ranks.hpp): the bytes the ranks sent each other to build each step 1 .. T-1,
+  // all ranks and both passes together; empty in one process.
+  std::vector<std::uint64_t> exchanged_per_step;
   // Policy with gradient: d H / d theta_{q,a} in [gradient_lower, gradient_upper] at q * |A| + a, by
   // the score identity dH/dtheta_{q,a} = A_{q,a} - pi(a|q) sum_b A_{q,b}, A_{q,a} = sum_y P(y) h(y)
   // N_{q,a}(y) (h: posterior entropy, N: visits of memory q with action a), which holds because

@@ -83,6 +83,7 @@ struct EngineResult {
   Enclosure entropy;
   std::vector<Enclosure> gradient;  // index Policy::param_index(q, a)
   std::vector<Enclosure> hessian;   // row-major D x D, empty unless requested
+  std::vector<std::uint64_t> exchanged_per_step;  // bounds mode over MPI ranks: BoundsResult's
   double seconds = 0;
 };
 

@@ -19,6 +19,7 @@ std::string read_text_file(const std::string& file, const std::string& kind, std
 // (PATH.part-PID), flushed to the disk (fsync), then renamed over `path` (atomic on POSIX). A
 // failure (no space, a read-only folder, a path that is a directory) is an InputError naming the
 // path, `what` ("the model") and the system's reason, and leaves no temporary behind.
+// Over MPI ranks (ranks.hpp), rank 0 alone writes: on the others both are no-ops.
 void write_file_whole(const std::string& path, const std::string& text, const std::string& what);
 
 // A file written whole like write_file_whole, in pieces (a large binary file need not be held

@@ -43,6 +43,7 @@ struct OptimumResult {
   std::vector<char> reachable;  // [memory state]: the history occurs under the policy
   // interval and double mode, when `policy` does not fit: the table's rows (history, action)
   std::vector<std::pair<std::vector<int>, int>> table_rows;
+  std::vector<std::uint64_t> exchanged_per_step;  // interval, double over MPI ranks: BoundsResult's
   bool ties = false;  // exact mode: some choice could not be separated from a rival (values enclosed alike)
 };
 

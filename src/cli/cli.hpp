@@ -81,4 +81,10 @@ void print_summary(std::ostream& os, const EngineResult& r, const Model& m, cons
                    int threads, const std::string& note = "");
 std::string describe_arithmetic(const EngineResult& r);
 
+// Over MPI ranks (ranks.hpp), after a run; collective, so every rank calls it: each rank's peak
+// memory and seconds gathered on rank 0 beside the bytes exchanged per step, as JSON (null in
+// one process), and as one line for the tables.
+nlohmann::json ranks_report(const std::vector<std::uint64_t>& exchanged_per_step, double seconds);
+std::string ranks_line(const nlohmann::json& report);
+
 }  // namespace apx::cli

@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "apx/error.hpp"
+#include "apx/ranks.hpp"
 #include "apx/projection.hpp"
 #include "checkpoint.hpp"
 #include "cli.hpp"
@@ -70,6 +71,9 @@ int run_exact(const ExactArgs& a) {
   request.given_precision = a.precision_given ? a.precision : 0;
   request.posterior = a.posterior;
   request.on_note = [](const std::string& n) { std::cerr << "apx: note: " << with_flags(n) << "\n"; };
+  if (ranks::size() > 1 && o.mode != Mode::Bounds)
+    throw InputError("", "--mode", "over MPI ranks H is computed by bounds mode alone, not by " + a.mode + " mode",
+                     "add --mode bounds");
   // bounds mode's levels, checkpointed: what the result depends on (not --threads or the budgets)
   if (!a.checkpoint.file.empty() && (o.mode == Mode::Tree || o.mode == Mode::Merged))
     throw InputError("", "--checkpoint", "records the levels of bounds mode, not of " + a.mode + " mode",
@@ -92,9 +96,11 @@ int run_exact(const ExactArgs& a) {
   const EngineResult& r = run.result;
   const PrecisionChoice& choice = run.choice;
   finish_progress();
+  const nlohmann::json over_ranks = ranks_report(r.exchanged_per_step, r.seconds);
   if (a.json) {
     nlohmann::json j = result_json(r, m, p);
     j["mode"] = r.mode;
+    if (!over_ranks.is_null()) j["ranks"] = over_ranks;
     if (choice.chosen)
       j["precision_choice"] = {{"first_pass_width", choice.first_width},
                                {"target_width", a.width},
@@ -109,6 +115,7 @@ int run_exact(const ExactArgs& a) {
            << " carried), chosen from a first pass in double intervals (H's width "
            << std::setprecision(3) << choice.first_width << " at 53 bits; --width " << a.width << ")"
            << (choice.runs > 1 ? ", " + std::to_string(choice.runs) + " interval runs" : "") << "\n";
+    note << ranks_line(over_ranks);
     print_summary(std::cout, r, m, p, r.mode, o.threads, note.str());
     if (a.posterior) {
       std::cout << "\nposterior table (exact)\n";

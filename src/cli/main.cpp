@@ -1,5 +1,7 @@
 // apx: exact verification of active perception with initial-state uncertainty.
 #include <algorithm>
+#include <chrono>
+#include <thread>
 #include <csignal>
 #include <cstdint>
 #include <string>
@@ -8,11 +10,33 @@
 #include <new>
 
 #include "apx/error.hpp"
+#include "apx/ranks.hpp"
 #include "apx/run_control.hpp"
 #include "cli.hpp"
 
 namespace {
 void on_sigint(int) { apx::request_interrupt(); }
+
+// Over MPI ranks, rank 0 alone prints; the others keep their standard error for what may have
+// failed on that rank alone (a refusal, an internal error), marked with the rank.
+std::streambuf* rank_stderr = nullptr;
+struct NullBuffer : std::streambuf {
+  int overflow(int c) override { return c; }
+} null_buffer;
+void quiet_other_ranks() {
+  if (apx::ranks::rank() == 0) return;
+  std::cout.rdbuf(&null_buffer);
+  rank_stderr = std::cerr.rdbuf(&null_buffer);
+  if (!std::freopen("/dev/null", "w", stdout)) std::cout.setstate(std::ios::badbit);
+}
+std::ostream& local_failure() {
+  if (rank_stderr) {
+    std::cerr.rdbuf(rank_stderr);
+    std::cerr << "[rank " << apx::ranks::rank() << "] ";
+  }
+  return std::cerr;
+}
+int run(int argc, char** argv);
 
 std::size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> row(b.size() + 1);
@@ -49,7 +73,24 @@ void check_command_word(CLI::App& app, int argc, char** argv) {
 }
 }  // namespace
 
+// Over MPI ranks a failure ends every rank (a rank that failed alone would leave the others
+// waiting in an exchange); one process exits as usual.
 int main(int argc, char** argv) {
+  apx::ranks::start(&argc, &argv);
+  quiet_other_ranks();
+  const int code = run(argc, argv);
+  std::cout.flush();
+  if (code != 0 && apx::ranks::size() > 1) {
+    // a failure every rank meets (a bad option) is rank 0's to tell: the others give it time
+    if (apx::ranks::rank() != 0) std::this_thread::sleep_for(std::chrono::seconds(2));
+    apx::ranks::abort(code);
+  }
+  apx::ranks::stop();
+  return code;
+}
+
+namespace {
+int run(int argc, char** argv) {
   CLI::App app{
       "apx: computes H(S0 | Y), its gradient and Hessian for active perception in hidden Markov models\n"
       "exactly (rational arithmetic, certified logarithms), by enumerating every observation sequence.\n"
@@ -91,7 +132,7 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const apx::WorkRefused& e) {
     apx::cli::finish_progress();
-    std::cerr << "apx: refused: " << apx::cli::with_flags(e.raw()) << "\n";
+    local_failure() << "apx: refused: " << apx::cli::with_flags(e.raw()) << "\n";
     return 3;
   } catch (const apx::Interrupted&) {
     apx::cli::finish_progress();
@@ -100,13 +141,14 @@ int main(int argc, char** argv) {
   } catch (const std::bad_alloc&) {
     // an allocation past the memory guards' estimates (a worker's is rethrown on the main thread)
     apx::cli::finish_progress();
-    std::cerr << "apx: refused: out of memory (" << static_cast<long long>(apx::memory_available() / 1048576)
+    local_failure() << "apx: refused: out of memory (" << static_cast<long long>(apx::memory_available() / 1048576)
               << " MiB available to this process) (fix: lower the horizon or --max-memory, or raise the limit)\n";
     return 3;
   } catch (const std::exception& e) {
     apx::cli::finish_progress();
-    std::cerr << "apx: internal error: " << e.what() << "\n";
+    local_failure() << "apx: internal error: " << e.what() << "\n";
     return 4;
   }
   return 0;
 }
+}  // namespace

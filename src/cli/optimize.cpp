@@ -6,6 +6,7 @@
 
 #include "apx/error.hpp"
 #include "apx/optimum.hpp"
+#include "apx/ranks.hpp"
 #include "checkpoint.hpp"
 #include "cli.hpp"
 
@@ -68,6 +69,9 @@ void add_optimize(CLI::App& app) {
     request.auto_arithmetic = args->arithmetic == "auto";
     request.max_seconds = args->max_seconds;
     request.on_note = [](const std::string& n) { std::cerr << "apx: note: " << with_flags(n) << "\n"; };
+    if (ranks::size() > 1 && args->arithmetic != "interval" && args->arithmetic != "double")
+      throw InputError("", "--arithmetic", "over MPI ranks the optimum is the interval or double induction, not " + args->arithmetic,
+                       "add --arithmetic interval (certified) or --arithmetic double");
     // what the result depends on (not --threads or the budgets)
     if (!args->checkpoint.file.empty() && args->arithmetic == "exact")
       throw InputError("", "--checkpoint", "records the levels of the interval and double inductions, not the exact one",
@@ -85,6 +89,7 @@ void add_optimize(CLI::App& app) {
       throw;
     }
     finish_progress();
+    const nlohmann::json over_ranks = ranks_report(r.exchanged_per_step, r.seconds);
     const bool has_table = r.policy.n_memory() > 0 || !r.table_rows.empty();
     if (has_table && !args->table.empty()) {
       write_file_whole(args->table, optimal_policy_table(r, m).dump(1) + "\n", "the table");
@@ -115,6 +120,7 @@ void add_optimize(CLI::App& app) {
                           {"ties", r.ties},
                           {"seconds", r.seconds}};
       if (!by_memory.empty()) j["memory"] = mem;
+      if (!over_ranks.is_null()) j["ranks"] = over_ranks;
       std::cout << j.dump(1) << "\n";
     } else {
       std::cout << "model      " << m.file << ": " << m.n_states() << " states, " << m.n_obs() << " observations, "
@@ -133,7 +139,7 @@ void add_optimize(CLI::App& app) {
       else
         std::cout << " (distinct, steps 0.." << o.horizon << "; step " << o.horizon << " counted by hash, its " << r.leaves
                   << " beliefs evaluated unmerged)\n";
-      std::cout
+      std::cout << ranks_line(over_ranks)
                 << "seconds    " << std::setprecision(3) << r.seconds << "\n\n"
                 << "min over all observation-based policies of H(S0 | Y_{0:" << o.horizon << "}) in "
                 << (o.log2 ? "bits" : "nats") << "\n  lower " << r.optimum.lower << "\n  upper " << r.optimum.upper << "\n";

@@ -1,3 +1,4 @@
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <Eigen/Eigenvalues>
@@ -5,6 +6,8 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <sstream>
 #include <fstream>
 #include <chrono>
 #include <cmath>
@@ -14,6 +17,7 @@
 #include <mutex>
 
 #include "apx/error.hpp"
+#include "apx/ranks.hpp"
 #include "cli.hpp"
 
 namespace apx::cli {
@@ -249,6 +253,51 @@ void print_summary(std::ostream& os, const EngineResult& r, const Model& m, cons
       os << "  eigenvalues of the midpoint Hessian (double, uncertified): min " << std::setprecision(6)
          << eig.eigenvalues().minCoeff() << ", max " << eig.eigenvalues().maxCoeff() << "\n";
   }
+}
+
+nlohmann::json ranks_report(const std::vector<std::uint64_t>& exchanged_per_step, double seconds) {
+  if (ranks::size() == 1) return nullptr;
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  const std::uint64_t peak = static_cast<std::uint64_t>(usage.ru_maxrss) * 1024;  // Linux: KiB
+  ranks::Bytes mine(sizeof peak + sizeof seconds);
+  std::memcpy(mine.data(), &peak, sizeof peak);
+  std::memcpy(mine.data() + sizeof peak, &seconds, sizeof seconds);
+  const std::vector<ranks::Bytes> all = ranks::gather(0, mine);
+  if (ranks::rank() != 0) return nullptr;
+  nlohmann::json peaks = nlohmann::json::array(), times = nlohmann::json::array();
+  for (const ranks::Bytes& b : all) {
+    std::uint64_t p = 0;
+    double s = 0;
+    std::memcpy(&p, b.data(), sizeof p);
+    std::memcpy(&s, b.data() + sizeof p, sizeof s);
+    peaks.push_back(p);
+    times.push_back(s);
+  }
+  return {{"count", ranks::size()},
+          {"peak_memory_bytes", peaks},
+          {"seconds", times},
+          {"exchanged_bytes_per_step", exchanged_per_step}};
+}
+
+std::string ranks_line(const nlohmann::json& report) {
+  if (report.is_null()) return "";
+  std::uint64_t total = 0, largest = 0, exchanged = 0;
+  std::size_t slowest = 0;
+  const auto& peaks = report["peak_memory_bytes"];
+  const auto& times = report["seconds"];
+  for (std::size_t r = 0; r < peaks.size(); ++r) {
+    total += peaks[r].get<std::uint64_t>();
+    largest = std::max(largest, peaks[r].get<std::uint64_t>());
+    if (times[r].get<double>() > times[slowest].get<double>()) slowest = r;
+  }
+  for (const auto& b : report["exchanged_bytes_per_step"]) exchanged += b.get<std::uint64_t>();
+  std::ostringstream line;
+  line << "ranks      " << report["count"].get<int>() << " MPI ranks: peak memory " << std::fixed << std::setprecision(1)
+       << total / 1048576.0 << " MiB in all, " << largest / 1048576.0 << " MiB at most on one; slowest rank " << slowest
+       << " (" << std::setprecision(2) << times[slowest].get<double>() << " s); " << std::setprecision(1)
+       << exchanged / 1048576.0 << " MiB exchanged\n";
+  return line.str();
 }
 
 }  // namespace apx::cli

@@ -28,6 +28,7 @@ class MinOverActions : public BeliefInduction<D, MinOverActions<D>> {
     double value = 0;  // nats
     std::vector<std::uint64_t> nodes_per_step;
     std::uint64_t leaves = 0;
+    std::vector<std::uint64_t> exchanged;
     Policy policy;
     std::vector<char> reachable;
     std::vector<std::pair<std::vector<int>, int>> table_rows;  // walk: (history, action)
@@ -42,6 +43,7 @@ class MinOverActions : public BeliefInduction<D, MinOverActions<D>> {
   Result run() {
     Result res;
     res.value = this->induce(res.nodes_per_step, res.leaves);
+    res.exchanged = this->exchanged_per_step();
     if (o_.horizon == 0) {
       if (extract_) {
         res.policy = empty_policy(this->m_, 0);
@@ -52,6 +54,11 @@ class MinOverActions : public BeliefInduction<D, MinOverActions<D>> {
         res.reachable.assign(1, 1);
       }
       if (walk_) res.table_rows = {{{}, root_choice_}};
+      return res;
+    }
+    if (this->spread()) {
+      if (extract_) extract_policy_spread(res);
+      if (walk_) walk_table_spread(res);
       return res;
     }
     if (extract_) extract_policy(res);
@@ -86,6 +93,8 @@ class MinOverActions : public BeliefInduction<D, MinOverActions<D>> {
   void start(const BeliefLevel&) {}
   void root_leaf(int choice) { root_choice_ = choice; }
   void member(int, const BeliefLevel&, std::size_t, int, double) {}
+  void member_out(int, const BeliefLevel&, std::size_t, int, double, ranks::Bytes&) {}
+  void member_in(const unsigned char*, const unsigned char*) {}
   void node_done(int, const BeliefLevel&, std::size_t, std::uint32_t, bool) {}
   void leaf_done(std::uint32_t, int, std::uint32_t q2, double c, double) {
     if (count_last_) last_keys_.push_back(this->key_hash(c, q2));
@@ -114,22 +123,19 @@ class MinOverActions : public BeliefInduction<D, MinOverActions<D>> {
   }
   void forward_done(std::vector<std::uint64_t>& nodes_per_step) {
     if (!count_last_) return;  // the last step's distinct beliefs, by their merge keys' hashes
-    std::sort(last_keys_.begin(), last_keys_.end());
-    nodes_per_step.push_back(static_cast<std::uint64_t>(std::unique(last_keys_.begin(), last_keys_.end()) - last_keys_.begin()));
-    std::vector<std::uint64_t>().swap(last_keys_);
+    nodes_per_step.push_back(this->distinct_over_ranks(last_keys_));
   }
 
   // The optimal policy's rows, history -> action, for the histories that occur under it: the walk
   // follows the chosen action's edges, and the last step's choices were kept per (node, o).
   void walk_table(Result& res) {
     const int T = o_.horizon;
-    constexpr std::size_t kMaxRows = 1000000;
     std::vector<std::pair<std::vector<int>, int>> rows;
     std::vector<std::tuple<int, std::size_t, std::vector<int>>> stack{{0, 0, {}}};
     while (!stack.empty()) {
       auto [t, n, h] = stack.back();
       stack.pop_back();
-      if (rows.size() > kMaxRows) return;  // too many to write
+      if (rows.size() > kMaxRows) return;  // too many to write (checked again at the end)
       const BeliefLevel& L = levels_[t];
       const int a = L.choice[n];
       rows.emplace_back(h, a);
@@ -150,8 +156,123 @@ class MinOverActions : public BeliefInduction<D, MinOverActions<D>> {
           stack.emplace_back(t + 1, L.edge_child[e], std::move(h2));
         }
     }
+    if (rows.size() > kMaxRows) return;
     std::sort(rows.begin(), rows.end());
     res.table_rows = std::move(rows);
+  }
+  static constexpr std::size_t kMaxRows = 1000000;
+
+  // walk_table over ranks, level by level: each rank's rows, gathered on rank 0 and sorted there
+  // (the same set as one process's walk; the other ranks keep none). Stopped on every rank alike
+  // once the rows pass kMaxRows.
+  void walk_table_spread(Result& res) {
+    const int T = o_.horizon;
+    std::vector<std::pair<std::vector<int>, int>> rows;
+    std::vector<std::pair<std::uint64_t, std::vector<int>>> next;
+    if (this->me_ == 0) next.emplace_back(0, std::vector<int>());
+    std::uint64_t total = 0;
+    for (int t = 0; t < T; ++t) {
+      const auto here = this->route(t, next);
+      next.clear();
+      const std::size_t before = rows.size();
+      const BeliefLevel& L = levels_[t];
+      for (const auto& [n, h] : here) {
+        const int a = L.choice[n];
+        rows.emplace_back(h, a);
+        if (t == T - 1) {
+          for (int ob = 0; ob < nO_; ++ob) {
+            const std::uint8_t last = leaf_choices_[n * static_cast<std::size_t>(nO_) + ob];
+            if (last == 255) continue;
+            auto h2 = h;
+            h2.push_back(ob);
+            rows.emplace_back(std::move(h2), last);
+          }
+          continue;
+        }
+        for (std::uint64_t e = L.edge_start[n]; e < L.edge_start[n + 1]; ++e)
+          if (L.edge_ao[e] / nO_ == a) {
+            auto h2 = h;
+            h2.push_back(L.edge_ao[e] % nO_);
+            next.emplace_back(L.edge_child[e], std::move(h2));
+          }
+      }
+      total += ranks::sum(this->channel(), rows.size() - before);
+      if (total > kMaxRows) return;
+    }
+    ranks::Bytes mine;
+    for (const auto& [h, a] : rows) {
+      this->put(mine, static_cast<std::uint32_t>(h.size()));
+      for (int v : h) this->put(mine, static_cast<std::int32_t>(v));
+      this->put(mine, static_cast<std::int32_t>(a));
+    }
+    rows.clear();
+    for (const ranks::Bytes& b : ranks::gather(this->channel(), mine))
+      for (const unsigned char* p = b.data(); p < b.data() + b.size();) {
+        std::vector<int> h(this->template take<std::uint32_t>(p));
+        for (int& v : h) v = this->template take<std::int32_t>(p);
+        const int a = this->template take<std::int32_t>(p);
+        rows.emplace_back(std::move(h), a);
+      }
+    std::sort(rows.begin(), rows.end());
+    res.table_rows = std::move(rows);
+  }
+
+  // extract_policy over ranks, level by level: each rank's (memory state, action) choices,
+  // gathered on rank 0, which alone holds the policy.
+  void extract_policy_spread(Result& res) {
+    const int T = o_.horizon;
+    Policy p;
+    bool fits = true;
+    try {
+      p = empty_policy(this->m_, T);
+    } catch (const WorkRefused&) {
+      fits = false;
+    }
+    if (!fits) return;  // alike on every rank
+    std::vector<std::pair<std::uint64_t, std::vector<int>>> next;
+    if (this->me_ == 0) next.emplace_back(0, std::vector<int>{0});
+    ranks::Bytes chosen;  // (q, a) pairs
+    auto choose = [&](int q, int a) { this->put(chosen, static_cast<std::int32_t>(q)), this->put(chosen, static_cast<std::int32_t>(a)); };
+    for (int t = 0; t < T; ++t) {
+      const auto here = this->route(t, next);
+      next.clear();
+      const BeliefLevel& L = levels_[t];
+      for (const auto& [n, item] : here) {
+        const int q = item[0];
+        const int a = L.choice[n];
+        choose(q, a);
+        if (t == T - 1) {
+          for (int ob = 0; ob < nO_; ++ob) {
+            if (this->child(L, n, a * nO_ + ob) > 0) {
+              int a_last = 0;
+              this->leaf(0, &a_last);
+              choose(p.next[q][ob], a_last);
+            }
+            this->clear_f();
+          }
+          continue;
+        }
+        for (std::uint64_t e = L.edge_start[n]; e < L.edge_start[n + 1]; ++e)
+          if (L.edge_ao[e] / nO_ == a) next.emplace_back(L.edge_child[e], std::vector<int>{p.next[q][L.edge_ao[e] % nO_]});
+      }
+    }
+    const std::vector<ranks::Bytes> all = ranks::gather(this->channel(), chosen);
+    if (this->me_ != 0) return;
+    p.param = Parameterization::Probabilities;
+    p.file = "(optimal policy)";
+    p.values.assign(p.n_memory(), std::vector<Rational>(nA_, Rational(0)));
+    std::vector<char> set(p.n_memory(), 0);
+    for (const ranks::Bytes& b : all)
+      for (const unsigned char* c = b.data(); c < b.data() + b.size();) {
+        const int q = this->template take<std::int32_t>(c);
+        const int a = this->template take<std::int32_t>(c);
+        p.values[q][a] = 1;
+        set[q] = 1;
+      }
+    for (int q = 0; q < p.n_memory(); ++q)
+      if (!set[q]) p.values[q][0] = 1;
+    res.reachable = std::move(set);
+    res.policy = std::move(p);
   }
 
   // The upper pass's choices as a K = T policy (each merged node's choice serves all its
@@ -215,6 +336,7 @@ BoundsResult bounds_optimum(const Model& m, const BoundsOptions& o) {
     res.leaves = r.leaves;
     res.policy = std::move(r.policy);
     res.reachable = std::move(r.reachable);
+    engine::add_exchanged(r.exchanged, res);
   };
   if (!o.certified) {
     RoundingScope nearest(Dir::Nearest);
@@ -229,6 +351,7 @@ BoundsResult bounds_optimum(const Model& m, const BoundsOptions& o) {
         [&](bool report) { upper = MinOverActions<Dir::Up>(m, o, report, extract).run(); });
     engine::entropy_enclosure(lower.value, upper.value, o.log2, res);
     finish(upper);
+    engine::add_exchanged(lower.exchanged, res);
   }
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;

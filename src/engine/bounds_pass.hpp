@@ -7,6 +7,9 @@
 //   start(root), root_leaf(choice), member(t, cur, parent, ao, c), node_done(t + 1, into, first, q, last),
 //   leaf_done(q, a, q2, c, w), node_value(q, choice, v, last_choice), release(t)
 //   keeps_vectors(), keeps_levels(), forward_done(nodes_per_step),
+// over MPI ranks, member() in two halves: member_out(t, cur, parent, ao, c, bytes) on the
+// parent's rank writes what member() would add, member_in(begin, end) on the owner adds it,
+// and BlockSums::sums(channel, spread()) reduces the rule's sums over the ranks,
 // and, for per-level checkpoints (LevelCheckpoint), what its state is between two levels:
 //   signature() (what else the state depends on), memory_states(), fields(stream) (its state,
 //   written and read alike), state_fits(built) (a restored state is one it can go on from).
@@ -34,6 +37,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdint>
+#include <cstring>
 #include <exception>
 #include <limits>
 #include <sstream>
@@ -47,41 +51,91 @@
 #include "apx/hash.hpp"
 #include "apx/numbers/directed.hpp"
 #include "apx/projection.hpp"
+#include "apx/ranks.hpp"
+#include "exact_sums.hpp"
 #include "level_file.hpp"
 
 namespace apx::engine {
 
 // Directed rounding makes every addition's error one-sided, so a long sum drifts: terms go into an
-// extended-precision block, and every 4096 nodes the block into the total.
+// extended-precision block, and the block into an exact total (exact_sums.hpp) every 4096 nodes
+// and whenever the nodes pass into another unit, a level's hash bucket (kBuckets): MPI ranks own
+// whole buckets, so no block straddles two ranks, and the blocks, hence the totals, are the same
+// for every number of ranks. The totals are rounded once, in the pass's direction.
+constexpr int kBucketBits = 6;
+constexpr std::uint64_t kBuckets = std::uint64_t{1} << kBucketBits;
+// the unit of a node of level t with merge-key hash h (the root: 0)
+inline std::uint64_t node_unit(int t, std::uint64_t h) { return static_cast<std::uint64_t>(t) * kBuckets + (h >> (64 - kBucketBits)); }
 struct BlockSums {
-  std::vector<long double> block, total;
-  std::uint64_t nodes = 0;
+  std::vector<long double> block;
+  ExactSums total;
+  std::uint64_t nodes = 0, unit = 0;    // nodes so far in the unit
   void resize(std::size_t n) {
     block.assign(n, 0.0L);
-    total = block;
+    total.resize(n);
+    nodes = unit = 0;
   }
   std::size_t size() const { return block.size(); }
   void add(std::size_t i, double v) { block[i] += static_cast<long double>(v); }
+  void enter(std::uint64_t u) {  // the next node's unit
+    if (u == unit) return;
+    flush();
+    unit = u;
+    nodes = 0;
+  }
   void end_node() {
     if (++nodes % 4096 == 0) flush();
   }
   void flush() {
-    for (std::size_t i = 0; i < block.size(); ++i) {
-      total[i] += block[i];
-      block[i] = 0;
-    }
+    for (std::size_t i = 0; i < block.size(); ++i)
+      if (block[i] != 0) {
+        total.add(i, block[i]);
+        block[i] = 0;
+      }
   }
   // a checkpoint's copy, bit for bit (the block's long doubles too), through a LevelFileWriter
   // or LevelFileReader; a restored one fits when it has the size it was made with
   template <class Stream>
   void fields(Stream& s) {
-    s.field(block), s.field(total), s.field(nodes);
+    std::vector<std::uint64_t> words;
+    if constexpr (!Stream::reading) words = total.packed();
+    s.field(block), s.field(words), s.field(nodes), s.field(unit);
+    if constexpr (Stream::reading) restored_ = total.unpack(words, block.size());
   }
-  bool fits(std::size_t n) const { return block.size() == n && total.size() == n; }
-  std::vector<double> sums() {  // each rounded with the FPU's direction
+  bool fits(std::size_t n) const { return restored_ && block.size() == n && total.size() == n; }
+  // Each total, over all ranks (collective on the channel), rounded with the FPU's direction;
+  // over_ranks: each rank holds a share of the terms (a spread induction), else all of them.
+  std::vector<double> sums(int channel, bool over_ranks) {
     flush();
-    return std::vector<double>(total.begin(), total.end());
+    if (!over_ranks) return total.rounded();
+    ranks::Bytes mine;
+    const std::vector<std::uint64_t> words = total.packed();
+    mine.resize(words.size() * sizeof(std::uint64_t));
+    if (!words.empty()) std::memcpy(mine.data(), words.data(), mine.size());
+    ranks::Bytes result;
+    const std::vector<ranks::Bytes> all = ranks::gather(channel, mine);
+    if (ranks::rank() == 0) {
+      ExactSums sum;
+      sum.resize(size());
+      for (const ranks::Bytes& b : all) {  // in rank order (exact: any order would do)
+        std::vector<std::uint64_t> w(b.size() / sizeof(std::uint64_t));
+        if (!w.empty()) std::memcpy(w.data(), b.data(), b.size());
+        ExactSums part;
+        if (!part.unpack(w, size())) throw std::logic_error("bounds mode over ranks: a rank's sums do not fit");
+        sum.add(part);
+      }
+      const std::vector<double> r = sum.rounded();
+      result.resize(r.size() * sizeof(double));
+      if (!r.empty()) std::memcpy(result.data(), r.data(), result.size());
+    }
+    ranks::broadcast(channel, result);
+    std::vector<double> out(result.size() / sizeof(double));
+    if (!out.empty()) std::memcpy(out.data(), result.data(), result.size());
+    return out;
   }
+
+ private:
+  bool restored_ = true;
 };
 
 // The beliefs of one step: node n's entries, its children's edges, values and choices.
@@ -122,8 +176,9 @@ class BeliefInduction {
   using Level = BeliefLevel;
 
   BeliefInduction(const Model& m, const BoundsOptions& o, bool report)
-      : m_(m), o_(o), report_(report), N_(m.n_states()), S_(static_cast<int>(m.initial_support.size())),
-        nA_(m.n_actions()), nO_(m.n_obs()), nAO_(nA_ * nO_) {
+      : m_(m), o_(o), report_(report && ranks::rank() == 0), N_(m.n_states()), S_(static_cast<int>(m.initial_support.size())),
+        nA_(m.n_actions()), nO_(m.n_obs()), nAO_(nA_ * nO_), R_(ranks::size()), me_(ranks::rank()),
+        spread_(R_ > 1 && o.horizon >= 2) {
     // one matrix in the paper's class, one per action in a general model
     trans_.assign(m.n_transition_matrices(), std::vector<std::vector<std::pair<int, double>>>(N_));
     for (int a = 0; a < m.n_transition_matrices(); ++a)
@@ -150,6 +205,9 @@ class BeliefInduction {
     u_.assign(static_cast<std::size_t>(nAO_) * S_, 0.0);
     per_action_.assign(nA_, 0.0);
     leaf_action_ = per_action_;
+    if (spread_ && static_cast<std::uint64_t>(R_) > kBuckets)
+      throw WorkRefused("bounds mode spreads each level over at most " + std::to_string(kBuckets) + " MPI ranks (its hash buckets), not " +
+                        std::to_string(R_) + "; run with fewer ranks (more memory each)");
   }
 
   // W_0 at the prior (nats), the merged nodes per step and the leaves evaluated.
@@ -170,6 +228,15 @@ class BeliefInduction {
     nodes_per_step.push_back(1);
     root.count = 1;
     root.q.assign(1, 0);
+    if (spread_) {  // the root is rank 0's
+      first_.assign(levels_.size(), std::vector<std::uint64_t>());
+      first_[0].assign(R_ + 1, 1);
+      first_[0][0] = 0;
+      if (me_ != 0) {
+        root = Level();
+        root.start.assign(1, 0);
+      }
+    }
     if (T == 0) {
       for (std::size_t i = 0; i < root.idx.size(); ++i) touch(root.idx[i], root.val[i]);
       int choice = 0;
@@ -181,25 +248,41 @@ class BeliefInduction {
     }
     // levels 1 .. T-1; the nodes of level T-1 get their values from their leaves (evaluated on the
     // fly, not merged) as they are made, and their vectors are kept only to extract the policy
-    rule().start(root);
+    if (root.count == 1) rule().start(root);
     if (T == 1) {
       root.value.assign(1, 0.0);
       root.choice.assign(1, 0);
       root.value[0] = value_from_leaves(root, 0, 0, &root.choice[0], leaves);
     }
     const bool checkpointed = T >= 2 && o_.checkpoint.enabled();
+    if (checkpointed && spread_)
+      throw InputError("", "{checkpoint}", "per-level checkpoints are not written by a run over several MPI ranks yet",
+                       "run over ranks without it, or in one process with it");
     const int first = checkpointed ? resume_levels(nodes_per_step, leaves) : 0;
     for (int t = first; t + 1 < T; ++t) {
       const double began = seconds();
-      build_next(t, t + 2 == T, leaves);
-      nodes_per_step.push_back(levels_[t + 1].n());
+      if (spread_)
+        build_next_spread(t, t + 2 == T, leaves);
+      else
+        build_next(t, t + 2 == T, leaves);
+      nodes_per_step.push_back(spread_ ? first_[t + 1][R_] : levels_[t + 1].n());
       level_seconds_.push_back(seconds() - began);
       if (checkpointed) save_levels(t + 1, nodes_per_step, leaves);
     }
+    if (spread_) leaves = ranks::sum(channel(), leaves);
     rule().forward_done(nodes_per_step);
     backward();
-    return levels_[0].value[0];
+    if (!spread_) return levels_[0].value[0];
+    ranks::Bytes root_value(sizeof(double));  // rank 0's
+    if (me_ == 0) std::memcpy(root_value.data(), &levels_[0].value[0], sizeof(double));
+    ranks::broadcast(channel(), root_value);
+    double value = 0;
+    std::memcpy(&value, root_value.data(), sizeof(double));
+    return value;
   }
+
+  // Bytes the ranks sent each other per step (0 in one process), all ranks together.
+  const std::vector<std::uint64_t>& exchanged_per_step() const { return exchanged_; }
 
  protected:
   Rule& rule() { return static_cast<Rule&>(*this); }
@@ -293,10 +376,12 @@ class BeliefInduction {
       const Level& nxt = levels_[t + 1];
       cur.value.assign(cur.n(), 0.0);
       cur.choice.assign(cur.n(), 0);
+      std::vector<double> child_value;  // over ranks: the edges' children's values, fetched
+      if (spread_) child_values_spread(t, child_value);
       for (std::size_t n = 0; n < cur.n(); ++n) {
         std::fill(per_action_.begin(), per_action_.end(), 0.0);
         for (std::size_t e = cur.edge_start[n]; e < cur.edge_start[n + 1]; ++e)
-          per_action_[cur.edge_ao[e] / nO_] += cur.edge_scale[e] * nxt.value[cur.edge_child[e]];
+          per_action_[cur.edge_ao[e] / nO_] += cur.edge_scale[e] * (spread_ ? child_value[e] : nxt.value[cur.edge_child[e]]);
         int choice = 0;
         cur.value[n] = rule().combine(cur.q[n], per_action_, &choice);
         cur.choice[n] = static_cast<std::uint8_t>(choice);
@@ -469,8 +554,8 @@ class BeliefInduction {
     return tuples;
   }
 
-  // The members [i, end) of one key merged into acc_ (over acc_touched_, sorted): componentwise
-  // minimum (Down), maximum (Up), the first (Nearest); each member's edge points at node g.
+  // The members [i, end) of one key merged into acc_ (over acc_touched_, sorted); each member's
+  // edge points at node g.
   void merge_members(int t, const std::vector<Tuple>& tuples, std::size_t i, std::size_t end, std::size_t g) {
     Level& cur = levels_[t];
     for (std::size_t k = i; k < end; ++k) {
@@ -479,29 +564,35 @@ class BeliefInduction {
       cur.edge_child[tu.pos] = static_cast<std::uint32_t>(g);
       cur.edge_scale[tu.pos] = c;
       rule().member(t, cur, tu.parent, cur.edge_ao[tu.pos], c);
-      if (k == i) {
-        for (int x : touched_) {
-          acc_[x] = f_[x] / c;
-          acc_mark_[x] = 1;
-          acc_touched_.push_back(x);
-        }
-      } else if (D == Dir::Down) {
-        for (int x : acc_touched_) acc_[x] = mark_[x] ? std::min(acc_[x], f_[x] / c) : 0.0;
-      } else if (D == Dir::Up) {
-        for (int x : touched_) {
-          const double v = f_[x] / c;
-          if (!acc_mark_[x]) {
-            acc_mark_[x] = 1;
-            acc_touched_.push_back(x);
-            acc_[x] = v;
-          } else {
-            acc_[x] = std::max(acc_[x], v);
-          }
-        }
-      }
-      clear_f();
+      merge_one(k == i, c);
     }
     std::sort(acc_touched_.begin(), acc_touched_.end());
+  }
+
+  // One member, f_ / c over touched_ (sorted), into acc_: the first as it is, the others by
+  // componentwise minimum (Down) or maximum (Up); Nearest keeps the first.
+  void merge_one(bool first, double c) {
+    if (first) {
+      for (int x : touched_) {
+        acc_[x] = f_[x] / c;
+        acc_mark_[x] = 1;
+        acc_touched_.push_back(x);
+      }
+    } else if (D == Dir::Down) {
+      for (int x : acc_touched_) acc_[x] = mark_[x] ? std::min(acc_[x], f_[x] / c) : 0.0;
+    } else if (D == Dir::Up) {
+      for (int x : touched_) {
+        const double v = f_[x] / c;
+        if (!acc_mark_[x]) {
+          acc_mark_[x] = 1;
+          acc_touched_.push_back(x);
+          acc_[x] = v;
+        } else {
+          acc_[x] = std::max(acc_[x], v);
+        }
+      }
+    }
+    clear_f();
   }
 
   // Level t + 1 from level t: every child, keyed; members of a key merged into one node. With
@@ -533,32 +624,8 @@ class BeliefInduction {
       }
       std::size_t end = i;
       while (end < tuples.size() && same(end, i)) ++end;
-      nxt.q.push_back(tuples[i].q);
       merge_members(t, tuples, i, end, g);
-      Level& into = keep ? nxt : one;
-      if (!keep) {
-        one.idx.clear();
-        one.val.clear();
-        one.start.assign(1, 0);
-      }
-      const std::size_t first = into.start.size() - 1;
-      for (int x : acc_touched_) {
-        if (acc_[x] != 0) {
-          into.idx.push_back(static_cast<std::uint16_t>(x));
-          into.val.push_back(acc_[x]);
-        }
-        acc_[x] = 0;
-        acc_mark_[x] = 0;
-      }
-      acc_touched_.clear();
-      into.start.push_back(into.idx.size());
-      ++nxt.count;
-      rule().node_done(t + 1, into, first, tuples[i].q, last);
-      if (last) {
-        std::uint8_t choice = 0;
-        nxt.value.push_back(value_from_leaves(into, first, tuples[i].q, &choice, leaves));
-        nxt.choice.push_back(choice);
-      }
+      make_node(t, last, keep, one, tuples[i].q, tuples[i].hash, leaves);
       i = end;
     }
     // the parent level's vectors are no longer needed unless the policy is extracted
@@ -569,10 +636,284 @@ class BeliefInduction {
     rule().release(t);
   }
 
-  [[noreturn]] void refuse(int step, double count) const {
+  // Level t + 1's next node from acc_ (merged, over acc_touched_), memory q: stored (keep) or
+  // streamed through `one`; with `last`, its value from its leaves at once.
+  void make_node(int t, bool last, bool keep, Level& one, std::uint32_t q, std::uint64_t hash, std::uint64_t& leaves) {
+    Level& nxt = levels_[t + 1];
+    unit_ = node_unit(t + 1, hash);
+    nxt.q.push_back(q);
+    Level& into = keep ? nxt : one;
+    if (!keep) {
+      one.idx.clear();
+      one.val.clear();
+      one.start.assign(1, 0);
+    }
+    const std::size_t first = into.start.size() - 1;
+    for (int x : acc_touched_) {
+      if (acc_[x] != 0) {
+        into.idx.push_back(static_cast<std::uint16_t>(x));
+        into.val.push_back(acc_[x]);
+      }
+      acc_[x] = 0;
+      acc_mark_[x] = 0;
+    }
+    acc_touched_.clear();
+    into.start.push_back(into.idx.size());
+    ++nxt.count;
+    rule().node_done(t + 1, into, first, q, last);
+    if (last) {
+      std::uint8_t choice = 0;
+      nxt.value.push_back(value_from_leaves(into, first, q, &choice, leaves));
+      nxt.choice.push_back(choice);
+    }
+  }
+
+  // ---- Over MPI ranks (ranks.hpp). Each level is the ranks' shares concatenated in rank order,
+  // one process's level in its order: a node belongs to the owner of its merge key's hash, and
+  // one process orders nodes by that hash. first_[t][r] is rank r's first node's global index at
+  // level t; edge_child holds global indices. A child is made by its parent's rank and sent to
+  // its owner with its vector already divided by its scale (the same bits the owner's division
+  // would give), which merges it with the same operations in the same order as one process:
+  // members sorted by (hash, memory state, parent rank, edge position) are one process's
+  // (hash, memory state, edge position).
+  int channel() const { return D == Dir::Down ? 0 : D == Dir::Up ? 1 : 2; }
+  // the rank that owns a merge key's hash: its bucket's, buckets split into R_ contiguous runs, so
+  // that the ranks' nodes in rank order are in hash order and each rank holds whole buckets
+  int owner_of(std::uint64_t h) const { return static_cast<int>(((h >> (64 - kBucketBits)) * static_cast<std::uint64_t>(R_)) >> kBucketBits); }
+  static constexpr std::size_t kBatchBytes = std::size_t{64} << 20;  // children sent per exchange, per rank
+  template <class T>
+  static void put(ranks::Bytes& b, const T& v) {
+    const auto* p = reinterpret_cast<const unsigned char*>(&v);
+    b.insert(b.end(), p, p + sizeof(T));
+  }
+  template <class T>
+  static T take(const unsigned char*& p) {
+    T v;
+    std::memcpy(&v, p, sizeof(T));
+    p += sizeof(T);
+    return v;
+  }
+
+  // A child received by its owner: its key, whence it came (the parent's rank, the edge's
+  // position there, its arrival among that rank's) and where its vector lies in what came.
+  struct Arrival {
+    std::uint64_t hash;
+    std::uint32_t q, src, pos, nth;
+    std::uint64_t at;
+  };
+
+  // build_next over ranks: children made in batches of parents and sent to their owners, merged
+  // there, and their global node indices sent back to their parents' edges.
+  void build_next_spread(int t, bool last, std::uint64_t& leaves) {
+    Level& cur = levels_[t];
+    Level& nxt = levels_[t + 1];
+    const double children_share = last ? 0.05 : 0.25;
+    const std::uint64_t sent_before = ranks::bytes_sent(channel());
+    std::vector<ranks::Bytes> out(R_), in(R_);
+    std::vector<std::uint32_t> dest;  // per edge: the child's owner
+    cur.edge_start.assign(1, 0);
+    cur.edge_scale.clear();
+    for (std::size_t n = 0;;) {
+      for (std::size_t batch = 0; n < cur.n() && batch < kBatchBytes; ++n) {
+        if ((n & 1023) == 0) {
+          throw_if_interrupted();
+          progress(t, children_share * n / cur.n(), "step " + std::to_string(t + 1) + ": children");
+        }
+        for (int ao = 0; ao < nAO_; ++ao) {
+          if (!rule().acts(cur.q[n], ao / nO_)) continue;
+          const double c = child(cur, n, ao);
+          if (c > 0) {
+            if (dest.size() >= std::numeric_limits<std::uint32_t>::max()) refuse(t + 1, static_cast<double>(dest.size()));
+            const std::uint32_t q = rule().next(cur.q[n], ao % nO_);
+            const std::uint64_t h = key_hash(c, q);
+            const int r = owner_of(h);
+            ranks::Bytes& b = out[r];
+            const std::size_t before = b.size();
+            put(b, h), put(b, static_cast<std::uint32_t>(dest.size())), put(b, q);
+            put(b, static_cast<std::uint16_t>(touched_.size()));
+            for (int x : touched_) put(b, static_cast<std::uint16_t>(x));
+            for (int x : touched_) put(b, f_[x] / c);
+            const std::size_t length_at = b.size();  // the rule's terms of this member, for the owner
+            put(b, std::uint32_t{0});
+            rule().member_out(t, cur, n, ao, c, b);
+            const auto length = static_cast<std::uint32_t>(b.size() - length_at - sizeof(std::uint32_t));
+            std::memcpy(b.data() + length_at, &length, sizeof length);
+            batch += b.size() - before;
+            dest.push_back(static_cast<std::uint32_t>(r));
+            cur.edge_ao.push_back(static_cast<std::uint16_t>(ao));
+            cur.edge_scale.push_back(c);
+          }
+          clear_f();
+        }
+        cur.edge_start.push_back(dest.size());
+      }
+      std::vector<ranks::Bytes> got = ranks::all_to_all(channel(), out);
+      for (int r = 0; r < R_; ++r) {
+        if (in[r].empty())
+          in[r].swap(got[r]);
+        else
+          in[r].insert(in[r].end(), got[r].begin(), got[r].end());
+      }
+      if (!ranks::any(channel(), n < cur.n())) break;
+    }
+    std::vector<Arrival> arrivals;
+    std::vector<std::vector<std::uint32_t>> node_of(R_);  // per parent rank, per arrival: the node
+    for (int r = 0; r < R_; ++r) {
+      const unsigned char* p = in[r].data();
+      const unsigned char* end = p + in[r].size();
+      std::uint32_t nth = 0;
+      while (p < end) {
+        Arrival a{};
+        a.hash = take<std::uint64_t>(p), a.pos = take<std::uint32_t>(p), a.q = take<std::uint32_t>(p);
+        a.src = static_cast<std::uint32_t>(r), a.nth = nth++;
+        a.at = static_cast<std::uint64_t>(p - in[r].data());
+        const std::uint16_t nnz = take<std::uint16_t>(p);
+        p += nnz * (sizeof(std::uint16_t) + sizeof(double));
+        p += take<std::uint32_t>(p);  // the rule's terms
+        arrivals.push_back(a);
+      }
+      node_of[r].resize(nth);
+    }
+    std::sort(arrivals.begin(), arrivals.end(), [](const Arrival& a, const Arrival& b) {
+      return a.hash != b.hash ? a.hash < b.hash : a.q != b.q ? a.q < b.q : a.src != b.src ? a.src < b.src : a.pos < b.pos;
+    });
+    auto same = [&](std::size_t i, std::size_t k) { return arrivals[i].hash == arrivals[k].hash && arrivals[i].q == arrivals[k].q; };
+    std::size_t distinct = 0;
+    for (std::size_t i = 0; i < arrivals.size(); ++i) distinct += i == 0 || !same(i, i - 1);
+    const std::uint64_t most = ranks::max(channel(), static_cast<std::uint64_t>(distinct));
+    if (static_cast<double>(most) > o_.max_beliefs) refuse(t + 1, static_cast<double>(most), true);
+    cur.edge_child.assign(dest.size(), 0);
+    nxt.start.assign(1, 0);
+    const bool keep = !last || rule().keeps_vectors();
+    if (last) {
+      nxt.value.reserve(distinct);
+      nxt.choice.reserve(distinct);
+    }
+    Level one;  // a streamed node
+    for (std::size_t i = 0, g = 0; i < arrivals.size(); ++g) {
+      if ((g & 1023) == 0) {
+        throw_if_interrupted();
+        progress(t, children_share + (1 - children_share) * i / arrivals.size(), "step " + std::to_string(t + 1) + ": merging");
+      }
+      std::size_t end = i;
+      while (end < arrivals.size() && same(end, i)) ++end;
+      for (std::size_t k = i; k < end; ++k) {
+        const Arrival& a = arrivals[k];
+        const unsigned char* p = in[a.src].data() + a.at;
+        const std::uint16_t nnz = take<std::uint16_t>(p);
+        const unsigned char* vals = p + nnz * sizeof(std::uint16_t);
+        for (std::uint16_t j = 0; j < nnz; ++j) {
+          const auto x = take<std::uint16_t>(p);
+          touch(x, take<double>(vals));
+        }
+        const unsigned char* terms = vals;
+        const auto length = take<std::uint32_t>(terms);
+        rule().member_in(terms, terms + length);  // as member() would have, in the same order
+        node_of[a.src][a.nth] = static_cast<std::uint32_t>(g);
+        merge_one(k == i, 1.0);  // the vector came divided
+      }
+      std::sort(acc_touched_.begin(), acc_touched_.end());
+      make_node(t, last, keep, one, arrivals[i].q, arrivals[i].hash, leaves);
+      i = end;
+    }
+    std::vector<Arrival>().swap(arrivals);
+    for (ranks::Bytes& b : in) ranks::Bytes().swap(b);
+    // level t + 1's global indices, sent back to each child's parent in the order it came
+    const std::vector<std::uint64_t> counts = ranks::all_gather(channel(), nxt.count);
+    std::vector<std::uint64_t>& first = first_[t + 1];
+    first.assign(R_ + 1, 0);
+    for (int r = 0; r < R_; ++r) first[r + 1] = first[r] + counts[r];
+    if (first[R_] > std::numeric_limits<std::uint32_t>::max()) refuse(t + 1, static_cast<double>(first[R_]));
+    std::vector<ranks::Bytes> back(R_);
+    for (int r = 0; r < R_; ++r)
+      for (std::uint32_t local : node_of[r]) put(back[r], static_cast<std::uint32_t>(first[me_] + local));
+    std::vector<ranks::Bytes> index = ranks::all_to_all(channel(), back);
+    std::vector<const unsigned char*> at(R_);
+    for (int r = 0; r < R_; ++r) at[r] = index[r].data();
+    for (std::size_t e = 0; e < dest.size(); ++e) cur.edge_child[e] = take<std::uint32_t>(at[dest[e]]);
+    exchanged_.push_back(ranks::sum(channel(), ranks::bytes_sent(channel()) - sent_before));
+    if (!rule().keeps_vectors()) {
+      std::vector<std::uint16_t>().swap(cur.idx);
+      std::vector<double>().swap(cur.val);
+    }
+    rule().release(t);
+  }
+
+  // The values of level t's edges' children (level t + 1's, computed), from their owners: each
+  // rank asks for the nodes its edges name, in edge order, and the owners answer in that order.
+  void child_values_spread(int t, std::vector<double>& values) {
+    const Level& cur = levels_[t];
+    const Level& nxt = levels_[t + 1];
+    const std::vector<std::uint64_t>& first = first_[t + 1];
+    const std::size_t edges = cur.edge_child.size();
+    std::vector<std::uint32_t> from(edges);
+    std::vector<ranks::Bytes> ask(R_);
+    for (std::size_t e = 0; e < edges; ++e) {
+      const int r = static_cast<int>(std::upper_bound(first.begin(), first.end(), cur.edge_child[e]) - first.begin()) - 1;
+      from[e] = static_cast<std::uint32_t>(r);
+      put(ask[r], static_cast<std::uint32_t>(cur.edge_child[e] - first[r]));
+    }
+    const std::vector<ranks::Bytes> asked = ranks::all_to_all(channel(), ask);
+    std::vector<ranks::Bytes> answer(R_);
+    for (int r = 0; r < R_; ++r)
+      for (const unsigned char* p = asked[r].data(); p < asked[r].data() + asked[r].size();) {
+        const auto local = take<std::uint32_t>(p);
+        if (local >= nxt.n()) throw std::logic_error("bounds mode over ranks: a value asked of a node not held");
+        put(answer[r], nxt.value[local]);
+      }
+    const std::vector<ranks::Bytes> answers = ranks::all_to_all(channel(), answer);
+    std::vector<const unsigned char*> at(R_);
+    for (int r = 0; r < R_; ++r) at[r] = answers[r].data();
+    values.resize(edges);
+    for (std::size_t e = 0; e < edges; ++e) values[e] = take<double>(at[from[e]]);
+  }
+
+  // A walk over the levels (the optimum's policy): items at level t's nodes by global index,
+  // moved to the ranks that hold them; returns this rank's as (local index, payload), in the
+  // order the ranks sent them.
+  std::vector<std::pair<std::size_t, std::vector<int>>> route(int t, const std::vector<std::pair<std::uint64_t, std::vector<int>>>& items) {
+    const std::vector<std::uint64_t>& first = first_[t];
+    std::vector<ranks::Bytes> out(R_);
+    for (const auto& [node, payload] : items) {
+      const int r = static_cast<int>(std::upper_bound(first.begin(), first.end(), node) - first.begin()) - 1;
+      put(out[r], static_cast<std::uint64_t>(node - first[r]));
+      put(out[r], static_cast<std::uint32_t>(payload.size()));
+      for (int v : payload) put(out[r], static_cast<std::int32_t>(v));
+    }
+    std::vector<std::pair<std::size_t, std::vector<int>>> mine;
+    for (const ranks::Bytes& b : ranks::all_to_all(channel(), out))
+      for (const unsigned char* p = b.data(); p < b.data() + b.size();) {
+        const auto local = take<std::uint64_t>(p);
+        std::vector<int> payload(take<std::uint32_t>(p));
+        for (int& v : payload) v = take<std::int32_t>(p);
+        mine.emplace_back(static_cast<std::size_t>(local), std::move(payload));
+      }
+    return mine;
+  }
+  bool spread() const { return spread_; }
+  std::uint64_t first_node(int t) const { return first_[t][me_]; }
+
+  // The number of distinct keys over all ranks (this rank's in `keys`, consumed): each key
+  // counted by its owner.
+  std::uint64_t distinct_over_ranks(std::vector<std::uint64_t>& keys) {
+    if (spread_) {
+      std::vector<ranks::Bytes> out(R_);
+      for (std::uint64_t k : keys) put(out[owner_of(k)], k);
+      std::vector<std::uint64_t>().swap(keys);
+      for (const ranks::Bytes& b : ranks::all_to_all(channel(), out))
+        for (const unsigned char* p = b.data(); p < b.data() + b.size();) keys.push_back(take<std::uint64_t>(p));
+    }
+    std::sort(keys.begin(), keys.end());
+    const auto distinct = static_cast<std::uint64_t>(std::unique(keys.begin(), keys.end()) - keys.begin());
+    std::vector<std::uint64_t>().swap(keys);
+    return spread_ ? ranks::sum(channel(), distinct) : distinct;
+  }
+
+  [[noreturn]] void refuse(int step, double count, bool per_rank = false) const {
     std::ostringstream msg;
     msg << "backward induction at horizon " << o_.horizon << " holds " << count << " distinct beliefs at step " << step
-        << ", over the limit of " << o_.max_beliefs << " ({" << o_.max_beliefs_name << "}); horizon " << step
+        << (per_rank ? " on one MPI rank" : "") << ", over the limit of " << o_.max_beliefs << " ({" << o_.max_beliefs_name
+        << "}" << (per_rank ? ", per rank" : "") << "); horizon " << step
         << " fits, or raise {" << o_.max_beliefs_name << "}";
     throw WorkRefused(msg.str());
   }
@@ -581,6 +922,11 @@ class BeliefInduction {
   const BoundsOptions& o_;
   bool report_;
   int N_, S_, nA_, nO_, nAO_;
+  int R_, me_;   // ranks, and this one
+  bool spread_;  // the levels are spread over the ranks
+  std::vector<std::vector<std::uint64_t>> first_;  // over ranks: [t][r] rank r's first node at level t, [t][R] the level's
+  std::vector<std::uint64_t> exchanged_;           // over ranks: bytes sent per step, all ranks
+  std::uint64_t unit_ = 0;                         // the node being made: its unit (BlockSums)
   std::vector<std::vector<std::vector<std::pair<int, double>>>> trans_;  // [a or 0][x]: (y, P(y | x, a))
   std::vector<double> emit_;
   std::vector<std::vector<std::pair<int, double>>> emit_nz_;
@@ -657,6 +1003,12 @@ inline void entropy_enclosure(double lower, double upper, bool log2, BoundsResul
   }
   res.lower = lo;
   res.upper = hi;
+}
+
+// A pass's bytes exchanged per step, added into the result's.
+inline void add_exchanged(const std::vector<std::uint64_t>& pass, BoundsResult& res) {
+  if (res.exchanged_per_step.size() < pass.size()) res.exchanged_per_step.resize(pass.size(), 0);
+  for (std::size_t t = 0; t < pass.size(); ++t) res.exchanged_per_step[t] += pass[t];
 }
 
 // The common refusals of both uses.

@@ -8,6 +8,7 @@
 #include <chrono>
 
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 #include "apx/bounds.hpp"
@@ -90,6 +91,7 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
     std::vector<double> residual;  // posterior: sum_{y_{0:t}} R_k(P(., y_{0:t})), [t * |S0| + k]
     std::vector<std::uint64_t> nodes_per_step;
     std::uint64_t leaves = 0;
+    std::vector<std::uint64_t> exchanged;
   };
 
   PolicyExpectation(const Model& m, const Policy& policy, const BoundsOptions& o, bool report)
@@ -118,9 +120,10 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
   Result run() {
     Result res;
     res.value = this->induce(res.nodes_per_step, res.leaves);
-    res.score = score_.sums();
-    res.pairs = pair_sums_.sums();
-    res.residual = resid_.sums();
+    res.exchanged = this->exchanged_per_step();
+    res.score = score_.sums(this->channel(), this->spread());
+    res.pairs = pair_sums_.sums(this->channel(), this->spread());
+    res.residual = resid_.sums(this->channel(), this->spread());
     return res;
   }
 
@@ -196,8 +199,8 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
     this->clear_f();
   }
 
-  void pair_add(std::size_t i, std::size_t j, double v) {  // the pair {i, j}, either order
-    pair_acc_.add(static_cast<std::uint32_t>(i <= j ? i * dim_ + j : j * dim_ + i), v);
+  std::uint32_t pair_key(std::size_t i, std::size_t j) const {  // the pair {i, j}, either order
+    return static_cast<std::uint32_t>(i <= j ? i * dim_ + j : j * dim_ + i);
   }
   // B_ij += v and B_ji += v for i != j; B_ii += v
   void b_add(std::size_t i, std::size_t j, double v) {
@@ -226,32 +229,82 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
       for (int a = 0; a < nA_; ++a) b_add(a, a, pi_[a] * this->leaf_action_[a]);
   }
   // The child's histories: the parent's, times pi(a | q_parent) c, one more visit of (q_parent, a).
-  void member(int t, const BeliefLevel& cur, std::size_t parent, int ao, double c) {
-    if (!mass_) return;
+  // The terms go to a sink, in order: mass(v) into the node's mass, count(key, v) into its count
+  // masses, pair(key, v) into its pair masses; member() adds them at once, member_out() writes
+  // them for the child's rank, whose member_in() adds them.
+  template <class Sink>
+  void member_terms(int t, const BeliefLevel& cur, std::size_t parent, int ao, double c, Sink& sink) {
     const std::uint32_t key = cur.q[parent] * static_cast<std::uint32_t>(nA_) + ao / nO_;
     const double step = pi_[key] * c;
     const double kp = mass_of_[t][parent] * step;
-    node_mass_ += kp;
+    sink.mass(kp);
     const SparseLevel& C = counts_[t];
     if (grad_) {
-      for (std::uint64_t e = C.start[parent]; e < C.start[parent + 1]; ++e) count_acc_.add(C.key[e], C.val[e] * step);
-      count_acc_.add(key, kp);
+      for (std::uint64_t e = C.start[parent]; e < C.start[parent + 1]; ++e) sink.count(C.key[e], C.val[e] * step);
+      sink.count(key, kp);
     }
     if (hess_) {  // D' = step (D + e_k C^T + C e_k^T + K e_k e_k^T), k = key, from the parent's D, C, K
       const SparseLevel& P = pairs_[t];
-      for (std::uint64_t e = P.start[parent]; e < P.start[parent + 1]; ++e) pair_acc_.add(P.key[e], P.val[e] * step);
+      for (std::uint64_t e = P.start[parent]; e < P.start[parent + 1]; ++e) sink.pair(P.key[e], P.val[e] * step);
       for (std::uint64_t e = C.start[parent]; e < C.start[parent + 1]; ++e) {
         const double v = C.val[e] * step;
-        pair_add(C.key[e], key, C.key[e] == key ? 2 * v : v);
+        sink.pair(pair_key(C.key[e], key), C.key[e] == key ? 2 * v : v);
       }
-      pair_add(key, key, kp);
+      sink.pair(pair_key(key, key), kp);
     }
+  }
+  struct AddTerms {
+    PolicyExpectation& p;
+    void mass(double v) { p.node_mass_ += v; }
+    void count(std::uint32_t k, double v) { p.count_acc_.add(k, v); }
+    void pair(std::uint32_t k, double v) { p.pair_acc_.add(k, v); }
+  };
+  struct WriteTerms {  // (kind, key, value): 0 mass, 1 count, 2 pair
+    ranks::Bytes& b;
+    void put(std::uint8_t kind, std::uint32_t k, double v) {
+      const std::size_t at = b.size();
+      b.resize(at + 1 + sizeof k + sizeof v);
+      b[at] = kind;
+      std::memcpy(b.data() + at + 1, &k, sizeof k);
+      std::memcpy(b.data() + at + 1 + sizeof k, &v, sizeof v);
+    }
+    void mass(double v) { put(0, 0, v); }
+    void count(std::uint32_t k, double v) { put(1, k, v); }
+    void pair(std::uint32_t k, double v) { put(2, k, v); }
+  };
+  void member(int t, const BeliefLevel& cur, std::size_t parent, int ao, double c) {
+    if (!mass_) return;
+    AddTerms add{*this};
+    member_terms(t, cur, parent, ao, c, add);
+  }
+  void member_out(int t, const BeliefLevel& cur, std::size_t parent, int ao, double c, ranks::Bytes& b) {
+    if (!mass_) return;
+    WriteTerms write{b};
+    member_terms(t, cur, parent, ao, c, write);
+  }
+  void member_in(const unsigned char* p, const unsigned char* end) {
+    AddTerms add{*this};
+    constexpr std::size_t kTerm = 1 + sizeof(std::uint32_t) + sizeof(double);
+    for (; p + kTerm <= end; p += kTerm) {
+      std::uint32_t k = 0;
+      double v = 0;
+      std::memcpy(&k, p + 1, sizeof k);
+      std::memcpy(&v, p + 1 + sizeof k, sizeof v);
+      if (p[0] == 0)
+        add.mass(v);
+      else if (p[0] == 1)
+        add.count(k, v);
+      else
+        add.pair(k, v);
+    }
+    if (p != end) throw std::logic_error("bounds mode over ranks: a member's terms do not fit");
   }
   // Node `first` of level t (the merged members' sums done): its count masses collected, its
   // mass and counts stored for its children (not for the last level's, whose children are
   // leaves), and its own posterior residual.
   void node_done(int t, const BeliefLevel& into, std::size_t first, std::uint32_t q, bool last) {
     const double mass = node_mass_;
+    score_.enter(this->unit_), pair_sums_.enter(this->unit_), resid_.enter(this->unit_);
     if (grad_) {
       count_acc_.take_sorted(node_keys_, node_vals_);
       if (!last) counts_[t].append(node_keys_, node_vals_);
@@ -482,6 +535,7 @@ BoundsResult bounds_policy_entropy(const Model& m, const Policy& p, const Bounds
   auto finish = [&](auto& r) {
     res.nodes_per_step = r.nodes_per_step;
     res.leaves = r.leaves;
+    engine::add_exchanged(r.exchanged, res);
   };
   if (!o.certified) {
     RoundingScope nearest(Dir::Nearest);
@@ -499,6 +553,7 @@ BoundsResult bounds_policy_entropy(const Model& m, const Policy& p, const Bounds
     if (o.gradient || o.hessian) derivative_enclosures(p, o, lower.score, upper.score, lower.pairs, upper.pairs, res);
     if (o.posterior) posterior_enclosure(m, lower.residual, upper.residual, res);
     finish(upper);
+    engine::add_exchanged(lower.exchanged, res);
   }
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;

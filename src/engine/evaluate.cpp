@@ -167,6 +167,7 @@ EngineResult evaluate_bounds(const Model& m, const Policy& p, const EngineOption
   WorkEstimate w = estimate_work(m, p, opts.horizon);
   if (w.exact) res.sequences = engine::count_str(static_cast<engine::Count>(w.sequences_per_depth.back()));
   for (auto c : r.nodes_per_step) res.classes += c;
+  res.exchanged_per_step = r.exchanged_per_step;
   res.entropy = b.certified ? enclosure_of_bounds(r.lower, r.upper) : enclosure_of(r.lower);
   for (std::size_t i = 0; i < r.gradient_lower.size(); ++i)
     res.gradient.push_back(b.certified ? enclosure_of_bounds(r.gradient_lower[i], r.gradient_upper[i])

@@ -36,6 +36,7 @@ class StreamHash {
 
 class LevelFileWriter {
  public:
+  static constexpr bool reading = false;
   // `header`: what must match on reading (LevelFileReader::expect).
   LevelFileWriter(const std::string& path, const std::string& header);
   template <class T>
@@ -62,6 +63,7 @@ class LevelFileWriter {
 
 class LevelFileReader {
  public:
+  static constexpr bool reading = true;
   // Opens `path` (exists() is false when there is none) and checks its format and machine kind:
   // an InputError when it is no level file or from another kind of machine.
   explicit LevelFileReader(const std::string& path);

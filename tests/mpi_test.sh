@@ -1,0 +1,123 @@
+#!/usr/bin/env bash
+# Bounds mode and the directed optimum over MPI ranks (mpirun -np 2 and 3, oversubscribed on a
+# small machine) against one process, bit for bit: H's enclosure, its gradient and Hessian, the
+# beliefs per step, the optimum, its table and its K = T policy, on random models and the grid world at small T, with
+# one and two threads; and what a run over ranks refuses.
+# Usage: mpi_test.sh APX_BINARY SOURCE_DIR
+set -euo pipefail
+apx=$1
+src=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+py=python3
+[ -x /usr/bin/python3 ] && py=/usr/bin/python3
+# Open MPI refuses root unless told; shared memory without ptrace's single copy (containers)
+if [ "$(id -u)" = 0 ]; then export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1; fi
+export OMPI_MCA_btl_vader_single_copy_mechanism=none OMPI_MCA_rmaps_base_oversubscribe=1
+mpi() { local np=$1; shift; mpirun --oversubscribe -np "$np" "$@"; }
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+# Random models (rational probabilities with zeros) and memory-1 policies for them.
+"$py" - "$tmp" <<'EOF'
+import json, random, sys
+from fractions import Fraction
+out = sys.argv[1]
+def dist(rng, keys, zeros=True):
+    w = [rng.randint(0 if zeros else 1, 5) for _ in keys]
+    if sum(w) == 0: w[0] = 1
+    s = sum(w)
+    return {k: str(Fraction(x, s)) for k, x in zip(keys, w) if x}
+for seed in range(4):
+    rng = random.Random(seed)
+    n, na, no = rng.randint(2, 4), rng.randint(2, 3), rng.randint(2, 3)
+    S = [f"s{i}" for i in range(n)]; A = [f"a{i}" for i in range(na)]; O = [f"o{i}" for i in range(no)]
+    m = {"format": "apx-model/1", "name": f"random {seed}", "states": S, "observations": O, "actions": A,
+         "initial": dist(rng, S, zeros=False),
+         "transition": {s: dist(rng, S) for s in S},
+         "emission": {s: {a: dist(rng, O) for a in A} for s in S}}
+    json.dump(m, open(f"{out}/random{seed}.json", "w"))
+    rows = [{"history": h, "values": dist(rng, A, zeros=False)} for h in [[]] + [[o] for o in O]]
+    json.dump({"format": "apx-policy/1", "memory": 1, "parameterization": "probabilities", "rows": rows},
+              open(f"{out}/random{seed}-policy.json", "w"))
+EOF
+
+# The JSON results of two runs, equal but for their seconds (nlohmann's doubles round-trip, so
+# equal parsed numbers are equal bits).
+same_json() {
+  "$py" - "$1" "$2" <<'EOF' || fail "$3: $1 and $2 differ"
+import json, sys
+def strip(x):
+    if isinstance(x, dict): return {k: strip(v) for k, v in x.items() if k not in ("seconds", "ranks")}
+    if isinstance(x, list): return [strip(v) for v in x]
+    return x
+a, b = (strip(json.load(open(p))) for p in sys.argv[1:3])
+sys.exit(0 if a == b else 1)
+EOF
+}
+
+runs=0
+for seed in 0 1 2 3; do
+  model=$tmp/random$seed.json
+  for T in 3 5; do
+    "$apx" optimize "$model" --horizon "$T" --arithmetic interval --json --table "$tmp/one.table" \
+      --policy-out "$tmp/one.policy" >"$tmp/one.json" 2>/dev/null
+    derivatives=(); [ "$T" = 3 ] && derivatives=(--hessian)  # the gradient always, the Hessian at T = 3
+    "$apx" exact "$model" "$tmp/random$seed-policy.json" --horizon "$T" --mode bounds "${derivatives[@]}" --json \
+      >"$tmp/one-h.json" 2>/dev/null
+    for np in 2 3; do
+      for threads in 1 2; do
+        mpi "$np" "$apx" optimize "$model" --horizon "$T" --arithmetic interval --threads "$threads" --json \
+          --table "$tmp/many.table" --policy-out "$tmp/many.policy" >"$tmp/many.json" 2>"$tmp/err" ||
+          { cat "$tmp/err" >&2; fail "optimize over $np ranks"; }
+        same_json "$tmp/one.json" "$tmp/many.json" "random $seed optimize T=$T, $np ranks, $threads threads"
+        cmp -s "$tmp/one.table" "$tmp/many.table" || fail "random $seed T=$T: the table over $np ranks differs"
+        cmp -s "$tmp/one.policy" "$tmp/many.policy" || fail "random $seed T=$T: the policy over $np ranks differs"
+        mpi "$np" "$apx" exact "$model" "$tmp/random$seed-policy.json" --horizon "$T" --mode bounds "${derivatives[@]}" \
+          --threads "$threads" --json >"$tmp/many-h.json" 2>"$tmp/err" || { cat "$tmp/err" >&2; fail "exact over $np ranks"; }
+        same_json "$tmp/one-h.json" "$tmp/many-h.json" "random $seed exact T=$T, $np ranks, $threads threads"
+        runs=$((runs + 2))
+      done
+    done
+  done
+done
+
+# The grid world (models/gridworld.json) at small T: the optimum in uncertified doubles with its
+# table, and H with its gradient under the trained policy.
+grid=$src/models/gridworld.json
+"$apx" optimize "$grid" --horizon 4 --arithmetic double --json --table "$tmp/one.table" >"$tmp/one.json" 2>/dev/null
+mpi 3 "$apx" optimize "$grid" --horizon 4 --arithmetic double --json --table "$tmp/many.table" >"$tmp/many.json" 2>/dev/null ||
+  fail "grid world optimize over 3 ranks"
+same_json "$tmp/one.json" "$tmp/many.json" "grid world optimize T=4"
+cmp -s "$tmp/one.table" "$tmp/many.table" || fail "grid world: the table over 3 ranks differs"
+"$apx" exact "$grid" "$src/models/gridworld-apx-trained.json" --horizon 5 --mode bounds --json \
+  >"$tmp/one-h.json" 2>/dev/null
+mpi 2 "$apx" exact "$grid" "$src/models/gridworld-apx-trained.json" --horizon 5 --mode bounds --json \
+  >"$tmp/many-h.json" 2>/dev/null || fail "grid world exact over 2 ranks"
+same_json "$tmp/one-h.json" "$tmp/many-h.json" "grid world exact T=5"
+runs=$((runs + 2))
+
+# The run over ranks says what it sent: bytes per built step (steps 1 .. T-1), some of them
+# nonzero, and each rank's peak memory.
+"$py" - "$tmp/many-h.json" <<'EOF' || fail "the exchanged bytes per step"
+import json, sys
+r = json.load(open(sys.argv[1]))["ranks"]
+assert r["count"] == 2, r
+assert len(r["exchanged_bytes_per_step"]) == 4 and sum(r["exchanged_bytes_per_step"]) > 0, r
+assert len(r["peak_memory_bytes"]) == 2 and all(b > 0 for b in r["peak_memory_bytes"]), r
+EOF
+
+# Refusals over ranks: a clear message and a non-zero exit, never a hang.
+expect_refusal() {
+  local what=$1 pattern=$2
+  shift 2
+  if timeout 60 "$@" >"$tmp/out" 2>"$tmp/err"; then fail "$what: accepted"; fi
+  grep -q -- "$pattern" "$tmp/err" || { cat "$tmp/err" >&2; fail "$what: no message naming $pattern"; }
+}
+expect_refusal "tree mode over ranks" "add --mode bounds" mpirun --oversubscribe -np 2 "$apx" exact "$tmp/random0.json" \
+  "$tmp/random0-policy.json" --horizon 3 --mode tree
+expect_refusal "exact optimum over ranks" "add --arithmetic interval" mpirun --oversubscribe -np 2 "$apx" optimize "$tmp/random0.json" --horizon 3
+expect_refusal "checkpoint over ranks" "checkpoint" mpirun --oversubscribe -np 2 "$apx" optimize "$tmp/random0.json" --horizon 3 \
+  --arithmetic interval --checkpoint "$tmp/ck"
+expect_refusal "max-beliefs per rank" "per rank" mpirun --oversubscribe -np 2 "$apx" optimize "$grid" --horizon 6 --arithmetic interval \
+  --max-beliefs 50
+echo "mpi: $runs runs over ranks equal to one process, bit for bit; refusals named"
