@@ -144,7 +144,7 @@ def test_the_gil_is_released_while_the_engine_runs():
 
 def test_ctrl_c_raises_keyboard_interrupt():
     code = ("import apx, sys; m = apx.Model.load(sys.argv[1]); p = apx.Policy.load(sys.argv[2], m); "
-            "print('running', flush=True); apx.exact(m, p, horizon=19, mode='tree', max_work=1e15, max_seconds=1e9)")
+            "print('running', flush=True); apx.exact(m, p, horizon=16, mode='tree', max_work=1e15, max_seconds=1e9)")
     proc = subprocess.Popen([sys.executable, "-c", code, str(MODELS / "memory2.json"),
                              str(MODELS / "memory2-policy.json")], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
