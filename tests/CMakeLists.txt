@@ -42,4 +42,6 @@ add_test(NAME cli-resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume_test.sh
 # bounds mode and the optimum over MPI ranks (mpirun -np 2 and 3) against one process, bit for bit
 if(APX_HAVE_MPI)
   add_test(NAME mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_test.sh $<TARGET_FILE:apx> ${PROJECT_SOURCE_DIR})
+  # its oversubscribed ranks would starve the timed CLI tests beside it
+  set_tests_properties(mpi PROPERTIES RUN_SERIAL TRUE)
 endif()

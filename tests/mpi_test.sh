@@ -1,14 +1,14 @@
 #!/usr/bin/env bash
 # Bounds mode and the directed optimum over MPI ranks (mpirun -np 2 and 3, oversubscribed on a
 # small machine) against one process, bit for bit: H's enclosure, its gradient and Hessian, the
-# beliefs per step, the optimum, its table and its K = T policy, on random models and the grid world at small T, with
+# beliefs per step, the optimum, its table and its K = T policy (with --memory 1 beside it), on random models and the grid world at small T, with
 # one and two threads; and what a run over ranks refuses.
 # Usage: mpi_test.sh APX_BINARY SOURCE_DIR
 set -euo pipefail
 apx=$1
 src=$2
 tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+trap '[ -n "${KEEP_TMP:-}" ] || rm -rf "$tmp"' EXIT
 py=python3
 [ -x /usr/bin/python3 ] && py=/usr/bin/python3
 # Open MPI refuses root unless told; shared memory without ptrace's single copy (containers)
@@ -59,14 +59,15 @@ runs=0
 for seed in 0 1 2 3; do
   model=$tmp/random$seed.json
   for T in 3 5; do
-    "$apx" optimize "$model" --horizon "$T" --arithmetic interval --json --table "$tmp/one.table" \
-      --policy-out "$tmp/one.policy" >"$tmp/one.json" 2>/dev/null
     derivatives=(); [ "$T" = 3 ] && derivatives=(--hessian)  # the gradient always, the Hessian at T = 3
+    memory=(); [ "$T" = 3 ] && memory=(--memory 1)            # and the best memory-1 policy beside the optimum
+    "$apx" optimize "$model" --horizon "$T" --arithmetic interval "${memory[@]}" --json --table "$tmp/one.table" \
+      --policy-out "$tmp/one.policy" >"$tmp/one.json" 2>/dev/null
     "$apx" exact "$model" "$tmp/random$seed-policy.json" --horizon "$T" --mode bounds "${derivatives[@]}" --json \
       >"$tmp/one-h.json" 2>/dev/null
     for np in 2 3; do
       for threads in 1 2; do
-        mpi "$np" "$apx" optimize "$model" --horizon "$T" --arithmetic interval --threads "$threads" --json \
+        mpi "$np" "$apx" optimize "$model" --horizon "$T" --arithmetic interval "${memory[@]}" --threads "$threads" --json \
           --table "$tmp/many.table" --policy-out "$tmp/many.policy" >"$tmp/many.json" 2>"$tmp/err" ||
           { cat "$tmp/err" >&2; fail "optimize over $np ranks"; }
         same_json "$tmp/one.json" "$tmp/many.json" "random $seed optimize T=$T, $np ranks, $threads threads"
@@ -82,18 +83,19 @@ for seed in 0 1 2 3; do
 done
 
 # The grid world (models/gridworld.json) at small T: the optimum in uncertified doubles with its
-# table, and H with its gradient under the trained policy.
+# table (T = 8: its last step fetches its vectors in several rounds),
+# and H with its gradient under the trained policy.
 grid=$src/models/gridworld.json
-"$apx" optimize "$grid" --horizon 4 --arithmetic double --json --table "$tmp/one.table" >"$tmp/one.json" 2>/dev/null
-mpi 3 "$apx" optimize "$grid" --horizon 4 --arithmetic double --json --table "$tmp/many.table" >"$tmp/many.json" 2>/dev/null ||
+"$apx" optimize "$grid" --horizon 8 --arithmetic double --json --table "$tmp/one.table" >"$tmp/one.json" 2>/dev/null
+mpi 3 "$apx" optimize "$grid" --horizon 8 --arithmetic double --json --table "$tmp/many.table" >"$tmp/many.json" 2>/dev/null ||
   fail "grid world optimize over 3 ranks"
-same_json "$tmp/one.json" "$tmp/many.json" "grid world optimize T=4"
+same_json "$tmp/one.json" "$tmp/many.json" "grid world optimize T=8"
 cmp -s "$tmp/one.table" "$tmp/many.table" || fail "grid world: the table over 3 ranks differs"
-"$apx" exact "$grid" "$src/models/gridworld-apx-trained.json" --horizon 5 --mode bounds --json \
+"$apx" exact "$grid" "$src/models/gridworld-apx-trained.json" --horizon 8 --mode bounds --json \
   >"$tmp/one-h.json" 2>/dev/null
-mpi 2 "$apx" exact "$grid" "$src/models/gridworld-apx-trained.json" --horizon 5 --mode bounds --json \
+mpi 2 "$apx" exact "$grid" "$src/models/gridworld-apx-trained.json" --horizon 8 --mode bounds --json \
   >"$tmp/many-h.json" 2>/dev/null || fail "grid world exact over 2 ranks"
-same_json "$tmp/one-h.json" "$tmp/many-h.json" "grid world exact T=5"
+same_json "$tmp/one-h.json" "$tmp/many-h.json" "grid world exact T=8"
 runs=$((runs + 2))
 
 # The run over ranks says what it sent: bytes per built step (steps 1 .. T-1), some of them
@@ -102,7 +104,7 @@ runs=$((runs + 2))
 import json, sys
 r = json.load(open(sys.argv[1]))["ranks"]
 assert r["count"] == 2, r
-assert len(r["exchanged_bytes_per_step"]) == 4 and sum(r["exchanged_bytes_per_step"]) > 0, r
+assert len(r["exchanged_bytes_per_step"]) == 7 and sum(r["exchanged_bytes_per_step"]) > 0, r
 assert len(r["peak_memory_bytes"]) == 2 and all(b > 0 for b in r["peak_memory_bytes"]), r
 EOF
 

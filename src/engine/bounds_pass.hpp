@@ -673,7 +673,7 @@ class BeliefInduction {
   // one process orders nodes by that hash. first_[t][r] is rank r's first node's global index at
   // level t; edge_child holds global indices. A child is made by its parent's rank and sent to
   // its owner with its vector already divided by its scale (the same bits the owner's division
-  // would give), which merges it with the same operations in the same order as one process:
+  // would give; build_next_spread), which merges it with the same operations in the same order as one process:
   // members sorted by (hash, memory state, parent rank, edge position) are one process's
   // (hash, memory state, edge position).
   int channel() const { return D == Dir::Down ? 0 : D == Dir::Up ? 1 : 2; }
@@ -694,23 +694,27 @@ class BeliefInduction {
     return v;
   }
 
-  // A child received by its owner: its key, whence it came (the parent's rank, the edge's
-  // position there, its arrival among that rank's) and where its vector lies in what came.
+  // A child's key at its owner, and whence it came: the parent's rank, the edge's position
+  // there, its arrival among that rank's.
   struct Arrival {
     std::uint64_t hash;
     std::uint32_t q, src, pos, nth;
-    std::uint64_t at;
   };
+  static constexpr std::size_t kMembersPerRound = std::size_t{1} << 14;  // vectors fetched per round, per rank
 
-  // build_next over ranks: children made in batches of parents and sent to their owners, merged
-  // there, and their global node indices sent back to their parents' edges.
+  // build_next over ranks, in two phases, so that no rank holds more than a round's vectors
+  // beyond its share of the level (one process holds one child's at a time): every child's key
+  // goes to its owner in batches of parents; then, in rounds of whole nodes, each owner asks the
+  // parents' ranks for its next members' vectors (and the rule's terms), which they make again
+  // as one process does when it merges, and merges them. The nodes' global indices go back to
+  // their parents' edges.
   void build_next_spread(int t, bool last, std::uint64_t& leaves) {
     Level& cur = levels_[t];
     Level& nxt = levels_[t + 1];
     const double children_share = last ? 0.05 : 0.25;
     const std::uint64_t sent_before = ranks::bytes_sent(channel());
     std::vector<ranks::Bytes> out(R_), in(R_);
-    std::vector<std::uint32_t> dest;  // per edge: the child's owner
+    std::vector<std::uint32_t> dest, parent;  // per edge: the child's owner, the parent node
     cur.edge_start.assign(1, 0);
     cur.edge_scale.clear();
     for (std::size_t n = 0;;) {
@@ -727,19 +731,10 @@ class BeliefInduction {
             const std::uint32_t q = rule().next(cur.q[n], ao % nO_);
             const std::uint64_t h = key_hash(c, q);
             const int r = owner_of(h);
-            ranks::Bytes& b = out[r];
-            const std::size_t before = b.size();
-            put(b, h), put(b, static_cast<std::uint32_t>(dest.size())), put(b, q);
-            put(b, static_cast<std::uint16_t>(touched_.size()));
-            for (int x : touched_) put(b, static_cast<std::uint16_t>(x));
-            for (int x : touched_) put(b, f_[x] / c);
-            const std::size_t length_at = b.size();  // the rule's terms of this member, for the owner
-            put(b, std::uint32_t{0});
-            rule().member_out(t, cur, n, ao, c, b);
-            const auto length = static_cast<std::uint32_t>(b.size() - length_at - sizeof(std::uint32_t));
-            std::memcpy(b.data() + length_at, &length, sizeof length);
-            batch += b.size() - before;
+            put(out[r], h), put(out[r], static_cast<std::uint32_t>(dest.size())), put(out[r], q);
+            batch += sizeof h + 2 * sizeof q;
             dest.push_back(static_cast<std::uint32_t>(r));
+            parent.push_back(static_cast<std::uint32_t>(n));
             cur.edge_ao.push_back(static_cast<std::uint16_t>(ao));
             cur.edge_scale.push_back(c);
           }
@@ -748,31 +743,21 @@ class BeliefInduction {
         cur.edge_start.push_back(dest.size());
       }
       std::vector<ranks::Bytes> got = ranks::all_to_all(channel(), out);
-      for (int r = 0; r < R_; ++r) {
-        if (in[r].empty())
-          in[r].swap(got[r]);
-        else
-          in[r].insert(in[r].end(), got[r].begin(), got[r].end());
-      }
+      for (int r = 0; r < R_; ++r) in[r].insert(in[r].end(), got[r].begin(), got[r].end());
       if (!ranks::any(channel(), n < cur.n())) break;
     }
     std::vector<Arrival> arrivals;
     std::vector<std::vector<std::uint32_t>> node_of(R_);  // per parent rank, per arrival: the node
     for (int r = 0; r < R_; ++r) {
-      const unsigned char* p = in[r].data();
-      const unsigned char* end = p + in[r].size();
       std::uint32_t nth = 0;
-      while (p < end) {
+      for (const unsigned char* p = in[r].data(); p < in[r].data() + in[r].size();) {
         Arrival a{};
         a.hash = take<std::uint64_t>(p), a.pos = take<std::uint32_t>(p), a.q = take<std::uint32_t>(p);
         a.src = static_cast<std::uint32_t>(r), a.nth = nth++;
-        a.at = static_cast<std::uint64_t>(p - in[r].data());
-        const std::uint16_t nnz = take<std::uint16_t>(p);
-        p += nnz * (sizeof(std::uint16_t) + sizeof(double));
-        p += take<std::uint32_t>(p);  // the rule's terms
         arrivals.push_back(a);
       }
       node_of[r].resize(nth);
+      ranks::Bytes().swap(in[r]);
     }
     std::sort(arrivals.begin(), arrivals.end(), [](const Arrival& a, const Arrival& b) {
       return a.hash != b.hash ? a.hash < b.hash : a.q != b.q ? a.q < b.q : a.src != b.src ? a.src < b.src : a.pos < b.pos;
@@ -790,34 +775,62 @@ class BeliefInduction {
       nxt.choice.reserve(distinct);
     }
     Level one;  // a streamed node
-    for (std::size_t i = 0, g = 0; i < arrivals.size(); ++g) {
-      if ((g & 1023) == 0) {
-        throw_if_interrupted();
-        progress(t, children_share + (1 - children_share) * i / arrivals.size(), "step " + std::to_string(t + 1) + ": merging");
-      }
-      std::size_t end = i;
-      while (end < arrivals.size() && same(end, i)) ++end;
-      for (std::size_t k = i; k < end; ++k) {
-        const Arrival& a = arrivals[k];
-        const unsigned char* p = in[a.src].data() + a.at;
-        const std::uint16_t nnz = take<std::uint16_t>(p);
-        const unsigned char* vals = p + nnz * sizeof(std::uint16_t);
-        for (std::uint16_t j = 0; j < nnz; ++j) {
-          const auto x = take<std::uint16_t>(p);
-          touch(x, take<double>(vals));
+    for (std::size_t i = 0, g = 0;;) {
+      // this round's members: about kMembersPerRound, whole nodes
+      std::size_t end = std::min(arrivals.size(), i + kMembersPerRound);
+      while (end < arrivals.size() && end > i && same(end, end - 1)) ++end;
+      std::vector<ranks::Bytes> ask(R_);
+      for (std::size_t k = i; k < end; ++k) put(ask[arrivals[k].src], arrivals[k].pos);
+      const std::vector<ranks::Bytes> asked = ranks::all_to_all(channel(), ask);
+      std::vector<ranks::Bytes> answer(R_);  // per asked edge: the child's vector divided by its scale, the rule's terms
+      for (int r = 0; r < R_; ++r)
+        for (const unsigned char* p = asked[r].data(); p < asked[r].data() + asked[r].size();) {
+          const auto e = take<std::uint32_t>(p);
+          if (e >= dest.size()) throw std::logic_error("bounds mode over ranks: a child asked of an edge not made");
+          const double c = child(cur, parent[e], cur.edge_ao[e]);
+          ranks::Bytes& b = answer[r];
+          put(b, static_cast<std::uint16_t>(touched_.size()));
+          for (int x : touched_) put(b, static_cast<std::uint16_t>(x));
+          for (int x : touched_) put(b, f_[x] / c);
+          const std::size_t length_at = b.size();
+          put(b, std::uint32_t{0});
+          rule().member_out(t, cur, parent[e], cur.edge_ao[e], c, b);
+          const auto length = static_cast<std::uint32_t>(b.size() - length_at - sizeof(std::uint32_t));
+          std::memcpy(b.data() + length_at, &length, sizeof length);
+          clear_f();
         }
-        const unsigned char* terms = vals;
-        const auto length = take<std::uint32_t>(terms);
-        rule().member_in(terms, terms + length);  // as member() would have, in the same order
-        node_of[a.src][a.nth] = static_cast<std::uint32_t>(g);
-        merge_one(k == i, 1.0);  // the vector came divided
+      const std::vector<ranks::Bytes> answers = ranks::all_to_all(channel(), answer);
+      std::vector<const unsigned char*> at(R_);
+      for (int r = 0; r < R_; ++r) at[r] = answers[r].data();
+      for (; i < end; ++g) {
+        if ((g & 1023) == 0) {
+          throw_if_interrupted();
+          progress(t, children_share + (1 - children_share) * i / arrivals.size(), "step " + std::to_string(t + 1) + ": merging");
+        }
+        std::size_t stop = i;
+        while (stop < end && same(stop, i)) ++stop;
+        for (std::size_t k = i; k < stop; ++k) {
+          const Arrival& a = arrivals[k];
+          const unsigned char*& p = at[a.src];
+          const std::uint16_t nnz = take<std::uint16_t>(p);
+          const unsigned char* vals = p + nnz * sizeof(std::uint16_t);
+          for (std::uint16_t j = 0; j < nnz; ++j) {
+            const auto x = take<std::uint16_t>(p);
+            touch(x, take<double>(vals));
+          }
+          const auto length = take<std::uint32_t>(vals);
+          rule().member_in(vals, vals + length);  // as member() would have, in the same order
+          p = vals + length;
+          node_of[a.src][a.nth] = static_cast<std::uint32_t>(g);
+          merge_one(k == i, 1.0);  // the vector came divided
+        }
+        std::sort(acc_touched_.begin(), acc_touched_.end());
+        make_node(t, last, keep, one, arrivals[i].q, arrivals[i].hash, leaves);
+        i = stop;
       }
-      std::sort(acc_touched_.begin(), acc_touched_.end());
-      make_node(t, last, keep, one, arrivals[i].q, arrivals[i].hash, leaves);
-      i = end;
+      if (!ranks::any(channel(), i < arrivals.size())) break;
     }
     std::vector<Arrival>().swap(arrivals);
-    for (ranks::Bytes& b : in) ranks::Bytes().swap(b);
     // level t + 1's global indices, sent back to each child's parent in the order it came
     const std::vector<std::uint64_t> counts = ranks::all_gather(channel(), nxt.count);
     std::vector<std::uint64_t>& first = first_[t + 1];
