@@ -304,9 +304,14 @@ double project_exact_seconds(const Model& m, const OptimumOptions& o) {
   OptimumOptions c = o;
   c.arithmetic = Arithmetic::Exact;
   c.progress = {};
+  // sized by the beliefs the runs hold, so that levels too short to time grow as their beliefs
+  // do (a load spike on one timed run must not make the growth look linear)
   const HorizonProbe probe = probe_horizons(o.horizon, [&](int h) {
     c.horizon = h;
-    return std::make_pair(optimize(m, c).seconds, static_cast<double>(h + 1));
+    const OptimumResult r = optimize(m, c);
+    double beliefs = 0;
+    for (std::uint64_t b : r.beliefs_per_step) beliefs += static_cast<double>(b);
+    return std::make_pair(r.seconds, beliefs);
   });
   return probe.projected(o.horizon);
 }

@@ -129,38 +129,47 @@ class MinOverActions : public BeliefInduction<D, MinOverActions<D>> {
   // The optimal policy's rows, history -> action, for the histories that occur under it: the walk
   // follows the chosen action's edges, and the last step's choices were kept per (node, o).
   void walk_table(Result& res) {
-    const int T = o_.horizon;
     std::vector<std::pair<std::vector<int>, int>> rows;
     std::vector<std::tuple<int, std::size_t, std::vector<int>>> stack{{0, 0, {}}};
     while (!stack.empty()) {
-      auto [t, n, h] = stack.back();
+      const auto item = std::move(stack.back());
       stack.pop_back();
       if (rows.size() > kMaxRows) return;  // too many to write (checked again at the end)
-      const BeliefLevel& L = levels_[t];
-      const int a = L.choice[n];
-      rows.emplace_back(h, a);
-      if (t == T - 1) {
-        for (int ob = 0; ob < nO_; ++ob) {
-          const std::uint8_t last = leaf_choices_[n * static_cast<std::size_t>(nO_) + ob];
-          if (last == 255) continue;
-          auto h2 = h;
-          h2.push_back(ob);
-          rows.emplace_back(std::move(h2), last);
-        }
-        continue;
-      }
-      for (std::uint64_t e = L.edge_start[n]; e < L.edge_start[n + 1]; ++e)
-        if (L.edge_ao[e] / nO_ == a) {
-          auto h2 = h;
-          h2.push_back(L.edge_ao[e] % nO_);
-          stack.emplace_back(t + 1, L.edge_child[e], std::move(h2));
-        }
+      const int t = std::get<0>(item);
+      walk_node(t, std::get<1>(item), std::get<2>(item), rows,
+                [&](std::uint64_t child, std::vector<int>&& h2) { stack.emplace_back(t + 1, child, std::move(h2)); });
     }
     if (rows.size() > kMaxRows) return;
     std::sort(rows.begin(), rows.end());
     res.table_rows = std::move(rows);
   }
   static constexpr std::size_t kMaxRows = 1000000;
+
+  // One node of the table's walk: its row, and at step T-1 its last observations' rows; the
+  // histories that go on under its choice to follow(child, history) (level t + 1's index).
+  template <class Follow>
+  void walk_node(int t, std::size_t n, const std::vector<int>& h, std::vector<std::pair<std::vector<int>, int>>& rows,
+                 Follow&& follow) const {
+    const BeliefLevel& L = levels_[t];
+    const int a = L.choice[n];
+    rows.emplace_back(h, a);
+    if (t == o_.horizon - 1) {
+      for (int ob = 0; ob < nO_; ++ob) {
+        const std::uint8_t last = leaf_choices_[n * static_cast<std::size_t>(nO_) + ob];
+        if (last == 255) continue;
+        auto h2 = h;
+        h2.push_back(ob);
+        rows.emplace_back(std::move(h2), last);
+      }
+      return;
+    }
+    for (std::uint64_t e = L.edge_start[n]; e < L.edge_start[n + 1]; ++e)
+      if (L.edge_ao[e] / nO_ == a) {
+        auto h2 = h;
+        h2.push_back(L.edge_ao[e] % nO_);
+        follow(L.edge_child[e], std::move(h2));
+      }
+  }
 
   // walk_table over ranks, level by level: each rank's rows, gathered on rank 0 and sorted there
   // (the same set as one process's walk; the other ranks keep none). Stopped on every rank alike
@@ -175,27 +184,9 @@ class MinOverActions : public BeliefInduction<D, MinOverActions<D>> {
       const auto here = this->route(t, next);
       next.clear();
       const std::size_t before = rows.size();
-      const BeliefLevel& L = levels_[t];
-      for (const auto& [n, h] : here) {
-        const int a = L.choice[n];
-        rows.emplace_back(h, a);
-        if (t == T - 1) {
-          for (int ob = 0; ob < nO_; ++ob) {
-            const std::uint8_t last = leaf_choices_[n * static_cast<std::size_t>(nO_) + ob];
-            if (last == 255) continue;
-            auto h2 = h;
-            h2.push_back(ob);
-            rows.emplace_back(std::move(h2), last);
-          }
-          continue;
-        }
-        for (std::uint64_t e = L.edge_start[n]; e < L.edge_start[n + 1]; ++e)
-          if (L.edge_ao[e] / nO_ == a) {
-            auto h2 = h;
-            h2.push_back(L.edge_ao[e] % nO_);
-            next.emplace_back(L.edge_child[e], std::move(h2));
-          }
-      }
+      for (const auto& item : here)
+        walk_node(t, item.first, item.second, rows,
+                  [&](std::uint64_t child, std::vector<int>&& h2) { next.emplace_back(child, std::move(h2)); });
       total += ranks::sum(this->channel(), rows.size() - before);
       if (total > kMaxRows) return;
     }

@@ -523,29 +523,38 @@ class BeliefInduction {
     std::uint32_t q;    // the child's memory state
   };
 
+  // Node n of level t's children in (a, o) order: each with mass to make(ao, c, q, hash) while
+  // f_ holds it, and its edge recorded (the edges' positions count the level's children).
+  template <class Make>
+  void node_children(int t, std::size_t n, double children_share, Make&& make) {
+    Level& cur = levels_[t];
+    if ((n & 1023) == 0) {
+      throw_if_interrupted();
+      progress(t, children_share * n / cur.n(), "step " + std::to_string(t + 1) + ": children");
+    }
+    for (int ao = 0; ao < nAO_; ++ao) {
+      if (!rule().acts(cur.q[n], ao / nO_)) continue;
+      const double c = child(cur, n, ao);
+      if (c > 0) {
+        if (cur.edge_ao.size() >= std::numeric_limits<std::uint32_t>::max()) refuse(t + 1, static_cast<double>(cur.edge_ao.size()));
+        const std::uint32_t q = rule().next(cur.q[n], ao % nO_);
+        make(ao, c, q, key_hash(c, q));
+        cur.edge_ao.push_back(static_cast<std::uint16_t>(ao));
+      }
+      clear_f();
+    }
+    cur.edge_start.push_back(cur.edge_ao.size());
+  }
+
   // Every child of level t, keyed (cur's edges recorded in (a, o) order).
   std::vector<Tuple> children_of(int t, double children_share) {
     Level& cur = levels_[t];
     std::vector<Tuple> tuples;
     cur.edge_start.assign(1, 0);
-    for (std::size_t n = 0; n < cur.n(); ++n) {
-      if ((n & 1023) == 0) {
-        throw_if_interrupted();
-        progress(t, children_share * n / cur.n(), "step " + std::to_string(t + 1) + ": children");
-      }
-      for (int ao = 0; ao < nAO_; ++ao) {
-        if (!rule().acts(cur.q[n], ao / nO_)) continue;
-        const double c = child(cur, n, ao);
-        if (c > 0) {
-          if (tuples.size() >= std::numeric_limits<std::uint32_t>::max()) refuse(t + 1, static_cast<double>(tuples.size()));
-          const std::uint32_t q = rule().next(cur.q[n], ao % nO_);
-          tuples.push_back({key_hash(c, q), static_cast<std::uint32_t>(tuples.size()), static_cast<std::uint32_t>(n), q});
-          cur.edge_ao.push_back(static_cast<std::uint16_t>(ao));
-        }
-        clear_f();
-      }
-      cur.edge_start.push_back(tuples.size());
-    }
+    for (std::size_t n = 0; n < cur.n(); ++n)
+      node_children(t, n, children_share, [&](int, double, std::uint32_t q, std::uint64_t h) {
+        tuples.push_back({h, static_cast<std::uint32_t>(tuples.size()), static_cast<std::uint32_t>(n), q});
+      });
     // one node per (hash, memory state): a hash collision only merges more (still sound), but
     // distinct memory states must never share a node
     std::sort(tuples.begin(), tuples.end(), [](const Tuple& a, const Tuple& b) {
@@ -718,30 +727,15 @@ class BeliefInduction {
     cur.edge_start.assign(1, 0);
     cur.edge_scale.clear();
     for (std::size_t n = 0;;) {
-      for (std::size_t batch = 0; n < cur.n() && batch < kBatchBytes; ++n) {
-        if ((n & 1023) == 0) {
-          throw_if_interrupted();
-          progress(t, children_share * n / cur.n(), "step " + std::to_string(t + 1) + ": children");
-        }
-        for (int ao = 0; ao < nAO_; ++ao) {
-          if (!rule().acts(cur.q[n], ao / nO_)) continue;
-          const double c = child(cur, n, ao);
-          if (c > 0) {
-            if (dest.size() >= std::numeric_limits<std::uint32_t>::max()) refuse(t + 1, static_cast<double>(dest.size()));
-            const std::uint32_t q = rule().next(cur.q[n], ao % nO_);
-            const std::uint64_t h = key_hash(c, q);
-            const int r = owner_of(h);
-            put(out[r], h), put(out[r], static_cast<std::uint32_t>(dest.size())), put(out[r], q);
-            batch += sizeof h + 2 * sizeof q;
-            dest.push_back(static_cast<std::uint32_t>(r));
-            parent.push_back(static_cast<std::uint32_t>(n));
-            cur.edge_ao.push_back(static_cast<std::uint16_t>(ao));
-            cur.edge_scale.push_back(c);
-          }
-          clear_f();
-        }
-        cur.edge_start.push_back(dest.size());
-      }
+      for (std::size_t batch = 0; n < cur.n() && batch < kBatchBytes; ++n)
+        node_children(t, n, children_share, [&](int, double c, std::uint32_t q, std::uint64_t h) {
+          const int r = owner_of(h);
+          put(out[r], h), put(out[r], static_cast<std::uint32_t>(dest.size())), put(out[r], q);
+          batch += sizeof h + 2 * sizeof q;
+          dest.push_back(static_cast<std::uint32_t>(r));
+          parent.push_back(static_cast<std::uint32_t>(n));
+          cur.edge_scale.push_back(c);
+        });
       std::vector<ranks::Bytes> got = ranks::all_to_all(channel(), out);
       for (int r = 0; r < R_; ++r) in[r].insert(in[r].end(), got[r].begin(), got[r].end());
       if (!ranks::any(channel(), n < cur.n())) break;
