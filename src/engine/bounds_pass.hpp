@@ -608,7 +608,6 @@ class BeliefInduction {
   // `last`, each new node's value is computed from its leaves at once.
   void build_next(int t, bool last, std::uint64_t& leaves) {
     Level& cur = levels_[t];
-    Level& nxt = levels_[t + 1];
     // the share of the step's time spent making children (the last step's merging also
     // evaluates every leaf), for the progress fraction
     const double children_share = last ? 0.05 : 0.25;
@@ -619,12 +618,7 @@ class BeliefInduction {
     if (static_cast<double>(distinct) > o_.max_beliefs) refuse(t + 1, static_cast<double>(distinct));
     cur.edge_child.assign(tuples.size(), 0);
     cur.edge_scale.assign(tuples.size(), 0.0);
-    nxt.start.assign(1, 0);
-    const bool keep = !last || rule().keeps_vectors();
-    if (last) {
-      nxt.value.reserve(distinct);
-      nxt.choice.reserve(distinct);
-    }
+    const bool keep = start_level(t, last, distinct);
     Level one;  // a streamed node
     for (std::size_t i = 0, g = 0; i < tuples.size(); ++g) {
       if ((g & 1023) == 0) {
@@ -643,6 +637,18 @@ class BeliefInduction {
       std::vector<double>().swap(cur.val);
     }
     rule().release(t);
+  }
+
+  // Level t + 1, about to get `distinct` nodes: its offsets begun, room for the last step's
+  // values; whether its nodes keep their vectors (else they are streamed).
+  bool start_level(int t, bool last, std::size_t distinct) {
+    Level& nxt = levels_[t + 1];
+    nxt.start.assign(1, 0);
+    if (last) {
+      nxt.value.reserve(distinct);
+      nxt.choice.reserve(distinct);
+    }
+    return !last || rule().keeps_vectors();
   }
 
   // Level t + 1's next node from acc_ (merged, over acc_touched_), memory q: stored (keep) or
@@ -762,12 +768,7 @@ class BeliefInduction {
     const std::uint64_t most = ranks::max(channel(), static_cast<std::uint64_t>(distinct));
     if (static_cast<double>(most) > o_.max_beliefs) refuse(t + 1, static_cast<double>(most), true);
     cur.edge_child.assign(dest.size(), 0);
-    nxt.start.assign(1, 0);
-    const bool keep = !last || rule().keeps_vectors();
-    if (last) {
-      nxt.value.reserve(distinct);
-      nxt.choice.reserve(distinct);
-    }
+    const bool keep = start_level(t, last, distinct);
     Level one;  // a streamed node
     for (std::size_t i = 0, g = 0;;) {
       // this round's members: about kMembersPerRound, whole nodes
