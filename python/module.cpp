@@ -230,7 +230,7 @@ PYBIND11_MODULE(_apx, mod) {
       },
       py::arg("model"), py::arg("policy"), py::arg("horizon"), py::arg("arithmetic") = "auto", py::arg("mode") = "auto",
       py::arg("gradient") = true, py::arg("hessian") = false, py::arg("threads") = 1, py::arg("precision") = 0,
-      py::arg("log_base") = "2", py::arg("max_work") = 5e6, py::arg("max_seconds") = 1800.0, py::arg("width") = 1e-25,
+      py::arg("log_base") = "2", py::arg("max_work") = 5e6, py::arg("max_seconds") = 0.0, py::arg("width") = 1e-25,
       py::arg("progress") = nullptr);
 
   mod.def(
@@ -243,6 +243,7 @@ PYBIND11_MODULE(_apx, mod) {
         o.horizon = horizon;
         o.precision_bits = precision;
         o.max_beliefs = max_beliefs;
+        o.max_seconds = max_seconds;
         o.threads = threads;
         o.log2 = log2_of(log_base);
         if (horizon < 0) throw InputError("", "{horizon}", "must be >= 0", "give a horizon T >= 0");
@@ -250,7 +251,6 @@ PYBIND11_MODULE(_apx, mod) {
         OptimumRequest request;
         request.auto_arithmetic = arithmetic == "auto";
         if (!request.auto_arithmetic) o.arithmetic = arithmetic_of(arithmetic);
-        request.max_seconds = max_seconds;
         std::vector<std::string> notes;
         request.on_note = [&](const std::string& n) { notes.push_back(library_terms(n)); };
         OptimumResult r = reporter.run([&] { return optimize_auto(m, o, request); });
@@ -265,7 +265,7 @@ PYBIND11_MODULE(_apx, mod) {
         return d;
       },
       py::arg("model"), py::arg("horizon"), py::arg("arithmetic") = "auto", py::arg("precision") = 128,
-      py::arg("max_beliefs") = 5e6, py::arg("threads") = 2, py::arg("log_base") = "2", py::arg("max_seconds") = 1800.0,
+      py::arg("max_beliefs") = 5e6, py::arg("threads") = 2, py::arg("log_base") = "2", py::arg("max_seconds") = 0.0,
       py::arg("progress") = nullptr);
 
   mod.def(

@@ -2,6 +2,7 @@
 
 #include <iostream>
 #include <mutex>
+#include <sstream>
 
 namespace apx {
 
@@ -69,6 +70,13 @@ void warn(const std::string& text) {
     sink()(text);
   else
     std::cerr << "warning: " << library_terms(text) << "\n";
+}
+
+std::string time_limit_message(const std::string& what, int horizon, double seconds, double max_seconds) {
+  std::ostringstream msg;
+  msg << what << " at horizon " << horizon << " stopped after " << static_cast<long long>(seconds)
+      << " s, at {max_seconds} " << max_seconds << "; raise {max_seconds} (0: no limit), or lower the horizon";
+  return msg.str();
 }
 
 void set_warning_sink(std::function<void(const std::string& raw)> s) {

@@ -81,6 +81,8 @@ class Induction {
       for (std::size_t n = 0; n < cur.beliefs.size(); ++n) {
         if ((n & 255) == 0) {
           throw_if_interrupted();
+          if (o_.max_seconds > 0 && seconds() > o_.max_seconds)
+            throw TimeLimitReached(time_limit_message("the exact induction", T, seconds(), o_.max_seconds));
           if (o_.progress) o_.progress(progress_.fraction(static_cast<double>(n) / cur.beliefs.size(), seconds() - level_start),
                                        "depth " + std::to_string(t));
         }
@@ -123,6 +125,7 @@ class Induction {
             auto it = index.find(key);
             if (it == index.end()) {
               it = index.emplace(std::move(key), static_cast<int>(next->beliefs.size())).first;
+              for (const auto& x : u) res.work += static_cast<double>(NumberTraits<B>::bytes(x));
               next->beliefs.push_back(std::move(u));
               if (static_cast<double>(next->beliefs.size()) > o_.max_beliefs) {
                 std::ostringstream msg;
@@ -249,6 +252,7 @@ OptimumResult optimize_directed(const Model& m, const OptimumOptions& o) {
   b.log2 = o.log2;
   b.threads = o.threads;
   b.max_beliefs = o.max_beliefs;
+  b.max_seconds = o.max_seconds;
   b.progress = o.progress;
   b.checkpoint = o.checkpoint;
   BoundsResult r = bounds_optimum(m, b);
@@ -275,45 +279,42 @@ OptimumResult optimize(const Model& m, const OptimumOptions& o) {
 
 OptimumResult optimize_auto(const Model& m, OptimumOptions o, const OptimumRequest& request) {
   if (request.auto_arithmetic) o.arithmetic = Arithmetic::Exact;
-  if (o.arithmetic == Arithmetic::Exact) {
+  if (o.arithmetic == Arithmetic::Exact && o.horizon > 0) {
     // Rational beliefs grow in size as well as number: exact runs at short horizons project
-    // the full one before it starts.
-    const double projected = project_exact_seconds(m, o);
+    // the full one before it starts, in bytes.
+    const CountProbe probe = probe_exact_optimum(m, o);
+    const double work = probe.projected_work(o.horizon);
+    std::ostringstream what;
+    what.precision(2);
+    what << "the exact induction at horizon " << o.horizon << " is projected to build " << work / 1e9
+         << " GB of rational beliefs (from runs up to horizon " << probe.horizon() << "; "
+         << estimate_text(probe.estimated_seconds(o.horizon)) << ")";
     auto note = [&](const std::string& text) {
       if (request.on_note) request.on_note(text);
     };
-    if (request.auto_arithmetic && projected > 60) {
-      note("exact beliefs are projected to take about " + seconds_text(projected) +
-           "; running the interval induction instead (certified; {arithmetic exact} to insist)");
+    if (request.auto_arithmetic && work > kOptimumExactWork) {
+      note(what.str() + ", over auto's " + std::to_string(static_cast<long long>(kOptimumExactWork / 1e6)) +
+           " MB; running the interval induction instead (certified; {arithmetic exact} to insist)");
       o.arithmetic = Arithmetic::Interval;
-    } else if (projected > request.max_seconds) {
-      throw WorkRefused("the exact induction at horizon " + std::to_string(o.horizon) + " is projected to take " +
-                        seconds_text(projected) + ", over {max_seconds " +
-                        std::to_string(static_cast<long long>(request.max_seconds)) +
-                        "}; {arithmetic interval} is certified and far faster, or raise {max_seconds}");
-    } else if (projected > 60) {
-      note("exact beliefs are projected to take about " + seconds_text(projected) +
-           " ({arithmetic interval} is certified and far faster)");
+    } else if (!request.auto_arithmetic && work > kOptimumNoteWork) {
+      note(what.str() + "; {arithmetic interval} is certified and far faster");
     }
   }
   return optimize(m, o);
 }
 
-double project_exact_seconds(const Model& m, const OptimumOptions& o) {
-  if (o.horizon <= 0) return 0;
+CountProbe probe_exact_optimum(const Model& m, const OptimumOptions& o) {
   OptimumOptions c = o;
   c.arithmetic = Arithmetic::Exact;
   c.progress = {};
-  // sized by the beliefs the runs hold, so that levels too short to time grow as their beliefs
-  // do (a load spike on one timed run must not make the growth look linear)
-  const HorizonProbe probe = probe_horizons(o.horizon, [&](int h) {
+  c.max_seconds = 0;  // counts decide; the probe's horizons are bounded by their work
+  return probe_counts(o.horizon, kOptimumProbeWork, [&](int h) {
     c.horizon = h;
     const OptimumResult r = optimize(m, c);
     double beliefs = 0;
     for (std::uint64_t b : r.beliefs_per_step) beliefs += static_cast<double>(b);
-    return std::make_pair(r.seconds, beliefs);
+    return RunCounts{r.work, beliefs, r.seconds};
   });
-  return probe.projected(o.horizon);
 }
 
 MemoryOptimum best_deterministic_memory_policy(const Model& m, int memory, int horizon, double max_policies) {

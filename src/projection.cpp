@@ -57,43 +57,50 @@ double LevelProjection::fraction(double within, double elapsed_in_level) const {
   return std::clamp((seconds_done() + elapsed_in_level) / t, 0.0, 1.0);
 }
 
-double LevelProjection::beyond(int more) const {
-  if (seconds_.empty() || more <= 0) return 0.0;
-  return following(seconds_.back(), more);
+double CountProbe::project(int T, double RunCounts::*field) const {
+  const int h = horizon();
+  if (h < 0) return 0;
+  double total = runs[h].*field;
+  if (T <= h) return runs[std::max(0, T)].*field;
+  double added = h >= 1 ? runs[h].*field - runs[h - 1].*field : runs[h].*field;
+  const double before = h >= 2 ? runs[h - 1].*field - runs[h - 2].*field : h == 1 ? runs[0].*field : 0;
+  double r = before > 0 ? added / before : 1.0;
+  if (!std::isfinite(r) || r < 1) r = 1;
+  added = std::max(added, 0.0);
+  for (int k = h + 1; k <= T; ++k) {
+    added *= r;
+    total += added;
+    if (!std::isfinite(total)) return HUGE_VAL;
+  }
+  return total;
 }
 
-int LevelProjection::levels_fitting(double budget, double within, double elapsed_in_level) const {
-  double sum = 0;
-  int k = 0;
-  for (; k < levels_done(); ++k) {
-    sum += seconds_[k];
-    if (sum > budget) return k;
+int CountProbe::horizon_fitting(int T, double max_work, double max_size) const {
+  int fits = -1;
+  for (int k = 0; k <= T; ++k) {
+    if (!(projected_work(k) <= max_work) || !(projected_size(k) <= max_size)) break;
+    fits = k;
   }
-  double d = current(within, elapsed_in_level);
-  const double r = growth();
-  for (; k < levels_; ++k, d *= r) {
-    sum += d;
-    if (!(sum <= budget)) return k;
-  }
-  return k;
+  return fits;
 }
 
-HorizonProbe probe_horizons(int horizon, const std::function<std::pair<double, double>(int)>& run,
-                            const std::function<bool(const HorizonProbe&)>& enough) {
-  HorizonProbe probe;
-  probe.levels = LevelProjection(horizon + 1);
-  double probing = 0;
+double CountProbe::estimated_seconds(int T) const {
+  if (runs.empty() || !(runs.back().work > 0)) return 0;
+  return projected_work(T) * runs.back().seconds / runs.back().work;
+}
+
+CountProbe probe_counts(int horizon, double enough, const std::function<RunCounts(int)>& run) {
+  CountProbe probe;
   for (int h = 0; h < horizon; ++h) {
-    const auto [seconds, size] = run(h);
-    probe.levels.level_done(seconds - probe.seconds, size - probe.size);
-    probe.previous_seconds = h > 0 ? probe.seconds : -1;
-    probe.horizon = h;
-    probe.seconds = seconds;
-    probe.size = size;
-    probing += seconds;
-    if (seconds >= 0.25 || probing >= 1.0 || (enough && enough(probe))) break;
+    if (h >= 1 && probe.projected_work(h) > 16 * enough) break;
+    probe.runs.push_back(run(h));
+    if (probe.runs.back().work >= enough) break;
   }
   return probe;
+}
+
+std::string estimate_text(double seconds) {
+  return (seconds < 1e15 ? "about " : "") + seconds_text(seconds) + " on this machine";
 }
 
 std::string seconds_text(double seconds) {

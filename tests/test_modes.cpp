@@ -249,21 +249,42 @@ TEST_CASE("certified pruning: the widened enclosures contain the full values", "
   CHECK_THROWS_WITH(evaluate(m, p, bad), Catch::Contains("Hessian"));
 }
 
-TEST_CASE("auto mode's plan: a budget no run can meet is refused before the run, naming what fits", "[modes]") {
+TEST_CASE("auto mode's plan: from counts, the same under any thread count; a plan never refuses", "[modes]") {
   Model m = load_model(model_path("memory2.json"));
   Policy p = load_policy(model_path("memory2-policy.json"), m);
   EngineOptions o = options(6, Arithmetic::Exact, Mode::Auto);
-  ModePlan roomy = plan_mode(m, p, o);  // the default budget of 1800 s
+  const ModePlan roomy = plan_mode(m, p, o);
   CHECK(roomy.fits);
-  CHECK(roomy.projected_seconds < o.max_seconds);
-  o.max_seconds = 1e-9;  // below the time of any run
-  ModePlan tight = plan_mode(m, p, o);
+  o.threads = 2;
+  o.max_seconds = 1e-9;  // a wall-clock limit is no planning input
+  const ModePlan again = plan_mode(m, p, o);
+  CHECK(again.mode == roomy.mode);
+  CHECK(again.fits);
+  CHECK(again.probe_horizon == roomy.probe_horizon);
+  CHECK(again.projected_classes == roomy.projected_classes);
+  CHECK(again.projected_work == roomy.projected_work);
+  o.max_seconds = 0;
+  o.mode = Mode::Merged;
+  o.max_work = 50;  // fewer classes than the run builds
+  const ModePlan tight = plan_mode(m, p, o);
   CHECK_FALSE(tight.fits);
-  CHECK(tight.budget == "{max_seconds}");  // the library's name of the option (error.hpp)
-  CHECK(tight.fits_horizon < 6);
+  CHECK_THAT(tight.over, Catch::Contains("{max_work}"));
+  // evaluate() runs it under the live guard, which counts the classes built
   CHECK_THROWS_AS(evaluate(m, p, o), WorkRefused);
-  CHECK_THROWS_WITH(evaluate(m, p, o), Catch::Contains("projected to take") && Catch::Contains("mode = bounds"));
-  o.mode = Mode::Tree;  // an explicit mode is planned too, and the plan keeps that mode
+  CHECK_THROWS_WITH(evaluate(m, p, o), Catch::Contains("built more than 50 classes") && Catch::Contains("mode = bounds"));
+  o.mode = Mode::Tree;  // an explicit mode keeps that mode; a tree is planned from its exact node count
   CHECK(plan_mode(m, p, o).mode == Mode::Tree);
   CHECK_FALSE(plan_mode(m, p, o).fits);
+  CHECK_FALSE(plan_mode(m, p, o).probed);
+}
+
+TEST_CASE("the wall-clock limit stops a run as it goes, and only it", "[modes]") {
+  Model m = load_model(model_path("memory2.json"));
+  Policy p = load_policy(model_path("memory2-policy.json"), m);
+  // a run of hours at any speed: the limit, not a projection, ends it
+  EngineOptions o = options(40, Arithmetic::Exact, Mode::Merged);
+  o.max_work = 1e15;
+  o.max_seconds = 0.5;
+  CHECK_THROWS_AS(evaluate(m, p, o), TimeLimitReached);
+  CHECK_THROWS_WITH(evaluate(m, p, o), Catch::Contains("stopped after") && Catch::Contains("max_seconds"));
 }

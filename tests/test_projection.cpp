@@ -1,5 +1,9 @@
-// LevelProjection (projection.hpp): the geometric projection behind refusals, auto mode and ETAs.
+// projection.hpp: LevelProjection (progress fractions and ETAs) and CountProbe (the plans'
+// projections, from counts).
 #include <catch2/catch.hpp>
+
+#include <cmath>
+#include <vector>
 
 #include "apx/projection.hpp"
 
@@ -25,16 +29,47 @@ TEST_CASE("projection: totals, fractions and the levels that fit a budget", "[mo
   LevelProjection p(5);
   p.level_done(1.0, 1);
   p.level_done(2.0, 2);  // ratio 2: the next levels 4, 8, 16
-  CHECK(p.beyond(3) == Approx(4.0 + 8.0 + 16.0));
   // no level in progress: the third is projected at 4 s, then 8 s
   CHECK(p.total(0, 0) == Approx(1 + 2 + 4 + 8 + 16));
   // half of the third level done in 1 s: its rate says 2 s, then 4 s and 8 s
   CHECK(p.total(0.5, 1.0) == Approx(1 + 2 + 2 + 4 + 8));
   CHECK(p.fraction(0.5, 1.0) == Approx(4.0 / 17));
-  CHECK(p.levels_fitting(7.0, 0, 0) == 3);   // 1 + 2 + 4
-  CHECK(p.levels_fitting(6.9, 0, 0) == 2);
-  CHECK(p.levels_fitting(1e9, 0, 0) == 5);
-  CHECK(p.levels_fitting(0.5, 0, 0) == 0);
+}
+
+TEST_CASE("count probe: horizons added grow by the last ratio, never below 1; the probe stops by counts", "[modes]") {
+  apx::CountProbe p;
+  p.runs = {{10, 1, 0.5}, {30, 3, 9.0}, {90, 9, 0.1}};  // adds 20 then 60: ratio 3; the seconds are noise
+  CHECK(p.horizon() == 2);
+  CHECK(p.projected_work(1) == 30);                  // a horizon run is its own count
+  CHECK(p.projected_work(4) == Approx(90 + 180 + 540));
+  CHECK(p.projected_size(3) == Approx(9 + 18));
+  CHECK(p.horizon_fitting(6, 300, 1e9) == 3);        // 270 <= 300 < 810
+  CHECK(p.horizon_fitting(6, 1e9, 20) == 2);         // sizes 9, 27: the size budget decides
+  CHECK(p.horizon_fitting(6, 5, 1e9) == -1);
+  CHECK(p.estimated_seconds(3) == Approx(270 * 0.1 / 90));  // the last run's rate, printed only
+  apx::CountProbe shrinking;
+  shrinking.runs = {{100, 1, 0}, {150, 2, 0}, {160, 3, 0}};  // adds 50 then 10: ratio 1 (errs long)
+  CHECK(shrinking.projected_work(5) == Approx(160 + 3 * 10));
+  // probe_counts: runs horizons until one builds `enough`; the same counts, the same horizons
+  std::vector<int> ran;
+  auto run = [&](int h) {
+    ran.push_back(h);
+    const double w = 100.0 * std::pow(4.0, h);
+    return apx::RunCounts{w, w / 10, h == 1 ? 1e6 : 0.0};  // a slow run (load) changes nothing
+  };
+  const apx::CountProbe probe = apx::probe_counts(20, 5000, run);
+  CHECK(ran == std::vector<int>{0, 1, 2, 3});  // 6400 >= 5000
+  CHECK(probe.horizon() == 3);
+  ran.clear();
+  apx::probe_counts(2, 1e12, run);
+  CHECK(ran == std::vector<int>{0, 1});  // below the horizon only
+  ran.clear();
+  // a horizon projected past 16 x enough is not run: 100, 1e4 (ratio 100), next projected 1e6
+  apx::probe_counts(20, 5e4, [&](int h) {
+    ran.push_back(h);
+    return apx::RunCounts{std::pow(100.0, h + 1), 1, 0};
+  });
+  CHECK(ran == std::vector<int>{0, 1});
 }
 
 TEST_CASE("projection: seconds_text names large durations", "[modes]") {

@@ -33,7 +33,7 @@ struct BoundsOptions {
   // the option a refusal names as this budget (error.hpp): a caller whose own request calls it
   // otherwise (EngineOptions::max_work) says so
   std::string max_beliefs_name = "max_beliefs";
-  double max_seconds = 0;      // refuse once the run is projected past this (projection.hpp); 0: no limit
+  double max_seconds = 0;      // a wall-clock limit, enforced while running (TimeLimitReached); 0: none
   // Beliefs whose normalised entries agree on a 2^-merge_bits grid share a node (the lower pass
   // keeps their componentwise minimum, the upper pass the maximum). Any grid is sound; a coarser
   // one merges more, so it is faster and its enclosures are wider.

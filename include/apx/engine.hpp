@@ -57,7 +57,7 @@ struct EngineOptions {
   bool log2 = true;          // bits; false: nats
   double max_work = 5e6;     // node expansions allowed (tree) or merged classes allowed
   double max_memory = 0;     // bytes for the merged levels; 0: default_max_memory() (60% of what the process may use)
-  double max_seconds = 1800; // refuse once the projected run time exceeds this
+  double max_seconds = 0;    // a wall-clock limit, enforced while running (TimeLimitReached); 0: none
   // Certified truncation (merged mode, interval or double arithmetic): drop the lightest
   // classes, of total probability at most this, and widen the enclosures by their bound.
   double prune_mass = 0;
@@ -80,6 +80,8 @@ struct EngineResult {
   std::uint64_t exact_merge_checks = 0;  // interval merged mode: merges confirmed in exact rationals
   std::uint64_t hull_merges = 0;         // interval merged mode without derivatives: merges by hull
   double pruned_mass = 0;                // upper bound on the probability left out by prune_mass
+  double work = 0;  // merged: bytes of the classes of every level built, rational sizes included; a
+                    // count that does not depend on the machine (the plan's probes read it)
   Enclosure entropy;
   std::vector<Enclosure> gradient;  // index Policy::param_index(q, a)
   std::vector<Enclosure> hessian;   // row-major D x D, empty unless requested
@@ -100,24 +102,34 @@ WorkEstimate estimate_work(const Model& m, const Policy& p, int horizon, double 
 // WorkRefused (over max_work) or Interrupted (Ctrl-C via request_interrupt()).
 EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts);
 
-// The plan of a tree or merged run, made before it: the mode (Mode::Auto's choice, or the one
-// asked), timed by runs of that mode, arithmetic and derivatives at horizons 0, 1, ... (until
-// one takes a quarter second) and projected to T (projection.hpp: tree by its node count,
-// merged by level growth). When the projection exceeds max_seconds, or a shorter run is
-// refused, the plan does not fit: evaluate() with Mode::Auto then refuses, naming what fits,
-// and a caller that may change the arithmetic (the CLI's auto) runs bounds mode instead.
+// The plan of a tree or merged run, made before it from counts alone, so that the same request
+// gets the same plan on every machine under any load. The mode: Mode::Auto's choice (tree or
+// merged, by the classes a short merged run finds) or the one asked. A tree is planned from its
+// exact node count (estimate_work). A merged run is probed at horizons 0, 1, ... in its own
+// arithmetic and derivatives until one builds kPlanProbeWork bytes of classes
+// (EngineResult::work), and its classes and work are projected to T by their growth
+// (projection.hpp: CountProbe). The plan does not fit when the projection passes max_work
+// classes or kPlanWork bytes, or a probe meets a budget: auto mode then runs bounds mode where
+// it may. A plan never refuses: a projection can err, so a run that must go on (a posterior
+// table, pruning, exact arithmetic asked for) runs under its live guards, which count what was
+// built.
+constexpr double kPlanProbeWork = 2e7;  // bytes: the probe's last horizon builds at least this
+constexpr double kPlanWork = 4e10;      // bytes: merged mode planned up to this projected work
+constexpr double kPlanNoteWork = 4e9;   // bytes: past this, a note names bounds mode as far faster
 struct ModePlan {
-  Mode mode = Mode::Tree;        // Tree or Merged
-  bool fits = true;
-  double projected_seconds = 0;  // at the full horizon
-  int fits_horizon = -1;         // the largest horizon projected to fit max_seconds (-1: unknown)
-  std::string over;              // when it does not fit: why (options named as in error.hpp)
-  std::string budget;            // and the option it exceeds: "{max_seconds}" or "{max_work}"
+  Mode mode = Mode::Tree;         // Tree or Merged
+  bool fits = true;               // within max_work and kPlanWork, as projected
+  bool probed = false;            // a merged probe ran (the projections below are its)
+  int probe_horizon = -1;         // the probe's last horizon
+  double projected_classes = 0;   // at the full horizon
+  double projected_work = 0;      // bytes, at the full horizon
+  double estimated_seconds = 0;   // at the probe's rate on this machine: printed, never compared
+  std::string over;               // when it does not fit: why (options named as in error.hpp)
 };
 ModePlan plan_mode(const Model& m, const Policy& p, const EngineOptions& opts);
-// The refusal of a plan that does not fit: why, the horizon that fits, `alternative` (what
-// the caller can offer instead), and the budget to raise.
-std::string plan_refusal(const ModePlan& plan, const std::string& alternative);
+// "merged enumeration at horizon 8 is projected to build 310000 classes, 2.1 GB (from runs up to
+// horizon 6; about 40 s on this machine)": the plan's projection, for notes.
+std::string plan_projection_text(const ModePlan& plan, int horizon);
 // What bounds mode computes for a request, as refusals and notes name it.
 inline const char* bounds_mode_computes(bool hessian) { return hessian ? "H, the gradient and the Hessian" : "H and the gradient"; }
 
@@ -148,6 +160,8 @@ struct AutoRun {
   EngineResult result;
   PrecisionChoice choice;
   std::vector<std::string> notes;  // what was decided, one line each (option references)
+  bool planned = false;            // auto mode made a plan (below)
+  ModePlan plan;
 };
 // The request as `apx exact` runs it. Auto arithmetic: exact for rational probabilities (and no
 // pruning), else double intervals when the width allows them, else MPFI at rising precision

@@ -53,6 +53,14 @@ struct WorkRefused : Error {
   using Error::Error;
 };
 
+// The user's wall-clock limit ({max_seconds}) reached while running: the only outcome that
+// depends on the machine's speed, so nothing (auto mode's fallback included) decides on it.
+struct TimeLimitReached : WorkRefused {
+  using WorkRefused::WorkRefused;
+};
+// The message of a run stopped at {max_seconds}.
+std::string time_limit_message(const std::string& what, int horizon, double seconds, double max_seconds);
+
 // Ctrl-C: the engine stops at the next check and unwinds cleanly.
 struct Interrupted : std::runtime_error {
   Interrupted() : std::runtime_error("interrupted") {}

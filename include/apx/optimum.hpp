@@ -17,6 +17,7 @@
 #include "apx/run_control.hpp"
 #include "apx/model.hpp"
 #include "apx/policy.hpp"
+#include "apx/projection.hpp"
 
 namespace apx {
 
@@ -26,6 +27,7 @@ struct OptimumOptions {
   bool log2 = true;
   int precision_bits = 128;  // exact: the MPFI precision of the logarithms
   double max_beliefs = 5e6;  // refuse once the beliefs held would exceed this
+  double max_seconds = 0;    // a wall-clock limit, enforced while running (TimeLimitReached); 0: none
   int threads = 2;           // interval: the lower and upper inductions run side by side
   ProgressFn progress;
   LevelCheckpoint checkpoint;  // interval, double: per-level checkpoints (run_control.hpp); ignored by the exact induction
@@ -36,6 +38,7 @@ struct OptimumResult {
   Enclosure optimum;                         // min over all observation-based policies of H(S0 | Y_{0:T})
   std::vector<std::uint64_t> beliefs_per_step;  // distinct reachable beliefs b_0 .. b_T (interval, double: b_T by hash)
   std::uint64_t leaves = 0;  // interval, double: beliefs b_T evaluated, one per (node of step T-1, a, o), not merged
+  double work = 0;           // exact: bytes of the rational beliefs built (their sizes grow); a count for plans
   double seconds = 0;
   // An optimal deterministic policy: memory K = T (the whole observation history), 0/1
   // probabilities; histories that cannot occur under it get the first action.
@@ -49,18 +52,21 @@ struct OptimumResult {
 
 OptimumResult optimize(const Model& m, const OptimumOptions& o);
 
-// Seconds the exact induction is projected to take at o.horizon: exact runs at horizons 0, 1,
-// ... (until one takes a quarter second, or a second in all), projected by their growth
-// (projection.hpp). The CLI's auto arithmetic takes exact only when this is within a minute.
-double project_exact_seconds(const Model& m, const OptimumOptions& o);
+// The exact induction at o.horizon, projected from exact runs at horizons 0, 1, ... until one
+// builds kOptimumProbeWork bytes of beliefs (OptimumResult::work: counts, so the same on every
+// machine), by their growth (projection.hpp: CountProbe).
+CountProbe probe_exact_optimum(const Model& m, const OptimumOptions& o);
+constexpr double kOptimumProbeWork = 2e6;   // bytes of beliefs: the probe's last horizon builds this
+constexpr double kOptimumExactWork = 1e8;   // bytes: auto arithmetic takes exact up to this projection
+constexpr double kOptimumNoteWork = 1e8;    // bytes: past this, exact asked for gets a note
 
 // apx optimize's choice of arithmetic (and Python's apx.optimize): with auto_arithmetic, exact
-// beliefs when short exact runs project the induction within a minute, else the interval
-// induction (a note says so); an exact induction projected past max_seconds is refused
-// (WorkRefused), and one past a minute gets a note. Notes use error.hpp's option references.
+// beliefs when the probe projects them within kOptimumExactWork, else the interval induction (a
+// note says so); exact asked for and projected past kOptimumNoteWork gets a note and runs under
+// the live guards (max_beliefs, max_seconds): a projection never refuses. Notes use error.hpp's
+// option references.
 struct OptimumRequest {
   bool auto_arithmetic = true;  // otherwise o.arithmetic is the caller's
-  double max_seconds = 1800;
   std::function<void(const std::string&)> on_note;
 };
 OptimumResult optimize_auto(const Model& m, OptimumOptions o, const OptimumRequest& request);

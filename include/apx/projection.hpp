@@ -6,8 +6,8 @@
 // d_{k-1} is long enough to time (>= kTimedLevel seconds), else the last size ratio; r >= 1
 // (levels rarely shrink, and a projection that errs should err long). The per-level cost grows
 // faster than the size when jets fill up, so the time ratio is preferred where it is measurable.
-// The same projection gives the refusals (max_seconds), auto mode's choice, and progress
-// fractions whose ETA is not fooled by growing levels.
+// It gives progress fractions whose ETA is not fooled by growing levels, and nothing else:
+// plans and refusals come from counts (CountProbe below), never from seconds.
 #pragma once
 #include <functional>
 #include <string>
@@ -29,9 +29,8 @@ class LevelProjection {
 
   // r above (1 before two levels are done).
   double growth() const;
-  // The last size ratio alone (>= 1; 1 before two levels are done), and the last size.
+  // The last size ratio alone (>= 1; 1 before two levels are done).
   double size_growth() const;
-  double last_size() const { return sizes_.empty() ? 0.0 : sizes_.back(); }
 
   // Seconds projected for the levels after the current one, `more` of them, when the current
   // level is projected to take `current`.
@@ -44,34 +43,47 @@ class LevelProjection {
   double total(double within, double elapsed_in_level) const;
   double fraction(double within, double elapsed_in_level) const;
 
-  // Seconds projected for `more` levels beyond the completed ones (no level in progress).
-  double beyond(int more) const;
-
-  // How many levels, counted from the first, are projected to end within `budget` seconds.
-  int levels_fitting(double budget, double within, double elapsed_in_level) const;
 
  private:
   int levels_;
   std::vector<double> seconds_, sizes_;
 };
 
-// A run timed at short horizons before the full one (auto mode's plan, optimize's auto): the
-// run at horizons 0, 1, ... below `horizon`, until one takes a quarter second or the runs a
-// second in all, or until `enough` (optional) says the probe so far suffices. `run(h)` returns
-// {seconds, size}; level k is what horizon k adds to k - 1.
-struct HorizonProbe {
-  LevelProjection levels{1};
-  int horizon = 0;     // the last horizon run
-  double seconds = 0;  // its seconds
-  double size = 0;     // its size
-  double previous_seconds = -1;  // the horizon before it (-1: none)
-  // Seconds projected for the full horizon T.
-  double projected(int T) const { return seconds + levels.beyond(T - horizon); }
+// What a run built, in counts that do not depend on the machine or its load: `work` (bytes of
+// the states it built, every level summed: rational sizes included, so exact runs whose numbers
+// grow cost more per state) and `size` (states: classes or beliefs). `seconds` is its wall time,
+// for a printed estimate only: no decision reads it.
+struct RunCounts {
+  double work = 0, size = 0, seconds = 0;
 };
-HorizonProbe probe_horizons(int horizon, const std::function<std::pair<double, double>(int)>& run,
-                            const std::function<bool(const HorizonProbe&)>& enough = {});
+
+// Runs at short horizons before the full one (auto mode's plan, optimize's auto), and the full
+// horizon projected from their counts. Horizon h adds a_h = W(h) - W(h-1) work; beyond the last
+// horizon run, each adds r times what the one before it added, r = a_h / a_{h-1} (>= 1: levels
+// rarely shrink, and a projection that errs should err long); the same for the size.
+struct CountProbe {
+  std::vector<RunCounts> runs;  // [h]: the run at horizon h (0, 1, ..., horizon())
+  int horizon() const { return static_cast<int>(runs.size()) - 1; }
+  double projected_work(int T) const { return project(T, &RunCounts::work); }
+  double projected_size(int T) const { return project(T, &RunCounts::size); }
+  // The largest k <= T whose projected work and size are within the budgets (-1: none).
+  int horizon_fitting(int T, double max_work, double max_size) const;
+  // Seconds at horizon T at the probe's own rate (its last run's seconds per work): printed
+  // as "about N on this machine", never compared with anything.
+  double estimated_seconds(int T) const;
+
+ private:
+  double project(int T, double RunCounts::*field) const;
+};
+
+// Runs `run` at horizons 0, 1, ... below `horizon` until one's work reaches `enough`, or the
+// next is projected past 16 x `enough`: the same model and options probe the same horizons on
+// every machine, under any load.
+CountProbe probe_counts(int horizon, double enough, const std::function<RunCounts(int)>& run);
 
 // "1835 s", "5.2e+07 s (about 1.6 years)": a projected duration for a message.
 std::string seconds_text(double seconds);
+// "about 113 s on this machine": an estimate for a note, never an input to a decision.
+std::string estimate_text(double seconds);
 
 }  // namespace apx

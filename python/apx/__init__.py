@@ -299,7 +299,7 @@ def _pair(model, policy):
 
 
 def _exact_dict(model, policy, horizon, arithmetic="auto", mode="auto", gradient=True, hessian=False, threads=0,
-                precision=None, log_base="2", max_work=5e6, max_seconds=1800, width=1e-25, progress=None):
+                precision=None, log_base="2", max_work=5e6, max_seconds=0, width=1e-25, progress=None):
     """apx.exact's raw result (a dict of texts), for apx.exact and the cached fixture."""
     _pair(model, policy)
     return _translate(_apx.exact, model._m, policy._p, int(horizon), arithmetic, mode, bool(gradient), bool(hessian),
@@ -308,7 +308,7 @@ def _exact_dict(model, policy, horizon, arithmetic="auto", mode="auto", gradient
 
 
 def exact(model, policy, horizon, arithmetic="auto", mode="auto", gradient=True, hessian=False, threads=0,
-          precision=None, log_base="2", max_work=5e6, max_seconds=1800, width=1e-25, progress=None):
+          precision=None, log_base="2", max_work=5e6, max_seconds=0, width=1e-25, progress=None):
     """H(S0 | Y_{0:horizon}) with its gradient (and Hessian) in the policy's logits, as `apx
     exact` computes them, with its choices (the same library function): arithmetic auto is exact
     for rational-probability policies and otherwise certified intervals at the precision that
@@ -316,7 +316,9 @@ def exact(model, policy, horizon, arithmetic="auto", mode="auto", gradient=True,
     first pass); exact, interval or double (uncertified) as asked. precision: MPFI bits (None:
     128, or auto's choice). mode: auto (tree or merged by a plan, bounds mode when those would
     not fit the budget), tree, merged or bounds. threads: 0 (every core, the CLI's default) or
-    a count; the numbers do not depend on it. What was decided is in Result.notes.
+    a count; the numbers do not depend on it. The plan is made from counts, never from time:
+    max_seconds (0: none) only stops a run that takes longer (TooLarge). What was decided is in
+    Result.notes.
     Releases the GIL while it runs; Ctrl-C raises KeyboardInterrupt.
     progress(fraction, stage), if given, is called as the run advances (with the GIL; from the
     engine's threads); an exception raised in it stops the run and propagates."""
@@ -344,11 +346,11 @@ class Optimum:
 
 
 def optimize(model, horizon, arithmetic="auto", precision=128, max_beliefs=5e6, threads=2, log_base="2",
-             max_seconds=1800, progress=None):
+             max_seconds=0, progress=None):
     """The best policy of all, as `apx optimize`: backward induction over exact beliefs
-    (arithmetic exact) or certified interval bounds (interval); auto takes exact when it is
-    projected to finish within a minute (the same library function as the CLI: optimize_auto; an
-    exact induction projected past max_seconds is refused with TooLarge). Releases the GIL;
+    (arithmetic exact) or certified interval bounds (interval); auto takes exact when short exact
+    runs project its rational beliefs within 100 MB (counts, the same library function as the
+    CLI: optimize_auto); max_seconds (0: none) stops a longer run with TooLarge. Releases the GIL;
     Ctrl-C raises KeyboardInterrupt. progress(fraction, stage), if given, is called as the
     levels advance (with the GIL): fraction is the share of the run's projected time, so it may
     step back when a level grows more than the last; an exception raised in it stops the run."""

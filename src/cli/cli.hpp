@@ -25,6 +25,8 @@ void add_log_base_option(CLI::App* cmd, std::string& log_base, const std::string
 // --threads N in [min_threads, 4096]; the help says what threads do for this command.
 void add_threads_option(CLI::App* cmd, int& threads, const std::string& help, int min_threads = 1);
 void add_progress_option(CLI::App* cmd, std::string& progress);
+// --max-seconds S: the user's wall-clock limit, enforced while running (default 0: none)
+void add_max_seconds_option(CLI::App* cmd, double& max_seconds);
 // --json, with what the command prints as JSON
 void add_json_flag(CLI::App* cmd, bool& json, const std::string& help);
 // --seed, with what the seed seeds

@@ -20,7 +20,7 @@ struct ExactArgs {
   bool precision_given = false;  // --precision on the command line: auto arithmetic starts there
   std::string log_base = "2", arithmetic = "auto", mode = "auto", progress = "auto";
   int threads = 0, precision = 128, merge_bits = 40;
-  double max_work = 5e6, width = 1e-25, max_memory_gib = 0, max_seconds = 1800, prune_mass = 0;
+  double max_work = 5e6, width = 1e-25, max_memory_gib = 0, max_seconds = 0, prune_mass = 0;
   std::size_t max_rows = 10000;
   CheckpointArgs checkpoint;
 };
@@ -101,6 +101,16 @@ int run_exact(const ExactArgs& a) {
     nlohmann::json j = result_json(r, m, p);
     j["mode"] = r.mode;
     if (!over_ranks.is_null()) j["ranks"] = over_ranks;
+    if (run.planned) {
+      const ModePlan& plan = run.plan;
+      nlohmann::json pj = {{"mode", plan.mode == Mode::Tree ? "tree" : "merged"}, {"fits", plan.fits}};
+      if (plan.probed)
+        pj.update({{"probe_horizon", plan.probe_horizon},
+                   {"projected_classes", plan.projected_classes},
+                   {"projected_work_bytes", plan.projected_work},
+                   {"estimated_seconds", plan.estimated_seconds}});
+      j["plan"] = pj;
+    }
     if (choice.chosen)
       j["precision_choice"] = {{"first_pass_width", choice.first_width},
                                {"target_width", a.width},
@@ -179,8 +189,7 @@ void add_exact(CLI::App& app) {
                   "bounds mode: beliefs agreeing on a 2^-B grid share a node (default 40; any B is sound, a smaller one is "
                   "faster with wider enclosures)")
       ->check(CLI::Range(1, 52));
-  cmd->add_option("--max-seconds", args->max_seconds, "refuse once the projected run time exceeds this (default 1800; auto mode projects it before the run)")
-      ->check(positive_finite());
+  add_max_seconds_option(cmd, args->max_seconds);
   cmd->add_flag("--normalize", args->normalize, "renormalise rows that do not sum to 1 (with a warning)");
   cmd->add_flag("--posterior", args->posterior, "print the exact posterior table P(s0 | y) of every sequence");
   cmd->add_option("--max-rows", args->max_rows, "largest posterior table printed (default 10000)")->check(CLI::Range(1, 100000000));

@@ -17,7 +17,7 @@ void add_optimize(CLI::App& app) {
     std::string model, horizon, arithmetic = "auto", log_base = "2", table = "apx-optimal-policy.json",
                 policy_out, progress = "auto";
     bool json = false;
-    double max_beliefs = 5e6, max_policies = 2e4, max_seconds = 1800;
+    double max_beliefs = 5e6, max_policies = 2e4, max_seconds = 0;
     int threads = 2;
     std::vector<int> memories;
     CheckpointArgs checkpoint;
@@ -31,7 +31,7 @@ void add_optimize(CLI::App& app) {
   add_horizon_option(cmd, args->horizon);
   add_json_flag(cmd, args->json, "print one JSON object");
   cmd->add_option("--arithmetic", args->arithmetic,
-                  "auto (default: exact when short exact runs project it to finish within a minute, else interval), "
+                  "auto (default: exact when short exact runs project its rational beliefs within 100 MB, else interval), "
                   "exact (rational beliefs, certified logarithms), interval (certified: two inductions in doubles "
                   "rounded down and up) or double (uncertified)")
       ->check(CLI::IsMember({"auto", "exact", "interval", "double"}));
@@ -40,9 +40,7 @@ void add_optimize(CLI::App& app) {
   cmd->add_option("--policy-out", args->policy_out, "also write the policy as apx-policy/1 (memory K = T, 0/1 probabilities)");
   cmd->add_option("--max-beliefs", args->max_beliefs, "refuse beyond this many distinct beliefs at a step (default 5e6)")
       ->check(positive_finite());
-  cmd->add_option("--max-seconds", args->max_seconds,
-                  "exact: refuse when short exact runs project the induction past this (default 1800)")
-      ->check(positive_finite());
+  add_max_seconds_option(cmd, args->max_seconds);
   cmd->add_option("--memory", args->memories,
                   "also the best deterministic policy with memory K (exhaustive, exact engine); repeat for several K")
       ->check(CLI::Range(0, 8));
@@ -63,11 +61,11 @@ void add_optimize(CLI::App& app) {
                                                     : Arithmetic::Exact;
     o.log2 = args->log_base == "2";
     o.max_beliefs = args->max_beliefs;
+    o.max_seconds = args->max_seconds;
     o.threads = args->threads;
     o.progress = progress_bar(args->progress);
     OptimumRequest request;
     request.auto_arithmetic = args->arithmetic == "auto";
-    request.max_seconds = args->max_seconds;
     request.on_note = [](const std::string& n) { std::cerr << "apx: note: " << with_flags(n) << "\n"; };
     if (ranks::size() > 1 && args->arithmetic != "interval" && args->arithmetic != "double")
       throw InputError("", "--arithmetic", "over MPI ranks the optimum is the interval or double induction, not " + args->arithmetic,

@@ -108,6 +108,23 @@ void add_progress_option(CLI::App* cmd, std::string& progress) {
       ->check(CLI::IsMember({"auto", "always", "never"}));
 }
 
+void add_max_seconds_option(CLI::App* cmd, double& max_seconds) {
+  cmd->add_option("--max-seconds", max_seconds,
+                  "stop the run (exit 3) once it has taken this many seconds of wall time (default 0: no limit); plans "
+                  "and refusals never depend on time, only this limit does")
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            try {
+              std::size_t used = 0;
+              const double x = std::stod(v, &used);
+              if (used == v.size() && std::isfinite(x) && x >= 0) return "";
+            } catch (...) {
+            }
+            return "must be a finite number >= 0 (0: no limit), found \"" + excerpt(v) + "\"";
+          },
+          "SECONDS"));
+}
+
 int parse_horizon(const std::string& text) {
   bool digits = !text.empty() && text.size() <= 9 && std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
   if (!digits)

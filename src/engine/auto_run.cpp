@@ -82,29 +82,32 @@ AutoRun evaluate_auto(const Model& m, const Policy& p, EngineOptions o, const Au
     o.arithmetic = exact ? Arithmetic::Exact : Arithmetic::Interval;
     if (!exact && (request.width >= 1e-12 || o.prune_mass > 0)) o.precision_bits = 53;
   }
-  // Tree and merged runs are planned before they start (plan_mode): when projected past the
-  // budget, auto mode runs bounds mode if nothing needs the others (the posterior table, pruning,
-  // exact arithmetic asked for), and otherwise the plan is refused, naming what fits.
+  // Auto mode's tree and merged runs are planned before they start, from counts (plan_mode):
+  // past the plan's budgets, bounds mode runs if nothing needs the others (the posterior table,
+  // pruning, exact arithmetic asked for); otherwise the run goes on under its live guards (a
+  // projection can err; the guards count what was built), and a note says so.
   const bool bounds_ok = o.mode == Mode::Auto && !request.posterior && !exact_asked && o.prune_mass == 0;
-  if (o.mode != Mode::Bounds) {
-    ModePlan plan = plan_mode(m, p, o);
-    const std::string bounds_gives = bounds_mode_computes(o.hessian);
+  const std::string bounds_gives = bounds_mode_computes(o.hessian);
+  const std::string bounds_what = double_asked ? "uncertified" : "certified, enclosures of about 1e-12";
+  if (o.mode == Mode::Auto) {
+    const ModePlan plan = plan_mode(m, p, o);
+    run.planned = true;
+    run.plan = plan;
+    const std::string keep = request.posterior    ? "{posterior} needs it"
+                             : o.prune_mass > 0   ? "{prune_mass} needs it"
+                                                  : "{arithmetic exact} was asked for";
     if (!plan.fits && bounds_ok) {
-      note(plan.over + "; running bounds mode instead (" + bounds_gives + ", " +
-           (double_asked ? "uncertified" : "certified, enclosures of about 1e-12") + ")");
+      note(plan.over + "; running bounds mode instead (" + bounds_gives + ", " + bounds_what + ")");
       o.mode = Mode::Bounds;
     } else if (!plan.fits) {
-      throw WorkRefused(plan_refusal(plan, request.posterior    ? "drop {posterior} and use {mode bounds} (" + bounds_gives + ")"
-                                           : o.prune_mass > 0 ? "drop {prune_mass} and use {mode bounds} (" + bounds_gives + ")"
-                                           : double_asked     ? "use {mode bounds} (" + bounds_gives + ")"
-                                                              : "use {mode bounds} {arithmetic interval} (" + bounds_gives +
-                                                                    ", certified)"));
+      note(plan.over + "; running it under the live guards, since " + keep + " ({mode bounds} computes " + bounds_gives +
+           ")");
+      o.mode = plan.mode;
     } else {
       o.mode = plan.mode;
-      if (plan.projected_seconds > 60)
-        note(std::string(plan.mode == Mode::Tree ? "tree" : "merged") + " mode is projected to take about " +
-             seconds_text(plan.projected_seconds) + "; {mode bounds} computes " + bounds_gives +
-             " far faster (certified, enclosures of about 1e-12)");
+      if (plan.probed && plan.projected_work > kPlanNoteWork)
+        note(plan_projection_text(plan, o.horizon) + "; {mode bounds} computes " + bounds_gives + " far faster (" +
+             bounds_what + ")");
     }
   }
   auto to_bounds = [&] {
@@ -121,10 +124,11 @@ AutoRun evaluate_auto(const Model& m, const Policy& p, EngineOptions o, const Au
     } else {
       run.result = evaluate(m, p, o);
     }
+  } catch (const TimeLimitReached&) {
+    throw;  // the user's wall-clock limit: the only outcome that depends on the machine, never a choice
   } catch (const WorkRefused& refused) {
-    // The plan projects from short probes, and a loaded machine can cut them short: a tree or
-    // merged run it let through that then meets a budget goes on in bounds mode, as the plan
-    // would have chosen.
+    // The plan projects from short probes, and a projection can err short: a tree or merged run
+    // it let through that then meets a budget (counts: classes, bytes) goes on in bounds mode.
     if (!bounds_ok || o.mode == Mode::Bounds) throw;
     note(refused.raw() + "; running bounds mode instead (" + bounds_mode_computes(o.hessian) + ", " +
          (double_asked ? "uncertified" : "certified, enclosures of about 1e-12") + ")");

@@ -401,16 +401,8 @@ class BeliefInduction {
     }
     const double in_step = seconds() - step_start_;
     if (o_.progress) o_.progress(steps_.fraction(within, in_step), stage);
-    if (o_.max_seconds > 0 && seconds() >= 1) {
-      const double projected = steps_.total(within, in_step) * (o_.threads >= 2 ? 1 : 2);  // one pass, or both in turn
-      if (projected > o_.max_seconds) {
-        std::ostringstream msg;
-        msg << "bounds mode at horizon " << o_.horizon << " is projected to take " << seconds_text(projected) << " ("
-            << static_cast<long long>(seconds()) << " s so far), over {max_seconds} " << o_.max_seconds
-            << "; a smaller {merge_bits} is faster with wider enclosures, or lower the horizon, or raise {max_seconds}";
-        throw WorkRefused(msg.str());
-      }
-    }
+    if (o_.max_seconds > 0 && seconds() > o_.max_seconds)
+      throw TimeLimitReached(time_limit_message("bounds mode", o_.horizon, seconds(), o_.max_seconds));
   }
   double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
 

@@ -222,6 +222,7 @@ struct StrategyOutcome {
   std::uint64_t exact_checks = 0;  // merged, interval: merges confirmed in exact rationals
   std::uint64_t hull_merges = 0;   // merged, interval, no derivatives: merges by hull
   double pruned_mass = 0;          // merged: upper bound on the probability pruned
+  double work = 0;                 // merged: bytes of every level built (EngineResult::work)
 };
 
 template <class A>
@@ -284,6 +285,7 @@ class RunContext {
     res.exact_merge_checks = how.exact_checks;
     res.hull_merges = how.hull_merges;
     res.pruned_mass = how.pruned_mass;
+    res.work = how.work;
     const double pruned = how.pruned_mass;
     using RT = NumberTraits<R>;
     R scale = o.log2 ? R(R(-1) / A::ln2(bits)) : R(-1);
@@ -309,21 +311,10 @@ class RunContext {
 
   double elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); }
 
-  // Tree mode: refuses once the run, projected from its rate so far (nodes cost alike), would
-  // exceed --max-seconds.
-  void guard_time(double done, double total, const char* what) const {
-    const double so_far = elapsed();
-    if (so_far < 2 || done <= 0) return;
-    refuse_time(so_far * std::max(1.0, total / done), so_far, what);
-  }
-  void refuse_time(double projected, double so_far, const char* what) const {
-    if (!(projected > o.max_seconds) && !(so_far > o.max_seconds)) return;
-    std::ostringstream msg;
-    msg << what << " at horizon " << o.horizon << " is projected to take " << seconds_text(projected) << " ("
-        << static_cast<long long>(so_far) << " s so far), over {max_seconds} " << o.max_seconds << "; "
-        << "{mode bounds} computes " << bounds_mode_computes(hess) << " far faster (certified, wider enclosures), "
-        << "or raise {max_seconds}";
-    throw WorkRefused(msg.str());
+  // The user's wall-clock limit, enforced while running (0: none); nothing is projected from it.
+  void guard_time(const char* what) const {
+    if (o.max_seconds > 0 && elapsed() > o.max_seconds)
+      throw TimeLimitReached(time_limit_message(what, o.horizon, elapsed(), o.max_seconds));
   }
 
   void build_factors() {

@@ -40,88 +40,48 @@ ModePlan plan_with(const Model& m, const Policy& p, const EngineOptions& opts, c
   plan.mode = opts.mode == Mode::Tree || opts.mode == Mode::Merged ? opts.mode
               : opts.prune_mass > 0                                ? Mode::Merged
                                                                    : choose_mode(m, p, opts, w);
-  // a tree over --max-work is refused by evaluate() from its exact node count, more precisely
-  // than any projection
-  if (T <= 0 || (plan.mode == Mode::Tree && (!w.exact || static_cast<double>(w.tree_nodes) > opts.max_work))) return plan;
-  const char* what = plan.mode == Mode::Tree ? "tree mode" : "merged enumeration";
-  EngineOptions c = opts;
-  c.mode = plan.mode;
-  c.progress = {};
-  c.max_seconds = 1e9;  // the plan's own projection decides
-  HorizonProbe probe;
-  int tried = 0;
-  auto work = [&](int k) {  // tree mode: node expansions and leaves at horizon k
-    long double n = 0;
-    for (int d = 0; d <= k + 1 && d < static_cast<int>(w.sequences_per_depth.size()); ++d) n += w.sequences_per_depth[d];
-    return static_cast<double>(n);
-  };
-  // A tree's time is a fixed cost (the run's set-up; with the Hessian, D^2 sums per task) plus a
-  // rate per node: the rate is the last level's (seconds over nodes added), which the fixed cost
-  // does not inflate; the average rate where there is no level before (or it came out <= 0).
-  auto tree_rate = [&](const HorizonProbe& pr) {
-    const double average = pr.seconds / std::max(1.0, work(pr.horizon));
-    if (pr.previous_seconds < 0 || pr.seconds <= pr.previous_seconds) return average;
-    return (pr.seconds - pr.previous_seconds) / std::max(1.0, work(pr.horizon) - work(pr.horizon - 1));
-  };
-  auto projected = [&](const HorizonProbe& pr) {
-    return plan.mode == Mode::Tree ? pr.seconds + tree_rate(pr) * (work(T) - work(pr.horizon)) : pr.projected(T);
-  };
-  // Short tree runs project from short probes: the probe itself would cost a fifth of such a run.
-  // A tree's projection (its exact node count times the rate so far) far below the budget (a
-  // thousandth of it, half a second at most) ends the probe: the short horizons' fixed costs make
-  // it err long, and even a hundredfold error would fit. Merged mode's level growth needs the
-  // levels themselves, so its probe runs on.
-  const double enough_below = plan.mode == Mode::Tree ? std::min(0.5, opts.max_seconds / 1000) : -1.0;
-  try {
-    probe = probe_horizons(
-        T,
-        [&](int h) {
-          c.horizon = tried = h;
-          const EngineResult r = evaluate(m, p, c);
-          return std::make_pair(r.seconds, static_cast<double>(r.classes));
-        },
-        [&](const HorizonProbe& pr) { return projected(pr) <= enough_below; });
-  } catch (const WorkRefused& e) {
-    plan.fits = false;
-    plan.fits_horizon = tried - 1;
-    plan.over = e.raw();
-    plan.budget = "the budget";
+  if (plan.mode == Mode::Tree) {  // its exact node count: within max_work or refused by evaluate()
+    plan.fits = w.exact && static_cast<double>(w.tree_nodes) <= opts.max_work;
+    plan.projected_classes = w.exact ? static_cast<double>(w.tree_nodes) : HUGE_VAL;
+    if (!plan.fits) plan.over = "tree mode at horizon " + std::to_string(T) + " needs more than {max_work} node expansions";
     return plan;
   }
-  const int h = probe.horizon;
-  const LevelProjection& levels = probe.levels;
-  plan.projected_seconds = projected(probe);
-  if (plan.mode == Mode::Tree) {
-    const double rate = tree_rate(probe);
-    for (int k = 0; k <= T && probe.seconds + rate * (work(k) - work(h)) <= opts.max_seconds; ++k) plan.fits_horizon = k;
-  } else {
-    plan.fits_horizon = levels.levels_fitting(opts.max_seconds, 0, 0) - 1;
-  }
-  // merged: the classes projected level by level with the last size ratio, against --max-work
-  int work_fits = T;
-  if (plan.mode == Mode::Merged) {
-    double classes = probe.size, level = levels.last_size();
-    for (int k = h + 1; k <= T && work_fits == T; ++k) {
-      level *= levels.size_growth();
-      classes += level;
-      if (classes > opts.max_work) work_fits = k - 1;
-    }
-  }
-  if (work_fits < T) {
-    std::ostringstream msg;
-    msg << "merged enumeration at horizon " << T << " is projected to need more than " << opts.max_work
-        << " classes (from runs up to horizon " << h << "), over {max_work} " << opts.max_work;
-    plan.over = msg.str();
-    plan.budget = "{max_work}";
+  if (T <= 0) return plan;
+  EngineOptions c = opts;
+  c.mode = Mode::Merged;
+  c.progress = {};
+  c.max_seconds = 0;  // counts decide; the probe's horizons are bounded by their work
+  c.checkpoint = {};
+  int tried = 0;
+  CountProbe probe;
+  try {
+    probe = probe_counts(T, kPlanProbeWork, [&](int h) {
+      c.horizon = tried = h;
+      const EngineResult r = evaluate(m, p, c);
+      return RunCounts{r.work, static_cast<double>(r.classes), r.seconds};
+    });
+  } catch (const TimeLimitReached&) {
+    throw;
+  } catch (const WorkRefused& e) {
     plan.fits = false;
-    plan.fits_horizon = std::min(work_fits, plan.fits_horizon);
-  } else if (plan.projected_seconds > opts.max_seconds) {
-    std::ostringstream msg;
-    msg << what << " at horizon " << T << " is projected to take " << seconds_text(plan.projected_seconds)
-        << " (from runs up to horizon " << h << "), over {max_seconds} " << opts.max_seconds;
-    plan.over = msg.str();
-    plan.budget = "{max_seconds}";
+    plan.over = e.raw() + " (a probe at horizon " + std::to_string(tried) + ")";
+    return plan;
+  }
+  plan.probed = true;
+  plan.probe_horizon = probe.horizon();
+  plan.projected_classes = probe.projected_size(T);
+  plan.projected_work = probe.projected_work(T);
+  plan.estimated_seconds = probe.estimated_seconds(T);
+  if (plan.projected_classes > opts.max_work) {
     plan.fits = false;
+    std::ostringstream msg;
+    msg << plan_projection_text(plan, T) << ", over {max_work} " << opts.max_work;
+    plan.over = msg.str();
+  } else if (plan.projected_work > kPlanWork) {
+    plan.fits = false;
+    std::ostringstream msg;
+    msg << plan_projection_text(plan, T) << ", over auto mode's " << kPlanWork / 1e9 << " GB";
+    plan.over = msg.str();
   }
   return plan;
 }
@@ -131,9 +91,17 @@ ModePlan plan_mode(const Model& m, const Policy& p, const EngineOptions& opts) {
   return plan_with(m, p, opts, estimate_work(m, p, std::max(0, opts.horizon)));
 }
 
-std::string plan_refusal(const ModePlan& plan, const std::string& alternative) {
-  return plan.over + "; " + (plan.fits_horizon >= 0 ? "horizon " + std::to_string(plan.fits_horizon) + " fits, or " : "") +
-         alternative + ", or raise " + plan.budget;
+std::string plan_projection_text(const ModePlan& plan, int horizon) {
+  std::ostringstream msg;
+  msg.precision(2);
+  msg << "merged enumeration at horizon " << horizon << " is projected to build ";
+  if (plan.projected_classes < 1e15)
+    msg << static_cast<long long>(plan.projected_classes) << " classes, ";
+  else
+    msg << "more than 1e15 classes, ";
+  msg << plan.projected_work / 1e9 << " GB (from runs up to horizon " << plan.probe_horizon << "; "
+      << estimate_text(plan.estimated_seconds) << ")";
+  return msg.str();
 }
 
 namespace {
@@ -184,9 +152,9 @@ EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts
   if (opts.horizon < 0) throw InputError("", "{horizon}", "horizon must be >= 0");
   if (opts.horizon > kMaxHorizon)
     throw WorkRefused("horizon " + std::to_string(opts.horizon) + " is over the limit of " + std::to_string(kMaxHorizon));
-  if (!(opts.max_work > 0) || !(opts.max_seconds > 0) || !(opts.max_memory >= 0) || std::isinf(opts.max_work) ||
+  if (!(opts.max_work > 0) || !(opts.max_seconds >= 0) || !(opts.max_memory >= 0) || std::isinf(opts.max_work) ||
       std::isinf(opts.max_seconds) || std::isinf(opts.max_memory))
-    throw InputError("", "{max_work}", "the work, time and memory budgets must be finite and positive");
+    throw InputError("", "{max_work}", "the work budget must be finite and positive, the time and memory budgets finite (0: none)");
   if (p.n_obs != m.n_obs() || p.n_actions != m.n_actions())
     throw InputError("", "", "policy was read for a different model");
   if (!(opts.prune_mass >= 0) || !std::isfinite(opts.prune_mass) || opts.prune_mass >= 1)
@@ -221,14 +189,7 @@ EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts
   if (run.mode != Mode::Merged) {
     w = estimate_work(m, p, opts.horizon);
     tree_nodes = static_cast<double>(w.tree_nodes);
-    if (opts.mode == Mode::Auto) {
-      ModePlan plan = plan_with(m, p, opts, w);
-      if (!plan.fits)
-        throw WorkRefused(plan_refusal(plan, opts.arithmetic == Arithmetic::Exact
-                                                 ? "{mode bounds} {arithmetic interval} computes H and its derivatives (certified)"
-                                                 : "{mode bounds} computes H and its derivatives"));
-      run.mode = plan.mode;
-    }
+    if (opts.mode == Mode::Auto) run.mode = plan_with(m, p, opts, w).mode;  // runs under the live guards
   }
   if (run.mode == Mode::Tree) {
     if (static_cast<double>(w.tree_nodes) > opts.max_work) {

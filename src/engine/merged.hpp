@@ -43,6 +43,7 @@ class MergedRun {
     StrategyOutcome how;
     how.mode = "merged";
     how.classes = classes_;
+    how.work = work_;
     how.exact_checks = stats_.exact_checks;
     how.hull_merges = stats_.hull_merges;
     how.pruned_mass = pruned_mass_;
@@ -60,6 +61,7 @@ class MergedRun {
   std::optional<Operators<Zp>> modp_ops_;
   bool modp_ok_ = true;  // false when a model denominator is divisible by p: then nothing merges
   std::uint64_t classes_ = 0;
+  double work_ = 0;  // bytes of every level built (StrategyOutcome::work)
   MergeStats stats_;
 
   void build_operators() {
@@ -210,17 +212,16 @@ class MergedRun {
     return s;
   }
 
-  // Refuses as soon as the classes so far, plus the current level's size for each level still
-  // to come (a projection: levels rarely shrink), exceed --max-work; as soon as the levels
-  // held exceed the memory budget; or when the time projected from that class count does.
+  // Refuses as soon as the classes built exceed --max-work or the levels held exceed the memory
+  // budget: counts, not projections, taken after each batch (whose sizes are fixed), so the same
+  // run stops at the same place on every machine; and at the user's wall-clock limit.
   void guard_classes(int depth, std::size_t in_level, std::size_t held_bytes) {
     const double done = static_cast<double>(classes_ + in_level);
-    const double projected = done + static_cast<double>(in_level) * std::max(0, c_.o.horizon - depth);
     std::ostringstream msg;
-    if (projected > c_.o.max_work) {
-      msg << "merged enumeration at horizon " << c_.o.horizon << " is projected to need " << projected << " classes ("
-          << in_level << " at depth " << depth << "), over {max_work} " << c_.o.max_work << "; a horizon below " << depth
-          << " fits, or {mode bounds} (" << bounds_mode_computes(c_.hess) << "), or raise {max_work}";
+    if (done > c_.o.max_work) {
+      msg << "merged enumeration at horizon " << c_.o.horizon << " built more than " << c_.o.max_work << " classes ("
+          << in_level << " at depth " << depth << " so far), over {max_work} " << c_.o.max_work << "; a horizon below "
+          << depth << " fits, or {mode bounds} (" << bounds_mode_computes(c_.hess) << "), or raise {max_work}";
       throw WorkRefused(msg.str());
     }
     if (static_cast<double>(held_bytes) > max_memory_) {
@@ -230,9 +231,7 @@ class MergedRun {
           << " fits, or {mode bounds} (" << bounds_mode_computes(c_.hess) << ", little memory), or raise {max_memory}";
       throw WorkRefused(msg.str());
     }
-    // time: the levels done, this one at its rate so far, the rest growing (projection.hpp)
-    const double level_seconds = c_.elapsed() - level_start_;
-    if (c_.elapsed() >= 1) c_.refuse_time(levels_.total(within_, level_seconds), c_.elapsed(), "merged enumeration");
+    c_.guard_time("merged enumeration");
   }
   double max_memory_ = 0;
   LevelProjection levels_{1};  // merged mode: one level per depth (the last with the leaves)
@@ -293,12 +292,11 @@ class MergedRun {
     std::size_t n = cur.classes.size();
     // Batches of parents, each expanded in parallel and merged in parent order (so the batch
     // size changes nothing in the result); small at first, so that the guards and the progress
-    // see a slow level early, doubled while a batch takes under a tenth of a second.
+    // see a slow level early, then doubled up to 64 chunks: fixed sizes, so that the guards
+    // stop a run at the same class on every machine.
     std::size_t batch = kChunk * 4;
-    double batch_seconds = 0;
     for (std::size_t b0 = 0; b0 < n; b0 += batch) {
-      if (b0 > 0 && batch < kChunk * 64 && batch_seconds < 0.1) batch *= 2;
-      const double batch_start = c_.elapsed();
+      if (b0 > 0 && batch < kChunk * 64) batch *= 2;
       std::size_t b1 = std::min(n, b0 + batch);
       std::size_t chunks = (b1 - b0 + kChunk - 1) / kChunk;
       // Parallel: the children's normalised vectors and the weight jet of each (parent, action);
@@ -361,8 +359,8 @@ class MergedRun {
       guard_classes(depth + 1, next.classes.size() * partitions, cur.bytes + next.bytes);
       c_.report(levels_.fraction(within_, c_.elapsed() - level_start_),
              "depth " + std::to_string(depth) + (partitions > 1 ? " part " + std::to_string(part + 1) + "/" + std::to_string(partitions) : ""));
-      batch_seconds = c_.elapsed() - batch_start;
     }
+    work_ += static_cast<double>(next.bytes);
     stats_.filtered += next.stats.filtered;
     stats_.exact_checks += next.stats.exact_checks;
     stats_.hull_merges += next.stats.hull_merges;

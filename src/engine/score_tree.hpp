@@ -66,7 +66,7 @@ class ScoreTreeRun {
   R dfs(int depth, int q, const std::vector<F>& alpha, const P& w, int* labels, Sums& s) {
     if ((++work_done_ & 1023u) == 0) {
       c_.check_interrupt();
-      c_.guard_time(static_cast<double>(work_done_.load()), c_.tree_nodes, "tree mode");
+      c_.guard_time("tree mode");
     }
     thread_local std::vector<std::vector<F>> children;
     if (children.size() < static_cast<std::size_t>(c_.o.horizon) + 1) children.resize(c_.o.horizon + 1);

@@ -36,7 +36,7 @@ class TreeRun {
   void dfs(int depth, int q, const std::vector<F>& alpha, const JetP& u, Accumulator<A>& acc) {
     if ((++work_done_ & 1023u) == 0) {
       c_.check_interrupt();
-      c_.guard_time(static_cast<double>(work_done_.load()), c_.tree_nodes, "tree mode");
+      c_.guard_time("tree mode");
     }
     // Per-depth scratch (jets and vectors are assigned, reusing their limbs, not reallocated).
     thread_local std::vector<JetP> weights;

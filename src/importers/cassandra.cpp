@@ -22,10 +22,6 @@ struct Token {
 };
 
 constexpr std::size_t kMaxNames = 100000;
-// |A| |S|^2 + |A| |S| |Z| rationals held while reading, densely (about 94 bytes each, measured):
-// 1e7 is about 1 GB. The preamble alone decides it, before the body is read: a 121-byte file
-// declaring 3579 states made the reader take 2.4 GB under the old 5e7 (found by fuzzing).
-constexpr double kMaxEntries = 1e7;
 
 // Whitespace-separated words, with ':' a token of its own; '#' starts a comment.
 std::vector<Token> tokenize(const std::string& text, const std::string& file) {
@@ -81,7 +77,7 @@ class Parser {
     if (p_.observations.empty()) fail(here(), "the preamble has no observations: line", "add observations: N or a name list");
     const double n = static_cast<double>(p_.states.size()), a = static_cast<double>(p_.actions.size()),
                  z = static_cast<double>(p_.observations.size());
-    if (a * n * (n + z) > kMaxEntries)
+    if (a * n * (n + z) > importers::kMaxEntries)
       fail(here(), "the preamble declares " + std::to_string(p_.states.size()) + " states, " +
                        std::to_string(p_.actions.size()) + " actions and " + std::to_string(p_.observations.size()) +
                        " observations: " + std::to_string(static_cast<long long>(a * n * (n + z))) +

@@ -20,7 +20,6 @@ using importers::ObserveActPomdp;
 using importers::Where;
 
 constexpr long kMaxStates = 20000;
-constexpr double kMaxEntries = 1e7;  // |A| |S|^2 + |A| |S| |Z| rationals held densely (as the .pomdp reader)
 
 struct Choice {
   std::string action;
@@ -257,7 +256,7 @@ class DrnParser {
     // the .pomdp reader, rather than allocating gigabytes for a file of 20000 sparse states
     const double n = static_cast<double>(p.states.size()), a = static_cast<double>(p.actions.size()),
                  z = static_cast<double>(p.observations.size());
-    if (a * n * (n + z) > kMaxEntries)
+    if (a * n * (n + z) > importers::kMaxEntries)
       fail(line_no_, std::to_string(p.states.size()) + " states, " + std::to_string(p.actions.size()) + " actions and " +
                          std::to_string(p.observations.size()) + " observations: " +
                          std::to_string(static_cast<long long>(a * n * (n + z))) +

@@ -10,6 +10,11 @@
 
 namespace apx::importers {
 
+// |A| |S|^2 + |A| |S| |Z| rationals held while reading, densely (about 94 bytes each, measured):
+// 1e7 is about 1 GB. Both readers decide it from the declared sizes, before the body is read: a
+// 121-byte .pomdp file declaring 3579 states took 2.4 GB under the old 5e7 (found by fuzzing).
+constexpr double kMaxEntries = 1e7;
+
 // A place in the file, for messages: "line 12, column 5".
 struct Where {
   int line = 0, column = 0;

@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# CLI tests: import and export of published files. Usage: import.sh APX SOURCE_DIR (ctest: cli-import).
+source "$(dirname "$0")/common.sh"
+
+# apx import: the published files, the numbers, and bad input (exit 2, no partial file)
+"$apx" import pomdp "$d/concert.POMDP" -o "$tmp/concert.json" >"$tmp/sum" 2>&1
+check "import pomdp concert: exit 0, exact (largest change 0), and the model runs" "[ $? -eq 0 ] && grep -q 'largest change to a number (exact): 0' $tmp/sum && '$apx' exact $tmp/concert.json $m/concert-policy.json --horizon 3 >/dev/null 2>&1"
+check "import pomdp concert: the file equals the embedded models/concert.json but for its description" "python3 -c 'import json; a=json.load(open(\"$tmp/concert.json\")); b=json.load(open(\"$m/concert.json\")); [x.pop(k, None) for x in (a, b) for k in (\"description\", \"metadata\")]; assert a == b'"
+"$apx" import pomdp "$d/tiger.symbolic.pomdp" -o "$tmp/tiger.json" >/dev/null 2>"$tmp/err"
+check "import pomdp tiger as published: exit 2 naming line 25, its exact sum and --rationalize, no file" "[ $? -eq 2 ] && grep -q 'line 25' $tmp/err && grep -q '50000000000000001/50000000000000000' $tmp/err && grep -q -- '--rationalize' $tmp/err && [ ! -e $tmp/tiger.json ] && [ ! -e $tmp/tiger.json.part ]"
+"$apx" import pomdp "$d/tiger.symbolic.pomdp" --rationalize 1e-9 --json >"$tmp/tiger.json" 2>"$tmp/err"
+check "import pomdp tiger --rationalize 1e-9 --json: the model on stdout, 0.15000000000000002 read as 3/20" "[ $? -eq 0 ] && python3 -c 'import json; d=json.load(open(\"$tmp/tiger.json\")); assert d[\"emission\"][\"tiger-left@listen\"][\"listen\"][\"tiger-right\"]==\"3/20\", d'"
+"$apx" import pomdp "$d/1d.pomdp" --normalize -o "$tmp/1d.json" >"$tmp/sum" 2>&1
+check "import pomdp 1d --normalize: prints the largest change" "[ $? -eq 0 ] && grep -q 'largest change to a number (exact): 1/3000000 (at line 14' $tmp/sum"
+"$apx" import pomdp "$d/mini-hall2.pomdp" -o "$tmp/mh.json" >/dev/null 2>"$tmp/err"
+check "import pomdp mini-hall2 (T: * : 12 without a row): exit 2 naming line 54" "[ $? -eq 2 ] && grep -q 'line 54' $tmp/err && [ \$(wc -l <$tmp/err) -eq 1 ] && [ ! -e $tmp/mh.json ]"
+"$apx" import drn "$d/maze2_sl0.drn" --rationalize 1e-9 -o "$tmp/maze.json" >"$tmp/sum" 2>&1
+check "import drn maze2 --rationalize 1e-9: exit 0, the init state spreads the start, missing actions noted" "[ $? -eq 0 ] && grep -q 'spreads the start' $tmp/sum && grep -q 'do not offer action .done.' $tmp/sum"
+head -c 300 /dev/urandom >"$tmp/junk.pomdp"
+"$apx" import pomdp "$tmp/junk.pomdp" -o "$tmp/junk.json" >/dev/null 2>"$tmp/err"
+check "import pomdp of binary junk: exit 2, one line, no file" "[ $? -eq 2 ] && [ \$(wc -l <$tmp/err) -eq 1 ] && [ ! -e $tmp/junk.json ]"
+# a short file declaring thousands of states: refused from its sizes (found by fuzzing: 2.4 GB before)
+python3 -c "
+import sys
+print('states: 3579'); print('actions: 2'); print('observations: 9')" >"$tmp/wide.pomdp"
+python3 -c "
+print('@type: POMDP\n@parameters\n\n@reward_models\n\n@nr_states\n4000\n@nr_choices\n4000\n@model')
+for i in range(4000): print('state %d {%d}%s\n\taction 0\n\t\t%d : 1' % (i, i % 3, ' init' if i == 0 else '', i))" >"$tmp/wide.drn"
+for f in wide.pomdp wide.drn; do
+  "$apx" import "${f#wide.}" "$tmp/$f" >/dev/null 2>"$tmp/err"
+  check "import of $f with 1.6e7+ probabilities: refused (exit 2) before allocating" "[ $? -eq 2 ] && grep -q 'more than the importer holds' $tmp/err"
+done
+"$apx" import drn "$tmp/junk.pomdp" >/dev/null 2>"$tmp/err"
+check "import drn of binary junk: exit 2" "[ $? -eq 2 ] && grep -q 'apx: error' $tmp/err"
+"$apx" import pomdp "$d/concert.POMDP" --rationalize abc >/dev/null 2>"$tmp/err"
+check "import --rationalize abc: exit 2 naming the option" "[ $? -eq 2 ] && grep -q -- '--rationalize' $tmp/err"
+
+"$apx" export drn "$m/tiger.json" "$m/tiger-policy.json" --horizon 5 -o "$tmp/tiger.drn" >"$tmp/sum" 2>&1
+check "export drn: a DTMC in exact fractions, written whole" "[ $? -eq 0 ] && grep -q '^@type: DTMC' $tmp/tiger.drn && grep -q '^@value_type: rational' $tmp/tiger.drn && grep -q ' : 17/20' $tmp/tiger.drn && grep -q 'exact fractions' $tmp/sum"
+"$apx" export drn "$m/tiger.json" "$m/tiger-policy.json" --horizon 300 --max-states 500 -o "$tmp/big.drn" >/dev/null 2>"$tmp/err"
+check "export drn past --max-states: refused (exit 3) naming the horizon that fits, no file" "[ $? -eq 3 ] && grep -q 'fits' $tmp/err && [ ! -e $tmp/big.drn ] && [ ! -e $tmp/big.drn.part ]"
+"$apx" beliefs "$m/tiger.json" "$m/tiger-policy.json" --horizon 5 --type 1 --expected --csv "$tmp/b.csv" >"$tmp/sum" 2>&1
+check "beliefs --expected on a general POMDP (tiger): exit 0 with a table" "[ $? -eq 0 ] && [ -s $tmp/b.csv ]"
+finish

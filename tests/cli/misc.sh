@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# CLI tests: verify X.1, beliefs, posterior, command names, bench --dump. Usage: misc.sh APX SOURCE_DIR (ctest: cli-misc).
+source "$(dirname "$0")/common.sh"
+
+(cd "$src" && "$apx" verify --claims X.1 --json --report "$tmp/x1.md" >"$tmp/x1.json" 2>/dev/null)
+check "verify's report shows a refuted run's record (X.1 has no case/where/lhs/rhs)" "python3 -c 'import json; c=json.load(open(\"$tmp/x1.json\"))[\"claims\"][0]; r=open(\"$tmp/x1.md\").read(); assert c[\"verdict\"]==\"REFUTED\" and \"final_entropy_estimate\" in r, r'"
+check "verify X.1: the paper's grid-world run is REFUTED, its estimate far below 0.22 - 10%" "python3 -c 'import json; c=json.load(open(\"$tmp/x1.json\"))[\"claims\"][0]; x=c[\"counterexample\"]; assert c[\"id\"]==\"X.1\" and c[\"arithmetic\"]==\"sampled\" and c[\"verdict\"]==\"REFUTED\" and \"apx run\" in c[\"evidence\"].replace(chr(39)+\"s\",\"\"), c; assert x[\"final_entropy_estimate\"] + 4 * x[\"standard_error\"] < 0.198, x'"
+
+"$apx" beliefs "$m/memory2.json" "$m/memory2-logits.json" --horizon 3 --type 2 --samples 5 --csv "$tmp/bel.csv" --plot "$tmp/bel" >"$tmp/out" 2>&1
+check "beliefs: a row per step whose posteriors sum to 1, and a figure" "[ $? -eq 0 ] && python3 -c 'import csv; r=list(csv.DictReader(open(\"$tmp/bel.csv\"))); assert len(r)==4; assert all(abs(sum(float(v) for k,v in x.items() if k!=\"step\")-1)<1e-9 for x in r)' && [ -s $tmp/bel.png ]"
+"$apx" beliefs "$m/memory2.json" "$m/memory2-logits.json" --horizon 3 --type 9 >/dev/null 2>"$tmp/err"
+check "beliefs: an unknown type is exit 2" "[ $? -eq 2 ] && grep -q 'option --type' $tmp/err"
+
+"$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 2 --posterior >"$tmp/out" 2>"$tmp/err"
+check "exact --posterior with a logits policy: exit 2 naming the file, before printing anything" "[ $? -eq 2 ] && [ ! -s $tmp/out ] && grep -q 'memory2-logits.json: at /parameterization' $tmp/err"
+"$apx" exact "$m/memory2.json" "$m/memory2-policy.json" --horizon 3 --posterior --max-rows 5 >"$tmp/out" 2>"$tmp/err"
+check "exact --posterior over --max-rows: refused (exit 3) before printing anything" "[ $? -eq 3 ] && [ ! -s $tmp/out ] && grep -q 'max-rows' $tmp/err"
+"$apx" exakt models/memory2.json >/dev/null 2>"$tmp/err"
+check "a misspelled command is exit 2 naming it and the nearest command" "[ $? -eq 2 ] && grep -q 'unknown command \"exakt\"' $tmp/err && grep -q 'did you mean \"exact\"' $tmp/err"
+(cd "$src" && "$apx" verify --claims P9 >/dev/null 2>"$tmp/err")
+check "verify --claims with an unknown id lists the ids" "[ $? -eq 2 ] && grep -q 'unknown claim id \"P9\"' $tmp/err && grep -q 'the ids are .*P3.d.*X.2' $tmp/err"
+(cd "$src" && "$apx" verify --claims P3.d --fail-on refuted >/dev/null 2>&1)
+check "verify --fail-on refuted: exit 1 when a claim is refuted" "[ $? -eq 1 ]"
+(cd "$src" && "$apx" verify --claims P2.a --fail-on refuted --report '' >/dev/null 2>&1)
+check "verify --fail-on refuted: exit 0 when every claim holds" "[ $? -eq 0 ]"
+finish
