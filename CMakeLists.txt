@@ -26,7 +26,7 @@ endif()
 # libFuzzer harnesses (tests/fuzz/, clang only): every file gets the fuzzer's coverage
 # instrumentation; the same build runs the unit and CLI tests under the sanitizers.
 option(APX_FUZZ "Build the libFuzzer harnesses (clang, with APX_SANITIZE=address)" OFF)
-set(APX_FUZZ_CI_SECONDS 30 CACHE STRING "ctest's fixed-seed run of each harness, seconds")
+set(APX_FUZZ_CI_RUNS 5000 CACHE STRING "ctest's fixed-seed run of each harness, inputs (a count: the same on every machine)")
 if(APX_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "APX_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
@@ -137,6 +137,18 @@ if(APX_PYTHON)
 endif()
 
 include(CTest)
+# Tiers (tools/test.sh; docs/architecture.md lists every test with its tier and time), as LABELS:
+#   fast      short; the default suite runs it in the plain build
+#   slow      longer; the default suite runs it in the plain build
+#   sanitize  the default suite runs it under ASan+UBSan too (tools/sanitize.sh), at APX_TEST_SCALE
+#   long      only `tools/test.sh --all`
+# Every test has a TIMEOUT (seconds, in the plain build; the sanitizer builds multiply it by
+# APX_TIMEOUT_FACTOR), so a hang fails its test instead of the whole run.
+set(APX_TIMEOUT_FACTOR 1 CACHE STRING "multiplies every test's TIMEOUT (the sanitizer builds run slower)")
+function(apx_test_tier name labels timeout)
+  math(EXPR scaled "${timeout} * ${APX_TIMEOUT_FACTOR}")
+  set_tests_properties(${name} PROPERTIES LABELS "${labels}" TIMEOUT ${scaled})
+endfunction()
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()

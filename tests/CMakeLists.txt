@@ -13,18 +13,6 @@ add_executable(apx_tests ${APX_TEST_SOURCES} $<TARGET_OBJECTS:apx_tests_certifie
 target_link_libraries(apx_tests PRIVATE apxcore apxproofs apxproofs_lp Catch2::Catch2 Eigen3::Eigen)
 target_compile_definitions(apx_tests PRIVATE APX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# Tiers (tools/test.sh; docs/architecture.md lists every test with its tier and time), as LABELS:
-#   fast      short; the default suite runs it in the plain build
-#   slow      longer; the default suite runs it in the plain build
-#   sanitize  the default suite runs it under ASan+UBSan too (tools/sanitize.sh), at APX_TEST_SCALE
-#   long      only `tools/test.sh --all`
-# Every test has a TIMEOUT (seconds, in the plain build; the sanitizer builds multiply it by
-# APX_TIMEOUT_FACTOR), so a hang fails its test instead of the whole run.
-set(APX_TIMEOUT_FACTOR 1 CACHE STRING "multiplies every test's TIMEOUT (the sanitizer builds run slower)")
-function(apx_test_tier name labels timeout)
-  math(EXPR scaled "${timeout} * ${APX_TIMEOUT_FACTOR}")
-  set_tests_properties(${name} PROPERTIES LABELS "${labels}" TIMEOUT ${scaled})
-endfunction()
 foreach(tag closed-form bruteforce modes arithmetic finite-difference inputs estimate claims gridworld training optimum bounds numbers score import export reliability)
   add_test(NAME unit-${tag} COMMAND apx_tests "[${tag}]")
   apx_test_tier(unit-${tag} "fast;sanitize" 300)

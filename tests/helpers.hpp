@@ -1,14 +1,41 @@
 // Shared test helpers: where the embedded models live, and reading decimal enclosures exactly.
 #pragma once
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "apx/engine.hpp"
 #include "apx/model.hpp"
 #include "apx/policy.hpp"
 
 namespace apx::test {
+
+// APX_TEST_SCALE (default 1) scales the random-case loops, as FLINT's test multiplier does: the
+// sanitizer tier (tools/sanitize.sh) runs the same tests on a quarter of their cases.
+inline double test_scale() {
+  static const double scale = [] {
+    const char* text = std::getenv("APX_TEST_SCALE");
+    const double s = text ? std::atof(text) : 1.0;
+    return s > 0 ? s : 1.0;
+  }();
+  return scale;
+}
+// n cases at the scale (at least one).
+inline int scaled(int n) { return std::max(1, static_cast<int>(std::lround(n * test_scale()))); }
+// Every case at scale 1; below, an evenly spread share of them (each kind keeps some).
+template <class T>
+std::vector<T> scaled(const std::vector<T>& all) {
+  const double s = test_scale();
+  if (s >= 1) return all;
+  std::vector<T> kept;
+  for (std::size_t i = 0; i < all.size(); ++i)
+    if (std::floor((i + 1) * s) > std::floor(i * s)) kept.push_back(all[i]);
+  return kept;
+}
 
 inline std::string model_path(const std::string& name) { return std::string(APX_SOURCE_DIR) + "/models/" + name; }
 

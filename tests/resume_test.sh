@@ -111,9 +111,9 @@ stop_at_level() {
   done
 }
 grid=$m/gridworld.json
-# T=8 (7 levels; the last takes most of the 2 s), T=7 under a sanitizer (tools/sanitize.sh sets
-# APX_TEST_SANITIZED=1), where bounds mode is 8 times slower
-T=8; [ "${APX_TEST_SANITIZED:-0}" = 1 ] && T=7
+# T=8 (7 levels; the last takes most of the 2 s); T=7 at APX_TEST_SCALE below 1 (the same test,
+# smaller: helpers.hpp)
+T=8; python3 -c "import sys; sys.exit(float('${APX_TEST_SCALE:-1}') >= 1)" && T=7
 levels=$((T - 1)); late=$((levels - 1))
 bounds=("$apx" exact "$grid" "$m/gridworld-apx-trained.json" --horizon $T --mode bounds --arithmetic interval --json --progress never)
 "${bounds[@]}" | grep -v '"seconds"' >"$tmp/ref.out"

@@ -23,7 +23,8 @@ bool consistent(const Enclosure& a, const Enclosure& b) {
 
 TEST_CASE("bounds mode encloses the exact H, gradient and Hessian; one thread or two give the same bounds", "[bounds][threads]") {
   int compared = 0, logit_cases = 0, hessian_cases = 0;
-  for (std::uint64_t seed = 1; seed <= 24; ++seed) {
+  const int seeds = scaled(24);
+  for (std::uint64_t seed = 1; seed <= static_cast<std::uint64_t>(seeds); ++seed) {
     RandomModelSpec spec{2 + static_cast<int>(seed % 3), 2 + static_cast<int>(seed % 2), 2, 0.3, 6};
     Model m = random_model(seed, spec);
     const bool logits = seed % 2 == 0;
@@ -73,9 +74,9 @@ TEST_CASE("bounds mode encloses the exact H, gradient and Hessian; one thread or
       ++compared;
     }
   }
-  CHECK(compared == 96);
-  CHECK(logit_cases == 12);
-  CHECK(hessian_cases == 54);
+  CHECK(compared == 4 * seeds);
+  CHECK(logit_cases == seeds / 2);
+  if (seeds == 24) CHECK(hessian_cases == 54);
 }
 
 TEST_CASE("bounds mode on the embedded models, deeper: encloses the exact merged value", "[bounds]") {

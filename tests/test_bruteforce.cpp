@@ -44,6 +44,7 @@
 #include "apx/policy.hpp"
 #include "apx/random_model.hpp"
 #include "apx/rational.hpp"
+#include "helpers.hpp"
 
 namespace {
 
@@ -395,7 +396,7 @@ TEST_CASE("brute force: exact engine matches an independent enumeration (probabi
   g_max_width = 0;
   const Big slack = kReferenceError;
   long long checked = 0;
-  auto cs = cases(1, 2, 1e9);
+  auto cs = apx::test::scaled(cases(1, 2, 1e9));
   for (const Case& c : cs) {
     apx::Model m = apx::random_model(c.seed, spec_of(c));
     apx::Policy p = apx::random_policy(c.seed, m, c.K, false);
@@ -414,7 +415,7 @@ TEST_CASE("brute force: interval engine matches an independent enumeration (logi
   g_max_width = 0;
   const Big slack = kReferenceError;
   long long checked = 0;
-  auto cs = cases(100001, 1, 2e8);
+  auto cs = apx::test::scaled(cases(100001, 1, 2e8));
   for (const Case& c : cs) {
     apx::Model m = apx::random_model(c.seed, spec_of(c));
     apx::Policy p = apx::random_policy(c.seed, m, c.K, true);
@@ -434,7 +435,7 @@ TEST_CASE("brute force: general POMDPs (transitions that depend on the action), 
   auto t0 = std::chrono::steady_clock::now();
   long long checked = 0;
   int general = 0;
-  for (const Case& c : cases(300001, 1, 2e7)) {
+  for (const Case& c : apx::test::scaled(cases(300001, 1, 2e7))) {
     if (c.A < 2) continue;
     apx::Model m = apx::random_model(c.seed, spec_of(c, true));
     general += m.action_dependent();
@@ -463,7 +464,7 @@ TEST_CASE("brute force: general POMDPs (transitions that depend on the action), 
   }
   WARN("bruteforce general POMDPs: " << general << " action-dependent models, " << checked << " enclosures checked in "
                                      << seconds_since(t0) << " s");
-  CHECK(general >= 40);
+  CHECK(general >= apx::test::scaled(40));
 }
 
 TEST_CASE("brute force: the reference's derivatives match high-precision finite differences", "[bruteforce]") {

@@ -5,25 +5,34 @@
 #            corpus checks run here too (fuzz-* tests).
 #   thread   build-tsan/: ThreadSanitizer on the threaded tests (Catch2 tag [threads]) and the
 #            CLI's two-thread runs.
-# Usage: tools/sanitize.sh [address|thread|all] (default all). Suppressions: tools/sanitizers/.
+# By default the tier of tools/test.sh: under ASan the tests labelled sanitize (the unit tests,
+# the fuzz corpora and fixed-seed runs, the fast CLI topics) with the random-case loops at
+# APX_TEST_SCALE=0.25 (the same tests, fewer cases); --all: every test, at full scale, and fuzz
+# runs 20 times longer.
+# Usage: tools/sanitize.sh [address|thread|all] [--all] (default all). Suppressions: tools/sanitizers/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 which="${1:-all}"
+full=0; [ "${2:-}" = --all ] && full=1
 jobs=$(nproc)
 SECONDS=0
 source tools/sanitizers/common.sh
 
 if [ "$which" = address ] || [ "$which" = all ]; then
-  # the CLI tests whose premise is the plain build's speed say how they differ (tests/cli_test.sh)
-  export APX_TEST_SANITIZED=1
   configure_address_build
   cmake --build build-fuzz -j"$jobs"
-  ctest --test-dir build-fuzz --output-on-failure -j"$jobs" -E '^build-flags$'
+  echo "tools/sanitize.sh: address build done at $SECONDS s"
+  if [ $full = 1 ]; then
+    APX_FUZZ_RUNS=100000 ctest --test-dir build-fuzz --output-on-failure -j"$jobs" -E '^build-flags$'
+  else
+    APX_TEST_SCALE=0.25 ctest --test-dir build-fuzz --output-on-failure -j"$jobs" -L sanitize
+  fi
 fi
 echo "tools/sanitize.sh: address part done at $SECONDS s"
 if [ "$which" = thread ] || [ "$which" = all ]; then
-  cmake -S . -B build-tsan -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAPX_SANITIZE=thread \
-    -DBUILD_TESTING=ON >/dev/null
+  configure_thread_build
   cmake --build build-tsan -j"$jobs" --target apx_thread_tests apx
+  echo "tools/sanitize.sh: thread build done at $SECONDS s"
   ctest --test-dir build-tsan --output-on-failure -j"$jobs" -R '^(unit-threads|cli-threads)$'
 fi
+echo "tools/sanitize.sh: done at $SECONDS s"

@@ -1,23 +1,47 @@
 #!/usr/bin/env bash
-# The whole test suite: install dependencies, build, run every test through ctest, then
-# check the fast command blocks of the README and docs/ (tools/readme-check.sh).
+# The test suite, in tiers (ctest LABELS, tests/CMakeLists.txt; docs/architecture.md lists every
+# test with its tier and measured time).
+#   bash tools/test.sh        what CI and the README run (about 25 minutes from a fresh clone
+#                             here): dependencies, the plain build and every test but the long
+#                             ones (the unit tests at full scale, the CLI by topic, pytest, the
+#                             README's fast blocks, MPI), then the sanitizer tier: ASan+UBSan over
+#                             the unit tests (at APX_TEST_SCALE=0.25), the fuzz corpora and the
+#                             fast CLI subset (label sanitize), TSan over the threaded tests.
+#   bash tools/test.sh --all  everything: the long tests too (readme-check --all), every test
+#                             under ASan+UBSan at full scale (cli-resume and cli-auto included),
+#                             fuzz runs 20 times longer.
+# Each part's time is printed as it ends, and all of them at the end.
+# APX_SANITIZERS=0 leaves the sanitizer tier out (a quick local run).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+all=0
+case "${1:-}" in
+  --all) all=1 ;;
+  "") ;;
+  *) echo "usage: tools/test.sh [--all]" >&2; exit 2 ;;
+esac
 SECONDS=0
-trap 'echo "tools/test.sh: $SECONDS s"' EXIT
-bash tools/deps.sh
-bash tools/build.sh
-ctest --test-dir build --output-on-failure -j"$(nproc)"
-# The Python package's tests (pytest, from Debian's python3-pytest); any non-zero exit fails the
-# suite, pytest's 5 (no tests collected) included. PYTHONPATH too, should the .pth be unwritable.
-py=python3; [ -x /usr/bin/python3 ] && py=/usr/bin/python3  # Debian's, with python3-pytest
-PYTHONPATH="$PWD/python${PYTHONPATH:+:$PYTHONPATH}" $py -m pytest -q python/tests
-# The README's and docs/'s fast command blocks, against what the binary prints.
-bash tools/readme-check.sh --fast
-# Then the unit and CLI tests under AddressSanitizer + UndefinedBehaviorSanitizer (with the fuzz
-# harnesses' corpus and fixed-seed runs) and the threaded ones under ThreadSanitizer
-# (docs/reliability.md): two more clang builds, about 35 minutes of CI's 90 here.
-# APX_SANITIZERS=0 leaves them out (a quick local run).
+times=()
+part() {
+  local name=$1 start=$SECONDS
+  shift
+  "$@"
+  times+=("$name: $((SECONDS - start)) s")
+  echo "tools/test.sh: $name done in $((SECONDS - start)) s"
+}
+summary() { printf 'tools/test.sh: %s\n' "${times[@]}" "total: $SECONDS s"; }
+trap summary EXIT
+part deps bash tools/deps.sh
+part build bash tools/build.sh
+if [ $all = 1 ]; then
+  part tests ctest --test-dir build --output-on-failure -j"$(nproc)"
+else
+  part tests ctest --test-dir build --output-on-failure -j"$(nproc)" -LE long
+fi
 if [ "${APX_SANITIZERS:-1}" = 1 ]; then
-  bash tools/sanitize.sh all
+  if [ $all = 1 ]; then
+    part sanitizers bash tools/sanitize.sh all --all
+  else
+    part sanitizers bash tools/sanitize.sh all
+  fi
 fi

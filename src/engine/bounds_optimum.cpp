@@ -313,7 +313,8 @@ class MinOverActions : public BeliefInduction<D, MinOverActions<D>> {
 
 }  // namespace
 
-BoundsResult bounds_optimum(const Model& m, const BoundsOptions& o) {
+namespace {
+BoundsResult optimum(const Model& m, const BoundsOptions& o) {
   engine::check_bounds_request(m, o);
   const auto t0 = std::chrono::steady_clock::now();
   BoundsResult res;
@@ -340,12 +341,18 @@ BoundsResult bounds_optimum(const Model& m, const BoundsOptions& o) {
     engine::run_two_passes(
         o.threads, [&](bool report) { lower = MinOverActions<Dir::Down>(m, o, report, false).run(); },
         [&](bool report) { upper = MinOverActions<Dir::Up>(m, o, report, extract).run(); });
+    engine::check_passes_ordered({lower.value}, {upper.value});
     engine::entropy_enclosure(lower.value, upper.value, o.log2, res);
     finish(upper);
     engine::add_exchanged(lower.exchanged, res);
   }
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
+}
+}  // namespace
+
+BoundsResult bounds_optimum(const Model& m, const BoundsOptions& o) {
+  return engine::resumable(o, [&] { return optimum(m, o); });
 }
 
 }  // namespace apx

@@ -1005,6 +1005,30 @@ inline void entropy_enclosure(double lower, double upper, bool log2, BoundsResul
   res.upper = hi;
 }
 
+// The two passes' ends in order, as every run has them (an internal check: std::logic_error).
+inline void check_passes_ordered(const std::vector<double>& lower, const std::vector<double>& upper) {
+  for (std::size_t i = 0; i < lower.size() && i < upper.size(); ++i)
+    if (!(lower[i] <= upper[i])) throw std::logic_error("bounds mode: a lower pass above its upper pass");
+}
+
+// Runs a bounds computation. A resumed state is trusted once its checksum matches
+// (level_file.hpp) and its arrays fit, but values changed behind a recomputed checksum (a
+// crafted file) can still fail the run's own internal checks (std::logic_error), which no run
+// from scratch does: such a failure is the checkpoint's, refused as a damaged checkpoint with
+// its fix rather than reported as an internal error (found by fuzz_level).
+template <class F>
+auto resumable(const BoundsOptions& o, F&& run) {
+  try {
+    return run();
+  } catch (const std::logic_error& e) {
+    if (!o.checkpoint.enabled() || !o.checkpoint.resume) throw;
+    throw InputError(o.checkpoint.file, "",
+                     std::string("resumed into a state that fails the run's own checks (") + e.what() +
+                         "): the checkpoint's values are not a run's",
+                     "remove the checkpoint and start afresh without --resume");
+  }
+}
+
 // A pass's bytes exchanged per step, added into the result's.
 inline void add_exchanged(const std::vector<std::uint64_t>& pass, BoundsResult& res) {
   if (res.exchanged_per_step.size() < pass.size()) res.exchanged_per_step.resize(pass.size(), 0);

@@ -527,7 +527,8 @@ void nearest_extras(const Model& m, const Policy& p, const BoundsOptions& o,
 
 }  // namespace
 
-BoundsResult bounds_policy_entropy(const Model& m, const Policy& p, const BoundsOptions& o) {
+namespace {
+BoundsResult policy_entropy(const Model& m, const Policy& p, const BoundsOptions& o) {
   engine::check_bounds_request(m, o);
   if (p.n_obs != m.n_obs() || p.n_actions != m.n_actions()) throw InputError("", "", "policy was read for a different model");
   const auto t0 = std::chrono::steady_clock::now();
@@ -549,6 +550,7 @@ BoundsResult bounds_policy_entropy(const Model& m, const Policy& p, const Bounds
     engine::run_two_passes(
         o.threads, [&](bool report) { lower = PolicyExpectation<Dir::Down>(m, p, o, report).run(); },
         [&](bool report) { upper = PolicyExpectation<Dir::Up>(m, p, o, report).run(); });
+    engine::check_passes_ordered({lower.value}, {upper.value});
     engine::entropy_enclosure(lower.value, upper.value, o.log2, res);
     if (o.gradient || o.hessian) derivative_enclosures(p, o, lower.score, upper.score, lower.pairs, upper.pairs, res);
     if (o.posterior) posterior_enclosure(m, lower.residual, upper.residual, res);
@@ -557,6 +559,11 @@ BoundsResult bounds_policy_entropy(const Model& m, const Policy& p, const Bounds
   }
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
+}
+}  // namespace
+
+BoundsResult bounds_policy_entropy(const Model& m, const Policy& p, const BoundsOptions& o) {
+  return engine::resumable(o, [&] { return policy_entropy(m, p, o); });
 }
 
 std::vector<double> policy_probability_bounds(const Policy& p, int direction) {

@@ -63,8 +63,7 @@ inline void tiny_enumeration(const Model& m, const Policy& p) {
     o.precision_bits = 64;
     o.mode = T == 2 ? Mode::Merged : Mode::Tree;
     o.gradient = true;
-    o.max_work = 2e4;
-    o.max_seconds = 5;
+    o.max_work = 2e4;  // a count bounds the run (libFuzzer's -timeout catches a hang)
     EngineResult r = evaluate(m, p, o);
     const double lo = r.entropy.lo, hi = r.entropy.hi;
     const double bound = std::log2(static_cast<double>(m.initial_support.size()));

@@ -1,15 +1,17 @@
 #!/usr/bin/env bash
 # ctest's fuzz check of one harness: every file of its corpus (the seeds and each crash found,
-# fixed since), then a fixed-seed run of SECONDS on a scratch copy, so that a regression shows.
-# Usage: run_corpus.sh HARNESS CORPUS_DIR SECONDS
+# fixed since), then a fixed-seed run of RUNS inputs on a scratch copy, so that a regression
+# shows. A count, not a time: the same inputs on every machine (APX_FUZZ_RUNS overrides it;
+# tools/sanitize.sh --all runs 100000).
+# Usage: run_corpus.sh HARNESS CORPUS_DIR RUNS
 set -euo pipefail
-harness=$1 corpus=$2 seconds=${3:-30}
+harness=$1 corpus=$2 runs=${APX_FUZZ_RUNS:-${3:-5000}}
 [ -d "$corpus" ] && [ -n "$(ls -A "$corpus")" ] || { echo "no corpus at $corpus"; exit 1; }
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
 cd "$scratch"  # crash-* files land here, not in the source tree
 "$harness" -runs=0 "$corpus"/*  # each file once (and no mutation)
 cp -r "$corpus" "$scratch/corpus"
-"$harness" -seed=1 -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=4096 -print_final_stats=1 \
+"$harness" -seed=1 -runs="$runs" -timeout=10 -rss_limit_mb=2048 -max_len=4096 -print_final_stats=1 \
   "$scratch/corpus" 2>&1 | tail -n 12
 exit "${PIPESTATUS[0]}"

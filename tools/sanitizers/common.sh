@@ -7,7 +7,15 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export LSAN_OPTIONS="suppressions=$supp/lsan.supp"
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
 
+# Both sanitizer builds: -O1 with line tables (what a sanitizer's report needs) and a unity build
+# (CMAKE_UNITY_BUILD: the heavy headers parsed once per batch of files), which together build in
+# about a third of the time of -O2 -g file by file; every test's TIMEOUT is tripled.
+sanitizer_build_flags=(-DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo
+  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only -DNDEBUG" -DCMAKE_UNITY_BUILD=ON
+  -DAPX_TIMEOUT_FACTOR=3 -DBUILD_TESTING=ON)
 configure_address_build() {
-  cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAPX_SANITIZE=address \
-    -DAPX_FUZZ=ON -DBUILD_TESTING=ON >/dev/null
+  cmake -S . -B build-fuzz "${sanitizer_build_flags[@]}" -DAPX_SANITIZE=address -DAPX_FUZZ=ON >/dev/null
+}
+configure_thread_build() {
+  cmake -S . -B build-tsan "${sanitizer_build_flags[@]}" -DAPX_SANITIZE=thread >/dev/null
 }
