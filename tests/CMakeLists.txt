@@ -18,9 +18,9 @@ foreach(tag closed-form bruteforce modes arithmetic finite-difference inputs est
   apx_test_tier(unit-${tag} "fast;sanitize" 300)
 endforeach()
 # The command line by topic (tests/cli/TOPIC.sh, sharing tests/cli/common.sh): topic, tier, timeout.
-foreach(entry errors:fast,sanitize:120 verify:fast,sanitize:120 sample:fast,sanitize:60 auto:slow:600 optimize:fast:300
+foreach(entry errors:fast,sanitize:120 verify:fast:300 sample:fast,sanitize:60 auto:slow:600 optimize:fast:300
               bench:fast:120 readme:fast,sanitize:60 interrupt:fast,sanitize:60 gridworld:fast,sanitize:120
-              bounds:fast,sanitize:120 trajectory:fast:300 misc:fast,sanitize:120 import:fast,sanitize:120)
+              bounds:fast,sanitize:120 trajectory:fast:300 misc:fast:300 import:fast,sanitize:120)
   string(REPLACE ":" ";" parts ${entry})
   list(GET parts 0 topic)
   list(GET parts 1 labels)

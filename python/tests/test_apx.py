@@ -112,9 +112,9 @@ def test_exceptions():
         apx.exact(m, p, horizon=8, mode="tree", max_work=100)
     with pytest.raises(apx.InputError, match="arithmetic"):
         apx.exact(m, p, horizon=1, arithmetic="fast")
-    # the CLI's refusal of an exact induction projected past the budget (optimize_auto)
-    with pytest.raises(apx.TooLarge, match="exact induction"):
-        apx.optimize(apx.Model.load(MODELS / "concert.json"), 19, arithmetic="exact", max_seconds=1)
+    # the CLI's refusal of an exact induction past its belief budget (optimize_auto: a count)
+    with pytest.raises(apx.TooLarge, match="distinct beliefs"):
+        apx.optimize(apx.Model.load(MODELS / "concert.json"), 19, arithmetic="exact", max_beliefs=100)
     with pytest.raises(apx.InputError, match="line 25"):
         apx.Model.import_pomdp(ROOT.parent / "shared" / "data" / "pomdp" / "tiger.symbolic.pomdp")
     tiger = apx.Model.import_pomdp(ROOT.parent / "shared" / "data" / "pomdp" / "tiger.symbolic.pomdp", rationalize=1e-9)
@@ -144,7 +144,7 @@ def test_the_gil_is_released_while_the_engine_runs():
 
 def test_ctrl_c_raises_keyboard_interrupt():
     code = ("import apx, sys; m = apx.Model.load(sys.argv[1]); p = apx.Policy.load(sys.argv[2], m); "
-            "print('running', flush=True); apx.exact(m, p, horizon=16, mode='tree', max_work=1e15, max_seconds=1e9)")
+            "print('running', flush=True); apx.exact(m, p, horizon=16, mode='tree', max_work=1e15)")
     proc = subprocess.Popen([sys.executable, "-c", code, str(MODELS / "memory2.json"),
                              str(MODELS / "memory2-policy.json")], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
