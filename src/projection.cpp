@@ -62,9 +62,13 @@ double CountProbe::project(int T, double RunCounts::*field) const {
   if (h < 0) return 0;
   double total = runs[h].*field;
   if (T <= h) return runs[std::max(0, T)].*field;
-  double added = h >= 1 ? runs[h].*field - runs[h - 1].*field : runs[h].*field;
-  const double before = h >= 2 ? runs[h - 1].*field - runs[h - 2].*field : h == 1 ? runs[0].*field : 0;
+  auto added_at = [&](int k) { return k >= 1 ? runs[k].*field - runs[k - 1].*field : runs[0].*field; };
+  double added = added_at(h);
+  const double before = h >= 1 ? added_at(h - 1) : 0, two_before = h >= 2 ? added_at(h - 2) : 0;
+  // the last ratio, or the last two steps' mean ratio when larger: imported models alternate
+  // observing and acting steps, whose growth alternates too
   double r = before > 0 ? added / before : 1.0;
+  if (two_before > 0) r = std::max(r, std::sqrt(added / two_before));
   if (!std::isfinite(r) || r < 1) r = 1;
   added = std::max(added, 0.0);
   for (int k = h + 1; k <= T; ++k) {

@@ -12,6 +12,9 @@ set_source_files_properties(test_main.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION 
 add_executable(apx_tests ${APX_TEST_SOURCES} $<TARGET_OBJECTS:apx_tests_certified>)
 target_link_libraries(apx_tests PRIVATE apxcore apxproofs apxproofs_lp Catch2::Catch2 Eigen3::Eigen)
 target_compile_definitions(apx_tests PRIVATE APX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# the test files parse Catch2 and the heavy headers once per batch, in every build: about a
+# minute less of the plain build (the library and the CLI build file by file there)
+set_target_properties(apx_tests PROPERTIES UNITY_BUILD ON)
 
 foreach(tag closed-form bruteforce modes arithmetic finite-difference inputs estimate claims gridworld training optimum bounds numbers score import export reliability)
   add_test(NAME unit-${tag} COMMAND apx_tests "[${tag}]")

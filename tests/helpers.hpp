@@ -37,6 +37,15 @@ std::vector<T> scaled(const std::vector<T>& all) {
   return kept;
 }
 
+// The memory-0 policy of uniform probabilities (exact arithmetic).
+inline Policy uniform_probabilities(const Model& m) {
+  Policy p = empty_policy(m, 0);
+  p.param = Parameterization::Probabilities;
+  p.values.assign(static_cast<std::size_t>(p.n_memory()),
+                  std::vector<Rational>(static_cast<std::size_t>(m.n_actions()), Rational(1, m.n_actions())));
+  return p;
+}
+
 inline std::string model_path(const std::string& name) { return std::string(APX_SOURCE_DIR) + "/models/" + name; }
 
 // A file of the project's shared folder beside the repository (../shared/NAME). Tests that need

@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 
 #include "apx/error.hpp"
+#include "apx/importers.hpp"
 #include "apx/random_model.hpp"
 #include "helpers.hpp"
 
@@ -276,6 +277,44 @@ TEST_CASE("auto mode's plan: from counts, the same under any thread count; a pla
   CHECK(plan_mode(m, p, o).mode == Mode::Tree);
   CHECK_FALSE(plan_mode(m, p, o).fits);
   CHECK_FALSE(plan_mode(m, p, o).probed);
+}
+
+TEST_CASE("auto mode's plan: the projected classes against those the run builds", "[modes]") {
+  // Embedded models and published files (the imported ones alternate observing and acting
+  // steps); probed and projected as the plan does, then run in full. The projection errs long
+  // where growth slows; short, where growth speeds up, by at most the factor checked here.
+  struct Case {
+    Model m;
+    Policy p;
+    int T;
+  };
+  std::vector<Case> cases;
+  auto embedded = [&](const std::string& model, const std::string& policy, int T) {
+    Model m = load_model(model_path(model));
+    cases.push_back({m, load_policy(model_path(policy), m), T});
+  };
+  embedded("memory2.json", "memory2-policy.json", 6);
+  embedded("two-sensors.json", "two-sensors-policy.json", 8);
+  embedded("tiger-reset.json", "tiger-reset-policy.json", 7);
+  embedded("concert.json", "concert-policy.json", 9);
+  for (const char* name : {"network.POMDP", "4x3.95.POMDP", "cheese.95.POMDP", "shuttle.95.POMDP"}) {
+    ImportReport report;
+    ImportOptions normal;
+    normal.normalize = true;
+    Model m = import_cassandra(shared_path(std::string("data/pomdp/") + name), normal, report);
+    cases.push_back({m, uniform_probabilities(m), 8});
+  }
+  for (const Case& c : cases) {
+    EngineOptions o = options(c.T, Arithmetic::Exact, Mode::Merged);
+    o.gradient = false;
+    const ModePlan plan = plan_mode(c.m, c.p, o);
+    const EngineResult r = evaluate(c.m, c.p, o);
+    INFO(c.m.n_states() << " states, T=" << c.T << ": projected " << plan.projected_classes << " classes (probe to horizon "
+                        << plan.probe_horizon << "), built " << r.classes);
+    CHECK(plan.probed);
+    CHECK(plan.projected_classes >= static_cast<double>(r.classes) / 2);
+    CHECK(plan.projected_classes <= static_cast<double>(r.classes) * 8);
+  }
 }
 
 TEST_CASE("the wall-clock limit stops a run as it goes, and only it", "[modes]") {

@@ -50,6 +50,11 @@ TEST_CASE("count probe: horizons added grow by the last ratio, never below 1; th
   apx::CountProbe shrinking;
   shrinking.runs = {{100, 1, 0}, {150, 2, 0}, {160, 3, 0}};  // adds 50 then 10: ratio 1 (errs long)
   CHECK(shrinking.projected_work(5) == Approx(160 + 3 * 10));
+  // growth that alternates (6, 1, 6, 1: an imported model's observing and acting steps): the
+  // two steps' mean ratio sqrt(6), not the last ratio 1
+  apx::CountProbe alternating;
+  alternating.runs = {{10, 10, 0}, {70, 70, 0}, {130, 130, 0}, {490, 490, 0}, {850, 850, 0}};
+  CHECK(alternating.projected_size(5) == Approx(850 + 360 * std::sqrt(6.0)));
   // probe_counts: runs horizons until one builds `enough`; the same counts, the same horizons
   std::vector<int> ran;
   auto run = [&](int h) {

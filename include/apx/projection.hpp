@@ -59,8 +59,10 @@ struct RunCounts {
 
 // Runs at short horizons before the full one (auto mode's plan, optimize's auto), and the full
 // horizon projected from their counts. Horizon h adds a_h = W(h) - W(h-1) work; beyond the last
-// horizon run, each adds r times what the one before it added, r = a_h / a_{h-1} (>= 1: levels
-// rarely shrink, and a projection that errs should err long); the same for the size.
+// horizon run, each adds r times what the one before it added, r = max(a_h / a_{h-1},
+// sqrt(a_h / a_{h-2})) (the second for growth that alternates, as imported models' observing and
+// acting steps do), and r >= 1 (levels rarely shrink, and a projection that errs should err
+// long); the same for the size.
 struct CountProbe {
   std::vector<RunCounts> runs;  // [h]: the run at horizon h (0, 1, ..., horizon())
   int horizon() const { return static_cast<int>(runs.size()) - 1; }

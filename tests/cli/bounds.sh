@@ -37,4 +37,8 @@ check "exact, auto arithmetic with --precision: that precision, no first pass" "
 check "exact, auto arithmetic, --width 1e-40: more bits, still from the first pass, and the width is met" "python3 -c 'import json; from fractions import Fraction as F; j=json.load(open(\"$tmp/w40.json\")); a=json.load(open(\"$tmp/auto.json\")); assert j[\"precision_bits\"] > a[\"precision_bits\"] + 40; assert F(j[\"entropy\"][\"upper\"]) - F(j[\"entropy\"][\"lower\"]) <= F(\"1e-40\")'"
 timeout 60 "$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 2 --precision 53 --json >"$tmp/p53.json" 2>"$tmp/err"
 check "exact --precision 53 with a width doubles cannot reach: ends (it looped forever), in double intervals, with a note" "[ $? -eq 0 ] && grep -q 'wider than --width' $tmp/err && python3 -c 'import json; assert json.load(open(\"$tmp/p53.json\"))[\"precision_bits\"] == 53'"
+# a long horizon whose steps a time projection once put past 1e15 s (it takes seconds): runs
+timeout 300 "$apx" exact "$m/tiger.json" "$m/tiger-policy.json" --horizon 2047 --mode bounds --no-gradient --json >"$tmp/t2047.json" 2>"$tmp/err"
+check "bounds mode at horizon 2047 on tiger: runs (no projection refuses it), certified and narrow" \
+  "[ $? -eq 0 ] && python3 -c 'import json; d=json.load(open(\"$tmp/t2047.json\")); e=d[\"entropy\"]; assert d[\"mode\"]==\"bounds\" and 0 <= float(e[\"lower\"]) <= float(e[\"upper\"]) <= 1 and float(e[\"upper\"]) - float(e[\"lower\"]) < 1e-9, e'"
 finish

@@ -11,6 +11,7 @@
 #include "apx/engine.hpp"
 #include "apx/error.hpp"
 #include "apx/policy.hpp"
+#include "../helpers.hpp"
 
 namespace apx::fuzz {
 
@@ -45,13 +46,7 @@ inline const Model& fixed_model() {
 inline bool small(const Model& m) { return m.n_states() <= 8 && m.n_obs() <= 4 && m.n_actions() <= 3; }
 
 // The memory-0 policy of uniform probabilities (exact arithmetic).
-inline Policy uniform_policy(const Model& m) {
-  Policy p = empty_policy(m, 0);
-  p.param = Parameterization::Probabilities;
-  p.values.assign(static_cast<std::size_t>(p.n_memory()), std::vector<Rational>(static_cast<std::size_t>(m.n_actions()),
-                                                                              Rational(1, m.n_actions())));
-  return p;
-}
+inline Policy uniform_policy(const Model& m) { return test::uniform_probabilities(m); }
 
 // H(S0 | Y_{0:T}) for T <= 2 in the arithmetic the policy allows, checked against what holds for
 // every model: lower <= upper and 0 <= H <= log2 |S0| (conditioning does not raise entropy).
