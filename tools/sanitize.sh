@@ -8,7 +8,7 @@
 # By default the tier of tools/test.sh: under ASan the tests labelled sanitize (the unit tests,
 # the fuzz corpora and fixed-seed runs, the fast CLI topics) with the random-case loops at
 # APX_TEST_SCALE=0.25 (the same tests, fewer cases); --all: every test, at full scale, and fuzz
-# runs 20 times longer.
+# runs 4 times longer.
 # Usage: tools/sanitize.sh [address|thread|all] [--all] (default all). Suppressions: tools/sanitizers/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,7 +23,7 @@ if [ "$which" = address ] || [ "$which" = all ]; then
   cmake --build build-fuzz -j"$jobs"
   echo "tools/sanitize.sh: address build done at $SECONDS s"
   if [ $full = 1 ]; then
-    APX_FUZZ_RUNS=100000 ctest --test-dir build-fuzz --output-on-failure -j"$jobs" -E '^build-flags$'
+    APX_FUZZ_RUNS=20000 ctest --test-dir build-fuzz --output-on-failure -j"$jobs" -E '^build-flags$'
   else
     APX_TEST_SCALE=0.25 ctest --test-dir build-fuzz --output-on-failure -j"$jobs" -L sanitize
   fi

@@ -9,7 +9,7 @@
 #                             fast CLI subset (label sanitize), TSan over the threaded tests.
 #   bash tools/test.sh --all  everything: the long tests too (readme-check --all), every test
 #                             under ASan+UBSan at full scale (cli-resume and cli-auto included),
-#                             fuzz runs 20 times longer.
+#                             fuzz runs 4 times longer (20,000 inputs each).
 # Each part's time is printed as it ends, and all of them at the end.
 # APX_SANITIZERS=0 leaves the sanitizer tier out (a quick local run).
 set -euo pipefail

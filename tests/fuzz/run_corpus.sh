@@ -2,7 +2,7 @@
 # ctest's fuzz check of one harness: every file of its corpus (the seeds and each crash found,
 # fixed since), then a fixed-seed run of RUNS inputs on a scratch copy, so that a regression
 # shows. A count, not a time: the same inputs on every machine (APX_FUZZ_RUNS overrides it;
-# tools/sanitize.sh --all runs 100000).
+# tools/sanitize.sh --all runs 20000).
 # Usage: run_corpus.sh HARNESS CORPUS_DIR RUNS
 set -euo pipefail
 harness=$1 corpus=$2 runs=${APX_FUZZ_RUNS:-${3:-5000}}
