@@ -304,8 +304,14 @@ TEST_CASE("auto mode's plan: the projected classes against those the run builds"
     Model m = import_cassandra(shared_path(std::string("data/pomdp/") + name), normal, report);
     cases.push_back({m, uniform_probabilities(m), 8});
   }
+  {  // the grid world with the published final policy (logits: double intervals)
+    Model m = load_model(model_path("gridworld.json"));
+    cases.push_back({m, load_policy(shared_path("data/published-final-policy.json"), m), 6});
+  }
   for (const Case& c : cases) {
-    EngineOptions o = options(c.T, Arithmetic::Exact, Mode::Merged);
+    const bool exact = c.p.has_rational_probabilities();
+    EngineOptions o = options(c.T, exact ? Arithmetic::Exact : Arithmetic::Interval, Mode::Merged);
+    o.precision_bits = 53;
     o.gradient = false;
     const ModePlan plan = plan_mode(c.m, c.p, o);
     const EngineResult r = evaluate(c.m, c.p, o);

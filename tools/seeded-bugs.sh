@@ -2,7 +2,8 @@
 # Seeds each of three bugs into a copy of the tree, builds it (plain Release, in build-seeded/)
 # and runs the plain build's part of the default tier (ctest -LE long): the tier must catch
 # every one. Prints, per bug, the tests that failed. The tree itself is never changed.
-#   memory-key   merged mode's merge key ignores the memory state (src/engine/merged.hpp)
+#   memory-key   merged mode's merge key ignores the memory state: its hash and its comparison
+#                (src/engine/merged.hpp)
 #   rounding     bounds mode's upper pass rounds down when the passes run side by side
 #                (src/engine/bounds_pass.hpp, run_two_passes)
 #   hessian      the sign of the softmax's cross term in the score identity's Hessian
@@ -13,6 +14,7 @@ cd "$(dirname "$0")/.."
 bugs=("$@"); [ ${#bugs[@]} -gt 0 ] || bugs=(memory-key rounding hessian)
 base=$(mktemp -d)
 trap 'rm -rf "$base"' EXIT
+chmod 755 "$base"  # cli-writes runs apx as another user (root ignores permissions)
 work=$base/main  # with the shared folder beside it, as the tests expect
 mkdir -p "$work"
 git ls-files -z | xargs -0 cp --parents -t "$work"
@@ -29,17 +31,19 @@ PY
 }
 status=0
 for bug in "${bugs[@]}"; do
-  case "$bug" in
-    memory-key) file=src/engine/merged.hpp good='if (e.q != q || e.alpha.size() != alpha.size()) continue;'
-                bad='if (e.alpha.size() != alpha.size()) continue;' ;;
-    rounding) file=src/engine/bounds_pass.hpp good='    const CancelScope scope(cancelled);
-    RoundingScope up(Dir::Up);' bad='    const CancelScope scope(cancelled);
-    RoundingScope up(Dir::Down);' ;;
-    hessian) file=src/engine/score_identity.hpp good='if (q == q2) v -= pi[i]' bad='if (q == q2) v += pi[i]' ;;
+  case "$bug" in  # the file, then each line as it is and with the bug
+    memory-key) file=src/engine/merged.hpp
+                edits=('if (e.q != q || e.alpha.size() != alpha.size()) continue;' 'if (e.alpha.size() != alpha.size()) continue;'
+                       'hash = std::hash<int>()(q) * hash::kGolden;' 'hash = hash::kGolden;') ;;
+    rounding) file=src/engine/bounds_pass.hpp
+              edits=('    const CancelScope scope(cancelled);
+    RoundingScope up(Dir::Up);' '    const CancelScope scope(cancelled);
+    RoundingScope up(Dir::Down);') ;;
+    hessian) file=src/engine/score_identity.hpp edits=('if (q == q2) v -= pi[i]' 'if (q == q2) v += pi[i]') ;;
     *) echo "unknown bug $bug" >&2; exit 2 ;;
   esac
   cp "$work/$file" "$base/original"
-  seed "$file" "$good" "$bad"
+  for ((k = 0; k < ${#edits[@]}; k += 2)); do seed "$file" "${edits[k]}" "${edits[k + 1]}"; done
   (cd "$work" && cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=ON >/dev/null &&
      cmake --build build -j"$(nproc)" >/dev/null)
   set +e
