@@ -130,8 +130,7 @@ AutoRun evaluate_auto(const Model& m, const Policy& p, EngineOptions o, const Au
     // The plan projects from short probes, and a projection can err short: a tree or merged run
     // it let through that then meets a budget (counts: classes, bytes) goes on in bounds mode.
     if (!bounds_ok || o.mode == Mode::Bounds) throw;
-    note(refused.raw() + "; running bounds mode instead (" + bounds_mode_computes(o.hessian) + ", " +
-         (double_asked ? "uncertified" : "certified, enclosures of about 1e-12") + ")");
+    note(refused.raw() + "; running bounds mode instead (" + bounds_gives + ", " + bounds_what + ")");
     to_bounds();
     run.choice = PrecisionChoice();
     run.result = evaluate(m, p, o);
