@@ -70,7 +70,7 @@ if(APX_SANITIZE STREQUAL "" AND APX_PYTHON)
   add_test(NAME readme-fast COMMAND bash ${PROJECT_SOURCE_DIR}/tools/readme-check.sh --fast)
   apx_test_tier(readme-fast fast 600)
   add_test(NAME readme-all COMMAND bash ${PROJECT_SOURCE_DIR}/tools/readme-check.sh --all)
-  apx_test_tier(readme-all long 3600)
+  apx_test_tier(readme-all long 7200)  # reruns the stored outputs of figures/regen/: about an hour of runs
 endif()
 add_test(NAME cli-resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume_test.sh $<TARGET_FILE:apx> ${PROJECT_SOURCE_DIR})
 apx_test_tier(cli-resume slow 900)
