@@ -7,7 +7,9 @@
 #                             README's fast blocks, MPI), then the sanitizer tier: ASan+UBSan over
 #                             the unit tests (at APX_TEST_SCALE=0.25), the fuzz corpora and the
 #                             fast CLI subset (label sanitize), TSan over the threaded tests.
-#   bash tools/test.sh --all  everything: the long tests too (readme-check --all), every test
+#   bash tools/test.sh --all  everything (well over an hour here): the long tests too
+#                             (readme-check --all, whose reruns of figures/regen/ alone took
+#                             about an hour when they were recorded), every test
 #                             under ASan+UBSan at full scale (cli-resume and cli-auto included),
 #                             fuzz runs 4 times longer (20,000 inputs each).
 # Each part's time is printed as it ends, and all of them at the end.
