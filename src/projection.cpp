@@ -60,8 +60,8 @@ double LevelProjection::fraction(double within, double elapsed_in_level) const {
 double CountProbe::project(int T, double RunCounts::*field) const {
   const int h = horizon();
   if (h < 0) return 0;
-  double total = runs[h].*field;
   if (T <= h) return runs[std::max(0, T)].*field;
+  double total = runs[h].*field;
   auto added_at = [&](int k) { return k >= 1 ? runs[k].*field - runs[k - 1].*field : runs[0].*field; };
   double added = added_at(h);
   const double before = h >= 1 ? added_at(h - 1) : 0, two_before = h >= 2 ? added_at(h - 2) : 0;
@@ -77,15 +77,6 @@ double CountProbe::project(int T, double RunCounts::*field) const {
     if (!std::isfinite(total)) return HUGE_VAL;
   }
   return total;
-}
-
-int CountProbe::horizon_fitting(int T, double max_work, double max_size) const {
-  int fits = -1;
-  for (int k = 0; k <= T; ++k) {
-    if (!(projected_work(k) <= max_work) || !(projected_size(k) <= max_size)) break;
-    fits = k;
-  }
-  return fits;
 }
 
 double CountProbe::estimated_seconds(int T) const {

@@ -43,9 +43,6 @@ TEST_CASE("count probe: horizons added grow by the last ratio, never below 1; th
   CHECK(p.projected_work(1) == 30);                  // a horizon run is its own count
   CHECK(p.projected_work(4) == Approx(90 + 180 + 540));
   CHECK(p.projected_size(3) == Approx(9 + 18));
-  CHECK(p.horizon_fitting(6, 300, 1e9) == 3);        // 270 <= 300 < 810
-  CHECK(p.horizon_fitting(6, 1e9, 20) == 2);         // sizes 9, 27: the size budget decides
-  CHECK(p.horizon_fitting(6, 5, 1e9) == -1);
   CHECK(p.estimated_seconds(3) == Approx(270 * 0.1 / 90));  // the last run's rate, printed only
   apx::CountProbe shrinking;
   shrinking.runs = {{100, 1, 0}, {150, 2, 0}, {160, 3, 0}};  // adds 50 then 10: ratio 1 (errs long)

@@ -68,8 +68,6 @@ struct CountProbe {
   int horizon() const { return static_cast<int>(runs.size()) - 1; }
   double projected_work(int T) const { return project(T, &RunCounts::work); }
   double projected_size(int T) const { return project(T, &RunCounts::size); }
-  // The largest k <= T whose projected work and size are within the budgets (-1: none).
-  int horizon_fitting(int T, double max_work, double max_size) const;
   // Seconds at horizon T at the probe's own rate (its last run's seconds per work): printed
   // as "about N on this machine", never compared with anything.
   double estimated_seconds(int T) const;

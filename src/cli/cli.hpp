@@ -38,6 +38,8 @@ void add_seed_option(CLI::App* cmd, Seed& seed, const std::string& help) {
 // Strict option values: a horizon is digits only ("", "0x10", "1e3" are errors).
 int parse_horizon(const std::string& text);
 CLI::Validator positive_finite();
+// A finite number > 0; with zero_means_none, >= 0 (0: no limit).
+CLI::Validator finite_number(bool zero_means_none);
 // The engine's certified options for checking numbers from elsewhere: exact for rational
 // policies, MPFI intervals otherwise, 128 bits, both cores.
 EngineOptions certified_options(const Policy& p, const std::string& horizon, const std::string& log_base);

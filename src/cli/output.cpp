@@ -112,17 +112,7 @@ void add_max_seconds_option(CLI::App* cmd, double& max_seconds) {
   cmd->add_option("--max-seconds", max_seconds,
                   "stop the run (exit 3) once it has taken this many seconds of wall time (default 0: no limit); plans "
                   "and refusals never depend on time, only this limit does")
-      ->check(CLI::Validator(
-          [](std::string& v) -> std::string {
-            try {
-              std::size_t used = 0;
-              const double x = std::stod(v, &used);
-              if (used == v.size() && std::isfinite(x) && x >= 0) return "";
-            } catch (...) {
-            }
-            return "must be a finite number >= 0 (0: no limit), found \"" + excerpt(v) + "\"";
-          },
-          "SECONDS"));
+      ->check(finite_number(true));
 }
 
 int parse_horizon(const std::string& text) {
@@ -132,19 +122,22 @@ int parse_horizon(const std::string& text) {
   return std::stoi(text);
 }
 
-CLI::Validator positive_finite() {
+CLI::Validator finite_number(bool zero_means_none) {
   return CLI::Validator(
-      [](std::string& v) -> std::string {
+      [zero_means_none](std::string& v) -> std::string {
         try {
           std::size_t used = 0;
-          double x = std::stod(v, &used);
-          if (used == v.size() && std::isfinite(x) && x > 0) return "";
+          const double x = std::stod(v, &used);
+          if (used == v.size() && std::isfinite(x) && (x > 0 || (zero_means_none && x == 0))) return "";
         } catch (...) {
         }
-        return "must be a finite number > 0, found \"" + excerpt(v) + "\"";
+        return (zero_means_none ? "must be a finite number >= 0 (0: no limit), found \"" : "must be a finite number > 0, found \"") +
+               excerpt(v) + "\"";
       },
-      "POSITIVE");
+      zero_means_none ? "SECONDS" : "POSITIVE");
 }
+
+CLI::Validator positive_finite() { return finite_number(false); }
 
 EngineOptions certified_options(const Policy& p, const std::string& horizon, const std::string& log_base) {
   EngineOptions o;

@@ -341,7 +341,7 @@ BoundsResult optimum(const Model& m, const BoundsOptions& o) {
     engine::run_two_passes(
         o.threads, [&](bool report) { lower = MinOverActions<Dir::Down>(m, o, report, false).run(); },
         [&](bool report) { upper = MinOverActions<Dir::Up>(m, o, report, extract).run(); });
-    engine::check_passes_ordered({lower.value}, {upper.value});
+    engine::check_passes_ordered(lower.value, upper.value);
     engine::entropy_enclosure(lower.value, upper.value, o.log2, res);
     finish(upper);
     engine::add_exchanged(lower.exchanged, res);

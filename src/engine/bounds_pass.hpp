@@ -1006,9 +1006,8 @@ inline void entropy_enclosure(double lower, double upper, bool log2, BoundsResul
 }
 
 // The two passes' ends in order, as every run has them (an internal check: std::logic_error).
-inline void check_passes_ordered(const std::vector<double>& lower, const std::vector<double>& upper) {
-  for (std::size_t i = 0; i < lower.size() && i < upper.size(); ++i)
-    if (!(lower[i] <= upper[i])) throw std::logic_error("bounds mode: a lower pass above its upper pass");
+inline void check_passes_ordered(double lower, double upper) {
+  if (!(lower <= upper)) throw std::logic_error("bounds mode: a lower pass above its upper pass");
 }
 
 // Runs a bounds computation. A resumed state is trusted once its checksum matches

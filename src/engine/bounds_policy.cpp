@@ -436,7 +436,7 @@ void derivative_enclosures(const Policy& p, const BoundsOptions& o, const std::v
                            BoundsResult& res) {
   const DInterval::Protector upward;
   auto hull = [](double lo, double hi) {
-    if (!(lo <= hi)) throw std::logic_error("bounds mode: a lower pass above its upper pass");
+    engine::check_passes_ordered(lo, hi);
     return DInterval(lo, hi);
   };
   const std::vector<double> pi_lo = policy_probability_bounds(p, -1), pi_hi = policy_probability_bounds(p, 1);
@@ -550,7 +550,7 @@ BoundsResult policy_entropy(const Model& m, const Policy& p, const BoundsOptions
     engine::run_two_passes(
         o.threads, [&](bool report) { lower = PolicyExpectation<Dir::Down>(m, p, o, report).run(); },
         [&](bool report) { upper = PolicyExpectation<Dir::Up>(m, p, o, report).run(); });
-    engine::check_passes_ordered({lower.value}, {upper.value});
+    engine::check_passes_ordered(lower.value, upper.value);
     engine::entropy_enclosure(lower.value, upper.value, o.log2, res);
     if (o.gradient || o.hessian) derivative_enclosures(p, o, lower.score, upper.score, lower.pairs, upper.pairs, res);
     if (o.posterior) posterior_enclosure(m, lower.residual, upper.residual, res);

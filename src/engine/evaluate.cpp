@@ -30,6 +30,13 @@ Mode choose_mode(const Model& m, const Policy& p, const EngineOptions& opts, con
              ? Mode::Merged
              : Mode::Tree;
 }
+
+// The mode a plan runs: the one asked, merged for pruning, else choose_mode's.
+Mode planned_mode(const Model& m, const Policy& p, const EngineOptions& opts, const WorkEstimate& w) {
+  return opts.mode == Mode::Tree || opts.mode == Mode::Merged ? opts.mode
+         : opts.prune_mass > 0                                ? Mode::Merged
+                                                              : choose_mode(m, p, opts, w);
+}
 }  // namespace
 
 namespace {
@@ -37,9 +44,7 @@ namespace {
 ModePlan plan_with(const Model& m, const Policy& p, const EngineOptions& opts, const WorkEstimate& w) {
   ModePlan plan;
   const int T = opts.horizon;
-  plan.mode = opts.mode == Mode::Tree || opts.mode == Mode::Merged ? opts.mode
-              : opts.prune_mass > 0                                ? Mode::Merged
-                                                                   : choose_mode(m, p, opts, w);
+  plan.mode = planned_mode(m, p, opts, w);
   if (plan.mode == Mode::Tree) {  // its exact node count: within max_work or refused by evaluate()
     plan.fits = w.exact && static_cast<double>(w.tree_nodes) <= opts.max_work;
     plan.projected_classes = w.exact ? static_cast<double>(w.tree_nodes) : HUGE_VAL;
@@ -189,7 +194,9 @@ EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts
   if (run.mode != Mode::Merged) {
     w = estimate_work(m, p, opts.horizon);
     tree_nodes = static_cast<double>(w.tree_nodes);
-    if (opts.mode == Mode::Auto) run.mode = plan_with(m, p, opts, w).mode;  // runs under the live guards
+    // the plan's mode without its merged probe: the probe's projection only informs a caller
+    // that may change the mode (evaluate_auto); here the run goes on under its live guards
+    if (opts.mode == Mode::Auto) run.mode = planned_mode(m, p, opts, w);
   }
   if (run.mode == Mode::Tree) {
     if (static_cast<double>(w.tree_nodes) > opts.max_work) {

@@ -45,8 +45,6 @@ inline const Model& fixed_model() {
 
 inline bool small(const Model& m) { return m.n_states() <= 8 && m.n_obs() <= 4 && m.n_actions() <= 3; }
 
-// The memory-0 policy of uniform probabilities (exact arithmetic).
-inline Policy uniform_policy(const Model& m) { return test::uniform_probabilities(m); }
 
 // H(S0 | Y_{0:T}) for T <= 2 in the arithmetic the policy allows, checked against what holds for
 // every model: lower <= upper and 0 <= H <= log2 |S0| (conditioning does not raise entropy).

@@ -10,7 +10,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     o.missing_actions = size % 3 == 0 ? "refuse" : "stay";
     ImportReport report;
     Model m = import_drn_text(fuzz::text_of(data, size), "<fuzz>", o, report);
-    if (fuzz::small(m)) fuzz::tiny_enumeration(m, fuzz::uniform_policy(m));
+    if (fuzz::small(m)) fuzz::tiny_enumeration(m, apx::test::uniform_probabilities(m));
   });
   return 0;
 }

@@ -51,7 +51,7 @@ void run(bool optimum, const BoundsOptions& b) {
   if (optimum) {
     (void)bounds_optimum(m, b);
   } else {
-    (void)bounds_policy_entropy(m, fuzz::uniform_policy(m), b);
+    (void)bounds_policy_entropy(m, apx::test::uniform_probabilities(m), b);
   }
 }
 

@@ -7,7 +7,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   fuzz::expecting_refusals([&] {
     Model m = model_from_json(parse_json_text(fuzz::text_of(data, size), "<fuzz>"), "<fuzz>");
     if (!fuzz::small(m)) return;
-    fuzz::tiny_enumeration(m, fuzz::uniform_policy(m));
+    fuzz::tiny_enumeration(m, apx::test::uniform_probabilities(m));
     fuzz::tiny_enumeration(m, zero_logits_policy(m, 1));
   });
   return 0;
