@@ -81,7 +81,7 @@ message(STATUS "apx: MPI ranks ${APX_HAVE_MPI}")
 file(GLOB APX_NUMBERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/numbers/*.cpp)
 add_library(apxcertified OBJECT ${APX_NUMBERS}
   src/engine/run_exact.cpp src/engine/run_interval.cpp src/engine/run_mpfi.cpp
-  src/engine/bounds_optimum.cpp src/engine/bounds_policy.cpp)
+  src/engine/bounds/optimum.cpp src/engine/bounds/policy.cpp)
 target_include_directories(apxcertified PUBLIC include)
 target_link_libraries(apxcertified PUBLIC nlohmann_json::nlohmann_json PRIVATE CGAL::CGAL)
 target_compile_options(apxcertified PRIVATE -Wall -Wextra -frounding-math)
@@ -90,7 +90,7 @@ set_target_properties(apxcertified PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_library(apxcore STATIC
   src/error.cpp src/files.cpp src/rational.cpp src/json_input.cpp src/model.cpp src/policy.cpp src/random_model.cpp
   src/claims.cpp src/check_values.cpp src/sampler.cpp src/sampling/posterior_filter.cpp src/gridworld.cpp src/training.cpp src/optimum.cpp src/projection.cpp src/run_control.cpp
-  src/ranks.cpp src/engine/evaluate.cpp src/engine/auto_run.cpp src/engine/work.cpp src/engine/run_double.cpp src/engine/level_file.cpp
+  src/ranks.cpp src/engine/evaluate.cpp src/engine/auto_run.cpp src/engine/work.cpp src/engine/run_double.cpp src/engine/bounds/level_file.cpp
   src/trajectory.cpp src/importers/observe_act.cpp src/importers/cassandra.cpp src/importers/drn.cpp src/export/drn_chain.cpp
   $<TARGET_OBJECTS:apxcertified>)
 target_include_directories(apxcore PUBLIC include)

@@ -79,6 +79,19 @@ std::string time_limit_message(const std::string& what, int horizon, double seco
   return msg.str();
 }
 
+WorkRefused too_many_beliefs(int horizon, int step, double count, bool counted, double limit, const std::string& option,
+                             bool per_rank, int fitting) {
+  std::ostringstream msg;
+  msg << "backward induction at horizon " << horizon << " holds ";
+  if (counted)
+    msg << count << " distinct beliefs at step " << step << (per_rank ? " on one MPI rank" : "") << ", over the limit of " << limit
+        << " ({" << option << "}" << (per_rank ? ", per rank" : "") << ")";
+  else
+    msg << "more than " << limit << " distinct beliefs at step " << step;
+  msg << "; horizon " << fitting << " fits, or raise {" << option << "}";
+  return WorkRefused(msg.str());
+}
+
 void set_warning_sink(std::function<void(const std::string& raw)> s) {
   std::lock_guard<std::mutex> lock(sink_mutex);
   sink() = std::move(s);

@@ -19,7 +19,7 @@ namespace apx {
 
 namespace {
 // Exact mode: rational beliefs, MPFI values (the interval and double modes are bounds_optimum,
-// in src/engine/bounds_optimum.cpp, reached through optimize_directed below).
+// in src/engine/bounds/optimum.cpp, reached through optimize_directed below).
 // Beliefs merge by their exact rational vectors.
 struct BeliefHash {
   std::size_t operator()(const std::vector<Rational>& k) const {
@@ -37,15 +37,7 @@ class Induction {
   static double mid(const V& v) { return 0.5 * (VT::lower(v) + VT::upper(v)); }
   Induction(const Model& m, const OptimumOptions& o)
       : m_(m), o_(o), N_(m.n_states()), S_(static_cast<int>(m.initial_support.size())), nA_(m.n_actions()), nO_(m.n_obs()) {
-    // one matrix in the paper's class, one per action in a general model (the belief update uses T_a)
-    trans_.assign(m.n_transition_matrices(), {});
-    for (int a = 0; a < m.n_transition_matrices(); ++a)
-      for (int x = 0; x < N_; ++x) {
-        std::vector<std::pair<int, B>> row;
-        for (int y = 0; y < N_; ++y)
-          if (m.transition_of(a)[x][y] != 0) row.emplace_back(y, B(m.transition_of(a)[x][y]));
-        trans_[a].push_back(row);
-      }
+    trans_ = sparse_transitions(m, [](const Rational& p) { return B(p); });  // the belief update uses T_a
     for (int x = 0; x < N_; ++x) {
       for (int a = 0; a < nA_; ++a)
         for (int ob = 0; ob < nO_; ++ob) emit_.push_back(B(m.emission[x][a][ob]));
@@ -127,12 +119,8 @@ class Induction {
               it = index.emplace(std::move(key), static_cast<int>(next->beliefs.size())).first;
               for (const auto& x : u) res.work += static_cast<double>(NumberTraits<B>::bytes(x));
               next->beliefs.push_back(std::move(u));
-              if (static_cast<double>(next->beliefs.size()) > o_.max_beliefs) {
-                std::ostringstream msg;
-                msg << "backward induction at horizon " << T << " holds more than " << o_.max_beliefs
-                    << " distinct beliefs at step " << t + 1 << "; horizon " << t << " fits, or raise {max_beliefs}";
-                throw WorkRefused(msg.str());
-              }
+              if (static_cast<double>(next->beliefs.size()) > o_.max_beliefs)
+                throw too_many_beliefs(T, t + 1, 0, false, o_.max_beliefs, "max_beliefs", false, t);
             }
             e.child = it->second;
           }
@@ -203,47 +191,60 @@ class Induction {
 
   static V log_two() { return log(Mpfi(2)); }
 
-  // The optimal choices as a K = T policy with 0/1 probabilities.
+  // The optimal choices as a K = T policy, walked from the root along each node's choice.
   void extract_policy(OptimumResult& res) const {
     const int T = o_.horizon;
-    Policy p;
-    try {
-      p = empty_policy(m_, T);
-    } catch (const WorkRefused&) {
-      return;  // too many histories to write; the optimum stands without the table
-    }
-    p.param = Parameterization::Probabilities;
-    p.file = "(optimal policy)";
-    p.values.assign(p.n_memory(), std::vector<Rational>(nA_, Rational(0)));
-    std::vector<char> set(p.n_memory(), 0);
+    OptimalPolicyBuilder p(m_, T);
+    if (!p.fits()) return;  // too many histories to write; the optimum stands without the table
     // walk: (level t, node, memory state)
     std::vector<std::tuple<int, int, int>> stack{{0, 0, 0}};
     while (!stack.empty()) {
       auto [t, n, q] = stack.back();
       stack.pop_back();
       const int a = levels_[t].choice[n];
-      p.values[q][a] = 1;
-      set[q] = 1;
+      p.choose(q, a);
       if (t == T) continue;
       for (int ob = 0; ob < nO_; ++ob) {
         const Edge& e = levels_[t].edges[(static_cast<std::size_t>(n) * nA_ + a) * nO_ + ob];
-        if (e.child >= 0) stack.emplace_back(t + 1, e.child, p.next[q][ob]);
+        if (e.child >= 0) stack.emplace_back(t + 1, e.child, p.next(q, ob));
       }
     }
-    for (int q = 0; q < p.n_memory(); ++q)
-      if (!set[q]) p.values[q][0] = 1;
-    res.reachable = std::move(set);
-    res.policy = std::move(p);
+    p.finish(res.policy, res.reachable);
   }
 
   const Model& m_;
   const OptimumOptions& o_;
   int N_, S_, nA_, nO_;
-  std::vector<std::vector<std::vector<std::pair<int, B>>>> trans_;  // [a or 0][x]: (y, P(y | x, a))
+  SparseTransitions<B> trans_;  // [a or 0][x]: (y, P(y | x, a))
   std::vector<B> emit_;
   std::vector<Level> levels_;
 };
 }  // namespace
+
+OptimalPolicyBuilder::OptimalPolicyBuilder(const Model& m, int horizon) {
+  try {
+    policy_ = empty_policy(m, horizon);
+  } catch (const WorkRefused&) {
+    return;
+  }
+  fits_ = true;
+  policy_.param = Parameterization::Probabilities;
+  policy_.file = "(optimal policy)";
+  policy_.values.assign(policy_.n_memory(), std::vector<Rational>(m.n_actions(), Rational(0)));
+  set_.assign(policy_.n_memory(), 0);
+}
+
+void OptimalPolicyBuilder::choose(int q, int a) {
+  policy_.values[q][a] = 1;
+  set_[q] = 1;
+}
+
+void OptimalPolicyBuilder::finish(Policy& policy, std::vector<char>& reachable) {
+  for (int q = 0; q < policy_.n_memory(); ++q)
+    if (!set_[q]) policy_.values[q][0] = 1;
+  reachable = std::move(set_);
+  policy = std::move(policy_);
+}
 
 OptimumResult optimize_directed(const Model& m, const OptimumOptions& o) {
   BoundsOptions b;

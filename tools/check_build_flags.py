@@ -4,7 +4,7 @@
 Usage: tools/check_build_flags.py BUILD_DIR SOURCE_DIR   (exit 1, naming the files, on any mismatch)
 
 Certified (must have the flag): src/numbers/*, the enumeration's exact and interval
-instantiations (src/engine/run_exact.cpp, run_interval.cpp, run_mpfi.cpp), bounds mode (src/engine/bounds_*.cpp), Proposition 1's LP (proofs/P1.cpp)
+instantiations (src/engine/run_exact.cpp, run_interval.cpp, run_mpfi.cpp), bounds mode's two rules (src/engine/bounds/optimum.cpp, policy.cpp; not its level files), Proposition 1's LP (proofs/P1.cpp)
 and the arithmetic's own tests (tests/certified/). Everything else must not: the sampler, the
 JSON reader, models, policies, the uncertified double enumeration (run_double.cpp), the CLI,
 the other proofs and tests.
@@ -14,7 +14,7 @@ import os
 import sys
 from fnmatch import fnmatch
 
-CERTIFIED = ["src/numbers/*.cpp", "src/engine/run_exact.cpp", "src/engine/run_interval.cpp", "src/engine/run_mpfi.cpp", "src/engine/bounds_*.cpp", "proofs/P1.cpp", "tests/certified/*.cpp"]
+CERTIFIED = ["src/numbers/*.cpp", "src/engine/run_exact.cpp", "src/engine/run_interval.cpp", "src/engine/run_mpfi.cpp", "src/engine/bounds/optimum.cpp", "src/engine/bounds/policy.cpp", "proofs/P1.cpp", "tests/certified/*.cpp"]
 MUST_EXIST_WITHOUT = ["src/sampler.cpp", "src/json_input.cpp", "src/model.cpp", "src/policy.cpp", "src/cli/main.cpp",
                       "src/engine/evaluate.cpp", "src/engine/run_double.cpp"]
 

@@ -5,7 +5,7 @@
 #   memory-key   merged mode's merge key ignores the memory state: its hash and its comparison
 #                (src/engine/merged.hpp)
 #   rounding     bounds mode's upper pass rounds down when the passes run side by side
-#                (src/engine/bounds_pass.hpp, run_two_passes)
+#                (src/engine/bounds/passes.hpp, run_two_passes)
 #   hessian      the sign of the softmax's cross term in the score identity's Hessian
 #                (src/engine/score_identity.hpp)
 # Usage: tools/seeded-bugs.sh [BUG...]   (default: all three; about 8 minutes each here)
@@ -35,7 +35,7 @@ for bug in "${bugs[@]}"; do
     memory-key) file=src/engine/merged.hpp
                 edits=('if (e.q != q || e.alpha.size() != alpha.size()) continue;' 'if (e.alpha.size() != alpha.size()) continue;'
                        'hash = std::hash<int>()(q) * hash::kGolden;' 'hash = hash::kGolden;') ;;
-    rounding) file=src/engine/bounds_pass.hpp
+    rounding) file=src/engine/bounds/passes.hpp
               edits=('    const CancelScope scope(cancelled);
     RoundingScope up(Dir::Up);' '    const CancelScope scope(cancelled);
     RoundingScope up(Dir::Down);') ;;

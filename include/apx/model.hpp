@@ -2,6 +2,7 @@
 // POMDP, whose transitions depend on the action too (`transition_by_action` in the file).
 #pragma once
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json_fwd.hpp>
@@ -41,6 +42,24 @@ struct Model {
   int index_of_observation(const std::string& name) const;  // -1 when unknown
   int index_of_action(const std::string& name) const;
 };
+
+// The transition matrices' nonzero entries as rows, the one table every computation builds
+// from: [transition_index(a)][x] = (y, convert(P(y | x, a))) for y in order.
+template <class T>
+using SparseTransitions = std::vector<std::vector<std::vector<std::pair<int, T>>>>;
+template <class Convert>
+auto sparse_transitions(const Model& m, Convert convert) {
+  using T = decltype(convert(std::declval<const Rational&>()));
+  const int N = m.n_states();
+  SparseTransitions<T> rows(m.n_transition_matrices(), std::vector<std::vector<std::pair<int, T>>>(N));
+  for (int a = 0; a < m.n_transition_matrices(); ++a)
+    for (int x = 0; x < N; ++x)
+      for (int y = 0; y < N; ++y) {
+        const Rational& p = m.transition_of(a)[x][y];
+        if (p != 0) rows[a][x].emplace_back(y, convert(p));
+      }
+  return rows;
+}
 
 struct LoadOptions {
   bool normalize = false;  // renormalise rows that do not sum to 1, with a warning

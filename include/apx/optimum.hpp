@@ -52,6 +52,26 @@ struct OptimumResult {
 
 OptimumResult optimize(const Model& m, const OptimumOptions& o);
 
+// An optimal policy as every induction hands it over (the exact one, bounds mode's over one
+// process or over ranks): memory K = T, the memory state being the observation history, with
+// 0/1 probabilities. choose(q, a) for each history the policy reaches; the others get the
+// first action. fits() is false when the histories are too many to write (empty_policy
+// refuses): the optimum then stands without its policy.
+class OptimalPolicyBuilder {
+ public:
+  OptimalPolicyBuilder(const Model& m, int horizon);
+  bool fits() const { return fits_; }
+  int next(int q, int o) const { return policy_.next[q][o]; }
+  void choose(int q, int a);
+  // the policy and which memory states it reaches, moved out
+  void finish(Policy& policy, std::vector<char>& reachable);
+
+ private:
+  bool fits_ = false;
+  Policy policy_;
+  std::vector<char> set_;
+};
+
 // The exact induction at o.horizon, projected from exact runs at horizons 0, 1, ... until one
 // builds kOptimumProbeWork bytes of beliefs (OptimumResult::work: counts, so the same on every
 // machine), by their growth (projection.hpp: CountProbe).

@@ -1,5 +1,5 @@
 // The processes of one run. Launched by mpirun or srun (and apx built with MPI: APX_HAVE_MPI),
-// they are MPI_COMM_WORLD's ranks, and bounds mode's inductions (src/engine/bounds_pass.hpp)
+// they are MPI_COMM_WORLD's ranks, and bounds mode's inductions (src/engine/bounds/)
 // partition each level of beliefs over them by the hash of the merge key; everything else runs
 // on every rank alike, and rank 0 alone prints and writes. Otherwise there is one rank and every
 // call here is a copy or a no-op.

@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <sstream>
 #include <fstream>
 #include <chrono>
@@ -17,6 +16,7 @@
 #include <mutex>
 
 #include "apx/error.hpp"
+#include "apx/bytes.hpp"
 #include "apx/ranks.hpp"
 #include "cli.hpp"
 
@@ -270,19 +270,15 @@ nlohmann::json ranks_report(const std::vector<std::uint64_t>& exchanged_per_step
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   const std::uint64_t peak = static_cast<std::uint64_t>(usage.ru_maxrss) * 1024;  // Linux: KiB
-  ranks::Bytes mine(sizeof peak + sizeof seconds);
-  std::memcpy(mine.data(), &peak, sizeof peak);
-  std::memcpy(mine.data() + sizeof peak, &seconds, sizeof seconds);
-  const std::vector<ranks::Bytes> all = ranks::gather(0, mine);
+  ByteWriter mine;
+  mine.field(peak), mine.field(seconds);
+  const std::vector<ranks::Bytes> all = ranks::gather(0, mine.bytes());
   if (ranks::rank() != 0) return nullptr;
   nlohmann::json peaks = nlohmann::json::array(), times = nlohmann::json::array();
   for (const ranks::Bytes& b : all) {
-    std::uint64_t p = 0;
-    double s = 0;
-    std::memcpy(&p, b.data(), sizeof p);
-    std::memcpy(&s, b.data() + sizeof p, sizeof s);
-    peaks.push_back(p);
-    times.push_back(s);
+    ByteReader in(b, "the ranks' report");
+    peaks.push_back(in.take<std::uint64_t>());
+    times.push_back(in.take<double>());
   }
   return {{"count", ranks::size()},
           {"peak_memory_bytes", peaks},

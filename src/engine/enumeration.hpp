@@ -168,15 +168,15 @@ struct Operators {
     const int nA = m.n_actions();
     op.assign(static_cast<std::size_t>(nA) * nO, std::vector<std::vector<std::pair<int, T>>>(N));
     emit.assign(static_cast<std::size_t>(nA) * nO, std::vector<T>(N, TT::from_rational(Rational(0))));
+    const SparseTransitions<Rational> trans = sparse_transitions(m, [](const Rational& p) { return p; });
     for (int a = 0; a < nA; ++a)
       for (int o = 0; o < nO; ++o)
         for (int j = 0; j < N; ++j) {
           const Rational& e = m.emission[j][a][o];
           emit[a * nO + o][j] = TT::from_rational(e);
           if (e == 0) continue;
-          for (int i = 0; i < N; ++i)
-            if (m.transition_of(a)[j][i] != 0)
-              op[a * nO + o][j].emplace_back(i, TT::from_rational(Rational(e * m.transition_of(a)[j][i])));
+          for (const auto& [i, p] : trans[m.transition_index(a)][j])
+            op[a * nO + o][j].emplace_back(i, TT::from_rational(Rational(e * p)));
         }
     initial.assign(static_cast<std::size_t>(S) * N, TT::from_rational(Rational(0)));
     for (int k = 0; k < S; ++k) initial[k * N + m.initial_support[k]] = TT::from_rational(m.initial[m.initial_support[k]]);

@@ -1,5 +1,5 @@
 // The score identity's last step, shared by tree and merged modes (RunContext::assemble_score)
-// and bounds mode (bounds_policy.cpp): the gradient and Hessian of F = sum_y P_theta(y) phi(y)
+// and bounds mode (bounds/policy.cpp): the gradient and Hessian of F = sum_y P_theta(y) phi(y)
 // (phi not depending on theta, as the posterior entropy does not) from the count sums
 //   A_i  = sum_y P(y) phi(y) N_i(y),   B_ij = sum_y P(y) phi(y) N_i(y) N_j(y),
 // N_i(y) the visits of label i = q * |A| + a along y. With s(y) = N(y) - pi N_q(y) =

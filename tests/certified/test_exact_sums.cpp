@@ -1,4 +1,4 @@
-// src/engine/exact_sums.hpp: exact, order-free sums of long doubles, rounded once in the FPU's
+// src/engine/bounds/exact_sums.hpp: exact, order-free sums of long doubles, rounded once in the FPU's
 // direction; packed and unpacked without loss.
 #include <catch2/catch.hpp>
 #include <mpfr.h>
@@ -8,7 +8,7 @@
 #include <random>
 #include <vector>
 
-#include "../../src/engine/exact_sums.hpp"
+#include "../../src/engine/bounds/exact_sums.hpp"
 
 namespace {
 using apx::engine::ExactSums;

@@ -1,4 +1,4 @@
-// libFuzzer: the level-checkpoint reader (src/engine/level_file.hpp) as --resume meets it: the
+// libFuzzer: the level-checkpoint reader (src/engine/bounds/level_file.hpp) as --resume meets it: the
 // input is written as the lower pass's file and the run resumes from it, so the header, every
 // length, the checksum and the structure checks of a restored level (offsets, indices, the
 // rule's state) are fuzzed, not only exercised. The first byte chooses the run (even: the
@@ -13,7 +13,7 @@
 #include <iterator>
 #include <unistd.h>
 
-#include "../../src/engine/level_file.hpp"
+#include "../../src/engine/bounds/level_file.hpp"
 #include "apx/bounds.hpp"
 #include "fuzz_common.hpp"
 

@@ -1,4 +1,4 @@
-// Directed rounding in doubles: the bounds passes' arithmetic (src/engine/bounds_pass.hpp).
+// Directed rounding in doubles: the bounds passes' arithmetic (src/engine/bounds/).
 // One pass holds a RoundingScope for its direction, so every + - * / of that thread rounds that
 // way; constants are rounded the same way from their exact rationals, and the logarithm is
 // bounded by a table and a series whose every operation rounds with the FPU (no libm call is

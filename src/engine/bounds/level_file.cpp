@@ -58,11 +58,6 @@ LevelFileWriter::LevelFileWriter(const std::string& path, const std::string& hea
   field(header);
 }
 
-void LevelFileWriter::field(const std::string& s) {
-  field(static_cast<std::uint64_t>(s.size()));
-  raw(s.data(), s.size());
-}
-
 void LevelFileWriter::raw(const void* data, std::size_t n) {
   hash_.add(data, n);
   const char* p = static_cast<const char*>(data);
@@ -115,19 +110,6 @@ void LevelFileReader::expect(const std::string& header, const std::string& what)
   if (saved != header)
     throw InputError(path_, "", "was written by a run with other " + what + " (" + saved + "; this run " + header + ")",
                      "resume with the same inputs and options, or start afresh without --resume");
-}
-
-void LevelFileReader::field(std::string& s) {
-  const std::uint64_t n = length(1);
-  s.resize(n);
-  raw(s.data(), n);
-}
-
-std::uint64_t LevelFileReader::length(std::size_t element) {
-  std::uint64_t n = 0;
-  field(n);
-  if (n > left_ / element) damaged("an array runs past the end of the file");
-  return n;
 }
 
 void LevelFileReader::raw(void* data, std::size_t n) {

@@ -1,20 +1,18 @@
-// bounds_policy_entropy: H(S0 | Y_{0:T}) under a policy, by the belief induction of
-// bounds_pass.hpp with the expectation under pi(a | q) (rounded with the pass), the node keyed
+// bounds_policy_entropy: H(S0 | Y_{0:T}) under a policy, by the belief induction
+// (induction.hpp) with the expectation under pi(a | q) (rounded with the pass), the node keyed
 // by (memory state, belief); with the gradient (score identity) and the expected posteriors
 // bounded by the same two passes.
 #include <mpfr.h>
 
 #include <algorithm>
-#include <chrono>
-
 #include <cmath>
-#include <cstring>
 #include <stdexcept>
+#include <utility>
 
 #include "apx/bounds.hpp"
 #include "apx/numbers/interval.hpp"
-#include "bounds_pass.hpp"
-#include "score_identity.hpp"
+#include "../score_identity.hpp"
+#include "passes.hpp"
 
 namespace apx {
 
@@ -22,6 +20,7 @@ namespace {
 using engine::BeliefInduction;
 using engine::BeliefLevel;
 using engine::BlockSums;
+using engine::PassDir;
 
 // One node's sums over sparse keys: dense storage, the touched keys listed.
 struct SparseSums {
@@ -77,6 +76,7 @@ template <Dir D>
 class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
   using Base = BeliefInduction<D, PolicyExpectation<D>>;
   friend Base;
+  friend engine::LevelStore;  // the checkpoint hooks
   using Base::nA_;
   using Base::nO_;
   using Base::o_;
@@ -84,14 +84,11 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
   using Base::u_;
 
  public:
-  struct Result {
-    double value = 0;              // W_0(F_root), nats
+  static constexpr bool carries_masses = true;
+  struct Result : engine::PassResult {  // value: W_0(F_root), nats
     std::vector<double> score;     // gradient: A_{q,a} = sum_y P(y) h(y) N_{q,a}(y), nats, [q * |A| + a]
     std::vector<double> pairs;     // Hessian: B_ij = sum_y P(y) h(y) N_i(y) N_j(y), nats, D x D full
     std::vector<double> residual;  // posterior: sum_{y_{0:t}} R_k(P(., y_{0:t})), [t * |S0| + k]
-    std::vector<std::uint64_t> nodes_per_step;
-    std::uint64_t leaves = 0;
-    std::vector<std::uint64_t> exchanged;
   };
 
   PolicyExpectation(const Model& m, const Policy& policy, const BoundsOptions& o, bool report)
@@ -119,8 +116,7 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
 
   Result run() {
     Result res;
-    res.value = this->induce(res.nodes_per_step, res.leaves);
-    res.exchanged = this->exchanged_per_step();
+    static_cast<engine::PassResult&>(res) = this->induce();
     res.score = score_.sums(this->channel(), this->spread());
     res.pairs = pair_sums_.sums(this->channel(), this->spread());
     res.residual = resid_.sums(this->channel(), this->spread());
@@ -208,7 +204,7 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
     if (i != j) pair_sums_.add(j * dim_ + i, v);
   }
 
-  // the hooks
+  // the masses carried along the histories, from the root
   void start(const BeliefLevel& root) {
     mass_of_[0].assign(1, 1.0);
     counts_[0].start.assign(2, 0);  // the root: no counts, no pairs
@@ -229,75 +225,38 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
       for (int a = 0; a < nA_; ++a) b_add(a, a, pi_[a] * this->leaf_action_[a]);
   }
   // The child's histories: the parent's, times pi(a | q_parent) c, one more visit of (q_parent, a).
-  // The terms go to a sink, in order: mass(v) into the node's mass, count(key, v) into its count
-  // masses, pair(key, v) into its pair masses; member() adds them at once, member_out() writes
-  // them for the child's rank, whose member_in() adds them.
+  // The terms go to a sink, in order, as sink.add(kind, key, v): kMass into the node's mass,
+  // kCount into its count masses, kPair into its pair masses (add_term).
+  static constexpr std::uint8_t kMass = 0, kCount = 1, kPair = 2;
   template <class Sink>
   void member_terms(int t, const BeliefLevel& cur, std::size_t parent, int ao, double c, Sink& sink) {
+    if (!mass_) return;
     const std::uint32_t key = cur.q[parent] * static_cast<std::uint32_t>(nA_) + ao / nO_;
     const double step = pi_[key] * c;
     const double kp = mass_of_[t][parent] * step;
-    sink.mass(kp);
+    sink.add(kMass, 0, kp);
     const SparseLevel& C = counts_[t];
     if (grad_) {
-      for (std::uint64_t e = C.start[parent]; e < C.start[parent + 1]; ++e) sink.count(C.key[e], C.val[e] * step);
-      sink.count(key, kp);
+      for (std::uint64_t e = C.start[parent]; e < C.start[parent + 1]; ++e) sink.add(kCount, C.key[e], C.val[e] * step);
+      sink.add(kCount, key, kp);
     }
     if (hess_) {  // D' = step (D + e_k C^T + C e_k^T + K e_k e_k^T), k = key, from the parent's D, C, K
       const SparseLevel& P = pairs_[t];
-      for (std::uint64_t e = P.start[parent]; e < P.start[parent + 1]; ++e) sink.pair(P.key[e], P.val[e] * step);
+      for (std::uint64_t e = P.start[parent]; e < P.start[parent + 1]; ++e) sink.add(kPair, P.key[e], P.val[e] * step);
       for (std::uint64_t e = C.start[parent]; e < C.start[parent + 1]; ++e) {
         const double v = C.val[e] * step;
-        sink.pair(pair_key(C.key[e], key), C.key[e] == key ? 2 * v : v);
+        sink.add(kPair, pair_key(C.key[e], key), C.key[e] == key ? 2 * v : v);
       }
-      sink.pair(pair_key(key, key), kp);
+      sink.add(kPair, pair_key(key, key), kp);
     }
   }
-  struct AddTerms {
-    PolicyExpectation& p;
-    void mass(double v) { p.node_mass_ += v; }
-    void count(std::uint32_t k, double v) { p.count_acc_.add(k, v); }
-    void pair(std::uint32_t k, double v) { p.pair_acc_.add(k, v); }
-  };
-  struct WriteTerms {  // (kind, key, value): 0 mass, 1 count, 2 pair
-    ranks::Bytes& b;
-    void put(std::uint8_t kind, std::uint32_t k, double v) {
-      const std::size_t at = b.size();
-      b.resize(at + 1 + sizeof k + sizeof v);
-      b[at] = kind;
-      std::memcpy(b.data() + at + 1, &k, sizeof k);
-      std::memcpy(b.data() + at + 1 + sizeof k, &v, sizeof v);
-    }
-    void mass(double v) { put(0, 0, v); }
-    void count(std::uint32_t k, double v) { put(1, k, v); }
-    void pair(std::uint32_t k, double v) { put(2, k, v); }
-  };
-  void member(int t, const BeliefLevel& cur, std::size_t parent, int ao, double c) {
-    if (!mass_) return;
-    AddTerms add{*this};
-    member_terms(t, cur, parent, ao, c, add);
-  }
-  void member_out(int t, const BeliefLevel& cur, std::size_t parent, int ao, double c, ranks::Bytes& b) {
-    if (!mass_) return;
-    WriteTerms write{b};
-    member_terms(t, cur, parent, ao, c, write);
-  }
-  void member_in(const unsigned char* p, const unsigned char* end) {
-    AddTerms add{*this};
-    constexpr std::size_t kTerm = 1 + sizeof(std::uint32_t) + sizeof(double);
-    for (; p + kTerm <= end; p += kTerm) {
-      std::uint32_t k = 0;
-      double v = 0;
-      std::memcpy(&k, p + 1, sizeof k);
-      std::memcpy(&v, p + 1 + sizeof k, sizeof v);
-      if (p[0] == 0)
-        add.mass(v);
-      else if (p[0] == 1)
-        add.count(k, v);
-      else
-        add.pair(k, v);
-    }
-    if (p != end) throw std::logic_error("bounds mode over ranks: a member's terms do not fit");
+  void add_term(std::uint8_t kind, std::uint32_t key, double v) {
+    if (kind == kMass)
+      node_mass_ += v;
+    else if (kind == kCount)
+      count_acc_.add(key, v);
+    else
+      pair_acc_.add(key, v);
   }
   // Node `first` of level t (the merged members' sums done): its count masses collected, its
   // mass and counts stored for its children (not for the last level's, whose children are
@@ -392,8 +351,6 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
         << "smaller memory K, or raise {max_memory}";
     throw WorkRefused(msg.str());
   }
-  void forward_done(std::vector<std::uint64_t>&) {}
-
   // per-level checkpoints: the sums so far and the masses of the newest level's nodes
   std::string signature() const {
     return std::string("policy with ") + std::to_string(policy_.n_memory()) + " memory states" + (grad_ ? ", gradient" : "") +
@@ -429,6 +386,20 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
   }
 };
 
+// The Hessian's enclosure, D x D, from its upper triangle: bounds(i, j) for i <= j gives
+// (lower, upper), mirrored to (j, i) (the Hessian is symmetric, and B is summed once per pair).
+template <class Bounds>
+void mirrored_hessian(std::size_t D, Bounds&& bounds, BoundsResult& res) {
+  res.hessian_lower.assign(D * D, 0.0);
+  res.hessian_upper.assign(D * D, 0.0);
+  for (std::size_t i = 0; i < D; ++i)
+    for (std::size_t j = i; j < D; ++j) {
+      const auto [lo, hi] = bounds(i, j);
+      res.hessian_lower[i * D + j] = res.hessian_lower[j * D + i] = lo;
+      res.hessian_upper[i * D + j] = res.hessian_upper[j * D + i] = hi;
+    }
+}
+
 // The gradient and the Hessian from the passes' A and B (score_identity.hpp), in double intervals
 // [lower pass, upper pass] with pi(a|q) in [rounded down, rounded up]; then to bits.
 void derivative_enclosures(const Policy& p, const BoundsOptions& o, const std::vector<double>& a_lo,
@@ -459,14 +430,10 @@ void derivative_enclosures(const Policy& p, const BoundsOptions& o, const std::v
     res.gradient_upper.push_back(g.sup());
   }
   if (!o.hessian) return;
-  res.hessian_lower.assign(D * D, 0.0);
-  res.hessian_upper.assign(D * D, 0.0);
-  for (std::size_t i = 0; i < D; ++i)
-    for (std::size_t j = i; j < D; ++j) {
-      const DInterval h = b[i * D + j] * scale;
-      res.hessian_lower[i * D + j] = res.hessian_lower[j * D + i] = h.inf();
-      res.hessian_upper[i * D + j] = res.hessian_upper[j * D + i] = h.sup();
-    }
+  mirrored_hessian(D, [&](std::size_t i, std::size_t j) {
+    const DInterval h = b[i * D + j] * scale;
+    return std::make_pair(h.inf(), h.sup());
+  }, res);
 }
 
 // E[P(S0 = k | Y_{0:t}) | S0 = k] = 1 - residual / P(S0 = k): the lower end from the largest
@@ -517,53 +484,22 @@ void nearest_extras(const Model& m, const Policy& p, const BoundsOptions& o,
     }
     if (o.hessian) {
       const std::size_t D = a.size();
-      res.hessian_lower.assign(D * D, 0.0);
-      for (std::size_t i = 0; i < D; ++i)
-        for (std::size_t j = i; j < D; ++j) res.hessian_lower[i * D + j] = res.hessian_lower[j * D + i] = b[i * D + j] * scale;
-      res.hessian_upper = res.hessian_lower;
+      mirrored_hessian(D, [&](std::size_t i, std::size_t j) { return std::make_pair(b[i * D + j] * scale, b[i * D + j] * scale); }, res);
     }
   }
 }
 
 }  // namespace
 
-namespace {
-BoundsResult policy_entropy(const Model& m, const Policy& p, const BoundsOptions& o) {
-  engine::check_bounds_request(m, o);
-  if (p.n_obs != m.n_obs() || p.n_actions != m.n_actions()) throw InputError("", "", "policy was read for a different model");
-  const auto t0 = std::chrono::steady_clock::now();
-  BoundsResult res;
-  auto finish = [&](auto& r) {
-    res.nodes_per_step = r.nodes_per_step;
-    res.leaves = r.leaves;
-    engine::add_exchanged(r.exchanged, res);
-  };
-  if (!o.certified) {
-    RoundingScope nearest(Dir::Nearest);
-    auto r = PolicyExpectation<Dir::Nearest>(m, p, o, true).run();
-    res.lower = res.upper = o.log2 ? r.value / std::log(2.0) : r.value;
-    nearest_extras(m, p, o, r, res);
-    finish(r);
-  } else {
-    typename PolicyExpectation<Dir::Down>::Result lower;
-    typename PolicyExpectation<Dir::Up>::Result upper;
-    engine::run_two_passes(
-        o.threads, [&](bool report) { lower = PolicyExpectation<Dir::Down>(m, p, o, report).run(); },
-        [&](bool report) { upper = PolicyExpectation<Dir::Up>(m, p, o, report).run(); });
-    engine::check_passes_ordered(lower.value, upper.value);
-    engine::entropy_enclosure(lower.value, upper.value, o.log2, res);
-    if (o.gradient || o.hessian) derivative_enclosures(p, o, lower.score, upper.score, lower.pairs, upper.pairs, res);
-    if (o.posterior) posterior_enclosure(m, lower.residual, upper.residual, res);
-    finish(upper);
-    engine::add_exchanged(lower.exchanged, res);
-  }
-  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return res;
-}
-}  // namespace
-
 BoundsResult bounds_policy_entropy(const Model& m, const Policy& p, const BoundsOptions& o) {
-  return engine::resumable(o, [&] { return policy_entropy(m, p, o); });
+  if (p.n_obs != m.n_obs() || p.n_actions != m.n_actions()) throw InputError("", "", "policy was read for a different model");
+  return engine::run_passes(
+      m, o, [&](auto dir, bool report) { return PolicyExpectation<decltype(dir)::value>(m, p, o, report).run(); },
+      [&](const auto& r, BoundsResult& res) { nearest_extras(m, p, o, r, res); },
+      [&](const auto& lower, const auto& upper, BoundsResult& res) {
+        if (o.gradient || o.hessian) derivative_enclosures(p, o, lower.score, upper.score, lower.pairs, upper.pairs, res);
+        if (o.posterior) posterior_enclosure(m, lower.residual, upper.residual, res);
+      });
 }
 
 std::vector<double> policy_probability_bounds(const Policy& p, int direction) {

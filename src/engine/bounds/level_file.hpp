@@ -4,19 +4,18 @@
 // previous level's file; read back with every length checked against the bytes left and the
 // checksum verified before anything read is used, so a damaged or foreign file is an
 // InputError, never a crash. Native byte order and long double: a checkpoint resumes on the
-// machine kind that wrote it (the header refuses another). Writer and reader share one name,
-// field(x), so that each saved structure lists its fields once, for both (a template on the
-// stream).
-// Internal to src/engine/.
+// machine kind that wrote it (the header refuses another). The fields' grammar is apx/bytes.hpp's,
+// so that each saved structure lists its fields once, for both (a template on the stream).
+// Internal to src/engine/bounds/.
 #pragma once
 #include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <memory>
 #include <string>
-#include <type_traits>
 #include <vector>
 
+#include "apx/bytes.hpp"
 #include "apx/files.hpp"
 
 namespace apx::engine {
@@ -34,62 +33,38 @@ class StreamHash {
   std::uint64_t bytes_ = 0;
 };
 
-class LevelFileWriter {
+class LevelFileWriter : public FieldWriter<LevelFileWriter> {
  public:
-  static constexpr bool reading = false;
   // `header`: what must match on reading (LevelFileReader::expect).
   LevelFileWriter(const std::string& path, const std::string& header);
-  template <class T>
-  void field(const T& x) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    raw(&x, sizeof x);
-  }
-  template <class T>
-  void field(const std::vector<T>& v) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    field(static_cast<std::uint64_t>(v.size()));
-    raw(v.data(), v.size() * sizeof(T));
-  }
-  void field(const std::string& s);
+  void raw(const void* data, std::size_t n);
   void commit();  // the checksum, then WholeFileWriter::commit
 
  private:
-  void raw(const void* data, std::size_t n);
   void flush();
   WholeFileWriter out_;
   StreamHash hash_;
   std::vector<char> buffer_;
 };
 
-class LevelFileReader {
+class LevelFileReader : public FieldReader<LevelFileReader> {
  public:
-  static constexpr bool reading = true;
   // Opens `path` (exists() is false when there is none) and checks its format and machine kind:
   // an InputError when it is no level file or from another kind of machine.
   explicit LevelFileReader(const std::string& path);
   bool exists() const { return in_ != nullptr; }
   // An InputError unless the file's header is `header` (`what`: "the run's inputs").
   void expect(const std::string& header, const std::string& what);
-  template <class T>
-  void field(T& x) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    raw(&x, sizeof x);
-  }
-  template <class T>
-  void field(std::vector<T>& v) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    const std::uint64_t n = length(sizeof(T));
-    v.resize(n);
-    raw(v.data(), n * sizeof(T));
-  }
-  void field(std::string& s);
   // The checksum, and nothing after it: call once the state is read, before it is used.
   void finish();
   [[noreturn]] void damaged(const std::string& why) const;
 
- private:
-  std::uint64_t length(std::size_t element);  // a count, no more elements than the bytes left
+  // FieldReader's source: every byte counted against the file's length and hashed
   void raw(void* data, std::size_t n);
+  std::uint64_t left() const { return left_; }
+  [[noreturn]] void short_input() const { damaged("an array runs past the end of the file"); }
+
+ private:
   std::string path_;
   std::unique_ptr<std::ifstream> in_;
   std::uint64_t left_ = 0;

@@ -1,0 +1,168 @@
+// Bounds mode's passes, one skeleton for every rule (run_passes): one pass rounded to nearest
+// (uncertified), or a lower and an upper pass (certified), side by side or in turn; their
+// values' enclosure in nats or bits; the counts; the checkpoint's failures named as its own.
+// Internal to src/engine/bounds/.
+#pragma once
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <type_traits>
+#include <vector>
+
+#include "apx/bounds.hpp"
+#include "apx/error.hpp"
+#include "apx/model.hpp"
+#include "apx/numbers/directed.hpp"
+#include "apx/numbers/thread_caches.hpp"
+#include "apx/run_control.hpp"
+#include "induction.hpp"
+
+namespace apx::engine {
+
+// Two passes, rounding down and up, side by side on two threads (threads >= 2) or in turn: the
+// first to fail stops the other, and its error is the one reported. Each pass runs under its
+// own RoundingScope.
+template <class LowerFn, class UpperFn>
+void run_two_passes(int threads, LowerFn lower, UpperFn upper) {
+  if (threads < 2) {
+    {
+      RoundingScope down(Dir::Down);
+      lower(true);
+    }
+    RoundingScope up(Dir::Up);
+    upper(true);
+    return;
+  }
+  std::exception_ptr lower_error, upper_error;
+  std::atomic<int> first_failure{0};   // 1: lower, 2: upper
+  std::atomic<bool> cancelled{false};  // the first failure stops the other pass
+  std::thread worker([&] {
+    const MpfrThreadCaches caches;  // freed when the worker ends
+    const CancelScope scope(cancelled);
+    try {
+      RoundingScope down(Dir::Down);
+      lower(false);
+    } catch (...) {
+      lower_error = std::current_exception();
+      int none = 0;
+      first_failure.compare_exchange_strong(none, 1);
+      cancelled = true;
+    }
+  });
+  try {
+    const CancelScope scope(cancelled);
+    RoundingScope up(Dir::Up);
+    upper(true);
+  } catch (...) {
+    upper_error = std::current_exception();
+    int none = 0;
+    first_failure.compare_exchange_strong(none, 2);
+    cancelled = true;
+  }
+  worker.join();
+  if (first_failure == 1) std::rethrow_exception(lower_error);
+  if (first_failure == 2) std::rethrow_exception(upper_error);
+}
+
+// lower <= H <= upper (nats, from the two passes) into res, in bits when log2, each end
+// rounded toward itself.
+inline void entropy_enclosure(double lower, double upper, bool log2, BoundsResult& res) {
+  double lo = std::max(lower, 0.0), hi = upper;
+  const LogTable& table = log_table();
+  {
+    RoundingScope down(Dir::Down);
+    if (log2) lo *= table.inv_ln2_lo;
+  }
+  {
+    RoundingScope up(Dir::Up);
+    if (log2) hi *= table.inv_ln2_hi;
+  }
+  res.lower = lo;
+  res.upper = hi;
+}
+
+// The two passes' ends in order, as every run has them (an internal check: std::logic_error).
+inline void check_passes_ordered(double lower, double upper) {
+  if (!(lower <= upper)) throw std::logic_error("bounds mode: a lower pass above its upper pass");
+}
+
+// Runs a bounds computation. A resumed state is trusted once its checksum matches
+// (level_file.hpp) and its arrays fit, but values changed behind a recomputed checksum (a
+// crafted file) can still fail the run's own internal checks (std::logic_error), which no run
+// from scratch does: such a failure is the checkpoint's, refused as a damaged checkpoint with
+// its fix rather than reported as an internal error (found by fuzz_level).
+template <class F>
+auto resumable(const BoundsOptions& o, F&& run) {
+  try {
+    return run();
+  } catch (const std::logic_error& e) {
+    if (!o.checkpoint.enabled() || !o.checkpoint.resume) throw;
+    throw InputError(o.checkpoint.file, "",
+                     std::string("resumed into a state that fails the run's own checks (") + e.what() +
+                         "): the checkpoint's values are not a run's",
+                     "remove the checkpoint and start afresh without --resume");
+  }
+}
+
+// A pass's bytes exchanged per step, added into the result's.
+inline void add_exchanged(const std::vector<std::uint64_t>& pass, BoundsResult& res) {
+  if (res.exchanged_per_step.size() < pass.size()) res.exchanged_per_step.resize(pass.size(), 0);
+  for (std::size_t t = 0; t < pass.size(); ++t) res.exchanged_per_step[t] += pass[t];
+}
+
+// The common refusals of every rule.
+inline void check_bounds_request(const Model& m, const BoundsOptions& o) {
+  if (o.horizon < 0) throw InputError("", "{horizon}", "horizon must be >= 0");
+  if (static_cast<long long>(m.n_states()) * static_cast<long long>(m.initial_support.size()) > 65535)
+    throw WorkRefused("the belief pairs (s0, s) number over 65535; the bounds induction stores them as 16-bit indices");
+  if (m.n_actions() > 255) throw WorkRefused("over 255 actions; the bounds induction stores choices in 8 bits");
+}
+
+template <Dir D>
+using PassDir = std::integral_constant<Dir, D>;
+
+// One bounds computation of a rule. pass(PassDir<D>(), report) runs the rule's pass in direction
+// D and returns its result (a PassResult with the rule's own fields); nearest(r, res) adds the
+// uncertified pass's extras to res, certified(lower, upper, res) the two passes'. The value's
+// enclosure, the counts (the upper pass's, with both passes' bytes exchanged) and the time are
+// this skeleton's.
+template <class Pass, class Nearest, class Certified>
+BoundsResult run_passes(const Model& m, const BoundsOptions& o, Pass&& pass, Nearest&& nearest, Certified&& certified) {
+  return resumable(o, [&] {
+    check_bounds_request(m, o);
+    const auto t0 = std::chrono::steady_clock::now();
+    BoundsResult res;
+    auto counts = [&](const PassResult& r) {
+      res.nodes_per_step = r.nodes_per_step;
+      res.leaves = r.leaves;
+      add_exchanged(r.exchanged, res);
+    };
+    if (!o.certified) {
+      RoundingScope to_nearest(Dir::Nearest);
+      auto r = pass(PassDir<Dir::Nearest>(), true);
+      res.lower = res.upper = o.log2 ? r.value / std::log(2.0) : r.value;
+      nearest(r, res);
+      counts(r);
+    } else {
+      decltype(pass(PassDir<Dir::Down>(), false)) lower;
+      decltype(pass(PassDir<Dir::Up>(), false)) upper;
+      run_two_passes(
+          o.threads, [&](bool report) { lower = pass(PassDir<Dir::Down>(), report); },
+          [&](bool report) { upper = pass(PassDir<Dir::Up>(), report); });
+      check_passes_ordered(lower.value, upper.value);
+      entropy_enclosure(lower.value, upper.value, o.log2, res);
+      certified(lower, upper, res);
+      counts(upper);
+      add_exchanged(lower.exchanged, res);
+    }
+    res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return res;
+  });
+}
+
+}  // namespace apx::engine
