@@ -88,7 +88,7 @@ target_compile_options(apxcertified PRIVATE -Wall -Wextra -frounding-math)
 set_target_properties(apxcertified PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(apxcore STATIC
-  src/error.cpp src/files.cpp src/rational.cpp src/json_input.cpp src/model.cpp src/policy.cpp src/random_model.cpp
+  src/error.cpp src/options.cpp src/files.cpp src/rational.cpp src/json_input.cpp src/model.cpp src/policy.cpp src/random_model.cpp
   src/claims.cpp src/check_values.cpp src/sampler.cpp src/sampling/posterior_filter.cpp src/gridworld.cpp src/training.cpp src/optimum.cpp src/projection.cpp src/run_control.cpp
   src/ranks.cpp src/engine/evaluate.cpp src/engine/auto_run.cpp src/engine/work.cpp src/engine/run_double.cpp src/engine/bounds/level_file.cpp
   src/trajectory.cpp src/importers/observe_act.cpp src/importers/cassandra.cpp src/importers/drn.cpp src/export/drn_chain.cpp
@@ -116,7 +116,7 @@ target_link_libraries(apxproofs PUBLIC apxcore Eigen3::Eigen)
 target_compile_options(apxproofs PRIVATE -Wall -Wextra)
 set_target_properties(apxproofs apxproofs_lp PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-add_executable(apx src/cli/main.cpp src/cli/exact.cpp src/cli/prob.cpp src/cli/bench.cpp src/cli/output.cpp src/cli/verify.cpp src/cli/check_values.cpp src/cli/crosscheck.cpp src/cli/sample.cpp src/cli/gridworld.cpp src/cli/train.cpp src/cli/optimize.cpp src/cli/gap.cpp src/cli/crosscheck_run.cpp src/cli/beliefs.cpp src/cli/import.cpp src/cli/export.cpp src/cli/checkpoint.cpp)
+add_executable(apx src/cli/main.cpp src/cli/exact.cpp src/cli/prob.cpp src/cli/bench.cpp src/cli/output.cpp src/cli/verify.cpp src/cli/check_values.cpp src/cli/crosscheck.cpp src/cli/sample.cpp src/cli/gridworld.cpp src/cli/train.cpp src/cli/optimize.cpp src/cli/gap.cpp src/cli/crosscheck_run.cpp src/cli/beliefs.cpp src/cli/import.cpp src/cli/export.cpp src/cli/checkpoint.cpp src/cli/options.cpp)
 target_link_libraries(apx PRIVATE apxcore apxproofs apxproofs_lp CLI11::CLI11 Eigen3::Eigen)
 target_compile_options(apx PRIVATE -Wall -Wextra)
 

@@ -6,6 +6,7 @@
 #include <pybind11/stl.h>
 
 #include <csignal>
+#include <initializer_list>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -20,6 +21,7 @@
 #include "apx/error.hpp"
 #include "apx/importers.hpp"
 #include "apx/json_input.hpp"
+#include "apx/options.hpp"
 #include "apx/run_control.hpp"
 #include "apx/sampler.hpp"
 #include "apx/training.hpp"
@@ -85,6 +87,17 @@ struct PythonProgress {
     }
   }
 };
+
+// The shared option table (apx/options.hpp): the defaults the functions below declare, and the
+// checks every call makes, the CLI's own.
+std::string text_default(const char* command, const char* name) { return options::default_text(command, name); }
+double number_default(const char* command, const char* name) { return options::default_number(command, name); }
+long long int_default(const char* command, const char* name) { return static_cast<long long>(options::default_number(command, name)); }
+void checked(const char* command, std::initializer_list<std::pair<const char*, std::string>> texts,
+             std::initializer_list<std::pair<const char*, double>> numbers) {
+  for (const auto& [name, v] : texts) options::check(command, name, v);
+  for (const auto& [name, v] : numbers) options::check(command, name, v);
+}
 
 bool log2_of(const std::string& log_base) {
   if (log_base != "2" && log_base != "e")
@@ -175,11 +188,38 @@ PYBIND11_MODULE(_apx, mod) {
     return simplest_rational_within(*a, *b).str();
   });
 
+  // the shared option table, for the package's defaults and the test that compares it with the CLI
+  mod.def("options", [] {
+    py::list out;
+    for (const options::Spec& s : options::table()) {
+      py::dict d;
+      d["command"] = s.command;
+      d["name"] = s.name;
+      d["kind"] = s.kind == options::Kind::Integer ? "integer" : s.kind == options::Kind::Number ? "number"
+                  : s.kind == options::Kind::Choice ? "choice" : "flag";
+      d["min"] = s.min, d["max"] = s.max, d["min_open"] = s.min_open, d["max_open"] = s.max_open;
+      d["zero_means_none"] = s.zero_means_none;
+      d["default"] = s.fallback;
+      d["choices"] = s.choices;
+      d["flag"] = s.cli_flag();
+      d["range"] = s.range_text();
+      out.append(d);
+    }
+    return out;
+  });
+
+  mod.def("check_option", [](const std::string& command, const std::string& name, double v) { options::check(command, name, v); });
+  mod.def("check_option", [](const std::string& command, const std::string& name, const std::string& v) {
+    options::check(command, name, v);
+  });
+
   mod.def(
       "exact",
       [](const Model& m, const Policy& p, int horizon, const std::string& arithmetic, const std::string& mode,
          bool gradient, bool hessian, int threads, int precision, const std::string& log_base, double max_work,
          double max_seconds, double width, const std::function<void(double, std::string)>& progress) {
+        checked("exact", {{"arithmetic", arithmetic}, {"mode", mode}, {"log_base", log_base}},
+                {{"threads", threads}, {"max_work", max_work}, {"max_seconds", max_seconds}, {"width", width}});
         PythonProgress reporter{progress};
         EngineOptions o;
         o.progress = reporter.fn();
@@ -187,7 +227,6 @@ PYBIND11_MODULE(_apx, mod) {
         o.mode = mode_of(mode);
         o.gradient = gradient;
         o.hessian = hessian;
-        if (threads < 0) throw InputError("", "{threads}", "must be >= 0", "give 0 (every core) or a thread count");
         o.threads = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
         o.precision_bits = precision > 0 ? precision : 128;
         o.log2 = log2_of(log_base);
@@ -228,15 +267,19 @@ PYBIND11_MODULE(_apx, mod) {
         }
         return d;
       },
-      py::arg("model"), py::arg("policy"), py::arg("horizon"), py::arg("arithmetic") = "auto", py::arg("mode") = "auto",
-      py::arg("gradient") = true, py::arg("hessian") = false, py::arg("threads") = 1, py::arg("precision") = 0,
-      py::arg("log_base") = "2", py::arg("max_work") = 5e6, py::arg("max_seconds") = 0.0, py::arg("width") = 1e-25,
+      py::arg("model"), py::arg("policy"), py::arg("horizon"), py::arg("arithmetic") = text_default("exact", "arithmetic"),
+      py::arg("mode") = text_default("exact", "mode"), py::arg("gradient") = true, py::arg("hessian") = false,
+      py::arg("threads") = int_default("exact", "threads"), py::arg("precision") = 0,
+      py::arg("log_base") = text_default("exact", "log_base"), py::arg("max_work") = number_default("exact", "max_work"),
+      py::arg("max_seconds") = number_default("exact", "max_seconds"), py::arg("width") = number_default("exact", "width"),
       py::arg("progress") = nullptr);
 
   mod.def(
       "optimize",
       [](const Model& m, int horizon, const std::string& arithmetic, int precision, double max_beliefs, int threads,
          const std::string& log_base, double max_seconds, const std::function<void(double, std::string)>& progress) {
+        checked("optimize", {{"arithmetic", arithmetic}, {"log_base", log_base}},
+                {{"max_beliefs", max_beliefs}, {"threads", threads}, {"max_seconds", max_seconds}});
         PythonProgress reporter{progress};
         OptimumOptions o;
         o.progress = reporter.fn();
@@ -264,14 +307,17 @@ PYBIND11_MODULE(_apx, mod) {
         d["notes"] = notes;
         return d;
       },
-      py::arg("model"), py::arg("horizon"), py::arg("arithmetic") = "auto", py::arg("precision") = 128,
-      py::arg("max_beliefs") = 5e6, py::arg("threads") = 2, py::arg("log_base") = "2", py::arg("max_seconds") = 0.0,
-      py::arg("progress") = nullptr);
+      py::arg("model"), py::arg("horizon"), py::arg("arithmetic") = text_default("optimize", "arithmetic"),
+      py::arg("precision") = 128, py::arg("max_beliefs") = number_default("optimize", "max_beliefs"),
+      py::arg("threads") = int_default("optimize", "threads"), py::arg("log_base") = text_default("optimize", "log_base"),
+      py::arg("max_seconds") = number_default("optimize", "max_seconds"), py::arg("progress") = nullptr);
 
   mod.def(
       "sample",
       [](const Model& m, const Policy& p, int horizon, int samples, std::uint64_t seed, int threads, bool gradient,
          const std::string& log_base) {
+        checked("sample", {{"log_base", log_base}},
+                {{"samples", samples}, {"seed", static_cast<double>(seed)}, {"threads", threads}});
         SamplerOptions o;
         o.horizon = horizon;
         o.samples = samples;
@@ -279,7 +325,6 @@ PYBIND11_MODULE(_apx, mod) {
         o.threads = threads;
         o.gradient = gradient;
         o.log2 = log2_of(log_base);
-        if (samples < 1) throw InputError("", "{samples}", "must be >= 1", "give M >= 1");
         SampledEstimate e = without_gil([&] { return sample_estimate(m, p, o); });
         py::dict d;
         d["samples"] = e.samples;
@@ -289,8 +334,9 @@ PYBIND11_MODULE(_apx, mod) {
         d["gradient_se"] = e.gradient_se;
         return d;
       },
-      py::arg("model"), py::arg("policy"), py::arg("horizon"), py::arg("samples") = 2000, py::arg("seed") = 1,
-      py::arg("threads") = 1, py::arg("gradient") = true, py::arg("log_base") = "2");
+      py::arg("model"), py::arg("policy"), py::arg("horizon"), py::arg("samples") = int_default("sample", "samples"),
+      py::arg("seed") = int_default("sample", "seed"), py::arg("threads") = int_default("sample", "threads"),
+      py::arg("gradient") = true, py::arg("log_base") = text_default("sample", "log_base"));
 
   // train: theta in and out as lists of doubles; on_iteration(record dict) with the GIL held
   mod.def(
@@ -298,6 +344,9 @@ PYBIND11_MODULE(_apx, mod) {
       [](const Model& m, const Policy& structure, std::vector<double> theta, int horizon, int samples, int iterations,
          double step, std::uint64_t seed, int threads, const std::string& gradient, const std::string& log_base,
          const std::function<void(py::dict)>& on_iteration) {
+        checked("train", {{"gradient", gradient}, {"log_base", log_base}},
+                {{"samples", samples}, {"iterations", iterations}, {"step", step}, {"seed", static_cast<double>(seed)},
+                 {"threads", threads}});
         TrainOptions o;
         o.horizon = horizon;
         o.samples = samples;
@@ -306,8 +355,6 @@ PYBIND11_MODULE(_apx, mod) {
         o.seed = seed;
         o.threads = threads;
         o.log2 = log2_of(log_base);
-        if (gradient != "sampled" && gradient != "exact")
-          throw InputError("", "{gradient}", "unknown gradient \"" + gradient + "\"", "use sampled or exact");
         o.gradient = gradient == "exact" ? GradientSource::Exact : GradientSource::Sampled;
         if (static_cast<int>(theta.size()) != structure.n_params())
           throw InputError("", "{init}", "the initial logits have " + std::to_string(theta.size()) + " entries, the policy " +
@@ -323,9 +370,11 @@ PYBIND11_MODULE(_apx, mod) {
         for (const auto& r : records) log.append(record_dict(r));
         return py::make_tuple(theta, log, logits_policy(structure, theta));
       },
-      py::arg("model"), py::arg("structure"), py::arg("theta"), py::arg("horizon"), py::arg("samples") = 2000,
-      py::arg("iterations") = 2000, py::arg("step") = 0.5, py::arg("seed") = 1, py::arg("threads") = 1,
-      py::arg("gradient") = "sampled", py::arg("log_base") = "2", py::arg("on_iteration") = nullptr);
+      py::arg("model"), py::arg("structure"), py::arg("theta"), py::arg("horizon"),
+      py::arg("samples") = int_default("train", "samples"), py::arg("iterations") = int_default("train", "iterations"),
+      py::arg("step") = number_default("train", "step"), py::arg("seed") = int_default("train", "seed"),
+      py::arg("threads") = int_default("train", "threads"), py::arg("gradient") = text_default("train", "gradient"),
+      py::arg("log_base") = text_default("train", "log_base"), py::arg("on_iteration") = nullptr);
   mod.def("initial_logits_uniform01", &initial_logits_uniform01);
   mod.def("zero_logits_policy", [](const Model& m, int memory) { return zero_logits_policy(m, memory); });
 
@@ -333,6 +382,8 @@ PYBIND11_MODULE(_apx, mod) {
       "verify",
       [](const std::vector<std::string>& ids, const std::string& models, std::uint64_t seed, int cases, int general_cases,
          int max_horizon, bool paper, bool general) {
+        checked("verify", {}, {{"seed", static_cast<double>(seed)}, {"cases", cases}, {"general_cases", general_cases},
+                               {"max_horizon", max_horizon}});
         CatalogueOptions o;
         o.ids = ids;
         o.models_dir = models;
@@ -371,6 +422,7 @@ PYBIND11_MODULE(_apx, mod) {
       [](const Model& m, const Policy& p, int horizon, const std::string& text, const std::string& where, bool is_file,
          double tolerance, const std::vector<std::string>& require, const std::string& log_base, int threads) {
         if (horizon < 0) throw InputError("", "{horizon}", "must be >= 0", "give a horizon T >= 0");
+        checked("check-values", {{"log_base", log_base}}, {{"tolerance", tolerance}});
         CheckValuesOptions o;
         o.horizon = horizon;
         o.log2 = log2_of(log_base);
@@ -471,9 +523,8 @@ PYBIND11_MODULE(_apx, mod) {
     return [read](const std::string& file, const std::string& rationalize, bool normalize) {
       ImportOptions o;
       if (!rationalize.empty()) {
-        auto t = parse_rational(rationalize);
-        if (!t || *t < 0) throw InputError("", "{rationalize}", "not a tolerance >= 0", "give a decimal such as 1e-9");
-        o.rationalize = *t;
+        options::check("import", "rationalize", rationalize);  // the CLI's range: [0, 1)
+        o.rationalize = *parse_rational(rationalize);
       }
       o.normalize = normalize;
       ImportReport r;

@@ -29,6 +29,26 @@ class TooLarge(RuntimeError):
     """Work refused before it starts (or by a live guard); the message says what would fit."""
 
 
+def _table_default(entry):
+    text, kind = entry["default"], entry["kind"]
+    if kind == "flag":
+        return text == "true"
+    if kind == "integer":
+        return int(text)
+    if kind == "number":
+        return float(text) if text else None
+    return text
+
+
+# The options apx and its CLI share, declared once in the library (include/apx/options.hpp):
+# every default below is read from there.
+_DEFAULTS = {(o["command"], o["name"]): _table_default(o) for o in _apx.options()}
+
+
+def _d(command, name):
+    return _DEFAULTS[(command, name)] if (command, name) in _DEFAULTS else _DEFAULTS[("*", name)]
+
+
 def _translate(call, *args, **kwargs):
     try:
         return call(*args, **kwargs)
@@ -298,8 +318,10 @@ def _pair(model, policy):
                          "with this model" % (policy._model.observations, policy._model.actions))
 
 
-def _exact_dict(model, policy, horizon, arithmetic="auto", mode="auto", gradient=True, hessian=False, threads=0,
-                precision=None, log_base="2", max_work=5e6, max_seconds=0, width=1e-25, progress=None):
+def _exact_dict(model, policy, horizon, arithmetic=_d("exact", "arithmetic"), mode=_d("exact", "mode"), gradient=True,
+                hessian=_d("exact", "hessian"), threads=_d("exact", "threads"), precision=None,
+                log_base=_d("exact", "log_base"), max_work=_d("exact", "max_work"), max_seconds=_d("exact", "max_seconds"),
+                width=_d("exact", "width"), progress=None):
     """apx.exact's raw result (a dict of texts), for apx.exact and the cached fixture."""
     _pair(model, policy)
     return _translate(_apx.exact, model._m, policy._p, int(horizon), arithmetic, mode, bool(gradient), bool(hessian),
@@ -307,8 +329,10 @@ def _exact_dict(model, policy, horizon, arithmetic="auto", mode="auto", gradient
                       float(max_seconds), float(width), progress)
 
 
-def exact(model, policy, horizon, arithmetic="auto", mode="auto", gradient=True, hessian=False, threads=0,
-          precision=None, log_base="2", max_work=5e6, max_seconds=0, width=1e-25, progress=None):
+def exact(model, policy, horizon, arithmetic=_d("exact", "arithmetic"), mode=_d("exact", "mode"), gradient=True,
+          hessian=_d("exact", "hessian"), threads=_d("exact", "threads"), precision=None, log_base=_d("exact", "log_base"),
+          max_work=_d("exact", "max_work"), max_seconds=_d("exact", "max_seconds"), width=_d("exact", "width"),
+          progress=None):
     """H(S0 | Y_{0:horizon}) with its gradient (and Hessian) in the policy's logits, as `apx
     exact` computes them, with its choices (the same library function): arithmetic auto is exact
     for rational-probability policies and otherwise certified intervals at the precision that
@@ -345,8 +369,9 @@ class Optimum:
         return "apx.Optimum(%r)" % (self.optimum,)
 
 
-def optimize(model, horizon, arithmetic="auto", precision=128, max_beliefs=5e6, threads=2, log_base="2",
-             max_seconds=0, progress=None):
+def optimize(model, horizon, arithmetic=_d("optimize", "arithmetic"), precision=128,
+             max_beliefs=_d("optimize", "max_beliefs"), threads=_d("optimize", "threads"),
+             log_base=_d("optimize", "log_base"), max_seconds=_d("optimize", "max_seconds"), progress=None):
     """The best policy of all, as `apx optimize`: backward induction over exact beliefs
     (arithmetic exact) or certified interval bounds (interval); auto takes exact when short exact
     runs project its rational beliefs within 100 MB (counts, the same library function as the
@@ -413,7 +438,8 @@ class Sampled:
         return "apx.Sampled(H=%.6g +- %.2g, M=%d, not certified)" % (self.entropy, self.entropy_se, self.samples)
 
 
-def sample(model, policy, horizon, samples=2000, seed=1, threads=1, gradient=True, log_base="2"):
+def sample(model, policy, horizon, samples=_d("sample", "samples"), seed=_d("sample", "seed"),
+           threads=_d("sample", "threads"), gradient=True, log_base=_d("sample", "log_base")):
     """One batch of `apx sample`: the paper's estimate of H(S0|Y) and its gradient from M
     sampled trajectories (the seed's stream; identical for every thread count)."""
     _pair(model, policy)
@@ -421,14 +447,17 @@ def sample(model, policy, horizon, samples=2000, seed=1, threads=1, gradient=Tru
                               bool(gradient), str(log_base)), policy)
 
 
-def train(model, horizon, memory=2, samples=2000, iterations=2000, step=0.5, seed=1, init="uniform01",
-          gradient="sampled", threads=1, log_base="2", progress=None):
+def train(model, horizon, memory=_d("train", "memory"), samples=_d("train", "samples"),
+          iterations=_d("train", "iterations"), step=_d("train", "step"), seed=_d("train", "seed"), init="uniform01",
+          gradient=_d("train", "gradient"), threads=_d("train", "threads"), log_base=_d("train", "log_base"),
+          progress=None):
     """`apx train`: theta <- theta - step * grad from `init` ("uniform01", "zero", or an array of
     logits of shape (memory states, actions)), with the sampled (the paper's) or the exact
     gradient. progress(record) is called after every iteration with a dict (iteration, entropy,
     entropy_se, gradient_norm, seconds), e.g. to drive a tqdm bar; raising in it stops the run.
     Returns (policy, log): the final logits policy and the records."""
     import numpy as np
+    _translate(_apx.check_option, "train", "memory", int(memory))
     structure = _apx.zero_logits_policy(model._m, int(memory))
     count = structure.n_memory * structure.n_actions
     if isinstance(init, str):
@@ -464,12 +493,13 @@ class Claim:
         return "apx.Claim(%s, %s, %s)" % (self.id, self.model_class, self.verdict)
 
 
-def verify(claims=None, models="models", seed=1, cases=60, general_cases=30, max_horizon=3, model_class="both"):
+def verify(claims=None, models="models", seed=_d("verify", "seed"), cases=_d("verify", "cases"),
+           general_cases=_d("verify", "general_cases"), max_horizon=_d("verify", "max_horizon"),
+           model_class=_d("verify", "model_class")):
     """`apx verify`: the paper's claims checked as printed, on the paper's class and (for the
     claims that carry over) on general POMDPs. claims: a list of ids (default all);
     model_class: "paper", "general" or "both". Returns a list of Claim."""
-    if model_class not in ("paper", "general", "both"):
-        raise InputError('model_class must be "paper", "general" or "both", not %r' % (model_class,))
+    _translate(_apx.check_option, "verify", "model_class", str(model_class))
     rows = _translate(_apx.verify, list(claims or []), str(models), int(seed), int(cases), int(general_cases),
                       int(max_horizon), model_class != "general", model_class != "paper")
     return [Claim(d) for d in rows]
@@ -571,7 +601,8 @@ def _values_document(model, policy, values):
     return _exact_tree(doc, None)
 
 
-def check_values(model, policy, horizon, values, tolerance=1e-12, require=None, log_base="2", threads=2):
+def check_values(model, policy, horizon, values, tolerance=_d("check-values", "tolerance"), require=None,
+                 log_base=_d("check-values", "log_base"), threads=2):
     """`apx check-values`: another implementation's H, gradient and Hessian against apx's
     certified enclosures (exact for rational-probability policies, else MPFI at 128 bits).
     values: the path of a values file (docs/formats.md), or a dict of that shape, where

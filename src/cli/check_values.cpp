@@ -55,9 +55,9 @@ void print_checked(const std::vector<CheckedValue>& out, const EngineResult& r, 
 
 void add_check_values(CLI::App& app) {
   struct Args {
-    std::string model, policy, values, horizon, log_base = "2";
+    std::string model, policy, values, horizon, log_base;  // log_base, tolerance: table options
     std::vector<std::string> require;
-    double tolerance = 1e-12;
+    double tolerance;
     bool json = false;
   };
   auto args = std::make_shared<Args>();
@@ -75,7 +75,7 @@ void add_check_values(CLI::App& app) {
                   "missing part is simply not checked")
       ->delimiter(',')
       ->check(CLI::IsMember({"gradient", "hessian"}));
-  cmd->add_option("--tolerance", args->tolerance, "largest absolute error accepted (default 1e-12)")->check(positive_finite());
+  add_table_option(cmd, "check-values", "tolerance", args->tolerance);
   add_log_base_option(cmd, args->log_base, "of the values");
   add_json_flag(cmd, args->json, "print JSON");
   cmd->callback([args] {

@@ -35,6 +35,15 @@ void add_seed_option(CLI::App* cmd, Seed& seed, const std::string& help) {
   cmd->add_option("--seed", seed, help);
 }
 
+// The shared option table's entry `name` of `command` (apx/options.hpp) on cmd: its flag, help
+// and check from the table, and `value` set to the table's default, so that the CLI and Python
+// declare it once (src/cli/options.cpp).
+CLI::Option* add_table_option(CLI::App* cmd, const std::string& command, const std::string& name, int& value);
+CLI::Option* add_table_option(CLI::App* cmd, const std::string& command, const std::string& name, std::uint64_t& value);
+CLI::Option* add_table_option(CLI::App* cmd, const std::string& command, const std::string& name, double& value);
+CLI::Option* add_table_option(CLI::App* cmd, const std::string& command, const std::string& name, std::string& value);
+CLI::Option* add_table_option(CLI::App* cmd, const std::string& command, const std::string& name, bool& value);
+
 // Strict option values: a horizon is digits only ("", "0x10", "1e3" are errors).
 int parse_horizon(const std::string& text);
 CLI::Validator positive_finite();

@@ -16,11 +16,11 @@ namespace {
 struct ExactArgs {
   std::string model, policy, derivatives = "score";
   std::string horizon;
-  bool json = false, hessian = false, no_gradient = false, normalize = false, posterior = false;
+  bool json = false, hessian, no_gradient = false, normalize = false, posterior = false;
   bool precision_given = false;  // --precision on the command line: auto arithmetic starts there
-  std::string log_base = "2", arithmetic = "auto", mode = "auto", progress = "auto";
-  int threads = 0, precision = 128, merge_bits = 40;
-  double max_work = 5e6, width = 1e-25, max_memory_gib = 0, max_seconds = 0, prune_mass = 0;
+  std::string log_base, arithmetic, mode, progress = "auto";  // table options (apx/options.hpp): set by add_table_option
+  int threads, precision = 128, merge_bits = 40;
+  double max_work, width, max_memory_gib = 0, max_seconds, prune_mass = 0;
   std::size_t max_rows = 10000;
   CheckpointArgs checkpoint;
 };
@@ -154,31 +154,24 @@ void add_exact(CLI::App& app) {
   add_policy_argument(cmd, args->policy)->required();
   add_horizon_option(cmd, args->horizon);
   add_json_flag(cmd, args->json, "print the formats.md JSON object only");
-  cmd->add_flag("--hessian", args->hessian, "also compute the Hessian");
+  add_table_option(cmd, "exact", "hessian", args->hessian);
   cmd->add_flag("--no-gradient", args->no_gradient, "compute H only (faster)");
   add_log_base_option(cmd, args->log_base);
-  cmd->add_option("--arithmetic", args->arithmetic,
-                  "auto (default: exact for rational policies, else interval), exact, interval (certified), double (uncertified)")
-      ->check(CLI::IsMember({"auto", "exact", "interval", "double"}));
-  cmd->add_option("--mode", args->mode,
-                  "auto (default: tree for small runs, else merged, timed by short runs first; bounds when those are projected past --max-seconds and no posterior table or exact arithmetic is asked), merged (histories with proportional futures merge), tree (depth "
-                  "first), bounds (H, the gradient and the Hessian; interval or double: two passes in doubles rounded down and up, enclosures of about 1e-12; fastest at scale)")
-      ->check(CLI::IsMember({"auto", "tree", "merged", "bounds"}));
+  add_table_option(cmd, "exact", "arithmetic", args->arithmetic);
+  add_table_option(cmd, "exact", "mode", args->mode);
   cmd->add_option("--derivatives", args->derivatives,
                   "score (default: the score identity, as bounds mode: scalar weights and visit counts) or jets (every "
                   "weight carries its derivatives and no identity of the paper is used: the independent reference apx "
                   "verify uses; far slower with the Hessian)")
       ->check(CLI::IsMember({"jets", "score"}));
-  add_threads_option(cmd, args->threads, "worker threads (default: every core)", 0);
+  add_table_option(cmd, "exact", "threads", args->threads);
   cmd->add_option("--precision", args->precision,
                   "MPFI bits for logarithms and intervals (default: exact arithmetic 128; auto arithmetic chooses it from a "
                   "first pass in double intervals; <= 53: double intervals)")
       ->check(CLI::Range(2, 1 << 16))
       ->each([args](const std::string&) { args->precision_given = true; });
-  cmd->add_option("--width", args->width, "target width of the entropy enclosure for --arithmetic auto (default 1e-25)")
-      ->check(positive_finite());
-  cmd->add_option("--max-work", args->max_work, "refuse runs over this many node expansions or classes (default 5e6)")
-      ->check(positive_finite());
+  add_table_option(cmd, "exact", "width", args->width);
+  add_table_option(cmd, "exact", "max_work", args->max_work);
   cmd->add_option("--max-memory", args->max_memory_gib, "memory budget in GiB for merged levels (default: 60% of the memory this process may use: RAM, or a lower ulimit -v or container limit)")
       ->check(positive_finite());
   cmd->add_option("--prune-mass", args->prune_mass,

@@ -4,6 +4,7 @@
 
 #include "apx/error.hpp"
 #include "apx/importers.hpp"
+#include "apx/options.hpp"
 #include "cli.hpp"
 
 namespace apx::cli {
@@ -11,17 +12,14 @@ namespace apx::cli {
 namespace {
 struct ImportArgs {
   std::string file, out, rationalize, missing_actions = "stay";
-  bool normalize = false, json = false;
+  bool normalize, json = false;  // rationalize, normalize: table options
 };
 
 void run_import(const ImportArgs& a, bool drn) {
   ImportOptions options;
   if (!a.rationalize.empty()) {
-    auto tol = parse_rational(a.rationalize);
-    if (!tol || *tol < 0 || *tol >= 1)
-      throw InputError("", "{rationalize}", "'" + excerpt(a.rationalize) + "' is not a tolerance in [0, 1)",
-                       "give a decimal such as 1e-9");
-    options.rationalize = *tol;
+    apx::options::check("import", "rationalize", a.rationalize);  // the CLI's check did this already
+    options.rationalize = *parse_rational(a.rationalize);
   }
   options.normalize = a.normalize;
   options.missing_actions = a.missing_actions;
@@ -69,10 +67,8 @@ void add_format(CLI::App* import, const std::string& name, const std::string& he
   cmd->add_option("file", args->file, drn ? "the DRN file (Storm's explicit format, @type: POMDP)" : "the .pomdp file (Cassandra's format)")
       ->required();
   cmd->add_option("-o,--output", args->out, "write the apx-model/1 file here (whole or not at all); without it the model goes to stdout");
-  cmd->add_option("--rationalize", args->rationalize,
-                  "replace each number by the simplest fraction within TOL (0.15000000000000002 -> 3/20 for 1e-9); "
-                  "by default every decimal is read exactly");
-  cmd->add_flag("--normalize", args->normalize, "divide each row (start, T, O) by its exact sum, saying how much changed");
+  add_table_option(cmd, "import", "rationalize", args->rationalize);
+  add_table_option(cmd, "import", "normalize", args->normalize);
   if (drn)
     cmd->add_option("--missing-actions", args->missing_actions,
                     "an action some states offer and this one does not: stay (a self-loop there, with a note; default) "

@@ -14,11 +14,11 @@ namespace apx::cli {
 
 void add_optimize(CLI::App& app) {
   struct Args {
-    std::string model, horizon, arithmetic = "auto", log_base = "2", table = "apx-optimal-policy.json",
+    std::string model, horizon, arithmetic, log_base, table = "apx-optimal-policy.json",
                 policy_out, progress = "auto";
     bool json = false;
-    double max_beliefs = 5e6, max_policies = 2e4, max_seconds = 0;
-    int threads = 2;
+    double max_beliefs, max_policies = 2e4, max_seconds;  // max_beliefs, threads, ...: table options (add_table_option)
+    int threads;
     std::vector<int> memories;
     CheckpointArgs checkpoint;
   };
@@ -30,23 +30,18 @@ void add_optimize(CLI::App& app) {
   add_model_argument(cmd, args->model);
   add_horizon_option(cmd, args->horizon);
   add_json_flag(cmd, args->json, "print one JSON object");
-  cmd->add_option("--arithmetic", args->arithmetic,
-                  "auto (default: exact when short exact runs project its rational beliefs within 100 MB, else interval), "
-                  "exact (rational beliefs, certified logarithms), interval (certified: two inductions in doubles "
-                  "rounded down and up) or double (uncertified)")
-      ->check(CLI::IsMember({"auto", "exact", "interval", "double"}));
+  add_table_option(cmd, "optimize", "arithmetic", args->arithmetic);
   add_log_base_option(cmd, args->log_base);
   cmd->add_option("--table", args->table, "history-to-action table to write (default apx-optimal-policy.json)");
   cmd->add_option("--policy-out", args->policy_out, "also write the policy as apx-policy/1 (memory K = T, 0/1 probabilities)");
-  cmd->add_option("--max-beliefs", args->max_beliefs, "refuse beyond this many distinct beliefs at a step (default 5e6)")
-      ->check(positive_finite());
+  add_table_option(cmd, "optimize", "max_beliefs", args->max_beliefs);
   add_max_seconds_option(cmd, args->max_seconds);
   cmd->add_option("--memory", args->memories,
                   "also the best deterministic policy with memory K (exhaustive, exact engine); repeat for several K")
       ->check(CLI::Range(0, 8));
   cmd->add_option("--max-policies", args->max_policies, "refuse --memory searches over this many policies (default 2e4)")
       ->check(positive_finite());
-  add_threads_option(cmd, args->threads, "interval: 2 runs the lower and upper inductions side by side (default 2)");
+  add_table_option(cmd, "optimize", "threads", args->threads);
   add_progress_option(cmd, args->progress);
   add_checkpoint_options(cmd, args->checkpoint,
                          "levels of the interval or double induction (each pass's state, a fraction of the run's memory, beside "

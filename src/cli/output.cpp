@@ -93,8 +93,8 @@ CLI::Option* add_horizon_option(CLI::App* cmd, std::string& horizon) {
 }
 
 void add_log_base_option(CLI::App* cmd, std::string& log_base, const std::string& what) {
-  cmd->add_option("--log-base", log_base, "2 (bits) or e (nats)" + (what.empty() ? "" : " " + what))
-      ->check(CLI::IsMember({"2", "e"}));
+  CLI::Option* o = add_table_option(cmd, cmd->get_name(), "log_base", log_base);
+  if (!what.empty()) o->description(o->get_description() + " " + what);
 }
 
 void add_threads_option(CLI::App* cmd, int& threads, const std::string& help, int min_threads) {
@@ -108,12 +108,7 @@ void add_progress_option(CLI::App* cmd, std::string& progress) {
       ->check(CLI::IsMember({"auto", "always", "never"}));
 }
 
-void add_max_seconds_option(CLI::App* cmd, double& max_seconds) {
-  cmd->add_option("--max-seconds", max_seconds,
-                  "stop the run (exit 3) once it has taken this many seconds of wall time (default 0: no limit); plans "
-                  "and refusals never depend on time, only this limit does")
-      ->check(finite_number(true));
-}
+void add_max_seconds_option(CLI::App* cmd, double& max_seconds) { add_table_option(cmd, cmd->get_name(), "max_seconds", max_seconds); }
 
 int parse_horizon(const std::string& text) {
   bool digits = !text.empty() && text.size() <= 9 && std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });

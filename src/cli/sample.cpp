@@ -10,9 +10,9 @@ namespace apx::cli {
 
 void add_sample(CLI::App& app) {
   struct Args {
-    std::string model, policy, horizon, log_base = "2", generator;
-    int samples = 2000, batches = 1, threads = 1;
-    std::uint64_t seed = 1;
+    std::string model, policy, horizon, log_base, generator;  // samples, seed, threads, log_base: table options
+    int samples, batches = 1, threads;
+    std::uint64_t seed;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand("sample",
@@ -21,10 +21,10 @@ void add_sample(CLI::App& app) {
   add_model_argument(cmd, args->model);
   add_policy_argument(cmd, args->policy)->required();
   add_horizon_option(cmd, args->horizon);
-  cmd->add_option("--samples,-M", args->samples, "trajectories per batch (default 2000)")->check(CLI::Range(1, 100000000));
+  add_table_option(cmd, "sample", "samples", args->samples);
   cmd->add_option("--batches", args->batches, "independent batches (default 1)")->check(CLI::Range(1, 1000000));
-  add_seed_option(cmd, args->seed, "seed (batch b uses seed + b)");
-  add_threads_option(cmd, args->threads, "worker threads (default 1)");
+  add_table_option(cmd, "sample", "seed", args->seed);
+  add_table_option(cmd, "sample", "threads", args->threads);
   add_log_base_option(cmd, args->log_base);
   cmd->add_option("--generator", args->generator,
                   "draw the trajectories from this model instead (same observations and actions), while the posteriors "

@@ -17,11 +17,11 @@ namespace apx::cli {
 
 void add_train(CLI::App& app) {
   struct Args {
-    std::string model, horizon, init = "uniform01", gradient = "sampled", output = "apx-trained-policy.json",
-                log = "apx-train-log.csv", progress = "auto", log_base = "2", plot, compare, compare_title = "compared run";
-    int memory = 2, samples = 2000, iterations = 2000, threads = 1;
-    double step = 0.5;
-    std::uint64_t seed = 1;
+    std::string model, horizon, init = "uniform01", gradient, output = "apx-trained-policy.json",
+                log = "apx-train-log.csv", progress = "auto", log_base, plot, compare, compare_title = "compared run";
+    int memory, samples, iterations, threads;  // these, gradient, log_base: table options (add_table_option)
+    double step;
+    std::uint64_t seed;
     CheckpointArgs checkpoint;
   };
   auto args = std::make_shared<Args>();
@@ -31,16 +31,15 @@ void add_train(CLI::App& app) {
       "trajectories per iteration (doubles, uncertified) or the engine's gradient (--gradient exact, double "
       "enumeration). Writes the final policy (logits, exact decimals of the doubles) and a CSV log.");
   add_model_argument(cmd, args->model);
-  cmd->add_option("--memory,-K", args->memory, "memory K of the policy (default 2)")->check(CLI::Range(0, 8));
+  add_table_option(cmd, "train", "memory", args->memory);
   add_horizon_option(cmd, args->horizon);
-  cmd->add_option("--samples,-M", args->samples, "trajectories per iteration (default 2000)")->check(CLI::Range(1, 100000000));
-  cmd->add_option("--step", args->step, "step size eta (default 0.5)")->check(positive_finite());
-  cmd->add_option("--iterations,-N", args->iterations, "iterations (default 2000)")->check(CLI::Range(0, 100000000));
-  add_seed_option(cmd, args->seed, "seed of the initial logits and of every iteration's samples (default 1)");
-  cmd->add_option("--gradient", args->gradient, "sampled (the paper's estimator) or exact (the engine, doubles)")
-      ->check(CLI::IsMember({"sampled", "exact"}));
+  add_table_option(cmd, "train", "samples", args->samples);
+  add_table_option(cmd, "train", "step", args->step);
+  add_table_option(cmd, "train", "iterations", args->iterations);
+  add_table_option(cmd, "train", "seed", args->seed);
+  add_table_option(cmd, "train", "gradient", args->gradient);
   cmd->add_option("--init", args->init, "uniform01 (default: logits uniform in [0,1)), zero, or a policy FILE (logits)");
-  add_threads_option(cmd, args->threads, "worker threads (default 1; results do not depend on it)");
+  add_table_option(cmd, "train", "threads", args->threads);
   cmd->add_option("--output,-o", args->output, "final policy file (default apx-trained-policy.json)");
   cmd->add_option("--log", args->log, "CSV log: iteration,entropy,se,gradient_norm,seconds (default apx-train-log.csv)");
   add_log_base_option(cmd, args->log_base);

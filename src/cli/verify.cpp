@@ -14,26 +14,20 @@ namespace apx::cli {
 void add_verify(CLI::App& app) {
   struct Args {
     bool json = false;
-    std::uint64_t seed = 1;
-    int cases = 60, general_cases = 30, max_horizon = 3;
-    std::string classes = "both", claims, models = "models", write, report = "apx-verify-report.md", fail_on;
+    std::uint64_t seed;  // these and classes: table options (add_table_option)
+    int cases, general_cases, max_horizon;
+    std::string classes, claims, models = "models", write, report = "apx-verify-report.md", fail_on;
   };
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
       "verify",
       "check every claim of the paper exactly as printed (../shared/paper/claims.md): verdict table, JSON, report");
   add_json_flag(cmd, args->json, "print {\"claims\": [...]} only");
-  add_seed_option(cmd, args->seed, "seed of the random case family (default 1)");
-  cmd->add_option("--cases", args->cases, "random cases (default 60)")->check(CLI::Range(0, 100000));
-  cmd->add_option("--general-cases", args->general_cases,
-                  "random general POMDPs (transitions that depend on the action) for the claims whose statement carries "
-                  "over to them (default 30)")
-      ->check(CLI::Range(0, 100000));
-  cmd->add_option("--class", args->classes,
-                  "which model class to check on: paper (one transition matrix, as the paper states its claims), "
-                  "general (general POMDPs, for the claims that carry over), or both (default)")
-      ->check(CLI::IsMember({"paper", "general", "both"}));
-  cmd->add_option("--max-horizon", args->max_horizon, "largest horizon of the random cases (default 3)")->check(CLI::Range(0, 6));
+  add_table_option(cmd, "verify", "seed", args->seed);
+  add_table_option(cmd, "verify", "cases", args->cases);
+  add_table_option(cmd, "verify", "general_cases", args->general_cases);
+  add_table_option(cmd, "verify", "model_class", args->classes);
+  add_table_option(cmd, "verify", "max_horizon", args->max_horizon);
   cmd->add_option("--claims", args->claims, "comma-separated claim ids (default: all)");
   cmd->add_option("--models", args->models, "folder of embedded models with their -policy.json files (default models)");
   cmd->add_option("--write-counterexamples", args->write, "save each refuted claim's counterexample as DIR/ID.json");
