@@ -130,7 +130,8 @@ if(APX_PYTHON)
   endif()
   find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 CONFIG REQUIRED)
-  pybind11_add_module(_apx python/module.cpp)
+  pybind11_add_module(_apx python/module/module.cpp python/module/models.cpp python/module/exact.cpp python/module/checks.cpp
+                     python/module/optimum.cpp python/module/sampling.cpp python/module/verify.cpp)
   target_link_libraries(_apx PRIVATE apxcore apxproofs apxproofs_lp)  # the claim catalogue for apx.verify
   target_compile_options(_apx PRIVATE -Wall -Wextra)
   set_target_properties(_apx PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_SOURCE_DIR}/python/apx)

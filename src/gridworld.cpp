@@ -17,6 +17,12 @@ std::string cell_name(const Cell& c) { return "(" + std::to_string(c.i) + "," + 
 
 std::string softmax_q_name(GridWorldSpec::SoftmaxQ q) { return q == GridWorldSpec::SoftmaxQ::kFinalV ? "final-v" : "last-sweep"; }
 
+GridWorldSpec::SoftmaxQ softmax_q_of(const std::string& name) {
+  if (name == "final-v") return GridWorldSpec::SoftmaxQ::kFinalV;
+  if (name == "last-sweep") return GridWorldSpec::SoftmaxQ::kLastSweep;
+  throw InputError("", "{softmax_q}", "unknown \"" + excerpt(name) + "\"", "use final-v (the published code) or last-sweep");
+}
+
 std::vector<Cell> paper_sweep_order() {
   return {{4, 0}, {3, 4}, {4, 3}, {3, 1}, {5, 4}, {0, 5}, {2, 2}, {1, 0}, {2, 5}, {1, 3}, {4, 2},
           {3, 0}, {4, 5}, {5, 0}, {5, 3}, {0, 1}, {2, 4}, {1, 2}, {0, 4}, {1, 5}, {3, 2}, {4, 1},

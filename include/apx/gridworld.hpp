@@ -81,7 +81,9 @@ nlohmann::json gridworld_json(const GridWorld& g, const GridWorldSpec& spec);
 // "(i,j)"
 std::string cell_name(const Cell& c);
 
-// "final-v" or "last-sweep" (the --softmax-q names).
+// "final-v" or "last-sweep" (the --softmax-q names), and back (an InputError naming {softmax_q}
+// for any other name).
 std::string softmax_q_name(GridWorldSpec::SoftmaxQ q);
+GridWorldSpec::SoftmaxQ softmax_q_of(const std::string& name);
 
 }  // namespace apx

@@ -124,7 +124,7 @@ void add_gridworld(CLI::App& app) {
     s.sweep_order = parse_cells(args->sweep, "--sweep-order");
     s.robot_lag = args->robot_lag;
     s.uniform_start = args->uniform_start;
-    s.softmax_q = args->softmax_q == "last-sweep" ? GridWorldSpec::SoftmaxQ::kLastSweep : GridWorldSpec::SoftmaxQ::kFinalV;
+    s.softmax_q = softmax_q_of(args->softmax_q);
     GridWorld g = build_gridworld(s);
     const std::string text = gridworld_json(g, s).dump(1) + "\n";
     if (args->output.empty()) {
