@@ -50,7 +50,7 @@ find_library(GMP_LIB gmp REQUIRED)
 find_library(MPFR_LIB mpfr REQUIRED)
 find_library(MPFI_LIB mpfi REQUIRED)
 # MPI (Open MPI: libopenmpi-dev) is optional: with it, bounds mode's inductions run over mpirun's
-# ranks (include/apx/ranks.hpp); without it, or with -DAPX_MPI=OFF, apx is one process. The
+# ranks (include/apx/runtime/ranks.hpp); without it, or with -DAPX_MPI=OFF, apx is one process. The
 # sanitizer builds leave it out (Open MPI's own allocations would be reported as leaks).
 if(APX_SANITIZER_FLAGS)
   set(APX_MPI_DEFAULT OFF)
@@ -72,32 +72,32 @@ message(STATUS "apx: MPI ranks ${APX_HAVE_MPI}")
 # bounds mode, evaluate(), the work estimate), the rest of src/ (models, policies, claims,
 # sampling, training, the optimum, the grid world).
 #
-# The certified code (intervals, MPFI, directed rounding: src/numbers/, the exact and interval
+# The certified code (intervals, MPFI, directed rounding: src/numbers/ but for the rationals, the exact and interval
 # instantiations of the enumeration, bounds mode) is the only part that includes CGAL, and the only
 # part compiled with -frounding-math (CGAL's usage requirement: the optimiser must not assume
 # rounding to nearest there). Everything else (the uncertified double enumeration, the sampler,
 # the JSON reader, models, policies, the CLI) is compiled without it: CGAL is linked PRIVATE to these object libraries only, so
 # its compile options go nowhere else.
-file(GLOB APX_NUMBERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/numbers/*.cpp)
-add_library(apxcertified OBJECT ${APX_NUMBERS}
-  src/engine/run_exact.cpp src/engine/run_interval.cpp src/engine/run_mpfi.cpp
-  src/engine/bounds/optimum.cpp src/engine/bounds/policy.cpp)
+add_library(apxcertified OBJECT src/numbers/directed.cpp src/numbers/enclosure.cpp src/numbers/interval.cpp src/numbers/log.cpp
+  src/numbers/mpfi.cpp
+  src/engine/enumeration/run_exact.cpp src/engine/enumeration/run_interval.cpp src/engine/enumeration/run_mpfi.cpp
+  src/engine/optimum/bounds.cpp src/engine/bounds/policy.cpp)
 target_include_directories(apxcertified PUBLIC include)
 target_link_libraries(apxcertified PUBLIC nlohmann_json::nlohmann_json PRIVATE CGAL::CGAL)
 target_compile_options(apxcertified PRIVATE -Wall -Wextra -frounding-math)
 set_target_properties(apxcertified PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(apxcore STATIC
-  src/error.cpp src/options.cpp src/files.cpp src/rational.cpp src/json_input.cpp src/model.cpp src/policy.cpp src/random_model.cpp
-  src/claims.cpp src/check_values.cpp src/sampler.cpp src/sampling/posterior_filter.cpp src/gridworld.cpp src/training.cpp src/optimum.cpp src/projection.cpp src/run_control.cpp
-  src/ranks.cpp src/engine/evaluate.cpp src/engine/auto_run.cpp src/engine/work.cpp src/engine/run_double.cpp src/engine/bounds/level_file.cpp
-  src/trajectory.cpp src/importers/observe_act.cpp src/importers/cassandra.cpp src/importers/drn.cpp src/export/drn_chain.cpp
+  src/common/error.cpp src/common/options.cpp src/common/files.cpp src/numbers/rational.cpp src/common/json_input.cpp src/model/model.cpp src/model/policy.cpp src/claims/random_model.cpp
+  src/claims/claims.cpp src/claims/check_values.cpp src/sampling/sampler.cpp src/sampling/posterior_filter.cpp src/model/gridworld.cpp src/sampling/training.cpp src/engine/optimum/exact.cpp src/runtime/projection.cpp src/runtime/run_control.cpp
+  src/runtime/ranks.cpp src/engine/plan/evaluate.cpp src/engine/plan/auto_run.cpp src/engine/plan/work.cpp src/engine/enumeration/run_double.cpp src/engine/bounds/level_file.cpp
+  src/sampling/trajectory.cpp src/model/importers/observe_act.cpp src/model/importers/cassandra.cpp src/model/importers/drn.cpp src/model/export/drn_chain.cpp
   $<TARGET_OBJECTS:apxcertified>)
 target_include_directories(apxcore PUBLIC include)
 target_link_libraries(apxcore PUBLIC nlohmann_json::nlohmann_json ${MPFI_LIB} ${MPFR_LIB} ${GMP_LIB} Threads::Threads)
 target_compile_options(apxcore PRIVATE -Wall -Wextra)
 if(APX_HAVE_MPI)
-  set_source_files_properties(src/ranks.cpp PROPERTIES COMPILE_DEFINITIONS APX_HAVE_MPI)
+  set_source_files_properties(src/runtime/ranks.cpp PROPERTIES COMPILE_DEFINITIONS APX_HAVE_MPI)
   target_link_libraries(apxcore PUBLIC MPI::MPI_CXX)
 endif()
 # position-independent, so that the Python module (a shared object) can link it

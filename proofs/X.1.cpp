@@ -10,10 +10,10 @@
 #include <filesystem>
 #include <sstream>
 
-#include "apx/claims.hpp"
-#include "apx/gridworld.hpp"
-#include "apx/training.hpp"
-#include "apx/sampler.hpp"
+#include "apx/claims/claims.hpp"
+#include "apx/model/gridworld.hpp"
+#include "apx/sampling/training.hpp"
+#include "apx/sampling/sampler.hpp"
 #include "X.hpp"
 
 namespace apx::proofs {

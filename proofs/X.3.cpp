@@ -15,9 +15,9 @@
 #include <iomanip>
 #include <sstream>
 
-#include "apx/bounds.hpp"
-#include "apx/claims.hpp"
-#include "apx/sampler.hpp"
+#include "apx/engine/bounds.hpp"
+#include "apx/claims/claims.hpp"
+#include "apx/sampling/sampler.hpp"
 #include "X.hpp"
 
 namespace apx::proofs {

@@ -4,9 +4,9 @@
 #include <string>
 #include <vector>
 
-#include "apx/claims.hpp"
-#include "apx/model.hpp"
-#include "apx/policy.hpp"
+#include "apx/claims/claims.hpp"
+#include "apx/model/model.hpp"
+#include "apx/model/policy.hpp"
 
 namespace apx::proofs {
 

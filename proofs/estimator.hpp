@@ -8,9 +8,9 @@
 #include <cmath>
 #include <sstream>
 
-#include "apx/engine.hpp"
-#include "apx/hash.hpp"
-#include "apx/sampler.hpp"
+#include "apx/engine/engine.hpp"
+#include "apx/common/hash.hpp"
+#include "apx/sampling/sampler.hpp"
 #include "expectations.hpp"
 
 namespace apx::proofs {

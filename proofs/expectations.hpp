@@ -3,7 +3,7 @@
 // over state paths, derivatives by the product rule (gradients.hpp). The other side of these
 // claims is apx's engine, which differentiates the definition of H directly.
 #pragma once
-#include "apx/engine.hpp"
+#include "apx/engine/engine.hpp"
 #include "gradients.hpp"
 
 namespace apx::proofs {

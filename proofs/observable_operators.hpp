@@ -5,7 +5,7 @@
 #include <Eigen/Dense>
 #include <boost/multiprecision/eigen.hpp>
 
-#include "apx/claims.hpp"
+#include "apx/claims/claims.hpp"
 
 namespace apx::proofs {
 

@@ -1,7 +1,7 @@
 // Conditional probabilities of the perception process, each from its definition (ratios of
 // sums over state paths), for the checks of Proposition 3.
 #pragma once
-#include "apx/claims.hpp"
+#include "apx/claims/claims.hpp"
 
 namespace apx::proofs {
 

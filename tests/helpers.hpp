@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "apx/engine.hpp"
-#include "apx/model.hpp"
-#include "apx/policy.hpp"
+#include "apx/engine/engine.hpp"
+#include "apx/model/model.hpp"
+#include "apx/model/policy.hpp"
 
 namespace apx::test {
 

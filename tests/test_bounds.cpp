@@ -3,8 +3,8 @@
 // rational and logit.
 #include <catch2/catch.hpp>
 
-#include "apx/bounds.hpp"
-#include "apx/random_model.hpp"
+#include "apx/engine/bounds.hpp"
+#include "apx/claims/random_model.hpp"
 #include "helpers.hpp"
 
 using namespace apx;

@@ -38,12 +38,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "apx/engine.hpp"
-#include "apx/json_input.hpp"
-#include "apx/model.hpp"
-#include "apx/policy.hpp"
-#include "apx/random_model.hpp"
-#include "apx/rational.hpp"
+#include "apx/engine/engine.hpp"
+#include "apx/common/json_input.hpp"
+#include "apx/model/model.hpp"
+#include "apx/model/policy.hpp"
+#include "apx/claims/random_model.hpp"
+#include "apx/numbers/rational.hpp"
 #include "helpers.hpp"
 
 namespace {

@@ -3,9 +3,9 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 
-#include "apx/claims.hpp"
-#include "apx/json_input.hpp"
-#include "apx/sampler.hpp"
+#include "apx/claims/claims.hpp"
+#include "apx/common/json_input.hpp"
+#include "apx/sampling/sampler.hpp"
 #include "../proofs/P1.hpp"
 #include "../proofs/T2.hpp"
 #include "../proofs/estimator.hpp"

@@ -2,7 +2,7 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "apx/json_input.hpp"
+#include "apx/common/json_input.hpp"
 #include "helpers.hpp"
 
 using namespace apx;

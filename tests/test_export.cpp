@@ -5,10 +5,10 @@
 #include <map>
 #include <sstream>
 
-#include "apx/claims.hpp"
-#include "apx/error.hpp"
-#include "apx/export.hpp"
-#include "apx/random_model.hpp"
+#include "apx/claims/claims.hpp"
+#include "apx/common/error.hpp"
+#include "apx/model/export.hpp"
+#include "apx/claims/random_model.hpp"
 
 using namespace apx;
 

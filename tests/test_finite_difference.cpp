@@ -2,7 +2,7 @@
 // theta +- h, so the difference quotient itself is certified; only the O(h^2) truncation remains).
 #include <catch2/catch.hpp>
 
-#include "apx/random_model.hpp"
+#include "apx/claims/random_model.hpp"
 #include "helpers.hpp"
 
 using namespace apx;

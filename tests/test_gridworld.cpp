@@ -6,8 +6,8 @@
 #include <map>
 #include <sstream>
 
-#include "apx/error.hpp"
-#include "apx/gridworld.hpp"
+#include "apx/common/error.hpp"
+#include "apx/model/gridworld.hpp"
 #include "helpers.hpp"
 
 using namespace apx;

@@ -10,8 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "apx/error.hpp"
-#include "apx/importers.hpp"
+#include "apx/common/error.hpp"
+#include "apx/model/importers.hpp"
 #include "helpers.hpp"
 
 using namespace apx;

@@ -2,8 +2,8 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "apx/error.hpp"
-#include "apx/json_input.hpp"
+#include "apx/common/error.hpp"
+#include "apx/common/json_input.hpp"
 #include "helpers.hpp"
 
 using namespace apx;
@@ -220,7 +220,7 @@ TEST_CASE("malformed policies: each error names the file and the JSON path", "[i
   CHECK(p.values[2] == std::vector<Rational>{2, 0});
 }
 
-TEST_CASE("negative horizon and oversized work are refused before running", "[estimate]") {
+TEST_CASE("negative horizon and oversized work are refused before running", "[inputs]") {
   Model m = model_from_json(base(), "m.json");
   Policy p = empty_policy(m, 1);
   p.values.assign(p.n_memory(), {Rational(1, 2), Rational(1, 2)});
@@ -232,17 +232,6 @@ TEST_CASE("negative horizon and oversized work are refused before running", "[es
   o.horizon = 12;
   o.max_work = 50;
   CHECK_THROWS_AS(evaluate(m, p, o), WorkRefused);
-}
-
-TEST_CASE("the work estimate counts the sequences exactly", "[estimate]") {
-  Model m = load_model(model_path("memory2.json"));
-  Policy p = load_policy(model_path("memory2-policy.json"), m);
-  for (int T = 0; T <= 4; ++T) {
-    WorkEstimate w = estimate_work(m, p, T);
-    EngineResult r = evaluate(m, p, options(T, Arithmetic::Double, Mode::Tree));
-    CHECK(w.exact);
-    CHECK(std::to_string(static_cast<unsigned long long>(w.sequences_per_depth.back())) == r.sequences);
-  }
 }
 
 TEST_CASE("library errors name options in the library's terms; render_options maps them for a front end", "[inputs]") {

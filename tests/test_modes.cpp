@@ -1,9 +1,9 @@
 // Tree and merged modes, thread counts and the three arithmetics must agree.
 #include <catch2/catch.hpp>
 
-#include "apx/error.hpp"
-#include "apx/importers.hpp"
-#include "apx/random_model.hpp"
+#include "apx/common/error.hpp"
+#include "apx/model/importers.hpp"
+#include "apx/claims/random_model.hpp"
 #include "helpers.hpp"
 
 using namespace apx;

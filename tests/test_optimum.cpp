@@ -8,11 +8,11 @@
 #include <cmath>
 #include <limits>
 
-#include "apx/bounds.hpp"
+#include "apx/engine/bounds.hpp"
 #include "apx/numbers/directed.hpp"
-#include "apx/error.hpp"
-#include "apx/optimum.hpp"
-#include "apx/random_model.hpp"
+#include "apx/common/error.hpp"
+#include "apx/engine/optimum.hpp"
+#include "apx/claims/random_model.hpp"
 #include "helpers.hpp"
 
 using namespace apx;

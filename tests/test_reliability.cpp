@@ -9,9 +9,9 @@
 #include <new>
 #include <thread>
 
-#include "apx/engine.hpp"
-#include "apx/error.hpp"
-#include "apx/run_control.hpp"
+#include "apx/engine/engine.hpp"
+#include "apx/common/error.hpp"
+#include "apx/runtime/run_control.hpp"
 #include "helpers.hpp"
 
 using namespace apx;

@@ -5,8 +5,8 @@
 
 #include <cmath>
 
-#include "apx/error.hpp"
-#include "apx/random_model.hpp"
+#include "apx/common/error.hpp"
+#include "apx/claims/random_model.hpp"
 #include "helpers.hpp"
 
 using namespace apx;

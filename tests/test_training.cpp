@@ -3,11 +3,11 @@
 #include <catch2/catch.hpp>
 #include <set>
 
-#include "apx/engine.hpp"
-#include "apx/error.hpp"
-#include "apx/training.hpp"
-#include "apx/random_model.hpp"
-#include "apx/sampler.hpp"
+#include "apx/engine/engine.hpp"
+#include "apx/common/error.hpp"
+#include "apx/sampling/training.hpp"
+#include "apx/claims/random_model.hpp"
+#include "apx/sampling/sampler.hpp"
 #include "helpers.hpp"
 
 using namespace apx;

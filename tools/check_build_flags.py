@@ -3,8 +3,8 @@
 
 Usage: tools/check_build_flags.py BUILD_DIR SOURCE_DIR   (exit 1, naming the files, on any mismatch)
 
-Certified (must have the flag): src/numbers/*, the enumeration's exact and interval
-instantiations (src/engine/run_exact.cpp, run_interval.cpp, run_mpfi.cpp), bounds mode's two rules (src/engine/bounds/optimum.cpp, policy.cpp; not its level files), Proposition 1's LP (proofs/P1.cpp)
+Certified (must have the flag): src/numbers/* but the rationals (src/numbers/rational.cpp), the enumeration's exact and interval
+instantiations (src/engine/enumeration/run_exact.cpp, run_interval.cpp, run_mpfi.cpp), bounds mode's two rules (src/engine/optimum/bounds.cpp, policy.cpp; not its level files), Proposition 1's LP (proofs/P1.cpp)
 and the arithmetic's own tests (tests/certified/). Everything else must not: the sampler, the
 JSON reader, models, policies, the uncertified double enumeration (run_double.cpp), the CLI,
 the other proofs and tests.
@@ -14,9 +14,10 @@ import os
 import sys
 from fnmatch import fnmatch
 
-CERTIFIED = ["src/numbers/*.cpp", "src/engine/run_exact.cpp", "src/engine/run_interval.cpp", "src/engine/run_mpfi.cpp", "src/engine/bounds/optimum.cpp", "src/engine/bounds/policy.cpp", "proofs/P1.cpp", "tests/certified/*.cpp"]
-MUST_EXIST_WITHOUT = ["src/sampler.cpp", "src/json_input.cpp", "src/model.cpp", "src/policy.cpp", "src/cli/main.cpp",
-                      "src/engine/evaluate.cpp", "src/engine/run_double.cpp"]
+CERTIFIED = ["src/numbers/directed.cpp", "src/numbers/enclosure.cpp", "src/numbers/interval.cpp", "src/numbers/log.cpp",
+             "src/numbers/mpfi.cpp", "src/engine/enumeration/run_exact.cpp", "src/engine/enumeration/run_interval.cpp", "src/engine/enumeration/run_mpfi.cpp", "src/engine/optimum/bounds.cpp", "src/engine/bounds/policy.cpp", "proofs/P1.cpp", "tests/certified/*.cpp"]
+MUST_EXIST_WITHOUT = ["src/numbers/rational.cpp", "src/sampling/sampler.cpp", "src/common/json_input.cpp", "src/model/model.cpp", "src/model/policy.cpp", "src/cli/main.cpp",
+                      "src/engine/plan/evaluate.cpp", "src/engine/enumeration/run_double.cpp"]
 
 
 def main():

@@ -3,7 +3,7 @@
 # and runs the plain build's part of the default tier (ctest -LE long): the tier must catch
 # every one. Prints, per bug, the tests that failed. The tree itself is never changed.
 #   memory-key   merged mode's merge key ignores the memory state: its hash and its comparison
-#                (src/engine/merged.hpp)
+#                (src/engine/enumeration/merged.hpp)
 #   rounding     bounds mode's upper pass rounds down when the passes run side by side
 #                (src/engine/bounds/passes.hpp, run_two_passes)
 #   hessian      the sign of the softmax's cross term in the score identity's Hessian
@@ -32,7 +32,7 @@ PY
 status=0
 for bug in "${bugs[@]}"; do
   case "$bug" in  # the file, then each line as it is and with the bug
-    memory-key) file=src/engine/merged.hpp
+    memory-key) file=src/engine/enumeration/merged.hpp
                 edits=('if (e.q != q || e.alpha.size() != alpha.size()) continue;' 'if (e.alpha.size() != alpha.size()) continue;'
                        'hash = std::hash<int>()(q) * hash::kGolden;' 'hash = hash::kGolden;') ;;
     rounding) file=src/engine/bounds/passes.hpp

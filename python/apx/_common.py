@@ -21,7 +21,7 @@ def _table_default(entry):
     return text
 
 
-# The options apx and its CLI share, declared once in the library (include/apx/options.hpp):
+# The options apx and its CLI share, declared once in the library (include/apx/common/options.hpp):
 # every default below is read from there.
 _DEFAULTS = {(o["command"], o["name"]): _table_default(o) for o in _apx.options()}
 

@@ -14,18 +14,18 @@
 #include <thread>
 #include <nlohmann/json.hpp>
 
-#include "apx/check_values.hpp"
-#include "apx/claims.hpp"
-#include "apx/engine.hpp"
-#include "apx/gridworld.hpp"
-#include "apx/optimum.hpp"
-#include "apx/error.hpp"
-#include "apx/importers.hpp"
-#include "apx/json_input.hpp"
-#include "apx/options.hpp"
-#include "apx/run_control.hpp"
-#include "apx/sampler.hpp"
-#include "apx/training.hpp"
+#include "apx/claims/check_values.hpp"
+#include "apx/claims/claims.hpp"
+#include "apx/engine/engine.hpp"
+#include "apx/model/gridworld.hpp"
+#include "apx/engine/optimum.hpp"
+#include "apx/common/error.hpp"
+#include "apx/model/importers.hpp"
+#include "apx/common/json_input.hpp"
+#include "apx/common/options.hpp"
+#include "apx/runtime/run_control.hpp"
+#include "apx/sampling/sampler.hpp"
+#include "apx/sampling/training.hpp"
 
 namespace py = pybind11;
 
@@ -88,7 +88,7 @@ struct PythonProgress {
   }
 };
 
-// The shared option table (apx/options.hpp): the defaults the functions below declare, and the
+// The shared option table (apx/common/options.hpp): the defaults the functions below declare, and the
 // checks every call makes, the CLI's own.
 inline std::string text_default(const char* command, const char* name) { return options::default_text(command, name); }
 inline double number_default(const char* command, const char* name) { return options::default_number(command, name); }

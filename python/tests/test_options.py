@@ -1,4 +1,4 @@
-"""The options the CLI and Python share (include/apx/options.hpp) against both: every entry's
+"""The options the CLI and Python share (include/apx/common/options.hpp) against both: every entry's
 default is the Python function's, its flag is in the command's --help, and a value outside its
 range (or choices) is refused by the CLI and by Python alike."""
 import inspect

@@ -8,9 +8,9 @@
 #include <iostream>
 #include <sstream>
 
-#include "apx/bounds.hpp"
-#include "apx/error.hpp"
-#include "apx/sampler.hpp"
+#include "apx/engine/bounds.hpp"
+#include "apx/common/error.hpp"
+#include "apx/sampling/sampler.hpp"
 #include "cli.hpp"
 
 namespace apx::cli {

@@ -10,9 +10,9 @@
 #include <cstdlib>  // std::system; mkdtemp (POSIX) comes with it on glibc
 
 #include "apx/numbers/thread_caches.hpp"
-#include "apx/error.hpp"
-#include "apx/training.hpp"
-#include "apx/random_model.hpp"
+#include "apx/common/error.hpp"
+#include "apx/sampling/training.hpp"
+#include "apx/claims/random_model.hpp"
 #include "cli.hpp"
 
 namespace apx::cli {

@@ -6,8 +6,8 @@
 #include <iostream>
 #include <sstream>
 
-#include "apx/check_values.hpp"
-#include "apx/json_input.hpp"
+#include "apx/claims/check_values.hpp"
+#include "apx/common/json_input.hpp"
 #include "cli.hpp"
 
 namespace apx::cli {

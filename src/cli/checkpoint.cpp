@@ -6,10 +6,10 @@
 #include <cstdlib>
 #include <iostream>
 
-#include "apx/error.hpp"
-#include "apx/files.hpp"
-#include "apx/hash.hpp"
-#include "apx/json_input.hpp"
+#include "apx/common/error.hpp"
+#include "apx/common/files.hpp"
+#include "apx/common/hash.hpp"
+#include "apx/common/json_input.hpp"
 
 namespace apx::cli {
 

@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "apx/run_control.hpp"
+#include "apx/runtime/run_control.hpp"
 
 namespace CLI {
 class App;

@@ -4,8 +4,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "apx/engine.hpp"
-#include "apx/files.hpp"
+#include "apx/engine/engine.hpp"
+#include "apx/common/files.hpp"
 #include "checkpoint.hpp"
 
 namespace apx::cli {
@@ -35,7 +35,7 @@ void add_seed_option(CLI::App* cmd, Seed& seed, const std::string& help) {
   cmd->add_option("--seed", seed, help);
 }
 
-// The shared option table's entry `name` of `command` (apx/options.hpp) on cmd: its flag, help
+// The shared option table's entry `name` of `command` (apx/common/options.hpp) on cmd: its flag, help
 // and check from the table, and `value` set to the table's default, so that the CLI and Python
 // declare it once (src/cli/options.cpp).
 CLI::Option* add_table_option(CLI::App* cmd, const std::string& command, const std::string& name, int& value);

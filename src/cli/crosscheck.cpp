@@ -6,8 +6,8 @@
 #include <iostream>
 #include <sstream>
 
-#include "apx/error.hpp"
-#include "apx/sampler.hpp"
+#include "apx/common/error.hpp"
+#include "apx/sampling/sampler.hpp"
 #include "cli.hpp"
 
 namespace apx::cli {

@@ -12,11 +12,11 @@
 #include <boost/math/special_functions/gamma.hpp>
 #include <nlohmann/json.hpp>
 
-#include "apx/bounds.hpp"
-#include "apx/error.hpp"
-#include "apx/json_input.hpp"
-#include "apx/sampler.hpp"
-#include "apx/trajectory.hpp"
+#include "apx/engine/bounds.hpp"
+#include "apx/common/error.hpp"
+#include "apx/common/json_input.hpp"
+#include "apx/sampling/sampler.hpp"
+#include "apx/sampling/trajectory.hpp"
 #include "cli.hpp"
 
 namespace apx::cli {

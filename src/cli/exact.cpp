@@ -4,9 +4,9 @@
 #include <sstream>
 #include <thread>
 
-#include "apx/error.hpp"
-#include "apx/ranks.hpp"
-#include "apx/projection.hpp"
+#include "apx/common/error.hpp"
+#include "apx/runtime/ranks.hpp"
+#include "apx/runtime/projection.hpp"
 #include "checkpoint.hpp"
 #include "cli.hpp"
 
@@ -18,7 +18,7 @@ struct ExactArgs {
   std::string horizon;
   bool json = false, hessian, no_gradient = false, normalize = false, posterior = false;
   bool precision_given = false;  // --precision on the command line: auto arithmetic starts there
-  std::string log_base, arithmetic, mode, progress = "auto";  // table options (apx/options.hpp): set by add_table_option
+  std::string log_base, arithmetic, mode, progress = "auto";  // table options (apx/common/options.hpp): set by add_table_option
   int threads, precision = 128, merge_bits = 40;
   double max_work, width, max_memory_gib = 0, max_seconds, prune_mass = 0;
   std::size_t max_rows = 10000;

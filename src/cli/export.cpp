@@ -2,8 +2,8 @@
 // another model checker.
 #include <iostream>
 
-#include "apx/error.hpp"
-#include "apx/export.hpp"
+#include "apx/common/error.hpp"
+#include "apx/model/export.hpp"
 #include "cli.hpp"
 
 namespace apx::cli {

@@ -6,9 +6,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "apx/error.hpp"
-#include "apx/training.hpp"
-#include "apx/optimum.hpp"
+#include "apx/common/error.hpp"
+#include "apx/sampling/training.hpp"
+#include "apx/engine/optimum.hpp"
 #include "cli.hpp"
 
 namespace apx::cli {

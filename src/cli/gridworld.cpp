@@ -4,8 +4,8 @@
 #include <iostream>
 #include <sstream>
 
-#include "apx/error.hpp"
-#include "apx/gridworld.hpp"
+#include "apx/common/error.hpp"
+#include "apx/model/gridworld.hpp"
 #include "cli.hpp"
 
 namespace apx::cli {

@@ -2,9 +2,9 @@
 #include <filesystem>
 #include <iostream>
 
-#include "apx/error.hpp"
-#include "apx/importers.hpp"
-#include "apx/options.hpp"
+#include "apx/common/error.hpp"
+#include "apx/model/importers.hpp"
+#include "apx/common/options.hpp"
 #include "cli.hpp"
 
 namespace apx::cli {

@@ -9,9 +9,9 @@
 #include <iostream>
 #include <new>
 
-#include "apx/error.hpp"
-#include "apx/ranks.hpp"
-#include "apx/run_control.hpp"
+#include "apx/common/error.hpp"
+#include "apx/runtime/ranks.hpp"
+#include "apx/runtime/run_control.hpp"
 #include "cli.hpp"
 
 namespace {

@@ -4,9 +4,9 @@
 #include <sstream>
 #include <nlohmann/json.hpp>
 
-#include "apx/error.hpp"
-#include "apx/optimum.hpp"
-#include "apx/ranks.hpp"
+#include "apx/common/error.hpp"
+#include "apx/engine/optimum.hpp"
+#include "apx/runtime/ranks.hpp"
 #include "checkpoint.hpp"
 #include "cli.hpp"
 

@@ -1,6 +1,6 @@
-// The CLI's side of the shared option table (apx/options.hpp): each option's flag, help, check
+// The CLI's side of the shared option table (apx/common/options.hpp): each option's flag, help, check
 // and default come from the table.
-#include "apx/options.hpp"
+#include "apx/common/options.hpp"
 
 #include "cli.hpp"
 

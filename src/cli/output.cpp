@@ -15,9 +15,9 @@
 #include <iostream>
 #include <mutex>
 
-#include "apx/error.hpp"
-#include "apx/bytes.hpp"
-#include "apx/ranks.hpp"
+#include "apx/common/error.hpp"
+#include "apx/common/bytes.hpp"
+#include "apx/runtime/ranks.hpp"
 #include "cli.hpp"
 
 namespace apx::cli {

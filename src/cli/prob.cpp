@@ -2,7 +2,7 @@
 #include <iostream>
 #include <sstream>
 
-#include "apx/error.hpp"
+#include "apx/common/error.hpp"
 #include "cli.hpp"
 
 namespace apx::cli {

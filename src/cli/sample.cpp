@@ -2,8 +2,8 @@
 #include <iomanip>
 #include <iostream>
 
-#include "apx/error.hpp"
-#include "apx/sampler.hpp"
+#include "apx/common/error.hpp"
+#include "apx/sampling/sampler.hpp"
 #include "cli.hpp"
 
 namespace apx::cli {

@@ -7,9 +7,9 @@
 #include <sstream>
 #include <nlohmann/json.hpp>
 
-#include "apx/error.hpp"
-#include "apx/json_input.hpp"
-#include "apx/training.hpp"
+#include "apx/common/error.hpp"
+#include "apx/common/json_input.hpp"
+#include "apx/sampling/training.hpp"
 #include "checkpoint.hpp"
 #include "cli.hpp"
 

@@ -5,8 +5,8 @@
 #include <iostream>
 #include <sstream>
 
-#include "apx/claims.hpp"
-#include "apx/error.hpp"
+#include "apx/claims/claims.hpp"
+#include "apx/common/error.hpp"
 #include "cli.hpp"
 
 namespace apx::cli {

@@ -15,7 +15,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "apx/hash.hpp"
+#include "apx/common/hash.hpp"
 #include "apx/numbers/directed.hpp"
 #include "apx/numbers/interval.hpp"
 

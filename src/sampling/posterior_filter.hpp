@@ -2,13 +2,13 @@
 // trajectories come sorted by their codes, so the forward filter runs once per distinct prefix
 // (a depth-first walk of the prefix tree, the vectors of every initial state side by side and
 // sparse), and the last steps end in one dot product with a policy-independent suffix table.
-// Internal to the sampler (src/sampler.cpp).
+// Internal to the sampler (src/sampling/sampler.cpp).
 #pragma once
 #include <cstdint>
 #include <string>
 #include <vector>
 
-#include "apx/model.hpp"
+#include "apx/model/model.hpp"
 
 namespace apx::sampling {
 

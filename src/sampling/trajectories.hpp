@@ -1,16 +1,16 @@
 // The sampled estimator's trajectories: y ~ M_theta drawn one at a time from a counter-based
 // random stream per (seed, trajectory), by the policy pi(a | q) (probabilities or softmax of
 // logits, in doubles) and a generating process (the model, or a variant of it). Internal to
-// the sampler (src/sampler.cpp); inline, since drawing is the estimator's inner loop.
+// the sampler (src/sampling/sampler.cpp); inline, since drawing is the estimator's inner loop.
 #pragma once
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
 
-#include "apx/hash.hpp"
-#include "apx/model.hpp"
-#include "apx/policy.hpp"
+#include "apx/common/hash.hpp"
+#include "apx/model/model.hpp"
+#include "apx/model/policy.hpp"
 
 namespace apx::sampling {
 

@@ -8,9 +8,9 @@
 #include <cstdio>
 #include <string>
 
-#include "apx/engine.hpp"
-#include "apx/error.hpp"
-#include "apx/policy.hpp"
+#include "apx/engine/engine.hpp"
+#include "apx/common/error.hpp"
+#include "apx/model/policy.hpp"
 #include "../helpers.hpp"
 
 namespace apx::fuzz {

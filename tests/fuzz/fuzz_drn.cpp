@@ -1,5 +1,5 @@
 // libFuzzer: the DRN (Storm's explicit format) importer, then a tiny enumeration.
-#include "apx/importers.hpp"
+#include "apx/model/importers.hpp"
 #include "fuzz_common.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -14,7 +14,7 @@
 #include <unistd.h>
 
 #include "../../src/engine/bounds/level_file.hpp"
-#include "apx/bounds.hpp"
+#include "apx/engine/bounds.hpp"
 #include "fuzz_common.hpp"
 
 namespace {

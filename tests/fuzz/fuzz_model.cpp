@@ -1,5 +1,5 @@
 // libFuzzer: the apx-model/1 reader (JSON text -> Model), then a tiny enumeration.
-#include "apx/json_input.hpp"
+#include "apx/common/json_input.hpp"
 #include "fuzz_common.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

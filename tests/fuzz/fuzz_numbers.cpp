@@ -1,7 +1,7 @@
 // libFuzzer: the exact number reader (integers, fractions, decimals, exponents, huge and tiny
 // literals). A text that parses must print back to the same value, and the rendering helpers
 // must hold for it.
-#include "apx/rational.hpp"
+#include "apx/numbers/rational.hpp"
 #include "fuzz_common.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -1,6 +1,6 @@
 // libFuzzer: the apx-policy/1 reader for a fixed model with two actions and two observations
 // (models/memory2.json), then a tiny enumeration with the policy read.
-#include "apx/json_input.hpp"
+#include "apx/common/json_input.hpp"
 #include "fuzz_common.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

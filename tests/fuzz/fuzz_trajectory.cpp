@@ -1,7 +1,7 @@
 // libFuzzer: a published run as apx crosscheck --trajectory reads it: the policies per iteration
 // (JSON, first byte even) or the logged estimates (CSV, first byte odd), for models/memory2.json.
-#include "apx/json_input.hpp"
-#include "apx/trajectory.hpp"
+#include "apx/common/json_input.hpp"
+#include "apx/sampling/trajectory.hpp"
 #include "fuzz_common.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

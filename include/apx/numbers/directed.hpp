@@ -10,7 +10,7 @@
 #include <cmath>
 #include <utility>
 
-#include "apx/rational.hpp"
+#include "apx/numbers/rational.hpp"
 
 namespace apx {
 

@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <optional>
 
-#include "apx/rational.hpp"
+#include "apx/numbers/rational.hpp"
 
 namespace apx {
 

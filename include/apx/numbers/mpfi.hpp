@@ -11,7 +11,7 @@
 #include <boost/multiprecision/mpfi.hpp>
 
 #include "apx/numbers/enclosure.hpp"
-#include "apx/rational.hpp"
+#include "apx/numbers/rational.hpp"
 
 namespace apx {
 

@@ -21,7 +21,7 @@
 #include <algorithm>
 #include <functional>
 
-#include "apx/hash.hpp"
+#include "apx/common/hash.hpp"
 #include "apx/numbers/modp.hpp"
 #include "apx/numbers/log.hpp"
 

@@ -11,8 +11,8 @@
 #include <stdexcept>
 #include <vector>
 
-#include "apx/bytes.hpp"
-#include "apx/ranks.hpp"
+#include "apx/common/bytes.hpp"
+#include "apx/runtime/ranks.hpp"
 #include "exact_sums.hpp"
 
 namespace apx::engine {

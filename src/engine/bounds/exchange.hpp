@@ -19,7 +19,7 @@
 // vector already divided by its scale (the same bits the owner's division would give), which
 // merges it with the same operations in the same order as one process: members sorted by
 // (hash, memory state, parent rank, edge position) are one process's (hash, memory state,
-// edge position). Every message goes through apx/bytes.hpp.
+// edge position). Every message goes through apx/common/bytes.hpp.
 // Internal to src/engine/bounds/.
 #pragma once
 #include <algorithm>
@@ -29,9 +29,9 @@
 #include <utility>
 #include <vector>
 
-#include "apx/bytes.hpp"
-#include "apx/error.hpp"
-#include "apx/ranks.hpp"
+#include "apx/common/bytes.hpp"
+#include "apx/common/error.hpp"
+#include "apx/runtime/ranks.hpp"
 #include "block_sums.hpp"
 #include "level_store.hpp"
 

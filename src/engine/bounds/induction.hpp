@@ -2,7 +2,7 @@
 // of a step and the one merge loop. Its parts live beside it: the level store and its
 // checkpoints (level_store.hpp), the exchange in one process or over ranks (exchange.hpp),
 // progress and guards (monitor.hpp), the long sums (block_sums.hpp), and the two passes around
-// it (passes.hpp). Shared by the optimum (optimum.cpp: min over actions) and the policy
+// it (passes.hpp). Shared by the optimum (../optimum/bounds.cpp: min over actions) and the policy
 // evaluation (policy.cpp: the expectation under pi) through a Rule (CRTP), which supplies
 //   the step       acts(q, a), next(q, o), combine(q, per_action, choice)
 //   what it keeps  keeps_vectors() (every level's vectors), keeps_levels() (every level)
@@ -43,12 +43,12 @@
 #include <string>
 #include <vector>
 
-#include "apx/bounds.hpp"
-#include "apx/bytes.hpp"
-#include "apx/error.hpp"
-#include "apx/hash.hpp"
+#include "apx/engine/bounds.hpp"
+#include "apx/common/bytes.hpp"
+#include "apx/common/error.hpp"
+#include "apx/common/hash.hpp"
 #include "apx/numbers/directed.hpp"
-#include "apx/ranks.hpp"
+#include "apx/runtime/ranks.hpp"
 #include "block_sums.hpp"
 #include "exchange.hpp"
 #include "level_store.hpp"

@@ -3,8 +3,8 @@
 
 #include <filesystem>
 
-#include "apx/error.hpp"
-#include "apx/hash.hpp"
+#include "apx/common/error.hpp"
+#include "apx/common/hash.hpp"
 
 namespace apx::engine {
 

@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "apx/bytes.hpp"
-#include "apx/files.hpp"
+#include "apx/common/bytes.hpp"
+#include "apx/common/files.hpp"
 
 namespace apx::engine {
 

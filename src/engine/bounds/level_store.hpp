@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "apx/bounds.hpp"
+#include "apx/engine/bounds.hpp"
 #include "level_file.hpp"
 
 namespace apx::engine {

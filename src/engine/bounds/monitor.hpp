@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "apx/bounds.hpp"
-#include "apx/error.hpp"
-#include "apx/projection.hpp"
-#include "apx/run_control.hpp"
+#include "apx/engine/bounds.hpp"
+#include "apx/common/error.hpp"
+#include "apx/runtime/projection.hpp"
+#include "apx/runtime/run_control.hpp"
 
 namespace apx::engine {
 

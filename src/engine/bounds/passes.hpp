@@ -14,12 +14,12 @@
 #include <type_traits>
 #include <vector>
 
-#include "apx/bounds.hpp"
-#include "apx/error.hpp"
-#include "apx/model.hpp"
+#include "apx/engine/bounds.hpp"
+#include "apx/common/error.hpp"
+#include "apx/model/model.hpp"
 #include "apx/numbers/directed.hpp"
 #include "apx/numbers/thread_caches.hpp"
-#include "apx/run_control.hpp"
+#include "apx/runtime/run_control.hpp"
 #include "induction.hpp"
 
 namespace apx::engine {

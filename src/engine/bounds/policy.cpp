@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <utility>
 
-#include "apx/bounds.hpp"
+#include "apx/engine/bounds.hpp"
 #include "apx/numbers/interval.hpp"
 #include "../score_identity.hpp"
 #include "passes.hpp"

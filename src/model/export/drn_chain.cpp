@@ -1,0 +1,133 @@
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <sstream>
+#include <tuple>
+#include <cctype>
+
+#include "apx/common/error.hpp"
+#include "apx/model/export.hpp"
+
+namespace apx {
+
+namespace {
+// A label Storm reads as one word: letters, digits and '_' only.
+std::string label_word(const std::string& s) {
+  std::string out;
+  for (char c : s) out += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+  return out;
+}
+std::string double_text(double x) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", x);
+  return buf;
+}
+}  // namespace
+
+std::string export_drn(const Model& m, const Policy& p, const DrnExportOptions& options, DrnExportSummary& summary) {
+  const int N = m.n_states(), O = m.n_obs(), A = m.n_actions(), T = options.horizon;
+  summary.exact = p.has_rational_probabilities();
+  std::vector<std::vector<Rational>> pi_q;
+  std::vector<std::vector<double>> pi_d;
+  if (summary.exact) {
+    pi_q = p.rational_probabilities();
+  } else {
+    for (int q = 0; q < p.n_memory(); ++q) {
+      double hi = -1e300;
+      for (int a = 0; a < A; ++a) hi = std::max(hi, p.values[q][a].convert_to<double>());
+      std::vector<double> row(static_cast<std::size_t>(A));
+      double sum = 0;
+      for (int a = 0; a < A; ++a) sum += row[a] = std::exp(p.values[q][a].convert_to<double>() - hi);
+      for (auto& x : row) x /= sum;
+      pi_d.push_back(row);
+    }
+  }
+  // (t, q, s, o + 1) -> index; o + 1 = 0 is "none"
+  using Key = std::tuple<int, int, int, int>;
+  std::map<Key, std::uint64_t> index;
+  std::vector<Key> keys;
+  struct Row {
+    std::map<std::uint64_t, Rational> exact;
+    std::map<std::uint64_t, double> approx;
+  };
+  std::vector<Row> rows;
+  auto state_of = [&](const Key& k) {
+    auto [it, fresh] = index.emplace(k, keys.size() + 1);  // 0 is the root
+    if (fresh) {
+      if (keys.size() + 1 >= options.max_states)
+        throw WorkRefused("the product of model and policy has more than " + std::to_string(options.max_states) +
+                          " states by step " + std::to_string(std::get<0>(k)) + " (of " + std::to_string(T + 1) +
+                          "); horizon " + std::to_string(std::max(0, std::get<0>(k) - 2)) +
+                          " fits, or raise {max_states}");
+      keys.push_back(k);
+      rows.emplace_back();
+    }
+    return it->second;
+  };
+  Row root;
+  for (int s = 0; s < N; ++s)
+    if (m.initial[s] != 0) {
+      const std::uint64_t k = state_of(Key{0, 0, s, 0});
+      root.exact[k] = m.initial[s];
+      root.approx[k] = m.initial[s].convert_to<double>();
+    }
+  // breadth first: keys grow while the loop runs, layer by layer (t increases with the index)
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    const auto [t, q, s, last] = keys[i];
+    if (t == T + 1) continue;  // absorbing, written below
+    const int state = s;  // a lambda cannot capture a structured binding before C++20 (clang)
+    const auto& P_of = [&](int a) -> const std::vector<Rational>& { return m.transition_of(a)[state]; };
+    for (int a = 0; a < A; ++a) {
+      const bool zero = summary.exact ? pi_q[q][a] == 0 : pi_d[q][a] == 0;
+      if (zero) continue;
+      for (int o = 0; o < O; ++o) {
+        if (m.emission[s][a][o] == 0) continue;
+        const int q2 = p.next[q][o];
+        for (int u = 0; u < N; ++u) {
+          const Rational& tr = P_of(a)[u];
+          if (tr == 0) continue;
+          const std::uint64_t k = state_of(Key{t + 1, q2, u, o + 1});
+          if (summary.exact) {
+            rows[i].exact[k] += pi_q[q][a] * m.emission[s][a][o] * tr;
+          } else {
+            rows[i].approx[k] += pi_d[q][a] * (m.emission[s][a][o] * tr).convert_to<double>();
+          }
+        }
+      }
+    }
+  }
+  summary.states = keys.size() + 1;
+  std::ostringstream out;
+  out << "// apx export drn: the product of model " << (m.name.empty() ? m.file : m.name) << " and a memory-" << p.memory
+      << " policy up to horizon " << T << " (states (step, memory, state, last observation))\n"
+      << "@type: DTMC\n@value_type: " << (summary.exact ? "rational" : "double") << "\n@parameters\n\n@reward_models\n\n"
+      << "@nr_states\n" << summary.states << "\n@nr_choices\n" << summary.states << "\n@model\n";
+  auto write_row = [&](const Row& r) {
+    if (summary.exact) {
+      for (const auto& [k, v] : r.exact) out << "\t\t" << k << " : " << v.str() << "\n", ++summary.transitions;
+    } else {
+      for (const auto& [k, v] : r.approx) out << "\t\t" << k << " : " << double_text(v) << "\n", ++summary.transitions;
+    }
+  };
+  out << "state 0 init\n\taction 0\n";
+  write_row(root);
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    const auto [t, q, s, last] = keys[i];
+    // a comment at column 0 (Storm skips lines that begin with //) says what the state is
+    out << "// state " << i + 1 << ": t=" << t << " memory " << p.history_label(q, m) << " state " << m.states[s] << "\n";
+    out << "state " << i + 1 << " step_" << t;
+    if (last > 0) out << " obs_" << last - 1 << "_" << label_word(m.observations[last - 1]);
+    if (t == T + 1) out << " done";
+    out << "\n\taction 0\n";
+    if (t == T + 1) {
+      out << "\t\t" << i + 1 << " : 1\n";
+      ++summary.transitions;
+    } else {
+      write_row(rows[i]);
+    }
+  }
+  return out.str();
+}
+
+}  // namespace apx

@@ -1,0 +1,67 @@
+// The importers' common ground: a POMDP in the files' own timing (act, move, observe the new
+// state), its rows checked or repaired as asked, and the exact two-step mapping onto apx-model/1
+// described in include/apx/model/importers.hpp.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "apx/model/importers.hpp"
+#include "apx/common/json_input.hpp"
+
+namespace apx::importers {
+
+// |A| |S|^2 + |A| |S| |Z| rationals held while reading, densely (about 94 bytes each, measured):
+// 1e7 is about 1 GB. Both readers decide it from the declared sizes, before the body is read: a
+// 121-byte .pomdp file declaring 3579 states took 2.4 GB under the old 5e7 (found by fuzzing).
+constexpr double kMaxEntries = 1e7;
+
+// A place in the file, for messages: "line 12, column 5".
+struct Where {
+  int line = 0, column = 0;
+  std::string text() const;
+};
+
+// The input's numbers, read exactly and then (ImportOptions::rationalize) replaced by the
+// simplest rational within the tolerance, with the change recorded in the report.
+class NumberReader {
+ public:
+  NumberReader(std::string file, const ImportOptions& options, ImportReport& report)
+      : file_(std::move(file)), options_(options), report_(report) {}
+  // A probability: a nonnegative decimal or integer (a fraction a/b too).
+  Rational probability(const std::string& text, const Where& at, const std::string& what) const;
+  void record_change(const Rational& change, const Where& at) const;
+  const std::string& file() const { return file_; }
+  const ImportOptions& options() const { return options_; }
+
+ private:
+  std::string file_;
+  const ImportOptions& options_;
+  ImportReport& report_;
+};
+
+struct ObserveActPomdp {
+  std::string file;
+  std::vector<std::string> states, actions, observations;
+  std::vector<Rational> start;
+  Where start_at;  // the start line (a default uniform start has line 0)
+  // t[a][s][s'] = T(s'|s, a); o[a][s'][z] = O(z | a, s'): the observation after a moved to s'
+  std::vector<std::vector<std::vector<Rational>>> t, o;
+  std::vector<std::vector<Where>> t_at, o_at;  // the last line that wrote each row
+  // DRN: s_0 is observed before the first action (o does not depend on the action there).
+  bool observe_first = false;
+
+  void resize();  // t, o and their places sized from the name lists, zero-filled
+};
+
+// Each row sums to exactly 1, or (ImportOptions::normalize) is divided by its sum; otherwise
+// an InputError naming the row's line, the exact sum and the fixes.
+void check_rows(ObserveActPomdp& p, const ImportOptions& options, ImportReport& report);
+
+
+// The two-step apx model (include/apx/model/importers.hpp), validated by apx's own loader.
+Model two_step_model(const ObserveActPomdp& p, ImportReport& report);
+
+// What every importer ends with: check_rows, a note on the timing, two_step_model.
+Model finish(ObserveActPomdp& p, const ImportOptions& options, ImportReport& report);
+
+}  // namespace apx::importers

@@ -1,0 +1,198 @@
+#include "apx/model/model.hpp"
+
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "apx/common/error.hpp"
+#include "apx/common/json_input.hpp"
+
+namespace apx {
+
+int Model::index_of_observation(const std::string& n) const {
+  for (int i = 0; i < n_obs(); ++i)
+    if (observations[i] == n) return i;
+  return -1;
+}
+void Model::merge_equal_transitions() {
+  if (!action_dependent()) return;
+  for (const auto& t : transition_by_action)
+    if (t != transition_by_action[0]) return;
+  transition = transition_by_action[0];
+  transition_by_action.clear();
+}
+int Model::index_of_action(const std::string& n) const {
+  for (int i = 0; i < n_actions(); ++i)
+    if (actions[i] == n) return i;
+  return -1;
+}
+
+namespace {
+
+std::vector<std::string> name_list(const nlohmann::json& j, const char* key, const std::string& file) {
+  std::string path = json_child("", key);
+  if (!j.contains(key)) throw InputError(file, path, std::string("missing \"") + key + "\"", "add a non-empty array of names");
+  const auto& a = j.at(key);
+  if (!a.is_array() || a.empty())
+    throw InputError(file, path, "must be a non-empty array of distinct names");
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    std::string n = name_at(a[i], file, json_child(path, i));
+    for (const auto& m : out)
+      if (m == n) throw InputError(file, json_child(path, i), "duplicate name \"" + excerpt(n) + "\"", "names must be distinct");
+    out.push_back(n);
+  }
+  return out;
+}
+
+int find(const std::vector<std::string>& names, const std::string& n) {
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == n) return static_cast<int>(i);
+  return -1;
+}
+
+// Reads {name: prob} over `names` into a dense row, checking that it is a distribution.
+std::vector<Rational> read_row(const nlohmann::json& row, const std::vector<std::string>& names, const char* what,
+                               const std::string& file, const std::string& path, const LoadOptions& opts) {
+  if (!row.is_object()) throw InputError(file, path, "must be an object mapping " + std::string(what) + " names to probabilities");
+  std::vector<Rational> out(names.size());
+  for (auto it = row.begin(); it != row.end(); ++it) {
+    std::string p = json_child(path, it.key());
+    int k = find(names, it.key());
+    if (k < 0) throw InputError(file, p, "unknown " + std::string(what) + " \"" + excerpt(it.key()) + "\"", "use one of the names declared in the model");
+    Rational v = rational_at(it.value(), file, p);
+    if (v < 0) throw InputError(file, p, "negative probability " + to_display(v));
+    out[k] = v;
+  }
+  Rational sum = 0;
+  for (const auto& v : out) sum += v;
+  if (sum != 1) {
+    if (!opts.normalize || sum == 0)
+      throw InputError(file, path, "row sums to " + to_display(sum) + ", not exactly 1",
+                       sum == 0 ? "give the row some positive mass" : "correct the row, or pass {normalize} to rescale it");
+    warn(escape_braces(file) + ": at " + escape_braces(path) + ": row sums to " + to_display(sum) + " (deviation " +
+         to_display(Rational(sum - 1)) + "); renormalised because of {normalize}");
+    for (auto& v : out) v /= sum;
+  }
+  return out;
+}
+
+// {state: row} for every state (path names the matrix).
+std::vector<std::vector<Rational>> read_matrix(const nlohmann::json& tr, const std::vector<std::string>& states,
+                                               const std::string& file, const std::string& path, const LoadOptions& opts) {
+  if (!tr.is_object()) throw InputError(file, path, "must be an object with one row per state");
+  for (auto it = tr.begin(); it != tr.end(); ++it)
+    if (find(states, it.key()) < 0) throw InputError(file, json_child(path, it.key()), "unknown state \"" + excerpt(it.key()) + "\"");
+  std::vector<std::vector<Rational>> rows;
+  for (const auto& s : states) {
+    const std::string p = json_child(path, s);
+    if (!tr.contains(s)) throw InputError(file, p, "state \"" + s + "\" has no transition row", "every state needs a row summing to 1");
+    rows.push_back(read_row(tr.at(s), states, "state", file, p, opts));
+  }
+  return rows;
+}
+
+}  // namespace
+
+Model model_from_json(const nlohmann::json& j, const std::string& file, const LoadOptions& opts) {
+  if (!j.is_object()) throw InputError(file, "", "a model must be a JSON object");
+  if (!j.contains("format") || j.at("format") != "apx-model/1")
+    throw InputError(file, "/format", "expected \"format\": \"apx-model/1\"", "is this a model file?");
+  Model m;
+  m.file = file;
+  if (j.contains("name") && j.at("name").is_string()) m.name = j.at("name").get<std::string>();
+  m.states = name_list(j, "states", file);
+  m.observations = name_list(j, "observations", file);
+  m.actions = name_list(j, "actions", file);
+  for (const char* key : {"initial", "emission"})
+    if (!j.contains(key)) throw InputError(file, json_child("", key), std::string("missing \"") + key + "\"");
+  if (j.contains("transition") == j.contains("transition_by_action"))
+    throw InputError(file, j.contains("transition") ? "/transition_by_action" : "/transition",
+                     j.contains("transition") ? "both \"transition\" and \"transition_by_action\" are given"
+                                              : "missing \"transition\" (or \"transition_by_action\")",
+                     "give one: \"transition\" (P(s' | s)) or \"transition_by_action\" (P(s' | s, a) per action)");
+  m.initial = read_row(j.at("initial"), m.states, "state", file, "/initial", opts);
+  for (int s = 0; s < m.n_states(); ++s)
+    if (m.initial[s] > 0) m.initial_support.push_back(s);
+
+  if (j.contains("transition")) {
+    m.transition = read_matrix(j.at("transition"), m.states, file, "/transition", opts);
+  } else {
+    const auto& ta = j.at("transition_by_action");
+    if (!ta.is_object()) throw InputError(file, "/transition_by_action", "must be an object with one matrix per action");
+    for (auto it = ta.begin(); it != ta.end(); ++it)
+      if (find(m.actions, it.key()) < 0)
+        throw InputError(file, json_child("/transition_by_action", it.key()), "unknown action \"" + excerpt(it.key()) + "\"",
+                         "use one of the actions declared in the model");
+    for (const auto& a : m.actions) {
+      const std::string p = json_child("/transition_by_action", a);
+      if (!ta.contains(a)) throw InputError(file, p, "action \"" + a + "\" has no transition matrix", "every action needs a row for every state");
+      m.transition_by_action.push_back(read_matrix(ta.at(a), m.states, file, p, opts));
+    }
+    m.merge_equal_transitions();
+  }
+
+  const auto& em = j.at("emission");
+  if (!em.is_object()) throw InputError(file, "/emission", "must be an object with one entry per state");
+  for (auto it = em.begin(); it != em.end(); ++it)
+    if (find(m.states, it.key()) < 0)
+      throw InputError(file, json_child("/emission", it.key()), "unknown state \"" + excerpt(it.key()) + "\"");
+  for (const auto& s : m.states) {
+    std::string ps = json_child("/emission", s);
+    if (!em.contains(s)) throw InputError(file, ps, "state \"" + s + "\" has no emission rows", "give a row for every action");
+    const auto& es = em.at(s);
+    if (!es.is_object()) throw InputError(file, ps, "must be an object with one row per action");
+    for (auto it = es.begin(); it != es.end(); ++it)
+      if (find(m.actions, it.key()) < 0)
+        throw InputError(file, json_child(ps, it.key()), "unknown action \"" + excerpt(it.key()) + "\"");
+    std::vector<std::vector<Rational>> rows;
+    for (const auto& a : m.actions) {
+      std::string pa = json_child(ps, a);
+      if (!es.contains(a)) throw InputError(file, pa, "no emission row for action \"" + a + "\"", "every (state, action) pair needs a row summing to 1");
+      rows.push_back(read_row(es.at(a), m.observations, "observation", file, pa, opts));
+    }
+    m.emission.push_back(std::move(rows));
+  }
+  return m;
+}
+
+nlohmann::json model_to_json(const Model& m) {
+  nlohmann::json j;
+  j["format"] = "apx-model/1";
+  j["name"] = m.name;
+  j["states"] = m.states;
+  j["observations"] = m.observations;
+  j["actions"] = m.actions;
+  j["initial"] = nlohmann::json::object();
+  for (int s = 0; s < m.n_states(); ++s)
+    if (m.initial[s] != 0) j["initial"][m.states[s]] = m.initial[s].str();
+  auto matrix = [&](const std::vector<std::vector<Rational>>& t) {
+    nlohmann::json out = nlohmann::json::object();
+    for (int s = 0; s < m.n_states(); ++s) {
+      out[m.states[s]] = nlohmann::json::object();
+      for (int u = 0; u < m.n_states(); ++u)
+        if (t[s][u] != 0) out[m.states[s]][m.states[u]] = t[s][u].str();
+    }
+    return out;
+  };
+  if (m.action_dependent()) {
+    for (int a = 0; a < m.n_actions(); ++a) j["transition_by_action"][m.actions[a]] = matrix(m.transition_by_action[a]);
+  } else {
+    j["transition"] = matrix(m.transition);
+  }
+  for (int s = 0; s < m.n_states(); ++s) {
+    for (int a = 0; a < m.n_actions(); ++a) {
+      auto& row = j["emission"][m.states[s]][m.actions[a]];
+      row = nlohmann::json::object();
+      for (int o = 0; o < m.n_obs(); ++o)
+        if (m.emission[s][a][o] != 0) row[m.observations[o]] = m.emission[s][a][o].str();
+    }
+  }
+  return j;
+}
+
+Model load_model(const std::string& file, const LoadOptions& opts) {
+  return model_from_json(read_json_file(file), file, opts);
+}
+
+}  // namespace apx
