@@ -74,7 +74,11 @@ for step in "${steps[@]}"; do
   sample)
     run sample-final "$apx" sample models/gridworld.json "$data/published-final-policy.json" --horizon 10 --batches 20 --threads 2 ;;
   textpriors)  # the variant with the paper's text priors: apx's run on it and its certified cross-check
-    "$apx" gridworld --starts "3,0:2/5 0,3:1/10 5,2:1/2" -o /tmp/apx-gridworld-text-priors.json
+    # the variant's model, made first and recorded at the top of both stored outputs, so that a rerun
+    # of either (tools/readme_check.py --all) makes the file it reads
+    model=("$apx" gridworld --starts "3,0:2/5 0,3:1/10 5,2:1/2" -o /tmp/apx-gridworld-text-priors.json)
+    prelude=$({ echo '$ ./build/apx gridworld --starts "3,0:2/5 0,3:1/10 5,2:1/2" -o /tmp/apx-gridworld-text-priors.json'
+                "${model[@]}" 2>&1; })
     run train-text-priors "$apx" train /tmp/apx-gridworld-text-priors.json --memory 2 --horizon 10 --samples 2000 --step 0.5 \
       --iterations 2000 --seed 1 -o /tmp/apx-text-priors-trained.json \
       --log figures/fig2a-text-priors-log.csv --plot figures/fig2a-text-priors \
@@ -82,7 +86,10 @@ for step in "${steps[@]}"; do
     run crosscheck-text-priors "$apx" crosscheck /tmp/apx-gridworld-text-priors.json --horizon 10 --threads 2 \
       --trajectory "$data/published-policy-trajectory.json" \
       --curve "$data/published-entropy-curve.csv" --certify-every 5 --certify-merge-bits 12 \
-      --plot figures/crosscheck-text-priors --csv figures/crosscheck-text-priors.csv ;;
+      --plot figures/crosscheck-text-priors --csv figures/crosscheck-text-priors.csv
+    for name in train-text-priors crosscheck-text-priors; do
+      { echo "$prelude"; cat "$out/$name.txt"; } >"$out/$name.txt.new" && mv "$out/$name.txt.new" "$out/$name.txt"
+    done ;;
   crosscheck)  # the published run against the paper's model, certified every 5th policy
     run crosscheck-published "$apx" crosscheck models/gridworld.json --horizon 10 --threads 2 \
       --trajectory "$data/published-policy-trajectory.json" \
