@@ -12,17 +12,130 @@
 
 namespace apx::cli {
 
+namespace {
+struct OptimizeArgs {
+  std::string model, horizon, arithmetic, log_base, table = "apx-optimal-policy.json",
+              policy_out, progress = "auto";
+  bool json = false;
+  double max_beliefs, max_policies = 2e4, max_seconds;  // max_beliefs, threads, ...: table options (add_table_option)
+  int threads;
+  std::vector<int> memories;
+  CheckpointArgs checkpoint;
+};
+
+// The optimum's table and policy files, as asked.
+void write_optimum_files(const OptimizeArgs& a, const Model& m, const OptimumOptions& o, const OptimumResult& r, bool has_table) {
+  if (has_table && !a.table.empty()) {
+    write_file_whole(a.table, optimal_policy_table(r, m).dump(1) + "\n", "the table");
+  }
+  if (!a.policy_out.empty() && r.policy.n_memory() == 0)
+    std::cerr << "apx: note: no --policy-out file: a memory K = " << o.horizon
+              << " policy has over 100000 memory states (the table lists the histories that occur)\n";
+  if (r.policy.n_memory() > 0) {
+    if (!a.policy_out.empty()) {
+      nlohmann::json j = policy_to_json(r.policy, m);
+      j["description"] = "an optimal deterministic policy from apx optimize, horizon " + std::to_string(o.horizon);
+      write_file_whole(a.policy_out, j.dump(1) + "\n", "the policy");
+    }
+  }
+}
+
+void print_optimum_json(const OptimumOptions& o, const OptimumResult& r,
+                        const std::vector<MemoryOptimum>& by_memory, const nlohmann::json& over_ranks) {
+  nlohmann::json mem = nlohmann::json::array();
+  for (const auto& b : by_memory)
+    mem.push_back({{"memory", b.memory}, {"policies", b.policies}, {"best", {{"lower", b.best.lower}, {"upper", b.best.upper}}}});
+  nlohmann::json j = {{"arithmetic", r.arithmetic},
+                      {"certified", r.arithmetic != "double"},
+                      {"log_base", o.log2 ? "2" : "e"},
+                      {"horizon", o.horizon},
+                      {"optimum", {{"lower", r.optimum.lower}, {"upper", r.optimum.upper}}},
+                      {"beliefs_per_step", r.beliefs_per_step},
+                      {"last_step_evaluated", r.leaves},
+                      {"ties", r.ties},
+                      {"seconds", r.seconds}};
+  if (!by_memory.empty()) j["memory"] = mem;
+  if (!over_ranks.is_null()) j["ranks"] = over_ranks;
+  std::cout << j.dump(1) << "\n";
+}
+
+void print_optimum_text(const OptimizeArgs& a, const Model& m, const OptimumOptions& o, const OptimumResult& r,
+                        const std::vector<MemoryOptimum>& by_memory, const nlohmann::json& over_ranks, bool has_table) {
+  std::cout << "model      " << m.file << ": " << m.n_states() << " states, " << m.n_obs() << " observations, "
+            << m.n_actions() << " actions, |S0| = " << m.initial_support.size()
+            << (m.action_dependent() ? "; transitions depend on the action (a general POMDP)" : "") << "\n"
+            << "horizon    T=" << o.horizon << "\n"
+            << "arithmetic "
+            << (r.arithmetic == "exact"      ? "exact beliefs, certified logarithms (MPFI)"
+                : r.arithmetic == "interval" ? "certified interval (doubles rounded down and up, own log bounds)"
+                                             : "double (NOT certified)")
+            << "\n"
+            << "beliefs    ";
+  for (std::size_t t = 0; t < r.beliefs_per_step.size(); ++t) std::cout << (t ? ", " : "") << r.beliefs_per_step[t];
+  if (r.arithmetic == "exact")
+    std::cout << " (distinct, steps 0.." << o.horizon << ")\n";
+  else
+    std::cout << " (distinct, steps 0.." << o.horizon << "; step " << o.horizon << " counted by hash, its " << r.leaves
+              << " beliefs evaluated unmerged)\n";
+  std::cout << ranks_line(over_ranks)
+            << "seconds    " << std::setprecision(3) << r.seconds << "\n\n"
+            << "min over all observation-based policies of H(S0 | Y_{0:" << o.horizon << "}) in "
+            << (o.log2 ? "bits" : "nats") << "\n  lower " << r.optimum.lower << "\n  upper " << r.optimum.upper << "\n";
+  for (const auto& b : by_memory)
+    std::cout << "\nbest deterministic policy with memory K=" << b.memory << " (" << b.policies
+              << " policies, exact engine)\n  lower " << b.best.lower << "\n  upper " << b.best.upper << "\n";
+  if (has_table && !a.table.empty()) std::cout << "\noptimal policy table: " << a.table << "\n";
+}
+
+void run_optimize(const OptimizeArgs& a) {
+  Model m = load_model(a.model);
+  OptimumOptions o;
+  o.horizon = parse_horizon(a.horizon);
+  o.arithmetic = a.arithmetic == "double" ? Arithmetic::Double
+                 : a.arithmetic == "interval" ? Arithmetic::Interval
+                                                  : Arithmetic::Exact;
+  o.log2 = a.log_base == "2";
+  o.max_beliefs = a.max_beliefs;
+  o.max_seconds = a.max_seconds;
+  o.threads = a.threads;
+  o.progress = progress_bar(a.progress);
+  OptimumRequest request;
+  request.auto_arithmetic = a.arithmetic == "auto";
+  request.on_note = [](const std::string& n) { std::cerr << "apx: note: " << with_flags(n) << "\n"; };
+  if (ranks::size() > 1 && a.arithmetic != "interval" && a.arithmetic != "double")
+    throw InputError("", "--arithmetic", "over MPI ranks the optimum is the interval or double induction, not " + a.arithmetic,
+                     "add --arithmetic interval (certified) or --arithmetic double");
+  // what the result depends on (not --threads or the budgets)
+  if (!a.checkpoint.file.empty() && a.arithmetic == "exact")
+    throw InputError("", "--checkpoint", "records the levels of the interval and double inductions, not the exact one",
+                     "use --arithmetic interval (certified), or auto, which checkpoints when it runs the interval induction");
+  LevelCheckpoints checkpoint(a.checkpoint, "optimize",
+                              {{"model", fingerprint(model_to_json(m).dump())},
+                               {"options", "horizon " + std::to_string(o.horizon) + ", arithmetic " + a.arithmetic +
+                                               ", log base " + a.log_base}});
+  o.checkpoint = checkpoint.engine();
+  OptimumResult r;
+  try {
+    r = optimize_auto(m, o, request);
+  } catch (const Interrupted&) {
+    checkpoint.interrupted();
+    throw;
+  }
+  finish_progress();
+  const nlohmann::json over_ranks = ranks_report(r.exchanged_per_step, r.seconds);
+  const bool has_table = r.policy.n_memory() > 0 || !r.table_rows.empty();
+  write_optimum_files(a, m, o, r, has_table);
+  std::vector<MemoryOptimum> by_memory;
+  for (int K : a.memories) by_memory.push_back(best_deterministic_memory_policy(m, K, o.horizon, a.max_policies));
+  if (a.json)
+    print_optimum_json(o, r, by_memory, over_ranks);
+  else
+    print_optimum_text(a, m, o, r, by_memory, over_ranks, has_table);
+}
+}  // namespace
+
 void add_optimize(CLI::App& app) {
-  struct Args {
-    std::string model, horizon, arithmetic, log_base, table = "apx-optimal-policy.json",
-                policy_out, progress = "auto";
-    bool json = false;
-    double max_beliefs, max_policies = 2e4, max_seconds;  // max_beliefs, threads, ...: table options (add_table_option)
-    int threads;
-    std::vector<int> memories;
-    CheckpointArgs checkpoint;
-  };
-  auto args = std::make_shared<Args>();
+  auto args = std::make_shared<OptimizeArgs>();
   auto* cmd = app.add_subcommand(
       "optimize",
       "the minimum of H(S0 | Y_{0:T}) over all observation-based policies, by backward induction over beliefs "
@@ -48,99 +161,7 @@ void add_optimize(CLI::App& app) {
                          "FILE in FILE.lower and FILE.upper)",
                          " (the seconds aside)", "after each level");
   cmd->callback([args] {
-    Model m = load_model(args->model);
-    OptimumOptions o;
-    o.horizon = parse_horizon(args->horizon);
-    o.arithmetic = args->arithmetic == "double" ? Arithmetic::Double
-                   : args->arithmetic == "interval" ? Arithmetic::Interval
-                                                    : Arithmetic::Exact;
-    o.log2 = args->log_base == "2";
-    o.max_beliefs = args->max_beliefs;
-    o.max_seconds = args->max_seconds;
-    o.threads = args->threads;
-    o.progress = progress_bar(args->progress);
-    OptimumRequest request;
-    request.auto_arithmetic = args->arithmetic == "auto";
-    request.on_note = [](const std::string& n) { std::cerr << "apx: note: " << with_flags(n) << "\n"; };
-    if (ranks::size() > 1 && args->arithmetic != "interval" && args->arithmetic != "double")
-      throw InputError("", "--arithmetic", "over MPI ranks the optimum is the interval or double induction, not " + args->arithmetic,
-                       "add --arithmetic interval (certified) or --arithmetic double");
-    // what the result depends on (not --threads or the budgets)
-    if (!args->checkpoint.file.empty() && args->arithmetic == "exact")
-      throw InputError("", "--checkpoint", "records the levels of the interval and double inductions, not the exact one",
-                       "use --arithmetic interval (certified), or auto, which checkpoints when it runs the interval induction");
-    LevelCheckpoints checkpoint(args->checkpoint, "optimize",
-                                {{"model", fingerprint(model_to_json(m).dump())},
-                                 {"options", "horizon " + std::to_string(o.horizon) + ", arithmetic " + args->arithmetic +
-                                                 ", log base " + args->log_base}});
-    o.checkpoint = checkpoint.engine();
-    OptimumResult r;
-    try {
-      r = optimize_auto(m, o, request);
-    } catch (const Interrupted&) {
-      checkpoint.interrupted();
-      throw;
-    }
-    finish_progress();
-    const nlohmann::json over_ranks = ranks_report(r.exchanged_per_step, r.seconds);
-    const bool has_table = r.policy.n_memory() > 0 || !r.table_rows.empty();
-    if (has_table && !args->table.empty()) {
-      write_file_whole(args->table, optimal_policy_table(r, m).dump(1) + "\n", "the table");
-    }
-    if (!args->policy_out.empty() && r.policy.n_memory() == 0)
-      std::cerr << "apx: note: no --policy-out file: a memory K = " << o.horizon
-                << " policy has over 100000 memory states (the table lists the histories that occur)\n";
-    if (r.policy.n_memory() > 0) {
-      if (!args->policy_out.empty()) {
-        nlohmann::json j = policy_to_json(r.policy, m);
-        j["description"] = "an optimal deterministic policy from apx optimize, horizon " + std::to_string(o.horizon);
-        write_file_whole(args->policy_out, j.dump(1) + "\n", "the policy");
-      }
-    }
-    std::vector<MemoryOptimum> by_memory;
-    for (int K : args->memories) by_memory.push_back(best_deterministic_memory_policy(m, K, o.horizon, args->max_policies));
-    if (args->json) {
-      nlohmann::json mem = nlohmann::json::array();
-      for (const auto& b : by_memory)
-        mem.push_back({{"memory", b.memory}, {"policies", b.policies}, {"best", {{"lower", b.best.lower}, {"upper", b.best.upper}}}});
-      nlohmann::json j = {{"arithmetic", r.arithmetic},
-                          {"certified", r.arithmetic != "double"},
-                          {"log_base", o.log2 ? "2" : "e"},
-                          {"horizon", o.horizon},
-                          {"optimum", {{"lower", r.optimum.lower}, {"upper", r.optimum.upper}}},
-                          {"beliefs_per_step", r.beliefs_per_step},
-                          {"last_step_evaluated", r.leaves},
-                          {"ties", r.ties},
-                          {"seconds", r.seconds}};
-      if (!by_memory.empty()) j["memory"] = mem;
-      if (!over_ranks.is_null()) j["ranks"] = over_ranks;
-      std::cout << j.dump(1) << "\n";
-    } else {
-      std::cout << "model      " << m.file << ": " << m.n_states() << " states, " << m.n_obs() << " observations, "
-                << m.n_actions() << " actions, |S0| = " << m.initial_support.size()
-                << (m.action_dependent() ? "; transitions depend on the action (a general POMDP)" : "") << "\n"
-                << "horizon    T=" << o.horizon << "\n"
-                << "arithmetic "
-                << (r.arithmetic == "exact"      ? "exact beliefs, certified logarithms (MPFI)"
-                    : r.arithmetic == "interval" ? "certified interval (doubles rounded down and up, own log bounds)"
-                                                 : "double (NOT certified)")
-                << "\n"
-                << "beliefs    ";
-      for (std::size_t t = 0; t < r.beliefs_per_step.size(); ++t) std::cout << (t ? ", " : "") << r.beliefs_per_step[t];
-      if (r.arithmetic == "exact")
-        std::cout << " (distinct, steps 0.." << o.horizon << ")\n";
-      else
-        std::cout << " (distinct, steps 0.." << o.horizon << "; step " << o.horizon << " counted by hash, its " << r.leaves
-                  << " beliefs evaluated unmerged)\n";
-      std::cout << ranks_line(over_ranks)
-                << "seconds    " << std::setprecision(3) << r.seconds << "\n\n"
-                << "min over all observation-based policies of H(S0 | Y_{0:" << o.horizon << "}) in "
-                << (o.log2 ? "bits" : "nats") << "\n  lower " << r.optimum.lower << "\n  upper " << r.optimum.upper << "\n";
-      for (const auto& b : by_memory)
-        std::cout << "\nbest deterministic policy with memory K=" << b.memory << " (" << b.policies
-                  << " policies, exact engine)\n  lower " << b.best.lower << "\n  upper " << b.best.upper << "\n";
-      if (has_table && !args->table.empty()) std::cout << "\noptimal policy table: " << args->table << "\n";
-    }
+    run_optimize(*args);
     throw CLI::RuntimeError(0);
   });
 }
