@@ -15,16 +15,143 @@
 
 namespace apx::cli {
 
-void add_train(CLI::App& app) {
-  struct Args {
-    std::string model, horizon, init = "uniform01", gradient, output = "apx-trained-policy.json",
-                log = "apx-train-log.csv", progress = "auto", log_base, plot, compare, compare_title = "compared run";
-    int memory, samples, iterations, threads;  // these, gradient, log_base: table options (add_table_option)
-    double step;
-    std::uint64_t seed;
-    CheckpointArgs checkpoint;
+namespace {
+struct TrainArgs {
+  std::string model, horizon, init = "uniform01", gradient, output = "apx-trained-policy.json",
+              log = "apx-train-log.csv", progress = "auto", log_base, plot, compare, compare_title = "compared run";
+  int memory, samples, iterations, threads;  // these, gradient, log_base: table options (add_table_option)
+  double step;
+  std::uint64_t seed;
+  CheckpointArgs checkpoint;
+};
+
+// The initial logits: --init uniform01, zero, or a logits policy FILE of the same memory.
+std::vector<double> initial_logits(const TrainArgs& a, const Model& m, const Policy& structure) {
+  std::vector<double> theta;
+  if (a.init == "uniform01") {
+    theta = initial_logits_uniform01(structure.n_params(), a.seed);
+  } else if (a.init == "zero") {
+    theta.assign(structure.n_params(), 0.0);
+  } else {
+    if (!std::filesystem::exists(a.init))
+      throw InputError("", "--init", "\"" + a.init + "\" is neither a choice nor a file",
+                       "the choices are uniform01 (logits uniform in [0,1)), zero, or a logits policy FILE");
+    Policy p = load_policy(a.init, m);
+    if (p.param != Parameterization::Logits)
+      throw InputError(a.init, "/parameterization", "--init needs a logits policy", "give a policy with \"parameterization\": \"logits\"");
+    if (p.memory != a.memory)
+      throw InputError(a.init, "/memory", "has memory " + std::to_string(p.memory) + ", not --memory " + std::to_string(a.memory),
+                       "pass --memory " + std::to_string(p.memory));
+    for (const auto& row : p.values)
+      for (const auto& x : row) theta.push_back(x.convert_to<double>());
+  }
+  return theta;
+}
+
+// The convergence curve (PREFIX.png, PREFIX.svg), beside the --compare run's.
+void plot_training(const TrainArgs& a, const TrainOptions& o) {
+  std::ostringstream g;
+  const bool exact = o.gradient == GradientSource::Exact;
+  // the log axis ends at the last iteration, not at the next power of ten
+  g << "set datafile separator ','\nset key top right\nset grid\nset xlabel 'iteration (log scale)'\nset logscale x\n"
+    << "set xrange [1:" << std::max(2, o.iterations) << "]\n"
+    << "set ylabel '" << (exact ? "H(S0 | Y)" : "sampled estimate of H(S0 | Y)") << " (" << (o.log2 ? "bits" : "nats")
+    << ")'\n"
+    << "set title 'policy gradient, " << (exact ? "exact gradient (every sequence, doubles)" : "M = " + std::to_string(o.samples))
+    << ", T = " << o.horizon << ", step " << o.step << "'\nplot ";
+  // the compared run first, so that this run's curve stays on top
+  if (!a.compare.empty())
+    g << "'" << a.compare << "' every ::1 using 1:2 with lines title '" << a.compare_title << "', \\\n     ";
+  g << "'" << a.log << "' every ::1 using 1:2 with lines lw 2 title 'apx train, "
+    << (exact ? "exact gradient" : "sampled gradient") << " (seed " << o.seed << ")'\n";
+  render_gnuplot(a.plot, g.str());
+}
+
+// The final policy as apx-policy/1 text, saying how it was trained.
+std::string trained_policy_text(const Policy& structure, const Model& m, const std::vector<double>& theta, const TrainOptions& o) {
+  std::ostringstream out;
+  const std::string source = o.gradient == GradientSource::Exact ? "the engine's gradient (double enumeration)"
+                                                                 : "the sampled gradient, M = " + std::to_string(o.samples);
+  out << logits_policy_json(structure, m, theta,
+                            "apx train: " + std::to_string(o.iterations) + " iterations of " + source + ", step " +
+                                std::to_string(o.step) + ", T = " + std::to_string(o.horizon) + ", seed " +
+                                std::to_string(o.seed))
+             .dump(1)
+      << "\n";
+  return out.str();
+}
+
+void run_train(const TrainArgs& a) {
+  Model m = load_model(a.model);
+  Policy structure = zero_logits_policy(m, a.memory);
+  TrainOptions o;
+  o.horizon = parse_horizon(a.horizon);
+  if (o.horizon > kMaxHorizon) throw WorkRefused("horizon over the limit of " + std::to_string(kMaxHorizon));
+  o.samples = a.samples;
+  o.iterations = a.iterations;
+  o.step = a.step;
+  o.seed = a.seed;
+  o.threads = a.threads;
+  o.log2 = a.log_base == "2";
+  o.gradient = a.gradient == "exact" ? GradientSource::Exact : GradientSource::Sampled;
+  std::vector<double> theta = initial_logits(a, m, structure);
+  // both files are written whole at the end; whether they can be is checked now
+  check_writable(a.log, "the log");
+  check_writable(a.output, "the policy");
+  // what the run depends on (not --threads: the results do not): a checkpoint of another run is refused
+  std::ostringstream initial;
+  for (double x : theta) initial << exact_decimal(x) << ",";
+  Checkpoint checkpoint(a.checkpoint, "train", {
+      {"model", fingerprint(model_to_json(m).dump())},
+      {"initial logits", fingerprint(initial.str())},
+      {"options", "memory " + std::to_string(a.memory) + ", horizon " + std::to_string(o.horizon) + ", samples " +
+                      std::to_string(o.samples) + ", iterations " + std::to_string(o.iterations) + ", step " +
+                      exact_decimal(o.step) + ", seed " + std::to_string(o.seed) + ", gradient " + a.gradient +
+                      ", log base " + a.log_base}});
+  std::ostringstream log;
+  log << "iteration,entropy,se,gradient_norm,seconds\n" << std::setprecision(17);
+  if (const nlohmann::json& state = checkpoint.state(); !state.is_null()) {
+    const auto& saved = state.at("theta");
+    if (saved.size() != theta.size())
+      throw InputError(checkpoint.file(), "/state/theta", "has the wrong number of logits", "start afresh without --resume");
+    for (std::size_t k = 0; k < theta.size(); ++k) theta[k] = read_checkpoint_double(saved[k], checkpoint.file(), "/state/theta");
+    log << state.at("log").get<std::string>();
+    o.first_iteration = state.at("iteration").get<int>() + 1;
+  }
+  int done = o.first_iteration - 1;
+  auto state = [&] {
+    const std::string text = log.str();  // one copy of the log per save, not two
+    nlohmann::json s = {{"iteration", done}, {"log", text.substr(text.find('\n') + 1)}};
+    for (double x : theta) s["theta"].push_back(checkpoint_double(x));
+    return s;
   };
-  auto args = std::make_shared<Args>();
+  auto progress = progress_bar(a.progress);
+  double total = 0;
+  try {
+    train_policy(m, structure, theta, o, [&](const TrainRecord& r) {
+      log << r.iteration << "," << r.entropy << "," << r.entropy_se << "," << r.gradient_norm << "," << r.seconds << "\n";
+      total += r.seconds;
+      done = r.iteration;
+      checkpoint.save(state);
+      if (progress) progress(static_cast<double>(r.iteration) / o.iterations, "H " + std::to_string(r.entropy).substr(0, 6));
+    });
+  } catch (const Interrupted&) {
+    checkpoint.save_interrupted(state, std::to_string(done) + " iterations");  // Ctrl-C: keep what was done
+    throw;
+  }
+  checkpoint.save(state, true);
+  finish_progress();
+  write_file_whole(a.log, log.str(), "the log");
+  write_file_whole(a.output, trained_policy_text(structure, m, theta, o), "the policy");
+  if (!a.plot.empty()) plot_training(a, o);
+  std::cerr << "apx train: " << o.iterations << " iterations in " << std::setprecision(3) << total << " s ("
+            << (o.iterations ? 1000 * total / o.iterations : 0) << " ms each); policy " << a.output << ", log "
+            << a.log << "\n";
+}
+}  // namespace
+
+void add_train(CLI::App& app) {
+  auto args = std::make_shared<TrainArgs>();
   auto* cmd = app.add_subcommand(
       "train",
       "the paper's policy gradient (Section IV): theta <- theta - eta * grad H, with the sampled estimate of M "
@@ -49,113 +176,7 @@ void add_train(CLI::App& app) {
   cmd->add_option("--compare-title", args->compare_title, "legend of the --compare curve (default \"compared run\")");
   add_checkpoint_options(cmd, args->checkpoint, "iterations", " (the log's seconds column aside)");
   cmd->callback([args] {
-    Model m = load_model(args->model);
-    Policy structure = zero_logits_policy(m, args->memory);
-    TrainOptions o;
-    o.horizon = parse_horizon(args->horizon);
-    if (o.horizon > kMaxHorizon) throw WorkRefused("horizon over the limit of " + std::to_string(kMaxHorizon));
-    o.samples = args->samples;
-    o.iterations = args->iterations;
-    o.step = args->step;
-    o.seed = args->seed;
-    o.threads = args->threads;
-    o.log2 = args->log_base == "2";
-    o.gradient = args->gradient == "exact" ? GradientSource::Exact : GradientSource::Sampled;
-    std::vector<double> theta;
-    if (args->init == "uniform01") {
-      theta = initial_logits_uniform01(structure.n_params(), args->seed);
-    } else if (args->init == "zero") {
-      theta.assign(structure.n_params(), 0.0);
-    } else {
-      if (!std::filesystem::exists(args->init))
-        throw InputError("", "--init", "\"" + args->init + "\" is neither a choice nor a file",
-                         "the choices are uniform01 (logits uniform in [0,1)), zero, or a logits policy FILE");
-      Policy p = load_policy(args->init, m);
-      if (p.param != Parameterization::Logits)
-        throw InputError(args->init, "/parameterization", "--init needs a logits policy", "give a policy with \"parameterization\": \"logits\"");
-      if (p.memory != args->memory)
-        throw InputError(args->init, "/memory", "has memory " + std::to_string(p.memory) + ", not --memory " + std::to_string(args->memory),
-                         "pass --memory " + std::to_string(p.memory));
-      for (const auto& row : p.values)
-        for (const auto& x : row) theta.push_back(x.convert_to<double>());
-    }
-    // both files are written whole at the end; whether they can be is checked now
-    check_writable(args->log, "the log");
-    check_writable(args->output, "the policy");
-    // what the run depends on (not --threads: the results do not): a checkpoint of another run is refused
-    std::ostringstream initial;
-    for (double x : theta) initial << exact_decimal(x) << ",";
-    Checkpoint checkpoint(args->checkpoint, "train", {
-        {"model", fingerprint(model_to_json(m).dump())},
-        {"initial logits", fingerprint(initial.str())},
-        {"options", "memory " + std::to_string(args->memory) + ", horizon " + std::to_string(o.horizon) + ", samples " +
-                        std::to_string(o.samples) + ", iterations " + std::to_string(o.iterations) + ", step " +
-                        exact_decimal(o.step) + ", seed " + std::to_string(o.seed) + ", gradient " + args->gradient +
-                        ", log base " + args->log_base}});
-    std::ostringstream log;
-    log << "iteration,entropy,se,gradient_norm,seconds\n" << std::setprecision(17);
-    if (const nlohmann::json& state = checkpoint.state(); !state.is_null()) {
-      const auto& saved = state.at("theta");
-      if (saved.size() != theta.size())
-        throw InputError(checkpoint.file(), "/state/theta", "has the wrong number of logits", "start afresh without --resume");
-      for (std::size_t k = 0; k < theta.size(); ++k) theta[k] = read_checkpoint_double(saved[k], checkpoint.file(), "/state/theta");
-      log << state.at("log").get<std::string>();
-      o.first_iteration = state.at("iteration").get<int>() + 1;
-    }
-    int done = o.first_iteration - 1;
-    auto state = [&] {
-      const std::string text = log.str();  // one copy of the log per save, not two
-      nlohmann::json s = {{"iteration", done}, {"log", text.substr(text.find('\n') + 1)}};
-      for (double x : theta) s["theta"].push_back(checkpoint_double(x));
-      return s;
-    };
-    auto progress = progress_bar(args->progress);
-    double total = 0;
-    try {
-      train_policy(m, structure, theta, o, [&](const TrainRecord& r) {
-        log << r.iteration << "," << r.entropy << "," << r.entropy_se << "," << r.gradient_norm << "," << r.seconds << "\n";
-        total += r.seconds;
-        done = r.iteration;
-        checkpoint.save(state);
-        if (progress) progress(static_cast<double>(r.iteration) / o.iterations, "H " + std::to_string(r.entropy).substr(0, 6));
-      });
-    } catch (const Interrupted&) {
-      checkpoint.save_interrupted(state, std::to_string(done) + " iterations");  // Ctrl-C: keep what was done
-      throw;
-    }
-    checkpoint.save(state, true);
-    finish_progress();
-    std::ostringstream out;
-    const std::string source = o.gradient == GradientSource::Exact ? "the engine's gradient (double enumeration)"
-                                                                   : "the sampled gradient, M = " + std::to_string(o.samples);
-    out << logits_policy_json(structure, m, theta,
-                              "apx train: " + std::to_string(o.iterations) + " iterations of " + source + ", step " +
-                                  std::to_string(o.step) + ", T = " + std::to_string(o.horizon) + ", seed " +
-                                  std::to_string(o.seed))
-               .dump(1)
-        << "\n";
-    write_file_whole(args->log, log.str(), "the log");
-    write_file_whole(args->output, out.str(), "the policy");
-    if (!args->plot.empty()) {
-      std::ostringstream g;
-      const bool exact = o.gradient == GradientSource::Exact;
-      // the log axis ends at the last iteration, not at the next power of ten
-      g << "set datafile separator ','\nset key top right\nset grid\nset xlabel 'iteration (log scale)'\nset logscale x\n"
-        << "set xrange [1:" << std::max(2, o.iterations) << "]\n"
-        << "set ylabel '" << (exact ? "H(S0 | Y)" : "sampled estimate of H(S0 | Y)") << " (" << (o.log2 ? "bits" : "nats")
-        << ")'\n"
-        << "set title 'policy gradient, " << (exact ? "exact gradient (every sequence, doubles)" : "M = " + std::to_string(o.samples))
-        << ", T = " << o.horizon << ", step " << o.step << "'\nplot ";
-      // the compared run first, so that this run's curve stays on top
-      if (!args->compare.empty())
-        g << "'" << args->compare << "' every ::1 using 1:2 with lines title '" << args->compare_title << "', \\\n     ";
-      g << "'" << args->log << "' every ::1 using 1:2 with lines lw 2 title 'apx train, "
-        << (exact ? "exact gradient" : "sampled gradient") << " (seed " << o.seed << ")'\n";
-      render_gnuplot(args->plot, g.str());
-    }
-    std::cerr << "apx train: " << o.iterations << " iterations in " << std::setprecision(3) << total << " s ("
-              << (o.iterations ? 1000 * total / o.iterations : 0) << " ms each); policy " << args->output << ", log "
-              << args->log << "\n";
+    run_train(*args);
     throw CLI::RuntimeError(0);
   });
 }

@@ -1,7 +1,7 @@
 // The options the CLI and Python share, declared once: per command, each option's name, kind,
 // range, default and help. The CLI's flags are made from this table (src/cli/options.cpp:
 // add_table_option), the Python module's defaults and checks are read from it
-// (python/module.cpp), and python/tests/test_options.py compares every entry with what
+// (python/module/common.hpp), and python/tests/test_options.py compares every entry with what
 // `apx CMD --help` and the Python functions' signatures show, so the two cannot disagree.
 // Light: no other apx header.
 #pragma once
