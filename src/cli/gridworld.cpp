@@ -55,17 +55,50 @@ double parse_positive_double(const std::string& text, const std::string& option)
 }
 }  // namespace
 
+namespace {
+struct GridWorldArgs {
+  int rows = 6, cols = 6;
+  std::string obstacles = "2,1 5,1 0,2 3,3", starts = "3,0:1/10 0,3:2/5 5,2:1/2", goals = "0,5 5,5";
+  std::vector<std::string> sensors;
+  std::string slip = "1/10", detection = "9/10", temperature = "0.01", discount = "0.8", stop = "0.01", sweep;
+  std::string output;
+  std::string softmax_q = "final-v";
+  bool robot_lag = false, uniform_start = false;
+};
+
+// The spec the options describe (each list and number checked, exact where it is a probability).
+GridWorldSpec gridworld_spec(const GridWorldArgs& a) {
+  GridWorldSpec s;
+  s.rows = a.rows;
+  s.cols = a.cols;
+  s.obstacles = parse_cells(a.obstacles, "--obstacles");
+  s.starts.clear();
+  for (const auto& item : split_items(a.starts)) {
+    auto colon = item.find(':');
+    if (colon == std::string::npos)
+      throw InputError("", "--starts", "'" + item + "' has no prior", "write cell:prior, e.g. 3,0:1/10");
+    s.starts.emplace_back(parse_cell(item.substr(0, colon), "--starts"), parse_probability(item.substr(colon + 1), "--starts"));
+  }
+  s.goals = parse_cells(a.goals, "--goals");
+  if (!a.sensors.empty()) {
+    s.sensors.clear();
+    for (const auto& t : a.sensors) s.sensors.push_back(parse_cells(t, "--sensor"));
+  }
+  s.slip = parse_probability(a.slip, "--slip");
+  s.detection = parse_probability(a.detection, "--detection");
+  s.temperature = parse_positive_double(a.temperature, "--temperature");
+  s.discount = parse_positive_double(a.discount, "--discount");
+  s.stop = parse_positive_double(a.stop, "--stop");
+  s.sweep_order = parse_cells(a.sweep, "--sweep-order");
+  s.robot_lag = a.robot_lag;
+  s.uniform_start = a.uniform_start;
+  s.softmax_q = softmax_q_of(a.softmax_q);
+  return s;
+}
+}  // namespace
+
 void add_gridworld(CLI::App& app) {
-  struct Args {
-    int rows = 6, cols = 6;
-    std::string obstacles = "2,1 5,1 0,2 3,3", starts = "3,0:1/10 0,3:2/5 5,2:1/2", goals = "0,5 5,5";
-    std::vector<std::string> sensors;
-    std::string slip = "1/10", detection = "9/10", temperature = "0.01", discount = "0.8", stop = "0.01", sweep;
-    std::string output;
-    std::string softmax_q = "final-v";
-    bool robot_lag = false, uniform_start = false;
-  };
-  auto args = std::make_shared<Args>();
+  auto args = std::make_shared<GridWorldArgs>();
   auto* cmd = app.add_subcommand(
       "gridworld",
       "writes the paper's grid world (Section VI), or a variant, as an apx-model/1 file. The robot's policy comes "
@@ -100,37 +133,14 @@ void add_gridworld(CLI::App& app) {
                 "NOT the paper's model: the robot moves by the action it drew at the previous state (hidden state "
                 "(s_t, s_{t-1})), to test a hypothesis about the published run");
   cmd->callback([args] {
-    GridWorldSpec s;
-    s.rows = args->rows;
-    s.cols = args->cols;
-    s.obstacles = parse_cells(args->obstacles, "--obstacles");
-    s.starts.clear();
-    for (const auto& item : split_items(args->starts)) {
-      auto colon = item.find(':');
-      if (colon == std::string::npos)
-        throw InputError("", "--starts", "'" + item + "' has no prior", "write cell:prior, e.g. 3,0:1/10");
-      s.starts.emplace_back(parse_cell(item.substr(0, colon), "--starts"), parse_probability(item.substr(colon + 1), "--starts"));
-    }
-    s.goals = parse_cells(args->goals, "--goals");
-    if (!args->sensors.empty()) {
-      s.sensors.clear();
-      for (const auto& t : args->sensors) s.sensors.push_back(parse_cells(t, "--sensor"));
-    }
-    s.slip = parse_probability(args->slip, "--slip");
-    s.detection = parse_probability(args->detection, "--detection");
-    s.temperature = parse_positive_double(args->temperature, "--temperature");
-    s.discount = parse_positive_double(args->discount, "--discount");
-    s.stop = parse_positive_double(args->stop, "--stop");
-    s.sweep_order = parse_cells(args->sweep, "--sweep-order");
-    s.robot_lag = args->robot_lag;
-    s.uniform_start = args->uniform_start;
-    s.softmax_q = softmax_q_of(args->softmax_q);
+    const GridWorldArgs& a = *args;
+    const GridWorldSpec s = gridworld_spec(a);
     GridWorld g = build_gridworld(s);
     const std::string text = gridworld_json(g, s).dump(1) + "\n";
-    if (args->output.empty()) {
+    if (a.output.empty()) {
       std::cout << text;
     } else {
-      write_file_whole(args->output, text, "the model");
+      write_file_whole(a.output, text, "the model");
     }
     std::cerr << "apx gridworld: " << g.model.n_states() << " states, " << g.model.n_actions() << " queries, "
               << g.model.n_obs() << " observations; value iteration stopped after " << g.sweeps << " sweeps\n";
