@@ -220,20 +220,120 @@ void bench_derivatives(int threads, int horizon_max, int jets_max, int peer_max,
 
 }  // namespace
 
-void add_bench(CLI::App& app) {
-  struct Args {
-    int threads = 1;
-    bool quick = false;
-    int only_case = -1;
-    std::string dump;
-    std::string only_arith;
-    std::string train;
-    int train_iterations = 2000;
-    bool derivatives = false;
-    int horizon_max = 6, jets_max = 5, peer_max = 4, peer_digits = 40;
-    std::string peer = "tools/peer_mpmath.py";
+namespace {
+struct BenchArgs {
+  int threads = 1;
+  bool quick = false;
+  int only_case = -1;
+  std::string dump;
+  std::string only_arith;
+  std::string train;
+  int train_iterations = 2000;
+  bool derivatives = false;
+  int horizon_max = 6, jets_max = 5, peer_max = 4, peer_digits = 40;
+  std::string peer = "tools/peer_mpmath.py";
+};
+
+// The first two cases' model (random_model seed 7), --derivatives' too.
+const RandomModelSpec kSmallHidden{3, 2, 3, 0.2, 12};
+
+// --train: the paper's sampled policy gradient, timed per iteration.
+void bench_train(const BenchArgs& a) {
+  Model m = load_model(a.train);
+  Policy structure = zero_logits_policy(m, 2);
+  TrainOptions o;
+  o.horizon = 10;
+  o.samples = 2000;
+  o.iterations = a.train_iterations;
+  o.threads = a.threads;
+  std::vector<double> theta = initial_logits_uniform01(structure.n_params(), 1);
+  auto log = train_policy(m, structure, theta, o, {});
+  std::vector<double> first, last, all;
+  double total = 0;
+  for (const auto& r : log) {
+    total += r.seconds;
+    all.push_back(r.seconds);
+    if (r.iteration <= 100) first.push_back(r.seconds);
+    if (r.iteration > o.iterations - 100) last.push_back(r.seconds);
+  }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : 1000 * v[v.size() / 2];
   };
-  auto args = std::make_shared<Args>();
+  std::cout << std::fixed << std::setprecision(3) << "sampled policy gradient on " << a.train
+            << " (K=2, T=10, M=2000, " << a.threads << " thread(s))\n"
+            << "  median ms per iteration: " << median(all) << " overall, " << median(first)
+            << " in the first 100, " << median(last) << " in the last 100\n"
+            << "  " << o.iterations << " iterations: " << total << " s; final estimate of H "
+            << log.back().entropy << " bits (sampled, double)\n";
+}
+
+// The engine's speed on the fixed seeded cases, every arithmetic and mode.
+void bench_cases(const BenchArgs& a) {
+  const RandomModelSpec small_hidden = kSmallHidden;
+  struct Case {
+    const char* name;
+    RandomModelSpec spec;
+    int memory, horizon;
+    bool logits, hessian;
+  };
+  std::vector<Case> cases = {
+      {"3 states, 3 actions, 2 obs, K=2, T=3, Hessian", small_hidden, 2, 3, false, true},
+      {"3 states, 3 actions, 2 obs, K=2, T=6, gradient", small_hidden, 2, a.quick ? 4 : 6, false, false},
+      {"4 states, 2 actions, 3 obs, K=1, T=6, H only", {4, 3, 2, 0.3, 12}, 1, a.quick ? 4 : 6, false, false},
+  };
+  if (!a.dump.empty()) make_dump_folder(a.dump);  // as verify --write-counterexamples does
+  std::cout << "apx bench: " << a.threads << " thread(s); seconds and rates are timings on this machine\n";
+  std::cout << std::left << std::setw(48) << "case" << std::setw(10) << "arith" << std::setw(8) << "mode"
+            << std::right << std::setw(12) << "sequences" << std::setw(10) << "classes" << std::setw(11) << "seconds"
+            << std::setw(14) << "seq/s" << std::setw(14) << "classes/s" << "\n";
+  for (std::size_t ci = 0; ci < cases.size(); ++ci) {
+    const Case& c = cases[ci];
+    if (a.only_case >= 0 && static_cast<std::size_t>(a.only_case) != ci) continue;
+    Model m = random_model(7, c.spec);
+    Policy p = random_policy(11, m, c.memory, c.logits);
+    p.file = "(bench)";
+    if (!a.dump.empty()) {
+      std::string stem = a.dump + "/bench-case" + std::to_string(ci);
+      write_case(stem + "-model.json", stem + "-policy.json", m, p);
+    }
+    for (Arithmetic ar : {Arithmetic::Exact, Arithmetic::Interval, Arithmetic::Double})
+      for (Mode mode : {Mode::Tree, Mode::Merged}) {
+        if (!a.only_arith.empty() && a.only_arith != arithmetic_name(ar)) continue;
+        EngineOptions o;
+        o.horizon = c.horizon;
+        o.arithmetic = ar;
+        o.mode = mode;
+        o.threads = a.threads;
+        o.precision_bits = ar == Arithmetic::Interval ? 53 : 128;
+        o.gradient = c.name[std::string(c.name).size() - 1] != 'y';
+        o.hessian = c.hessian;
+        EngineResult r = evaluate(m, p, o);
+        double seq = std::stod(r.sequences);
+        std::cout << std::left << std::setw(48) << c.name << std::setw(10) << arithmetic_name(ar) << std::setw(8)
+                  << (mode == Mode::Tree ? "tree" : "merged") << std::right << std::setw(12) << r.sequences
+                  << std::setw(10) << r.classes << std::setw(11) << std::fixed << std::setprecision(4) << r.seconds
+                  << std::setw(14) << std::setprecision(0) << seq / r.seconds << std::setw(14)
+                  << r.classes / r.seconds << "\n";
+        std::cout.unsetf(std::ios::floatfield);
+      }
+  }
+}
+
+void run_bench(const BenchArgs& a) {
+  if (a.derivatives) {
+    const Model m = random_model(7, kSmallHidden);
+    Policy p = random_policy(11, m, 2, true);
+    p.file = "(bench)";
+    return bench_derivatives(a.threads, a.horizon_max, a.jets_max, a.peer_max, a.peer_digits, a.peer, a.dump, m, p);
+  }
+  if (!a.train.empty()) return bench_train(a);
+  bench_cases(a);
+}
+}  // namespace
+
+void add_bench(CLI::App& app) {
+  auto args = std::make_shared<BenchArgs>();
   auto* cmd = app.add_subcommand("bench", "benchmark the engine on fixed seeded models (figures for the README)");
   add_threads_option(cmd, args->threads, "worker threads (default 1)");
   cmd->add_flag("--quick", args->quick, "smaller cases");
@@ -256,93 +356,7 @@ void add_bench(CLI::App& app) {
   cmd->add_option("--peer-max", args->peer_max, "--derivatives: the largest T run by the peer (default 4)")->check(CLI::Range(0, 12));
   cmd->add_option("--peer-digits", args->peer_digits, "--derivatives: the peer's digits (default 40)")->check(CLI::Range(10, 1000));
   cmd->callback([args] {
-    // The first two cases' model (random_model seed 7), --derivatives' too.
-    const RandomModelSpec small_hidden{3, 2, 3, 0.2, 12};
-    if (args->derivatives) {
-      const Model m = random_model(7, small_hidden);
-      Policy p = random_policy(11, m, 2, true);
-      p.file = "(bench)";
-      bench_derivatives(args->threads, args->horizon_max, args->jets_max, args->peer_max, args->peer_digits, args->peer,
-                        args->dump, m, p);
-      throw CLI::RuntimeError(0);
-    }
-    if (!args->train.empty()) {
-      Model m = load_model(args->train);
-      Policy structure = zero_logits_policy(m, 2);
-      TrainOptions o;
-      o.horizon = 10;
-      o.samples = 2000;
-      o.iterations = args->train_iterations;
-      o.threads = args->threads;
-      std::vector<double> theta = initial_logits_uniform01(structure.n_params(), 1);
-      auto log = train_policy(m, structure, theta, o, {});
-      std::vector<double> first, last, all;
-      double total = 0;
-      for (const auto& r : log) {
-        total += r.seconds;
-        all.push_back(r.seconds);
-        if (r.iteration <= 100) first.push_back(r.seconds);
-        if (r.iteration > o.iterations - 100) last.push_back(r.seconds);
-      }
-      auto median = [](std::vector<double> v) {
-        std::sort(v.begin(), v.end());
-        return v.empty() ? 0.0 : 1000 * v[v.size() / 2];
-      };
-      std::cout << std::fixed << std::setprecision(3) << "sampled policy gradient on " << args->train
-                << " (K=2, T=10, M=2000, " << args->threads << " thread(s))\n"
-                << "  median ms per iteration: " << median(all) << " overall, " << median(first)
-                << " in the first 100, " << median(last) << " in the last 100\n"
-                << "  " << o.iterations << " iterations: " << total << " s; final estimate of H "
-                << log.back().entropy << " bits (sampled, double)\n";
-      throw CLI::RuntimeError(0);
-    }
-    struct Case {
-      const char* name;
-      RandomModelSpec spec;
-      int memory, horizon;
-      bool logits, hessian;
-    };
-    std::vector<Case> cases = {
-        {"3 states, 3 actions, 2 obs, K=2, T=3, Hessian", small_hidden, 2, 3, false, true},
-        {"3 states, 3 actions, 2 obs, K=2, T=6, gradient", small_hidden, 2, args->quick ? 4 : 6, false, false},
-        {"4 states, 2 actions, 3 obs, K=1, T=6, H only", {4, 3, 2, 0.3, 12}, 1, args->quick ? 4 : 6, false, false},
-    };
-    if (!args->dump.empty()) make_dump_folder(args->dump);  // as verify --write-counterexamples does
-    std::cout << "apx bench: " << args->threads << " thread(s); seconds and rates are timings on this machine\n";
-    std::cout << std::left << std::setw(48) << "case" << std::setw(10) << "arith" << std::setw(8) << "mode"
-              << std::right << std::setw(12) << "sequences" << std::setw(10) << "classes" << std::setw(11) << "seconds"
-              << std::setw(14) << "seq/s" << std::setw(14) << "classes/s" << "\n";
-    for (std::size_t ci = 0; ci < cases.size(); ++ci) {
-      const Case& c = cases[ci];
-      if (args->only_case >= 0 && static_cast<std::size_t>(args->only_case) != ci) continue;
-      Model m = random_model(7, c.spec);
-      Policy p = random_policy(11, m, c.memory, c.logits);
-      p.file = "(bench)";
-      if (!args->dump.empty()) {
-        std::string stem = args->dump + "/bench-case" + std::to_string(ci);
-        write_case(stem + "-model.json", stem + "-policy.json", m, p);
-      }
-      for (Arithmetic ar : {Arithmetic::Exact, Arithmetic::Interval, Arithmetic::Double})
-        for (Mode mode : {Mode::Tree, Mode::Merged}) {
-          if (!args->only_arith.empty() && args->only_arith != arithmetic_name(ar)) continue;
-          EngineOptions o;
-          o.horizon = c.horizon;
-          o.arithmetic = ar;
-          o.mode = mode;
-          o.threads = args->threads;
-          o.precision_bits = ar == Arithmetic::Interval ? 53 : 128;
-          o.gradient = c.name[std::string(c.name).size() - 1] != 'y';
-          o.hessian = c.hessian;
-          EngineResult r = evaluate(m, p, o);
-          double seq = std::stod(r.sequences);
-          std::cout << std::left << std::setw(48) << c.name << std::setw(10) << arithmetic_name(ar) << std::setw(8)
-                    << (mode == Mode::Tree ? "tree" : "merged") << std::right << std::setw(12) << r.sequences
-                    << std::setw(10) << r.classes << std::setw(11) << std::fixed << std::setprecision(4) << r.seconds
-                    << std::setw(14) << std::setprecision(0) << seq / r.seconds << std::setw(14)
-                    << r.classes / r.seconds << "\n";
-          std::cout.unsetf(std::ios::floatfield);
-        }
-    }
+    run_bench(*args);
     throw CLI::RuntimeError(0);
   });
 }
