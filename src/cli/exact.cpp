@@ -41,9 +41,8 @@ nlohmann::json posterior_json(const Model& m, const std::vector<PosteriorRow>& t
 }  // namespace
 
 namespace {
-int run_exact(const ExactArgs& a) {
-  Model m = load_model(a.model, LoadOptions{a.normalize});
-  Policy p = load_policy(a.policy, m, a.normalize);
+// The engine's options from the command line (the arithmetic aside: auto mode's request says it).
+EngineOptions exact_options(const ExactArgs& a) {
   EngineOptions o;
   o.horizon = parse_horizon(a.horizon);
   o.mode = a.mode == "tree" ? Mode::Tree : a.mode == "merged" ? Mode::Merged : a.mode == "bounds" ? Mode::Bounds : Mode::Auto;
@@ -59,6 +58,65 @@ int run_exact(const ExactArgs& a) {
   o.merge_bits = a.merge_bits;
   o.derivatives = a.derivatives == "score" ? Derivatives::Score : Derivatives::Jets;
   o.progress = progress_bar(a.json && a.progress == "auto" ? "auto" : a.progress);
+  return o;
+}
+
+void print_exact_json(const ExactArgs& a, const Model& m, const Policy& p, const AutoRun& run, const nlohmann::json& over_ranks,
+                      const std::vector<PosteriorRow>& table) {
+  const EngineResult& r = run.result;
+  const PrecisionChoice& choice = run.choice;
+  nlohmann::json j = result_json(r, m, p);
+  j["mode"] = r.mode;
+  if (!over_ranks.is_null()) j["ranks"] = over_ranks;
+  if (run.planned) {
+    const ModePlan& plan = run.plan;
+    nlohmann::json pj = {{"mode", plan.mode == Mode::Tree ? "tree" : "merged"}, {"fits", plan.fits}};
+    if (plan.probed)
+      pj.update({{"probe_horizon", plan.probe_horizon},
+                 {"projected_classes", plan.projected_classes},
+                 {"projected_work_bytes", plan.projected_work},
+                 {"estimated_seconds", plan.estimated_seconds}});
+    j["plan"] = pj;
+  }
+  if (choice.chosen)
+    j["precision_choice"] = {{"first_pass_width", choice.first_width},
+                             {"target_width", a.width},
+                             {"runs", choice.runs},
+                             {"working_bits", r.working_bits}};
+  if (a.posterior) j["posterior"] = posterior_json(m, table);
+  std::cout << j.dump(1) << "\n";
+}
+
+void print_exact_text(const ExactArgs& a, const Model& m, const Policy& p, const AutoRun& run, const EngineOptions& o,
+                      const nlohmann::json& over_ranks, const std::vector<PosteriorRow>& table) {
+  const EngineResult& r = run.result;
+  const PrecisionChoice& choice = run.choice;
+  std::ostringstream note;
+  if (choice.chosen)
+    note << "precision  " << r.precision_bits << " bits (" << r.working_bits
+         << " carried), chosen from a first pass in double intervals (H's width "
+         << std::setprecision(3) << choice.first_width << " at 53 bits; --width " << a.width << ")"
+         << (choice.runs > 1 ? ", " + std::to_string(choice.runs) + " interval runs" : "") << "\n";
+  note << ranks_line(over_ranks);
+  print_summary(std::cout, r, m, p, r.mode, o.threads, note.str());
+  if (a.posterior) {
+    std::cout << "\nposterior table (exact)\n";
+    for (const auto& row : table) {
+      std::cout << "  y =";
+      for (std::size_t t = 0; t < row.actions.size(); ++t)
+        std::cout << " (" << m.actions[row.actions[t]] << "," << m.observations[row.observations[t]] << ")";
+      std::cout << "  P(y) = " << row.probability.str() << "  P(s0|y):";
+      for (std::size_t k = 0; k < row.posterior.size(); ++k)
+        std::cout << " " << m.states[m.initial_support[k]] << "=" << row.posterior[k].str();
+      std::cout << "\n";
+    }
+  }
+}
+
+int run_exact(const ExactArgs& a) {
+  Model m = load_model(a.model, LoadOptions{a.normalize});
+  Policy p = load_policy(a.policy, m, a.normalize);
+  EngineOptions o = exact_options(a);
   // The posterior table first: its refusals (irrational probabilities, --max-rows) come before
   // anything is printed, not after the whole run.
   std::vector<PosteriorRow> table;
@@ -93,53 +151,12 @@ int run_exact(const ExactArgs& a) {
     checkpoint.interrupted();
     throw;
   }
-  const EngineResult& r = run.result;
-  const PrecisionChoice& choice = run.choice;
   finish_progress();
-  const nlohmann::json over_ranks = ranks_report(r.exchanged_per_step, r.seconds);
-  if (a.json) {
-    nlohmann::json j = result_json(r, m, p);
-    j["mode"] = r.mode;
-    if (!over_ranks.is_null()) j["ranks"] = over_ranks;
-    if (run.planned) {
-      const ModePlan& plan = run.plan;
-      nlohmann::json pj = {{"mode", plan.mode == Mode::Tree ? "tree" : "merged"}, {"fits", plan.fits}};
-      if (plan.probed)
-        pj.update({{"probe_horizon", plan.probe_horizon},
-                   {"projected_classes", plan.projected_classes},
-                   {"projected_work_bytes", plan.projected_work},
-                   {"estimated_seconds", plan.estimated_seconds}});
-      j["plan"] = pj;
-    }
-    if (choice.chosen)
-      j["precision_choice"] = {{"first_pass_width", choice.first_width},
-                               {"target_width", a.width},
-                               {"runs", choice.runs},
-                               {"working_bits", r.working_bits}};
-    if (a.posterior) j["posterior"] = posterior_json(m, table);
-    std::cout << j.dump(1) << "\n";
-  } else {
-    std::ostringstream note;
-    if (choice.chosen)
-      note << "precision  " << r.precision_bits << " bits (" << r.working_bits
-           << " carried), chosen from a first pass in double intervals (H's width "
-           << std::setprecision(3) << choice.first_width << " at 53 bits; --width " << a.width << ")"
-           << (choice.runs > 1 ? ", " + std::to_string(choice.runs) + " interval runs" : "") << "\n";
-    note << ranks_line(over_ranks);
-    print_summary(std::cout, r, m, p, r.mode, o.threads, note.str());
-    if (a.posterior) {
-      std::cout << "\nposterior table (exact)\n";
-      for (const auto& row : table) {
-        std::cout << "  y =";
-        for (std::size_t t = 0; t < row.actions.size(); ++t)
-          std::cout << " (" << m.actions[row.actions[t]] << "," << m.observations[row.observations[t]] << ")";
-        std::cout << "  P(y) = " << row.probability.str() << "  P(s0|y):";
-        for (std::size_t k = 0; k < row.posterior.size(); ++k)
-          std::cout << " " << m.states[m.initial_support[k]] << "=" << row.posterior[k].str();
-        std::cout << "\n";
-      }
-    }
-  }
+  const nlohmann::json over_ranks = ranks_report(run.result.exchanged_per_step, run.result.seconds);
+  if (a.json)
+    print_exact_json(a, m, p, run, over_ranks, table);
+  else
+    print_exact_text(a, m, p, run, o, over_ranks, table);
   return 0;
 }
 }  // namespace
