@@ -83,6 +83,160 @@ PolicyRow row_from_json(const nlohmann::json& j, const std::string& file) {
 }
 }  // namespace
 
+namespace {
+// Policy k of the run, measured: apx's sampled estimate, and the certified H when it is due.
+PolicyRow measure_policy(const Model& m, const TrajectoryArgs& a, int horizon, bool log2, const std::vector<TrajectoryEntry>& policies,
+                         std::size_t k, const std::optional<Model>& generator) {
+  const Policy& p = policies[k].policy;
+  PolicyRow row;
+  row.iteration = policies[k].iteration;
+  SamplerOptions so;
+  so.horizon = horizon;
+  so.samples = a.samples;
+  so.seed = a.seed + static_cast<std::uint64_t>(row.iteration);
+  so.threads = a.threads;
+  so.gradient = false;
+  so.log2 = log2;
+  Sampler sampler(m, p);
+  if (generator) sampler.set_generator(*generator);
+  const SampledEstimate e = sampler.estimate(so);
+  row.entropy = e.entropy;
+  row.se = e.entropy_se;
+  // the certified value, for every N-th policy and the last
+  if (a.certify_every > 0 && (k % static_cast<std::size_t>(a.certify_every) == 0 || k + 1 == policies.size())) {
+    BoundsOptions bo;
+    bo.horizon = horizon;
+    bo.log2 = log2;
+    bo.max_beliefs = 5e7;
+    bo.merge_bits = a.certify_merge_bits;
+    const BoundsResult b = bounds_policy_entropy(m, p, bo);
+    row.certified = true;
+    row.lower = b.lower;
+    row.upper = b.upper;
+  }
+  return row;
+}
+
+// The rows against the logged curve: the table's CSV and the statistics the summary prints.
+struct CurveComparison {
+  std::string csv;
+  int certified = 0, cert_pub = 0;
+  double cert_gap = 0, cert_dev = 0;  // sum of published - certified; largest |apx sampled - certified| / se
+  double cert_width = 0;              // widest certified enclosure
+  double zc = 0;
+  int compared = 0, outside = 0;
+  double zsum = 0, z2sum = 0, gap = 0;
+  double z_first = std::nan("");  // z of the first compared policy (iteration 0 on a published run)
+  int it_first = -1;
+};
+
+CurveComparison compare_with_curve(const std::vector<PolicyRow>& rows, const std::map<int, double>& curve, const TrajectoryArgs& a) {
+  CurveComparison c;
+  std::ostringstream csv;
+  csv << "iteration,published,apx_sampled,apx_se,z,certified_lower,certified_upper,z_certified\n" << std::setprecision(10);
+  c.zc = two_sided_normal_quantile(1 - a.confidence);
+  for (const PolicyRow& row : rows) {
+    const int it = row.iteration;
+    auto pub = curve.find(it + 1);
+    std::string cert_cols = ",,";
+    double cert_mid = std::nan("");
+    if (row.certified) {
+      std::ostringstream cc;
+      cc << std::setprecision(17) << "," << row.lower << "," << row.upper;
+      cert_cols = cc.str();
+      cert_mid = 0.5 * (row.lower + row.upper);
+      c.cert_width = std::max(c.cert_width, row.upper - row.lower);
+      c.cert_dev = std::max(c.cert_dev, std::abs(row.entropy - cert_mid) / row.se);
+      ++c.certified;
+    }
+    csv << it << ",";
+    if (pub == curve.end()) {
+      csv << "," << row.entropy << "," << row.se << "," << cert_cols << ",\n";
+      continue;
+    }
+    // the published estimate's own standard error, from apx's spread at the run's M = 2000
+    const double se_pub = row.se * std::sqrt(static_cast<double>(a.samples) / 2000.0);
+    const double z = (pub->second - row.entropy) / std::sqrt(se_pub * se_pub + row.se * row.se);
+    csv << pub->second << "," << row.entropy << "," << row.se << "," << z << cert_cols << ",";
+    if (!std::isnan(cert_mid)) {
+      csv << (pub->second - cert_mid) / se_pub;
+      c.cert_gap += pub->second - cert_mid;
+      ++c.cert_pub;
+    }
+    csv << "\n";
+    if (c.compared == 0) {
+      c.z_first = z;
+      c.it_first = it;
+    }
+    ++c.compared;
+    c.zsum += z;
+    c.z2sum += z * z;
+    c.gap += pub->second - row.entropy;
+    if (std::abs(z) > c.zc) ++c.outside;
+  }
+  c.csv = csv.str();
+  return c;
+}
+
+// The summary; whether the logged estimates agree with the model.
+bool print_curve_comparison(const CurveComparison& c, const TrajectoryArgs& a, bool generator) {
+  const double expected = c.compared * (1 - a.confidence);
+  const bool consistent = c.outside <= std::max(1.0, 3 * expected);
+  std::ostringstream width;
+  width << std::setprecision(2) << c.cert_width;
+  std::cout << std::setprecision(4) << "policies compared " << c.compared << " (apx: " << a.samples
+            << " sampled trajectories each, double; the run: M = 2000 assumed)\n"
+            << (generator ? "trajectories drawn from " + a.generator + ", posteriors from the model\n" : "")
+            << "mean of published - apx " << c.gap / c.compared << " (bits)\n"
+            << "mean z " << c.zsum / c.compared << "; |z| > " << c.zc << " for " << c.outside << " of " << c.compared
+            << " (about " << expected << " expected by chance)\n"
+            << "z of the first policy (iteration " << c.it_first << ") " << c.z_first << "\n"
+            << "sum of z^2 " << c.z2sum << " over " << c.compared << " policies (chi-square with " << c.compared
+            << " degrees of freedom if the log estimates this model: P(larger) = "
+            << boost::math::gamma_q(0.5 * c.compared, 0.5 * c.z2sum) << ")\n"
+            << "lower tail of the same chi-square: P(smaller) = " << boost::math::gamma_p(0.5 * c.compared, 0.5 * c.z2sum)
+            << " (small when the log scatters less than this model predicts)\n"
+            << (c.certified > 0 ? "certified H for " + std::to_string(c.certified) +
+                                      " policies (interval, bounds mode): apx's sampled estimates within " +
+                                      std::to_string(c.cert_dev) + " standard errors of them; mean of published - certified " +
+                                      std::to_string(c.cert_pub ? c.cert_gap / c.cert_pub : 0.0) + " bits; widest enclosure " +
+                                      width.str() + "\n"
+                                : "")
+            << (consistent ? "CONSISTENT" : "INCONSISTENT") << ": the logged estimates "
+            << (consistent ? "agree" : "do not agree") << " with the model as given\n"
+            << "table " << a.csv << "\n";
+  return consistent;
+}
+
+void plot_curve_comparison(const TrajectoryArgs& a, bool certified) {
+  std::ostringstream g;
+  g << "set datafile separator ','\nset key top right\nset grid\n"
+    << "set xlabel 'iteration'\nset ylabel 'H(S0 | Y) estimate (bits)'\n"
+    << "set title 'published run against apx (sampled, " << a.samples << " trajectories per policy)'\n"
+    << "plot '" << a.csv << "' every ::1 using 1:2 with linespoints title 'published log (M = 2000)', \\\n"
+    << "     '' every ::1 using 1:3:4 with yerrorlines title 'apx sampled, same policy'"
+    << (certified ? ", \\\n     '' every ::1 using 1:6 with points pt 7 ps 1.2 title 'apx certified (exact enumeration)'" : "")
+    << "\n";
+  render_gnuplot(a.plot, g.str());
+  std::cout << "figure " << a.plot << ".png, " << a.plot << ".svg\n";
+}
+
+// The rows a checkpoint recorded, checked against the trajectory's iterations.
+std::vector<PolicyRow> restored_rows(const Checkpoint& checkpoint, const std::vector<TrajectoryEntry>& policies) {
+  std::vector<PolicyRow> rows;
+  const nlohmann::json& state = checkpoint.state();
+  if (state.is_null()) return rows;
+  if (!state.contains("rows") || !state["rows"].is_array() || state["rows"].size() > policies.size())
+    throw InputError(checkpoint.file(), "/state/rows", "does not hold this run's policies", "start afresh without --resume");
+  for (const auto& j : state["rows"]) {
+    rows.push_back(row_from_json(j, checkpoint.file()));
+    if (rows.back().iteration != policies[rows.size() - 1].iteration)
+      throw InputError(checkpoint.file(), "/state/rows", "does not follow the trajectory's iterations", "start afresh without --resume");
+  }
+  return rows;
+}
+}  // namespace
+
 int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, bool log2) {
   if (a.curve.empty()) throw InputError("", "--curve", "--trajectory needs --curve", "give the run's logged estimates");
   // each file read once: parsed, and fingerprinted for the checkpoint
@@ -115,146 +269,27 @@ int crosscheck_trajectory(const Model& m, const TrajectoryArgs& a, int horizon, 
                                          ", seed " + std::to_string(a.seed) + ", certify every " +
                                          std::to_string(a.certify_every) + ", certify merge bits " +
                                          std::to_string(a.certify_merge_bits) + ", log base " + (log2 ? "2" : "e")}});
-  const std::size_t n_pol = policies.size();
-  std::vector<PolicyRow> rows;
-  if (const nlohmann::json& state = checkpoint.state(); !state.is_null()) {
-    if (!state.contains("rows") || !state["rows"].is_array() || state["rows"].size() > n_pol)
-      throw InputError(checkpoint.file(), "/state/rows", "does not hold this run's policies", "start afresh without --resume");
-    for (const auto& j : state["rows"]) {
-      rows.push_back(row_from_json(j, checkpoint.file()));
-      if (rows.back().iteration != policies[rows.size() - 1].iteration)
-        throw InputError(checkpoint.file(), "/state/rows", "does not follow the trajectory's iterations",
-                         "start afresh without --resume");
-    }
-  }
+  std::vector<PolicyRow> rows = restored_rows(checkpoint, policies);
   auto state = [&] {
     nlohmann::json done = nlohmann::json::array();
     for (const PolicyRow& r : rows) done.push_back(row_json(r));
     return nlohmann::json{{"rows", done}};
   };
   try {
-    for (std::size_t k = rows.size(); k < n_pol; ++k) {
-      const Policy& p = policies[k].policy;
-      PolicyRow row;
-      row.iteration = policies[k].iteration;
-      SamplerOptions so;
-      so.horizon = horizon;
-      so.samples = a.samples;
-      so.seed = a.seed + static_cast<std::uint64_t>(row.iteration);
-      so.threads = a.threads;
-      so.gradient = false;
-      so.log2 = log2;
-      Sampler sampler(m, p);
-      if (generator) sampler.set_generator(*generator);
-      const SampledEstimate e = sampler.estimate(so);
-      row.entropy = e.entropy;
-      row.se = e.entropy_se;
-      // the certified value, for every N-th policy and the last
-      if (a.certify_every > 0 && (k % static_cast<std::size_t>(a.certify_every) == 0 || k + 1 == n_pol)) {
-        BoundsOptions bo;
-        bo.horizon = horizon;
-        bo.log2 = log2;
-        bo.max_beliefs = 5e7;
-        bo.merge_bits = a.certify_merge_bits;
-        const BoundsResult b = bounds_policy_entropy(m, p, bo);
-        row.certified = true;
-        row.lower = b.lower;
-        row.upper = b.upper;
-      }
-      rows.push_back(row);
+    for (std::size_t k = rows.size(); k < policies.size(); ++k) {
+      rows.push_back(measure_policy(m, a, horizon, log2, policies, k, generator));
       checkpoint.save(state);
     }
   } catch (const Interrupted&) {
-    checkpoint.save_interrupted(state, std::to_string(rows.size()) + " of " + std::to_string(n_pol) + " policies");
+    checkpoint.save_interrupted(state, std::to_string(rows.size()) + " of " + std::to_string(policies.size()) + " policies");
     throw;
   }
   checkpoint.save(state, true);
-  std::ostringstream csv;
-  csv << "iteration,published,apx_sampled,apx_se,z,certified_lower,certified_upper,z_certified\n" << std::setprecision(10);
-  int certified = 0, cert_pub = 0;
-  double cert_gap = 0, cert_dev = 0;  // sum of published - certified; largest |apx sampled - certified| / se
-  double cert_width = 0;              // widest certified enclosure
-  const double zc = two_sided_normal_quantile(1 - a.confidence);
-  int compared = 0, outside = 0;
-  double zsum = 0, z2sum = 0, gap = 0;
-  double z_first = std::nan("");  // z of the first compared policy (iteration 0 on a published run)
-  int it_first = -1;
-  for (const PolicyRow& row : rows) {
-    const int it = row.iteration;
-    auto pub = curve.find(it + 1);
-    std::string cert_cols = ",,";
-    double cert_mid = std::nan("");
-    if (row.certified) {
-      std::ostringstream c;
-      c << std::setprecision(17) << "," << row.lower << "," << row.upper;
-      cert_cols = c.str();
-      cert_mid = 0.5 * (row.lower + row.upper);
-      cert_width = std::max(cert_width, row.upper - row.lower);
-      cert_dev = std::max(cert_dev, std::abs(row.entropy - cert_mid) / row.se);
-      ++certified;
-    }
-    csv << it << ",";
-    if (pub == curve.end()) {
-      csv << "," << row.entropy << "," << row.se << "," << cert_cols << ",\n";
-      continue;
-    }
-    // the published estimate's own standard error, from apx's spread at the run's M = 2000
-    const double se_pub = row.se * std::sqrt(static_cast<double>(a.samples) / 2000.0);
-    const double z = (pub->second - row.entropy) / std::sqrt(se_pub * se_pub + row.se * row.se);
-    csv << pub->second << "," << row.entropy << "," << row.se << "," << z << cert_cols << ",";
-    if (!std::isnan(cert_mid)) {
-      csv << (pub->second - cert_mid) / se_pub;
-      cert_gap += pub->second - cert_mid;
-      ++cert_pub;
-    }
-    csv << "\n";
-    if (compared == 0) {
-      z_first = z;
-      it_first = it;
-    }
-    ++compared;
-    zsum += z;
-    z2sum += z * z;
-    gap += pub->second - row.entropy;
-    if (std::abs(z) > zc) ++outside;
-  }
-  if (compared == 0) throw InputError(a.curve, "", "no iteration of the trajectory has a logged estimate", "check the files");
-  write_file_whole(a.csv, csv.str(), "the table");
-  const double expected = compared * (1 - a.confidence);
-  const bool consistent = outside <= std::max(1.0, 3 * expected);
-  std::cout << std::setprecision(4) << "policies compared " << compared << " (apx: " << a.samples
-            << " sampled trajectories each, double; the run: M = 2000 assumed)\n"
-            << (generator ? "trajectories drawn from " + a.generator + ", posteriors from the model\n" : "")
-            << "mean of published - apx " << gap / compared << " (bits)\n"
-            << "mean z " << zsum / compared << "; |z| > " << zc << " for " << outside << " of " << compared
-            << " (about " << expected << " expected by chance)\n"
-            << "z of the first policy (iteration " << it_first << ") " << z_first << "\n"
-            << "sum of z^2 " << z2sum << " over " << compared << " policies (chi-square with " << compared
-            << " degrees of freedom if the log estimates this model: P(larger) = "
-            << boost::math::gamma_q(0.5 * compared, 0.5 * z2sum) << ")\n"
-            << "lower tail of the same chi-square: P(smaller) = " << boost::math::gamma_p(0.5 * compared, 0.5 * z2sum)
-            << " (small when the log scatters less than this model predicts)\n"
-            << (certified > 0 ? "certified H for " + std::to_string(certified) +
-                                      " policies (interval, bounds mode): apx's sampled estimates within " +
-                                      std::to_string(cert_dev) + " standard errors of them; mean of published - certified " +
-                                      std::to_string(cert_pub ? cert_gap / cert_pub : 0.0) + " bits; widest enclosure " +
-                                      [&] { std::ostringstream w; w << std::setprecision(2) << cert_width; return w.str(); }() + "\n"
-                              : "")
-            << (consistent ? "CONSISTENT" : "INCONSISTENT") << ": the logged estimates "
-            << (consistent ? "agree" : "do not agree") << " with the model as given\n"
-            << "table " << a.csv << "\n";
-  if (!a.plot.empty()) {
-    std::ostringstream g;
-    g << "set datafile separator ','\nset key top right\nset grid\n"
-      << "set xlabel 'iteration'\nset ylabel 'H(S0 | Y) estimate (bits)'\n"
-      << "set title 'published run against apx (sampled, " << a.samples << " trajectories per policy)'\n"
-      << "plot '" << a.csv << "' every ::1 using 1:2 with linespoints title 'published log (M = 2000)', \\\n"
-      << "     '' every ::1 using 1:3:4 with yerrorlines title 'apx sampled, same policy'"
-      << (certified > 0 ? ", \\\n     '' every ::1 using 1:6 with points pt 7 ps 1.2 title 'apx certified (exact enumeration)'" : "")
-      << "\n";
-    render_gnuplot(a.plot, g.str());
-    std::cout << "figure " << a.plot << ".png, " << a.plot << ".svg\n";
-  }
+  const CurveComparison c = compare_with_curve(rows, curve, a);
+  if (c.compared == 0) throw InputError(a.curve, "", "no iteration of the trajectory has a logged estimate", "check the files");
+  write_file_whole(a.csv, c.csv, "the table");
+  const bool consistent = print_curve_comparison(c, a, generator.has_value());
+  if (!a.plot.empty()) plot_curve_comparison(a, c.certified > 0);
   return consistent ? 0 : 1;
 }
 
