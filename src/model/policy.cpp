@@ -76,6 +76,55 @@ std::string Policy::history_label(int q, const Model& m) const {
   return s + "]";
 }
 
+namespace {
+// A row's history as observation indices, at most K of them.
+std::vector<int> history_at(const nlohmann::json& row, const std::string& pr, const std::string& file, const Model& m, int K) {
+  std::vector<int> h;
+  const auto& hj = row.at("history");
+  for (std::size_t i = 0; i < hj.size(); ++i) {
+    std::string ph = json_child(json_child(pr, "history"), i);
+    std::string name = name_at(hj[i], file, ph);
+    int o = m.index_of_observation(name);
+    if (o < 0) throw InputError(file, ph, "unknown observation \"" + excerpt(name) + "\"", "use the model's observation names");
+    h.push_back(o);
+  }
+  if (static_cast<int>(h.size()) > K)
+    throw InputError(file, json_child(pr, "history"), "history of length " + std::to_string(h.size()) + " is longer than memory K=" + std::to_string(K),
+                     "shorten the history or raise \"memory\"");
+  return h;
+}
+
+// A row's values by action; a probability row sums to 1 exactly, or is rescaled under {normalize}.
+std::vector<Rational> row_values(const nlohmann::json& row, const std::string& pr, const std::string& file, const Model& m,
+                                 const Policy& p, bool normalize) {
+  std::string pv = json_child(pr, "values");
+  if (!row.contains("values") || !row.at("values").is_object())
+    throw InputError(file, pv, "must be an object mapping action names to values");
+  const auto& vals = row.at("values");
+  std::vector<Rational> v(p.n_actions, Rational(0));
+  for (auto it = vals.begin(); it != vals.end(); ++it) {
+    std::string pa = json_child(pv, it.key());
+    int a = m.index_of_action(it.key());
+    if (a < 0) throw InputError(file, pa, "unknown action \"" + excerpt(it.key()) + "\"", "use the model's action names");
+    v[a] = rational_at(it.value(), file, pa);
+    if (p.param == Parameterization::Probabilities && v[a] < 0) throw InputError(file, pa, "negative probability " + to_display(v[a]));
+  }
+  if (p.param == Parameterization::Probabilities) {
+    Rational sum = 0;
+    for (const auto& x : v) sum += x;
+    if (sum != 1) {
+      if (!normalize || sum == 0)
+        throw InputError(file, pv, "probabilities sum to " + to_display(sum) + ", not exactly 1",
+                         sum == 0 ? "give the row some positive mass" : "correct the row, or pass {normalize} to rescale it");
+      warn(escape_braces(file) + ": at " + escape_braces(pv) + ": row sums to " + to_display(sum) + " (deviation " +
+           to_display(Rational(sum - 1)) + "); renormalised because of {normalize}");
+      for (auto& x : v) x /= sum;
+    }
+  }
+  return v;
+}
+}  // namespace
+
 Policy policy_from_json(const nlohmann::json& j, const std::string& file, const Model& m, bool normalize) {
   if (!j.is_object()) throw InputError(file, "", "a policy must be a JSON object");
   if (!j.contains("format") || j.at("format") != "apx-policy/1")
@@ -114,45 +163,11 @@ Policy policy_from_json(const nlohmann::json& j, const std::string& file, const 
     const auto& row = rows[r];
     if (!row.is_object() || !row.contains("history") || !row.at("history").is_array())
       throw InputError(file, pr, "a row needs \"history\" (an array of observation names) and \"values\"");
-    std::vector<int> h;
-    const auto& hj = row.at("history");
-    for (std::size_t i = 0; i < hj.size(); ++i) {
-      std::string ph = json_child(json_child(pr, "history"), i);
-      std::string name = name_at(hj[i], file, ph);
-      int o = m.index_of_observation(name);
-      if (o < 0) throw InputError(file, ph, "unknown observation \"" + excerpt(name) + "\"", "use the model's observation names");
-      h.push_back(o);
-    }
-    if (static_cast<int>(h.size()) > K)
-      throw InputError(file, json_child(pr, "history"), "history of length " + std::to_string(h.size()) + " is longer than memory K=" + std::to_string(K),
-                       "shorten the history or raise \"memory\"");
+    std::vector<int> h = history_at(row, pr, file, m, K);
     int q = index.at(h);
     if (seen[q]) throw InputError(file, json_child(pr, "history"), "a second row for the same history");
     seen[q] = true;
-    std::string pv = json_child(pr, "values");
-    if (!row.contains("values") || !row.at("values").is_object())
-      throw InputError(file, pv, "must be an object mapping action names to values");
-    const auto& vals = row.at("values");
-    std::vector<Rational> v(p.n_actions, Rational(0));
-    for (auto it = vals.begin(); it != vals.end(); ++it) {
-      std::string pa = json_child(pv, it.key());
-      int a = m.index_of_action(it.key());
-      if (a < 0) throw InputError(file, pa, "unknown action \"" + excerpt(it.key()) + "\"", "use the model's action names");
-      v[a] = rational_at(it.value(), file, pa);
-      if (p.param == Parameterization::Probabilities && v[a] < 0) throw InputError(file, pa, "negative probability " + to_display(v[a]));
-    }
-    if (p.param == Parameterization::Probabilities) {
-      Rational sum = 0;
-      for (const auto& x : v) sum += x;
-      if (sum != 1) {
-        if (!normalize || sum == 0)
-          throw InputError(file, pv, "probabilities sum to " + to_display(sum) + ", not exactly 1",
-                           sum == 0 ? "give the row some positive mass" : "correct the row, or pass {normalize} to rescale it");
-        warn(escape_braces(file) + ": at " + escape_braces(pv) + ": row sums to " + to_display(sum) + " (deviation " +
-             to_display(Rational(sum - 1)) + "); renormalised because of {normalize}");
-        for (auto& x : v) x /= sum;
-      }
-    }
+    const std::vector<Rational> v = row_values(row, pr, file, m, p, normalize);
     p.values[q] = v;
   }
   return p;
