@@ -47,38 +47,47 @@ bool within_size(const Rational& q) {
 }
 }  // namespace
 
-std::optional<Rational> parse_rational(const std::string& text, RationalError* why) {
-  RationalError dummy;
-  RationalError& err = why ? *why : dummy;
-  err = RationalError::Syntax;
-  std::string s = text;
-  if (s.empty()) return std::nullopt;
-  if (s.size() > kMaxRationalChars) {
+namespace {
+// q, or nothing (TooLarge) when its numerator or denominator is over the bits allowed.
+std::optional<Rational> sized(Rational q, bool negative, RationalError& err) {
+  if (!within_size(q)) {
     err = RationalError::TooLarge;
     return std::nullopt;
   }
-  bool negative = false;
-  std::size_t i = 0;
-  if (s[0] == '-' || s[0] == '+') {
-    negative = s[0] == '-';
-    i = 1;
+  err = RationalError::None;
+  return negative ? Rational(-q) : q;
+}
+
+// digits/digits
+std::optional<Rational> parse_fraction(const std::string& body, std::size_t slash, bool negative, RationalError& err) {
+  std::string num = body.substr(0, slash), den = body.substr(slash + 1);
+  if (!all_digits(num) || !all_digits(den)) return std::nullopt;
+  boost::multiprecision::mpz_int n = decimal_integer(num), d = decimal_integer(den);
+  if (d == 0) return std::nullopt;
+  return sized(Rational(n, d), negative, err);
+}
+
+// An exponent's text, [+-] digits, into e; false when it is not one (TooLarge past 7 digits).
+bool parse_exponent(const std::string& exps, long& e, RationalError& err) {
+  bool eneg = false;
+  std::size_t k = 0;
+  if (exps[0] == '+' || exps[0] == '-') {
+    eneg = exps[0] == '-';
+    k = 1;
   }
-  std::string body = s.substr(i);
-  auto slash = body.find('/');
-  if (slash != std::string::npos) {
-    std::string num = body.substr(0, slash), den = body.substr(slash + 1);
-    if (!all_digits(num) || !all_digits(den)) return std::nullopt;
-    boost::multiprecision::mpz_int n = decimal_integer(num), d = decimal_integer(den);
-    if (d == 0) return std::nullopt;
-    Rational q(n, d);
-    if (!within_size(q)) {
-      err = RationalError::TooLarge;
-      return std::nullopt;
-    }
-    err = RationalError::None;
-    return negative ? Rational(-q) : q;
+  std::string ed = exps.substr(k);
+  if (!all_digits(ed)) return false;
+  if (ed.size() > 7) {
+    err = RationalError::TooLarge;
+    return false;
   }
-  // decimal: digits [. digits] [e|E [+-] digits]
+  e = std::stol(ed);
+  if (eneg) e = -e;
+  return true;
+}
+
+// digits [. digits] [e|E [+-] digits]
+std::optional<Rational> parse_decimal(const std::string& body, bool negative, RationalError& err) {
   std::string mant = body, exps;
   auto epos = body.find_first_of("eE");
   if (epos != std::string::npos) {
@@ -97,22 +106,7 @@ std::optional<Rational> parse_rational(const std::string& text, RationalError* w
   if (!fp.empty() && !all_digits(fp)) return std::nullopt;
   if (dot != std::string::npos && ip.empty() && fp.empty()) return std::nullopt;
   long e = 0;
-  if (!exps.empty()) {
-    bool eneg = false;
-    std::size_t k = 0;
-    if (exps[0] == '+' || exps[0] == '-') {
-      eneg = exps[0] == '-';
-      k = 1;
-    }
-    std::string ed = exps.substr(k);
-    if (!all_digits(ed)) return std::nullopt;
-    if (ed.size() > 7) {
-      err = RationalError::TooLarge;
-      return std::nullopt;
-    }
-    e = std::stol(ed);
-    if (eneg) e = -e;
-  }
+  if (!exps.empty() && !parse_exponent(exps, e, err)) return std::nullopt;
   std::string digits = ip + fp;
   e -= static_cast<long>(fp.size());
   if (e > kMaxDecimalExponent || e < -kMaxDecimalExponent) {
@@ -125,12 +119,29 @@ std::optional<Rational> parse_rational(const std::string& text, RationalError* w
     q *= pow10(e);
   else
     q /= pow10(-e);
-  if (!within_size(q)) {
+  return sized(q, negative, err);
+}
+}  // namespace
+
+std::optional<Rational> parse_rational(const std::string& text, RationalError* why) {
+  RationalError dummy;
+  RationalError& err = why ? *why : dummy;
+  err = RationalError::Syntax;
+  const std::string& s = text;
+  if (s.empty()) return std::nullopt;
+  if (s.size() > kMaxRationalChars) {
     err = RationalError::TooLarge;
     return std::nullopt;
   }
-  err = RationalError::None;
-  return negative ? Rational(-q) : q;
+  bool negative = false;
+  std::size_t i = 0;
+  if (s[0] == '-' || s[0] == '+') {
+    negative = s[0] == '-';
+    i = 1;
+  }
+  const std::string body = s.substr(i);
+  const auto slash = body.find('/');
+  return slash != std::string::npos ? parse_fraction(body, slash, negative, err) : parse_decimal(body, negative, err);
 }
 
 std::string to_display(const Rational& q) {
