@@ -25,61 +25,73 @@ std::string double_text(double x) {
 }
 }  // namespace
 
-std::string export_drn(const Model& m, const Policy& p, const DrnExportOptions& options, DrnExportSummary& summary) {
-  const int N = m.n_states(), O = m.n_obs(), A = m.n_actions(), T = options.horizon;
-  summary.exact = p.has_rational_probabilities();
-  std::vector<std::vector<Rational>> pi_q;
-  std::vector<std::vector<double>> pi_d;
-  if (summary.exact) {
-    pi_q = p.rational_probabilities();
-  } else {
-    for (int q = 0; q < p.n_memory(); ++q) {
-      double hi = -1e300;
-      for (int a = 0; a < A; ++a) hi = std::max(hi, p.values[q][a].convert_to<double>());
-      std::vector<double> row(static_cast<std::size_t>(A));
-      double sum = 0;
-      for (int a = 0; a < A; ++a) sum += row[a] = std::exp(p.values[q][a].convert_to<double>() - hi);
-      for (auto& x : row) x /= sum;
-      pi_d.push_back(row);
-    }
+namespace {
+// pi(a | q) in doubles: the softmax of a logits policy, its largest logit subtracted first.
+std::vector<std::vector<double>> softmax_doubles(const Policy& p) {
+  std::vector<std::vector<double>> pi;
+  const int A = p.n_actions;
+  for (int q = 0; q < p.n_memory(); ++q) {
+    double hi = -1e300;
+    for (int a = 0; a < A; ++a) hi = std::max(hi, p.values[q][a].convert_to<double>());
+    std::vector<double> row(static_cast<std::size_t>(A));
+    double sum = 0;
+    for (int a = 0; a < A; ++a) sum += row[a] = std::exp(p.values[q][a].convert_to<double>() - hi);
+    for (auto& x : row) x /= sum;
+    pi.push_back(row);
   }
-  // (t, q, s, o + 1) -> index; o + 1 = 0 is "none"
+  return pi;
+}
+
+// The product of model and policy up to the horizon: states (t, q, s, o + 1) (o + 1 = 0 is
+// "none"), numbered from 1 in breadth-first order (0 is the root), and each one's row.
+struct ProductChain {
   using Key = std::tuple<int, int, int, int>;
-  std::map<Key, std::uint64_t> index;
-  std::vector<Key> keys;
   struct Row {
     std::map<std::uint64_t, Rational> exact;
     std::map<std::uint64_t, double> approx;
   };
+  std::map<Key, std::uint64_t> index;
+  std::vector<Key> keys;
   std::vector<Row> rows;
-  auto state_of = [&](const Key& k) {
+  Row root;
+
+  std::uint64_t state_of(const Key& k, const DrnExportOptions& options) {
     auto [it, fresh] = index.emplace(k, keys.size() + 1);  // 0 is the root
     if (fresh) {
       if (keys.size() + 1 >= options.max_states)
         throw WorkRefused("the product of model and policy has more than " + std::to_string(options.max_states) +
-                          " states by step " + std::to_string(std::get<0>(k)) + " (of " + std::to_string(T + 1) +
-                          "); horizon " + std::to_string(std::max(0, std::get<0>(k) - 2)) +
-                          " fits, or raise {max_states}");
+                          " states by step " + std::to_string(std::get<0>(k)) + " (of " + std::to_string(options.horizon + 1) +
+                          "); horizon " + std::to_string(std::max(0, std::get<0>(k) - 2)) + " fits, or raise {max_states}");
       keys.push_back(k);
       rows.emplace_back();
     }
     return it->second;
-  };
-  Row root;
+  }
+};
+
+ProductChain build_product(const Model& m, const Policy& p, const DrnExportOptions& options, bool exact) {
+  const int N = m.n_states(), O = m.n_obs(), A = m.n_actions(), T = options.horizon;
+  std::vector<std::vector<Rational>> pi_q;
+  std::vector<std::vector<double>> pi_d;
+  if (exact)
+    pi_q = p.rational_probabilities();
+  else
+    pi_d = softmax_doubles(p);
+  ProductChain c;
   for (int s = 0; s < N; ++s)
     if (m.initial[s] != 0) {
-      const std::uint64_t k = state_of(Key{0, 0, s, 0});
-      root.exact[k] = m.initial[s];
-      root.approx[k] = m.initial[s].convert_to<double>();
+      const std::uint64_t k = c.state_of(ProductChain::Key{0, 0, s, 0}, options);
+      c.root.exact[k] = m.initial[s];
+      c.root.approx[k] = m.initial[s].convert_to<double>();
     }
   // breadth first: keys grow while the loop runs, layer by layer (t increases with the index)
-  for (std::size_t i = 0; i < keys.size(); ++i) {
-    const auto [t, q, s, last] = keys[i];
+  for (std::size_t i = 0; i < c.keys.size(); ++i) {
+    const auto [t, q, s, last] = c.keys[i];
     if (t == T + 1) continue;  // absorbing, written below
     const int state = s;  // a lambda cannot capture a structured binding before C++20 (clang)
     const auto& P_of = [&](int a) -> const std::vector<Rational>& { return m.transition_of(a)[state]; };
     for (int a = 0; a < A; ++a) {
-      const bool zero = summary.exact ? pi_q[q][a] == 0 : pi_d[q][a] == 0;
+      const bool zero = exact ? pi_q[q][a] == 0 : pi_d[q][a] == 0;
       if (zero) continue;
       for (int o = 0; o < O; ++o) {
         if (m.emission[s][a][o] == 0) continue;
@@ -87,23 +99,30 @@ std::string export_drn(const Model& m, const Policy& p, const DrnExportOptions& 
         for (int u = 0; u < N; ++u) {
           const Rational& tr = P_of(a)[u];
           if (tr == 0) continue;
-          const std::uint64_t k = state_of(Key{t + 1, q2, u, o + 1});
-          if (summary.exact) {
-            rows[i].exact[k] += pi_q[q][a] * m.emission[s][a][o] * tr;
-          } else {
-            rows[i].approx[k] += pi_d[q][a] * (m.emission[s][a][o] * tr).convert_to<double>();
-          }
+          const std::uint64_t k = c.state_of(ProductChain::Key{t + 1, q2, u, o + 1}, options);
+          if (exact)
+            c.rows[i].exact[k] += pi_q[q][a] * m.emission[s][a][o] * tr;
+          else
+            c.rows[i].approx[k] += pi_d[q][a] * (m.emission[s][a][o] * tr).convert_to<double>();
         }
       }
     }
   }
-  summary.states = keys.size() + 1;
+  return c;
+}
+}  // namespace
+
+std::string export_drn(const Model& m, const Policy& p, const DrnExportOptions& options, DrnExportSummary& summary) {
+  const int T = options.horizon;
+  summary.exact = p.has_rational_probabilities();
+  const ProductChain c = build_product(m, p, options, summary.exact);
+  summary.states = c.keys.size() + 1;
   std::ostringstream out;
   out << "// apx export drn: the product of model " << (m.name.empty() ? m.file : m.name) << " and a memory-" << p.memory
       << " policy up to horizon " << T << " (states (step, memory, state, last observation))\n"
       << "@type: DTMC\n@value_type: " << (summary.exact ? "rational" : "double") << "\n@parameters\n\n@reward_models\n\n"
       << "@nr_states\n" << summary.states << "\n@nr_choices\n" << summary.states << "\n@model\n";
-  auto write_row = [&](const Row& r) {
+  auto write_row = [&](const ProductChain::Row& r) {
     if (summary.exact) {
       for (const auto& [k, v] : r.exact) out << "\t\t" << k << " : " << v.str() << "\n", ++summary.transitions;
     } else {
@@ -111,9 +130,9 @@ std::string export_drn(const Model& m, const Policy& p, const DrnExportOptions& 
     }
   };
   out << "state 0 init\n\taction 0\n";
-  write_row(root);
-  for (std::size_t i = 0; i < keys.size(); ++i) {
-    const auto [t, q, s, last] = keys[i];
+  write_row(c.root);
+  for (std::size_t i = 0; i < c.keys.size(); ++i) {
+    const auto [t, q, s, last] = c.keys[i];
     // a comment at column 0 (Storm skips lines that begin with //) says what the state is
     out << "// state " << i + 1 << ": t=" << t << " memory " << p.history_label(q, m) << " state " << m.states[s] << "\n";
     out << "state " << i + 1 << " step_" << t;
@@ -124,7 +143,7 @@ std::string export_drn(const Model& m, const Policy& p, const DrnExportOptions& 
       out << "\t\t" << i + 1 << " : 1\n";
       ++summary.transitions;
     } else {
-      write_row(rows[i]);
+      write_row(c.rows[i]);
     }
   }
   return out.str();
