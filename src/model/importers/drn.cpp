@@ -209,21 +209,7 @@ class DrnParser {
   }
 
   ObserveActPomdp build() {
-    if (declared_states_ >= 0 && declared_states_ != static_cast<long>(states_.size()))
-      fail(line_no_, "@nr_states says " + std::to_string(declared_states_) + " states, the file lists " + std::to_string(states_.size()),
-           "the file is truncated, or fix @nr_states");
-    long choices = 0;
-    for (const auto& s : states_) {
-      if (s.choices.empty()) fail(s.at.line, "state " + std::to_string(s.id) + " offers no action", "give it one (a self-loop if it is absorbing)");
-      for (const auto& c : s.choices) {
-        if (c.targets.empty()) fail(c.at.line, "action '" + c.action + "' of state " + std::to_string(s.id) + " has no transitions", "give its targets");
-        for (const auto& [u, v] : c.targets)
-          if (!index_.count(u)) fail(c.at.line, "action '" + c.action + "' of state " + std::to_string(s.id) + " goes to state " + std::to_string(u) + ", which the file does not define", "define the state, or fix the target");
-        ++choices;
-      }
-    }
-    if (declared_choices_ >= 0 && declared_choices_ != choices)
-      fail(line_no_, "@nr_choices says " + std::to_string(declared_choices_) + ", the file has " + std::to_string(choices), "the file is truncated, or fix @nr_choices");
+    check_structure();
     std::vector<std::size_t> inits;
     for (std::size_t k = 0; k < states_.size(); ++k)
       if (states_[k].init) inits.push_back(k);
@@ -274,9 +260,36 @@ class DrnParser {
       p.start_at = init.at;
       report_.notes.push_back("one initial state (" + std::to_string(init.id) + "): H(S0|Y) is 0 for every policy");
     }
+    fill_tables(p, kept, at, obs_index, spread, init.id);
+    return p;
+  }
+
+  // The counts the header declares, every state's actions and every target defined.
+  void check_structure() const {
+    if (declared_states_ >= 0 && declared_states_ != static_cast<long>(states_.size()))
+      fail(line_no_, "@nr_states says " + std::to_string(declared_states_) + " states, the file lists " + std::to_string(states_.size()),
+           "the file is truncated, or fix @nr_states");
+    long choices = 0;
+    for (const auto& s : states_) {
+      if (s.choices.empty()) fail(s.at.line, "state " + std::to_string(s.id) + " offers no action", "give it one (a self-loop if it is absorbing)");
+      for (const auto& c : s.choices) {
+        if (c.targets.empty()) fail(c.at.line, "action '" + c.action + "' of state " + std::to_string(s.id) + " has no transitions", "give its targets");
+        for (const auto& [u, v] : c.targets)
+          if (!index_.count(u)) fail(c.at.line, "action '" + c.action + "' of state " + std::to_string(s.id) + " goes to state " + std::to_string(u) + ", which the file does not define", "define the state, or fix the target");
+        ++choices;
+      }
+    }
+    if (declared_choices_ >= 0 && declared_choices_ != choices)
+      fail(line_no_, "@nr_choices says " + std::to_string(declared_choices_) + ", the file has " + std::to_string(choices), "the file is truncated, or fix @nr_choices");
+  }
+
+  // T and O of the kept states, by action; an action a state does not offer is a self-loop
+  // there (noted), or refused with {missing_actions refuse}.
+  void fill_tables(ObserveActPomdp& p, const std::vector<long>& kept, const std::map<long, int>& at,
+                   const std::map<long, int>& obs_index, bool spread, long init_id) {
     std::map<std::string, std::vector<long>> missing;
     for (long id : kept) {
-      const State& s = states_[index_[id]];
+      const State& s = states_[index_.at(id)];
       const int k = at.at(id);
       for (int a = 0; a < static_cast<int>(p.actions.size()); ++a) {
         const int z = obs_index.at(s.observation);
@@ -293,7 +306,7 @@ class DrnParser {
           continue;
         }
         for (const auto& [u, v] : c->targets) {
-          if (spread && u == init.id) continue;  // cannot happen: nothing enters it
+          if (spread && u == init_id) continue;  // cannot happen: nothing enters it
           p.t[a][k][at.at(u)] = v;
         }
         p.t_at[a][k] = c->at;
@@ -306,7 +319,6 @@ class DrnParser {
       report_.notes.push_back(std::to_string(ids.size()) + " states do not offer action '" + action + "' (" + list +
                               "): there apx makes it a self-loop ({missing_actions refuse} refuses instead)");
     }
-    return p;
   }
 
   const std::string& text_;
