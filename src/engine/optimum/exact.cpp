@@ -60,115 +60,8 @@ class Induction {
     levels_[0].beliefs.push_back(b0);
     OptimumResult res;
     progress_ = LevelProjection(T + 1);
-    for (int t = 0; t <= T; ++t) {
-      const double level_start = seconds();
-      if (t > 0) progress_.level_done(level_start - previous_start, static_cast<double>(levels_[t - 1].beliefs.size()));
-      previous_start = level_start;
-      Level& cur = levels_[t];
-      res.beliefs_per_step.push_back(cur.beliefs.size());
-      const bool last = t == T;
-      std::unordered_map<std::vector<B>, int, BeliefHash> index;
-      Level* next = last ? nullptr : &levels_[t + 1];
-      cur.edges.resize(cur.beliefs.size() * nA_ * nO_);
-      for (std::size_t n = 0; n < cur.beliefs.size(); ++n) {
-        if ((n & 255) == 0) {
-          throw_if_interrupted();
-          if (o_.max_seconds > 0 && seconds() > o_.max_seconds)
-            throw TimeLimitReached(time_limit_message("the exact induction", T, seconds(), o_.max_seconds));
-          if (o_.progress) o_.progress(progress_.fraction(static_cast<double>(n) / cur.beliefs.size(), seconds() - level_start),
-                                       "depth " + std::to_string(t));
-        }
-        const std::vector<B>& b = cur.beliefs[n];
-        for (int a = 0; a < nA_; ++a)
-          for (int ob = 0; ob < nO_; ++ob) {
-            Edge& e = cur.edges[(n * nA_ + a) * nO_ + ob];
-            std::vector<B> u(b.size(), B(0));
-            B w(0);
-            for (int j = 0; j < S_; ++j)
-              for (int x = 0; x < N_; ++x) {
-                const B& bx = b[j * N_ + x];
-                if (bx == 0) continue;
-                const B& ex = emit_[(x * nA_ + a) * nO_ + ob];
-                if (ex == 0) continue;
-                B v = bx * ex;
-                w += v;
-                if (last) {
-                  u[j * N_ + x] += v;
-                } else {
-                  for (const auto& [y, p] : trans_[m_.transition_index(a)][x]) u[j * N_ + y] += v * p;
-                }
-              }
-            if (w == 0) continue;  // o cannot follow a at this belief
-            e.weight = w;
-            for (auto& x : u)
-              if (x != 0) x /= w;
-            if (last) {
-              V h = V(0);
-              for (int j = 0; j < S_; ++j) {
-                B pj(0);
-                for (int x = 0; x < N_; ++x) pj += u[j * N_ + x];
-                if (pj != 0) h -= mpfi_of(pj) * log_enclosure(pj, o_.precision_bits);
-              }
-              e.leaf = h;
-              e.child = 0;
-              continue;
-            }
-            std::vector<B> key = u;
-            auto it = index.find(key);
-            if (it == index.end()) {
-              it = index.emplace(std::move(key), static_cast<int>(next->beliefs.size())).first;
-              for (const auto& x : u) res.work += static_cast<double>(NumberTraits<B>::bytes(x));
-              next->beliefs.push_back(std::move(u));
-              if (static_cast<double>(next->beliefs.size()) > o_.max_beliefs)
-                throw too_many_beliefs(T, t + 1, 0, false, o_.max_beliefs, "max_beliefs", false, t);
-            }
-            e.child = it->second;
-          }
-      }
-    }
-    // backward: V_T from the leaves, then V_t = min_a sum_o w V_{t+1}(child)
-    std::vector<V> value_next;
-    for (int t = T; t >= 0; --t) {
-      Level& cur = levels_[t];
-      std::vector<V> value(cur.beliefs.size());
-      cur.choice.assign(cur.beliefs.size(), 0);
-      for (std::size_t n = 0; n < cur.beliefs.size(); ++n) {
-        int best = -1;
-        V best_v{};
-        double best_lo = 0;
-        std::vector<V> per_action(nA_);
-        for (int a = 0; a < nA_; ++a) {
-          V sum = V(0);
-          for (int ob = 0; ob < nO_; ++ob) {
-            const Edge& e = cur.edges[(n * nA_ + a) * nO_ + ob];
-            if (e.child < 0) continue;
-            sum += mpfi_of(e.weight) * (t == T ? e.leaf : value_next[e.child]);
-          }
-          per_action[a] = sum;
-          if (best < 0 || mid(sum) < mid(best_v)) {
-            best = a;
-            best_v = sum;
-          }
-        }
-        // the minimum lies in [min_a lower, upper of the chosen]: widen to every rival's lower end
-        best_lo = VT::lower(best_v);
-        V enclosed = best_v;
-        for (int a = 0; a < nA_; ++a) {
-          if (a == best) continue;
-          if (VT::lower(per_action[a]) < VT::upper(best_v)) {
-            res.ties = res.ties || VT::upper(per_action[a]) != VT::upper(best_v) || VT::lower(per_action[a]) != best_lo;
-            if (VT::lower(per_action[a]) < best_lo) {
-              best_lo = VT::lower(per_action[a]);
-              mpfr_set(&enclosed.backend().data()->left, &per_action[a].backend().data()->left, MPFR_RNDD);
-            }
-          }
-        }
-        cur.choice[n] = best;
-        value[n] = enclosed;
-      }
-      value_next.swap(value);
-    }
-    V opt = value_next[0];
+    for (int t = 0; t <= T; ++t) expand_level(t, res);
+    V opt = backward(res);
     if (o_.log2) opt = V(opt / log_two());
     res.optimum = enclosure_of(opt);
     res.arithmetic = "exact";
@@ -178,6 +71,141 @@ class Induction {
   }
 
  private:
+  struct Edge;
+  struct Level;
+
+  // Level t's nodes' children per (a, o): merged by their exact beliefs into level t + 1, or, at
+  // the last level, their posterior entropy as a leaf.
+  void expand_level(int t, OptimumResult& res) {
+    const int T = o_.horizon;
+    const double level_start = seconds();
+    if (t > 0) progress_.level_done(level_start - previous_start, static_cast<double>(levels_[t - 1].beliefs.size()));
+    previous_start = level_start;
+    Level& cur = levels_[t];
+    res.beliefs_per_step.push_back(cur.beliefs.size());
+    const bool last = t == T;
+    std::unordered_map<std::vector<B>, int, BeliefHash> index;
+    Level* next = last ? nullptr : &levels_[t + 1];
+    cur.edges.resize(cur.beliefs.size() * nA_ * nO_);
+    for (std::size_t n = 0; n < cur.beliefs.size(); ++n) {
+      if ((n & 255) == 0) {
+        throw_if_interrupted();
+        if (o_.max_seconds > 0 && seconds() > o_.max_seconds)
+          throw TimeLimitReached(time_limit_message("the exact induction", T, seconds(), o_.max_seconds));
+        if (o_.progress) o_.progress(progress_.fraction(static_cast<double>(n) / cur.beliefs.size(), seconds() - level_start),
+                                     "depth " + std::to_string(t));
+      }
+      for (int a = 0; a < nA_; ++a)
+        for (int ob = 0; ob < nO_; ++ob) {
+          Edge& e = cur.edges[(n * nA_ + a) * nO_ + ob];
+          std::vector<B> u;
+          if (!child(cur.beliefs[n], a, ob, last, e, u)) continue;  // o cannot follow a at this belief
+          if (last) {
+            e.leaf = posterior_entropy(u);
+            e.child = 0;
+            continue;
+          }
+          std::vector<B> key = u;
+          auto it = index.find(key);
+          if (it == index.end()) {
+            it = index.emplace(std::move(key), static_cast<int>(next->beliefs.size())).first;
+            for (const auto& x : u) res.work += static_cast<double>(NumberTraits<B>::bytes(x));
+            next->beliefs.push_back(std::move(u));
+            if (static_cast<double>(next->beliefs.size()) > o_.max_beliefs)
+              throw too_many_beliefs(T, t + 1, 0, false, o_.max_beliefs, "max_beliefs", false, t);
+          }
+          e.child = it->second;
+        }
+    }
+  }
+
+  // The belief after (a, o) from b, normalised, into u, and P(o | b, a) into e.weight; false
+  // when o cannot follow a. At the last level the belief is the posterior after the emission
+  // (no transition follows).
+  bool child(const std::vector<B>& b, int a, int ob, bool last, Edge& e, std::vector<B>& u) const {
+    u.assign(b.size(), B(0));
+    B w(0);
+    for (int j = 0; j < S_; ++j)
+      for (int x = 0; x < N_; ++x) {
+        const B& bx = b[j * N_ + x];
+        if (bx == 0) continue;
+        const B& ex = emit_[(x * nA_ + a) * nO_ + ob];
+        if (ex == 0) continue;
+        B v = bx * ex;
+        w += v;
+        if (last) {
+          u[j * N_ + x] += v;
+        } else {
+          for (const auto& [y, p] : trans_[m_.transition_index(a)][x]) u[j * N_ + y] += v * p;
+        }
+      }
+    if (w == 0) return false;
+    e.weight = w;
+    for (auto& x : u)
+      if (x != 0) x /= w;
+    return true;
+  }
+
+  // H(S0 | the posterior u), enclosed.
+  V posterior_entropy(const std::vector<B>& u) const {
+    V h = V(0);
+    for (int j = 0; j < S_; ++j) {
+      B pj(0);
+      for (int x = 0; x < N_; ++x) pj += u[j * N_ + x];
+      if (pj != 0) h -= mpfi_of(pj) * log_enclosure(pj, o_.precision_bits);
+    }
+    return h;
+  }
+
+  // V_T from the leaves, then V_t = min_a sum_o w V_{t+1}(child); the root's value.
+  V backward(OptimumResult& res) {
+    const int T = o_.horizon;
+    std::vector<V> value_next;
+    for (int t = T; t >= 0; --t) {
+      Level& cur = levels_[t];
+      std::vector<V> value(cur.beliefs.size());
+      cur.choice.assign(cur.beliefs.size(), 0);
+      for (std::size_t n = 0; n < cur.beliefs.size(); ++n) value[n] = node_value(cur, n, t == T, value_next, res);
+      value_next.swap(value);
+    }
+    return value_next[0];
+  }
+
+  // Node n's value, min over actions, and its choice; the minimum lies in [min_a lower, upper of
+  // the chosen]: widened to every rival's lower end (res.ties when a rival could be the minimum).
+  V node_value(Level& cur, std::size_t n, bool last, const std::vector<V>& value_next, OptimumResult& res) {
+    int best = -1;
+    V best_v{};
+    std::vector<V> per_action(nA_);
+    for (int a = 0; a < nA_; ++a) {
+      V sum = V(0);
+      for (int ob = 0; ob < nO_; ++ob) {
+        const Edge& e = cur.edges[(n * nA_ + a) * nO_ + ob];
+        if (e.child < 0) continue;
+        sum += mpfi_of(e.weight) * (last ? e.leaf : value_next[e.child]);
+      }
+      per_action[a] = sum;
+      if (best < 0 || mid(sum) < mid(best_v)) {
+        best = a;
+        best_v = sum;
+      }
+    }
+    double best_lo = VT::lower(best_v);
+    V enclosed = best_v;
+    for (int a = 0; a < nA_; ++a) {
+      if (a == best) continue;
+      if (VT::lower(per_action[a]) < VT::upper(best_v)) {
+        res.ties = res.ties || VT::upper(per_action[a]) != VT::upper(best_v) || VT::lower(per_action[a]) != best_lo;
+        if (VT::lower(per_action[a]) < best_lo) {
+          best_lo = VT::lower(per_action[a]);
+          mpfr_set(&enclosed.backend().data()->left, &per_action[a].backend().data()->left, MPFR_RNDD);
+        }
+      }
+    }
+    cur.choice[n] = best;
+    return enclosed;
+  }
+
   struct Edge {
     int child = -1;  // node at the next level (or 0 at the last level: a leaf); -1: P(o | b, a) = 0
     B weight{0};     // P(o | b, a)
