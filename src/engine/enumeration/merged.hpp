@@ -280,6 +280,56 @@ class MergedRun {
     pruned_mass_ = std::nextafter(pruned_mass_ + used, INFINITY);
   }
 
+  // A child of a class: its normalised vector and what it is merged by.
+  struct Child {
+    int q;
+    std::vector<F> alpha;
+    P scale;
+    std::size_t weight;  // index into the chunk's weights
+    Count count;
+    std::size_t hash;
+    Fingerprint key;
+  };
+
+  // Class cl's children under every allowed action (with `partitions` > 1, those whose hash is
+  // in `part`), and each action's weight jet once one of its children is kept; `child` and
+  // `child_fp` are scratch.
+  void expand_class(const Class& cl, bool last, std::size_t partitions, std::size_t part, std::vector<Child>& out,
+                    std::vector<JetP>& weights, std::vector<F>& child, std::vector<Zp>& child_fp) {
+    for (int a = 0; a < c_.nA; ++a) {
+      if (!c_.allowed[cl.q][a]) continue;
+      JetP ua = cl.u;
+      if (c_.score)
+        c_.mul_count(ua, cl.q, a);
+      else
+        c_.mul_factor(ua, cl.q, a);
+      bool used = false;
+      for (int o = 0; o < c_.nO; ++o) {
+        bool any = last ? c_.ops.leaf_vector(cl.alpha, a, o, child) : c_.ops.step(cl.alpha, a, o, child);
+        if (!any) continue;
+        int q2 = last ? 0 : c_.p.next[cl.q][o];  // a leaf's future is empty: only its posterior matters
+        Child c2{q2, child, P(0), weights.size(), cl.count, 0, {}};
+        if constexpr (kFiltered) {
+          if (last)
+            modp_ops_->leaf_vector(cl.key.fp, a, o, child_fp);
+          else
+            modp_ops_->step(cl.key.fp, a, o, child_fp);
+          c2.key.fp = child_fp;
+          if (!hull_merge_) {  // the path recomputes exact vectors; hull merging needs none
+            c2.key.path = cl.key.path;
+            c2.key.path.push_back(static_cast<std::uint16_t>(a * c_.nO + o));
+          }
+          c2.key.mergeable = cl.key.mergeable;
+        }
+        c2.scale = normalise(c2.alpha, q2, c2.hash, c2.key, hull_merge_);
+        if (partitions > 1 && (c2.hash >> 7) % partitions != part) continue;
+        out.push_back(std::move(c2));
+        used = true;
+      }
+      if (used) weights.push_back(std::move(ua));
+    }
+  }
+
   // The children of every class of `cur` (one step; `last`: the leaf step), merged into a new
   // level. With partitions > 1 only the children whose hash falls in `part` are kept: the
   // level is then built in several passes, each holding a share of it.
@@ -301,56 +351,14 @@ class MergedRun {
       std::size_t chunks = (b1 - b0 + kChunk - 1) / kChunk;
       // Parallel: the children's normalised vectors and the weight jet of each (parent, action);
       // sequential, in parent order: merging, so that sums do not depend on the thread count.
-      struct Child {
-        int q;
-        std::vector<F> alpha;
-        P scale;
-        std::size_t weight;  // index into the chunk's weights
-        Count count;
-        std::size_t hash;
-        Fingerprint key;
-      };
       std::vector<std::vector<Child>> out(chunks);
       std::vector<std::vector<JetP>> weights(chunks);
       c_.parallel_for(chunks, [&](std::size_t c) {
         c_.check_interrupt();
         std::vector<F> child;
         std::vector<Zp> child_fp;
-        for (std::size_t i = b0 + c * kChunk; i < std::min(b1, b0 + (c + 1) * kChunk); ++i) {
-          const Class& cl = cur.classes[i];
-          for (int a = 0; a < c_.nA; ++a) {
-            if (!c_.allowed[cl.q][a]) continue;
-            JetP ua = cl.u;
-            if (c_.score)
-              c_.mul_count(ua, cl.q, a);
-            else
-              c_.mul_factor(ua, cl.q, a);
-            bool used = false;
-            for (int o = 0; o < c_.nO; ++o) {
-              bool any = last ? c_.ops.leaf_vector(cl.alpha, a, o, child) : c_.ops.step(cl.alpha, a, o, child);
-              if (!any) continue;
-              int q2 = last ? 0 : c_.p.next[cl.q][o];  // a leaf's future is empty: only its posterior matters
-              Child c2{q2, child, P(0), weights[c].size(), cl.count, 0, {}};
-              if constexpr (kFiltered) {
-                if (last)
-                  modp_ops_->leaf_vector(cl.key.fp, a, o, child_fp);
-                else
-                  modp_ops_->step(cl.key.fp, a, o, child_fp);
-                c2.key.fp = child_fp;
-                if (!hull_merge_) {  // the path recomputes exact vectors; hull merging needs none
-                  c2.key.path = cl.key.path;
-                  c2.key.path.push_back(static_cast<std::uint16_t>(a * c_.nO + o));
-                }
-                c2.key.mergeable = cl.key.mergeable;
-              }
-              c2.scale = normalise(c2.alpha, q2, c2.hash, c2.key, hull_merge_);
-              if (partitions > 1 && (c2.hash >> 7) % partitions != part) continue;
-              out[c].push_back(std::move(c2));
-              used = true;
-            }
-            if (used) weights[c].push_back(std::move(ua));
-          }
-        }
+        for (std::size_t i = b0 + c * kChunk; i < std::min(b1, b0 + (c + 1) * kChunk); ++i)
+          expand_class(cur.classes[i], last, partitions, part, out[c], weights[c], child, child_fp);
       });
       for (std::size_t c = 0; c < chunks; ++c)
         for (auto& c2 : out[c])
