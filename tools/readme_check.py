@@ -106,6 +106,27 @@ def run(cmd, root, env):
     return p.returncode, p.stdout.split("\n")
 
 
+def without_trailing_blanks(lines):
+    lines = list(lines)
+    while lines and not lines[-1].strip():
+        lines.pop()
+    return lines
+
+
+def rerun_stored(text, root, env):
+    """A stored output's commands ("$ " lines, in order: a file may make what the next one reads)
+    rerun: (the stored output, the actual one), each command's output without its trailing blank
+    lines, as the stored file holds them."""
+    actual = []
+    for c in [x[2:] for x in text if x.startswith("$ ")]:
+        rc, out = run(c, root, env)
+        actual += without_trailing_blanks(out)
+    # the stored file less its command lines and what the regeneration script adds (wall time,
+    # memory, exit status)
+    recorded = [x for x in text if not x.startswith(("$ ", "[wall ", "[exit ", "Command exited with"))]
+    return without_trailing_blanks(recorded), actual
+
+
 def main():
     args = sys.argv[1:]
     mode = "--fast"
@@ -139,13 +160,7 @@ def main():
                 if mode != "--all":
                     print(f"ok   {where}: matches {b['stored']}")
                     continue
-                actual = []
-                for c in [x[2:] for x in text if x.startswith("$ ")]:  # the stored file's own command
-                    rc, out = run(c, root, env)
-                    actual += out
-                # the stored file less its command line and what the regeneration script adds (wall time,
-                # memory, exit status)
-                recorded = [x for x in text if not x.startswith(("$ ", "[wall ", "[exit ", "Command exited with"))]
+                recorded, actual = rerun_stored(text, root, env)
                 ok = matches(recorded, actual)
                 print(f"{'ok  ' if ok else 'FAIL'} {where}: rerun reproduces {b['stored']}")
                 failures += not ok
