@@ -13,6 +13,12 @@ python3 "$src/tools/readme_check.py" "$tmp/false.md" >"$tmp/out" 2>&1
 check "readme-check: a block whose number differs fails (exit 1)" "[ $? -eq 1 ] && grep -q '^FAIL' $tmp/out"
 python3 "$src/tools/readme_check.py" "$tmp/stored.md" >"$tmp/out" 2>&1
 check "readme-check: a block matching its stored output passes" "[ $? -eq 0 ] && grep -q 'matches' $tmp/out"
+# a stored output of two commands (the first makes what the second reads) reruns as one
+printf '$ printf "made\\n" > %s/made.txt; cat %s/made.txt\nmade\n$ printf "read %%s\\n" "$(cat %s/made.txt)"\nread made\n[wall 1.00 s, peak memory 10 KB]\n' "$tmp" "$tmp" "$tmp" >"$tmp/two.txt"
+printf '%s\n' "<!-- check: stored $tmp/two.txt -->" '```console' "\$ printf \"made\\n\" > $tmp/made.txt; cat $tmp/made.txt" 'made' '...' '```' >"$tmp/two.md"
+rm -f "$tmp/made.txt"
+python3 "$src/tools/readme_check.py" --all "$tmp/two.md" >"$tmp/out" 2>&1
+check "readme-check --all: a stored output of two commands reruns, the first making the second's input" "[ $? -eq 0 ] && grep -q 'rerun reproduces' $tmp/out && grep -q '1 checked, 0 failed' $tmp/out"
 printf '%s\n' 'before' '<!-- check: fast -->' '```console' '$ printf "value 42\nA\n"' 'value 43' '' '```' 'after' >"$tmp/update.md"
 python3 "$src/tools/readme_check.py" --update "$tmp/update.md" >/dev/null 2>&1
 python3 "$src/tools/readme_check.py" "$tmp/update.md" >"$tmp/out" 2>&1
