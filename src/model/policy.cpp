@@ -78,7 +78,7 @@ std::string Policy::history_label(int q, const Model& m) const {
 
 namespace {
 // A row's history as observation indices, at most K of them.
-std::vector<int> history_at(const nlohmann::json& row, const std::string& pr, const std::string& file, const Model& m, int K) {
+std::vector<int> policy_history_at(const nlohmann::json& row, const std::string& pr, const std::string& file, const Model& m, int K) {
   std::vector<int> h;
   const auto& hj = row.at("history");
   for (std::size_t i = 0; i < hj.size(); ++i) {
@@ -95,7 +95,7 @@ std::vector<int> history_at(const nlohmann::json& row, const std::string& pr, co
 }
 
 // A row's values by action; a probability row sums to 1 exactly, or is rescaled under {normalize}.
-std::vector<Rational> row_values(const nlohmann::json& row, const std::string& pr, const std::string& file, const Model& m,
+std::vector<Rational> policy_row_values(const nlohmann::json& row, const std::string& pr, const std::string& file, const Model& m,
                                  const Policy& p, bool normalize) {
   std::string pv = json_child(pr, "values");
   if (!row.contains("values") || !row.at("values").is_object())
@@ -163,11 +163,11 @@ Policy policy_from_json(const nlohmann::json& j, const std::string& file, const 
     const auto& row = rows[r];
     if (!row.is_object() || !row.contains("history") || !row.at("history").is_array())
       throw InputError(file, pr, "a row needs \"history\" (an array of observation names) and \"values\"");
-    std::vector<int> h = history_at(row, pr, file, m, K);
+    std::vector<int> h = policy_history_at(row, pr, file, m, K);
     int q = index.at(h);
     if (seen[q]) throw InputError(file, json_child(pr, "history"), "a second row for the same history");
     seen[q] = true;
-    const std::vector<Rational> v = row_values(row, pr, file, m, p, normalize);
+    const std::vector<Rational> v = policy_row_values(row, pr, file, m, p, normalize);
     p.values[q] = v;
   }
   return p;
