@@ -329,7 +329,6 @@ class RankExchange {
 
   // Bytes the ranks sent each other per step, all ranks together.
   const std::vector<std::uint64_t>& exchanged() const { return exchanged_; }
-  std::uint64_t first_node(int t) const { return first_[t][me_]; }
 
  private:
   // A child's key at its owner, and whence it came: the parent's rank, the edge's position

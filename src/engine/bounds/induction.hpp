@@ -168,7 +168,6 @@ class BeliefInduction {
   static const char* pass_name() { return D == Dir::Down ? "lower" : D == Dir::Up ? "upper" : "double"; }
   int channel() const { return D == Dir::Down ? 0 : D == Dir::Up ? 1 : 2; }  // ranks.hpp: one per direction
   bool spread() const { return spread_; }
-  std::uint64_t first_node(int t) const { return spread_ ? ranks_->first_node(t) : 0; }
 
   // The walks over the levels (the optimum's policy and table) and the count of the last
   // step's distinct beliefs go through the exchange.
