@@ -7,6 +7,7 @@
 // once, in the pass's direction.
 // Internal to src/engine/bounds/.
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <stdexcept>
 #include <vector>
@@ -58,7 +59,12 @@ struct BlockSums {
     s.field(block), s.field(words), s.field(nodes), s.field(unit);
     if constexpr (Stream::reading) restored_ = total.unpack(words, block.size());
   }
-  bool fits(std::size_t n) const { return restored_ && block.size() == n && total.size() == n; }
+  bool fits(std::size_t n) const {
+    if (!restored_ || block.size() != n || total.size() != n) return false;
+    for (long double b : block)
+      if (!std::isfinite(b)) return false;  // a damaged file's NaN would poison the exact total
+    return true;
+  }
   // Each total, over all ranks (collective on the channel), rounded with the FPU's direction;
   // over_ranks: each rank holds a share of the terms (a spread induction), else all of them.
   std::vector<double> sums(int channel, bool over_ranks) {

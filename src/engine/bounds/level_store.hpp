@@ -5,6 +5,7 @@
 #pragma once
 #include <cstdint>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -45,6 +46,17 @@ inline bool offsets_fit(const std::vector<std::uint64_t>& start, std::size_t n, 
     if (start[k] > start[k + 1]) return false;
   return true;
 }
+
+// Whether every entry of v is a number in [lo, hi] (NaN fails too): a restored checkpoint's
+// values, since a damaged one could hold NaN, an infinity or a negative mass, and the bounds on
+// logarithms (numbers/directed.hpp) hold for finite positive arguments only.
+template <class T>
+bool values_within(const std::vector<T>& v, double lo, double hi) {
+  for (T x : v)
+    if (!(x >= lo && x <= hi)) return false;
+  return true;
+}
+inline constexpr double kAnyFinite = std::numeric_limits<double>::max();
 
 // What a pass's levels are made of: the checkpoint header's shape and the indices' ranges.
 struct LevelShape {
@@ -135,12 +147,14 @@ class LevelStore {
     const bool last = built == shape_.horizon - 1;
     if (t == built ? !last || keeps_vectors : keeps_vectors) {  // else released (or streamed)
       if (!offsets_fit(L.start, n, L.idx.size()) || L.val.size() != L.idx.size()) return false;
+      if (!values_within(L.val, 0.0, 2.0)) return false;  // g = f / sum f, rounded outward
       for (std::uint16_t i : L.idx)
         if (i >= shape_.pairs()) return false;
     }
     if (t < built) {
       const std::size_t e = L.edge_ao.size();
       if (!offsets_fit(L.edge_start, n, e) || L.edge_child.size() != e || L.edge_scale.size() != e) return false;
+      if (!values_within(L.edge_scale, 0.0, 2.0 * shape_.pairs())) return false;  // sum f <= sum g
       for (std::size_t k = 0; k < e; ++k)
         if (L.edge_ao[k] >= shape_.action_observations() || L.edge_child[k] >= levels[t + 1].count) return false;
     } else if (!L.edge_start.empty() || !L.edge_ao.empty()) {
@@ -148,6 +162,7 @@ class LevelStore {
     }
     const std::size_t values = t == built && last ? n : 0;
     if (L.value.size() != values || L.choice.size() != values) return false;
+    if (!values_within(L.value, -kAnyFinite, kAnyFinite)) return false;
     for (std::uint8_t c : L.choice)
       if (c >= shape_.actions) return false;
     return true;

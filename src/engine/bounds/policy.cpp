@@ -375,11 +375,12 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
     const std::size_t n = this->levels_[built].n();
     auto fits = [n](const SparseLevel& L, std::size_t keys) {
       if (!engine::offsets_fit(L.start, n, L.key.size()) || L.val.size() != L.key.size()) return false;
+      if (!engine::values_within(L.val, -engine::kAnyFinite, engine::kAnyFinite)) return false;
       for (std::uint32_t key : L.key)
         if (key >= keys) return false;
       return true;
     };
-    if (mass_ && mass_of_[built].size() != n) return false;
+    if (mass_ && (mass_of_[built].size() != n || !engine::values_within(mass_of_[built], 0.0, 2.0))) return false;
     if (grad_ && !fits(counts_[built], dim_)) return false;
     if (hess_ && !fits(pairs_[built], dim_ * dim_)) return false;
     return true;
