@@ -24,12 +24,17 @@ case "${1:-}" in
 esac
 SECONDS=0
 times=()
+failed=()
+# One part, timed. With --all a failing test part does not stop the run (the sanitizer half
+# would otherwise wait for a second hour-long run): every part runs, and the script fails at
+# the end, naming them. The default tier stops at the first failure.
 part() {
-  local name=$1 start=$SECONDS
+  local name=$1 start=$SECONDS rc=0
   shift
-  "$@"
-  times+=("$name: $((SECONDS - start)) s")
-  echo "tools/test.sh: $name done in $((SECONDS - start)) s"
+  if [ $all = 1 ]; then "$@" || rc=$?; else "$@"; fi
+  times+=("$name: $((SECONDS - start)) s$([ $rc = 0 ] || echo " (FAILED, exit $rc)")")
+  echo "tools/test.sh: $name done in $((SECONDS - start)) s$([ $rc = 0 ] || echo ", FAILED")"
+  [ $rc = 0 ] || failed+=("$name")
 }
 summary() { printf 'tools/test.sh: %s\n' "${times[@]}" "total: $SECONDS s"; }
 trap summary EXIT
@@ -42,8 +47,13 @@ else
 fi
 if [ "${APX_SANITIZERS:-1}" = 1 ]; then
   if [ $all = 1 ]; then
-    part sanitizers bash tools/sanitize.sh all --all
+    part sanitizers-address bash tools/sanitize.sh address --all
+    part sanitizers-thread bash tools/sanitize.sh thread --all
   else
     part sanitizers bash tools/sanitize.sh all
   fi
+fi
+if [ ${#failed[@]} -gt 0 ]; then
+  echo "tools/test.sh: FAILED: ${failed[*]}" >&2
+  exit 1
 fi
