@@ -22,6 +22,7 @@ any number of lines. Timings (a number followed by "s" or "ms", JSON "seconds") 
 into the text in place of the expected one (not where the expected text elides lines with
 "..."): for a change that alters printed numbers on purpose; review the diff before committing.
 """
+import difflib
 import os
 import re
 import subprocess
@@ -36,6 +37,18 @@ MARKER = re.compile(r"^<!-- check: (fast|slow|stored (\S+)) -->\s*$")
 def normalize(line):
     line = JSON_SECONDS.sub('"seconds": <time>', line.rstrip())
     return MEMORY.sub("peak memory <KB>", TIMING.sub("<time>", line))
+
+
+def print_difference(expected, actual, limit=40):
+    """The first lines of a unified diff of what was stored and what the rerun printed (after
+    normalize()), so that a failing rerun says where it differs."""
+    e = [normalize(x) for x in expected]
+    a = [normalize(x) for x in actual]
+    lines = list(difflib.unified_diff(e, a, "stored", "rerun", lineterm="", n=1))
+    for line in lines[:limit]:
+        print("     " + line)
+    if len(lines) > limit:
+        print(f"     ... ({len(lines) - limit} more diff lines)")
 
 
 def matches(expected, actual):
@@ -163,6 +176,8 @@ def main():
                 recorded, actual = rerun_stored(text, root, env)
                 ok = matches(recorded, actual)
                 print(f"{'ok  ' if ok else 'FAIL'} {where}: rerun reproduces {b['stored']}")
+                if not ok:
+                    print_difference(recorded, actual)
                 failures += not ok
                 continue
             positions = []

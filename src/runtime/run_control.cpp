@@ -16,17 +16,24 @@ namespace apx {
 
 namespace {
 std::atomic<bool> g_interrupt{false};
-thread_local const std::atomic<bool>* t_cancelled = nullptr;  // the innermost CancelScope's flag
+thread_local const CancelScope* t_scope = nullptr;  // this thread's innermost CancelScope
 }  // namespace
 
 void request_interrupt() { g_interrupt.store(true); }
 void clear_interrupt() { g_interrupt.store(false); }
-bool interrupt_requested() {
-  return g_interrupt.load(std::memory_order_relaxed) || (t_cancelled && t_cancelled->load(std::memory_order_relaxed));
-}
+bool interrupt_requested() { return g_interrupt.load(std::memory_order_relaxed) || (t_scope && t_scope->cancelled()); }
 
-CancelScope::CancelScope(const std::atomic<bool>& cancelled) : previous_(t_cancelled) { t_cancelled = &cancelled; }
-CancelScope::~CancelScope() { t_cancelled = previous_; }
+CancelScope::CancelScope(const std::atomic<bool>& cancelled, const CancelScope* outer)
+    : flag_(&cancelled), outer_(outer), previous_(t_scope) {
+  t_scope = this;
+}
+CancelScope::~CancelScope() { t_scope = previous_; }
+const CancelScope* CancelScope::current() { return t_scope; }
+bool CancelScope::cancelled() const {
+  for (const CancelScope* s = this; s; s = s->outer_)
+    if (s->flag_->load(std::memory_order_relaxed)) return true;
+  return false;
+}
 void throw_if_interrupted() {
   if (interrupt_requested()) throw Interrupted();
 }

@@ -6,10 +6,9 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
-#include <exception>
-#include <thread>
 
 #include "apx/common/error.hpp"
+#include "apx/runtime/tasks.hpp"
 #include "posterior_filter.hpp"
 #include "trajectories.hpp"
 
@@ -22,29 +21,11 @@ struct Sampler::Impl {
 
   Impl(const Model& m, const Policy& p) : filter(m), source(m, p) {}
 
-  // Work in fixed chunks (their number does not depend on the threads): results are identical
-  // for every thread count.
+  // Work in fixed chunks (their number does not depend on the threads), on the one task runner
+  // (runtime/tasks.hpp): results are identical for every thread count.
   static constexpr int kChunks = 16;
   static void in_chunks(int threads, const std::function<void(int)>& fn) {
-    threads = std::max(1, std::min(threads, kChunks));
-    if (threads == 1) {
-      for (int c = 0; c < kChunks; ++c) fn(c);
-      return;
-    }
-    // a worker's exception (std::bad_alloc included) is rethrown here, not std::terminate
-    std::vector<std::exception_ptr> errors(static_cast<std::size_t>(threads));
-    std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t)
-      pool.emplace_back([&, t] {
-        try {
-          for (int c = t; c < kChunks; c += threads) fn(c);
-        } catch (...) {
-          errors[static_cast<std::size_t>(t)] = std::current_exception();
-        }
-      });
-    for (auto& th : pool) th.join();
-    for (const auto& e : errors)
-      if (e) std::rethrow_exception(e);
+    run_tasks(threads, kChunks, [&](std::size_t c) { fn(static_cast<int>(c)); });
   }
   static std::pair<std::size_t, std::size_t> chunk(int M, int c) {
     return {static_cast<std::size_t>(M) * c / kChunks, static_cast<std::size_t>(M) * (c + 1) / kChunks};

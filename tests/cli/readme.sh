@@ -19,6 +19,11 @@ printf '%s\n' "<!-- check: stored $tmp/two.txt -->" '```console' "\$ printf \"ma
 rm -f "$tmp/made.txt"
 python3 "$src/tools/readme_check.py" --all "$tmp/two.md" >"$tmp/out" 2>&1
 check "readme-check --all: a stored output of two commands reruns, the first making the second's input" "[ $? -eq 0 ] && grep -q 'rerun reproduces' $tmp/out && grep -q '1 checked, 0 failed' $tmp/out"
+# a stored rerun that differs fails and shows where: the stored line and the rerun's
+printf '$ printf "value 42\\n"\nvalue 41\n' >"$tmp/differs.txt"
+printf '%s\n' "<!-- check: stored $tmp/differs.txt -->" '```console' '$ printf "value 42\n"' 'value 41' '```' >"$tmp/differs.md"
+python3 "$src/tools/readme_check.py" --all "$tmp/differs.md" >"$tmp/out" 2>&1
+check "readme-check --all: a differing stored rerun fails with its diff" "[ $? -eq 1 ] && grep -q '^FAIL' $tmp/out && grep -qx '     -value 41' $tmp/out && grep -qx '     +value 42' $tmp/out"
 printf '%s\n' 'before' '<!-- check: fast -->' '```console' '$ printf "value 42\nA\n"' 'value 43' '' '```' 'after' >"$tmp/update.md"
 python3 "$src/tools/readme_check.py" --update "$tmp/update.md" >/dev/null 2>&1
 python3 "$src/tools/readme_check.py" "$tmp/update.md" >"$tmp/out" 2>&1

@@ -20,18 +20,26 @@ void clear_interrupt();
 void throw_if_interrupted();
 bool interrupt_requested();
 
-// Within this scope, on this thread, interrupt_requested() is also true once `cancelled` is:
-// a computation stops its own workers (a failed pass stops its partner) without touching the
-// user's interrupt flag, so that the next computation starts clean.
+// Within this scope, on this thread, interrupt_requested() is also true once `cancelled` is, or
+// once an outer scope's flag is: a computation stops its own workers (a failed pass stops its
+// partner, a failed task its siblings) without touching the user's interrupt flag, so that the
+// next computation starts clean. `outer` is the scope the cancellation nests in: by default this
+// thread's innermost one; a worker thread passes its caller's (current() read there), so that
+// cancelling the caller's computation stops the worker's too.
 class CancelScope {
  public:
-  explicit CancelScope(const std::atomic<bool>& cancelled);
+  explicit CancelScope(const std::atomic<bool>& cancelled) : CancelScope(cancelled, current()) {}
+  CancelScope(const std::atomic<bool>& cancelled, const CancelScope* outer);
   ~CancelScope();
   CancelScope(const CancelScope&) = delete;
   CancelScope& operator=(const CancelScope&) = delete;
+  static const CancelScope* current();  // this thread's innermost scope, or nullptr
+  bool cancelled() const;               // this scope's flag or an outer one's
 
  private:
-  const std::atomic<bool>* previous_;
+  const std::atomic<bool>* flag_;
+  const CancelScope* outer_;
+  const CancelScope* previous_;  // this thread's innermost scope before this one
 };
 
 // Per-level checkpoints of bounds mode and the directed optimum (--checkpoint FILE): after each

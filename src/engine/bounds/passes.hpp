@@ -4,13 +4,10 @@
 // Internal to src/engine/bounds/.
 #pragma once
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <exception>
 #include <stdexcept>
 #include <string>
-#include <thread>
 #include <type_traits>
 #include <vector>
 
@@ -18,55 +15,28 @@
 #include "apx/common/error.hpp"
 #include "apx/model/model.hpp"
 #include "apx/numbers/directed.hpp"
-#include "apx/numbers/thread_caches.hpp"
 #include "apx/runtime/run_control.hpp"
+#include "apx/runtime/tasks.hpp"
 #include "induction.hpp"
 
 namespace apx::engine {
 
-// Two passes, rounding down and up, side by side on two threads (threads >= 2) or in turn: the
-// first to fail stops the other, and its error is the one reported. Each pass runs under its
-// own RoundingScope.
+// Two passes, rounding down and up, side by side (threads >= 2) or in turn, on the one task
+// runner (runtime/tasks.hpp): the first to fail stops the other, and its error is the one
+// reported. Each pass runs under its own RoundingScope; report: whether the pass reports
+// progress (side by side, the upper pass alone does).
 template <class LowerFn, class UpperFn>
 void run_two_passes(int threads, LowerFn lower, UpperFn upper) {
-  if (threads < 2) {
-    {
-      RoundingScope down(Dir::Down);
-      lower(true);
-    }
-    RoundingScope up(Dir::Up);
-    upper(true);
-    return;
-  }
-  std::exception_ptr lower_error, upper_error;
-  std::atomic<int> first_failure{0};   // 1: lower, 2: upper
-  std::atomic<bool> cancelled{false};  // the first failure stops the other pass
-  std::thread worker([&] {
-    const MpfrThreadCaches caches;  // freed when the worker ends
-    const CancelScope scope(cancelled);
-    try {
-      RoundingScope down(Dir::Down);
-      lower(false);
-    } catch (...) {
-      lower_error = std::current_exception();
-      int none = 0;
-      first_failure.compare_exchange_strong(none, 1);
-      cancelled = true;
+  const bool side_by_side = threads >= 2;
+  run_tasks(side_by_side ? 2 : 1, 2, [&](std::size_t pass) {
+    if (pass == 0) {
+      const RoundingScope down(Dir::Down);
+      lower(!side_by_side);
+    } else {
+      const RoundingScope up(Dir::Up);
+      upper(true);
     }
   });
-  try {
-    const CancelScope scope(cancelled);
-    RoundingScope up(Dir::Up);
-    upper(true);
-  } catch (...) {
-    upper_error = std::current_exception();
-    int none = 0;
-    first_failure.compare_exchange_strong(none, 2);
-    cancelled = true;
-  }
-  worker.join();
-  if (first_failure == 1) std::rethrow_exception(lower_error);
-  if (first_failure == 2) std::rethrow_exception(upper_error);
 }
 
 // lower <= H <= upper (nats, from the two passes) into res, in bits when log2, each end

@@ -1,4 +1,4 @@
-// The derivative carrier of the jets path: a history's policy weight with its gradient and
+// The jets: a history's policy weight with its gradient and
 // Hessian in the softmax logits, stored over the logits it has touched, and the policy's
 // factors as jets. Internal to src/engine/enumeration/.
 #pragma once

@@ -33,13 +33,13 @@ class MergedRun {
     // the vectors it merges: sum_h m_h f(alpha_h) lies in (sum_h m_h) f(hull) for any f
     // evaluated in interval arithmetic. Merging then needs no exact test (the fingerprint
     // only chooses what to merge). Derivative jets have mixed signs: those runs test exactly.
-    hull_merge_ = kFiltered && (!c_.grad || c_.score);  // nonnegative masses only (enumeration.hpp)
+    hull_merge_ = kFiltered && c_.carrier.weights_nonnegative();  // (carrier.hpp)
     build_operators();
   }
 
   StrategyOutcome run(Accumulator<A>& acc) {
     run_merged(acc);
-    if (c_.score) c_.assemble_score(acc);
+    c_.carrier.finish(acc);
     StrategyOutcome how;
     how.mode = "merged";
     how.classes = classes_;
@@ -297,12 +297,9 @@ class MergedRun {
   void expand_class(const Class& cl, bool last, std::size_t partitions, std::size_t part, std::vector<Child>& out,
                     std::vector<JetP>& weights, std::vector<F>& child, std::vector<Zp>& child_fp) {
     for (int a = 0; a < c_.nA; ++a) {
-      if (!c_.allowed[cl.q][a]) continue;
+      if (!c_.carrier.allowed[cl.q][a]) continue;
       JetP ua = cl.u;
-      if (c_.score)
-        c_.mul_count(ua, cl.q, a);
-      else
-        c_.mul_factor(ua, cl.q, a);
+      c_.carrier.step(ua, cl.q, a);
       bool used = false;
       for (int o = 0; o < c_.nO; ++o) {
         bool any = last ? c_.ops.leaf_vector(cl.alpha, a, o, child) : c_.ops.step(cl.alpha, a, o, child);
@@ -393,10 +390,7 @@ class MergedRun {
         parts[b] = Accumulator<A>();
         parts[b].init(c_.dim, c_.grad, c_.hess);
         for (std::size_t i = c * kLeafChunk; i < std::min(n, (c + 1) * kLeafChunk); ++i)
-          if (c_.score)
-            c_.leaf_score(leaves.classes[i].u, leaves.classes[i].alpha, leaves.classes[i].count, parts[b]);
-          else
-            c_.leaf_contribution(leaves.classes[i].u, leaves.classes[i].alpha, leaves.classes[i].count, parts[b]);
+          c_.carrier.leaf(leaves.classes[i].u, leaves.classes[i].alpha, leaves.classes[i].count, parts[b]);
       });
       for (std::size_t b = 0; b < count; ++b) acc.add(parts[b]);
     }
@@ -421,7 +415,7 @@ class MergedRun {
         key.mergeable = modp_ok_;
       }
       normalise(alpha, 0, hash, key);  // mu0 already sums to 1
-      cur.insert(0, std::move(alpha), hash, 1, c_.unit_jet(), P(1), std::move(key));
+      cur.insert(0, std::move(alpha), hash, 1, c_.carrier.unit(), P(1), std::move(key));
     }
     // Levels 1 .. T - 1 in full; level T (the largest one kept) in hash partitions sized to the
     // memory budget, each expanded to its leaves and added before the next is built.

@@ -6,7 +6,7 @@
 //                                once to B_ij and B_ji for every edge i above it)
 // from which score_identity.hpp makes the gradient and Hessian of -H. Internal to src/engine/;
 // instantiated per arithmetic in run_*.cpp. Merged mode carries the same sums as count-mass
-// jets (RunContext::mul_count, leaf_score) and assembles them alike (assemble_score).
+// jets (DerivativeCarrier::mul_count, leaf_score: carrier.hpp) and assembles them alike (assemble_score).
 #pragma once
 #include "enumeration.hpp"
 
@@ -73,14 +73,14 @@ class ScoreTreeRun {
     std::vector<F>& child = children[depth];
     R total(0);
     for (int a = 0; a < c_.nA; ++a) {
-      if (!c_.allowed[q][a]) continue;
-      const P wa = w * c_.factor[q][a].v;
+      if (!c_.carrier.allowed[q][a]) continue;
+      const P wa = w * c_.carrier.factor[q][a].v;
       const int label = q * c_.nA + a;
       R phi(0);
       if (depth == c_.o.horizon) {
         for (int o = 0; o < c_.nO; ++o)
           if (c_.ops.leaf_vector(alpha, a, o, child)) {
-            c_.add_leaf_value(phi, wa, child);
+            c_.leaf.add_leaf_value(phi, wa, child);
             ++s.acc.sequences;
           }
       } else {
@@ -106,7 +106,7 @@ class ScoreTreeRun {
         c_.prefix_tasks(Task{0, 0, c_.ops.initial, P(1), {}}, [&](const Task& n, int a, int o, const std::vector<F>& alpha) {
           std::vector<int> labels = n.labels;
           labels.push_back(n.q * c_.nA + a);
-          return Task{n.depth + 1, c_.p.next[n.q][o], alpha, P(n.w * c_.factor[n.q][a].v), std::move(labels)};
+          return Task{n.depth + 1, c_.p.next[n.q][o], alpha, P(n.w * c_.carrier.factor[n.q][a].v), std::move(labels)};
         });
     acc.init(D_, grad_, hess_);
     c_.template run_tasks_in_order<Sums>(
@@ -130,7 +130,7 @@ class ScoreTreeRun {
           for (std::size_t k = 0; k < s.a.size(); ++k) acc.hg[k] += s.a[k], s.a[k] = 0;  // in place: limbs kept
           for (std::size_t k = 0; k < s.b.size(); ++k) acc.hh[k] += s.b[k], s.b[k] = 0;
         });
-    c_.assemble_score(acc);
+    c_.carrier.assemble_score(acc);
   }
 };
 

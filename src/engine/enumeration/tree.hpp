@@ -1,5 +1,5 @@
 // Tree mode: depth first over every history, streaming, memory O(T x model). Each leaf adds
-// its term through the run context's leaf_contribution (enumeration.hpp).
+// its term through the leaf term's leaf_contribution (leaf_term.hpp).
 // Internal to src/engine/; instantiated per arithmetic in run_*.cpp.
 #pragma once
 #include "enumeration.hpp"
@@ -48,15 +48,15 @@ class TreeRun {
     }
     std::vector<F>& child = children[depth];
     for (int a = 0; a < c_.nA; ++a) {
-      if (!c_.allowed[q][a]) continue;
+      if (!c_.carrier.allowed[q][a]) continue;
       JetP& ua = weights[depth];
       ua = u;
-      c_.mul_factor(ua, q, a);
+      c_.carrier.mul_factor(ua, q, a);
       if (depth == c_.o.horizon) {
         R shared(0);  // the observations after action a share the weight jet ua
         for (int o = 0; o < c_.nO; ++o)
-          if (c_.ops.leaf_vector(alpha, a, o, child)) c_.leaf_contribution(ua, child, 1, acc, &shared);
-        c_.add_log_terms(ua, shared, acc);
+          if (c_.ops.leaf_vector(alpha, a, o, child)) c_.leaf.leaf_contribution(ua, child, 1, acc, &shared);
+        c_.leaf.add_log_terms(ua, shared, acc);
         continue;
       }
       for (int o = 0; o < c_.nO; ++o)
@@ -66,9 +66,9 @@ class TreeRun {
 
   void run_tree(Accumulator<A>& acc) {
     const std::vector<Node> tasks =
-        c_.prefix_tasks(Node{0, 0, c_.ops.initial, c_.unit_jet()}, [&](const Node& n, int a, int o, const std::vector<F>& alpha) {
+        c_.prefix_tasks(Node{0, 0, c_.ops.initial, c_.carrier.unit()}, [&](const Node& n, int a, int o, const std::vector<F>& alpha) {
           JetP ua = n.u;
-          c_.mul_factor(ua, n.q, a);
+          c_.carrier.mul_factor(ua, n.q, a);
           return Node{n.depth + 1, c_.p.next[n.q][o], alpha, std::move(ua)};
         });
     auto fresh = [&] {
