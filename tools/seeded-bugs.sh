@@ -36,9 +36,7 @@ for bug in "${bugs[@]}"; do
                 edits=('if (e.q != q || e.alpha.size() != alpha.size()) continue;' 'if (e.alpha.size() != alpha.size()) continue;'
                        'hash = std::hash<int>()(q) * hash::kGolden;' 'hash = hash::kGolden;') ;;
     rounding) file=src/engine/bounds/passes.hpp
-              edits=('    const CancelScope scope(cancelled);
-    RoundingScope up(Dir::Up);' '    const CancelScope scope(cancelled);
-    RoundingScope up(Dir::Down);') ;;
+              edits=('const RoundingScope up(Dir::Up);' 'const RoundingScope up(side_by_side ? Dir::Down : Dir::Up);') ;;
     hessian) file=src/engine/score_identity.hpp edits=('if (q == q2) v -= pi[i]' 'if (q == q2) v += pi[i]') ;;
     *) echo "unknown bug $bug" >&2; exit 2 ;;
   esac
