@@ -7,7 +7,7 @@
 #                             README's fast blocks, MPI), then the sanitizer tier: ASan+UBSan over
 #                             the unit tests (at APX_TEST_SCALE=0.25), the fuzz corpora and the
 #                             fast CLI subset (label sanitize), TSan over the threaded tests.
-#   bash tools/test.sh --all  everything (well over an hour here): the long tests too
+#   bash tools/test.sh --all  everything (65 minutes from a fresh clone here): the long tests too
 #                             (readme-check --all, whose reruns of figures/regen/ alone took
 #                             about an hour when they were recorded), every test
 #                             under ASan+UBSan at full scale (cli-resume and cli-auto included),
