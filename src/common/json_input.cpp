@@ -152,6 +152,19 @@ Rational rational_at(const nlohmann::json& v, const std::string& file, const std
   return *q;
 }
 
+void require_distribution(std::vector<Rational>& row, const std::string& file, const std::string& path, bool normalize,
+                          const char* sums) {
+  Rational sum = 0;
+  for (const auto& x : row) sum += x;
+  if (sum == 1) return;
+  if (!normalize || sum == 0)
+    throw InputError(file, path, std::string(sums) + " to " + to_display(sum) + ", not exactly 1",
+                     sum == 0 ? "give the row some positive mass" : "correct the row, or pass {normalize} to rescale it");
+  warn(escape_braces(file) + ": at " + escape_braces(path) + ": row sums to " + to_display(sum) + " (deviation " +
+       to_display(Rational(sum - 1)) + "); renormalised because of {normalize}");
+  for (auto& x : row) x /= sum;
+}
+
 std::string name_at(const nlohmann::json& v, const std::string& file, const std::string& path) {
   if (!v.is_string() || is_json_number(v))
     throw InputError(file, path, "a name must be a string, found " + std::string(is_json_number(v) ? "a number" : v.type_name()),

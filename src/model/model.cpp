@@ -64,16 +64,7 @@ std::vector<Rational> read_row(const nlohmann::json& row, const std::vector<std:
     if (v < 0) throw InputError(file, p, "negative probability " + to_display(v));
     out[k] = v;
   }
-  Rational sum = 0;
-  for (const auto& v : out) sum += v;
-  if (sum != 1) {
-    if (!opts.normalize || sum == 0)
-      throw InputError(file, path, "row sums to " + to_display(sum) + ", not exactly 1",
-                       sum == 0 ? "give the row some positive mass" : "correct the row, or pass {normalize} to rescale it");
-    warn(escape_braces(file) + ": at " + escape_braces(path) + ": row sums to " + to_display(sum) + " (deviation " +
-         to_display(Rational(sum - 1)) + "); renormalised because of {normalize}");
-    for (auto& v : out) v /= sum;
-  }
+  require_distribution(out, file, path, opts.normalize, "row sums");
   return out;
 }
 

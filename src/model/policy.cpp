@@ -109,18 +109,7 @@ std::vector<Rational> policy_row_values(const nlohmann::json& row, const std::st
     v[a] = rational_at(it.value(), file, pa);
     if (p.param == Parameterization::Probabilities && v[a] < 0) throw InputError(file, pa, "negative probability " + to_display(v[a]));
   }
-  if (p.param == Parameterization::Probabilities) {
-    Rational sum = 0;
-    for (const auto& x : v) sum += x;
-    if (sum != 1) {
-      if (!normalize || sum == 0)
-        throw InputError(file, pv, "probabilities sum to " + to_display(sum) + ", not exactly 1",
-                         sum == 0 ? "give the row some positive mass" : "correct the row, or pass {normalize} to rescale it");
-      warn(escape_braces(file) + ": at " + escape_braces(pv) + ": row sums to " + to_display(sum) + " (deviation " +
-           to_display(Rational(sum - 1)) + "); renormalised because of {normalize}");
-      for (auto& x : v) x /= sum;
-    }
-  }
+  if (p.param == Parameterization::Probabilities) require_distribution(v, file, pv, normalize, "probabilities sum");
   return v;
 }
 }  // namespace

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "apx/common/files.hpp"
 #include "apx/numbers/rational.hpp"
@@ -17,6 +18,11 @@ nlohmann::json parse_json_text(const std::string& text, const std::string& file)
 
 // A rational at a JSON path: a string or number spelling an exact rational.
 Rational rational_at(const nlohmann::json& v, const std::string& file, const std::string& path);
+// A row of nonnegative rationals read at a JSON path is a distribution: it sums to exactly 1,
+// or, with `normalize`, it is rescaled to 1 with a warning; a row of mass 0 is refused either
+// way. `sums` names the row in the error ("row sums", "probabilities sum").
+void require_distribution(std::vector<Rational>& row, const std::string& file, const std::string& path, bool normalize,
+                          const char* sums);
 // A name (state, observation, action) at a JSON path: a string, not a number.
 std::string name_at(const nlohmann::json& v, const std::string& file, const std::string& path);
 
