@@ -86,7 +86,7 @@ TEST_CASE("run_tasks: the workers' cancellation nests in the caller's", "[tasks]
   CHECK_NOTHROW(run_tasks(3, 10, [](std::size_t) { throw_if_interrupted(); }));
 }
 
-TEST_CASE("run_tasks_in_order folds in task order; a failure releases the waiting tasks", "[tasks][threads]") {
+TEST_CASE("run_tasks_in_order folds in task order; a failing make, work or fold releases the waiting tasks", "[tasks][threads]") {
   struct Buffer {
     std::size_t task = 0;
   };
@@ -108,18 +108,30 @@ TEST_CASE("run_tasks_in_order folds in task order; a failure releases the waitin
     for (std::size_t i = 0; i < order.size(); ++i) CHECK(order[i] == i);
     CHECK(made <= threads);  // a worker holds one buffer at a time: reused, not one per task
   }
-  for (bool in_fold : {false, true}) {
+  for (const char* where : {"work 40", "fold 40", "make 2"}) {
+    const std::string w = where;
     auto fails = [&] {
+      std::atomic<int> made{0};
+      // two workers: task 0 holds its buffer a while, so task 1 makes a second one, which fails
+      // late: by then task 0 is folded and its worker has taken task 2, waiting for task 1's turn
       run_tasks_in_order<Buffer>(
-          3, 100, [] { return std::make_unique<Buffer>(); },
+          2, 100,
+          [&] {
+            if (++made == 2 && w == "make 2") {
+              std::this_thread::sleep_for(std::chrono::milliseconds(60));
+              throw std::runtime_error("make 2");
+            }
+            return std::make_unique<Buffer>();
+          },
           [&](std::size_t i, Buffer& b) {
             b.task = i;
-            if (!in_fold && i == 40) throw std::runtime_error("work 40");
+            if (i == 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+            if (i == 40 && w == "work 40") throw std::runtime_error("work 40");
           },
           [&](Buffer& b) {
-            if (in_fold && b.task == 40) throw std::runtime_error("fold 40");
+            if (b.task == 40 && w == "fold 40") throw std::runtime_error("fold 40");
           });
     };
-    CHECK_THROWS_WITH(fails(), in_fold ? "fold 40" : "work 40");  // and no task waits forever
+    CHECK_THROWS_WITH(fails(), where);  // and no task waits forever for a turn that never comes
   }
 }

@@ -79,8 +79,8 @@ void run_tasks(int threads, std::size_t n, Fn&& fn) {
 // pool (make() creates one when none is free), then fold(buffer) in task order, which adds the
 // buffer to the totals and zeroes it for reuse: the same sums for every thread count, without
 // one buffer per task. Workers take tasks in increasing order, so the one waiting for its turn
-// has every earlier task taken by a running worker; a task (or a fold) that fails releases the
-// waiting ones.
+// has every earlier task taken by a running worker; a task whose make, work or fold fails
+// releases the waiting ones.
 template <class Buffer, class WorkerState = NoWorkerState, class Make, class Work, class Fold>
 void run_tasks_in_order(int threads, std::size_t n, Make&& make, Work&& work, Fold&& fold) {
   std::mutex mutex;
@@ -97,28 +97,22 @@ void run_tasks_in_order(int threads, std::size_t n, Make&& make, Work&& work, Fo
         pool.pop_back();
       }
     }
-    if (!b) b = make();
     try {
+      if (!b) b = make();
       work(i, *b);
-    } catch (...) {
+      std::unique_lock<std::mutex> lock(mutex);
+      folded_cv.wait(lock, [&] { return folded == i || failed; });
+      if (failed) return;
+      fold(*b);
+      pool.push_back(std::move(b));
+      ++folded;
+      folded_cv.notify_all();
+    } catch (...) {  // make, work or fold failed: release the tasks waiting for their turn
       const std::lock_guard<std::mutex> lock(mutex);
       failed = true;
       folded_cv.notify_all();
       throw;  // run_tasks rethrows it on the caller
     }
-    std::unique_lock<std::mutex> lock(mutex);
-    folded_cv.wait(lock, [&] { return folded == i || failed; });
-    if (failed) return;
-    try {
-      fold(*b);
-    } catch (...) {
-      failed = true;
-      folded_cv.notify_all();
-      throw;
-    }
-    pool.push_back(std::move(b));
-    ++folded;
-    folded_cv.notify_all();
   });
 }
 
