@@ -90,7 +90,7 @@ set_target_properties(apxcertified PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_library(apxcore STATIC
   src/common/error.cpp src/common/options.cpp src/common/files.cpp src/numbers/rational.cpp src/common/json_input.cpp src/model/model.cpp src/model/policy.cpp src/claims/random_model.cpp
   src/claims/claims.cpp src/claims/check_values.cpp src/sampling/sampler.cpp src/sampling/posterior_filter.cpp src/model/gridworld.cpp src/sampling/training.cpp src/engine/optimum/exact.cpp src/runtime/projection.cpp src/runtime/run_control.cpp
-  src/runtime/ranks.cpp src/engine/plan/evaluate.cpp src/engine/plan/auto_run.cpp src/engine/plan/work.cpp src/engine/enumeration/run_double.cpp src/engine/bounds/level_file.cpp
+  src/runtime/ranks.cpp src/engine/plan/evaluate.cpp src/engine/plan/auto_run.cpp src/engine/plan/work.cpp src/engine/enumeration/run_double.cpp src/engine/bounds/level_file.cpp src/engine/bounds/future_classes.cpp
   src/sampling/trajectory.cpp src/model/importers/observe_act.cpp src/model/importers/cassandra.cpp src/model/importers/drn.cpp src/model/export/drn_chain.cpp
   $<TARGET_OBJECTS:apxcertified>)
 target_include_directories(apxcore PUBLIC include)

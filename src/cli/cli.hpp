@@ -45,7 +45,8 @@ CLI::Option* add_table_option(CLI::App* cmd, const std::string& command, const s
 CLI::Option* add_table_option(CLI::App* cmd, const std::string& command, const std::string& name, bool& value);
 
 // Strict option values: a horizon is digits only ("", "0x10", "1e3" are errors).
-int parse_horizon(const std::string& text);
+// `infinite`: "inf" is kInfiniteHorizon (apx exact's bounds at any horizon).
+int parse_horizon(const std::string& text, bool infinite = false);
 CLI::Validator positive_finite();
 // A finite number > 0; with zero_means_none, >= 0 (0: no limit).
 CLI::Validator finite_number(bool zero_means_none);

@@ -20,7 +20,7 @@ struct ExactArgs {
   bool precision_given = false;  // --precision on the command line: auto arithmetic starts there
   std::string log_base, arithmetic, mode, progress = "auto";  // table options (apx/common/options.hpp): set by add_table_option
   int threads, precision = 128, merge_bits = 40;
-  double max_work, width, max_memory_gib = 0, max_seconds, prune_mass = 0;
+  double max_work, width, max_memory_gib = 0, max_seconds, prune_mass = 0, gap;
   std::size_t max_rows = 10000;
   CheckpointArgs checkpoint;
 };
@@ -44,7 +44,8 @@ namespace {
 // The engine's options from the command line (the arithmetic aside: auto mode's request says it).
 EngineOptions exact_options(const ExactArgs& a) {
   EngineOptions o;
-  o.horizon = parse_horizon(a.horizon);
+  o.horizon = parse_horizon(a.horizon, true);
+  o.gap = a.gap;
   o.mode = a.mode == "tree" ? Mode::Tree : a.mode == "merged" ? Mode::Merged : a.mode == "bounds" ? Mode::Bounds : Mode::Auto;
   o.threads = a.threads > 0 ? a.threads : std::max(1u, std::thread::hardware_concurrency());
   o.precision_bits = a.precision;
@@ -120,6 +121,8 @@ int run_exact(const ExactArgs& a) {
   // The posterior table first: its refusals (irrational probabilities, --max-rows) come before
   // anything is printed, not after the whole run.
   std::vector<PosteriorRow> table;
+  if (a.posterior && o.horizon == kInfiniteHorizon)
+    throw InputError("", "--posterior", "lists every sequence, and at the infinite horizon they do not end", "pass a finite --horizon");
   if (a.posterior) table = posterior_table(m, p, o.horizon, a.max_rows);
   AutoRequest request;
   request.auto_arithmetic = a.arithmetic == "auto";
@@ -169,7 +172,8 @@ void add_exact(CLI::App& app) {
       "gradient at scale, certified by two passes in directed rounding)");
   add_model_argument(cmd, args->model);
   add_policy_argument(cmd, args->policy)->required();
-  add_horizon_option(cmd, args->horizon);
+  add_horizon_option(cmd, args->horizon)
+      ->description("horizon T >= 0: observations o_0..o_T; or inf. Past the horizon that fits, certified bounds on H (--gap)");
   add_json_flag(cmd, args->json, "print the formats.md JSON object only");
   add_table_option(cmd, "exact", "hessian", args->hessian);
   cmd->add_flag("--no-gradient", args->no_gradient, "compute H only (faster)");
@@ -189,6 +193,7 @@ void add_exact(CLI::App& app) {
       ->each([args](const std::string&) { args->precision_given = true; });
   add_table_option(cmd, "exact", "width", args->width);
   add_table_option(cmd, "exact", "max_work", args->max_work);
+  add_table_option(cmd, "exact", "gap", args->gap);
   cmd->add_option("--max-memory", args->max_memory_gib, "memory budget in GiB for merged levels (default: 60% of the memory this process may use: RAM, or a lower ulimit -v or container limit)")
       ->check(positive_finite());
   cmd->add_option("--prune-mass", args->prune_mass,

@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <mutex>
 
 #include "apx/common/error.hpp"
@@ -110,10 +111,12 @@ void add_progress_option(CLI::App* cmd, std::string& progress) {
 
 void add_max_seconds_option(CLI::App* cmd, double& max_seconds) { add_table_option(cmd, cmd->get_name(), "max_seconds", max_seconds); }
 
-int parse_horizon(const std::string& text) {
+int parse_horizon(const std::string& text, bool infinite) {
+  if (infinite && (text == "inf" || text == "infinity")) return kInfiniteHorizon;
   bool digits = !text.empty() && text.size() <= 9 && std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
   if (!digits)
-    throw InputError("", "--horizon", "\"" + excerpt(text) + "\" is not a horizon", "pass an integer T >= 0, such as --horizon 3");
+    throw InputError("", "--horizon", "\"" + excerpt(text) + "\" is not a horizon",
+                     infinite ? "pass an integer T >= 0, such as --horizon 3, or inf" : "pass an integer T >= 0, such as --horizon 3");
   return std::stoi(text);
 }
 
@@ -156,11 +159,31 @@ std::string describe_arithmetic(const EngineResult& r) {
   return "double (plain floating point): NOT certified";
 }
 
+std::string horizon_text(int horizon) { return horizon == kInfiniteHorizon ? "inf" : std::to_string(horizon); }
+
+nlohmann::json horizon_bounds_json(const EngineResult& r) {
+  const FrontierReport& f = r.frontier;
+  nlohmann::json levels = nlohmann::json::array();
+  for (std::size_t t = 0; t < f.level_lower.size(); ++t) levels.push_back({{"depth", t}, {"lower", f.level_lower[t]}, {"upper", f.level_upper[t]}});
+  return {{"exact", false},
+          {"method", "levels 0..depth of bounds mode, each bounding H at every horizon >= its depth between H(S0 | Y_{0:t}, "
+                     "class of S_{t+1}) and H(S0 | Y_{0:t}) (docs/horizon.md)"},
+          {"gap", r.entropy.width()},
+          {"depth", f.depth},
+          {"reached_horizon", f.reached},
+          {"cut_mass", f.cut_mass},
+          {"unexpanded_nodes", f.unexpanded},
+          {"future_classes", f.classes},
+          {"stopped_by", f.stopped},
+          {"levels", levels}};
+}
+
 nlohmann::json result_json(const EngineResult& r, const Model& m, const Policy& p) {
   nlohmann::json j;
   j["arithmetic"] = r.arithmetic;
   j["log_base"] = r.log_base;
-  j["horizon"] = r.horizon;
+  j["horizon"] = r.horizon == kInfiniteHorizon ? nlohmann::json("inf") : nlohmann::json(r.horizon);
+  if (r.frontier.used) j["horizon_bounds"] = horizon_bounds_json(r);
   if (!r.gradient.empty()) j["derivatives"] = r.derivatives;  // how the gradient was computed
   // A count beyond 64 bits stays exact as a decimal string.
   j["sequences"] = r.sequences.empty()         ? nlohmann::json(nullptr)  // not counted (bounds mode, too many to count)
@@ -202,6 +225,23 @@ nlohmann::json result_json(const EngineResult& r, const Model& m, const Policy& 
   return j;
 }
 
+void print_horizon_bounds(std::ostream& os, const EngineResult& r) {
+  const FrontierReport& f = r.frontier;
+  static const std::map<std::string, std::string> why = {
+      {"horizon", "the horizon"},
+      {"gap", "the gap target (--gap)"},
+      {"budget", "the next level's beliefs over the budget (--max-work)"},
+      {"stalled", "the gap no longer narrowing"},
+      {"time", "the time limit (--max-seconds)"},
+      {"expanded", "nothing left to expand"}};
+  const auto it = why.find(f.stopped);
+  os << "bounds     NOT EXACT: H bounded from levels 0.." << f.depth << " (each level bounds H at every horizon past it, "
+     << "docs/horizon.md); stopped by " << (it == why.end() ? f.stopped : it->second) << "\n"
+     << "           gap " << std::setprecision(3) << r.entropy.width() << (r.log_base == "2" ? " bits" : " nats")
+     << "; histories of probability " << f.cut_mass << " left unexpanded before the last level (" << f.unexpanded
+     << " beliefs); the lower bound's genie reveals the class of the next state (" << f.classes << " classes)\n";
+}
+
 void print_summary(std::ostream& os, const EngineResult& r, const Model& m, const Policy& p, const std::string& mode,
                    int threads, const std::string& note) {
   os << "model      " << (m.name.empty() ? m.file : m.name + " (" + m.file + ")") << ": " << m.n_states() << " states, "
@@ -209,11 +249,16 @@ void print_summary(std::ostream& os, const EngineResult& r, const Model& m, cons
      << (m.action_dependent() ? "; transitions depend on the action (a general POMDP)" : "") << "\n";
   os << "policy     " << p.file << ": memory K=" << p.memory << ", " << p.n_memory() << " memory states, "
      << (p.param == Parameterization::Logits ? "logits" : "probabilities") << "\n";
-  os << "horizon    T=" << r.horizon << " (observations o_0..o_" << r.horizon << ")\n";
+  os << "horizon    T=" << horizon_text(r.horizon)
+     << (r.horizon == kInfiniteHorizon ? " (observations o_0, o_1, ...)" : " (observations o_0..o_" + std::to_string(r.horizon) + ")")
+     << "\n";
   os << "arithmetic " << describe_arithmetic(r) << "\n";
   os << "run        " << mode << " mode, " << threads << " thread(s), " << (r.sequences.empty() ? "uncounted" : r.sequences)
      << " sequences with P(y) > 0, " << r.classes << " "
-     << (mode == "tree" ? "nodes" : mode == "bounds" ? "merged beliefs (steps 0..T-1)" : "classes") << ", " << std::fixed
+     << (mode == "tree"              ? "nodes"
+         : r.frontier.used          ? "merged beliefs (levels 0.." + std::to_string(r.frontier.depth) + ")"
+         : mode == "bounds"         ? "merged beliefs (steps 0..T-1)"
+                                    : "classes") << ", " << std::fixed
      << std::setprecision(3)
      << r.seconds << " s\n";
   os.unsetf(std::ios::floatfield);
@@ -224,8 +269,10 @@ void print_summary(std::ostream& os, const EngineResult& r, const Model& m, cons
        << " left out; the enclosures include their largest possible contribution\n";
   os << note << "\n";
   std::string unit = r.log_base == "2" ? "bits" : "nats";
-  os << "H(S0 | Y_{0:" << r.horizon << "}) in " << unit << "\n  lower " << r.entropy.lower << "\n  upper "
-     << r.entropy.upper << "\n  width " << std::setprecision(3) << r.entropy.width() << "\n";
+  if (r.frontier.used) print_horizon_bounds(os, r);
+  os << "H(S0 | Y_{0:" << horizon_text(r.horizon) << "}) in " << unit << (r.frontier.used ? " (bounds, not exact)" : "")
+     << "\n  lower " << r.entropy.lower << "\n  upper " << r.entropy.upper << "\n  width " << std::setprecision(3)
+     << r.entropy.width() << "\n";
   if (!r.gradient.empty()) {
     os << "\ngradient dH/dtheta[q,a] (" << (r.arithmetic == "double" ? "uncertified" : "certified enclosures") << ", " << unit
        << "; " << (r.derivatives == "jets" ? "by jets" : "by the score identity") << ")\n";

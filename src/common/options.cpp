@@ -76,6 +76,11 @@ std::vector<Spec> make_table() {
   t.push_back(positive("exact", "width", "1e-25", "target width of the entropy enclosure for --arithmetic auto (default 1e-25)"));
   t.push_back(positive("exact", "max_work", "5e6", "refuse runs over this many node expansions or classes (default 5e6)"));
   t.push_back(max_seconds("exact"));
+  t.push_back(positive("exact", "gap", "1e-6",
+                       "past the horizon that fits (and at --horizon inf) H is bounded from the levels that fit: stop once "
+                       "upper - lower is at most this, in the unit of --log-base (default 1e-6; 0: go on to the horizon or "
+                       "the budget)",
+                       true));
   // apx optimize, apx.optimize
   t.push_back(choice("optimize", "arithmetic", {"auto", "exact", "interval", "double"}, "auto",
                      "auto (default: exact when short exact runs project its rational beliefs within 100 MB, else interval), "

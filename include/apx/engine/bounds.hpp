@@ -46,6 +46,28 @@ struct BoundsOptions {
   bool posterior = false;      // policy: also the expected posterior of the true type per step
   ProgressFn progress;
   LevelCheckpoint checkpoint;  // per-level checkpoints of the forward induction (run_control.hpp)
+  // Bounds at any horizon (a policy's H; docs/horizon.md): the levels are built one by one, each
+  // bounded from its own beliefs, and the run stops at the horizon, once upper - lower <= gap,
+  // or where the next level does not fit, with the best bounds so far, never a refusal. The
+  // horizon may be kInfiniteHorizon. Nodes whose own gap is small are left unexpanded
+  // (FrontierReport::cut_mass).
+  bool frontier = false;
+  double gap = 0;  // frontier: the target, in the result's unit (bits when log2)
+  // frontier: [state] its class under future_classes (below); empty: each state its own class
+  std::vector<int> future_class;
+};
+
+// What a frontier run did (BoundsOptions::frontier).
+struct FrontierReport {
+  bool used = false;
+  int depth = 0;             // the deepest level bounded (a level t holds the beliefs after o_0..o_{t-1})
+  bool reached = false;      // depth is the horizon: the bounds are the ordinary ones there
+  double cut_mass = 0;       // probability of the histories whose beliefs were not expanded to the horizon
+  std::uint64_t unexpanded = 0;  // nodes left unexpanded before the last level, both passes' most
+  std::string stopped;       // "horizon", "gap", "budget", "stalled", "time", "expanded" (nothing left to expand)
+  int classes = 0;           // the classes the lower bound conditions on
+  // per level t = 0 .. depth: the certified bounds that level gives (result's unit)
+  std::vector<double> level_lower, level_upper;
 };
 
 struct BoundsResult {
@@ -79,6 +101,7 @@ struct BoundsResult {
   // histories that occur under it, sorted (at most 10^6)
   std::vector<std::pair<std::vector<int>, int>> table_rows;
   std::vector<char> reachable;                 // [memory state]: the history occurs under that policy
+  FrontierReport frontier;
   double seconds = 0;
 };
 
@@ -86,6 +109,14 @@ struct BoundsResult {
 BoundsResult bounds_optimum(const Model& m, const BoundsOptions& o);
 // H(S0 | Y_{0:T}) under the policy p.
 BoundsResult bounds_policy_entropy(const Model& m, const Policy& p, const BoundsOptions& o);
+
+// A partition of the states under which states of one class have the same law of future
+// observations under every sequence of actions (a probabilistic bisimulation: equal emission rows
+// and equal probabilities into every class, for every action), the coarsest such, by partition
+// refinement in exact rationals: [state] its class, classes numbered from 0 in order of first
+// appearance. Any such partition lets the genie reveal the class rather than the state
+// (docs/horizon.md, Theorem 3).
+std::vector<int> future_classes(const Model& m);
 
 // pi(a | q) rounded down (direction < 0), up (> 0) or to nearest (0), as [q * |A| + a]; logits
 // through MPFR with the direction carried through exp, sum and reciprocal.

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "apx/engine/bounds.hpp"
 #include "apx/numbers/enclosure.hpp"
 #include "apx/model/model.hpp"
 #include "apx/model/policy.hpp"
@@ -63,6 +64,10 @@ struct EngineOptions {
   double prune_mass = 0;
   Derivatives derivatives = Derivatives::Score;  // apx verify and its claims ask for Jets
   int merge_bits = 40;       // bounds mode: the merge grid (BoundsOptions::merge_bits)
+  // Past the horizon that fits, and at horizon kInfiniteHorizon, bounds mode bounds H from the
+  // levels it can build (BoundsOptions::frontier) and stops once upper - lower <= gap (bits or
+  // nats, as log2; 0: at the horizon or the budget).
+  double gap = 0;
   ProgressFn progress;       // optional
   LevelCheckpoint checkpoint;  // bounds mode: per-level checkpoints (run_control.hpp); ignored by the others
 };
@@ -86,6 +91,8 @@ struct EngineResult {
   std::vector<Enclosure> gradient;  // index Policy::param_index(q, a)
   std::vector<Enclosure> hessian;   // row-major D x D, empty unless requested
   std::vector<std::uint64_t> exchanged_per_step;  // bounds mode over MPI ranks: BoundsResult's
+  FrontierReport frontier;   // bounds past the horizon that fits: how they were obtained (used: they were)
+  std::vector<std::string> notes;  // what the run decided on its own (option references as in error.hpp)
   double seconds = 0;
 };
 

@@ -58,8 +58,10 @@ struct LevelCheckpoint {
   bool enabled() const { return !file.empty(); }
 };
 
-// Horizons beyond this are refused outright (WorkRefused).
+// Horizons beyond this are refused outright (WorkRefused), but for the infinite one.
 constexpr int kMaxHorizon = 100000;
+// T = infinity (`--horizon inf`): bounds at any horizon only (BoundsOptions::frontier).
+constexpr int kInfiniteHorizon = 2147483647;
 // The bytes this process may use: physical memory, or less where a process limit (RLIMIT_AS,
 // RLIMIT_DATA: ulimit -v, prlimit) or the cgroup's memory limit (a container) is lower.
 double memory_available();

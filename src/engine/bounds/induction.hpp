@@ -37,8 +37,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <iomanip>
 #include <limits>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -51,6 +53,7 @@
 #include "apx/runtime/ranks.hpp"
 #include "block_sums.hpp"
 #include "exchange.hpp"
+#include "frontier.hpp"
 #include "level_store.hpp"
 #include "monitor.hpp"
 
@@ -93,6 +96,7 @@ class BeliefInduction {
     u_.assign(static_cast<std::size_t>(nAO_) * S_, 0.0);
     per_action_.assign(nA_, 0.0);
     leaf_action_ = per_action_;
+    if (o.frontier) genie_table(m);
     if (spread_) ranks_.emplace(*this, channel(), static_cast<std::size_t>(std::max(o.horizon, 1)));
   }
 
@@ -104,17 +108,7 @@ class BeliefInduction {
     counts_ = LevelCounts();
     // level 0: the joint prior on the diagonal (s0 = s_0)
     levels_.resize(std::max(T, 1));
-    Level& root = levels_[0];
-    root.start = {0};
-    for (int j = 0; j < S_; ++j) {
-      const int s = m_.initial_support[j];
-      root.idx.push_back(static_cast<std::uint16_t>(j * N_ + s));
-      root.val.push_back(round_rational(m_.initial[s], D));
-    }
-    root.start.push_back(root.idx.size());
-    counts_.nodes_per_step.push_back(1);
-    root.count = 1;
-    root.q.assign(1, 0);
+    Level& root = make_root();
     if (spread_) ranks_->root(root);
     PassResult res;
     if (T == 0) {
@@ -158,6 +152,34 @@ class BeliefInduction {
     if (spread_) res.exchanged = ranks_->exchanged();
     return res;
   }
+
+  // Bounds at any horizon (BoundsOptions::frontier, frontier.hpp): levels 0, 1, ... built one by
+  // one while they fit, each bounded from its own beliefs; a policy's rule (its masses) only.
+  FrontierPass induce_frontier() {
+    static_assert(Rule::carries_masses, "frontier bounds need the nodes' masses");
+    if (spread_) throw InputError("", "{horizon}", "bounds past the horizon that fits are not computed over MPI ranks yet",
+                                  "run in one process");
+    monitor_.frontier();
+    counts_ = LevelCounts();
+    levels_.resize(1);
+    rule().start(make_root());
+    FrontierWalk walk(o_, o_.horizon);
+    for (int t = 0;; ++t) {
+      try {
+        bound_level(t, walk);
+      } catch (const TimeLimitReached&) {
+        walk.stopped("time");
+        break;
+      }
+      if (walk.stop(t) || !expand_level(t, walk)) break;
+      counts_.nodes_per_step.push_back(local_.level_nodes(t + 1));
+      levels_[t] = Level();
+    }
+    FrontierPass out = walk.outcome();
+    nodes_per_step_ = counts_.nodes_per_step;
+    return out;
+  }
+  const std::vector<std::uint64_t>& frontier_nodes() const { return nodes_per_step_; }
 
  protected:
   friend class LocalExchange<BeliefInduction>;
@@ -235,18 +257,7 @@ class BeliefInduction {
     fill_u();
     for (int a = 0; a < nA_; ++a) {
       double sum = 0;
-      for (int ob = 0; ob < nO_ && rule().acts(q, a); ++ob) {
-        const double* u = &u_[(a * nO_ + ob) * S_];
-        double s = 0;
-        for (int j = 0; j < S_; ++j) s += u[j];
-        if (s == 0) continue;
-        const double log_s = log_bound<D>(s, t);
-        double g = 0;
-        for (int j = 0; j < S_; ++j)
-          if (u[j] > 0) g += u[j] * (log_s + log_reciprocal_bound<D>(u[j], t));
-        if (D == Dir::Down && g < 0) g = 0;  // G >= 0
-        sum += g;
-      }
+      for (int ob = 0; ob < nO_ && rule().acts(q, a); ++ob) sum += entropy_mass(&u_[(a * nO_ + ob) * S_], t);
       leaf_action_[a] = sum;
     }
     return rule().combine(q, leaf_action_, choice);
@@ -303,7 +314,7 @@ class BeliefInduction {
   void node_children(int t, std::size_t n, double children_share, Make&& make) {
     Level& cur = levels_[t];
     if ((n & 1023) == 0) monitor_.at(t, children_share * n / cur.n(), levels_[t].n(), "children");
-    for (int ao = 0; ao < nAO_; ++ao) {
+    for (int ao = 0; ao < nAO_ && (!frontier_walk_ || frontier_walk_->expands(n)); ++ao) {
       if (!rule().acts(cur.q[n], ao / nO_)) continue;
       const double c = child(cur, n, ao);
       if (c > 0) {
@@ -321,8 +332,10 @@ class BeliefInduction {
   // Level t + 1 from level t, the one merge loop: every child keyed (by the exchange); the
   // members of a key merged into one node, in rounds of whole nodes. With `last`, each new
   // node's value is computed from its leaves at once.
+  // False, with nothing built, when a frontier run's level has more distinct beliefs than the
+  // budget (a run to a horizon is refused instead).
   template <class Exchange>
-  void build_next(int t, bool last, Exchange& ex) {
+  bool build_next(int t, bool last, Exchange& ex) {
     Level& cur = levels_[t];
     // the share of the step's time spent making children (the last step's merging also
     // evaluates every leaf), for the progress fraction
@@ -330,6 +343,11 @@ class BeliefInduction {
     ex.collect(t, children_share);
     std::size_t distinct = 0;
     for (std::size_t i = 0; i < ex.size(); ++i) distinct += i == 0 || !ex.same(i, i - 1);
+    if (frontier_walk_ && static_cast<double>(distinct) > o_.max_beliefs) {
+      distinct_seen_ = distinct;
+      ex.finish(t);
+      return false;
+    }
     ex.check_distinct(t + 1, distinct);
     const bool keep = start_level(t, last, distinct);
     Level one;  // a streamed node
@@ -353,6 +371,7 @@ class BeliefInduction {
       std::vector<double>().swap(cur.val);
     }
     if constexpr (Rule::carries_masses) rule().release(t);
+    return true;
   }
 
   // One member, f_ / c over touched_ (sorted), into acc_: the first as it is, the others by
@@ -458,6 +477,158 @@ class BeliefInduction {
     if (!in.done()) throw std::logic_error("bounds mode over ranks: a member's terms do not fit");
   }
 
+
+  Level& make_root() {  // level 0: the joint prior on the diagonal (s0 = s_0)
+    Level& root = levels_[0];
+    root.start = {0};
+    for (int j = 0; j < S_; ++j) {
+      const int s = m_.initial_support[j];
+      root.idx.push_back(static_cast<std::uint16_t>(j * N_ + s));
+      root.val.push_back(round_rational(m_.initial[s], D));
+    }
+    root.start.push_back(root.idx.size());
+    counts_.nodes_per_step.push_back(1);
+    root.count = 1;
+    root.q.assign(1, 0);
+    return root;
+  }
+
+  // G(u) = sum_j u_j (log sum_k u_k - log u_j) over S_ entries, rounded with D (>= 0 going down).
+  double entropy_mass(const double* u, const LogTable& t) const {
+    double s = 0;
+    for (int j = 0; j < S_; ++j) s += u[j];
+    if (s == 0) return 0;
+    const double log_s = log_bound<D>(s, t);
+    double g = 0;
+    for (int j = 0; j < S_; ++j)
+      if (u[j] > 0) g += u[j] * (log_s + log_reciprocal_bound<D>(u[j], t));
+    return D == Dir::Down && g < 0 ? 0 : g;
+  }
+
+  // The genie's coefficients e(o | x, a) P(C | x, a), each the exact product rounded with D, by x.
+  void genie_table(const Model& m) {
+    std::vector<int> cls = o_.future_class;
+    if (cls.empty()) {
+      cls.resize(N_);
+      for (int x = 0; x < N_; ++x) cls[x] = x;
+    }
+    if (static_cast<int>(cls.size()) != N_) throw std::logic_error("bounds: a future class per state");
+    nC_ = *std::max_element(cls.begin(), cls.end()) + 1;
+    if (static_cast<double>(nAO_) * nC_ * S_ > 1e8)
+      throw WorkRefused("bounds past the horizon keep |A| |O| |classes| |S0| sums per belief: over 1e8 for this model");
+    genie_nz_.assign(N_, {});
+    for (int x = 0; x < N_; ++x)
+      for (int a = 0; a < nA_; ++a) {
+        std::vector<Rational> into(nC_);
+        const auto& row = m.transition_of(a)[x];
+        for (int y = 0; y < N_; ++y) into[cls[y]] += row[y];
+        for (int ob = 0; ob < nO_; ++ob)
+          for (int c = 0; c < nC_; ++c)
+            if (m.emission[x][a][ob] != 0 && into[c] != 0) {
+              const Rational k = m.emission[x][a][ob] * into[c];
+              genie_nz_[x].emplace_back(static_cast<std::uint32_t>((a * nO_ + ob) * nC_ + c), round_rational(k, D));
+            }
+      }
+    w_.assign(static_cast<std::size_t>(nAO_) * nC_ * S_, 0.0);
+    w_mark_.assign(static_cast<std::size_t>(nAO_) * nC_, 0);
+    genie_action_.assign(nA_, 0.0);
+  }
+
+  // Node n of level L: U (H's share to its last observation), L (the genie's) and its children.
+  struct NodeBounds {
+    double upper = 0, lower = 0;
+    std::uint32_t children = 0;
+  };
+  NodeBounds node_bounds(const Level& L, std::size_t n) {
+    for (std::uint64_t k = L.start[n]; k < L.start[n + 1]; ++k) touch(L.idx[k], L.val[k]);
+    const std::uint32_t q = L.q[n];
+    NodeBounds b;
+    int choice = 0;
+    b.upper = leaf(q, &choice);  // fills u_
+    for (int ao = 0; ao < nAO_; ++ao) {
+      if (!rule().acts(q, ao / nO_)) continue;
+      for (int j = 0; j < S_; ++j)
+        if (u_[ao * S_ + j] > 0) {
+          ++b.children;
+          break;
+        }
+    }
+    for (int i : touched_) {
+      const int j = i / N_, x = i % N_;
+      const double v = f_[i];
+      for (const auto& [cell, k] : genie_nz_[x]) {
+        if (!w_mark_[cell]) {
+          w_mark_[cell] = 1;
+          cells_.push_back(cell);
+        }
+        w_[static_cast<std::size_t>(cell) * S_ + j] += v * k;
+      }
+    }
+    std::fill(genie_action_.begin(), genie_action_.end(), 0.0);
+    const LogTable& table = log_table();
+    for (std::uint32_t cell : cells_) {
+      double* w = &w_[static_cast<std::size_t>(cell) * S_];
+      genie_action_[cell / nC_ / nO_] += entropy_mass(w, table);
+      std::fill(w, w + S_, 0.0);
+      w_mark_[cell] = 0;
+    }
+    cells_.clear();
+    b.lower = rule().combine(q, genie_action_, &choice);
+    clear_f();
+    return b;
+  }
+
+  // Level t's bounds into the walk, node by node.
+  void bound_level(int t, FrontierWalk& walk) {
+    const Level& L = levels_[t];
+    walk.begin_level(L.n());
+    walk.at_horizon(t == o_.horizon);
+    for (std::size_t n = 0; n < L.n(); ++n) {
+      if ((n & 1023) == 0) monitor_.at(t, 0, L.n(), "bounds");
+      const NodeBounds b = node_bounds(L, n);
+      walk.add(rule().node_mass(t, n), b.upper, b.lower, b.children);
+    }
+    walk.end_level(t);
+    if (o_.progress && monitor_.reports()) report_frontier(t, walk);
+  }
+  void report_frontier(int t, const FrontierWalk& walk) const {
+    const double unit = o_.log2 ? 1 / std::log(2.0) : 1.0;
+    const FrontierPass& p = walk.outcome();
+    std::ostringstream line;
+    line << "depth " << t << ": [" << std::setprecision(6) << p.best_lower * unit << ", " << p.best_upper * unit << "] "
+         << (o_.log2 ? "bits" : "nats") << ", gap " << std::setprecision(2) << walk.gap() * unit;
+    const double fraction = o_.horizon < kInfiniteHorizon ? static_cast<double>(t) / o_.horizon : 0.0;
+    o_.progress(std::min(fraction, 1.0), line.str());
+  }
+
+  // Level t + 1 from the nodes of level t the walk expands; false (and why, in the walk) when it
+  // does not fit even with fewer nodes expanded, or nothing is left to expand.
+  bool expand_level(int t, FrontierWalk& walk) {
+    for (int attempt = 0; attempt < 4; ++attempt) {
+      if (walk.choose() == 0) return !walk.stopped("expanded");
+      levels_.resize(static_cast<std::size_t>(t) + 2);
+      levels_[t + 1] = Level();
+      levels_[t].edge_ao.clear();
+      frontier_walk_ = &walk;
+      try {
+        const bool built = build_next(t, false, local_);
+        frontier_walk_ = nullptr;
+        if (built) {
+          walk.commit();
+          return true;
+        }
+      } catch (const TimeLimitReached&) {
+        frontier_walk_ = nullptr;
+        return !walk.stopped("time");
+      } catch (const WorkRefused&) {
+        frontier_walk_ = nullptr;
+        return !walk.stopped("budget");
+      }
+      walk.fewer(distinct_seen_);
+    }
+    return !walk.stopped("budget");
+  }
+
   const Model& m_;
   const BoundsOptions& o_;
   int N_, S_, nA_, nO_, nAO_;
@@ -479,6 +650,16 @@ class BeliefInduction {
   std::vector<double> per_action_, leaf_action_;  // per action: a node's sums; a leaf's sum_o G
   std::vector<double> node_sums_;                 // value_from_leaves' per-action sums (scratch)
   std::vector<int> last_choice_;                  // and the leaves' choices per (a, o)
+  // frontier mode: the genie's coefficients [x] -> ((a, o, class) cell, e P rounded), its sums
+  // per cell and s0, the cells touched, per-action sums; the walk of the level being expanded
+  int nC_ = 0;
+  std::vector<std::vector<std::pair<std::uint32_t, double>>> genie_nz_;
+  std::vector<double> w_, genie_action_;
+  std::vector<char> w_mark_;
+  std::vector<std::uint32_t> cells_;
+  FrontierWalk* frontier_walk_ = nullptr;
+  std::size_t distinct_seen_ = 0;
+  std::vector<std::uint64_t> nodes_per_step_;
 };
 
 }  // namespace apx::engine

@@ -30,12 +30,20 @@ class PassMonitor {
     for (std::size_t t = 0; t < level_seconds.size(); ++t) steps_.level_done(level_seconds[t], static_cast<double>(nodes[t + 1]));
     step_start_ = seconds();
   }
+  // A frontier run (BoundsOptions::frontier): no step fractions.
+  void frontier() { frontier_ = true; }
+  bool reports() const { return report_; }
   double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
 
   // Step t + 1 is `within` (0..1) done; level t has `level_nodes` nodes. Progress, and the time
   // limit (TimeLimitReached); an interrupt (Ctrl-C) stops every pass.
   void at(int t, double within, std::size_t level_nodes, const char* stage) {
     throw_if_interrupted();
+    if (frontier_) {  // both passes watch the limit; the frontier reports its own progress
+      if (o_.max_seconds > 0 && seconds() > o_.max_seconds)
+        throw TimeLimitReached(time_limit_message("bounds mode", o_.horizon, seconds(), o_.max_seconds));
+      return;
+    }
     if (!report_) return;
     if (steps_.levels_done() < t) {  // step t finished: record it
       const double now = seconds();
@@ -60,6 +68,7 @@ class PassMonitor {
  private:
   const BoundsOptions& o_;
   bool report_;
+  bool frontier_ = false;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   LevelProjection steps_{1};
   double step_start_ = 0;

@@ -17,6 +17,7 @@
 #include "apx/numbers/directed.hpp"
 #include "apx/runtime/run_control.hpp"
 #include "apx/runtime/tasks.hpp"
+#include "frontier.hpp"
 #include "induction.hpp"
 
 namespace apx::engine {
@@ -133,6 +134,58 @@ BoundsResult run_passes(const Model& m, const BoundsOptions& o, Pass&& pass, Nea
     res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return res;
   });
+}
+
+// Bounds at any horizon (frontier.hpp): the lower pass's largest lower end and the upper pass's
+// smallest upper end, the upper at most log |S0|. The passes run side by side even on one thread
+// asked for, since both watch --max-seconds and neither should spend it alone. pass(PassDir<D>(),
+// report, nodes) runs one pass and fills its nodes per level.
+template <class Pass>
+BoundsResult run_frontier(const Model& m, const BoundsOptions& o, Pass&& pass) {
+  check_bounds_request(m, o);
+  if (o.gradient || o.hessian || o.posterior || o.checkpoint.enabled())
+    throw InputError("", "{horizon}",
+                     "past the horizon that fits, bounds mode bounds H alone: no gradient, Hessian, posteriors or checkpoints",
+                     "drop those options, or choose a horizon that fits");
+  const auto t0 = std::chrono::steady_clock::now();
+  BoundsResult res;
+  FrontierPass lower, upper;
+  std::vector<std::uint64_t> lower_nodes;
+  if (!o.certified) {
+    RoundingScope to_nearest(Dir::Nearest);
+    lower = upper = pass(PassDir<Dir::Nearest>(), true, res.nodes_per_step);
+  } else {
+    run_two_passes(
+        2, [&](bool) { lower = pass(PassDir<Dir::Down>(), false, lower_nodes); },
+        [&](bool) { upper = pass(PassDir<Dir::Up>(), true, res.nodes_per_step); });
+  }
+  const LogTable& table = log_table();
+  double most = 0;  // log |S0|: no H(S0 | ...) exceeds it
+  {
+    RoundingScope up(Dir::Up);
+    most = log_bound<Dir::Up>(static_cast<double>(m.initial_support.size()), table);
+  }
+  const double hi = std::min(upper.best_upper, most);
+  if (o.certified) check_passes_ordered(lower.best_lower, hi);
+  entropy_enclosure(lower.best_lower, std::max(hi, lower.best_lower), o.log2, res);
+  FrontierReport& f = res.frontier;
+  f.used = true;
+  const std::size_t levels = std::min(lower.level_lower.size(), upper.level_upper.size());
+  f.depth = static_cast<int>(levels) - 1;
+  f.reached = lower.reached && upper.reached;
+  f.cut_mass = upper.cut_mass;
+  f.unexpanded = std::max(lower.unexpanded, upper.unexpanded);
+  const FrontierPass& first = lower.level_lower.size() <= upper.level_upper.size() ? lower : upper;
+  f.stopped = lower.stopped == upper.stopped ? lower.stopped : first.stopped;
+  f.classes = o.future_class.empty() ? m.n_states() : *std::max_element(o.future_class.begin(), o.future_class.end()) + 1;
+  for (std::size_t t = 0; t < levels; ++t) {
+    BoundsResult level;
+    entropy_enclosure(lower.level_lower[t], std::min(upper.level_upper[t], most), o.log2, level);
+    f.level_lower.push_back(level.lower);
+    f.level_upper.push_back(std::max(level.upper, level.lower));
+  }
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
 }
 
 }  // namespace apx::engine

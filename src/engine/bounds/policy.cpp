@@ -93,7 +93,7 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
 
   PolicyExpectation(const Model& m, const Policy& policy, const BoundsOptions& o, bool report)
       : Base(m, o, report), policy_(policy), pi_(policy_probability_bounds(policy, D == Dir::Down ? -1 : D == Dir::Up ? 1 : 0)),
-        grad_(o.gradient || o.hessian), hess_(o.hessian), post_(o.posterior), mass_(grad_ || post_),
+        grad_(o.gradient || o.hessian), hess_(o.hessian), post_(o.posterior), mass_(grad_ || post_ || o.frontier),
         dim_(static_cast<std::size_t>(policy.n_memory()) * nA_) {
     if (post_) resid_.resize(static_cast<std::size_t>(o.horizon + 1) * S_);
     if (grad_) {
@@ -108,10 +108,17 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
       const double budget = o.max_memory > 0 ? o.max_memory : default_max_memory();
       pair_budget_bytes_ = budget / 2;  // the two passes run side by side
     }
-    const std::size_t levels = static_cast<std::size_t>(std::max(o.horizon, 1));
+    const std::size_t levels = o.frontier ? 1 : static_cast<std::size_t>(std::max(o.horizon, 1));  // a frontier grows
     mass_of_.resize(levels);
     counts_.resize(levels);
     pairs_.resize(levels);
+  }
+
+  // Bounds at any horizon (frontier.hpp): this pass's levels' bounds.
+  engine::FrontierPass run_frontier(std::vector<std::uint64_t>& nodes) {
+    engine::FrontierPass out = this->induce_frontier();
+    nodes = this->frontier_nodes();
+    return out;
   }
 
   Result run() {
@@ -263,6 +270,11 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
   // leaves), and its own posterior residual.
   void node_done(int t, const BeliefLevel& into, std::size_t first, std::uint32_t q, bool last) {
     const double mass = node_mass_;
+    if (mass_of_.size() <= static_cast<std::size_t>(t)) {  // a frontier run grows level by level
+      mass_of_.resize(t + 1);
+      counts_.resize(t + 1);
+      pairs_.resize(t + 1);
+    }
     score_.enter(this->unit_), pair_sums_.enter(this->unit_), resid_.enter(this->unit_);
     if (grad_) {
       count_acc_.take_sorted(node_keys_, node_vals_);
@@ -332,6 +344,7 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
       }
     pair_sums_.end_node();
   }
+  double node_mass(int t, std::size_t n) const { return mass_of_[t][n]; }
   // level t's children are built: its masses are no longer needed
   void release(int t) {
     std::vector<double>().swap(mass_of_[t]);
@@ -494,6 +507,10 @@ void nearest_extras(const Model& m, const Policy& p, const BoundsOptions& o,
 
 BoundsResult bounds_policy_entropy(const Model& m, const Policy& p, const BoundsOptions& o) {
   if (p.n_obs != m.n_obs() || p.n_actions != m.n_actions()) throw InputError("", "", "policy was read for a different model");
+  if (o.frontier)
+    return engine::run_frontier(m, o, [&](auto dir, bool report, std::vector<std::uint64_t>& nodes) {
+      return PolicyExpectation<decltype(dir)::value>(m, p, o, report).run_frontier(nodes);
+    });
   return engine::run_passes(
       m, o, [&](auto dir, bool report) { return PolicyExpectation<decltype(dir)::value>(m, p, o, report).run(); },
       [&](const auto& r, BoundsResult& res) { nearest_extras(m, p, o, r, res); },

@@ -89,6 +89,7 @@ AutoRun evaluate_auto(const Model& m, const Policy& p, EngineOptions o, const Au
   const bool bounds_ok = o.mode == Mode::Auto && !request.posterior && !exact_asked && o.prune_mass == 0;
   const std::string bounds_gives = bounds_mode_computes(o.hessian);
   const std::string bounds_what = double_asked ? "uncertified" : "certified, enclosures of about 1e-12";
+  if (o.horizon == kInfiniteHorizon && o.mode == Mode::Auto && bounds_ok) o.mode = Mode::Bounds;  // nothing else reaches it
   if (o.mode == Mode::Auto) {
     const ModePlan plan = plan_mode(m, p, o);
     run.planned = true;
@@ -135,6 +136,7 @@ AutoRun evaluate_auto(const Model& m, const Policy& p, EngineOptions o, const Au
     run.choice = PrecisionChoice();
     run.result = evaluate(m, p, o);
   }
+  for (const std::string& n : run.result.notes) note(n);
   return run;
 }
 

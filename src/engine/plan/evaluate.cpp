@@ -129,15 +129,37 @@ EngineResult evaluate_bounds(const Model& m, const Policy& p, const EngineOption
   b.hessian = opts.hessian;
   b.max_memory = opts.max_memory;
   b.checkpoint = opts.checkpoint;
-  const BoundsResult r = bounds_policy_entropy(m, p, b);
+  b.gap = opts.gap;
   EngineResult res;
+  BoundsResult r;
+  bool frontier = opts.horizon == kInfiniteHorizon;
+  if (!frontier) {
+    try {
+      r = bounds_policy_entropy(m, p, b);
+    } catch (const TimeLimitReached&) {
+      throw;
+    } catch (const WorkRefused& refused) {
+      // past what fits, the best certified bounds in reach rather than a refusal
+      res.notes.push_back(refused.raw() + "; bounding H from the levels that fit instead (docs/horizon.md)" +
+                          (b.gradient ? ", without the gradient" : ""));
+      frontier = true;
+    }
+  }
+  if (frontier) {
+    b.frontier = true;
+    b.gradient = b.hessian = false;
+    b.checkpoint = LevelCheckpoint();
+    b.future_class = future_classes(m);
+    r = bounds_policy_entropy(m, p, b);
+  }
   res.arithmetic = arithmetic_name(opts.arithmetic);
   res.log_base = opts.log2 ? "2" : "e";
   res.mode = "bounds";
   res.derivatives = "score";  // bounds mode's derivatives are the score identity's
   res.horizon = opts.horizon;
   res.precision_bits = res.working_bits = 53;
-  WorkEstimate w = estimate_work(m, p, opts.horizon);
+  res.frontier = r.frontier;
+  WorkEstimate w = frontier ? WorkEstimate{{}, 0, false} : estimate_work(m, p, opts.horizon);
   if (w.exact) res.sequences = engine::count_str(static_cast<engine::Count>(w.sequences_per_depth.back()));
   for (auto c : r.nodes_per_step) res.classes += c;
   res.exchanged_per_step = r.exchanged_per_step;
@@ -155,7 +177,10 @@ EngineResult evaluate_bounds(const Model& m, const Policy& p, const EngineOption
 
 EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts) {
   if (opts.horizon < 0) throw InputError("", "{horizon}", "horizon must be >= 0");
-  if (opts.horizon > kMaxHorizon)
+  if (opts.horizon == kInfiniteHorizon && opts.mode != Mode::Bounds)
+    throw InputError("", "{horizon}", "the infinite horizon is bounded by bounds mode alone", "use {mode bounds} (or auto)");
+  if (!(opts.gap >= 0) || !std::isfinite(opts.gap)) throw InputError("", "{gap}", "must be a finite number >= 0");
+  if (opts.horizon > kMaxHorizon && opts.horizon != kInfiniteHorizon)
     throw WorkRefused("horizon " + std::to_string(opts.horizon) + " is over the limit of " + std::to_string(kMaxHorizon));
   if (!(opts.max_work > 0) || !(opts.max_seconds >= 0) || !(opts.max_memory >= 0) || std::isinf(opts.max_work) ||
       std::isinf(opts.max_seconds) || std::isinf(opts.max_memory))
