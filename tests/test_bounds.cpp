@@ -159,9 +159,20 @@ TEST_CASE("bounds mode refuses what it cannot do, with the fix", "[bounds]") {
   o = options(9, Arithmetic::Interval, Mode::Bounds, 2, true);
   o.max_memory = 2000.0 * p.n_params() * p.n_params() * 1.01;
   CHECK_THROWS_WITH(evaluate(m, p, o), Catch::Contains("parameter-pair masses") && Catch::Contains("max_memory"));
+  // past the budget: not refused, but bounded from the levels that fit, the exact value inside
   o = options(6, Arithmetic::Interval, Mode::Bounds);
+  const EngineResult whole = evaluate(m, p, o);
   o.max_work = 3;
-  CHECK_THROWS_WITH(evaluate(m, p, o), Catch::Contains("fits"));
+  const EngineResult cut = evaluate(m, p, o);
+  REQUIRE(cut.frontier.used);
+  CHECK_FALSE(cut.frontier.reached);
+  CHECK(cut.frontier.stopped == "budget");
+  CHECK(cut.gradient.empty());
+  REQUIRE(cut.notes.size() == 1);
+  CHECK_THAT(cut.notes[0], Catch::Contains("fits") && Catch::Contains("bounding H from the levels that fit"));
+  CHECK(cut.entropy.lo <= whole.entropy.lo);
+  CHECK(whole.entropy.hi <= cut.entropy.hi);
+  CHECK(cut.entropy.width() > whole.entropy.width());
 }
 
 TEST_CASE("policy probability bounds bracket the softmax", "[bounds]") {

@@ -1,6 +1,7 @@
 """apx.exact and what checks against it: the posterior table and other implementations' values."""
 from fractions import Fraction
 import json
+import math
 
 from . import _apx
 from ._common import InputError, _d, _translate
@@ -15,19 +16,25 @@ class Result:
         self.arithmetic = d["arithmetic"]
         self.mode = d["mode"]
         self.log_base = d["log_base"]
-        self.horizon = d["horizon"]
+        self.horizon = math.inf if d["horizon"] == _apx.infinite_horizon else d["horizon"]
         self.precision_bits = d["precision_bits"]
-        self.sequences = int(d["sequences"])
+        self.sequences = int(d["sequences"]) if d["sequences"] else None  # not counted past the horizon that fits
         self.seconds = d["seconds"]
         self.notes = list(d.get("notes", []))  # what auto decided (mode, precision), one line each
         self.precision_choice = d.get("precision_choice")  # auto's first pass, when it made one
         bits = self.precision_bits
         self.entropy = Enclosure(d["entropy"], self.arithmetic, bits)
+        # Past the horizon that fits (and at math.inf): H is bounded, not computed (docs/horizon.md).
+        # A dict: gap, depth, reached_horizon, cut_mass, unexpanded_nodes, future_classes,
+        # stopped_by, level_lower and level_upper (per level, the bounds it gives); None otherwise.
+        self.horizon_bounds = d.get("horizon_bounds")
         q, a = policy._p.n_memory, policy._p.n_actions
         self.gradient = EnclosureArray(d["gradient"], (q, a), self.arithmetic, bits) if d["gradient"] else None
         self.hessian = EnclosureArray(d["hessian"], (q * a, q * a), self.arithmetic, bits) if d["hessian"] else None
 
     def __repr__(self):
+        if self.horizon_bounds is not None:
+            return "apx.Result(H in %r (bounds, not exact), depth=%d)" % (self.entropy, self.horizon_bounds["depth"])
         return "apx.Result(H=%r, mode=%s, sequences=%d)" % (self.entropy, self.mode, self.sequences)
 
 
@@ -45,18 +52,19 @@ def _pair(model, policy):
 def _exact_dict(model, policy, horizon, arithmetic=_d("exact", "arithmetic"), mode=_d("exact", "mode"), gradient=True,
                 hessian=_d("exact", "hessian"), threads=_d("exact", "threads"), precision=None,
                 log_base=_d("exact", "log_base"), max_work=_d("exact", "max_work"), max_seconds=_d("exact", "max_seconds"),
-                width=_d("exact", "width"), progress=None):
+                width=_d("exact", "width"), gap=_d("exact", "gap"), progress=None):
     """apx.exact's raw result (a dict of texts), for apx.exact and the cached fixture."""
     _pair(model, policy)
-    return _translate(_apx.exact, model._m, policy._p, int(horizon), arithmetic, mode, bool(gradient), bool(hessian),
+    T = _apx.infinite_horizon if horizon == math.inf else int(horizon)
+    return _translate(_apx.exact, model._m, policy._p, T, arithmetic, mode, bool(gradient), bool(hessian),
                       int(threads), 0 if precision is None else int(precision), str(log_base), float(max_work),
-                      float(max_seconds), float(width), progress)
+                      float(max_seconds), float(width), float(gap), progress)
 
 
 def exact(model, policy, horizon, arithmetic=_d("exact", "arithmetic"), mode=_d("exact", "mode"), gradient=True,
           hessian=_d("exact", "hessian"), threads=_d("exact", "threads"), precision=None, log_base=_d("exact", "log_base"),
           max_work=_d("exact", "max_work"), max_seconds=_d("exact", "max_seconds"), width=_d("exact", "width"),
-          progress=None):
+          gap=_d("exact", "gap"), progress=None):
     """H(S0 | Y_{0:horizon}) with its gradient (and Hessian) in the policy's logits, as `apx
     exact` computes them, with its choices (the same library function): arithmetic auto is exact
     for rational-probability policies and otherwise certified intervals at the precision that
@@ -67,11 +75,14 @@ def exact(model, policy, horizon, arithmetic=_d("exact", "arithmetic"), mode=_d(
     a count; the numbers do not depend on it. The plan is made from counts, never from time:
     max_seconds (0: none) only stops a run that takes longer (TooLarge). What was decided is in
     Result.notes.
+    horizon may be math.inf. Past the horizon that fits, and there, H is bounded rather than
+    computed (Result.horizon_bounds says how): the levels that fit give a certified interval,
+    and the run stops once it is at most `gap` wide (0: at the horizon or the budget).
     Releases the GIL while it runs; Ctrl-C raises KeyboardInterrupt.
     progress(fraction, stage), if given, is called as the run advances (with the GIL; from the
     engine's threads); an exception raised in it stops the run and propagates."""
     return Result(_exact_dict(model, policy, horizon, arithmetic, mode, gradient, hessian, threads, precision, log_base,
-                              max_work, max_seconds, width, progress), policy)
+                              max_work, max_seconds, width, gap, progress), policy)
 
 
 def posterior(model, policy, horizon, max_rows=1e5):

@@ -8,9 +8,9 @@ void bind_exact(py::module_& mod) {
       "exact",
       [](const Model& m, const Policy& p, int horizon, const std::string& arithmetic, const std::string& mode,
          bool gradient, bool hessian, int threads, int precision, const std::string& log_base, double max_work,
-         double max_seconds, double width, const std::function<void(double, std::string)>& progress) {
+         double max_seconds, double width, double gap, const std::function<void(double, std::string)>& progress) {
         checked("exact", {{"arithmetic", arithmetic}, {"mode", mode}, {"log_base", log_base}},
-                {{"threads", threads}, {"max_work", max_work}, {"max_seconds", max_seconds}, {"width", width}});
+                {{"threads", threads}, {"max_work", max_work}, {"max_seconds", max_seconds}, {"width", width}, {"gap", gap}});
         PythonProgress reporter{progress};
         EngineOptions o;
         o.progress = reporter.fn();
@@ -23,6 +23,7 @@ void bind_exact(py::module_& mod) {
         o.log2 = log2_of(log_base);
         o.max_work = max_work;
         o.max_seconds = max_seconds;
+        o.gap = gap;
         if (horizon < 0) throw InputError("", "{horizon}", "must be >= 0", "give a horizon T >= 0");
         // apx exact's own choices (engine.hpp: evaluate_auto), so that the numbers are the CLI's
         AutoRequest request;
@@ -41,6 +42,20 @@ void bind_exact(py::module_& mod) {
         d["sequences"] = r.sequences;
         d["seconds"] = r.seconds;
         d["entropy"] = enclosure_dict(r.entropy);
+        if (r.frontier.used) {  // bounds past the horizon that fits (BoundsOptions::frontier)
+          const FrontierReport& f = r.frontier;
+          py::dict b;
+          b["gap"] = r.entropy.width();
+          b["depth"] = f.depth;
+          b["reached_horizon"] = f.reached;
+          b["cut_mass"] = f.cut_mass;
+          b["unexpanded_nodes"] = f.unexpanded;
+          b["future_classes"] = f.classes;
+          b["stopped_by"] = f.stopped;
+          b["level_lower"] = f.level_lower;
+          b["level_upper"] = f.level_upper;
+          d["horizon_bounds"] = b;
+        }
         py::list g, h;
         for (const auto& e : r.gradient) g.append(enclosure_dict(e));
         for (const auto& e : r.hessian) h.append(enclosure_dict(e));
@@ -63,7 +78,8 @@ void bind_exact(py::module_& mod) {
       py::arg("threads") = int_default("exact", "threads"), py::arg("precision") = 0,
       py::arg("log_base") = text_default("exact", "log_base"), py::arg("max_work") = number_default("exact", "max_work"),
       py::arg("max_seconds") = number_default("exact", "max_seconds"), py::arg("width") = number_default("exact", "width"),
-      py::arg("progress") = nullptr);
+      py::arg("gap") = number_default("exact", "gap"), py::arg("progress") = nullptr);
+  mod.attr("infinite_horizon") = kInfiniteHorizon;
 }
 
 }  // namespace apx::python

@@ -79,8 +79,8 @@ std::string time_limit_message(const std::string& what, int horizon, double seco
   return msg.str();
 }
 
-WorkRefused too_many_beliefs(int horizon, int step, double count, bool counted, double limit, const std::string& option,
-                             bool per_rank, int fitting) {
+BeliefsOverBudget too_many_beliefs(int horizon, int step, double count, bool counted, double limit, const std::string& option,
+                                   bool per_rank, int fitting) {
   std::ostringstream msg;
   msg << "backward induction at horizon " << horizon << " holds ";
   if (counted)
@@ -89,7 +89,7 @@ WorkRefused too_many_beliefs(int horizon, int step, double count, bool counted, 
   else
     msg << "more than " << limit << " distinct beliefs at step " << step;
   msg << "; horizon " << fitting << " fits, or raise {" << option << "}";
-  return WorkRefused(msg.str());
+  return BeliefsOverBudget(msg.str());
 }
 
 void set_warning_sink(std::function<void(const std::string& raw)> s) {

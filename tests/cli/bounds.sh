@@ -25,7 +25,7 @@ check "exact --mode bounds --merge-bits 6: a wider enclosure overlapping the fin
 "$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 2 --mode merged --merge-bits 6 >/dev/null 2>"$tmp/err"
 check "exact --merge-bits without bounds mode is exit 2 naming the fix" "[ $? -eq 2 ] && grep -q 'add --mode bounds' $tmp/err"
 "$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 9 --mode bounds --max-work 10 >/dev/null 2>"$tmp/err"
-check "exact --mode bounds over --max-work is exit 3 naming exact's own option" "[ $? -eq 3 ] && grep -q 'raise --max-work' $tmp/err && ! grep -q 'max-beliefs' $tmp/err"
+check "exact --mode bounds over --max-work bounds H from the levels that fit (exit 0), its note naming exact's own option" "[ $? -eq 0 ] && grep -q 'raise --max-work' $tmp/err && grep -q 'bounding H from the levels that fit' $tmp/err && ! grep -q 'max-beliefs' $tmp/err"
 "$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 3 --hessian --mode tree --derivatives jets --json >"$tmp/jets.json" 2>/dev/null
 "$apx" exact "$m/memory2.json" "$m/memory2-logits.json" --horizon 3 --hessian --mode tree --json >"$tmp/score.json" 2>/dev/null
 check "exact: the score identity by default, labelled, and every entry overlaps --derivatives jets' enclosure" "python3 -c 'import json; from fractions import Fraction as F; a=json.load(open(\"$tmp/jets.json\")); b=json.load(open(\"$tmp/score.json\")); assert b[\"derivatives\"] == \"score\" and a[\"derivatives\"] == \"jets\"; ov=lambda x, y: F(x[\"lower\"]) <= F(y[\"upper\"]) and F(y[\"lower\"]) <= F(x[\"upper\"]); assert ov(a[\"entropy\"], b[\"entropy\"]); assert len(a[\"gradient\"]) == len(b[\"gradient\"]) and all(ov(x, y) for x, y in zip(a[\"gradient\"], b[\"gradient\"]))'"

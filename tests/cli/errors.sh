@@ -31,7 +31,7 @@ check "too much work: exit 3 saying what fits" "[ $? -eq 3 ] && grep -q 'fits' $
 timeout 60 "$apx" exact "$m/memory2.json" "$m/memory2-policy.json" --horizon 1000000 >/dev/null 2>"$tmp/err"
 check "absurd horizon: refused at once with exit 3" "[ $? -eq 3 ] && grep -q 'over the limit' $tmp/err"
 timeout 120 "$apx" exact "$m/memory2.json" "$m/memory2-policy.json" --horizon 60 --max-work 1e5 >/dev/null 2>"$tmp/err"
-check "exploding run: merged projected past --max-work from the probe's counts, so bounds mode, refused (exit 3) by the beliefs it holds" "[ $? -eq 3 ] && grep -q 'merged enumeration at horizon 60 is projected to build more than 1e15 classes' $tmp/err && grep -q 'running bounds mode instead' $tmp/err && grep -q 'distinct beliefs at step' $tmp/err"
+check "exploding run: merged projected past --max-work from the probe's counts, so bounds mode, past its beliefs budget bounds from the levels that fit (exit 0)" "[ $? -eq 0 ] && grep -q 'merged enumeration at horizon 60 is projected to build more than 1e15 classes' $tmp/err && grep -q 'running bounds mode instead' $tmp/err && grep -q 'distinct beliefs at step' $tmp/err && grep -q 'bounding H from the levels that fit' $tmp/err"
 timeout 60 "$apx" exact "$m/memory2.json" "$m/memory2-policy.json" --horizon 60 --mode merged --max-work 1e5 >/dev/null 2>"$tmp/err"
 check "exploding merged run over --max-work: refused (exit 3) by the classes it built, naming the depth that fits" "[ $? -eq 3 ] && grep -q 'built more than 100000 classes' $tmp/err && grep -q 'a horizon below 7 fits' $tmp/err"
 timeout 60 "$apx" exact "$m/memory2.json" "$m/memory2-policy.json" --horizon 40 --mode merged --max-work 1e15 --max-seconds 1 >/dev/null 2>"$tmp/err"

@@ -58,13 +58,19 @@ struct WorkRefused : Error {
 struct TimeLimitReached : WorkRefused {
   using WorkRefused::WorkRefused;
 };
+// A step with more distinct beliefs than the budget allows (too_many_beliefs): a policy's H is
+// then bounded from the levels that fit (engine.hpp: EngineOptions::gap) rather than refused.
+struct BeliefsOverBudget : WorkRefused {
+  using WorkRefused::WorkRefused;
+};
+
 // The message of a run stopped at {max_seconds}.
 std::string time_limit_message(const std::string& what, int horizon, double seconds, double max_seconds);
 // The refusal of a backward induction's step with more distinct beliefs than {option} allows
 // (bounds mode, the optimum's inductions): the step's `count` when `counted` (else it is only
 // known to exceed `limit`), on one MPI rank when `per_rank`, and the horizon that fits.
-WorkRefused too_many_beliefs(int horizon, int step, double count, bool counted, double limit, const std::string& option,
-                             bool per_rank, int fitting);
+BeliefsOverBudget too_many_beliefs(int horizon, int step, double count, bool counted, double limit, const std::string& option,
+                                   bool per_rank, int fitting);
 
 // Ctrl-C: the engine stops at the next check and unwinds cleanly.
 struct Interrupted : std::runtime_error {

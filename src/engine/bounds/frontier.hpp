@@ -106,7 +106,8 @@ class FrontierWalk {
       if (children_[i] == 0) expand_[i] = 0;  // nothing below it
       if (expand_[i]) children += children_[i];
     }
-    if (children > budget_) {
+    budget_cut_ = children > budget_;
+    if (budget_cut_) {
       std::vector<std::size_t> order(n);
       std::iota(order.begin(), order.end(), std::size_t{0});
       std::stable_sort(order.begin(), order.end(),
@@ -121,6 +122,7 @@ class FrontierWalk {
     return children;
   }
   bool expands(std::size_t n) const { return expand_[n] != 0; }
+  bool budget_cut() const { return budget_cut_; }  // the last choice left nodes out for the budget
   // The next level had `distinct` beliefs, over the budget: expand fewer (a smaller budget).
   void fewer(std::size_t distinct) { budget_ = 0.9 * children_kept_ * max_beliefs_ / static_cast<double>(distinct); }
   // The next level is built: the unexpanded nodes' bounds and mass join the frozen sums.
@@ -140,7 +142,7 @@ class FrontierWalk {
  private:
   int horizon_;
   double max_beliefs_, target_ = 0, budget_ = 0, children_kept_ = 0;
-  bool at_horizon_ = false;
+  bool at_horizon_ = false, budget_cut_ = false;
   int depth_ = -1;
   ExactSums frozen_, level_;  // [0] K L (the lower), [1] K U, [2] K
   std::vector<double> mass_, upper_, lower_;  // the level's nodes: K, K U, K L

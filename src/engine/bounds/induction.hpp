@@ -605,7 +605,7 @@ class BeliefInduction {
   // does not fit even with fewer nodes expanded, or nothing is left to expand.
   bool expand_level(int t, FrontierWalk& walk) {
     for (int attempt = 0; attempt < 4; ++attempt) {
-      if (walk.choose() == 0) return !walk.stopped("expanded");
+      if (walk.choose() == 0) return !walk.stopped(walk.budget_cut() ? "budget" : "expanded");
       levels_.resize(static_cast<std::size_t>(t) + 2);
       levels_[t + 1] = Level();
       levels_[t].edge_ao.clear();

@@ -136,9 +136,7 @@ EngineResult evaluate_bounds(const Model& m, const Policy& p, const EngineOption
   if (!frontier) {
     try {
       r = bounds_policy_entropy(m, p, b);
-    } catch (const TimeLimitReached&) {
-      throw;
-    } catch (const WorkRefused& refused) {
+    } catch (const BeliefsOverBudget& refused) {
       // past what fits, the best certified bounds in reach rather than a refusal
       res.notes.push_back(refused.raw() + "; bounding H from the levels that fit instead (docs/horizon.md)" +
                           (b.gradient ? ", without the gradient" : ""));
