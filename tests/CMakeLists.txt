@@ -16,7 +16,7 @@ target_compile_definitions(apx_tests PRIVATE APX_SOURCE_DIR="${PROJECT_SOURCE_DI
 # minute less of the plain build (the library and the CLI build file by file there)
 set_target_properties(apx_tests PROPERTIES UNITY_BUILD ON)
 
-foreach(tag closed-form bruteforce modes arithmetic finite-difference inputs estimate claims gridworld training optimum bounds numbers score import export reliability tasks)
+foreach(tag closed-form bruteforce modes arithmetic finite-difference inputs estimate claims gridworld training optimum bounds numbers score import export reliability tasks horizon)
   add_test(NAME unit-${tag} COMMAND apx_tests "[${tag}]")
   apx_test_tier(unit-${tag} "fast;sanitize" 300)
 endforeach()
