@@ -74,6 +74,15 @@ class FrontierWalk {
     level_ = ExactSums();
   }
   double gap() const { return out_.best_upper - out_.best_lower; }
+  // The progress fraction after level t: the depth's share of a finite horizon, or how far the
+  // gap has come, on a log scale, from level 0's toward the target.
+  double fraction(int t) const {
+    double f = horizon_ < kInfiniteHorizon ? static_cast<double>(t) / horizon_ : 0.0;
+    const double first = out_.level_upper.front() - out_.level_lower.front(), goal = target_ / 2;
+    if (target_ > 0 && first > goal && gap() < first)
+      f = std::max(f, std::log(first / std::max(gap(), goal)) / std::log(first / goal));
+    return std::clamp(f, 0.0, 1.0);
+  }
 
   // Whether the pass stops after level t (and why, in the outcome).
   bool stop(int t) {

@@ -597,8 +597,7 @@ class BeliefInduction {
     std::ostringstream line;
     line << "depth " << t << ": [" << std::setprecision(6) << p.best_lower * unit << ", " << p.best_upper * unit << "] "
          << (o_.log2 ? "bits" : "nats") << ", gap " << std::setprecision(2) << walk.gap() * unit;
-    const double fraction = o_.horizon < kInfiniteHorizon ? static_cast<double>(t) / o_.horizon : 0.0;
-    o_.progress(std::min(fraction, 1.0), line.str());
+    o_.progress(walk.fraction(t), line.str());
   }
 
   // Level t + 1 from the nodes of level t the walk expands; false (and why, in the walk) when it
