@@ -2,6 +2,7 @@
 paths, its exceptions, the GIL and Ctrl-C."""
 from fractions import Fraction
 import json
+import math
 import os
 import pathlib
 import signal
@@ -51,6 +52,21 @@ def test_exact_matches_the_cli_to_the_last_digit():
         assert r.entropy.certified and (r.entropy.lower + r.entropy.upper) / 2 in r.entropy
         assert r.entropy.upper + Fraction(1, 10**50) not in r.entropy  # `in` is exact, not approximate
         assert r.gradient.mid.shape == (p._p.n_memory, len(m.actions))
+
+
+def test_the_infinite_horizon_is_bounded_as_the_cli_bounds_it():
+    m = apx.Model.load(MODELS / "reset-erasure.json")
+    p = apx.Policy.load(MODELS / "reset-erasure-policy.json", m)
+    r = apx.exact(m, p, math.inf, gap=1e-7)
+    assert r.horizon == math.inf and r.mode == "bounds" and r.sequences is None and r.gradient is None
+    assert r.entropy.lower <= Fraction(1, 7) <= r.entropy.upper  # the closed-form limit
+    b = r.horizon_bounds
+    assert b["stopped_by"] == "gap" and b["gap"] <= 1e-7 and len(b["level_lower"]) == b["depth"] + 1
+    c = cli_json(MODELS / "reset-erasure.json", MODELS / "reset-erasure-policy.json", "inf", "--gap", "1e-7")
+    assert (c["entropy"]["lower"], c["entropy"]["upper"]) == (r.entropy.lower_text, r.entropy.upper_text)
+    assert "bounds, not exact" in repr(r)
+    # a finite horizon that fits is computed as before
+    assert apx.exact(m, p, 3).horizon_bounds is None
 
 
 def test_arrays_and_dicts_give_the_model_of_the_file(tmp_path):

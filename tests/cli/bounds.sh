@@ -41,4 +41,20 @@ check "exact --precision 53 with a width doubles cannot reach: ends (it looped f
 timeout 300 "$apx" exact "$m/tiger.json" "$m/tiger-policy.json" --horizon 2047 --mode bounds --no-gradient --json >"$tmp/t2047.json" 2>"$tmp/err"
 check "bounds mode at horizon 2047 on tiger: runs (no projection refuses it), certified and narrow" \
   "[ $? -eq 0 ] && python3 -c 'import json; d=json.load(open(\"$tmp/t2047.json\")); e=d[\"entropy\"]; assert d[\"mode\"]==\"bounds\" and 0 <= float(e[\"lower\"]) <= float(e[\"upper\"]) <= 1 and float(e[\"upper\"]) - float(e[\"lower\"]) < 1e-9, e'"
+# Bounds at every horizon (docs/horizon.md): the infinite horizon, a closed-form limit (1/7 bits)
+"$apx" exact "$m/reset-erasure.json" "$m/reset-erasure-policy.json" --horizon inf --gap 1e-8 --json >"$tmp/inf.json" 2>"$tmp/err"
+check "exact --horizon inf: a certified interval around the closed-form limit 1/7, narrower than --gap, with how it was obtained" \
+  "[ $? -eq 0 ] && python3 -c 'import json; d=json.load(open(\"$tmp/inf.json\")); e=d[\"entropy\"]; b=d[\"horizon_bounds\"]; assert d[\"horizon\"]==\"inf\" and d[\"mode\"]==\"bounds\" and b[\"exact\"] is False; assert float(e[\"lower\"]) <= 1/7 <= float(e[\"upper\"]) and b[\"gap\"] <= 1e-8; assert b[\"stopped_by\"]==\"gap\" and b[\"depth\"]==len(b[\"levels\"])-1 > 5; assert all(l[\"lower\"] <= 1/7 <= l[\"upper\"] for l in b[\"levels\"])'"
+"$apx" exact "$m/reset-erasure.json" "$m/reset-erasure-policy.json" --horizon inf >"$tmp/inf.txt" 2>"$tmp/err"
+check "exact --horizon inf: the table says the bounds are not exact, with the gap and the depth" \
+  "[ $? -eq 0 ] && grep -q 'NOT EXACT: H bounded from levels 0\.\.' $tmp/inf.txt && grep -q 'H(S0 | Y_{0:inf}) in bits (bounds, not exact)' $tmp/inf.txt && grep -q 'gap ' $tmp/inf.txt"
+"$apx" exact "$m/reset-erasure.json" "$m/reset-erasure-policy.json" --horizon infinite >/dev/null 2>"$tmp/err"
+check "exact --horizon with a word that is not a horizon: exit 2 naming inf" "[ $? -eq 2 ] && grep -q 'or inf' $tmp/err"
+"$apx" exact "$m/reset-erasure.json" "$m/reset-erasure-policy.json" --horizon inf --posterior >/dev/null 2>"$tmp/err"
+check "exact --horizon inf --posterior: exit 2 (the sequences do not end)" "[ $? -eq 2 ] && grep -q 'finite --horizon' $tmp/err"
+# past the budget at a finite horizon: bounds from the levels that fit, holding the tight value
+"$apx" exact "$m/memory2.json" "$m/memory2-policy.json" --horizon 9 --mode bounds --no-gradient --json >"$tmp/h9.json" 2>/dev/null
+"$apx" exact "$m/memory2.json" "$m/memory2-policy.json" --horizon 9 --mode bounds --no-gradient --max-work 20 --json >"$tmp/h9c.json" 2>"$tmp/err"
+check "exact past --max-work: an interval around the tight value, from fewer levels, with a note" \
+  "[ $? -eq 0 ] && grep -q 'bounding H from the levels that fit' $tmp/err && python3 -c 'import json; t=json.load(open(\"$tmp/h9.json\"))[\"entropy\"]; d=json.load(open(\"$tmp/h9c.json\")); c=d[\"entropy\"]; assert float(c[\"lower\"]) <= float(t[\"lower\"]) and float(t[\"upper\"]) <= float(c[\"upper\"]); assert d[\"horizon_bounds\"][\"stopped_by\"] in (\"budget\", \"horizon\")'"
 finish
