@@ -11,6 +11,7 @@
 #include "apx/claims/random_model.hpp"
 #include "apx/engine/bounds.hpp"
 #include "apx/engine/engine.hpp"
+#include "apx/engine/optimum.hpp"
 #include "helpers.hpp"
 
 using namespace apx;
@@ -288,4 +289,56 @@ TEST_CASE("bounds at any horizon refuse what they do not compute", "[horizon]") 
   o = options(kInfiniteHorizon, Arithmetic::Interval, Mode::Bounds);
   o.gap = -1;
   CHECK_THROWS_WITH(evaluate(m, p, o), Catch::Contains("gap"));
+}
+
+TEST_CASE("the optimum past what fits: the genie's optimum below, a shorter optimum above", "[horizon]") {
+  int bounded = 0, with_policy = 0;
+  for (int seed = 1; seed <= scaled(8); ++seed) {
+    RandomModelSpec spec;
+    spec.states = 3;
+    spec.observations = 2 + seed % 2;
+    spec.action_dependent = seed % 2 == 0;
+    const Model m = random_model(static_cast<std::uint64_t>(seed) + 500, spec);
+    const int T = 5;
+    OptimumOptions exact;
+    exact.horizon = T;
+    exact.arithmetic = Arithmetic::Exact;
+    const OptimumResult truth = optimize(m, exact);
+    CAPTURE(seed);
+    for (double beliefs : {3.0, 10.0, 40.0}) {
+      OptimumOptions o;
+      o.horizon = T;
+      o.arithmetic = Arithmetic::Interval;
+      o.max_beliefs = beliefs;
+      const OptimumResult r = optimize(m, o);
+      CAPTURE(beliefs, r.bounded_from);
+      if (r.bounded_from < 0) continue;  // it fitted
+      ++bounded;
+      CHECK(r.bounded_from < T);
+      CHECK(lower_q(r.optimum) <= upper_q(truth.optimum));
+      CHECK(lower_q(truth.optimum) <= upper_q(r.optimum));
+      REQUIRE(r.notes.size() == 1);
+      CHECK_THAT(r.notes[0], Catch::Contains("bounding the optimum from horizon"));
+      // the policy written out attains the upper end at the horizon asked
+      if (r.policy.n_memory() > 0) {
+        ++with_policy;
+        EngineOptions e = options(T, Arithmetic::Exact, Mode::Tree);
+        e.gradient = false;
+        const EngineResult h = evaluate(m, r.policy, e);
+        CHECK(upper_q(h.entropy) <= upper_q(r.optimum));
+        CHECK(lower_q(truth.optimum) <= upper_q(h.entropy));
+      }
+    }
+  }
+  CHECK(bounded > 0);
+  CHECK(with_policy > 0);
+  // the infinite horizon: below every finite optimum's upper end
+  const Model m = load_model(model_path("reset-erasure.json"));
+  OptimumOptions o;
+  o.horizon = kInfiniteHorizon;
+  o.arithmetic = Arithmetic::Interval;
+  const OptimumResult r = optimize(m, o);
+  CHECK(r.bounded_from >= 8);
+  CHECK(lower_q(r.optimum) <= Rational(1, 7));  // one action: the optimum is the policy's H, 1/7 in the limit
+  CHECK(Rational(1, 7) <= upper_q(r.optimum));
 }

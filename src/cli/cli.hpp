@@ -47,6 +47,8 @@ CLI::Option* add_table_option(CLI::App* cmd, const std::string& command, const s
 // Strict option values: a horizon is digits only ("", "0x10", "1e3" are errors).
 // `infinite`: "inf" is kInfiniteHorizon (apx exact's bounds at any horizon).
 int parse_horizon(const std::string& text, bool infinite = false);
+// "inf" for kInfiniteHorizon, else the number.
+std::string horizon_text(int horizon);
 CLI::Validator positive_finite();
 // A finite number > 0; with zero_means_none, >= 0 (0: no limit).
 CLI::Validator finite_number(bool zero_means_none);

@@ -48,15 +48,24 @@ void print_optimum_json(const OptimumOptions& o, const OptimumResult& r,
   nlohmann::json j = {{"arithmetic", r.arithmetic},
                       {"certified", r.arithmetic != "double"},
                       {"log_base", o.log2 ? "2" : "e"},
-                      {"horizon", o.horizon},
+                      {"horizon", horizon_text(o.horizon) == "inf" ? nlohmann::json("inf") : nlohmann::json(o.horizon)},
                       {"optimum", {{"lower", r.optimum.lower}, {"upper", r.optimum.upper}}},
                       {"beliefs_per_step", r.beliefs_per_step},
                       {"last_step_evaluated", r.leaves},
                       {"ties", r.ties},
                       {"seconds", r.seconds}};
   if (!by_memory.empty()) j["memory"] = mem;
+  if (r.bounded_from >= 0) j["bounded_from"] = r.bounded_from;  // past what fits: bounds, not the optimum itself
   if (!over_ranks.is_null()) j["ranks"] = over_ranks;
   std::cout << j.dump(1) << "\n";
+}
+
+std::string bounded_text(int depth) {
+  const std::string d = std::to_string(depth);
+  return "bounds     NOT EXACT: past the horizon that fits, bounded from horizon " + d +
+         ": below by the optimum of the genie's bound (it also reveals the class of S_{" + d +
+         "+1}), above by the optimum at " + d + ", which the policy written out attains at every longer horizon "
+         "(docs/horizon.md)\n\n";
 }
 
 void print_optimum_text(const OptimizeArgs& a, const Model& m, const OptimumOptions& o, const OptimumResult& r,
@@ -64,7 +73,7 @@ void print_optimum_text(const OptimizeArgs& a, const Model& m, const OptimumOpti
   std::cout << "model      " << m.file << ": " << m.n_states() << " states, " << m.n_obs() << " observations, "
             << m.n_actions() << " actions, |S0| = " << m.initial_support.size()
             << (m.action_dependent() ? "; transitions depend on the action (a general POMDP)" : "") << "\n"
-            << "horizon    T=" << o.horizon << "\n"
+            << "horizon    T=" << horizon_text(o.horizon) << "\n"
             << "arithmetic "
             << (r.arithmetic == "exact"      ? "exact beliefs, certified logarithms (MPFI)"
                 : r.arithmetic == "interval" ? "certified interval (doubles rounded down and up, own log bounds)"
@@ -72,15 +81,17 @@ void print_optimum_text(const OptimizeArgs& a, const Model& m, const OptimumOpti
             << "\n"
             << "beliefs    ";
   for (std::size_t t = 0; t < r.beliefs_per_step.size(); ++t) std::cout << (t ? ", " : "") << r.beliefs_per_step[t];
+  const int built = r.bounded_from >= 0 ? r.bounded_from : o.horizon;
   if (r.arithmetic == "exact")
-    std::cout << " (distinct, steps 0.." << o.horizon << ")\n";
+    std::cout << " (distinct, steps 0.." << built << ")\n";
   else
-    std::cout << " (distinct, steps 0.." << o.horizon << "; step " << o.horizon << " counted by hash, its " << r.leaves
+    std::cout << " (distinct, steps 0.." << built << "; step " << built << " counted by hash, its " << r.leaves
               << " beliefs evaluated unmerged)\n";
   std::cout << ranks_line(over_ranks)
             << "seconds    " << std::setprecision(3) << r.seconds << "\n\n"
-            << "min over all observation-based policies of H(S0 | Y_{0:" << o.horizon << "}) in "
-            << (o.log2 ? "bits" : "nats") << "\n  lower " << r.optimum.lower << "\n  upper " << r.optimum.upper << "\n";
+            << (r.bounded_from >= 0 ? bounded_text(r.bounded_from) : "")
+            << "min over all observation-based policies of H(S0 | Y_{0:" << horizon_text(o.horizon) << "}) in "
+            << (o.log2 ? "bits" : "nats") << (r.bounded_from >= 0 ? " (bounds, not exact)" : "") << "\n  lower " << r.optimum.lower << "\n  upper " << r.optimum.upper << "\n";
   for (const auto& b : by_memory)
     std::cout << "\nbest deterministic policy with memory K=" << b.memory << " (" << b.policies
               << " policies, exact engine)\n  lower " << b.best.lower << "\n  upper " << b.best.upper << "\n";
@@ -90,7 +101,7 @@ void print_optimum_text(const OptimizeArgs& a, const Model& m, const OptimumOpti
 void run_optimize(const OptimizeArgs& a) {
   Model m = load_model(a.model);
   OptimumOptions o;
-  o.horizon = parse_horizon(a.horizon);
+  o.horizon = parse_horizon(a.horizon, true);
   o.arithmetic = a.arithmetic == "double" ? Arithmetic::Double
                  : a.arithmetic == "interval" ? Arithmetic::Interval
                                                   : Arithmetic::Exact;
@@ -114,6 +125,11 @@ void run_optimize(const OptimizeArgs& a) {
                                {"options", "horizon " + std::to_string(o.horizon) + ", arithmetic " + a.arithmetic +
                                                ", log base " + a.log_base}});
   o.checkpoint = checkpoint.engine();
+  if (o.horizon == kInfiniteHorizon && !a.checkpoint.file.empty())
+    throw InputError("", "--checkpoint", "records the levels of one horizon; the infinite one is bounded from several",
+                     "drop --checkpoint, or pass a finite --horizon");
+  if (o.horizon == kInfiniteHorizon && !a.memories.empty())
+    throw InputError("", "--memory", "searches policies with the exact engine, at a finite horizon", "pass a finite --horizon");
   OptimumResult r;
   try {
     r = optimize_auto(m, o, request);
@@ -122,6 +138,7 @@ void run_optimize(const OptimizeArgs& a) {
     throw;
   }
   finish_progress();
+  for (const std::string& n : r.notes) request.on_note(n);
   const nlohmann::json over_ranks = ranks_report(r.exchanged_per_step, r.seconds);
   const bool has_table = r.policy.n_memory() > 0 || !r.table_rows.empty();
   write_optimum_files(a, m, o, r, has_table);

@@ -89,7 +89,9 @@ BeliefsOverBudget too_many_beliefs(int horizon, int step, double count, bool cou
   else
     msg << "more than " << limit << " distinct beliefs at step " << step;
   msg << "; horizon " << fitting << " fits, or raise {" << option << "}";
-  return BeliefsOverBudget(msg.str());
+  BeliefsOverBudget refused(msg.str());
+  refused.fitting = fitting;
+  return refused;
 }
 
 void set_warning_sink(std::function<void(const std::string& raw)> s) {

@@ -62,6 +62,7 @@ struct TimeLimitReached : WorkRefused {
 // then bounded from the levels that fit (engine.hpp: EngineOptions::gap) rather than refused.
 struct BeliefsOverBudget : WorkRefused {
   using WorkRefused::WorkRefused;
+  int fitting = -1;  // the horizon that fits (its levels were built)
 };
 
 // The message of a run stopped at {max_seconds}.

@@ -53,7 +53,10 @@ struct BoundsOptions {
   // (FrontierReport::cut_mass).
   bool frontier = false;
   double gap = 0;  // frontier: the target, in the result's unit (bits when log2)
-  // frontier: [state] its class under future_classes (below); empty: each state its own class
+  // The optimum past what fits: the lower pass's leaves are the genie's (FrontierWalk's L), so its
+  // value is a lower bound on the optimum at every horizon >= this one (docs/horizon.md, Theorem 6).
+  bool genie_leaf = false;
+  // frontier, genie_leaf: [state] its class under future_classes (below); empty: each state its own class
   std::vector<int> future_class;
 };
 

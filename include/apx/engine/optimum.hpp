@@ -48,6 +48,12 @@ struct OptimumResult {
   std::vector<std::pair<std::vector<int>, int>> table_rows;
   std::vector<std::uint64_t> exchanged_per_step;  // interval, double over MPI ranks: BoundsResult's
   bool ties = false;  // exact mode: some choice could not be separated from a rival (values enclosed alike)
+  // Interval and double past the horizon that fits (and at kInfiniteHorizon): the optimum is
+  // bounded from this horizon instead (docs/horizon.md, Theorem 6): below by the genie's
+  // induction, above by the optimum there, which `policy` attains at every longer horizon; -1:
+  // computed at the horizon asked.
+  int bounded_from = -1;
+  std::vector<std::string> notes;  // what the run decided on its own (option references)
 };
 
 OptimumResult optimize(const Model& m, const OptimumOptions& o);

@@ -274,6 +274,28 @@ void OptimalPolicyBuilder::finish(Policy& policy, std::vector<char>& reachable) 
   policy = std::move(policy_);
 }
 
+// The infinite horizon's depth: the optimum at horizons 8, 16, ... up to 1024 until one does not
+// fit; the horizon its refusal names as fitting, or the last that fitted.
+int deepest_fitting_optimum(const Model& m, BoundsOptions b, std::vector<std::string>& notes) {
+  b.progress = {};
+  b.checkpoint = LevelCheckpoint();
+  b.extract_policy = false;
+  int fitted = 0;
+  for (int h = 8; h <= 1024; h *= 2) {
+    b.horizon = h;
+    try {
+      bounds_optimum(m, b);
+      fitted = h;
+    } catch (const BeliefsOverBudget& refused) {
+      fitted = std::max(fitted, refused.fitting);
+      break;
+    }
+  }
+  notes.push_back("the infinite horizon: bounding the optimum from horizon " + std::to_string(fitted) +
+                  ", the longest of 8, 16, ... 1024 that fits {max_beliefs} (docs/horizon.md)");
+  return fitted;
+}
+
 OptimumResult optimize_directed(const Model& m, const OptimumOptions& o) {
   BoundsOptions b;
   b.horizon = o.horizon;
@@ -284,8 +306,37 @@ OptimumResult optimize_directed(const Model& m, const OptimumOptions& o) {
   b.max_seconds = o.max_seconds;
   b.progress = o.progress;
   b.checkpoint = o.checkpoint;
-  BoundsResult r = bounds_optimum(m, b);
+  BoundsResult r;
   OptimumResult res;
+  int depth = -1;  // past what fits: the horizon the optimum is bounded from
+  if (o.horizon == kInfiniteHorizon) {
+    depth = deepest_fitting_optimum(m, b, res.notes);
+  } else {
+    try {
+      r = bounds_optimum(m, b);
+    } catch (const BeliefsOverBudget& refused) {
+      if (refused.fitting < 1) throw;
+      depth = refused.fitting;
+      res.notes.push_back(refused.raw() + "; bounding the optimum from horizon " + std::to_string(depth) +
+                          " instead (docs/horizon.md)");
+    }
+  }
+  if (depth >= 0) {
+    // below: the genie's leaves (the lower pass); above: the optimum at `depth` (the upper pass),
+    // which its policy attains at every longer horizon
+    b.horizon = depth;
+    b.checkpoint = LevelCheckpoint();
+    b.genie_leaf = true;
+    b.future_class = future_classes(m);
+    r = bounds_optimum(m, b);
+    if (!b.certified) {  // one pass to nearest: the genie's run gives the lower end, a plain one the upper
+      b.genie_leaf = false;
+      const double genie = r.lower;
+      r = bounds_optimum(m, b);
+      r.lower = genie;
+    }
+    res.bounded_from = depth;
+  }
   res.arithmetic = b.certified ? "interval" : "double";
   res.optimum = enclosure_of_bounds(r.lower, r.upper);
   res.beliefs_per_step = std::move(r.nodes_per_step);
@@ -300,14 +351,18 @@ OptimumResult optimize_directed(const Model& m, const OptimumOptions& o) {
 
 OptimumResult optimize(const Model& m, const OptimumOptions& o) {
   if (o.horizon < 0) throw InputError("", "{horizon}", "horizon must be >= 0");
-  if (o.horizon > kMaxHorizon) throw WorkRefused("horizon over the limit of " + std::to_string(kMaxHorizon));
+  if (o.horizon > kMaxHorizon && o.horizon != kInfiniteHorizon)
+    throw WorkRefused("horizon over the limit of " + std::to_string(kMaxHorizon));
   if (o.arithmetic != Arithmetic::Exact) return optimize_directed(m, o);
+  if (o.horizon == kInfiniteHorizon)
+    throw InputError("", "{horizon}", "the exact induction needs a finite horizon",
+                     "use {arithmetic interval}: certified bounds at the infinite horizon");
   const MpfiPrecision precision(o.precision_bits);
   return Induction(m, o).run();
 }
 
 OptimumResult optimize_auto(const Model& m, OptimumOptions o, const OptimumRequest& request) {
-  if (request.auto_arithmetic) o.arithmetic = Arithmetic::Exact;
+  if (request.auto_arithmetic) o.arithmetic = o.horizon == kInfiniteHorizon ? Arithmetic::Interval : Arithmetic::Exact;
   if (o.arithmetic == Arithmetic::Exact && o.horizon > 0) {
     // Rational beliefs grow in size as well as number: exact runs at short horizons project
     // the full one before it starts, in bytes.
@@ -329,7 +384,15 @@ OptimumResult optimize_auto(const Model& m, OptimumOptions o, const OptimumReque
       note(what.str() + "; {arithmetic interval} is certified and far faster");
     }
   }
-  return optimize(m, o);
+  try {
+    return optimize(m, o);
+  } catch (const BeliefsOverBudget& refused) {
+    // auto's exact induction past the budget: the interval one, which bounds what does not fit
+    if (!request.auto_arithmetic || o.arithmetic != Arithmetic::Exact) throw;
+    if (request.on_note) request.on_note(refused.raw() + "; running the interval induction instead (certified)");
+    o.arithmetic = Arithmetic::Interval;
+    return optimize(m, o);
+  }
 }
 
 CountProbe probe_exact_optimum(const Model& m, const OptimumOptions& o) {
