@@ -1,5 +1,6 @@
 """apx.optimize: the best policy of all."""
 import json
+import math
 
 from . import _apx
 from ._common import _d, _translate
@@ -10,7 +11,9 @@ class Optimum:
     """What apx.optimize returns: .optimum (the Enclosure of min over all observation-based
     policies of H(S0 | Y_{0:T})), .arithmetic, .beliefs_per_step, .seconds, .ties, and .table,
     an optimal deterministic policy as {history (tuple of observation names): action name} over
-    the histories it reaches."""
+    the histories it reaches. .bounded_from: past the horizon that fits (and at math.inf), the
+    horizon d the optimum is bounded from (docs/horizon.md: below by the genie's optimum, above by
+    the optimum at d, which .table attains at every longer horizon); None when computed."""
 
     def __init__(self, d):
         self.arithmetic = d["arithmetic"]
@@ -19,6 +22,7 @@ class Optimum:
         self.seconds = d["seconds"]
         self.ties = d["ties"]
         self.notes = list(d.get("notes", []))  # what auto decided, one line each
+        self.bounded_from = d["bounded_from"] if d.get("bounded_from", -1) >= 0 else None
         self.table = {tuple(r["history"]): r["action"] for r in json.loads(d["table"]).get("rows", [])}
 
     def __repr__(self):
@@ -34,6 +38,8 @@ def optimize(model, horizon, arithmetic=_d("optimize", "arithmetic"), precision=
     CLI: optimize_auto); max_seconds (0: none) stops a longer run with TooLarge. Releases the GIL;
     Ctrl-C raises KeyboardInterrupt. progress(fraction, stage), if given, is called as the
     levels advance (with the GIL): fraction is the share of the run's projected time, so it may
-    step back when a level grows more than the last; an exception raised in it stops the run."""
-    return Optimum(_translate(_apx.optimize, model._m, int(horizon), arithmetic, int(precision), float(max_beliefs),
+    step back when a level grows more than the last; an exception raised in it stops the run.
+    horizon may be math.inf; past what fits the optimum is bounded (.bounded_from)."""
+    T = _apx.infinite_horizon if horizon == math.inf else int(horizon)
+    return Optimum(_translate(_apx.optimize, model._m, T, arithmetic, int(precision), float(max_beliefs),
                               int(threads), str(log_base), float(max_seconds), progress))

@@ -34,7 +34,9 @@ void bind_optimum(py::module_& mod) {
         d["seconds"] = r.seconds;
         d["ties"] = r.ties;
         d["table"] = optimal_policy_table(r, m).dump();
+        for (const std::string& n : r.notes) notes.push_back(library_terms(n));
         d["notes"] = notes;
+        d["bounded_from"] = r.bounded_from;
         return d;
       },
       py::arg("model"), py::arg("horizon"), py::arg("arithmetic") = text_default("optimize", "arithmetic"),

@@ -67,6 +67,10 @@ def test_the_infinite_horizon_is_bounded_as_the_cli_bounds_it():
     assert "bounds, not exact" in repr(r)
     # a finite horizon that fits is computed as before
     assert apx.exact(m, p, 3).horizon_bounds is None
+    o = apx.optimize(m, math.inf)
+    assert o.bounded_from is not None and o.bounded_from >= 8
+    assert o.optimum.lower <= Fraction(1, 7) <= o.optimum.upper  # one action: the policy's limit
+    assert apx.optimize(m, 3).bounded_from is None
 
 
 def test_arrays_and_dicts_give_the_model_of_the_file(tmp_path):
