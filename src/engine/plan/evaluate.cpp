@@ -173,13 +173,20 @@ EngineResult evaluate_bounds(const Model& m, const Policy& p, const EngineOption
 }
 }  // namespace
 
-EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts) {
+namespace {
+// The horizon and the gap target: T >= 0 up to kMaxHorizon, or infinite in bounds mode.
+void check_horizon(const EngineOptions& opts) {
   if (opts.horizon < 0) throw InputError("", "{horizon}", "horizon must be >= 0");
   if (opts.horizon == kInfiniteHorizon && opts.mode != Mode::Bounds)
     throw InputError("", "{horizon}", "the infinite horizon is bounded by bounds mode alone", "use {mode bounds} (or auto)");
   if (!(opts.gap >= 0) || !std::isfinite(opts.gap)) throw InputError("", "{gap}", "must be a finite number >= 0");
   if (opts.horizon > kMaxHorizon && opts.horizon != kInfiniteHorizon)
     throw WorkRefused("horizon " + std::to_string(opts.horizon) + " is over the limit of " + std::to_string(kMaxHorizon));
+}
+}  // namespace
+
+EngineResult evaluate(const Model& m, const Policy& p, const EngineOptions& opts) {
+  check_horizon(opts);
   if (!(opts.max_work > 0) || !(opts.max_seconds >= 0) || !(opts.max_memory >= 0) || std::isinf(opts.max_work) ||
       std::isinf(opts.max_seconds) || std::isinf(opts.max_memory))
     throw InputError("", "{max_work}", "the work budget must be finite and positive, the time and memory budgets finite (0: none)");
