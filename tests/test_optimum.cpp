@@ -236,7 +236,7 @@ TEST_CASE("optimum, interval: the walked table rows are the extracted policy's r
   }
 }
 
-TEST_CASE("optimum, interval: a refusal in either pass is reported as such, not as an interruption", "[optimum][threads]") {
+TEST_CASE("optimum, interval: a refusal in either pass is reported as such, not as an interruption, and bounded from", "[optimum][threads]") {
   Model m = load_model(model_path("gridworld.json"));
   for (int threads : {1, 2}) {
     OptimumOptions oo;
@@ -245,9 +245,17 @@ TEST_CASE("optimum, interval: a refusal in either pass is reported as such, not 
     oo.threads = threads;
     oo.max_beliefs = 1000;
     INFO("threads " << threads);
-    CHECK_THROWS_AS(optimize(m, oo), WorkRefused);
-    CHECK_THROWS_WITH(optimize(m, oo), Catch::Contains("horizon 5 fits"));
+    // the refusal reaches the caller as a refusal (not as the sibling pass's interruption), so
+    // the optimum is bounded from the horizon it names
+    const OptimumResult bounded = optimize(m, oo);
+    CHECK(bounded.bounded_from == 5);
+    REQUIRE(bounded.notes.size() == 1);
+    CHECK_THAT(bounded.notes[0], Catch::Contains("horizon 5 fits"));
     oo.max_beliefs = 5e6;  // and the next run is not left interrupted
-    CHECK(optimize(m, oo).optimum.lo > 0.14);
+    const OptimumResult full = optimize(m, oo);
+    CHECK(full.bounded_from == -1);
+    CHECK(full.optimum.lo > 0.14);
+    CHECK(bounded.optimum.lo <= full.optimum.lo);
+    CHECK(full.optimum.hi <= bounded.optimum.hi);
   }
 }
