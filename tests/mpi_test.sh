@@ -120,6 +120,14 @@ expect_refusal "tree mode over ranks" "add --mode bounds" mpirun --oversubscribe
 expect_refusal "exact optimum over ranks" "add --arithmetic interval" mpirun --oversubscribe -np 2 "$apx" optimize "$tmp/random0.json" --horizon 3
 expect_refusal "checkpoint over ranks" "checkpoint" mpirun --oversubscribe -np 2 "$apx" optimize "$tmp/random0.json" --horizon 3 \
   --arithmetic interval --checkpoint "$tmp/ck"
-expect_refusal "max-beliefs per rank" "per rank" mpirun --oversubscribe -np 2 "$apx" optimize "$grid" --horizon 6 --arithmetic interval \
-  --max-beliefs 50
+# past the per-rank budget the optimum is bounded from the horizon that fits, as in one process
+mpi 2 "$apx" optimize "$grid" --horizon 6 --arithmetic interval --max-beliefs 50 --json --table "$tmp/t2.json" >"$tmp/b2.json" \
+  2>"$tmp/err" || fail "the optimum past the per-rank budget: refused"
+grep -q "per rank" "$tmp/err" && grep -q "bounding the optimum from horizon" "$tmp/err" || fail "the optimum past the budget: no note"
+"$apx" optimize "$grid" --horizon 6 --arithmetic interval --max-beliefs 50 --json --table "$tmp/t1.json" >"$tmp/b1.json" 2>/dev/null
+"$py" - "$tmp/b1.json" "$tmp/b2.json" <<'EOF' || fail "the optimum bounded past the budget over ranks differs from one process"
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:])
+assert a["bounded_from"] == b["bounded_from"] == 4 and a["optimum"] == b["optimum"], (a["optimum"], b["optimum"])
+EOF
 echo "mpi: $runs runs over ranks equal to one process, bit for bit; refusals named"
