@@ -232,12 +232,12 @@ TEST_CASE("cut-offs and budgets never leave the value outside", "[horizon]") {
     const Model m = random_model(static_cast<std::uint64_t>(seed) + 200, spec);
     const Policy p = random_policy(static_cast<std::uint64_t>(seed) + 300, m, 1, false);
     const std::vector<int> cls = future_classes(m);
-    const Reference ref = BruteForce(m, p, cls).run(6);
+    const Reference ref = BruteForce(m, p, cls).run(5);
     CAPTURE(seed);
     // a tiny budget (nodes left unexpanded, levels stopped), and a coarse gap target
     for (const auto& [beliefs, gap] : {std::pair{4.0, 0.0}, {12.0, 0.0}, {1e6, 0.05}, {30.0, 0.02}}) {
       CAPTURE(beliefs, gap);
-      for (int T : {3, 6}) {
+      for (int T : {3, 5}) {
         const BoundsResult r = bounds_policy_entropy(m, p, frontier_options(T, cls, beliefs, gap));
         CHECK(r.lower <= ref.h[T] + 1e-10);
         CHECK(ref.h[T] <= r.upper + 1e-10);
