@@ -3,11 +3,14 @@
 # embedded models, the grid world under the published policies, and every POMDP file of
 # ../shared/data/pomdp/ that imports (a uniform memory-0 policy). Each row: [lower, upper], the
 # gap, depth, unexpanded mass, why it stopped, seconds and peak memory, and the command.
-# Usage: bash tools/horizon-findings.sh [OUT.md]   (about 25 minutes on a 2-core machine)
+# Usage: bash tools/horizon-findings.sh [OUT.md] [PARTS]   (all parts: about 40 minutes on a
+# 2-core machine); PARTS: any of "embedded grid pomdp" (default all three).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 apx=${APX:-./build/apx}
 out=${1:-figures/regen/horizon-findings.md}
+parts=${2:-embedded grid pomdp}
+want() { [[ " $parts " == *" $1 "* ]]; }
 shared=../shared/data
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -48,18 +51,20 @@ EOF
 }
 
 m=models
-for name in binary-symmetric erasure reset-erasure prop1 two-sensors memory2 concert tiger tiger-reset; do
+want embedded && for name in binary-symmetric erasure reset-erasure prop1 two-sensors memory2 concert tiger tiger-reset; do
   policy=$m/$name-policy.json
   [ "$name" = tiger-reset ] && policy=$m/tiger-reset-policy.json
   run "$name" "$m/$name.json" "$policy" inf --gap 1e-6
 done
-for p in initial final; do
+want grid && for p in initial final; do
   for T in 10 20 50 inf; do
     run "grid world, published $p policy" $m/gridworld.json $shared/published-$p-policy.json $T --gap 1e-3 --max-work 2e5
   done
 done
+want pomdp || files=()
 declare -A import_opts=([tiger.symbolic.pomdp]="--rationalize 1e-9" [1d.pomdp]="--rationalize 1e-6" [4x4.95.POMDP]="--normalize")
-for f in "$shared"/pomdp/*.pomdp "$shared"/pomdp/*.POMDP "$shared"/pomdp/*.drn; do
+want pomdp && files=("$shared"/pomdp/*.pomdp "$shared"/pomdp/*.POMDP "$shared"/pomdp/*.drn)
+for f in "${files[@]}"; do
   base=$(basename "$f")
   kind=pomdp
   [ "${base##*.}" = drn ] && kind=drn
@@ -71,7 +76,7 @@ for f in "$shared"/pomdp/*.pomdp "$shared"/pomdp/*.POMDP "$shared"/pomdp/*.drn; 
     continue
   fi
   uniform "$work/$base.json" "$work/$base-uniform.json"
-  run "$base (uniform, memory 0; import $opts)" "$work/$base.json" "$work/$base-uniform.json" inf --gap 1e-4 --max-work 1e6
+  run "$base (uniform, memory 0; import $opts)" "$work/$base.json" "$work/$base-uniform.json" inf --gap 1e-4 --max-work 2e4
 done
 
 {

@@ -37,8 +37,9 @@ class FrontierWalk {
  public:
   // A level's children (before merging) allowed per distinct belief the budget allows.
   static constexpr double kChildrenPerBelief = 4;
-  // The gap has stalled when it shrank by less than 1% over this many levels.
-  static constexpr int kStallLevels = 64;
+  // The gap has stalled when it shrank by less than 1% over this many levels (a gap that falls
+  // geometrically by less than 1/8% a level stops here too, with its bounds).
+  static constexpr int kStallLevels = 8;
 
   FrontierWalk(const BoundsOptions& o, int horizon) : horizon_(horizon), max_beliefs_(o.max_beliefs) {
     target_ = o.log2 ? o.gap * std::log(2.0) : o.gap;  // nats
