@@ -80,7 +80,12 @@ void print_optimum_text(const OptimizeArgs& a, const Model& m, const OptimumOpti
                                              : "double (NOT certified)")
             << "\n"
             << "beliefs    ";
-  for (std::size_t t = 0; t < r.beliefs_per_step.size(); ++t) std::cout << (t ? ", " : "") << r.beliefs_per_step[t];
+  const std::size_t steps = r.beliefs_per_step.size();  // a long run: its first 10 and last 3 steps
+  for (std::size_t t = 0; t < steps; ++t) {
+    if (steps > 16 && t == 10) std::cout << ", ... (" << steps - 13 << " steps)";
+    if (steps > 16 && t >= 10 && t + 3 < steps) continue;
+    std::cout << (t ? ", " : "") << r.beliefs_per_step[t];
+  }
   const int built = r.bounded_from >= 0 ? r.bounded_from : o.horizon;
   if (r.arithmetic == "exact")
     std::cout << " (distinct, steps 0.." << built << ")\n";
