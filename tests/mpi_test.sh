@@ -120,6 +120,29 @@ expect_refusal "tree mode over ranks" "add --mode bounds" mpirun --oversubscribe
 expect_refusal "exact optimum over ranks" "add --arithmetic interval" mpirun --oversubscribe -np 2 "$apx" optimize "$tmp/random0.json" --horizon 3
 expect_refusal "checkpoint over ranks" "checkpoint" mpirun --oversubscribe -np 2 "$apx" optimize "$tmp/random0.json" --horizon 3 \
   --arithmetic interval --checkpoint "$tmp/ck"
+# bounds at the infinite horizon over ranks: one process's, bit for bit (exact sums over the ranks)
+"$apx" exact "$src/models/memory2.json" "$src/models/memory2-policy.json" --horizon inf --gap 1e-5 --json --progress never \
+  >"$tmp/inf1.json" 2>/dev/null || fail "the infinite horizon in one process"
+for np in 2 3; do
+  mpi $np "$apx" exact "$src/models/memory2.json" "$src/models/memory2-policy.json" --horizon inf --gap 1e-5 --mode bounds --json \
+    --progress never >"$tmp/inf$np.json" 2>"$tmp/err" || fail "the infinite horizon over $np ranks"
+  "$py" - "$tmp/inf1.json" "$tmp/inf$np.json" <<'EOF' || fail "the infinite horizon over ranks differs from one process"
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:])
+assert a["entropy"] == b["entropy"] and a["horizon_bounds"]["levels"] == b["horizon_bounds"]["levels"], (a["entropy"], b["entropy"])
+EOF
+done
+# past the per-rank budget at a finite horizon: bounds that hold the tight value
+"$apx" exact "$src/models/memory2.json" "$src/models/memory2-policy.json" --horizon 9 --mode bounds --no-gradient --json \
+  --progress never >"$tmp/h9.json" 2>/dev/null
+mpi 2 "$apx" exact "$src/models/memory2.json" "$src/models/memory2-policy.json" --horizon 9 --mode bounds --no-gradient --max-work 30 \
+  --json --progress never >"$tmp/h9c.json" 2>"$tmp/err" || fail "bounds past the per-rank budget: refused"
+grep -q "bounding H from the levels that fit" "$tmp/err" || fail "bounds past the per-rank budget: no note"
+"$py" - "$tmp/h9.json" "$tmp/h9c.json" <<'EOF' || fail "bounds past the per-rank budget do not hold the tight value"
+import json, sys
+t, c = (json.load(open(f))["entropy"] for f in sys.argv[1:])
+assert float(c["lower"]) <= float(t["lower"]) and float(t["upper"]) <= float(c["upper"]), (t, c)
+EOF
 # past the per-rank budget the optimum is bounded from the horizon that fits, as in one process
 mpi 2 "$apx" optimize "$grid" --horizon 6 --arithmetic interval --max-beliefs 50 --json --table "$tmp/t2.json" >"$tmp/b2.json" \
   2>"$tmp/err" || fail "the optimum past the per-rank budget: refused"

@@ -83,6 +83,7 @@ class LocalExchange {
   }
   bool more(std::size_t) const { return false; }
   void finish(int) { std::vector<Tuple>().swap(tuples_); }
+  void abandon() { std::vector<Tuple>().swap(tuples_); }  // a frontier level over its budget: nothing built
 
   std::uint64_t level_nodes(int t) const { return in_.levels_[t].n(); }
   void child_values(int) {}
@@ -125,6 +126,11 @@ class RankExchange {
       throw WorkRefused("bounds mode spreads each level over at most " + std::to_string(kBuckets) + " MPI ranks (its hash buckets), not " +
                         std::to_string(R_) + "; run with fewer ranks (more memory each)");
     first_.assign(levels, std::vector<std::uint64_t>());
+  }
+
+  // A frontier run grows level by level (BoundsOptions::frontier).
+  void ensure_levels(std::size_t levels) {
+    if (first_.size() < levels) first_.resize(levels);
   }
 
   // The root is rank 0's: the others hold an empty level 0.
@@ -234,6 +240,12 @@ class RankExchange {
   bool more(std::size_t i) const { return ranks::any(channel_, i < arrivals_.size()); }
 
   // Level t + 1's global indices, sent back to each child's parent in the order it came.
+  // A frontier level over its budget, on every rank alike: the keys collected are dropped.
+  void abandon() {
+    std::vector<Arrival>().swap(arrivals_);
+    at_.clear();
+    std::vector<ranks::Bytes>().swap(answers_);
+  }
   void finish(int t) {
     BeliefLevel& cur = in_.levels_[t];
     std::vector<Arrival>().swap(arrivals_);

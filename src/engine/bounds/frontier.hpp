@@ -19,6 +19,8 @@
 #include <vector>
 
 #include "apx/engine/bounds.hpp"
+#include "apx/runtime/ranks.hpp"
+#include "block_sums.hpp"
 #include "exact_sums.hpp"
 
 namespace apx::engine {
@@ -58,19 +60,20 @@ class FrontierWalk {
     mass_.push_back(mass), upper_.push_back(ku), lower_.push_back(kl), children_.push_back(children);
     level_.add(0, at_horizon_ ? ku : kl);  // at the horizon the level's U is H itself
     level_.add(1, ku);
-    level_.add(2, mass);
   }
   void at_horizon(bool yes) { at_horizon_ = yes; }
   // The level is complete: its bounds, with the unexpanded nodes above it.
   void end_level(int t) {
-    ExactSums total = frozen_;
-    total.add(level_);
-    const std::vector<double> v = total.rounded();
+    BlockSums total;  // over ranks: every rank's share, added exactly (collective)
+    total.resize(3);
+    total.total = frozen_;
+    total.total.add(level_);
+    const std::vector<double> v = total.sums(channel_, channel_ >= 0);
     out_.level_lower.push_back(std::max(v[0], 0.0));
     out_.level_upper.push_back(v[1]);
     out_.best_lower = std::max(out_.best_lower, out_.level_lower.back());
     out_.best_upper = std::min(out_.best_upper, v[1]);
-    out_.cut_mass = frozen_.rounded()[2];
+    out_.cut_mass = v[2];
     depth_ = t;
     level_ = ExactSums();
   }
@@ -102,6 +105,17 @@ class FrontierWalk {
     out_.stopped = why;
     out_.reached = reached;
     return true;
+  }
+
+  // Over MPI ranks (each holding a share of every level): the sums are totals over the ranks.
+  void over_ranks(int channel) { channel_ = channel; }
+  // The children kept on every rank together (the same count on each).
+  double total_children(double mine) const {
+    return channel_ < 0 ? mine : static_cast<double>(ranks::sum(channel_, static_cast<std::uint64_t>(mine)));
+  }
+  // The run is over: the unexpanded nodes counted over the ranks.
+  void finish() {
+    if (channel_ >= 0) out_.unexpanded = ranks::sum(channel_, out_.unexpanded);
   }
 
   // Which nodes of the level just bounded are expanded: not those whose own gap per unit mass is
@@ -154,7 +168,8 @@ class FrontierWalk {
   double max_beliefs_, target_ = 0, budget_ = 0, children_kept_ = 0;
   bool at_horizon_ = false, budget_cut_ = false;
   int depth_ = -1;
-  ExactSums frozen_, level_;  // [0] K L (the lower), [1] K U, [2] K
+  int channel_ = -1;  // over ranks: the pass's channel
+  ExactSums frozen_, level_;  // [0] K L (the lower), [1] K U, [2] K (the unexpanded nodes' only)
   std::vector<double> mass_, upper_, lower_;  // the level's nodes: K, K U, K L
   std::vector<std::uint32_t> children_;
   std::vector<char> expand_;

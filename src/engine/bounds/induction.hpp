@@ -98,7 +98,7 @@ class BeliefInduction {
     leaf_action_ = per_action_;
     genie_leaf_ = o.genie_leaf && D == Dir::Down;
     if (o.frontier || genie_leaf_) genie_table(m);
-    if (spread_) ranks_.emplace(*this, channel(), static_cast<std::size_t>(std::max(o.horizon, 1)));
+    if (spread_) ranks_.emplace(*this, channel(), static_cast<std::size_t>(o.frontier ? 1 : std::max(o.horizon, 1)));
   }
 
   // W_0 at the prior (nats), the merged nodes per step, the leaves evaluated and the bytes
@@ -323,9 +323,10 @@ class BeliefInduction {
     ex.collect(t, children_share);
     std::size_t distinct = 0;
     for (std::size_t i = 0; i < ex.size(); ++i) distinct += i == 0 || !ex.same(i, i - 1);
-    if (frontier_walk_ && static_cast<double>(distinct) > o_.max_beliefs) {
-      distinct_seen_ = distinct;
-      ex.finish(t);
+    const std::size_t most = frontier_walk_ && spread_ ? static_cast<std::size_t>(ranks::max(channel(), distinct)) : distinct;
+    if (frontier_walk_ && static_cast<double>(most) > o_.max_beliefs) {  // on every rank alike
+      distinct_seen_ = most;
+      ex.abandon();
       return false;
     }
     ex.check_distinct(t + 1, distinct);

@@ -11,24 +11,32 @@ namespace apx::engine {
 template <Dir D, class Rule>
 FrontierPass BeliefInduction<D, Rule>::induce_frontier() {
   static_assert(Rule::carries_masses, "frontier bounds need the nodes' masses");
-  if (spread_) throw InputError("", "{horizon}", "bounds past the horizon that fits are not computed over MPI ranks yet",
-                                "run in one process");
-  monitor_.frontier();
+  // Over MPI ranks every decision to go on is the same on every rank: the level's sums are
+  // totals over the ranks, and the time limit is checked between levels, by all of them.
+  monitor_.frontier(spread_);
   counts_ = LevelCounts();
   levels_.resize(1);
-  rule().start(make_root());
+  Level& root = make_root();
+  if (spread_) ranks_->root(root);
+  rule().start(root);
   FrontierWalk walk(o_, o_.horizon);
+  if (spread_) walk.over_ranks(channel());
   for (int t = 0;; ++t) {
     try {
       bound_level(t, walk);
-    } catch (const TimeLimitReached&) {
+    } catch (const TimeLimitReached&) {  // in one process
+      walk.stopped("time");
+      break;
+    }
+    if (spread_ && o_.max_seconds > 0 && ranks::max(channel(), std::uint64_t{monitor_.seconds() > o_.max_seconds}) > 0) {
       walk.stopped("time");
       break;
     }
     if (walk.stop(t) || !expand_level(t, walk)) break;
-    counts_.nodes_per_step.push_back(local_.level_nodes(t + 1));
+    counts_.nodes_per_step.push_back(spread_ ? ranks_->level_nodes(t + 1) : local_.level_nodes(t + 1));
     levels_[t] = Level();
   }
+  walk.finish();
   FrontierPass out = walk.outcome();
   nodes_per_step_ = counts_.nodes_per_step;
   return out;
@@ -140,13 +148,14 @@ void BeliefInduction<D, Rule>::report_frontier(int t, const FrontierWalk& walk) 
 template <Dir D, class Rule>
 bool BeliefInduction<D, Rule>::expand_level(int t, FrontierWalk& walk) {
   for (int attempt = 0; attempt < 4; ++attempt) {
-    if (walk.choose() == 0) return !walk.stopped(walk.budget_cut() ? "budget" : "expanded");
+    if (walk.total_children(walk.choose()) == 0) return !walk.stopped(walk.budget_cut() ? "budget" : "expanded");
     levels_.resize(static_cast<std::size_t>(t) + 2);
     levels_[t + 1] = Level();
     levels_[t].edge_ao.clear();
+    if (spread_) ranks_->ensure_levels(static_cast<std::size_t>(t) + 2);
     frontier_walk_ = &walk;
     try {
-      const bool built = build_next(t, false, local_);
+      const bool built = spread_ ? build_next(t, false, *ranks_) : build_next(t, false, local_);
       frontier_walk_ = nullptr;
       if (built) {
         walk.commit();

@@ -31,7 +31,7 @@ class PassMonitor {
     step_start_ = seconds();
   }
   // A frontier run (BoundsOptions::frontier): no step fractions.
-  void frontier() { frontier_ = true; }
+  void frontier(bool spread) { frontier_ = true, frontier_spread_ = spread; }
   bool reports() const { return report_; }
   double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
 
@@ -39,8 +39,8 @@ class PassMonitor {
   // limit (TimeLimitReached); an interrupt (Ctrl-C) stops every pass.
   void at(int t, double within, std::size_t level_nodes, const char* stage) {
     throw_if_interrupted();
-    if (frontier_) {  // both passes watch the limit; the frontier reports its own progress
-      if (o_.max_seconds > 0 && seconds() > o_.max_seconds)
+    if (frontier_) {  // both passes watch the limit (over ranks, between levels); the frontier reports its own progress
+      if (!frontier_spread_ && o_.max_seconds > 0 && seconds() > o_.max_seconds)
         throw TimeLimitReached(time_limit_message("bounds mode", o_.horizon, seconds(), o_.max_seconds));
       return;
     }
@@ -68,7 +68,7 @@ class PassMonitor {
  private:
   const BoundsOptions& o_;
   bool report_;
-  bool frontier_ = false;
+  bool frontier_ = false, frontier_spread_ = false;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   LevelProjection steps_{1};
   double step_start_ = 0;
