@@ -30,6 +30,7 @@ run() {  # label, model, policy, horizon, extra options...
   local label=$1 model=$2 policy=$3 horizon=$4
   shift 4
   local cmd="apx exact $model $policy --horizon $horizon --no-gradient --json $*"
+  cmd=${cmd//$work\//}  # an imported file by its name (its import command is in the label)
   local t0 t1 json peak
   /usr/bin/time -f "%e %M" -o "$work/time" "$apx" exact "$model" "$policy" --horizon "$horizon" --no-gradient --json --progress never "$@" \
     >"$work/out.json" 2>"$work/err" || { rows+=("| $label | $horizon | refused: $(tail -1 "$work/err" | cut -c1-120) | | | | | | \`$cmd\` |"); return 0; }
@@ -58,7 +59,10 @@ want embedded && for name in binary-symmetric erasure reset-erasure prop1 two-se
 done
 want grid && for p in initial final; do
   for T in 10 20 50 inf; do
-    run "grid world, published $p policy" $m/gridworld.json $shared/published-$p-policy.json $T --gap 1e-3 --max-work 2e5
+    # T = 10 fits the default budget (computed); past it, a budget that keeps a row near a minute
+    budget=(--max-work 2e5)
+    [ "$T" = 10 ] && budget=()
+    run "grid world, published $p policy" $m/gridworld.json $shared/published-$p-policy.json $T --gap 1e-3 "${budget[@]}"
   done
 done
 want pomdp || files=()
@@ -76,7 +80,7 @@ for f in "${files[@]}"; do
     continue
   fi
   uniform "$work/$base.json" "$work/$base-uniform.json"
-  run "$base (uniform, memory 0; import $opts)" "$work/$base.json" "$work/$base-uniform.json" inf --gap 1e-4 --max-work 2e4
+  run "$base (uniform, memory 0; import $opts)" "$work/$base.json" "$work/$base-uniform.json" inf --gap 1e-4 --max-work 1e4
 done
 
 {
