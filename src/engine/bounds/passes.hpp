@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -15,6 +16,7 @@
 #include "apx/common/error.hpp"
 #include "apx/model/model.hpp"
 #include "apx/numbers/directed.hpp"
+#include "apx/runtime/ranks.hpp"
 #include "apx/runtime/run_control.hpp"
 #include "apx/runtime/tasks.hpp"
 #include "frontier.hpp"
@@ -26,18 +28,33 @@ namespace apx::engine {
 // runner (runtime/tasks.hpp): the first to fail stops the other, and its error is the one
 // reported. Each pass runs under its own RoundingScope; report: whether the pass reports
 // progress (side by side, the upper pass alone does).
+//
+// Over MPI ranks, side by side, a pass that meets its beliefs budget (BeliefsOverBudget, refused
+// on every rank alike) does not stop its sibling: stopped mid-level, the sibling's ranks would
+// leave its collectives at different points, and the run that follows (bounds from the levels
+// that fit) would meet their stale messages. The sibling ends on its own; the refusal is
+// rethrown once both have.
 template <class LowerFn, class UpperFn>
 void run_two_passes(int threads, LowerFn lower, UpperFn upper) {
   const bool side_by_side = threads >= 2;
+  const bool hold_refusals = side_by_side && ranks::size() > 1;
+  std::exception_ptr refused[2];
   run_tasks(side_by_side ? 2 : 1, 2, [&](std::size_t pass) {
-    if (pass == 0) {
-      const RoundingScope down(Dir::Down);
-      lower(!side_by_side);
-    } else {
-      const RoundingScope up(Dir::Up);
-      upper(true);
+    try {
+      if (pass == 0) {
+        const RoundingScope down(Dir::Down);
+        lower(!side_by_side);
+      } else {
+        const RoundingScope up(Dir::Up);
+        upper(true);
+      }
+    } catch (const BeliefsOverBudget&) {
+      if (!hold_refusals) throw;
+      refused[pass] = std::current_exception();
     }
   });
+  for (const std::exception_ptr& e : refused)
+    if (e) std::rethrow_exception(e);
 }
 
 // lower <= H <= upper (nats, from the two passes) into res, in bits when log2, each end
