@@ -33,6 +33,7 @@ struct FrontierPass {
   std::uint64_t unexpanded = 0;
   bool reached = false;
   std::string stopped;
+  std::vector<std::uint64_t> nodes_per_step;  // merged beliefs per level built
 };
 
 class FrontierWalk {

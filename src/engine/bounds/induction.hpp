@@ -39,6 +39,7 @@
 #include <cstdint>
 #include <iomanip>
 #include <limits>
+#include <map>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -158,7 +159,6 @@ class BeliefInduction {
   // one while they fit, each bounded from its own beliefs; a policy's rule (its masses) only.
   // Defined with the other frontier parts in induction_frontier.hpp.
   FrontierPass induce_frontier();
-  const std::vector<std::uint64_t>& frontier_nodes() const { return nodes_per_step_; }
 
  protected:
   friend class LocalExchange<BeliefInduction>;
@@ -458,7 +458,6 @@ class BeliefInduction {
     if (!in.done()) throw std::logic_error("bounds mode over ranks: a member's terms do not fit");
   }
 
-
   Level& make_root() {  // level 0: the joint prior on the diagonal (s0 = s_0)
     Level& root = levels_[0];
     root.start = {0};
@@ -534,7 +533,6 @@ class BeliefInduction {
   FrontierWalk* frontier_walk_ = nullptr;
   bool genie_leaf_ = false;  // BoundsOptions::genie_leaf, in the lower pass
   std::size_t distinct_seen_ = 0;
-  std::vector<std::uint64_t> nodes_per_step_;
 };
 
 }  // namespace apx::engine

@@ -38,7 +38,7 @@ FrontierPass BeliefInduction<D, Rule>::induce_frontier() {
   }
   walk.finish();
   FrontierPass out = walk.outcome();
-  nodes_per_step_ = counts_.nodes_per_step;
+  out.nodes_per_step = counts_.nodes_per_step;
   return out;
 }
 
@@ -55,17 +55,17 @@ void BeliefInduction<D, Rule>::genie_table(const Model& m) {
   if (static_cast<double>(nAO_) * nC_ * S_ > 1e8)
     throw WorkRefused("bounds past the horizon keep |A| |O| |classes| |S0| sums per belief: over 1e8 for this model");
   genie_nz_.assign(N_, {});
+  const auto exact = sparse_transitions(m, [](const Rational& p) { return p; });
   for (int x = 0; x < N_; ++x)
     for (int a = 0; a < nA_; ++a) {
-      std::vector<Rational> into(nC_);
-      const auto& row = m.transition_of(a)[x];
-      for (int y = 0; y < N_; ++y) into[cls[y]] += row[y];
-      for (int ob = 0; ob < nO_; ++ob)
-        for (int c = 0; c < nC_; ++c)
-          if (m.emission[x][a][ob] != 0 && into[c] != 0) {
-            const Rational k = m.emission[x][a][ob] * into[c];
-            genie_nz_[x].emplace_back(static_cast<std::uint32_t>((a * nO_ + ob) * nC_ + c), round_rational(k, D));
-          }
+      std::map<int, Rational> into;  // P(C | x, a) over the classes reached
+      for (const auto& [y, p] : exact[m.transition_index(a)][x]) into[cls[y]] += p;
+      for (int ob = 0; ob < nO_; ++ob) {
+        const Rational& e = m.emission[x][a][ob];
+        if (e == 0) continue;
+        for (const auto& [c, p] : into)
+          genie_nz_[x].emplace_back(static_cast<std::uint32_t>((a * nO_ + ob) * nC_ + c), round_rational(e * p, D));
+      }
     }
   w_.assign(static_cast<std::size_t>(nAO_) * nC_ * S_, 0.0);
   w_mark_.assign(static_cast<std::size_t>(nAO_) * nC_, 0);
@@ -154,19 +154,20 @@ bool BeliefInduction<D, Rule>::expand_level(int t, FrontierWalk& walk) {
     levels_[t].edge_ao.clear();
     if (spread_) ranks_->ensure_levels(static_cast<std::size_t>(t) + 2);
     frontier_walk_ = &walk;
+    bool built = false;
+    const char* stop = nullptr;
     try {
-      const bool built = spread_ ? build_next(t, false, *ranks_) : build_next(t, false, local_);
-      frontier_walk_ = nullptr;
-      if (built) {
-        walk.commit();
-        return true;
-      }
+      built = spread_ ? build_next(t, false, *ranks_) : build_next(t, false, local_);
     } catch (const TimeLimitReached&) {
-      frontier_walk_ = nullptr;
-      return !walk.stopped("time");
+      stop = "time";
     } catch (const WorkRefused&) {
-      frontier_walk_ = nullptr;
-      return !walk.stopped("budget");
+      stop = "budget";
+    }
+    frontier_walk_ = nullptr;
+    if (stop) return !walk.stopped(stop);
+    if (built) {
+      walk.commit();
+      return true;
     }
     walk.fewer(distinct_seen_);
   }

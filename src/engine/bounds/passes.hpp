@@ -156,7 +156,7 @@ BoundsResult run_passes(const Model& m, const BoundsOptions& o, Pass&& pass, Nea
 // Bounds at any horizon (frontier.hpp): the lower pass's largest lower end and the upper pass's
 // smallest upper end, the upper at most log |S0|. The passes run side by side even on one thread
 // asked for, since both watch --max-seconds and neither should spend it alone. pass(PassDir<D>(),
-// report, nodes) runs one pass and fills its nodes per level.
+// report) runs one pass.
 template <class Pass>
 BoundsResult run_frontier(const Model& m, const BoundsOptions& o, Pass&& pass) {
   check_bounds_request(m, o);
@@ -167,15 +167,14 @@ BoundsResult run_frontier(const Model& m, const BoundsOptions& o, Pass&& pass) {
   const auto t0 = std::chrono::steady_clock::now();
   BoundsResult res;
   FrontierPass lower, upper;
-  std::vector<std::uint64_t> lower_nodes;
   if (!o.certified) {
     RoundingScope to_nearest(Dir::Nearest);
-    lower = upper = pass(PassDir<Dir::Nearest>(), true, res.nodes_per_step);
+    lower = upper = pass(PassDir<Dir::Nearest>(), true);
   } else {
     run_two_passes(
-        2, [&](bool) { lower = pass(PassDir<Dir::Down>(), false, lower_nodes); },
-        [&](bool) { upper = pass(PassDir<Dir::Up>(), true, res.nodes_per_step); });
+        2, [&](bool) { lower = pass(PassDir<Dir::Down>(), false); }, [&](bool) { upper = pass(PassDir<Dir::Up>(), true); });
   }
+  res.nodes_per_step = upper.nodes_per_step;  // the upper pass's counts, as run_passes reports
   const LogTable& table = log_table();
   double most = 0;  // log |S0|: no H(S0 | ...) exceeds it
   {

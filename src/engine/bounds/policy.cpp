@@ -115,11 +115,7 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
   }
 
   // Bounds at any horizon (frontier.hpp): this pass's levels' bounds.
-  engine::FrontierPass run_frontier(std::vector<std::uint64_t>& nodes) {
-    engine::FrontierPass out = this->induce_frontier();
-    nodes = this->frontier_nodes();
-    return out;
-  }
+  engine::FrontierPass run_frontier() { return this->induce_frontier(); }
 
   Result run() {
     Result res;
@@ -508,8 +504,8 @@ void nearest_extras(const Model& m, const Policy& p, const BoundsOptions& o,
 BoundsResult bounds_policy_entropy(const Model& m, const Policy& p, const BoundsOptions& o) {
   if (p.n_obs != m.n_obs() || p.n_actions != m.n_actions()) throw InputError("", "", "policy was read for a different model");
   if (o.frontier)
-    return engine::run_frontier(m, o, [&](auto dir, bool report, std::vector<std::uint64_t>& nodes) {
-      return PolicyExpectation<decltype(dir)::value>(m, p, o, report).run_frontier(nodes);
+    return engine::run_frontier(m, o, [&](auto dir, bool report) {
+      return PolicyExpectation<decltype(dir)::value>(m, p, o, report).run_frontier();
     });
   return engine::run_passes(
       m, o, [&](auto dir, bool report) { return PolicyExpectation<decltype(dir)::value>(m, p, o, report).run(); },
