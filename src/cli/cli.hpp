@@ -49,6 +49,8 @@ CLI::Option* add_table_option(CLI::App* cmd, const std::string& command, const s
 int parse_horizon(const std::string& text, bool infinite = false);
 // "inf" for kInfiniteHorizon, else the number.
 std::string horizon_text(int horizon);
+// The same in JSON: the number, or the string "inf".
+nlohmann::json horizon_json(int horizon);
 CLI::Validator positive_finite();
 // A finite number > 0; with zero_means_none, >= 0 (0: no limit).
 CLI::Validator finite_number(bool zero_means_none);

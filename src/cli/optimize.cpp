@@ -48,7 +48,7 @@ void print_optimum_json(const OptimumOptions& o, const OptimumResult& r,
   nlohmann::json j = {{"arithmetic", r.arithmetic},
                       {"certified", r.arithmetic != "double"},
                       {"log_base", o.log2 ? "2" : "e"},
-                      {"horizon", horizon_text(o.horizon) == "inf" ? nlohmann::json("inf") : nlohmann::json(o.horizon)},
+                      {"horizon", horizon_json(o.horizon)},
                       {"optimum", {{"lower", r.optimum.lower}, {"upper", r.optimum.upper}}},
                       {"beliefs_per_step", r.beliefs_per_step},
                       {"last_step_evaluated", r.leaves},
@@ -125,16 +125,16 @@ void run_optimize(const OptimizeArgs& a) {
   if (!a.checkpoint.file.empty() && a.arithmetic == "exact")
     throw InputError("", "--checkpoint", "records the levels of the interval and double inductions, not the exact one",
                      "use --arithmetic interval (certified), or auto, which checkpoints when it runs the interval induction");
-  LevelCheckpoints checkpoint(a.checkpoint, "optimize",
-                              {{"model", fingerprint(model_to_json(m).dump())},
-                               {"options", "horizon " + std::to_string(o.horizon) + ", arithmetic " + a.arithmetic +
-                                               ", log base " + a.log_base}});
-  o.checkpoint = checkpoint.engine();
   if (o.horizon == kInfiniteHorizon && !a.checkpoint.file.empty())
     throw InputError("", "--checkpoint", "records the levels of one horizon; the infinite one is bounded from several",
                      "drop --checkpoint, or pass a finite --horizon");
   if (o.horizon == kInfiniteHorizon && !a.memories.empty())
     throw InputError("", "--memory", "searches policies with the exact engine, at a finite horizon", "pass a finite --horizon");
+  LevelCheckpoints checkpoint(a.checkpoint, "optimize",
+                              {{"model", fingerprint(model_to_json(m).dump())},
+                               {"options", "horizon " + std::to_string(o.horizon) + ", arithmetic " + a.arithmetic +
+                                               ", log base " + a.log_base}});
+  o.checkpoint = checkpoint.engine();
   OptimumResult r;
   try {
     r = optimize_auto(m, o, request);

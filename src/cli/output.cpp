@@ -160,6 +160,7 @@ std::string describe_arithmetic(const EngineResult& r) {
 }
 
 std::string horizon_text(int horizon) { return horizon == kInfiniteHorizon ? "inf" : std::to_string(horizon); }
+nlohmann::json horizon_json(int horizon) { return horizon == kInfiniteHorizon ? nlohmann::json("inf") : nlohmann::json(horizon); }
 
 nlohmann::json horizon_bounds_json(const EngineResult& r) {
   const FrontierReport& f = r.frontier;
@@ -182,7 +183,7 @@ nlohmann::json result_json(const EngineResult& r, const Model& m, const Policy& 
   nlohmann::json j;
   j["arithmetic"] = r.arithmetic;
   j["log_base"] = r.log_base;
-  j["horizon"] = r.horizon == kInfiniteHorizon ? nlohmann::json("inf") : nlohmann::json(r.horizon);
+  j["horizon"] = horizon_json(r.horizon);
   if (r.frontier.used) j["horizon_bounds"] = horizon_bounds_json(r);
   if (!r.gradient.empty()) j["derivatives"] = r.derivatives;  // how the gradient was computed
   // A count beyond 64 bits stays exact as a decimal string.

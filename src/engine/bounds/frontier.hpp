@@ -50,8 +50,10 @@ class FrontierWalk {
     budget_ = kChildrenPerBelief * o.max_beliefs;
   }
 
-  // Level t's nodes, one by one: mass K, U(g), L(g) and how many children it would have.
-  void begin_level(std::size_t nodes) {
+  // Level t's nodes, one by one: mass K, U(g), L(g) and how many children it would have;
+  // at_horizon: t is the horizon, where the level's U is H itself.
+  void begin_level(std::size_t nodes, bool at_horizon) {
+    at_horizon_ = at_horizon;
     level_.resize(3);
     mass_.clear(), upper_.clear(), lower_.clear(), children_.clear();
     mass_.reserve(nodes), upper_.reserve(nodes), lower_.reserve(nodes), children_.reserve(nodes);
@@ -59,12 +61,11 @@ class FrontierWalk {
   void add(double mass, double upper, double lower, std::uint32_t children) {
     const double ku = mass * upper, kl = mass * lower;
     mass_.push_back(mass), upper_.push_back(ku), lower_.push_back(kl), children_.push_back(children);
-    level_.add(0, at_horizon_ ? ku : kl);  // at the horizon the level's U is H itself
+    level_.add(0, at_horizon_ ? ku : kl);
     level_.add(1, ku);
   }
-  void at_horizon(bool yes) { at_horizon_ = yes; }
   // The level is complete: its bounds, with the unexpanded nodes above it.
-  void end_level(int t) {
+  void end_level() {
     BlockSums total;  // over ranks: every rank's share, added exactly (collective)
     total.resize(3);
     total.total = frozen_;
@@ -75,7 +76,6 @@ class FrontierWalk {
     out_.best_lower = std::max(out_.best_lower, out_.level_lower.back());
     out_.best_upper = std::min(out_.best_upper, v[1]);
     out_.cut_mass = v[2];
-    depth_ = t;
     level_ = ExactSums();
   }
   double gap() const { return out_.best_upper - out_.best_lower; }
@@ -161,14 +161,12 @@ class FrontierWalk {
       }
   }
 
-  int depth() const { return depth_; }
   const FrontierPass& outcome() const { return out_; }
 
  private:
   int horizon_;
   double max_beliefs_, target_ = 0, budget_ = 0, children_kept_ = 0;
   bool at_horizon_ = false, budget_cut_ = false;
-  int depth_ = -1;
   int channel_ = -1;  // over ranks: the pass's channel
   ExactSums frozen_, level_;  // [0] K L (the lower), [1] K U, [2] K (the unexpanded nodes' only)
   std::vector<double> mass_, upper_, lower_;  // the level's nodes: K, K U, K L

@@ -123,14 +123,13 @@ double BeliefInduction<D, Rule>::genie_value(std::uint32_t q, int* choice) {
 template <Dir D, class Rule>
 void BeliefInduction<D, Rule>::bound_level(int t, FrontierWalk& walk) {
   const Level& L = levels_[t];
-  walk.begin_level(L.n());
-  walk.at_horizon(t == o_.horizon);
+  walk.begin_level(L.n(), t == o_.horizon);
   for (std::size_t n = 0; n < L.n(); ++n) {
     if ((n & 1023) == 0) monitor_.at(t, 0, L.n(), "bounds");
     const NodeBounds b = node_bounds(L, n);
     walk.add(rule().node_mass(t, n), b.upper, b.lower, b.children);
   }
-  walk.end_level(t);
+  walk.end_level();
   if (o_.progress && monitor_.reports()) report_frontier(t, walk);
 }
 template <Dir D, class Rule>
