@@ -1,5 +1,9 @@
 cmake_minimum_required(VERSION 3.22)
-project(apx VERSION 0.1.0 LANGUAGES CXX)
+# The version's one source (the CLI's --version, the library's config file, the .deb, the Python
+# package: setup.py reads the same file).
+file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/VERSION APX_VERSION LIMIT_COUNT 1)
+project(apx VERSION ${APX_VERSION} LANGUAGES CXX)
+include(GNUInstallDirs)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -87,21 +91,47 @@ target_link_libraries(apxcertified PUBLIC nlohmann_json::nlohmann_json PRIVATE C
 target_compile_options(apxcertified PRIVATE -Wall -Wextra -frounding-math)
 set_target_properties(apxcertified PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-add_library(apxcore STATIC
+# The library's own sources compile once, into apxobjects; the static apxcore (the CLI, the tests,
+# the Python module) and the installed shared libapx (apx::apx, for other projects) link them.
+add_library(apxobjects OBJECT
   src/common/error.cpp src/common/options.cpp src/common/files.cpp src/numbers/rational.cpp src/common/json_input.cpp src/model/model.cpp src/model/policy.cpp src/claims/random_model.cpp
   src/claims/claims.cpp src/claims/check_values.cpp src/sampling/sampler.cpp src/sampling/posterior_filter.cpp src/model/gridworld.cpp src/sampling/training.cpp src/engine/optimum/exact.cpp src/runtime/projection.cpp src/runtime/run_control.cpp
   src/runtime/ranks.cpp src/engine/plan/evaluate.cpp src/engine/plan/auto_run.cpp src/engine/plan/work.cpp src/engine/enumeration/run_double.cpp src/engine/bounds/level_file.cpp src/engine/bounds/future_classes.cpp
-  src/sampling/trajectory.cpp src/model/importers/observe_act.cpp src/model/importers/cassandra.cpp src/model/importers/drn.cpp src/model/export/drn_chain.cpp
-  $<TARGET_OBJECTS:apxcertified>)
-target_include_directories(apxcore PUBLIC include)
-target_link_libraries(apxcore PUBLIC nlohmann_json::nlohmann_json ${MPFI_LIB} ${MPFR_LIB} ${GMP_LIB} Threads::Threads)
-target_compile_options(apxcore PRIVATE -Wall -Wextra)
+  src/sampling/trajectory.cpp src/model/importers/observe_act.cpp src/model/importers/cassandra.cpp src/model/importers/drn.cpp src/model/export/drn_chain.cpp)
+# the version header (apx/version.hpp), generated from VERSION into the build folder
+configure_file(include/apx/version.hpp.in ${PROJECT_BINARY_DIR}/generated/apx/version.hpp @ONLY)
+target_include_directories(apxobjects PUBLIC include ${PROJECT_BINARY_DIR}/generated)
+target_link_libraries(apxobjects PUBLIC nlohmann_json::nlohmann_json)
+target_compile_options(apxobjects PRIVATE -Wall -Wextra)
 if(APX_HAVE_MPI)
   set_source_files_properties(src/runtime/ranks.cpp PROPERTIES COMPILE_DEFINITIONS APX_HAVE_MPI)
+  target_link_libraries(apxobjects PRIVATE MPI::MPI_CXX)
+endif()
+# position-independent: the Python module and libapx are shared objects
+set_target_properties(apxobjects PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set(APX_LINK_LIBRARIES ${MPFI_LIB} ${MPFR_LIB} ${GMP_LIB} Threads::Threads)
+add_library(apxcore STATIC $<TARGET_OBJECTS:apxobjects> $<TARGET_OBJECTS:apxcertified>)
+target_include_directories(apxcore PUBLIC include ${PROJECT_BINARY_DIR}/generated)
+target_link_libraries(apxcore PUBLIC nlohmann_json::nlohmann_json ${APX_LINK_LIBRARIES})
+if(APX_HAVE_MPI)
   target_link_libraries(apxcore PUBLIC MPI::MPI_CXX)
 endif()
-# position-independent, so that the Python module (a shared object) can link it
 set_target_properties(apxcore PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The installed library (install/, below): the same objects as one shared object, its headers
+# under include/apx/. Its interface names the system libraries by name, so that the installed
+# config file holds no path of this machine.
+add_library(apxshared SHARED $<TARGET_OBJECTS:apxobjects> $<TARGET_OBJECTS:apxcertified>)
+add_library(apx::apx ALIAS apxshared)
+set_target_properties(apxshared PROPERTIES OUTPUT_NAME apx EXPORT_NAME apx VERSION ${PROJECT_VERSION}
+                      SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+target_include_directories(apxshared PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                           $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(apxshared PUBLIC nlohmann_json::nlohmann_json Threads::Threads
+                      $<BUILD_INTERFACE:${MPFI_LIB}> $<BUILD_INTERFACE:${MPFR_LIB}> $<BUILD_INTERFACE:${GMP_LIB}>
+                      $<INSTALL_INTERFACE:mpfi> $<INSTALL_INTERFACE:mpfr> $<INSTALL_INTERFACE:gmp>)
+if(APX_HAVE_MPI)
+  target_link_libraries(apxshared PRIVATE MPI::MPI_CXX)
+endif()
 
 # The claim catalogue: one file per claim id, registered by static objects, so OBJECT libraries
 # (a static archive would drop them). P1's linear program is solved by CGAL: that file alone
@@ -116,12 +146,58 @@ target_link_libraries(apxproofs PUBLIC apxcore Eigen3::Eigen)
 target_compile_options(apxproofs PRIVATE -Wall -Wextra)
 set_target_properties(apxproofs apxproofs_lp PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-add_executable(apx src/cli/main.cpp src/cli/exact.cpp src/cli/prob.cpp src/cli/bench.cpp src/cli/output.cpp src/cli/verify.cpp src/cli/check_values.cpp src/cli/crosscheck.cpp src/cli/sample.cpp src/cli/gridworld.cpp src/cli/train.cpp src/cli/optimize.cpp src/cli/gap.cpp src/cli/crosscheck_run.cpp src/cli/beliefs.cpp src/cli/import.cpp src/cli/export.cpp src/cli/checkpoint.cpp src/cli/options.cpp)
+add_executable(apx src/cli/main.cpp src/cli/exact.cpp src/cli/prob.cpp src/cli/bench.cpp src/cli/output.cpp src/cli/verify.cpp src/cli/check_values.cpp src/cli/crosscheck.cpp src/cli/sample.cpp src/cli/gridworld.cpp src/cli/train.cpp src/cli/optimize.cpp src/cli/gap.cpp src/cli/crosscheck_run.cpp src/cli/beliefs.cpp src/cli/import.cpp src/cli/export.cpp src/cli/checkpoint.cpp src/cli/options.cpp src/cli/manual.cpp)
 target_link_libraries(apx PRIVATE apxcore apxproofs apxproofs_lp CLI11::CLI11 Eigen3::Eigen)
 target_compile_options(apx PRIVATE -Wall -Wextra)
 
-# The Python module apx._apx (pybind11-dev, python3-dev), built into python/apx/ beside the
-# package that wraps it; tools/build.sh puts python/ on Python's path (`import apx`).
+# The man pages and the bash completion, written by apx itself from its CLI declarations.
+add_custom_command(OUTPUT ${PROJECT_BINARY_DIR}/man/apx.1 ${PROJECT_BINARY_DIR}/completion/apx
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${PROJECT_BINARY_DIR}/man ${PROJECT_BINARY_DIR}/completion
+  COMMAND apx man --write-all ${PROJECT_BINARY_DIR}/man
+  COMMAND apx completion bash > ${PROJECT_BINARY_DIR}/completion/apx
+  DEPENDS apx VERBATIM)
+add_custom_target(apx_manual ALL DEPENDS ${PROJECT_BINARY_DIR}/man/apx.1 ${PROJECT_BINARY_DIR}/completion/apx)
+
+# Installing (docs/install.md): `cmake --install build --prefix P` puts the CLI, libapx with its
+# headers, the CMake package apx (find_package(apx CONFIG): the target apx::apx), the man pages and
+# the bash completion under P; `cpack -G DEB` in build/ makes the .deb files of the same tree.
+install(TARGETS apx RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
+install(TARGETS apxshared EXPORT apxTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT runtime NAMELINK_COMPONENT dev)
+install(DIRECTORY include/apx DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev FILES_MATCHING PATTERN "*.hpp")
+install(FILES ${PROJECT_BINARY_DIR}/generated/apx/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/apx COMPONENT dev)
+install(DIRECTORY ${PROJECT_BINARY_DIR}/man/ DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONENT runtime)
+install(FILES ${PROJECT_BINARY_DIR}/completion/apx DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions
+  COMPONENT runtime)
+include(CMakePackageConfigHelpers)
+set(APX_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/apx)
+install(EXPORT apxTargets NAMESPACE apx:: DESTINATION ${APX_CMAKE_DIR} COMPONENT dev)
+configure_package_config_file(cmake/apxConfig.cmake.in ${PROJECT_BINARY_DIR}/apxConfig.cmake INSTALL_DESTINATION ${APX_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/apxConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/apxConfig.cmake ${PROJECT_BINARY_DIR}/apxConfigVersion.cmake
+  DESTINATION ${APX_CMAKE_DIR} COMPONENT dev)
+
+# `cpack -G DEB`: apx (the CLI, libapx, man pages, completion; its dependencies from
+# dpkg-shlibdeps) and apx-dev (headers and the CMake package; the -dev packages its headers include).
+set(CPACK_PACKAGE_NAME apx)
+set(CPACK_PACKAGE_VENDOR "apx")
+set(CPACK_PACKAGE_CONTACT "apx maintainers <apx@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "certified entropy of the initial state for active perception in HMMs and POMDPs")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEB_COMPONENT_INSTALL ON)
+set(CPACK_COMPONENTS_ALL runtime dev)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_NAME apx)
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_DEV_PACKAGE_NAME apx-dev)
+set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS
+    "apx (= ${PROJECT_VERSION}), nlohmann-json3-dev, libboost-dev, libgmp-dev, libmpfr-dev, libmpfi-dev, libcgal-dev")
+set(CPACK_DEBIAN_DEV_PACKAGE_SECTION libdevel)
+include(CPack)
+
+# The Python module apx._apx (pybind11-dev, python3-dev), built into build/python/apx/; `pip install .`
+# (setup.py) builds it through this file and installs it with the package python/apx/ (docs/python.md).
 # Debian's interpreter (the one python3-numpy and python3-pytest belong to), even where another
 # python3 comes first on PATH.
 if(APX_PYTHON)
@@ -134,7 +210,7 @@ if(APX_PYTHON)
                      python/module/optimum.cpp python/module/sampling.cpp python/module/verify.cpp)
   target_link_libraries(_apx PRIVATE apxcore apxproofs apxproofs_lp)  # the claim catalogue for apx.verify
   target_compile_options(_apx PRIVATE -Wall -Wextra)
-  set_target_properties(_apx PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_SOURCE_DIR}/python/apx)
+  set_target_properties(_apx PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/apx)
 endif()
 
 include(CTest)

@@ -64,10 +64,21 @@ endif()
 # The Python package's tests and the README's and docs/'s command blocks, against the plain
 # build's module and binary (tools/build.sh puts them where these look)
 if(APX_SANITIZE STREQUAL "" AND APX_PYTHON)
-  add_test(NAME python COMMAND ${Python3_EXECUTABLE} -m pytest -q ${PROJECT_SOURCE_DIR}/python/tests)
-  set_tests_properties(python PROPERTIES ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python")
+  # `pip install .` into build/venv (tools/install-python.sh, the README's one way), then pytest
+  # against that installed package, never the source tree (conftest.py checks where apx is from);
+  # `pip wheel .` checked for its contents and version
+  set(APX_VENV ${PROJECT_BINARY_DIR}/venv)
+  add_test(NAME python-install COMMAND bash ${PROJECT_SOURCE_DIR}/tools/install-python.sh ${APX_VENV} ${PROJECT_BINARY_DIR})
+  set_tests_properties(python-install PROPERTIES FIXTURES_SETUP python_package RESOURCE_LOCK apx_build_folder)
+  apx_test_tier(python-install fast 300)
+  add_test(NAME python-wheel COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/wheel_test.sh ${APX_VENV} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(python-wheel PROPERTIES FIXTURES_REQUIRED python_package RESOURCE_LOCK apx_build_folder)
+  apx_test_tier(python-wheel fast 300)
+  add_test(NAME python COMMAND ${APX_VENV}/bin/python -m pytest -q ${PROJECT_SOURCE_DIR}/python/tests)
+  set_tests_properties(python PROPERTIES FIXTURES_REQUIRED python_package ENVIRONMENT "APX_EXPECT_INSTALLED=${APX_VENV}")
   apx_test_tier(python fast 600)
   add_test(NAME readme-fast COMMAND bash ${PROJECT_SOURCE_DIR}/tools/readme-check.sh --fast)
+  set_tests_properties(readme-fast PROPERTIES FIXTURES_REQUIRED python_package)
   apx_test_tier(readme-fast fast 600)
   add_test(NAME readme-all COMMAND bash ${PROJECT_SOURCE_DIR}/tools/readme-check.sh --all)
   apx_test_tier(readme-all long 7200)  # reruns the stored outputs of figures/regen/: about an hour of runs
@@ -80,4 +91,10 @@ if(APX_HAVE_MPI)
   # its oversubscribed ranks would starve the timed CLI tests beside it
   set_tests_properties(mpi PROPERTIES RUN_SERIAL TRUE)
   apx_test_tier(mpi slow 300)
+endif()
+# `cmake --install` into a fresh prefix: the layout, a find_package(apx) project built and run
+# against it, the man pages and the bash completion (tests/install_test.sh)
+if(APX_SANITIZE STREQUAL "")
+  add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  apx_test_tier(install fast 300)
 endif()

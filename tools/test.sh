@@ -45,6 +45,8 @@ if [ $all = 1 ]; then
 else
   part tests ctest --test-dir build --output-on-failure -j"$(nproc)" -LE long
 fi
+# the .deb packages, installed with apt-get and removed (root: --all only)
+[ $all = 1 ] && part deb bash tools/deb-check.sh build
 if [ "${APX_SANITIZERS:-1}" = 1 ]; then
   if [ $all = 1 ]; then
     part sanitizers-address bash tools/sanitize.sh address --all

@@ -12,6 +12,8 @@ spells; a float is the exact value of the double, unless `rationalize=TOL` asks 
 fraction within TOL of it. Every result says which arithmetic produced it (`.arithmetic`).
 """
 from . import _apx  # noqa: F401 (apx._apx: the compiled module)
+
+__version__ = _apx.version  # the file VERSION's, as `apx --version` and the installed package's metadata
 from ._common import InputError, TooLarge, _translate  # noqa: F401
 from ._enclosures import Enclosure, EnclosureArray
 from ._exact import CheckedValue, Result, ValuesCheck, _exact_dict, check_values, exact, posterior  # noqa: F401

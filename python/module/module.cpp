@@ -1,6 +1,7 @@
 // The `apx._apx` extension (pybind11): the library's models, policies and engine for Python,
 // bound by topic (python/module/*.cpp). The Python package (python/apx/) builds the user-facing
 // objects on top: exact inputs as strings, enclosures with Fraction endpoints, NumPy arrays.
+#include "apx/version.hpp"
 #include "common.hpp"
 
 using namespace apx;
@@ -8,6 +9,7 @@ using namespace apx::python;
 
 PYBIND11_MODULE(_apx, mod) {
   mod.doc() = "apx's engine: certified H(S0|Y), its gradient and Hessian (use the apx package, not this module)";
+  mod.attr("version") = apx::version();  // the VERSION file's (apx.__version__)
   // exceptions: the package maps them to its own classes
   static py::exception<InputError> input_error(mod, "InputError", PyExc_ValueError);
   static py::exception<WorkRefused> work_refused(mod, "WorkRefused", PyExc_RuntimeError);

@@ -15,6 +15,10 @@ namespace apx::cli {
 std::string with_flags(const std::string& raw);
 
 void add_exact(CLI::App& app);
+// `apx man [COMMAND]` and `apx completion bash`, written from app's own declarations (manual.cpp)
+void add_manual(CLI::App& app, const std::string& exit_codes);
+std::string man_page(const CLI::App& root, const std::string& command, const std::string& exit_codes);
+std::string bash_completion(const CLI::App& root);
 
 // The options the commands share, declared once (name, help, check). `what` extends the
 // help where a command reads the option its own way ("of the estimates", "default 1").

@@ -12,6 +12,7 @@
 #include "apx/common/error.hpp"
 #include "apx/runtime/ranks.hpp"
 #include "apx/runtime/run_control.hpp"
+#include "apx/version.hpp"
 #include "cli.hpp"
 
 namespace {
@@ -91,10 +92,12 @@ int main(int argc, char** argv) {
 
 namespace {
 int run(int argc, char** argv) {
+  const std::string exit_codes = "Exit codes: 0 ok, 1 check failed, 2 bad input, 3 refused as too large, 130 interrupted.";
   CLI::App app{
       "apx: computes H(S0 | Y), its gradient and Hessian for active perception in hidden Markov models\n"
-      "exactly (rational arithmetic, certified logarithms), by enumerating every observation sequence.\n"
-      "Exit codes: 0 ok, 1 check failed, 2 bad input, 3 refused as too large, 130 interrupted."};
+      "exactly (rational arithmetic, certified logarithms), by enumerating every observation sequence.\n" +
+      exit_codes};
+  app.set_version_flag("--version", std::string("apx ") + apx::version());
   app.require_subcommand(1);
   apx::cli::add_exact(app);
   apx::cli::add_prob(app);
@@ -110,6 +113,7 @@ int run(int argc, char** argv) {
   apx::cli::add_beliefs(app);
   apx::cli::add_import(app);
   apx::cli::add_export(app);
+  apx::cli::add_manual(app, exit_codes);
   apx::throw_on_gmp_allocation_failure();
   std::signal(SIGINT, on_sigint);
   apx::set_warning_sink([](const std::string& raw) { std::cerr << "warning: " << apx::cli::with_flags(raw) << "\n"; });
@@ -121,6 +125,8 @@ int run(int argc, char** argv) {
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     // One line, like every other error.
