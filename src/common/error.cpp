@@ -79,10 +79,10 @@ std::string time_limit_message(const std::string& what, int horizon, double seco
   return msg.str();
 }
 
-BeliefsOverBudget too_many_beliefs(int horizon, int step, double count, bool counted, double limit, const std::string& option,
-                                   bool per_rank, int fitting) {
+BeliefsOverBudget too_many_beliefs(const std::string& what, int horizon, int step, double count, bool counted, double limit,
+                                   const std::string& option, bool per_rank, int fitting) {
   std::ostringstream msg;
-  msg << "backward induction at horizon " << horizon << " holds ";
+  msg << what << " at horizon " << horizon << " holds ";
   if (counted)
     msg << count << " distinct beliefs at step " << step << (per_rank ? " on one MPI rank" : "") << ", over the limit of " << limit
         << " ({" << option << "}" << (per_rank ? ", per rank" : "") << ")";

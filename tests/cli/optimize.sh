@@ -21,5 +21,5 @@ check "gap: a Markdown row per T, a CSV, PNG and SVG figures, optimum below ever
 "$apx" gap "$m/two-sensors.json" --policy "nolabel" >/dev/null 2>"$tmp/err"
 check "gap: a --policy without LABEL= is exit 2 naming the fix" "[ $? -eq 2 ] && grep -q 'LABEL=FILE' $tmp/err"
 "$apx" optimize "$m/memory2.json" --horizon 4 --max-beliefs 50 >/dev/null 2>"$tmp/err"
-check "optimize: too many beliefs is exit 3 with the horizon that fits" "[ $? -eq 3 ] && grep -q 'horizon 2 fits' $tmp/err"
+check "optimize: too many beliefs is exit 3 with the horizon that fits, in the optimum's words" "[ $? -eq 3 ] && grep -q 'horizon 2 fits' $tmp/err && grep -q 'backward induction at horizon [0-9]* holds more than 50 distinct beliefs' $tmp/err"
 finish

@@ -67,11 +67,12 @@ struct BeliefsOverBudget : WorkRefused {
 
 // The message of a run stopped at {max_seconds}.
 std::string time_limit_message(const std::string& what, int horizon, double seconds, double max_seconds);
-// The refusal of a backward induction's step with more distinct beliefs than {option} allows
-// (bounds mode, the optimum's inductions): the step's `count` when `counted` (else it is only
-// known to exceed `limit`), on one MPI rank when `per_rank`, and the horizon that fits.
-BeliefsOverBudget too_many_beliefs(int horizon, int step, double count, bool counted, double limit, const std::string& option,
-                                   bool per_rank, int fitting);
+// The refusal of a step with more distinct beliefs than {option} allows (bounds mode, the
+// optimum's inductions), named as `what` in its caller's words ("bounds mode's enumeration" for
+// a policy's H, "backward induction" for the optimum): the step's `count` when `counted` (else
+// it is only known to exceed `limit`), on one MPI rank when `per_rank`, and the horizon that fits.
+BeliefsOverBudget too_many_beliefs(const std::string& what, int horizon, int step, double count, bool counted, double limit,
+                                   const std::string& option, bool per_rank, int fitting);
 
 // Ctrl-C: the engine stops at the next check and unwinds cleanly.
 struct Interrupted : std::runtime_error {

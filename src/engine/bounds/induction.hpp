@@ -73,11 +73,12 @@ class BeliefInduction {
  public:
   using Level = BeliefLevel;
 
-  BeliefInduction(const Model& m, const BoundsOptions& o, bool report)
+  // `run`: what a refusal calls this computation, in the words of the command that asked for it
+  BeliefInduction(const Model& m, const BoundsOptions& o, bool report, const char* run)
       : m_(m), o_(o), N_(m.n_states()), S_(static_cast<int>(m.initial_support.size())), nA_(m.n_actions()), nO_(m.n_obs()),
         nAO_(nA_ * nO_), spread_(ranks::size() > 1 && o.horizon >= 2), me_(ranks::rank()),
         store_(o.checkpoint, pass_name(), LevelShape{o.horizon, o.merge_bits, N_, S_, nA_, nO_}), levels_(store_.levels),
-        monitor_(o, report && ranks::rank() == 0), local_(*this) {
+        monitor_(o, report && ranks::rank() == 0, run), local_(*this) {
     trans_ = sparse_transitions(m, [](const Rational& p) { return round_rational(p, D); });
     emit_.assign(static_cast<std::size_t>(N_) * nAO_, 0.0);
     emit_nz_.resize(N_);

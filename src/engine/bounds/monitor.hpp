@@ -18,7 +18,8 @@ namespace apx::engine {
 
 class PassMonitor {
  public:
-  PassMonitor(const BoundsOptions& o, bool report) : o_(o), report_(report) {}
+  // `run`: what a refusal calls the computation, in its command's words (too_many_beliefs)
+  PassMonitor(const BoundsOptions& o, bool report, const char* run) : o_(o), report_(report), run_(run) {}
 
   // A pass of `horizon` begins: levels 1 .. horizon - 1 are to be built.
   void begin(int horizon) {
@@ -62,12 +63,13 @@ class PassMonitor {
     if (count > o_.max_beliefs) refuse(step, count, per_rank);
   }
   [[noreturn]] void refuse(int step, double count, bool per_rank) const {
-    throw too_many_beliefs(o_.horizon, step, count, true, o_.max_beliefs, o_.max_beliefs_name, per_rank, step);
+    throw too_many_beliefs(run_, o_.horizon, step, count, true, o_.max_beliefs, o_.max_beliefs_name, per_rank, step);
   }
 
  private:
   const BoundsOptions& o_;
   bool report_;
+  const char* run_;
   bool frontier_ = false, frontier_spread_ = false;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   LevelProjection steps_{1};

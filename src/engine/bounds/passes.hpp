@@ -107,8 +107,8 @@ inline void add_exchanged(const std::vector<std::uint64_t>& pass, BoundsResult& 
 inline void check_bounds_request(const Model& m, const BoundsOptions& o) {
   if (o.horizon < 0) throw InputError("", "{horizon}", "horizon must be >= 0");
   if (static_cast<long long>(m.n_states()) * static_cast<long long>(m.initial_support.size()) > 65535)
-    throw WorkRefused("the belief pairs (s0, s) number over 65535; the bounds induction stores them as 16-bit indices");
-  if (m.n_actions() > 255) throw WorkRefused("over 255 actions; the bounds induction stores choices in 8 bits");
+    throw WorkRefused("the belief pairs (s0, s) number over 65535; bounds mode stores them as 16-bit indices");
+  if (m.n_actions() > 255) throw WorkRefused("over 255 actions; bounds mode stores an action in 8 bits");
 }
 
 template <Dir D>

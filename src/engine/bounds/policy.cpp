@@ -92,7 +92,8 @@ class PolicyExpectation : public BeliefInduction<D, PolicyExpectation<D>> {
   };
 
   PolicyExpectation(const Model& m, const Policy& policy, const BoundsOptions& o, bool report)
-      : Base(m, o, report), policy_(policy), pi_(policy_probability_bounds(policy, D == Dir::Down ? -1 : D == Dir::Up ? 1 : 0)),
+      : Base(m, o, report, "bounds mode's enumeration"), policy_(policy),
+        pi_(policy_probability_bounds(policy, D == Dir::Down ? -1 : D == Dir::Up ? 1 : 0)),
         grad_(o.gradient || o.hessian), hess_(o.hessian), post_(o.posterior), mass_(grad_ || post_ || o.frontier),
         dim_(static_cast<std::size_t>(policy.n_memory()) * nA_) {
     if (post_) resid_.resize(static_cast<std::size_t>(o.horizon + 1) * S_);

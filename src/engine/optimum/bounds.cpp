@@ -36,7 +36,7 @@ class MinOverActions : public BeliefInduction<D, MinOverActions<D>> {
   // extract: keep every level and return the choices as a K = T policy; else, when reporting,
   // walk them into table rows.
   MinOverActions(const Model& m, const BoundsOptions& o, bool report, bool extract)
-      : Base(m, o, report), extract_(extract), count_last_(report && o.horizon > 0),
+      : Base(m, o, report, "backward induction"), extract_(extract), count_last_(report && o.horizon > 0),
         walk_(report && !extract && o.extract_policy) {}
 
   Result run() {

@@ -112,7 +112,7 @@ class Induction {
             for (const auto& x : u) res.work += static_cast<double>(NumberTraits<B>::bytes(x));
             next->beliefs.push_back(std::move(u));
             if (static_cast<double>(next->beliefs.size()) > o_.max_beliefs)
-              throw too_many_beliefs(T, t + 1, 0, false, o_.max_beliefs, "max_beliefs", false, t);
+              throw too_many_beliefs("backward induction", T, t + 1, 0, false, o_.max_beliefs, "max_beliefs", false, t);
           }
           e.child = it->second;
         }
