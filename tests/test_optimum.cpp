@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <limits>
+#include <nlohmann/json.hpp>
 
 #include "apx/engine/bounds.hpp"
 #include "apx/numbers/directed.hpp"
@@ -106,6 +107,27 @@ TEST_CASE("optimum: too many beliefs are refused with the horizon that fits", "[
   oo.horizon = 4;
   oo.max_beliefs = 50;
   CHECK_THROWS_WITH(optimize(m, oo), Catch::Contains("horizon 2 fits"));
+}
+
+TEST_CASE("optimum: two actions of exactly the same value are ties; a strictly better one is not", "[optimum]") {
+  // a static binary state; look-1 reads it with error 1/10, look-2 is a second such sensor, or blind
+  auto sensors = [](bool identical) {
+    const std::string second = identical ? R"({"x": "9/10", "y": "1/10"})" : R"({"n": "1"})";
+    const std::string second_b = identical ? R"({"x": "1/10", "y": "9/10"})" : R"({"n": "1"})";
+    return model_from_json(nlohmann::json::parse(R"({"format": "apx-model/1", "states": ["a", "b"],
+      "observations": ["x", "y", "n"], "actions": ["look-1", "look-2"], "initial": {"a": "1/2", "b": "1/2"},
+      "transition": {"a": {"a": "1"}, "b": {"b": "1"}},
+      "emission": {"a": {"look-1": {"x": "9/10", "y": "1/10"}, "look-2": )" + second + R"(},
+                   "b": {"look-1": {"x": "1/10", "y": "9/10"}, "look-2": )" + second_b + "}}}"),
+                           "(two sensors)");
+  };
+  for (int T : {0, 2}) {
+    OptimumOptions oo;
+    oo.horizon = T;
+    INFO("T = " << T);
+    CHECK(optimize(sensors(true), oo).ties);  // either sensor is optimal at every belief
+    CHECK_FALSE(optimize(sensors(false), oo).ties);  // the blind sensor is worse at every belief
+  }
 }
 
 TEST_CASE("memory-K search: K = T reaches the global optimum, smaller K never beats it", "[optimum]") {

@@ -47,7 +47,9 @@ struct OptimumResult {
   // interval and double mode, when `policy` does not fit: the table's rows (history, action)
   std::vector<std::pair<std::vector<int>, int>> table_rows;
   std::vector<std::uint64_t> exchanged_per_step;  // interval, double over MPI ranks: BoundsResult's
-  bool ties = false;  // exact mode: some choice could not be separated from a rival (values enclosed alike)
+  // exact mode: at some belief a rival action's value enclosure meets the chosen one's (equal
+  // values included): the choice could not be separated from it; interval, double: false
+  bool ties = false;
   // Interval and double past the horizon that fits (and at kInfiniteHorizon): the optimum is
   // bounded from this horizon instead (docs/horizon.md, Theorem 6): below by the genie's
   // induction, above by the optimum there, which `policy` attains at every longer horizon; -1:

@@ -172,7 +172,9 @@ class Induction {
   }
 
   // Node n's value, min over actions, and its choice; the minimum lies in [min_a lower, upper of
-  // the chosen]: widened to every rival's lower end (res.ties when a rival could be the minimum).
+  // the chosen]: widened to every rival's lower end (res.ties when a rival could be the minimum,
+  // its enclosure meeting the chosen one's: an identical one too, as two actions of exactly the
+  // same value give, so that either is optimal).
   V node_value(Level& cur, std::size_t n, bool last, const std::vector<V>& value_next, OptimumResult& res) {
     int best = -1;
     V best_v{};
@@ -194,8 +196,8 @@ class Induction {
     V enclosed = best_v;
     for (int a = 0; a < nA_; ++a) {
       if (a == best) continue;
-      if (VT::lower(per_action[a]) < VT::upper(best_v)) {
-        res.ties = res.ties || VT::upper(per_action[a]) != VT::upper(best_v) || VT::lower(per_action[a]) != best_lo;
+      if (VT::lower(per_action[a]) <= VT::upper(best_v)) {
+        res.ties = true;
         if (VT::lower(per_action[a]) < best_lo) {
           best_lo = VT::lower(per_action[a]);
           mpfr_set(&enclosed.backend().data()->left, &per_action[a].backend().data()->left, MPFR_RNDD);
