@@ -9,6 +9,7 @@
 #include "apx/common/error.hpp"
 #include "apx/model/export.hpp"
 #include "apx/claims/random_model.hpp"
+#include "helpers.hpp"
 
 using namespace apx;
 
@@ -98,4 +99,23 @@ TEST_CASE("export drn: a logit policy's chain is in doubles; a product too large
   CHECK_FALSE(summary.exact);
   CHECK(text.find("@value_type: double") != std::string::npos);
   CHECK_THROWS_AS(export_drn(m, p, DrnExportOptions{6, 20}, summary), WorkRefused);
+}
+
+TEST_CASE("export drn: a label is obs_<k>_<name> with '_' for '-'; names that would share a label are refused", "[export]") {
+  Model m = load_model(test::model_path("tiger.json"));
+  Policy p = load_policy(test::model_path("tiger-policy.json"), m);
+  DrnExportSummary summary;
+  Chain c = read_chain(export_drn(m, p, DrnExportOptions{1}, summary));
+  std::map<std::string, int> seen;
+  for (const auto& [s, labels] : c.labels)
+    for (const auto& l : labels) ++seen[l];
+  CHECK(seen.count("obs_0_tiger_left") == 1);  // the observation "tiger-left"
+  CHECK(seen.count("obs_1_tiger_right") == 1);
+  CHECK(seen.count("obs_2_none") == 1);
+  // "tiger_left" beside "tiger-left": both would read tiger_left, so the label would not say which
+  m.observations[1] = "tiger_left";
+  CHECK_THROWS_AS(export_drn(m, p, DrnExportOptions{1}, summary), InputError);
+  CHECK_THROWS_WITH(export_drn(m, p, DrnExportOptions{1}, summary),
+                    Catch::Contains("\"tiger-left\" and \"tiger_left\" both give the DRN label word tiger_left") &&
+                        Catch::Contains("rename one"));
 }

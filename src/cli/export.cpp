@@ -18,7 +18,9 @@ void add_export(CLI::App& app) {
   exp->require_subcommand(1);
   auto* cmd = exp->add_subcommand(
       "drn", "the finite-horizon product of model and policy as a Storm DRN Markov chain (DTMC): states "
-             "(step, memory, state, last observation), labelled with the observation; exact fractions for a "
+             "(step, memory, state, last observation), labelled step_<t> and obs_<k>_<name> (the observation's index "
+             "and name, every character but letters, digits and '_' written as '_': tiger-left is obs_0_tiger_left; "
+             "a model where two observations' names give the same word is refused: rename one); exact fractions for a "
              "rational policy");
   add_model_argument(cmd, args->model);
   add_policy_argument(cmd, args->policy)->required();

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# CLI tests: verify X.1, beliefs, posterior, command names, bench --dump. Usage: misc.sh APX SOURCE_DIR (ctest: cli-misc).
+# CLI tests: verify X.1, beliefs, posterior, command names, bench --dump, an imported model's file horizon, export drn's labels, help texts. Usage: misc.sh APX SOURCE_DIR (ctest: cli-misc).
 source "$(dirname "$0")/common.sh"
 
 (cd "$src" && "$apx" verify --claims X.1 --json --report "$tmp/x1.md" >"$tmp/x1.json" 2>/dev/null)
@@ -23,4 +23,13 @@ check "verify --claims with an unknown id lists the ids" "[ $? -eq 2 ] && grep -
 check "verify --fail-on refuted: exit 1 when a claim is refuted" "[ $? -eq 1 ]"
 (cd "$src" && "$apx" verify --claims P2.a --fail-on refuted --report '' >/dev/null 2>&1)
 check "verify --fail-on refuted: exit 0 when every claim holds" "[ $? -eq 0 ]"
+
+# export drn's labels keep letters, digits and '_': names that would share one are refused
+sed 's/"tiger-right"/"tiger_left"/g' "$m/tiger.json" >"$tmp/clash.json"
+sed 's/"tiger-right"/"tiger_left"/g' "$m/tiger-policy.json" >"$tmp/clash-policy.json"
+"$apx" export drn "$tmp/clash.json" "$tmp/clash-policy.json" --horizon 1 -o "$tmp/clash.drn" >/dev/null 2>"$tmp/err"
+check "export drn: observations tiger-left and tiger_left, one label word: exit 2 naming both and the fix, no file" \
+  "[ $? -eq 2 ] && grep -q 'observations \"tiger-left\" and \"tiger_left\" both give the DRN label word tiger_left' $tmp/err && grep -q 'rename one' $tmp/err && [ ! -e $tmp/clash.drn ]"
+"$apx" export drn --help >"$tmp/out" 2>&1
+check "export drn --help says how a name becomes a label" "[ $? -eq 0 ] && tr -s ' \n' ' ' <$tmp/out | grep -q 'tiger-left is obs_0_tiger_left'"
 finish

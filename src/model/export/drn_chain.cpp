@@ -12,11 +12,26 @@
 namespace apx {
 
 namespace {
-// A label Storm reads as one word: letters, digits and '_' only.
+// A label Storm reads as one word: letters, digits and '_' only; every other character
+// becomes '_' (tiger-left: obs_0_tiger_left).
 std::string label_word(const std::string& s) {
   std::string out;
   for (char c : s) out += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
   return out;
+}
+// The mapping loses characters, so a label names one observation only while no two names give
+// the same word (tiger-left and tiger_left would both read tiger_left): refused otherwise.
+void check_label_words(const Model& m) {
+  std::map<std::string, int> first;
+  for (int o = 0; o < m.n_obs(); ++o) {
+    auto [it, fresh] = first.emplace(label_word(m.observations[o]), o);
+    if (!fresh)
+      throw InputError(m.file, "/observations",
+                       "observations \"" + escape_braces(m.observations[it->second]) + "\" and \"" +
+                           escape_braces(m.observations[o]) + "\" both give the DRN label word " + it->first +
+                           " (a label keeps letters, digits and '_'; every other character becomes '_')",
+                       "rename one of them in the model");
+  }
 }
 std::string double_text(double x) {
   char buf[40];
@@ -114,6 +129,7 @@ ProductChain build_product(const Model& m, const Policy& p, const DrnExportOptio
 
 std::string export_drn(const Model& m, const Policy& p, const DrnExportOptions& options, DrnExportSummary& summary) {
   const int T = options.horizon;
+  check_label_words(m);
   summary.exact = p.has_rational_probabilities();
   const ProductChain c = build_product(m, p, options, summary.exact);
   summary.states = c.keys.size() + 1;
