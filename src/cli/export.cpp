@@ -44,7 +44,8 @@ void add_export(CLI::App& app) {
     }
     std::ostream& log = args->out.empty() ? std::cerr : std::cout;
     log << "DTMC with " << summary.states << " states and " << summary.transitions << " transitions, horizon " << T
-        << ", " << (summary.exact ? "exact fractions" : "doubles (the policy's softmax rows: NOT exact)")
+        << (m.file_first_observe_step >= 0 ? " (imported model: " + file_horizon_text(m, T) + ")" : "") << ", "
+        << (summary.exact ? "exact fractions" : "doubles (the policy's softmax rows: NOT exact)")
         << (args->out.empty() ? "" : ", written to " + args->out) << "\n";
   });
 }

@@ -40,7 +40,7 @@ void write_optimum_files(const OptimizeArgs& a, const Model& m, const OptimumOpt
   }
 }
 
-void print_optimum_json(const OptimumOptions& o, const OptimumResult& r,
+void print_optimum_json(const Model& m, const OptimumOptions& o, const OptimumResult& r,
                         const std::vector<MemoryOptimum>& by_memory, const nlohmann::json& over_ranks) {
   nlohmann::json mem = nlohmann::json::array();
   for (const auto& b : by_memory)
@@ -54,6 +54,7 @@ void print_optimum_json(const OptimumOptions& o, const OptimumResult& r,
                       {"last_step_evaluated", r.leaves},
                       {"ties", r.ties},
                       {"seconds", r.seconds}};
+  if (m.file_first_observe_step >= 0) j["file_horizon"] = file_horizon_json(m, o.horizon);  // an imported model
   if (!by_memory.empty()) j["memory"] = mem;
   if (r.bounded_from >= 0) j["bounded_from"] = r.bounded_from;  // past what fits: bounds, not the optimum itself
   if (!over_ranks.is_null()) j["ranks"] = over_ranks;
@@ -74,6 +75,7 @@ void print_optimum_text(const OptimizeArgs& a, const Model& m, const OptimumOpti
             << m.n_actions() << " actions, |S0| = " << m.initial_support.size()
             << (m.action_dependent() ? "; transitions depend on the action (a general POMDP)" : "") << "\n"
             << "horizon    T=" << horizon_text(o.horizon) << "\n"
+            << (m.file_first_observe_step >= 0 ? "imported   " + file_horizon_text(m, o.horizon) + "\n" : "")
             << "arithmetic "
             << (r.arithmetic == "exact"      ? "exact beliefs, certified logarithms (MPFI)"
                 : r.arithmetic == "interval" ? "certified interval (doubles rounded down and up, own log bounds)"
@@ -150,7 +152,7 @@ void run_optimize(const OptimizeArgs& a) {
   std::vector<MemoryOptimum> by_memory;
   for (int K : a.memories) by_memory.push_back(best_deterministic_memory_policy(m, K, o.horizon, a.max_policies));
   if (a.json)
-    print_optimum_json(o, r, by_memory, over_ranks);
+    print_optimum_json(m, o, r, by_memory, over_ranks);
   else
     print_optimum_text(a, m, o, r, by_memory, over_ranks, has_table);
 }

@@ -92,6 +92,20 @@ Model model_from_json(const nlohmann::json& j, const std::string& file, const Lo
   Model m;
   m.file = file;
   if (j.contains("name") && j.at("name").is_string()) m.name = j.at("name").get<std::string>();
+  // apx import's timing, read back so that outputs can name the file's horizon; metadata is
+  // free-form, so anything else there means apx's own timing (a file's numbers arrive as their
+  // literal text, json_input.hpp)
+  if (j.contains("metadata") && j.at("metadata").is_object()) {
+    const auto& meta = j.at("metadata");
+    const auto text = [&](const char* key) {
+      const auto it = meta.find(key);
+      return it == meta.end() ? std::string() : it->is_string() ? literal_text(*it) : it->dump();
+    };
+    if (text("apx_steps_per_file_step") == "2") {
+      const std::string timing = text("file_horizon_T_is_apx_horizon");
+      m.file_first_observe_step = timing == "2T-1" ? 1 : timing == "2T" ? 0 : -1;
+    }
+  }
   m.states = name_list(j, "states", file);
   m.observations = name_list(j, "observations", file);
   m.actions = name_list(j, "actions", file);

@@ -24,6 +24,26 @@ check "verify --fail-on refuted: exit 1 when a claim is refuted" "[ $? -eq 1 ]"
 (cd "$src" && "$apx" verify --claims P2.a --fail-on refuted --report '' >/dev/null 2>&1)
 check "verify --fail-on refuted: exit 0 when every claim holds" "[ $? -eq 0 ]"
 
+# An imported model's horizon in the file's steps, two apx steps each (tiger: a .pomdp file, act first,
+# so --horizon 2T-1 is file horizon T; --horizon 2T ends on the act step of a_T, which adds nothing to H)
+"$apx" exact "$m/tiger.json" "$m/tiger-policy.json" --horizon 3 --no-gradient --json >"$tmp/t3.json" 2>"$tmp/err"
+"$apx" exact "$m/tiger.json" "$m/tiger-policy.json" --horizon 4 --no-gradient --json >"$tmp/t4.json" 2>>"$tmp/err"
+"$apx" exact "$m/tiger.json" "$m/tiger-policy.json" --horizon 4 --no-gradient >"$tmp/t4.txt" 2>>"$tmp/err"
+"$apx" exact "$m/memory2.json" "$m/memory2-policy.json" --horizon 2 --no-gradient --json >"$tmp/own.json" 2>>"$tmp/err"
+check "exact on an imported model: the file horizon beside apx's (JSON and table); --horizon 4 of tiger is file horizon 2 and the action a_2, with file horizon 2's H" \
+  "[ ! -s $tmp/err ] && python3 -c 'import json; from fractions import Fraction as F; a=json.load(open(\"$tmp/t3.json\")); b=json.load(open(\"$tmp/t4.json\")); own=json.load(open(\"$tmp/own.json\")); assert a[\"file_horizon\"][\"horizon\"]==2 and a[\"file_horizon\"][\"whole_file_steps\"], a; assert b[\"file_horizon\"][\"horizon\"]==2 and not b[\"file_horizon\"][\"whole_file_steps\"], b; assert F(b[\"entropy\"][\"lower\"]) <= F(a[\"entropy\"][\"upper\"]) and F(a[\"entropy\"][\"lower\"]) <= F(b[\"entropy\"][\"upper\"]); assert \"file_horizon\" not in own' && grep -q '^imported   file horizon 2 (observations z_1..z_2 after actions a_0..a_1; two apx steps per file step) and the action a_2 of file step 3: .*not a whole number of file steps.*file horizon 2.s (--horizon 3); file horizon 3 is --horizon 5' $tmp/t4.txt"
+"$apx" optimize "$m/tiger.json" --horizon 4 --json --table "" >"$tmp/o4.json" 2>"$tmp/err"
+"$apx" optimize "$m/tiger.json" --horizon 3 --table "" >"$tmp/o3.txt" 2>>"$tmp/err"
+check "optimize on an imported model: the file horizon beside apx's (JSON and text)" \
+  "[ ! -s $tmp/err ] && python3 -c 'import json; d=json.load(open(\"$tmp/o4.json\")); assert d[\"file_horizon\"][\"horizon\"]==2 and not d[\"file_horizon\"][\"whole_file_steps\"], d' && grep -q '^imported   file horizon 2 (observations z_1..z_2 after actions a_0..a_1; two apx steps per file step)$' $tmp/o3.txt"
+"$apx" import drn "$d/maze2_sl0.drn" --rationalize 1e-9 -o "$tmp/maze.json" >/dev/null 2>&1
+"$apx" optimize "$tmp/maze.json" --horizon 2 --json --table "" >"$tmp/m2.json" 2>"$tmp/err"
+"$apx" optimize "$tmp/maze.json" --horizon 3 --table "" >"$tmp/m3.txt" 2>>"$tmp/err"
+check "a DRN file observes s_0 first: --horizon 2T is file horizon T, --horizon 2T+1 adds the act step of a_T" \
+  "[ ! -s $tmp/err ] && python3 -c 'import json; d=json.load(open(\"$tmp/m2.json\")); assert d[\"file_horizon\"][\"horizon\"]==1 and d[\"file_horizon\"][\"whole_file_steps\"], d' && grep -q '^imported   file horizon 1 (observations of s_0..s_1, action a_0; two apx steps per file step) and the action a_1 of file step 2: .*(--horizon 2); file horizon 2 is --horizon 4' $tmp/m3.txt"
+"$apx" export drn "$m/tiger.json" "$m/tiger-policy.json" --horizon 4 -o "$tmp/t4.drn" >"$tmp/sum" 2>&1
+check "export drn of an imported model: its summary names the file horizon" "[ $? -eq 0 ] && grep -q 'horizon 4 (imported model: file horizon 2 (observations z_1..z_2 after actions a_0..a_1; two apx steps per file step) and the action a_2 of file step 3' $tmp/sum"
+
 # export drn's labels keep letters, digits and '_': names that would share one are refused
 sed 's/"tiger-right"/"tiger_left"/g' "$m/tiger.json" >"$tmp/clash.json"
 sed 's/"tiger-right"/"tiger_left"/g' "$m/tiger-policy.json" >"$tmp/clash-policy.json"

@@ -23,6 +23,11 @@ struct Model {
   std::vector<std::vector<std::vector<Rational>>> transition_by_action;
   std::vector<std::vector<std::vector<Rational>>> emission;  // [s][a][o] = E(o | s, a)
   std::vector<int> initial_support;                      // S_0: states with mu_0 > 0
+  // A model apx import wrote (its metadata: apx_steps_per_file_step 2, file_horizon_T_is_apx_horizon
+  // "2T-1" or "2T"): each file step is two apx steps, an act step (the file's action, a dummy
+  // observation) and an observe step (the file's observation), and apx step 0 or 1 is the first
+  // observe step (1: Cassandra, act first; 0: DRN, s_0 observed first). -1: apx's own timing.
+  int file_first_observe_step = -1;
 
   int n_states() const { return static_cast<int>(states.size()); }
   int n_obs() const { return static_cast<int>(observations.size()); }
