@@ -169,7 +169,8 @@ void add_exact(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "exact",
       "H(S0 | Y_{0:T}), its gradient and Hessian in the policy's logits, by exact enumeration (--mode bounds: H and the "
-      "gradient at scale, certified by two passes in directed rounding)");
+      "gradient at scale, certified by two passes in directed rounding). Y holds the actions as well as the "
+      "observations, (a_0, o_0, ..., a_T, o_T): the entropy conditions on both (formats.md)");
   add_model_argument(cmd, args->model);
   add_policy_argument(cmd, args->policy)->required();
   add_horizon_option(cmd, args->horizon)

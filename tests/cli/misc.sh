@@ -52,4 +52,7 @@ check "export drn: observations tiger-left and tiger_left, one label word: exit 
   "[ $? -eq 2 ] && grep -q 'observations \"tiger-left\" and \"tiger_left\" both give the DRN label word tiger_left' $tmp/err && grep -q 'rename one' $tmp/err && [ ! -e $tmp/clash.drn ]"
 "$apx" export drn --help >"$tmp/out" 2>&1
 check "export drn --help says how a name becomes a label" "[ $? -eq 0 ] && tr -s ' \n' ' ' <$tmp/out | grep -q 'tiger-left is obs_0_tiger_left'"
+"$apx" exact --help >"$tmp/out" 2>&1
+check "exact --help says that Y holds the actions as well as the observations" "[ $? -eq 0 ] && tr -s ' \n' ' ' <$tmp/out | grep -q 'Y holds the actions as well as the observations'"
+
 finish
