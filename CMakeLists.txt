@@ -117,22 +117,6 @@ if(APX_HAVE_MPI)
   target_link_libraries(apxcore PUBLIC MPI::MPI_CXX)
 endif()
 set_target_properties(apxcore PROPERTIES POSITION_INDEPENDENT_CODE ON)
-# The installed library (install/, below): the same objects as one shared object, its headers
-# under include/apx/. Its interface names the system libraries by name, so that the installed
-# config file holds no path of this machine.
-add_library(apxshared SHARED $<TARGET_OBJECTS:apxobjects> $<TARGET_OBJECTS:apxcertified>)
-add_library(apx::apx ALIAS apxshared)
-set_target_properties(apxshared PROPERTIES OUTPUT_NAME apx EXPORT_NAME apx VERSION ${PROJECT_VERSION}
-                      SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
-target_include_directories(apxshared PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-                           $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(apxshared PUBLIC nlohmann_json::nlohmann_json Threads::Threads
-                      $<BUILD_INTERFACE:${MPFI_LIB}> $<BUILD_INTERFACE:${MPFR_LIB}> $<BUILD_INTERFACE:${GMP_LIB}>
-                      $<INSTALL_INTERFACE:mpfi> $<INSTALL_INTERFACE:mpfr> $<INSTALL_INTERFACE:gmp>)
-if(APX_HAVE_MPI)
-  target_link_libraries(apxshared PRIVATE MPI::MPI_CXX)
-endif()
-
 # The claim catalogue: one file per claim id, registered by static objects, so OBJECT libraries
 # (a static archive would drop them). P1's linear program is solved by CGAL: that file alone
 # links CGAL (and gets its rounding flag).
@@ -149,6 +133,24 @@ set_target_properties(apxproofs apxproofs_lp PROPERTIES POSITION_INDEPENDENT_COD
 add_executable(apx src/cli/main.cpp src/cli/exact.cpp src/cli/prob.cpp src/cli/bench.cpp src/cli/output.cpp src/cli/verify.cpp src/cli/check_values.cpp src/cli/crosscheck.cpp src/cli/sample.cpp src/cli/gridworld.cpp src/cli/train.cpp src/cli/optimize.cpp src/cli/gap.cpp src/cli/crosscheck_run.cpp src/cli/beliefs.cpp src/cli/import.cpp src/cli/export.cpp src/cli/checkpoint.cpp src/cli/options.cpp src/cli/manual.cpp)
 target_link_libraries(apx PRIVATE apxcore apxproofs apxproofs_lp CLI11::CLI11 Eigen3::Eigen)
 target_compile_options(apx PRIVATE -Wall -Wextra)
+
+# What installs (docs/install.md): not in the sanitizer builds, which install nothing.
+if(NOT APX_SANITIZER_FLAGS)
+# The installed library (install/, below): the same objects as one shared object, its headers
+# under include/apx/. Its interface names the system libraries by name, so that the installed
+# config file holds no path of this machine.
+add_library(apxshared SHARED $<TARGET_OBJECTS:apxobjects> $<TARGET_OBJECTS:apxcertified>)
+add_library(apx::apx ALIAS apxshared)
+set_target_properties(apxshared PROPERTIES OUTPUT_NAME apx EXPORT_NAME apx VERSION ${PROJECT_VERSION}
+                      SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+target_include_directories(apxshared PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                           $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(apxshared PUBLIC nlohmann_json::nlohmann_json Threads::Threads
+                      $<BUILD_INTERFACE:${MPFI_LIB}> $<BUILD_INTERFACE:${MPFR_LIB}> $<BUILD_INTERFACE:${GMP_LIB}>
+                      $<INSTALL_INTERFACE:mpfi> $<INSTALL_INTERFACE:mpfr> $<INSTALL_INTERFACE:gmp>)
+if(APX_HAVE_MPI)
+  target_link_libraries(apxshared PRIVATE MPI::MPI_CXX)
+endif()
 
 # The man pages and the bash completion, written by apx itself from its CLI declarations.
 add_custom_command(OUTPUT ${PROJECT_BINARY_DIR}/man/apx.1 ${PROJECT_BINARY_DIR}/completion/apx
@@ -195,6 +197,7 @@ set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS
     "apx (= ${PROJECT_VERSION}), nlohmann-json3-dev, libboost-dev, libgmp-dev, libmpfr-dev, libmpfi-dev, libcgal-dev")
 set(CPACK_DEBIAN_DEV_PACKAGE_SECTION libdevel)
 include(CPack)
+endif()
 
 # The Python module apx._apx (pybind11-dev, python3-dev), built into build/python/apx/; `pip install .`
 # (setup.py) builds it through this file and installs it with the package python/apx/ (docs/python.md).
