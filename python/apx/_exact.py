@@ -28,6 +28,9 @@ class Result:
         # A dict: gap, depth, reached_horizon, cut_mass, unexpanded_nodes, future_classes,
         # stopped_by, level_lower and level_upper (per level, the bounds it gives); None otherwise.
         self.horizon_bounds = d.get("horizon_bounds")
+        # An imported model (apx import): its file horizon beside apx's, as the CLI prints it: a
+        # dict horizon (math.inf at the infinite one), whole_file_steps, text; None otherwise.
+        self.file_horizon = d.get("file_horizon")
         q, a = policy._p.n_memory, policy._p.n_actions
         self.gradient = EnclosureArray(d["gradient"], (q, a), self.arithmetic, bits) if d["gradient"] else None
         self.hessian = EnclosureArray(d["hessian"], (q * a, q * a), self.arithmetic, bits) if d["hessian"] else None

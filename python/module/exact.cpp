@@ -42,6 +42,14 @@ void bind_exact(py::module_& mod) {
         d["sequences"] = r.sequences;
         d["seconds"] = r.seconds;
         d["entropy"] = enclosure_dict(r.entropy);
+        if (m.file_first_observe_step >= 0) {  // an imported model: its file horizon beside apx's
+          const nlohmann::json f = file_horizon_json(m, r.horizon);
+          py::dict fh;
+          fh["horizon"] = f["horizon"].is_string() ? py::object(py::float_(INFINITY)) : py::object(py::int_(f["horizon"].get<int>()));
+          fh["whole_file_steps"] = f["whole_file_steps"].get<bool>();
+          fh["text"] = f["text"].get<std::string>();
+          d["file_horizon"] = fh;
+        }
         if (r.frontier.used) {  // bounds past the horizon that fits (BoundsOptions::frontier)
           const FrontierReport& f = r.frontier;
           py::dict b;

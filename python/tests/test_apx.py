@@ -403,3 +403,17 @@ def test_every_public_function_and_method_has_a_docstring():
         if not inspect.getdoc(getattr(apx.testing, name)):
             missing.append("testing." + name)
     assert not missing
+
+
+def test_an_imported_models_file_horizon_beside_apxs():
+    tiger = apx.Model.load(MODELS / "tiger.json")  # apx import's output: two apx steps per file step
+    p = apx.Policy.load(MODELS / "tiger-policy.json", tiger)
+    whole = apx.exact(tiger, p, horizon=3, gradient=False)
+    assert whole.file_horizon["horizon"] == 2 and whole.file_horizon["whole_file_steps"]
+    assert whole.file_horizon["text"].startswith("file horizon 2 ")
+    half = apx.exact(tiger, p, horizon=4, gradient=False)  # ends on file step 3's act step
+    assert half.file_horizon["horizon"] == 2 and not half.file_horizon["whole_file_steps"]
+    assert "--horizon 5" in half.file_horizon["text"]
+    assert half.entropy.lower <= whole.entropy.upper and whole.entropy.lower <= half.entropy.upper
+    m = apx.Model.load(MODELS / "memory2.json")
+    assert apx.exact(m, apx.Policy.load(MODELS / "memory2-policy.json", m), horizon=2, gradient=False).file_horizon is None

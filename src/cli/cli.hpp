@@ -55,11 +55,6 @@ int parse_horizon(const std::string& text, bool infinite = false);
 std::string horizon_text(int horizon);
 // The same in JSON: the number, or the string "inf".
 nlohmann::json horizon_json(int horizon);
-// An imported model's horizon in its file's steps (Model::file_first_observe_step), beside
-// apx's: the file horizon, and for an apx horizon that ends on an act step what that adds (the
-// next file step's action alone, so H is the file horizon's). "" / null in apx's own timing.
-std::string file_horizon_text(const Model& m, int horizon);
-nlohmann::json file_horizon_json(const Model& m, int horizon);
 CLI::Validator positive_finite();
 // A finite number > 0; with zero_means_none, >= 0 (0: no limit).
 CLI::Validator finite_number(bool zero_means_none);

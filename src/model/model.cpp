@@ -6,6 +6,7 @@
 
 #include "apx/common/error.hpp"
 #include "apx/common/json_input.hpp"
+#include "apx/runtime/run_control.hpp"
 
 namespace apx {
 
@@ -198,6 +199,61 @@ nlohmann::json model_to_json(const Model& m) {
 
 Model load_model(const std::string& file, const LoadOptions& opts) {
   return model_from_json(read_json_file(file), file, opts);
+}
+
+namespace {
+// apx's horizon H in an imported model's file steps: apx steps 0..H hold the observe steps
+// f, f + 2, ... (f = Model::file_first_observe_step). The file's horizon T counts its observations
+// after s_0's (Cassandra: z_1..z_T; DRN: z_0..z_T), and H is whole when its last step observes;
+// otherwise the last step is the act step of the file's a_T, seen with the dummy observation.
+struct FileHorizon {
+  int steps = 0;  // T
+  bool whole = true;
+  int whole_below = -1, whole_above = -1;  // apx's horizons of file horizons T and T + 1 (not whole; -1: none)
+};
+FileHorizon file_horizon(const Model& m, int horizon) {
+  const int f = m.file_first_observe_step;
+  FileHorizon h;
+  const int observed = horizon < f ? 0 : (horizon - f) / 2 + 1;
+  h.steps = f == 1 ? observed : observed - 1;
+  h.whole = horizon >= f && (horizon - f) % 2 == 0;
+  if (!h.whole) {
+    h.whole_below = horizon - 1 >= f ? horizon - 1 : -1;
+    h.whole_above = horizon + 1;
+  }
+  return h;
+}
+}  // namespace
+
+std::string file_horizon_text(const Model& m, int horizon) {
+  if (m.file_first_observe_step < 0) return "";
+  const bool cassandra = m.file_first_observe_step == 1;
+  if (horizon == kInfiniteHorizon) return "file horizon inf (two apx steps per file step)";
+  const FileHorizon h = file_horizon(m, horizon);
+  const std::string T = std::to_string(h.steps), next = std::to_string(h.steps + 1);
+  const std::string actions = h.steps == 1 ? "action a_0" : "actions a_0..a_" + std::to_string(h.steps - 1);
+  std::string text = "file horizon " + T + " (" +
+                     (h.steps == 0   ? std::string(cassandra ? "no file observation" : "the observation of s_0")
+                      : !cassandra   ? "observations of s_0..s_" + T + ", " + actions
+                      : h.steps == 1 ? "observation z_1 after " + actions
+                                     : "observations z_1..z_" + T + " after " + actions) +
+                     "; two apx steps per file step)";
+  if (h.whole) return text;
+  return text + " and the action a_" + T + " of file step " + next + ": apx's T=" + std::to_string(horizon) +
+         " is not a whole number of file steps. Its last step is that act step, whose observation is the dummy one and "
+         "whose action the policy picks from the observations before it, so it adds nothing: H is " +
+         (h.whole_below >= 0 ? "file horizon " + T + "'s (--horizon " + std::to_string(h.whole_below) + ")"
+                             : std::string("H(S0), as before any observation")) +
+         "; file horizon " + next + " is --horizon " + std::to_string(h.whole_above);
+}
+
+nlohmann::json file_horizon_json(const Model& m, int horizon) {
+  if (m.file_first_observe_step < 0) return nullptr;
+  const bool infinite = horizon == kInfiniteHorizon;
+  const FileHorizon h = infinite ? FileHorizon() : file_horizon(m, horizon);
+  return {{"horizon", infinite ? nlohmann::json("inf") : nlohmann::json(h.steps)},
+          {"whole_file_steps", h.whole},
+          {"text", file_horizon_text(m, horizon)}};
 }
 
 }  // namespace apx

@@ -71,6 +71,11 @@ struct LoadOptions {
 };
 
 // Reads an `apx-model/1` file. Throws InputError naming the file and JSON path.
+// An imported model's horizon in its file's steps (Model::file_first_observe_step), beside
+// apx's: the file horizon, and for an apx horizon that ends on an act step what that adds (the
+// next file step's action alone, so H is the file horizon's). "" / null in apx's own timing.
+std::string file_horizon_text(const Model& m, int horizon);
+nlohmann::json file_horizon_json(const Model& m, int horizon);
 Model load_model(const std::string& file, const LoadOptions& opts = {});
 Model model_from_json(const nlohmann::json& j, const std::string& file, const LoadOptions& opts = {});
 // The model as an `apx-model/1` object (exact fractions as strings; zero entries left out).
