@@ -2,11 +2,15 @@
 // against a direct implementation of each file's own semantics (act, move, observe the new
 // state); the real published files; rationalize and normalize; malformed files.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <map>
+#include <optional>
 #include <random>
 #include <sstream>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
@@ -528,4 +532,275 @@ TEST_CASE("Cassandra's start forms, identity and uniform, numbered references, c
   CHECK(error(head + body + "T: 5 : a : a 1.0\n").find("action number 5 is out of range") != std::string::npos);
   CHECK(error(head + body + "states: a\n").find("after the T:/O:/R: specifications") != std::string::npos);
   CHECK(error(head + body + "T: 0 : a : a 1.0 0.5\n").find("line 10, column 18") != std::string::npos);
+}
+
+namespace {
+std::string published_text(const std::string& name) {
+  std::ifstream in(shared_path("data/pomdp/" + name));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string import_error(const std::string& text, bool drn, const ImportOptions& options) {
+  try {
+    ImportReport r;
+    if (drn) import_drn_text(text, "f", options, r);
+    else import_cassandra_text(text, "f", options, r);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// The tolerance a refusal's fix names ("... (fix: pass rationalize = 2e-6, ..." as the library
+// words it; the CLI says --rationalize 2e-6), or "" for none.
+std::string suggested_tolerance(const std::string& error) {
+  const std::string key = "(fix: pass rationalize = ";
+  const auto k = error.find(key);
+  if (k == std::string::npos) return "";
+  return error.substr(k + key.size(), error.find(',', k) - k - key.size());
+}
+
+// A reading of Cassandra's format written for these tests alone (the importer's parser is what
+// they check): the preamble's counts or names, start: as a vector or uniform (none: uniform),
+// T: and O: in entry, row and matrix forms with * wildcards, later entries overriding, R: read
+// past. Numbers are the decimals' exact values; with `rationalize`, each one's simplest fraction
+// within it. Every row must then sum to exactly 1 (these files need no remainder placed).
+FilePomdp published_tables(const std::string& text, const std::optional<Rational>& rationalize = std::nullopt) {
+  std::string spaced;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (text[i] == '#') {
+      while (i + 1 < text.size() && text[i + 1] != '\n') ++i;
+      continue;
+    }
+    spaced += text[i] == ':' ? std::string(" : ") : std::string(1, text[i]);
+  }
+  std::istringstream in(spaced);
+  std::vector<std::string> w;
+  for (std::string s; in >> s;) w.push_back(s);
+  std::size_t i = 0;
+  auto keyword = [&](std::size_t k) {
+    static const std::vector<std::string> all{"discount", "values", "states", "actions", "observations", "start", "T", "O", "R"};
+    return k + 1 < w.size() && w[k + 1] == ":" && std::find(all.begin(), all.end(), w[k]) != all.end();
+  };
+  auto digits = [](const std::string& s) {
+    return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+  };
+  std::vector<std::string> states, actions, observations;
+  while (i < w.size() && keyword(i) && w[i] != "start" && w[i] != "T" && w[i] != "O" && w[i] != "R") {
+    const std::string key = w[i];
+    i += 2;
+    if (key == "discount" || key == "values") {
+      ++i;
+      continue;
+    }
+    auto& names = key == "states" ? states : key == "actions" ? actions : observations;
+    if (digits(w[i])) {
+      for (int k = 0; k < std::stoi(w[i]); ++k) names.push_back(std::to_string(k));
+      ++i;
+    } else {
+      while (i < w.size() && !keyword(i)) names.push_back(w[i++]);
+    }
+  }
+  FilePomdp f;
+  f.N = static_cast<int>(states.size()), f.A = static_cast<int>(actions.size()), f.Z = static_cast<int>(observations.size());
+  REQUIRE(f.N * f.A * f.Z > 0);
+  auto number = [&]() {
+    REQUIRE(i < w.size());
+    auto v = parse_rational(w[i++]);
+    REQUIRE(v);
+    return *v;
+  };
+  f.start.assign(f.N, Rational(1, f.N));
+  f.t.assign(f.A, std::vector<std::vector<Rational>>(f.N, std::vector<Rational>(f.N, Rational(0))));
+  f.o.assign(f.A, std::vector<std::vector<Rational>>(f.N, std::vector<Rational>(f.Z, Rational(0))));
+  if (i < w.size() && w[i] == "start" && keyword(i)) {
+    i += 2;
+    if (w[i] == "uniform") ++i;
+    else
+      for (auto& v : f.start) v = number();
+  }
+  auto refs = [&](const std::vector<std::string>& names) {
+    REQUIRE(i < w.size());
+    const std::string r = w[i++];
+    std::vector<int> out;
+    if (r == "*") {
+      for (int k = 0; k < static_cast<int>(names.size()); ++k) out.push_back(k);
+      return out;
+    }
+    auto it = std::find(names.begin(), names.end(), r);
+    if (it != names.end()) return std::vector<int>{static_cast<int>(it - names.begin())};
+    REQUIRE(digits(r));
+    return std::vector<int>{std::stoi(r)};
+  };
+  while (i < w.size()) {
+    REQUIRE(keyword(i));
+    const std::string key = w[i];
+    i += 2;
+    if (key == "R") {
+      while (i < w.size() && !keyword(i)) ++i;
+      continue;
+    }
+    REQUIRE((key == "T" || key == "O"));
+    auto& table = key == "T" ? f.t : f.o;
+    const int C = key == "T" ? f.N : f.Z;
+    const auto& columns = key == "T" ? states : observations;
+    const auto as = refs(actions);
+    auto row_of = [&]() {  // C numbers, or uniform
+      std::vector<Rational> row;
+      if (w[i] == "uniform") {
+        ++i;
+        return std::vector<Rational>(C, Rational(1, C));
+      }
+      for (int c = 0; c < C; ++c) row.push_back(number());
+      return row;
+    };
+    if (w[i] == ":") {
+      ++i;
+      const auto rows = refs(states);
+      if (w[i] == ":") {
+        ++i;
+        const auto cols = refs(columns);
+        if (w[i] == ":") ++i;
+        const Rational v = number();
+        for (int a : as)
+          for (int r : rows)
+            for (int c : cols) table[a][r][c] = v;
+      } else {
+        const auto row = row_of();
+        for (int a : as)
+          for (int r : rows) table[a][r] = row;
+      }
+    } else {
+      std::vector<std::vector<Rational>> matrix;
+      if (w[i] == "identity") {
+        ++i;
+        for (int r = 0; r < f.N; ++r) {
+          matrix.emplace_back(C, Rational(0));
+          matrix.back()[r] = 1;
+        }
+      } else if (w[i] == "uniform") {
+        ++i;
+        matrix.assign(f.N, std::vector<Rational>(C, Rational(1, C)));
+      } else {
+        for (int r = 0; r < f.N; ++r) matrix.push_back(row_of());
+      }
+      for (int a : as) table[a] = matrix;
+    }
+  }
+  auto finish_row = [&](std::vector<Rational>& row) {
+    Rational sum = 0;
+    for (auto& v : row) sum += v = rationalize ? simplest_rational_within(v, *rationalize) : v;
+    REQUIRE(sum == 1);
+  };
+  finish_row(f.start);
+  for (int a = 0; a < f.A; ++a)
+    for (int s = 0; s < f.N; ++s) finish_row(f.t[a][s]), finish_row(f.o[a][s]);
+  return f;
+}
+
+}  // namespace
+
+TEST_CASE("--rationalize keeps every row the file gives within the tolerance summing to exactly 1", "[import]") {
+  // six entries read as 1/7 and one as a simplest fraction near 0.142858: they miss 1, while the
+  // file's row sums to exactly 1; the remainder goes to the entry it moves least
+  const std::string head = "states: 7\nactions: 1\nobservations: 1\nstart: ";
+  const std::string row = "0.142858 0.142857 0.142857 0.142857 0.142857 0.142857 0.142857";
+  const std::string body = "\nT: 0 identity\nO: 0 uniform\n";
+  const Rational tol(1, 10000000);
+  std::vector<Rational> file, simplest;
+  Rational simplest_sum = 0;
+  for (const char* x : {"0.142858", "0.142857", "0.142857", "0.142857", "0.142857", "0.142857", "0.142857"}) {
+    file.push_back(*parse_rational(x));
+    simplest.push_back(simplest_rational_within(file.back(), tol));
+    simplest_sum += simplest.back();
+  }
+  REQUIRE(simplest_sum != 1);  // rationalizing each number alone breaks the row
+  const Rational remainder = 1 - simplest_sum;
+  // the entry it moves least, from the file's number: the first of the six 1/7 or the odd one
+  const Rational move_odd = abs(simplest[0] + remainder - file[0]), move_seventh = abs(simplest[1] + remainder - file[1]);
+  REQUIRE(move_odd != move_seventh);
+  const std::size_t taker = move_seventh < move_odd ? 1 : 0;
+  ImportReport r;
+  Model m = import_cassandra_text(head + row + body, "f", ImportOptions{tol, false}, r);
+  Rational sum = 0;
+  for (int s = 0; s < 7; ++s) {
+    sum += m.initial[s];
+    CHECK(m.initial[s] == simplest[s] + (static_cast<std::size_t>(s) == taker ? remainder : Rational(0)));
+  }
+  CHECK(sum == 1);
+  // the report: the largest change from the file's numbers, and a note naming the remainder
+  Rational largest = 0;
+  for (int s = 0; s < 7; ++s) largest = std::max(largest, Rational(abs(m.initial[s] - file[s])));
+  CHECK(r.largest_change == largest);
+  CHECK(r.largest_change > tol);  // the entry moved changes by the remainder, more than TOL here
+  bool noted = false;
+  for (const auto& n : r.notes) noted = noted || (n.find("in 1 row the simplest fractions did not sum to 1") != std::string::npos &&
+                                                  n.find("'" + std::to_string(taker) + "' of the start distribution") != std::string::npos);
+  CHECK(noted);
+  // without a tolerance the row is exact and unchanged
+  ImportReport exact;
+  CHECK(import_cassandra_text(head + row + body, "f", ImportOptions{}, exact).initial[0] == file[0]);
+  CHECK(exact.largest_change == 0);
+  // a row the file gives farther from 1 than the tolerance is refused, even if its fractions
+  // could be completed
+  CHECK(import_error(head + "0.5 0.5 0.5 0 0 0 0" + body, false, ImportOptions{Rational(1, 100), false}).find("sums to 3/2") !=
+        std::string::npos);
+  // the published files whose rows sum to 1 but whose simplest fractions do not: 4x3's start at
+  // 1e-9 (refused before), hallway's rows at 1e-6; every row of the model sums to 1 (its loader
+  // checks) and each file's numbers moved by what the report says
+  for (const auto& [name, t] : std::vector<std::pair<std::string, Rational>>{{"4x3.95.POMDP", Rational(1, 1000000000)},
+                                                                             {"hallway.POMDP", Rational(1, 1000000)}}) {
+    INFO(name);
+    ImportReport pr;
+    Model pm = import_cassandra(shared_path("data/pomdp/" + name), ImportOptions{t, false}, pr);
+    const FilePomdp as_published = published_tables(published_text(name));
+    Rational moved = 0;
+    for (int s = 0; s < as_published.N; ++s) moved = std::max(moved, Rational(abs(pm.initial[s] - as_published.start[s])));
+    CHECK(moved > 0);
+    CHECK(moved <= pr.largest_change);
+    bool completed = false;
+    for (const auto& n : pr.notes) completed = completed || n.find("the simplest fractions did not sum to 1") != std::string::npos;
+    CHECK(completed);
+  }
+}
+
+TEST_CASE("a refusal's fix names the option that imports the file, computed from its rows", "[import]") {
+  const std::string head = "states: 3\nactions: 1\nobservations: 1\nstart: ";
+  const std::string body = "\nT: 0 identity\nO: 0 uniform\n";
+  // 1.3e-6 from 1: the fix is the next one-digit tolerance, 2e-6, not the one given
+  const std::string near = head + "0.3333337 0.3333337 0.3333339" + body;
+  for (const auto& given : std::vector<std::optional<Rational>>{std::nullopt, Rational(1, 10000000)}) {
+    const std::string e = import_error(near, false, ImportOptions{given, false});
+    INFO(e);
+    CHECK(suggested_tolerance(e) == "2e-6");
+    if (given) CHECK(e.find("rationalize = 1e-7 is less than that") != std::string::npos);
+  }
+  CHECK(import_error(near, false, ImportOptions{*parse_rational("2e-6"), false}).empty());
+  // a tolerance covers the farthest row of the file, not only the first one refused
+  CHECK(suggested_tolerance(import_error(head + "0.3333337 0.3333337 0.3333339\nT: 0\n1 0 0\n0 1 0\n0.5 0.499985 0\nO: 0 uniform\n",
+                                         false, ImportOptions{})) == "2e-5");
+  // far from 1: no tolerance up to 1e-4 would do, the fix is --normalize
+  const std::string far = import_error(head + "0.3 0.3 0.3" + body, false, ImportOptions{Rational(1, 1000000), false});
+  CHECK(suggested_tolerance(far).empty());
+  CHECK(far.find("(fix: pass normalize to divide each row") != std::string::npos);
+  CHECK(import_error(head + "0.3 0.3 0.3" + body, false, ImportOptions{std::nullopt, true}).empty());
+  // every published file refused for its numbers names a tolerance; the file imports with it
+  for (const auto& [name, given, drn] : std::vector<std::tuple<std::string, std::optional<Rational>, bool>>{
+           {"1d.pomdp", std::nullopt, false},
+           {"1d.pomdp", Rational(1, 1000000000), false},
+           {"4x4.95.POMDP", std::nullopt, false},
+           {"4x4.95.POMDP", Rational(1, 1000000000), false},
+           {"tiger.symbolic.pomdp", std::nullopt, false},
+           {"maze2_sl0.drn", std::nullopt, true}}) {
+    const std::string e = import_error(published_text(name), drn, ImportOptions{given, false});
+    INFO(name << ": " << e);
+    const std::string tol = suggested_tolerance(e);
+    REQUIRE(!tol.empty());
+    if (given) CHECK(*parse_rational(tol) > *given);
+    CHECK(import_error(published_text(name), drn, ImportOptions{*parse_rational(tol), false}).empty());
+  }
+  CHECK(suggested_tolerance(import_error(published_text("1d.pomdp"), false, ImportOptions{})) == "1e-6");
+  CHECK(suggested_tolerance(import_error(published_text("4x4.95.POMDP"), false, ImportOptions{})) == "5e-6");
 }

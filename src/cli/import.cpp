@@ -55,8 +55,12 @@ void run_import(const ImportArgs& a, bool drn) {
       << (m.action_dependent() ? "transitions depend on the action" : "one transition matrix") << "), " << m.n_obs()
       << " observations with '" << m.observations.back() << "'\n";
   for (const auto& n : report.notes) log << "note: " << with_flags(n) << "\n";
-  log << "largest change to a number (exact): " << report.largest_change.str()
-      << (report.largest_change_at.empty() ? "" : " (at " + report.largest_change_at + ")")
+  // the exact change, when short, with a decimal beside it (a raw 67-digit fraction tells nobody its size)
+  const std::string exact = report.largest_change.str();
+  log << "largest change to a number, from the file's exact decimal: "
+      << (exact.size() <= 24 ? exact + " exactly" : std::string("(an exact fraction of ") + std::to_string(exact.size()) + " characters)")
+      << (report.largest_change == 0 ? "" : ", about " + three_digits(report.largest_change) + " (3 digits, rounded)")
+      << (report.largest_change_at.empty() ? "" : " (at " + with_flags(report.largest_change_at) + ")")
       << (options.rationalize || options.normalize ? "" : " (every decimal read exactly)") << "\n";
   if (!a.out.empty()) log << "wrote " << a.out << "\n";
 }

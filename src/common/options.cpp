@@ -122,7 +122,8 @@ std::vector<Spec> make_table() {
   // apx import pomdp|drn, apx.Model.import_pomdp|import_drn
   Spec tol = positive("import", "rationalize", "",
                       "replace each number by the simplest fraction within TOL, in [0, 1) (0.15000000000000002 -> 3/20 "
-                      "for 1e-9); by default every decimal is read exactly");
+                      "for 1e-9); a row the file gives within TOL of summing to 1 then sums to exactly 1 (the remainder "
+                      "goes to the entry it moves least, reported); by default every decimal is read exactly");
   tol.min_open = false, tol.max = 1, tol.max_open = true;
   t.push_back(tol);
   t.push_back(flag("import", "normalize", "divide each row (start, T, O) by its exact sum, saying how much changed"));

@@ -4,14 +4,40 @@ source "$(dirname "$0")/common.sh"
 
 # apx import: the published files, the numbers, and bad input (exit 2, no partial file)
 "$apx" import pomdp "$d/concert.POMDP" -o "$tmp/concert.json" >"$tmp/sum" 2>&1
-check "import pomdp concert: exit 0, exact (largest change 0), and the model runs" "[ $? -eq 0 ] && grep -q 'largest change to a number (exact): 0' $tmp/sum && '$apx' exact $tmp/concert.json $m/concert-policy.json --horizon 3 >/dev/null 2>&1"
+check "import pomdp concert: exit 0, exact (largest change 0), and the model runs" "[ $? -eq 0 ] && grep -q 'largest change to a number, from the file.s exact decimal: 0 exactly' $tmp/sum && '$apx' exact $tmp/concert.json $m/concert-policy.json --horizon 3 >/dev/null 2>&1"
 check "import pomdp concert: the file equals the embedded models/concert.json but for its description" "python3 -c 'import json; a=json.load(open(\"$tmp/concert.json\")); b=json.load(open(\"$m/concert.json\")); [x.pop(k, None) for x in (a, b) for k in (\"description\", \"metadata\")]; assert a == b'"
 "$apx" import pomdp "$d/tiger.symbolic.pomdp" -o "$tmp/tiger.json" >/dev/null 2>"$tmp/err"
 check "import pomdp tiger as published: exit 2 naming line 25, its exact sum and --rationalize, no file" "[ $? -eq 2 ] && grep -q 'line 25' $tmp/err && grep -q '50000000000000001/50000000000000000' $tmp/err && grep -q -- '--rationalize' $tmp/err && [ ! -e $tmp/tiger.json ] && [ ! -e $tmp/tiger.json.part ]"
 "$apx" import pomdp "$d/tiger.symbolic.pomdp" --rationalize 1e-9 --json >"$tmp/tiger.json" 2>"$tmp/err"
 check "import pomdp tiger --rationalize 1e-9 --json: the model on stdout, 0.15000000000000002 read as 3/20" "[ $? -eq 0 ] && python3 -c 'import json; d=json.load(open(\"$tmp/tiger.json\")); assert d[\"emission\"][\"tiger-left@listen\"][\"listen\"][\"tiger-right\"]==\"3/20\", d'"
 "$apx" import pomdp "$d/1d.pomdp" --normalize -o "$tmp/1d.json" >"$tmp/sum" 2>&1
-check "import pomdp 1d --normalize: prints the largest change" "[ $? -eq 0 ] && grep -q 'largest change to a number (exact): 1/3000000 (at line 14' $tmp/sum"
+check "import pomdp 1d --normalize: prints the largest change, exactly and in decimal" "[ $? -eq 0 ] && grep -q 'largest change to a number, from the file.s exact decimal: 1/3000000 exactly, about 3.33e-7 (3 digits, rounded) (at line 14' $tmp/sum"
+"$apx" import pomdp "$d/1d.pomdp" --rationalize 1e-9 -o "$tmp/1d.json" >/dev/null 2>"$tmp/err"
+check "import pomdp 1d --rationalize 1e-9 (too small): exit 2, the fix names --rationalize 1e-6, not the tolerance given" "[ $? -eq 2 ] && grep -q 'fix: pass --rationalize 1e-6,' $tmp/err && ! grep -q 'pass --rationalize 1e-9' $tmp/err && grep -q -- '--rationalize 1e-9 is less than that' $tmp/err"
+"$apx" import pomdp "$d/hallway.POMDP" --rationalize 1e-6 -o "$tmp/hall.json" >"$tmp/sum" 2>&1
+check "import pomdp hallway --rationalize 1e-6: rows that summed to 1 still do (a remainder placed, said), the change in decimal" "[ $? -eq 0 ] && grep -q 'the simplest fractions did not sum to 1' $tmp/sum && grep -q 'largest change to a number, from the file.s exact decimal: (an exact fraction of [0-9]* characters), about [0-9.]*e-[0-9]* (3 digits, rounded)' $tmp/sum"
+# every published file imports as published, or its refusal names the line and an option with
+# which it imports (mini-hall2 alone is malformed: no option helps, the error names line 54)
+for f in "$d"/*.pomdp "$d"/*.POMDP "$d"/*.drn; do
+  kind=pomdp; case "$f" in *.drn) kind=drn;; esac
+  name=$(basename "$f")
+  "$apx" import $kind "$f" -o "$tmp/p.json" >/dev/null 2>"$tmp/err"
+  rc=$?
+  opt=$(grep -o '(fix: pass --rationalize [0-9e.-]*\|(fix: pass --normalize' "$tmp/err" | sed 's/(fix: pass //')
+  if [ "$name" = mini-hall2.pomdp ]; then
+    for o in "" "--normalize" "--rationalize 1e-4"; do
+      "$apx" import $kind "$f" $o -o "$tmp/p.json" >/dev/null 2>"$tmp/err"
+      check "import $kind $name $o: exit 2 naming line 54 (T: * : 12 has no row), no file" "[ $? -eq 2 ] && grep -q 'line 54, column 1: the T: row expects 13 probabilities' $tmp/err && [ ! -e $tmp/p.json ]"
+    done
+  elif [ $rc -eq 0 ]; then
+    check "import $kind $name: imports as published" "true"
+  else
+    check "import $kind $name: refused (exit 2) naming a line and an option" "[ $rc -eq 2 ] && grep -q ': at line [0-9]*' $tmp/err && [ -n '$opt' ]"
+    "$apx" import $kind "$f" $opt -o "$tmp/p.json" >/dev/null 2>&1
+    check "import $kind $name $opt (the option its refusal names): imports" "[ $? -eq 0 ] && [ -s $tmp/p.json ]"
+  fi
+  rm -f "$tmp/p.json"
+done
 "$apx" import pomdp "$d/mini-hall2.pomdp" -o "$tmp/mh.json" >/dev/null 2>"$tmp/err"
 check "import pomdp mini-hall2 (T: * : 12 without a row): exit 2 naming line 54" "[ $? -eq 2 ] && grep -q 'line 54' $tmp/err && [ \$(wc -l <$tmp/err) -eq 1 ] && [ ! -e $tmp/mh.json ]"
 "$apx" import drn "$d/maze2_sl0.drn" --rationalize 1e-9 -o "$tmp/maze.json" >"$tmp/sum" 2>&1

@@ -50,6 +50,10 @@ struct ImportReport {
 // exact, tol >= 0.
 Rational simplest_rational_within(const Rational& x, const Rational& tol);
 
+// q in decimal with 3 significant digits, rounded from the exact value ("3.33e-7"): how the
+// importers' report and messages show changes and distances beside (or instead of) long fractions.
+std::string three_digits(const Rational& q);
+
 // Throw InputError naming FILE, the line and column, what was expected and the fix.
 Model import_cassandra(const std::string& file, const ImportOptions& options, ImportReport& report);
 Model import_cassandra_text(const std::string& text, const std::string& file, const ImportOptions& options,

@@ -66,8 +66,8 @@ bool is_integer(const std::string& s) {
 
 class Parser {
  public:
-  Parser(const std::string& text, const std::string& file, const ImportOptions& options, ImportReport& report)
-      : file_(file), tokens_(tokenize(text, file)), numbers_(file, options, report), report_(report) {}
+  Parser(const std::string& text, const std::string& file, ImportReport& report)
+      : file_(file), tokens_(tokenize(text, file)), numbers_(file), report_(report) {}
 
   ObserveActPomdp parse() {
     p_.file = file_;
@@ -349,7 +349,7 @@ class Parser {
 
 Model import_cassandra_text(const std::string& text, const std::string& file, const ImportOptions& options,
                             ImportReport& report) {
-  ObserveActPomdp p = Parser(text, file, options, report).parse();
+  ObserveActPomdp p = Parser(text, file, report).parse();
   return importers::finish(p, options, report);
 }
 

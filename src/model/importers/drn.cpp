@@ -58,7 +58,7 @@ std::string without_brackets(const std::string& s) {
 class DrnParser {
  public:
   DrnParser(const std::string& text, const std::string& file, const ImportOptions& options, ImportReport& report)
-      : text_(text), file_(file), options_(options), numbers_(file, options, report), report_(report) {}
+      : text_(text), file_(file), options_(options), numbers_(file), report_(report) {}
 
   ObserveActPomdp parse() {
     header();

@@ -1,6 +1,7 @@
 #include "observe_act.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -54,6 +55,20 @@ std::string dummy_observation_name(const std::vector<std::string>& file_observat
   return name;
 }
 
+std::string three_digits(const Rational& q) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.3g", q.convert_to<double>());
+  std::string s = buf;  // "3.33e-07" -> "3.33e-7", as options are written
+  const auto e = s.find('e');
+  if (e != std::string::npos) {
+    std::size_t k = e + 1;
+    if (k < s.size() && s[k] == '+') s.erase(k, 1);
+    if (k < s.size() && s[k] == '-') ++k;
+    while (k + 1 < s.size() && s[k] == '0') s.erase(k, 1);
+  }
+  return s;
+}
+
 namespace importers {
 
 
@@ -72,19 +87,7 @@ Rational NumberReader::probability(const std::string& text, const Where& at, con
                      "write a decimal such as 0.25, an integer, or a fraction such as 1/3");
   if (*v < 0)
     throw InputError(file_, at.text(), what + " is negative (" + excerpt(text) + ")", "probabilities are >= 0");
-  if (options_.rationalize) {
-    Rational r = simplest_rational_within(*v, *options_.rationalize);
-    record_change(abs(r - *v), at);
-    return r;
-  }
   return *v;
-}
-
-void NumberReader::record_change(const Rational& change, const Where& at) const {
-  if (change > report_.largest_change) {
-    report_.largest_change = change;
-    report_.largest_change_at = at.text();
-  }
 }
 
 void ObserveActPomdp::resize() {
@@ -102,44 +105,161 @@ std::string approximately(const Rational& q) {
   return buf;
 }
 
-void check_row(std::vector<Rational>& row, const std::string& file, const Where& at, const std::string& what,
-               const ImportOptions& options, ImportReport& report) {
+// The largest |sum - 1| up to which a refusal suggests --rationalize; past it, --normalize (a
+// tolerance that large would merge numbers that differ in their fourth decimal).
+const Rational kMaxSuggestedTolerance(1, 10000);
+
+Rational power_of_ten(long e) {
+  const Integer p = boost::multiprecision::pow(Integer(10), static_cast<unsigned>(e < 0 ? -e : e));
+  return e < 0 ? Rational(1) / Rational(p) : Rational(p);
+}
+
+// The smallest m * 10^e >= x with m in 1..9 (x > 0), as the text "me<e>" the options read exactly:
+// the tolerance a refusal suggests, 1.3e-6 -> 2e-6.
+std::string one_digit_up(const Rational& x) {
+  long e = static_cast<long>(std::floor(std::log10(x.convert_to<double>())));  // a guess, corrected exactly
+  while (power_of_ten(e) > x) --e;
+  while (power_of_ten(e + 1) <= x) ++e;
+  long m = 1;
+  while (Rational(m) * power_of_ten(e) < x) ++m;
+  if (m == 10) m = 1, ++e;
+  return std::to_string(m) + "e" + std::to_string(e);
+}
+
+struct RowName {
+  std::string what;                          // "the transition row T(.|s, a)"
+  const std::vector<std::string>* columns;  // the entries' names
+};
+
+// What check_rows needs from the whole file before it judges one row: the option a refusal names.
+struct FileFix {
+  Rational worst = 0;  // the largest |sum - 1| over the rows, as the file gives them
+  std::string worst_at;
+  std::string text() const {
+    if (worst > kMaxSuggestedTolerance)
+      return "pass {normalize} to divide each row by its exact sum (no {rationalize TOL} up to 1e-4 can: a row, at " +
+             worst_at + ", is " + three_digits(worst) + " from summing to 1), or correct the numbers";
+    return "pass {rationalize " + one_digit_up(worst) + "}, the smallest one-digit tolerance at least every row's "
+           "distance from summing to 1 (the farthest, at " + worst_at + ", is off by " + three_digits(worst) +
+           "), or {normalize} to divide each row by its exact sum, or correct the numbers";
+  }
+};
+
+// Rows whose simplest fractions missed 1 and took a remainder, for the report's note.
+struct Completions {
+  int rows = 0;
+  Rational largest = 0;
+  std::string largest_text;
+};
+
+void check_row(std::vector<Rational>& row, const std::string& file, const Where& at, const RowName& name,
+               const ImportOptions& options, const FileFix& fix, Completions& completed, ImportReport& report) {
+  const std::string place = at.text().empty() ? "the default" : at.text();
   Rational sum = 0;
   for (const auto& v : row) sum += v;
-  if (sum == 1) return;
   if (sum == 0)
-    throw InputError(file, at.text(), what + " is all zeros (or never given)" + (at.line == 0 ? " in the whole file" : ""),
+    throw InputError(file, at.text(), name.what + " is all zeros (or never given)" + (at.line == 0 ? " in the whole file" : ""),
                      "give the row; entries left out are 0");
-  if (options.normalize) {
-    Rational change = 0;
-    for (auto& v : row) {
-      Rational w = v / sum;
-      change = std::max(change, Rational(abs(w - v)));
-      v = w;
+  std::vector<Rational> out = row;
+  Rational out_sum = sum;
+  if (options.rationalize) {
+    out_sum = 0;
+    for (auto& v : out) out_sum += v = simplest_rational_within(v, *options.rationalize);
+  }
+  if (out_sum != 1) {
+    const Rational off = abs(sum - 1);  // the file's row is this far from the nearest distribution (L1)
+    if (options.rationalize && off <= *options.rationalize) {
+      // the remainder goes to one entry: the one it moves least from the file's number, among the
+      // file's nonzero entries (no new transition or observation) that stay in [0, 1]
+      const Rational remainder = 1 - out_sum;
+      std::size_t best = row.size();
+      Rational best_move = 0;
+      for (std::size_t k = 0; k < row.size(); ++k) {
+        const Rational moved = out[k] + remainder;
+        if (row[k] == 0 || moved < 0 || moved > 1) continue;
+        const Rational move = abs(moved - row[k]);
+        if (best == row.size() || move < best_move) best = k, best_move = move;
+      }
+      if (best == row.size())
+        throw InputError(file, at.text(), name.what + ": its simplest fractions within the tolerance sum to " +
+                                              out_sum.str() + ", and no entry can take the remainder and stay in [0, 1]",
+                         fix.text());
+      out[best] += remainder;
+      ++completed.rows;
+      if (abs(remainder) > completed.largest) {
+        completed.largest = abs(remainder);
+        completed.largest_text = three_digits(remainder) + ", to the entry '" + (*name.columns)[best] + "' of " +
+                                 name.what + " (at " + place + "): " + exact_and_about(row[best]) + " in the file, " +
+                                 exact_and_about(out[best]);
+      }
+    } else if (options.normalize) {
+      for (auto& v : out) v /= out_sum;
+    } else {
+      const std::string out_text = out_sum.str();
+      const std::string given =
+          options.rationalize ? "; {rationalize " + three_digits(*options.rationalize) +
+                                    "} is less than that, and its simplest fractions sum to " +
+                                    (out_text.size() <= 40 ? out_text + " (about " + approximately(out_sum) + ")"
+                                                           : "about " + approximately(out_sum))
+                              : "";
+      throw InputError(file, at.text(),
+                       name.what + " sums to " + sum.str() + " (about " + approximately(sum) + "), not exactly 1: " +
+                           three_digits(off) + " from 1" + given,
+                       fix.text());
     }
+  }
+  // every change is measured from the file's own number
+  for (std::size_t k = 0; k < row.size(); ++k) {
+    const Rational change = abs(out[k] - row[k]);
     if (change > report.largest_change) {
       report.largest_change = change;
-      report.largest_change_at = at.text();
+      report.largest_change_at = place + ": the entry '" + (*name.columns)[k] + "' of " + name.what;
     }
-    return;
   }
-  throw InputError(file, at.text(),
-                   what + " sums to " + sum.str() + " (about " + approximately(sum) + "), not exactly 1",
-                   "correct the numbers, or pass {rationalize 1e-6} to read each number as the simplest fraction "
-                   "within 1e-6 (0.333333 -> 1/3), or {normalize} to divide each row by its exact sum");
+  row = std::move(out);
 }
 }  // namespace
 
+std::string exact_and_about(const Rational& q) {
+  const std::string exact = q.str();
+  if (exact.size() > 24)
+    return "about " + three_digits(q) + " (rounded from an exact fraction of " + std::to_string(exact.size()) + " characters)";
+  return exact.find('/') == std::string::npos ? exact : exact + " (about " + three_digits(q) + ")";
+}
+
 void check_rows(ObserveActPomdp& p, const ImportOptions& options, ImportReport& report) {
-  check_row(p.start, p.file, p.start_at, "the start distribution", options, report);
-  for (std::size_t a = 0; a < p.actions.size(); ++a)
-    for (std::size_t s = 0; s < p.states.size(); ++s)
-      check_row(p.t[a][s], p.file, p.t_at[a][s],
-                "the transition row T(.|" + p.states[s] + ", " + p.actions[a] + ")", options, report);
-  for (std::size_t a = 0; a < p.actions.size(); ++a)
-    for (std::size_t s = 0; s < p.states.size(); ++s)
-      check_row(p.o[a][s], p.file, p.o_at[a][s],
-                "the observation row O(.|" + p.actions[a] + ", " + p.states[s] + ")", options, report);
+  const std::size_t N = p.states.size(), A = p.actions.size();
+  auto t_name = [&](std::size_t a, std::size_t s) {
+    return RowName{"the transition row T(.|" + p.states[s] + ", " + p.actions[a] + ")", &p.states};
+  };
+  auto o_name = [&](std::size_t a, std::size_t s) {
+    return RowName{"the observation row O(.|" + p.actions[a] + ", " + p.states[s] + ")", &p.observations};
+  };
+  // the farthest row from summing to 1, for the fix a refusal names
+  FileFix fix;
+  auto measure = [&](const std::vector<Rational>& row, const Where& at) {
+    Rational sum = 0;
+    for (const auto& v : row) sum += v;
+    // all-zero rows are refused on their own (no option gives them mass)
+    if (sum != 0 && abs(sum - 1) > fix.worst) fix.worst = abs(sum - 1), fix.worst_at = at.text();
+  };
+  measure(p.start, p.start_at);
+  for (std::size_t a = 0; a < A; ++a)
+    for (std::size_t s = 0; s < N; ++s) measure(p.t[a][s], p.t_at[a][s]), measure(p.o[a][s], p.o_at[a][s]);
+  Completions completed;
+  check_row(p.start, p.file, p.start_at, RowName{"the start distribution", &p.states}, options, fix, completed, report);
+  for (std::size_t a = 0; a < A; ++a)
+    for (std::size_t s = 0; s < N; ++s)
+      check_row(p.t[a][s], p.file, p.t_at[a][s], t_name(a, s), options, fix, completed, report);
+  for (std::size_t a = 0; a < A; ++a)
+    for (std::size_t s = 0; s < N; ++s)
+      check_row(p.o[a][s], p.file, p.o_at[a][s], o_name(a, s), options, fix, completed, report);
+  if (completed.rows > 0)
+    report.notes.push_back("{rationalize " + three_digits(*options.rationalize) + "}: in " + std::to_string(completed.rows) +
+                           (completed.rows == 1 ? " row" : " rows") +
+                           " the simplest fractions did not sum to 1 (the file's rows are within the tolerance of "
+                           "summing to 1): each such row's remainder went to the one entry it moves least; the largest "
+                           "remainder, " + completed.largest_text);
 }
 
 Model two_step_model(const ObserveActPomdp& p, ImportReport& report) {

@@ -21,23 +21,22 @@ struct Where {
   std::string text() const;
 };
 
-// The input's numbers, read exactly and then (ImportOptions::rationalize) replaced by the
-// simplest rational within the tolerance, with the change recorded in the report.
+// The input's numbers, read exactly: ImportOptions::rationalize acts on whole rows (check_rows),
+// where the row's own sum is known.
 class NumberReader {
  public:
-  NumberReader(std::string file, const ImportOptions& options, ImportReport& report)
-      : file_(std::move(file)), options_(options), report_(report) {}
+  explicit NumberReader(std::string file) : file_(std::move(file)) {}
   // A probability: a nonnegative decimal or integer (a fraction a/b too).
   Rational probability(const std::string& text, const Where& at, const std::string& what) const;
-  void record_change(const Rational& change, const Where& at) const;
   const std::string& file() const { return file_; }
-  const ImportOptions& options() const { return options_; }
 
  private:
   std::string file_;
-  const ImportOptions& options_;
-  ImportReport& report_;
 };
+
+// q exactly when short, with its three_digits beside it ("1/3000000 (about 3.33e-7)"), else the
+// decimal alone, said to be rounded: numbers for people in the report and in messages.
+std::string exact_and_about(const Rational& q);
 
 struct ObserveActPomdp {
   std::string file;
@@ -53,8 +52,11 @@ struct ObserveActPomdp {
   void resize();  // t, o and their places sized from the name lists, zero-filled
 };
 
-// Each row sums to exactly 1, or (ImportOptions::normalize) is divided by its sum; otherwise
-// an InputError naming the row's line, the exact sum and the fixes.
+// Each row sums to exactly 1 as read; or, with ImportOptions::rationalize TOL, its entries become
+// the simplest fractions within TOL and, when the file's row is within TOL of a distribution
+// (|sum - 1| <= TOL), the remainder 1 - (their sum) goes to the one entry it moves least; or
+// (ImportOptions::normalize) the row is divided by its sum. Otherwise an InputError naming the
+// row's line, the exact sum and the option that imports the file (computed from every row).
 void check_rows(ObserveActPomdp& p, const ImportOptions& options, ImportReport& report);
 
 
