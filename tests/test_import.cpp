@@ -804,3 +804,16 @@ TEST_CASE("a refusal's fix names the option that imports the file, computed from
   CHECK(suggested_tolerance(import_error(published_text("1d.pomdp"), false, ImportOptions{})) == "1e-6");
   CHECK(suggested_tolerance(import_error(published_text("4x4.95.POMDP"), false, ImportOptions{})) == "5e-6");
 }
+
+TEST_CASE("values: reward, rewards, cost and costs are read and ignored", "[import]") {
+  const std::string rest = "\nstates: 1\nactions: 1\nobservations: 1\nT: 0 identity\nO: 0 uniform\n";
+  for (const char* v : {"reward", "rewards", "cost", "costs"}) {
+    ImportReport r;
+    INFO(v);
+    CHECK_NOTHROW(import_cassandra_text(std::string("values: ") + v + rest, "f", ImportOptions{}, r));
+    CHECK(std::find(r.notes.begin(), r.notes.end(), std::string("values: ") + v +
+                                                         " read and ignored (apx computes entropies, not rewards)") != r.notes.end());
+  }
+  CHECK(import_error("values: points" + rest, false, ImportOptions{}).find("expected reward, rewards, cost or costs") !=
+        std::string::npos);
+}

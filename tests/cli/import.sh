@@ -16,6 +16,9 @@ check "import pomdp 1d --normalize: prints the largest change, exactly and in de
 check "import pomdp 1d --rationalize 1e-9 (too small): exit 2, the fix names --rationalize 1e-6, not the tolerance given" "[ $? -eq 2 ] && grep -q 'fix: pass --rationalize 1e-6,' $tmp/err && ! grep -q 'pass --rationalize 1e-9' $tmp/err && grep -q -- '--rationalize 1e-9 is less than that' $tmp/err"
 "$apx" import pomdp "$d/hallway.POMDP" --rationalize 1e-6 -o "$tmp/hall.json" >"$tmp/sum" 2>&1
 check "import pomdp hallway --rationalize 1e-6: rows that summed to 1 still do (a remainder placed, said), the change in decimal" "[ $? -eq 0 ] && grep -q 'the simplest fractions did not sum to 1' $tmp/sum && grep -q 'largest change to a number, from the file.s exact decimal: (an exact fraction of [0-9]* characters), about [0-9.]*e-[0-9]* (3 digits, rounded)' $tmp/sum"
+printf 'values: rewards\nstates: 1\nactions: 1\nobservations: 1\nT: 0 identity\nO: 0 uniform\n' >"$tmp/rewards.pomdp"
+"$apx" import pomdp "$tmp/rewards.pomdp" -o "$tmp/rewards.json" >"$tmp/sum" 2>&1
+check "import pomdp with values: rewards: exit 0, read and ignored with a note" "[ $? -eq 0 ] && grep -q 'note: values: rewards read and ignored' $tmp/sum"
 # every published file imports as published, or its refusal names the line and an option with
 # which it imports (mini-hall2 alone is malformed: no option helps, the error names line 54)
 for f in "$d"/*.pomdp "$d"/*.POMDP "$d"/*.drn; do

@@ -2,7 +2,7 @@
 // preamble (discount, values, states, actions, observations: a count or a name list), the
 // optional start (a vector, a state, uniform, include:/exclude: lists), then T:, O: and R:
 // specifications in entry, row and matrix forms with `*` wildcards, later ones overriding
-// earlier ones. R: and discount: are read past and ignored (apx has no rewards).
+// earlier ones. R:, discount: and values: are read past and ignored (apx has no rewards).
 #include <algorithm>
 #include <cctype>
 
@@ -157,9 +157,12 @@ class Parser {
         report_.notes.push_back("discount: " + v.text + " read and ignored (apx's horizon is finite: --horizon)");
       } else if (t.text == "values") {
         i_ += 2;
+        // pomdp-solve's grammar has reward and cost; POMDPFiles.jl also reads rewards and costs
         const Token& v = take("reward or cost");
-        if (v.text != "reward" && v.text != "cost")
-          fail(v.at, "expected reward or cost after values:, found '" + excerpt(v.text) + "'", "write values: reward");
+        if (v.text != "reward" && v.text != "rewards" && v.text != "cost" && v.text != "costs")
+          fail(v.at, "expected reward, rewards, cost or costs after values:, found '" + excerpt(v.text) + "'",
+               "write values: reward");
+        report_.notes.push_back("values: " + v.text + " read and ignored (apx computes entropies, not rewards)");
       } else if (t.text == "states" || t.text == "actions" || t.text == "observations") {
         i_ += 2;
         names(t, t.text == "states" ? p_.states : t.text == "actions" ? p_.actions : p_.observations);
