@@ -817,3 +817,28 @@ TEST_CASE("values: reward, rewards, cost and costs are read and ignored", "[impo
   CHECK(import_error("values: points" + rest, false, ImportOptions{}).find("expected reward, rewards, cost or costs") !=
         std::string::npos);
 }
+
+TEST_CASE("DRN: interval probabilities are refused with their token and line; missing-action notes in the singular", "[import]") {
+  // Storm's interval models: the token, its line and what is not supported
+  std::string maze = published_text("maze2_sl0.drn");
+  const auto k = maze.find("\t\t2 : 1\n");
+  REQUIRE(k != std::string::npos);
+  const int line = 1 + static_cast<int>(std::count(maze.begin(), maze.begin() + static_cast<long>(k), '\n'));
+  const std::string e = import_error(maze.replace(k, 8, "\t\t2 : [0.1, 0.2]\n"), true, ImportOptions{});
+  INFO(e);
+  CHECK(e.find("at line " + std::to_string(line) + ", column 7") != std::string::npos);
+  CHECK(e.find("'[0.1, 0.2]'") != std::string::npos);
+  CHECK(e.find("interval models are not supported") != std::string::npos);
+  std::string typed = published_text("maze2_sl0.drn");
+  typed.replace(typed.find("@value_type: double"), 19, "@value_type: double-interval");
+  CHECK(import_error(typed, true, ImportOptions{}).find("interval models are not supported") != std::string::npos);
+  // the missing-action notes count states in the singular and the plural
+  ImportReport r;
+  import_drn(shared_path("data/pomdp/maze2_sl0.drn"), ImportOptions{Rational(1, 1000000000), false}, r);
+  auto noted = [&](const std::string& start) {
+    return std::any_of(r.notes.begin(), r.notes.end(), [&](const std::string& n) { return n.rfind(start, 0) == 0; });
+  };
+  CHECK(noted("1 state does not offer action 'east' (14)"));
+  CHECK(noted("13 states do not offer action 'done'"));
+  CHECK_FALSE(noted("1 states"));
+}

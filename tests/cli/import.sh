@@ -19,6 +19,9 @@ check "import pomdp hallway --rationalize 1e-6: rows that summed to 1 still do (
 printf 'values: rewards\nstates: 1\nactions: 1\nobservations: 1\nT: 0 identity\nO: 0 uniform\n' >"$tmp/rewards.pomdp"
 "$apx" import pomdp "$tmp/rewards.pomdp" -o "$tmp/rewards.json" >"$tmp/sum" 2>&1
 check "import pomdp with values: rewards: exit 0, read and ignored with a note" "[ $? -eq 0 ] && grep -q 'note: values: rewards read and ignored' $tmp/sum"
+sed 's/^\t\t2 : 1$/\t\t2 : [0.1, 0.2]/' "$d/maze2_sl0.drn" >"$tmp/interval.drn"
+"$apx" import drn "$tmp/interval.drn" -o "$tmp/interval.json" >/dev/null 2>"$tmp/err"
+check "import drn with an interval probability: exit 2 naming the line, the token and that intervals are not supported" "[ $? -eq 2 ] && grep -q 'interval.drn: at line [0-9]*, column 7: the transition probability .\[0.1, 0.2\]. is an interval: interval models are not supported' $tmp/err"
 # every published file imports as published, or its refusal names the line and an option with
 # which it imports (mini-hall2 alone is malformed: no option helps, the error names line 54)
 for f in "$d"/*.pomdp "$d"/*.POMDP "$d"/*.drn; do

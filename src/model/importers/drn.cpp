@@ -112,6 +112,9 @@ class DrnParser {
                                                    : "export the model as a POMDP");
         } else if (section == "@value_type:") {
           const std::string v = w.size() > 1 ? w[1] : "";
+          if (v.find("interval") != std::string::npos)
+            fail(line_no_, "@value_type: " + v + ": interval models are not supported (apx needs one probability per transition)",
+                 "instantiate the intervals and export with double or rational values");
           if (v != "double" && v != "rational" && v != "exact")
             fail(line_no_, "@value_type: " + v + " is not a number type apx reads (intervals and rational functions are not)",
                  "export with double or rational values");
@@ -186,6 +189,17 @@ class DrnParser {
           fail(line_no_, "expected 'state ...', 'action ...' or 'TARGET : PROBABILITY', found '" + excerpt(line) + "'", "check the line");
         if (states_.empty() || states_.back().choices.empty())
           fail(line_no_, "a transition before any action", "transitions follow their action line");
+        // an interval [lo, hi] (Storm's interval models): without_brackets took it for rewards
+        const auto raw_colon = line.find(':');
+        const auto raw_value = raw_colon == std::string::npos ? std::string::npos : line.find_first_not_of(" \t", raw_colon + 1);
+        if (raw_value != std::string::npos && line[raw_value] == '[') {
+          const auto close = line.find(']', raw_value);
+          fail(line_no_,
+               "the transition probability '" +
+                   excerpt(line.substr(raw_value, close == std::string::npos ? std::string::npos : close - raw_value + 1)) +
+                   "' is an interval: interval models are not supported (apx needs one probability per transition)",
+               "instantiate the intervals (one number each) before exporting the POMDP", static_cast<int>(raw_value) + 1);
+        }
         const std::string target = joined.substr(0, colon);
         if (!is_count(target)) fail(line_no_, "the target '" + excerpt(target) + "' is not a state number", "write TARGET : PROBABILITY");
         std::string value = joined.substr(colon + 1);
@@ -316,7 +330,8 @@ class DrnParser {
       std::string list;
       for (std::size_t k = 0; k < ids.size() && k < 6; ++k) list += (k ? ", " : "") + std::to_string(ids[k]);
       if (ids.size() > 6) list += ", ...";
-      report_.notes.push_back(std::to_string(ids.size()) + " states do not offer action '" + action + "' (" + list +
+      report_.notes.push_back(std::to_string(ids.size()) + (ids.size() == 1 ? " state does not" : " states do not") +
+                              " offer action '" + action + "' (" + list +
                               "): there apx makes it a self-loop ({missing_actions refuse} refuses instead)");
     }
   }
