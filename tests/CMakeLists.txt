@@ -20,6 +20,9 @@ foreach(tag closed-form bruteforce modes arithmetic finite-difference inputs est
   add_test(NAME unit-${tag} COMMAND apx_tests "[${tag}]")
   apx_test_tier(unit-${tag} "fast;sanitize" 300)
 endforeach()
+# hallway's brute force at file horizon 3 (about 10 s): too long for the fast tier and its sanitizer runs
+add_test(NAME unit-import-slow COMMAND apx_tests "[import-slow]")
+apx_test_tier(unit-import-slow slow 300)
 # The command line by topic (tests/cli/TOPIC.sh, sharing tests/cli/common.sh): topic, tier, timeout.
 foreach(entry errors:fast,sanitize:120 verify:fast:300 sample:fast,sanitize:60 auto:slow:600 optimize:fast:300
               bench:fast:120 readme:fast,sanitize:60 interrupt:fast,sanitize:60 gridworld:fast,sanitize:120

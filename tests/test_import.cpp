@@ -2,6 +2,9 @@
 // against a direct implementation of each file's own semantics (act, move, observe the new
 // state); the real published files; rationalize and normalize; malformed files.
 #include <catch2/catch.hpp>
+#include <mpfi.h>
+#include <mpfr.h>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -11,6 +14,7 @@
 #include <random>
 #include <sstream>
 #include <tuple>
+#include <type_traits>
 
 #include <nlohmann/json.hpp>
 
@@ -700,6 +704,101 @@ FilePomdp published_tables(const std::string& text, const std::optional<Rational
   return f;
 }
 
+// Every action/observation sequence y = (a_0, z_1, ..., a_{T-1}, z_T) of the file under the
+// uniform memory-0 policy, enumerated on the file's matrices: leaf(P(s0, y) for each s0) for each
+// y with mass. A depth-first walk keeping P(s0, s_t, prefix) for the pairs with mass; the last
+// step sums out the last state at once, through step[a][s][z] = sum_u T(u|s, a) O(z|a, u) / |A|.
+template <class Num>
+void each_file_sequence(const FilePomdp& f, int T, const std::function<void(const std::vector<Num>&)>& leaf) {
+  auto num = [](const Rational& q) {
+    if constexpr (std::is_same_v<Num, double>) return q.convert_to<double>();
+    else return q;
+  };
+  struct Mass {
+    int s0, s;
+    Num p;
+  };
+  // the moves T(u|s, a) / |A| with mass, and the last steps' (z, sum_u T(u|s, a) O(z|a, u) / |A|) with mass
+  std::vector<std::vector<std::vector<std::pair<int, Num>>>> move(f.A, std::vector<std::vector<std::pair<int, Num>>>(f.N)),
+      last(f.A, std::vector<std::vector<std::pair<int, Num>>>(f.N));
+  for (int a = 0; a < f.A; ++a)
+    for (int s = 0; s < f.N; ++s) {
+      for (int u = 0; u < f.N; ++u)
+        if (f.t[a][s][u] != 0) move[a][s].emplace_back(u, num(f.t[a][s][u] / f.A));
+      for (int z = 0; z < f.Z; ++z) {
+        Rational p = 0;
+        for (int u = 0; u < f.N; ++u) p += f.t[a][s][u] * f.o[a][u][z];
+        if (p != 0) last[a][s].emplace_back(z, num(p / f.A));
+      }
+    }
+  std::vector<Mass> level;
+  for (int s = 0; s < f.N; ++s)
+    if (f.start[s] != 0) level.push_back({s, s, num(f.start[s])});
+  std::vector<Num> moved(static_cast<std::size_t>(f.N * f.N), Num(0)), by_z_s0(static_cast<std::size_t>(f.Z * f.N), Num(0));
+  std::vector<int> touched;
+  std::function<void(const std::vector<Mass>&, int)> walk = [&](const std::vector<Mass>& node, int t) {
+    for (int a = 0; a < f.A; ++a) {
+      if (t + 1 == T) {  // the last step: P(s0, y z) for every z at once
+        for (const Mass& m : node)
+          for (const auto& [z, p] : last[a][m.s]) by_z_s0[z * f.N + m.s0] += m.p * p;
+        for (int z = 0; z < f.Z; ++z) {
+          std::vector<Num> by_s0(by_z_s0.begin() + z * f.N, by_z_s0.begin() + (z + 1) * f.N);
+          std::fill(by_z_s0.begin() + z * f.N, by_z_s0.begin() + (z + 1) * f.N, Num(0));
+          if (std::any_of(by_s0.begin(), by_s0.end(), [](const Num& p) { return p != 0; })) leaf(by_s0);
+        }
+        continue;
+      }
+      touched.clear();
+      for (const Mass& m : node)
+        for (const auto& [u, p] : move[a][m.s]) {
+          const int k = m.s0 * f.N + u;
+          if (moved[k] == 0) touched.push_back(k);
+          moved[k] += m.p * p;
+        }
+      std::vector<Mass> after;
+      for (int k : touched) after.push_back({k / f.N, k % f.N, moved[k]}), moved[k] = 0;
+      for (int z = 0; z < f.Z; ++z) {
+        std::vector<Mass> child;
+        for (const Mass& m : after)
+          if (f.o[a][m.s][z] != 0) child.push_back({m.s0, m.s, m.p * num(f.o[a][m.s][z])});
+        if (!child.empty()) walk(child, t + 1);
+      }
+    }
+  };
+  walk(level, 0);
+}
+
+// H(S0 | Y) in bits of the file at horizon T, as an MPFI interval at 256 bits over the exact
+// joint probabilities (so a certified reference, independent of the engine's logarithms).
+std::pair<Rational, Rational> file_entropy_certified(const FilePomdp& f, int T) {
+  mpfi_t sum, x;
+  mpfi_init2(sum, 256);
+  mpfi_init2(x, 256);
+  mpfi_set_ui(sum, 0);
+  each_file_sequence<Rational>(f, T, [&](const std::vector<Rational>& by_s0) {
+    Rational py = 0;
+    for (const auto& p : by_s0) py += p;
+    for (const auto& p : by_s0) {
+      if (p == 0) continue;
+      const Rational ratio = py / p;
+      mpfi_set_q(x, ratio.backend().data());
+      mpfi_log2(x, x);
+      mpfi_mul_q(x, x, p.backend().data());
+      mpfi_add(sum, sum, x);
+    }
+  });
+  mpfr_t end;
+  mpfr_init2(end, 256);
+  Rational lo, hi;
+  mpfi_get_left(end, sum);
+  mpfr_get_q(lo.backend().data(), end);
+  mpfi_get_right(end, sum);
+  mpfr_get_q(hi.backend().data(), end);
+  mpfr_clear(end);
+  mpfi_clear(x);
+  mpfi_clear(sum);
+  return {lo, hi};
+}
 }  // namespace
 
 TEST_CASE("--rationalize keeps every row the file gives within the tolerance summing to exactly 1", "[import]") {
@@ -841,4 +940,73 @@ TEST_CASE("DRN: interval probabilities are refused with their token and line; mi
   CHECK(noted("1 state does not offer action 'east' (14)"));
   CHECK(noted("13 states do not offer action 'done'"));
   CHECK_FALSE(noted("1 states"));
+}
+
+namespace {
+// A published file imported with the options it needs and its H(S0 | Y) at file horizons 1..3
+// under the uniform memory-0 policy (apx: memory 0, uniform; horizon 2T - 1), against the
+// brute force on the test's own reading of the file.
+void check_published_against_brute_force(const std::string& name, const std::string& text,
+                                         const std::optional<Rational>& rationalize) {
+  ImportReport r;
+  const Model m = import_cassandra_text(text, name, ImportOptions{rationalize, false}, r);
+  const FilePomdp f = published_tables(text, rationalize);
+  REQUIRE(m.n_actions() == f.A);
+  for (int T = 1; T <= 3; ++T) {
+    const auto [lo, hi] = file_entropy_certified(f, T);
+    EngineOptions o = options(2 * T - 1, Arithmetic::Exact, Mode::Merged);
+    o.gradient = false;
+    const EngineResult e = evaluate(m, uniform_probabilities(m), o);
+    INFO(name << " T=" << T << ": brute force [" << lo.convert_to<double>() << ", " << hi.convert_to<double>() << "], apx ["
+              << e.entropy.lower << ", " << e.entropy.upper << "]");
+    CHECK(hi - lo < *parse_rational("1e-60"));
+    // both enclose the true value: they meet, and the brute force's (1e-60 wide) is a point to them
+    CHECK(lower_q(e.entropy) <= hi);
+    CHECK(lo <= upper_q(e.entropy));
+  }
+}
+}  // namespace
+
+TEST_CASE("the published network, 4x3, cheese, shuttle and 4x4 files: H(S0|Y) at file horizons 1-3 against a brute force",
+          "[import]") {
+  check_published_against_brute_force("network.POMDP", published_text("network.POMDP"), std::nullopt);
+  check_published_against_brute_force("4x3.95.POMDP", published_text("4x3.95.POMDP"), std::nullopt);
+  check_published_against_brute_force("cheese.95.POMDP", published_text("cheese.95.POMDP"), std::nullopt);
+  // shuttle starts in one state (H = 0); with a uniform start it is a real case
+  check_published_against_brute_force("shuttle.95.POMDP", published_text("shuttle.95.POMDP"), std::nullopt);
+  std::string shuttle = published_text("shuttle.95.POMDP");
+  const auto k = shuttle.find("start:");
+  shuttle.replace(k, shuttle.find("\n\n", k) - k, "start: uniform");
+  check_published_against_brute_force("shuttle.95.POMDP (start: uniform)", shuttle, std::nullopt);
+  // 4x4's 0.066667 need the tolerance its refusal names
+  const std::string tol = suggested_tolerance(import_error(published_text("4x4.95.POMDP"), false, ImportOptions{}));
+  REQUIRE(tol == "5e-6");
+  check_published_against_brute_force("4x4.95.POMDP", published_text("4x4.95.POMDP"), *parse_rational(tol));
+}
+
+// hallway: 60 states, 5 actions, 21 observations, about 5e5 sequences at file horizon 3. apx in
+// bounds mode (certified double intervals, enclosures about 1e-13 wide); the brute force in
+// doubles. Its error: each P(s0, y) is a sum of products of at most 7 factors over 3 steps (a few
+// hundred roundings at most, relative error below 1e-13), and sum_y,s0 P |log2(P(y)/P)| is
+// H <= log2(56) < 6 bits, so the doubles are within 1e-11 bits of the exact sum: 1e-10 allowed.
+TEST_CASE("the published hallway file: H(S0|Y) at file horizons 1-3 against a brute force in doubles", "[import-slow]") {
+  const std::string text = published_text("hallway.POMDP");
+  ImportReport r;
+  const Model m = import_cassandra_text(text, "hallway.POMDP", ImportOptions{}, r);
+  const FilePomdp f = published_tables(text);
+  REQUIRE((f.N == 60 && f.A == 5 && f.Z == 21));
+  for (int T = 1; T <= 3; ++T) {
+    double h = 0;
+    each_file_sequence<double>(f, T, [&](const std::vector<double>& by_s0) {
+      double py = 0;
+      for (double p : by_s0) py += p;
+      for (double p : by_s0)
+        if (p > 0) h += p * std::log2(py / p);
+    });
+    EngineOptions o = options(2 * T - 1, Arithmetic::Interval, Mode::Bounds, 2);
+    o.gradient = false;
+    const EngineResult e = evaluate(m, uniform_probabilities(m), o);
+    INFO("T=" << T << ": brute force " << h << ", apx [" << e.entropy.lower << ", " << e.entropy.upper << "]");
+    CHECK(encloses(e.entropy, Rational(h), Rational(1, 10000000000)));
+  }
 }
