@@ -940,6 +940,9 @@ TEST_CASE("DRN: interval probabilities are refused with their token and line; mi
   CHECK(noted("1 state does not offer action 'east' (14)"));
   CHECK(noted("13 states do not offer action 'done'"));
   CHECK_FALSE(noted("1 states"));
+  // a file given to the other reader: refused naming the reader that reads it
+  CHECK(import_error(published_text("maze2_sl0.drn"), false, ImportOptions{}).find("(apx import drn)") != std::string::npos);
+  CHECK(import_error(published_text("tiger.symbolic.pomdp"), true, ImportOptions{}).find("(apx import pomdp)") != std::string::npos);
 }
 
 namespace {

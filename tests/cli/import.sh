@@ -25,8 +25,10 @@ check "import drn with an interval probability: exit 2 naming the line, the toke
 # every published file imports as published, or its refusal names the line and an option with
 # which it imports (mini-hall2 alone is malformed: no option helps, the error names line 54)
 for f in "$d"/*.pomdp "$d"/*.POMDP "$d"/*.drn; do
-  kind=pomdp; case "$f" in *.drn) kind=drn;; esac
+  kind=pomdp other=drn; case "$f" in *.drn) kind=drn other=pomdp;; esac
   name=$(basename "$f")
+  "$apx" import $other "$f" -o "$tmp/p.json" >/dev/null 2>"$tmp/err"
+  check "import $other $name (the other format): exit 2 naming a line and apx import $kind, no file" "[ $? -eq 2 ] && grep -q ': at line [0-9]*' $tmp/err && grep -q '(apx import $kind)' $tmp/err && [ ! -e $tmp/p.json ]"
   "$apx" import $kind "$f" -o "$tmp/p.json" >/dev/null 2>"$tmp/err"
   rc=$?
   opt=$(grep -o '(fix: pass --rationalize [0-9e.-]*\|(fix: pass --normalize' "$tmp/err" | sed 's/(fix: pass //')

@@ -72,7 +72,13 @@ class Parser {
   ObserveActPomdp parse() {
     p_.file = file_;
     preamble();
-    if (p_.states.empty()) fail(here(), "the preamble has no states: line", "begin the file with states:, actions: and observations:");
+    // a DRN file given to this reader begins with Storm's // comments or @type
+    const bool drn = !tokens_.empty() && (tokens_[0].text.rfind("//", 0) == 0 || tokens_[0].text.rfind("@", 0) == 0);
+    if (p_.states.empty())
+      fail(here(), "the preamble has no states: line",
+           drn ? "this looks like a Storm DRN file (it begins with " + excerpt(tokens_[0].text) +
+                     "): read it with the DRN importer (apx import drn)"
+               : "begin the file with states:, actions: and observations:");
     if (p_.actions.empty()) fail(here(), "the preamble has no actions: line", "add actions: N or actions: a b c");
     if (p_.observations.empty()) fail(here(), "the preamble has no observations: line", "add observations: N or a name list");
     const double n = static_cast<double>(p_.states.size()), a = static_cast<double>(p_.actions.size()),

@@ -143,7 +143,10 @@ class DrnParser {
       if (section == "@nr_choices" && !is_count(w[0])) fail(line_no_, "@nr_choices is not a count: '" + excerpt(w[0]) + "'", "give the number of choices");
       if (section == "@nr_choices") declared_choices_ = std::stol(w[0]);
     }
-    fail(line_no_, "the file ends before @model", "a DRN file has a header and then @model");
+    fail(line_no_, "the file ends before @model",
+         type_.empty() ? "no @type: line either, so this is not a DRN file; a Cassandra .pomdp file is read by the .pomdp "
+                         "importer (apx import pomdp)"
+                       : "a DRN file has a header and then @model");
   }
 
   void model() {
