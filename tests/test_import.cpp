@@ -880,6 +880,10 @@ TEST_CASE("a refusal's fix names the option that imports the file, computed from
   // a tolerance covers the farthest row of the file, not only the first one refused
   CHECK(suggested_tolerance(import_error(head + "0.3333337 0.3333337 0.3333339\nT: 0\n1 0 0\n0 1 0\n0.5 0.499985 0\nO: 0 uniform\n",
                                          false, ImportOptions{})) == "2e-5");
+  // below what a double holds: the tolerance is still exact
+  const std::string tiny = import_error(head + "0.5 0.5 0." + std::string(401, '0') + "1" + body, false, ImportOptions{});
+  CHECK(suggested_tolerance(tiny) == "1e-402");
+  CHECK(tiny.find("not exactly 1: 1e-402 from 1") != std::string::npos);
   // far from 1: no tolerance up to 1e-4 would do, the fix is --normalize
   const std::string far = import_error(head + "0.3 0.3 0.3" + body, false, ImportOptions{Rational(1, 1000000), false});
   CHECK(suggested_tolerance(far).empty());

@@ -1,7 +1,8 @@
 #include "observe_act.hpp"
 
+#include <mpfr.h>
+
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -56,8 +57,13 @@ std::string dummy_observation_name(const std::vector<std::string>& file_observat
 }
 
 std::string three_digits(const Rational& q) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.3g", q.convert_to<double>());
+  // MPFR, not a double: a row can be 1e-400 from 1 (exponents up to 1e5 are read)
+  mpfr_t x;
+  mpfr_init2(x, 64);
+  mpfr_set_q(x, q.backend().data(), MPFR_RNDN);
+  char buf[64];
+  mpfr_snprintf(buf, sizeof buf, "%.3Rg", x);
+  mpfr_clear(x);
   std::string s = buf;  // "3.33e-07" -> "3.33e-7", as options are written
   const auto e = s.find('e');
   if (e != std::string::npos) {
@@ -117,7 +123,9 @@ Rational power_of_ten(long e) {
 // The smallest m * 10^e >= x with m in 1..9 (x > 0), as the text "me<e>" the options read exactly:
 // the tolerance a refusal suggests, 1.3e-6 -> 2e-6.
 std::string one_digit_up(const Rational& x) {
-  long e = static_cast<long>(std::floor(std::log10(x.convert_to<double>())));  // a guess, corrected exactly
+  // a guess from the digits (a double underflows below 1e-308), corrected exactly
+  long e = static_cast<long>(mpz_sizeinbase(mpq_numref(x.backend().data()), 10)) -
+           static_cast<long>(mpz_sizeinbase(mpq_denref(x.backend().data()), 10));
   while (power_of_ten(e) > x) --e;
   while (power_of_ten(e + 1) <= x) ++e;
   long m = 1;
