@@ -58,7 +58,8 @@ void run_import(const ImportArgs& a, bool drn) {
   // the exact change, when short, with a decimal beside it (a raw 67-digit fraction tells nobody its size)
   const std::string exact = report.largest_change.str();
   log << "largest change to a number, from the file's exact decimal: "
-      << (exact.size() <= 24 ? exact + " exactly" : std::string("(an exact fraction of ") + std::to_string(exact.size()) + " characters)")
+      << (exact.size() <= 24 ? exact + " exactly"
+                             : "(an exact fraction of " + std::to_string(exact.size()) + " characters)")
       << (report.largest_change == 0 ? "" : ", about " + three_digits(report.largest_change) + " (3 digits, rounded)")
       << (report.largest_change_at.empty() ? "" : " (at " + with_flags(report.largest_change_at) + ")")
       << (options.rationalize || options.normalize ? "" : " (every decimal read exactly)") << "\n";

@@ -28,7 +28,9 @@ namespace apx {
 // How the importer treats the file's decimals (read exactly by default).
 struct ImportOptions {
   // Replace each number by the simplest rational within this distance (0.15000000000000002 ->
-  // 3/20 for 1e-9): the fraction with the smallest denominator in [x - tol, x + tol].
+  // 3/20 for 1e-9): the fraction with the smallest denominator in [x - tol, x + tol]. A row the
+  // file gives within tol of summing to 1 then sums to exactly 1: the remainder goes to the entry
+  // it moves least (observe_act.hpp's check_rows), and the report says so.
   std::optional<Rational> rationalize;
   // Divide each row (start, T(.|s, a), O(.|a, s')) by its exact sum.
   bool normalize = false;
