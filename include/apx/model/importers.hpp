@@ -28,7 +28,9 @@ namespace apx {
 // How the importer treats the file's decimals (read exactly by default).
 struct ImportOptions {
   // Replace each number by the simplest rational within this distance (0.15000000000000002 ->
-  // 3/20 for 1e-9): the fraction with the smallest denominator in [x - tol, x + tol].
+  // 3/20 for 1e-9): the fraction with the smallest denominator in [x - tol, x + tol]. A row the
+  // file gives within tol of summing to 1 then sums to exactly 1: the remainder goes to the entry
+  // it moves least (observe_act.hpp's check_rows), and the report says so.
   std::optional<Rational> rationalize;
   // Divide each row (start, T(.|s, a), O(.|a, s')) by its exact sum.
   bool normalize = false;
@@ -49,6 +51,10 @@ struct ImportReport {
 // The simplest rational in [x - tol, x + tol] (smallest denominator, then smallest numerator);
 // exact, tol >= 0.
 Rational simplest_rational_within(const Rational& x, const Rational& tol);
+
+// q in decimal with 3 significant digits, rounded from the exact value ("3.33e-7"): how the
+// importers' report and messages show changes and distances beside (or instead of) long fractions.
+std::string three_digits(const Rational& q);
 
 // Throw InputError naming FILE, the line and column, what was expected and the fix.
 Model import_cassandra(const std::string& file, const ImportOptions& options, ImportReport& report);

@@ -2,7 +2,7 @@
 // preamble (discount, values, states, actions, observations: a count or a name list), the
 // optional start (a vector, a state, uniform, include:/exclude: lists), then T:, O: and R:
 // specifications in entry, row and matrix forms with `*` wildcards, later ones overriding
-// earlier ones. R: and discount: are read past and ignored (apx has no rewards).
+// earlier ones. R:, discount: and values: are read past and ignored (apx has no rewards).
 #include <algorithm>
 #include <cctype>
 
@@ -66,13 +66,19 @@ bool is_integer(const std::string& s) {
 
 class Parser {
  public:
-  Parser(const std::string& text, const std::string& file, const ImportOptions& options, ImportReport& report)
-      : file_(file), tokens_(tokenize(text, file)), numbers_(file, options, report), report_(report) {}
+  Parser(const std::string& text, const std::string& file, ImportReport& report)
+      : file_(file), tokens_(tokenize(text, file)), numbers_(file), report_(report) {}
 
   ObserveActPomdp parse() {
     p_.file = file_;
     preamble();
-    if (p_.states.empty()) fail(here(), "the preamble has no states: line", "begin the file with states:, actions: and observations:");
+    // a DRN file given to this reader begins with Storm's // comments or @type
+    const bool drn = !tokens_.empty() && (tokens_[0].text.rfind("//", 0) == 0 || tokens_[0].text.rfind("@", 0) == 0);
+    if (p_.states.empty())
+      fail(here(), "the preamble has no states: line",
+           drn ? "this looks like a Storm DRN file (it begins with " + excerpt(tokens_[0].text) +
+                     "): read it with the DRN importer (apx import drn)"
+               : "begin the file with states:, actions: and observations:");
     if (p_.actions.empty()) fail(here(), "the preamble has no actions: line", "add actions: N or actions: a b c");
     if (p_.observations.empty()) fail(here(), "the preamble has no observations: line", "add observations: N or a name list");
     const double n = static_cast<double>(p_.states.size()), a = static_cast<double>(p_.actions.size()),
@@ -157,9 +163,12 @@ class Parser {
         report_.notes.push_back("discount: " + v.text + " read and ignored (apx's horizon is finite: --horizon)");
       } else if (t.text == "values") {
         i_ += 2;
+        // pomdp-solve's grammar has reward and cost; POMDPFiles.jl also reads rewards and costs
         const Token& v = take("reward or cost");
-        if (v.text != "reward" && v.text != "cost")
-          fail(v.at, "expected reward or cost after values:, found '" + excerpt(v.text) + "'", "write values: reward");
+        if (v.text != "reward" && v.text != "rewards" && v.text != "cost" && v.text != "costs")
+          fail(v.at, "expected reward, rewards, cost or costs after values:, found '" + excerpt(v.text) + "'",
+               "write values: reward");
+        report_.notes.push_back("values: " + v.text + " read and ignored (apx computes entropies, not rewards)");
       } else if (t.text == "states" || t.text == "actions" || t.text == "observations") {
         i_ += 2;
         names(t, t.text == "states" ? p_.states : t.text == "actions" ? p_.actions : p_.observations);
@@ -349,7 +358,7 @@ class Parser {
 
 Model import_cassandra_text(const std::string& text, const std::string& file, const ImportOptions& options,
                             ImportReport& report) {
-  ObserveActPomdp p = Parser(text, file, options, report).parse();
+  ObserveActPomdp p = Parser(text, file, report).parse();
   return importers::finish(p, options, report);
 }
 
