@@ -2,6 +2,18 @@
 #include "common.hpp"
 
 namespace apx::python {
+namespace {
+// An imported model's file horizon beside apx's (model.hpp's file_horizon_json), as a dict:
+// horizon (math.inf at the infinite one), whole_file_steps, text.
+py::dict file_horizon_dict(const Model& m, int horizon) {
+  const nlohmann::json f = file_horizon_json(m, horizon);
+  py::dict d;
+  d["horizon"] = f["horizon"].is_string() ? py::object(py::float_(INFINITY)) : py::object(py::int_(f["horizon"].get<int>()));
+  d["whole_file_steps"] = f["whole_file_steps"].get<bool>();
+  d["text"] = f["text"].get<std::string>();
+  return d;
+}
+}  // namespace
 
 void bind_exact(py::module_& mod) {
   mod.def(
@@ -42,14 +54,7 @@ void bind_exact(py::module_& mod) {
         d["sequences"] = r.sequences;
         d["seconds"] = r.seconds;
         d["entropy"] = enclosure_dict(r.entropy);
-        if (m.file_first_observe_step >= 0) {  // an imported model: its file horizon beside apx's
-          const nlohmann::json f = file_horizon_json(m, r.horizon);
-          py::dict fh;
-          fh["horizon"] = f["horizon"].is_string() ? py::object(py::float_(INFINITY)) : py::object(py::int_(f["horizon"].get<int>()));
-          fh["whole_file_steps"] = f["whole_file_steps"].get<bool>();
-          fh["text"] = f["text"].get<std::string>();
-          d["file_horizon"] = fh;
-        }
+        if (m.file_first_observe_step >= 0) d["file_horizon"] = file_horizon_dict(m, r.horizon);
         if (r.frontier.used) {  // bounds past the horizon that fits (BoundsOptions::frontier)
           const FrontierReport& f = r.frontier;
           py::dict b;
