@@ -168,6 +168,7 @@ void plot_beliefs(const BeliefsArgs& a, const std::vector<std::string>& labels, 
 void run_beliefs(const BeliefsArgs& a) {
   Model m = load_model(a.model);
   Policy p = load_policy(a.policy, m);
+  note_file_horizon(m, parse_horizon(a.horizon));
   std::vector<Policy> policies{p};
   std::vector<std::string> labels{a.label};
   if (!a.compare.empty()) {

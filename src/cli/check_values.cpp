@@ -83,6 +83,7 @@ void add_check_values(CLI::App& app) {
     Policy p = load_policy(args->policy, m);
     CheckValuesOptions o;
     o.horizon = parse_horizon(args->horizon);
+    note_file_horizon(m, o.horizon);
     o.log2 = args->log_base == "2";
     o.tolerance = args->tolerance;
     o.require = args->require;

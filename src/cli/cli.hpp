@@ -55,6 +55,9 @@ int parse_horizon(const std::string& text, bool infinite = false);
 std::string horizon_text(int horizon);
 // The same in JSON: the number, or the string "inf".
 nlohmann::json horizon_json(int horizon);
+// For an imported model, "note: imported model: file horizon ..." (file_horizon_text) on
+// standard error: the commands whose standard output is a CSV or a fixed table say it there.
+void note_file_horizon(const Model& m, int horizon);
 CLI::Validator positive_finite();
 // A finite number > 0; with zero_means_none, >= 0 (0: no limit).
 CLI::Validator finite_number(bool zero_means_none);

@@ -67,6 +67,7 @@ void read_estimates(const std::string& file, std::vector<double>& x, std::vector
 
 int run_crosscheck(const CrosscheckArgs& a) {
   Model m = load_model(a.model);
+  note_file_horizon(m, parse_horizon(a.horizon));
   if (!a.trajectory.file.empty()) {
     if (!a.policy.empty() || !a.estimates.empty())
       throw InputError("", "--trajectory", "takes no POLICY and no --estimates", "drop them, or drop --trajectory");

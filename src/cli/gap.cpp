@@ -193,6 +193,7 @@ void plot_gap(const GapArgs& a, const Model& m, const std::vector<GapColumn>& co
 void run_gap(const GapArgs& a) {
   if (!a.plot.empty() && a.csv.empty()) throw InputError("", "--plot", "the figure is drawn from the CSV", "add --csv FILE");
   Model m = load_model(a.model);
+  note_file_horizon(m, a.horizon_max);
   // the outputs are written whole at the end; whether they can be is checked now
   if (!a.csv.empty()) check_writable(a.csv, "the CSV");
   std::string policy_prints;  // label=fingerprint of each --policy, for the checkpoint

@@ -162,6 +162,10 @@ std::string describe_arithmetic(const EngineResult& r) {
 std::string horizon_text(int horizon) { return horizon == kInfiniteHorizon ? "inf" : std::to_string(horizon); }
 nlohmann::json horizon_json(int horizon) { return horizon == kInfiniteHorizon ? nlohmann::json("inf") : nlohmann::json(horizon); }
 
+void note_file_horizon(const Model& m, int horizon) {
+  if (m.file_first_observe_step >= 0) std::cerr << "note: imported model: " << file_horizon_text(m, horizon) << "\n";
+}
+
 nlohmann::json horizon_bounds_json(const EngineResult& r) {
   const FrontierReport& f = r.frontier;
   nlohmann::json levels = nlohmann::json::array();

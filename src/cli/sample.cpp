@@ -34,6 +34,7 @@ void add_sample(CLI::App& app) {
     Policy p = load_policy(args->policy, m);
     SamplerOptions o;
     o.horizon = parse_horizon(args->horizon);
+    note_file_horizon(m, o.horizon);
     if (o.horizon > kMaxHorizon) throw WorkRefused("horizon over the limit of " + std::to_string(kMaxHorizon));
     o.samples = args->samples;
     o.threads = args->threads;

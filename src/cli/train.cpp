@@ -86,6 +86,7 @@ void run_train(const TrainArgs& a) {
   Policy structure = zero_logits_policy(m, a.memory);
   TrainOptions o;
   o.horizon = parse_horizon(a.horizon);
+  note_file_horizon(m, o.horizon);
   if (o.horizon > kMaxHorizon) throw WorkRefused("horizon over the limit of " + std::to_string(kMaxHorizon));
   o.samples = a.samples;
   o.iterations = a.iterations;

@@ -43,6 +43,12 @@ check "a DRN file observes s_0 first: --horizon 2T is file horizon T, --horizon 
   "[ ! -s $tmp/err ] && python3 -c 'import json; d=json.load(open(\"$tmp/m2.json\")); assert d[\"file_horizon\"][\"horizon\"]==1 and d[\"file_horizon\"][\"whole_file_steps\"], d' && grep -q '^imported   file horizon 1 (observations of s_0..s_1, action a_0; two apx steps per file step) and the action a_1 of file step 2: .*(--horizon 2); file horizon 2 is --horizon 4' $tmp/m3.txt"
 "$apx" export drn "$m/tiger.json" "$m/tiger-policy.json" --horizon 4 -o "$tmp/t4.drn" >"$tmp/sum" 2>&1
 check "export drn of an imported model: its summary names the file horizon" "[ $? -eq 0 ] && grep -q 'horizon 4 (imported model: file horizon 2 (observations z_1..z_2 after actions a_0..a_1; two apx steps per file step) and the action a_2 of file step 3' $tmp/sum"
+# the commands whose standard output is a CSV or a fixed table say it on standard error
+"$apx" sample "$m/tiger.json" "$m/tiger-policy.json" --horizon 3 -M 20 --batches 1 >"$tmp/s.csv" 2>"$tmp/s.err"
+"$apx" sample "$m/memory2.json" "$m/memory2-policy.json" --horizon 3 -M 20 --batches 1 >/dev/null 2>"$tmp/s2.err"
+"$apx" beliefs "$m/tiger.json" "$m/tiger-policy.json" --horizon 3 --type 1 --samples 2 --csv "$tmp/tb.csv" >/dev/null 2>"$tmp/b.err"
+check "sample and beliefs on an imported model: a note names the file horizon on stderr, CSV unchanged; none for apx's own timing" \
+  "grep -q '^note: imported model: file horizon 2 (observations z_1..z_2 after actions a_0..a_1; two apx steps per file step)$' $tmp/s.err && grep -q '^note: imported model: file horizon 2 ' $tmp/b.err && ! grep -q 'imported' $tmp/s2.err && ! grep -q 'imported' $tmp/s.csv"
 
 # export drn's labels keep letters, digits and '_': names that would share one are refused
 sed 's/"tiger-right"/"tiger_left"/g' "$m/tiger.json" >"$tmp/clash.json"
