@@ -16,6 +16,17 @@ limited 600000 exact "$g" "$gp" --horizon 8 --mode merged --max-work 1e9 --arith
 rc=$?
 check "merged at T=8 under 600 MB: exit 3 (rc $rc), the budget or 'out of memory'" \
   "[ $rc -eq 3 ] && grep -q -E 'over the memory budget of 35[0-9] MiB|out of memory \(585 MiB' $tmp/err"
+# a batch's children are held before they merge: large beliefs (hallway's 120 states, 110
+# children a class, exact rationals) must stay inside the budget, not run into the limit
+if "$apx" import pomdp "$2/../shared/data/pomdp/hallway.POMDP" --rationalize 1e-6 -o "$tmp/hallway.json" >/dev/null 2>&1; then
+  python3 -c "import json; m = json.load(open('$tmp/hallway.json')); A = m['actions']; json.dump({'format': 'apx-policy/1', 'memory': 0, 'parameterization': 'probabilities', 'rows': [{'history': [], 'values': {a: '1/%d' % len(A) for a in A}}]}, open('$tmp/hallway-uniform.json', 'w'))"
+  limited 3000000 exact "$tmp/hallway.json" "$tmp/hallway-uniform.json" --horizon 5 --mode merged --no-gradient --max-memory 0.5
+  rc=$?
+  check "merged on hallway at T=5, budget 512 MiB, under 3 GB: refused by the budget (rc $rc), not by the limit" \
+    "[ $rc -eq 3 ] && grep -q 'over the memory budget of 512 MiB' $tmp/err"
+else
+  echo "FAIL: hallway.POMDP does not import (../shared/data/pomdp/)"; fail=1
+fi
 # allocations past the guards' estimates (both passes of bounds mode, one on a worker thread)
 limited 800000 exact "$g" "$gp" --horizon 10 --mode bounds --threads 2
 rc=$?

@@ -342,8 +342,15 @@ class MergedRun {
     // see a slow level early, then doubled up to 64 chunks: fixed sizes, so that the guards
     // stop a run at the same class on every machine.
     std::size_t batch = kChunk * 4;
+    // A batch's children are held whole before they merge, outside the guard's count: at most
+    // a quarter of the memory budget, each parent's nA x nO children taken as large as the
+    // level's mean class (a count, not a measurement: the same batches on every machine).
+    const double per_parent = n == 0 ? 0.0 : static_cast<double>(cur.bytes) / n * c_.nA * c_.nO;
+    const std::size_t max_batch =
+        per_parent > 0 ? std::max<std::size_t>(kChunk, static_cast<std::size_t>(0.25 * max_memory_ / per_parent)) : SIZE_MAX;
     for (std::size_t b0 = 0; b0 < n; b0 += batch) {
       if (b0 > 0 && batch < kChunk * 64) batch *= 2;
+      batch = std::min(batch, max_batch);
       std::size_t b1 = std::min(n, b0 + batch);
       std::size_t chunks = (b1 - b0 + kChunk - 1) / kChunk;
       // Parallel: the children's normalised vectors and the weight jet of each (parent, action);
