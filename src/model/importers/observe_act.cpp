@@ -56,15 +56,18 @@ std::string dummy_observation_name(const std::vector<std::string>& file_observat
   return name;
 }
 
-std::string three_digits(const Rational& q) {
-  // MPFR, not a double: a row can be 1e-400 from 1 (exponents up to 1e5 are read)
+namespace {
+// q in decimal with `digits` significant digits, rounded from the exact value, the exponent
+// written as options are ("3.33e-7"). MPFR, not a double: a row can be 1e-400 from 1
+// (exponents up to 1e5 are read).
+std::string significant_digits(const Rational& q, int digits) {
   mpfr_t x;
   mpfr_init2(x, 64);
   mpfr_set_q(x, q.backend().data(), MPFR_RNDN);
   char buf[64];
-  mpfr_snprintf(buf, sizeof buf, "%.3Rg", x);
+  mpfr_snprintf(buf, sizeof buf, "%.*Rg", digits, x);
   mpfr_clear(x);
-  std::string s = buf;  // "3.33e-07" -> "3.33e-7", as options are written
+  std::string s = buf;  // "3.33e-07" -> "3.33e-7"
   const auto e = s.find('e');
   if (e != std::string::npos) {
     std::size_t k = e + 1;
@@ -74,6 +77,9 @@ std::string three_digits(const Rational& q) {
   }
   return s;
 }
+}  // namespace
+
+std::string three_digits(const Rational& q) { return significant_digits(q, 3); }
 
 namespace importers {
 
@@ -105,11 +111,8 @@ void ObserveActPomdp::resize() {
 }
 
 namespace {
-std::string approximately(const Rational& q) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.12g", q.convert_to<double>());
-  return buf;
-}
+// a row's sum beside its exact fraction: 12 digits, enough to show 0.999999999999
+std::string approximately(const Rational& q) { return significant_digits(q, 12); }
 
 // The largest |sum - 1| up to which a refusal suggests --rationalize; past it, --normalize (a
 // tolerance that large would merge numbers that differ in their fourth decimal).
